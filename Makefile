@@ -1,0 +1,110 @@
+# swashgap: one non-recursive Makefile with explicit object lists.
+#
+#   make            build build/swashgap and the test programs
+#   make deps       install the Debian packages the build needs (as root)
+#   make test       deps + build + every test (unit, integration, browser)
+#   make bench      benchmarks (not tests: they print figures, never fail
+#                   on speed)
+#   make asan       build and run the unit tests with ASan + UBSan
+#   make check-style  clang-format and the banned-function list
+#   make run        deps + build + start the service on 127.0.0.1:8080
+#   make clean
+# V=1 shows the commands; WERROR=1 turns warnings into errors (CI sets it).
+
+B ?= build
+CC ?= cc
+OPT ?= -O2
+WARN = -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+       -Wpointer-arith -Wformat=2
+ifeq ($(WERROR),1)
+WARN += -Werror
+endif
+SAN ?=
+PKG_CONFIG ?= pkg-config
+PKGS_SERVER = libcjson libmicrohttpd sqlite3 libcurl libsodium
+
+CPPFLAGS += -D_DEFAULT_SOURCE -I. -I/usr/include/suitesparse
+CFLAGS += -std=c11 $(OPT) -g $(WARN) $(SAN) -MMD -MP
+LDFLAGS += $(SAN)
+SOLVER_LIBS = -lsundials_cvode -lsundials_nvecserial \
+	-lsundials_sunlinsolklu -lsundials_sunmatrixsparse -lklu -lamd \
+	-lcolamd -lbtf -lsuitesparseconfig -lm
+pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
+pc_libs = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
+
+ifeq ($(V),1)
+Q =
+else
+Q = @
+endif
+
+# ---- sources --------------------------------------------------------------
+
+SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
+	solver/reynolds.c solver/energy.c solver/film.c
+API_SRC =
+SERVER_SRC =
+UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
+	tests/unit/test_reynolds.c
+BENCH_SRC =
+
+SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)
+API_OBJ = $(API_SRC:%.c=$(B)/%.o)
+SERVER_OBJ = $(SERVER_SRC:%.c=$(B)/%.o)
+UNIT_OBJ = $(UNIT_SRC:%.c=$(B)/%.o)
+BENCH_OBJ = $(BENCH_SRC:%.c=$(B)/%.o)
+ALL_OBJ = $(SOLVER_OBJ) $(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ) $(BENCH_OBJ)
+
+# api/ and server/ objects see cJSON, libmicrohttpd, SQLite, curl, sodium.
+$(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ): CPPFLAGS += \
+	$(call pc_cflags,$(PKGS_SERVER) check)
+
+# ---- targets --------------------------------------------------------------
+
+.PHONY: all deps test unit bench asan check-style run clean
+all: $(B)/test_unit
+
+deps:
+	$(Q)sh tools/deps.sh
+
+$(B)/libswashgap.a: $(SOLVER_OBJ)
+	@echo "  AR      $@"
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(B)/test_unit: $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a \
+		$(call pc_libs,check libcjson) $(SOLVER_LIBS)
+
+$(B)/%.o: %.c
+	@mkdir -p $(@D)
+	@echo "  CC      $<"
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
+
+# The unit tests run in one Check runner, every test in its own process
+# with a timeout; its summary line is the last line of the output.
+test: deps
+	$(Q)$(MAKE) --no-print-directory all
+	$(Q)$(B)/test_unit
+
+unit: all
+	$(Q)$(B)/test_unit
+
+asan:
+	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \
+		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
+	$(Q)ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
+		CK_FORK=no build-asan/test_unit
+
+STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
+	tests/*/*.[ch])
+BANNED = sprintf|strcpy|strcat|strtok|atoi|gets
+check-style:
+	$(Q)clang-format --dry-run -Werror $(STYLE_FILES)
+	$(Q)! grep -nwE '$(BANNED)' $(STYLE_FILES) | grep -vE 'snprintf|//|/\*' \
+		|| (echo "banned function used (see STYLE.md)"; exit 1)
+
+clean:
+	rm -rf build build-asan
+
+-include $(ALL_OBJ:.o=.d)

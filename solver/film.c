@@ -1,0 +1,243 @@
+/*
+ * film.c: allocation of a film and the coupled Reynolds / energy /
+ * viscosity iteration (see film.h).
+ *
+ * The coupling is a fixed point on the viscosity field: solve Reynolds
+ * with mu, solve the energy equation with the resulting flows and
+ * dissipation, set mu = mu(p, T) (paper eq. 10), until the largest relative
+ * change of mu in any film cell is below tol. The viscosity update is
+ * under-relaxed in log(mu) once the change stops falling, which keeps a
+ * strongly heated film from oscillating.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "energy.h"
+#include "errors.h"
+#include "film.h"
+#include "reynolds.h"
+
+void film_options_default(struct film_options *o)
+{
+    memset(o, 0, sizeof(*o));
+    o->cavitation = FILM_CAV_GUEMBEL;
+    o->p_cav_Pa = 0.0;
+    o->thermal = 0;
+    o->walls = FILM_WALLS_ADIABATIC;
+    o->wall_T_C = 50.0;
+    o->tol = 1e-6;
+    o->max_iter = 100;
+    o->max_active_set = 200;
+    o->want_unit = 1;
+}
+
+static double *dalloc(size_t n)
+{
+    return calloc(n ? n : 1, sizeof(double));
+}
+
+struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
+{
+    struct film *f = calloc(1, sizeof(*f));
+    size_t n, nf, nd;
+
+    if (!f) {
+        grid_free(g_take);
+        return NULL;
+    }
+    f->g = *g_take;
+    memset(g_take, 0, sizeof(*g_take));
+    n = (size_t)f->g.ni * (size_t)f->g.nj;
+    nf = (size_t)f->g.ni * (size_t)(f->g.nj + 1);
+    nd = (size_t)(n_dof > 0 ? n_dof : 0);
+    if (n_dof < 0 || n_dof > FILM_MAX_DOF)
+        goto fail;
+    f->n = (int)n;
+    f->nf = (int)nf;
+    f->n_dof = n_dof;
+    f->south_lumped = south_lumped;
+    f->h = dalloc(n);
+    f->h_e = dalloc(n);
+    f->h_n = dalloc(nf);
+    f->u_e = dalloc(n);
+    f->u_n = dalloc(nf);
+    f->du_i = dalloc(n);
+    f->du_j = dalloc(n);
+    f->dhdt = dalloc(n);
+    f->dhdt_unit = dalloc(nd * n);
+    f->region = calloc(n, 1);
+    f->cav = calloc(n, 1);
+    f->p = dalloc(n);
+    f->theta = dalloc(n);
+    f->T = dalloc(n);
+    f->mu = dalloc(n);
+    f->p_unit = dalloc(nd * n);
+    f->q_e = dalloc(n);
+    f->q_n = dalloc(nf);
+    f->phi = dalloc(n);
+    f->tau_i = dalloc(n);
+    f->tau_j = dalloc(n);
+    if (!f->h || !f->h_e || !f->h_n || !f->u_e || !f->u_n || !f->du_i ||
+        !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->cav ||
+        !f->p || !f->theta || !f->T || !f->mu || !f->p_unit || !f->q_e ||
+        !f->q_n || !f->phi || !f->tau_i || !f->tau_j)
+        goto fail;
+    f->reynolds = reynolds_create(f);
+    f->energy = energy_create(f);
+    if (!f->reynolds || !f->energy)
+        goto fail;
+    return f;
+fail:
+    film_destroy(f);
+    return NULL;
+}
+
+void film_destroy(struct film *f)
+{
+    if (!f)
+        return;
+    reynolds_destroy(f->reynolds);
+    energy_destroy(f->energy);
+    free(f->h);
+    free(f->h_e);
+    free(f->h_n);
+    free(f->u_e);
+    free(f->u_n);
+    free(f->du_i);
+    free(f->du_j);
+    free(f->dhdt);
+    free(f->dhdt_unit);
+    free(f->region);
+    free(f->cav);
+    free(f->p);
+    free(f->theta);
+    free(f->T);
+    free(f->mu);
+    free(f->p_unit);
+    free(f->q_e);
+    free(f->q_n);
+    free(f->phi);
+    free(f->tau_i);
+    free(f->tau_j);
+    grid_free(&f->g);
+    free(f);
+}
+
+void film_reset_state(struct film *f, const struct fluid *fl, double p_Pa,
+                      double T_C)
+{
+    int c;
+    double mu = fluid_viscosity(fl, p_Pa, T_C);
+
+    for (c = 0; c < f->n; c++) {
+        f->T[c] = T_C;
+        f->mu[c] = mu;
+        f->p[c] = p_Pa;
+        f->theta[c] = 1.0;
+        f->cav[c] = 0;
+    }
+}
+
+/* Every film height a solve will divide by must be positive and finite. */
+static int check_heights(struct film *f)
+{
+    int c, k;
+
+    for (c = 0; c < f->n; c++) {
+        if (f->region[c])
+            continue;
+        if (!(f->h[c] > 0.0) || !isfinite(f->h[c]) || !(f->mu[c] > 0.0)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "film height %.3g m or viscosity %.3g Pa s in cell "
+                     "(%d, %d) is not positive",
+                     f->h[c], f->mu[c], c % f->g.ni, c / f->g.ni);
+            return SOLVER_ECOLLAPSE;
+        }
+        if (!(f->h_e[c] > 0.0)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "film height %.3g m at the east face of cell (%d, %d) "
+                     "is not positive",
+                     f->h_e[c], c % f->g.ni, c / f->g.ni);
+            return SOLVER_ECOLLAPSE;
+        }
+    }
+    for (k = 0; k < f->nf; k++) {
+        if (!(f->h_n[k] > 0.0)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "film height %.3g m at face (%d, %d) across is not "
+                     "positive",
+                     f->h_n[k], k % f->g.ni, k / f->g.ni);
+            return SOLVER_ECOLLAPSE;
+        }
+    }
+    return SOLVER_OK;
+}
+
+/* mu = mu(p, T) in every film cell, relaxed by w in log(mu); returns the
+ * largest relative change. */
+static double update_viscosity(struct film *f, const struct fluid *fl,
+                               double w)
+{
+    double change = 0.0;
+    int c;
+
+    for (c = 0; c < f->n; c++) {
+        double mu_new, d;
+
+        if (f->region[c])
+            continue;
+        mu_new = fluid_viscosity(fl, f->p[c], f->T[c]);
+        if (w < 1.0)
+            mu_new = f->mu[c] * pow(mu_new / f->mu[c], w);
+        d = fabs(mu_new - f->mu[c]) / f->mu[c];
+        if (d > change)
+            change = d;
+        f->mu[c] = mu_new;
+    }
+    return change;
+}
+
+int film_solve(struct film *f, const struct fluid *fl,
+               const struct film_options *o)
+{
+    int rc, it, coupled = o->thermal || fl->alpha_p_1_Pa != 0.0;
+    double change = 0.0, last = INFINITY, w = 1.0;
+
+    memset(&f->rep, 0, sizeof(f->rep));
+    f->errmsg[0] = '\0';
+    rc = check_heights(f);
+    if (rc)
+        return rc;
+    for (it = 1; it <= o->max_iter; it++) {
+        f->rep.iterations = it;
+        rc = reynolds_solve(f->reynolds, f, o);
+        if (rc)
+            return rc;
+        if (o->thermal) {
+            rc = energy_solve(f->energy, f, fl, o);
+            if (rc)
+                return rc;
+        }
+        if (!coupled)
+            break;
+        change = update_viscosity(f, fl, w);
+        f->rep.mu_change = change;
+        if (change < o->tol)
+            break;
+        if (change > 0.7 * last && w > 0.2)
+            w *= 0.7; /* slow contraction: damp the update */
+        last = change;
+    }
+    if (coupled && change >= o->tol) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "viscosity did not converge in %d coupled iterations "
+                 "(last relative change %.3g, tolerance %.3g)",
+                 o->max_iter, change, o->tol);
+        return SOLVER_ENOCONV;
+    }
+    if (!o->thermal)
+        energy_balance(f, fl, o);
+    return SOLVER_OK;
+}

@@ -1,0 +1,37 @@
+/*
+ * fluid.h: properties of the hydraulic fluid as functions of state.
+ *
+ * Viscosity after paper eq. 10, mu = mu0 * exp(alpha_p * p - k_T * (T - T0)),
+ * with p the absolute pressure (mu0 is the viscosity at p = 0 and T = T0).
+ * Bulk modulus linear in pressure, K(p) = K0 + K1 * p, and the density that
+ * follows from it, d(rho)/dp = rho / K:
+ *   rho(p) = rho0 * (1 + K1 p / K0)^(1/K1),  or rho0 * exp(p / K0) for K1 = 0.
+ * A constant-property fluid is alpha_p = k_T = 0 (and K1 = 0).
+ * Units: SI, temperatures in degrees Celsius.
+ */
+#ifndef SWASHGAP_FLUID_H
+#define SWASHGAP_FLUID_H
+
+struct fluid {
+    double rho0_kg_m3;        /* density at p = 0 */
+    double mu0_Pa_s;          /* dynamic viscosity at p = 0, T = T0 */
+    double alpha_p_1_Pa;      /* pressure coefficient of viscosity */
+    double k_T_1_K;           /* temperature coefficient of viscosity */
+    double T0_C;              /* reference temperature of mu0 */
+    double K0_Pa;             /* bulk modulus at p = 0 */
+    double K1;                /* dK/dp, dimensionless (0: constant K) */
+    double cp_J_kgK;          /* specific heat capacity */
+    double lambda_W_mK;       /* thermal conductivity */
+};
+
+/* Dynamic viscosity (Pa s) at absolute pressure p_Pa and temperature T_C.
+ * Negative pressures are evaluated at p = 0: a film never carries tension. */
+double fluid_viscosity(const struct fluid *f, double p_Pa, double T_C);
+
+/* Density (kg/m^3) at absolute pressure p_Pa (temperature-independent). */
+double fluid_density(const struct fluid *f, double p_Pa);
+
+/* Isentropic bulk modulus (Pa) at absolute pressure p_Pa. */
+double fluid_bulk_modulus(const struct fluid *f, double p_Pa);
+
+#endif

@@ -1,0 +1,774 @@
+/*
+ * reynolds.c: assembly, KLU solve, cavitation active set and the derived
+ * fields (face flows, dissipation, wall shear) of one film. The method is
+ * described in reynolds.h; the notation here:
+ *   c      a cell, nb its neighbour across one face;
+ *   G      Poiseuille conductance of a face (m^3/(Pa s));
+ *   C      Couette flow of a face for a full film (m^3/s), +i/+j;
+ *   state  0 pressurised (unknown p), 1 cavitated (unknown theta for JFO,
+ *          p = p_cav for Guembel).
+ * Unknown k < n is cell k; with a lumped south node, unknown n is its
+ * pressure. Matrix rows are cell balances, columns unknowns (CSC).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "errors.h"
+#include "reynolds.h"
+#include "sparse.h"
+
+enum { DIR_E = GRID_E, DIR_W = GRID_W, DIR_N = GRID_N, DIR_S = GRID_S,
+       NDIR = GRID_NDIR };
+
+/* What lies across one face of a film cell. */
+enum nb_kind { NB_FILM, NB_FIXED, NB_BOUNDARY, NB_LUMP };
+
+struct reynolds {
+    int n, ni, nj, nu, n_dof, lumped;
+    struct sparse *s;
+    double *Ge, *Gn;   /* conductance of east faces (n), faces across (nf) */
+    double *Ce, *Cn;   /* full-film Couette flow of the same faces */
+    double *b;         /* nu * (1 + n_dof) right-hand sides */
+    double *b_saved;   /* the last main right-hand side, for benchmarks */
+    double *peff;      /* n: pressure after cavitation, for post-processing */
+    double dscale;     /* magnitude given to identity rows */
+    double pcav;       /* cavitation pressure of the current solve */
+};
+
+struct reynolds *reynolds_create(const struct film *f)
+{
+    struct reynolds *r = calloc(1, sizeof(*r));
+
+    if (!r)
+        return NULL;
+    r->n = f->n;
+    r->ni = f->g.ni;
+    r->nj = f->g.nj;
+    r->n_dof = f->n_dof;
+    r->lumped = f->south_lumped;
+    r->nu = r->n + (r->lumped ? 1 : 0);
+    r->s = sparse_create(&f->g, r->lumped);
+    r->Ge = malloc((size_t)f->n * sizeof(double));
+    r->Ce = malloc((size_t)f->n * sizeof(double));
+    r->Gn = malloc((size_t)f->nf * sizeof(double));
+    r->Cn = malloc((size_t)f->nf * sizeof(double));
+    r->b = malloc((size_t)r->nu * (size_t)(1 + r->n_dof) * sizeof(double));
+    r->b_saved = malloc((size_t)r->nu * sizeof(double));
+    r->peff = malloc((size_t)r->n * sizeof(double));
+    if (!r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->b ||
+        !r->b_saved || !r->peff) {
+        reynolds_destroy(r);
+        return NULL;
+    }
+    return r;
+}
+
+void reynolds_destroy(struct reynolds *r)
+{
+    if (!r)
+        return;
+    sparse_destroy(r->s);
+    free(r->Ge);
+    free(r->Ce);
+    free(r->Gn);
+    free(r->Cn);
+    free(r->b);
+    free(r->b_saved);
+    free(r->peff);
+    free(r);
+}
+
+int reynolds_unknowns(const struct reynolds *r)
+{
+    return r->nu;
+}
+
+int reynolds_nonzeros(const struct reynolds *r)
+{
+    return r->s->nnz;
+}
+
+/* ---- faces ------------------------------------------------------------- */
+
+/* Conductance of a face of film height h and viscosity mu, length len and
+ * centre distance dist. */
+static double conductance(double h, double mu, double len, double dist)
+{
+    return h * h * h / (12.0 * mu) * len / dist;
+}
+
+/* Fills Ge, Ce, Gn, Cn from the film heights, viscosities and velocities.
+ * A face between two film cells spans the centre distance; a face between
+ * a film cell and a fixed region, a boundary or the lumped node spans the
+ * half cell on the film side; a face between two fixed cells carries
+ * nothing. */
+static void face_coefficients(struct reynolds *r, const struct film *f)
+{
+    const struct grid *g = &f->g;
+    int ni = r->ni, nj = r->nj, i, j;
+
+    for (j = 0; j < nj; j++) {
+        for (i = 0; i < ni; i++) {
+            int c = j * ni + i, e = j * ni + (i + 1) % ni;
+            int fc = f->region[c] == 0, fe = f->region[e] == 0;
+            double h = f->h_e[c], len = g->len_e[j], dist = g->dist_e[j];
+
+            r->Ce[c] = (fc || fe) ? f->u_e[c] * h * len : 0.0;
+            if (fc && fe)
+                r->Ge[c] = conductance(h, 0.5 * (f->mu[c] + f->mu[e]), len,
+                                       dist);
+            else if (fc || fe)
+                r->Ge[c] = conductance(h, f->mu[fc ? c : e], len, 0.5 * dist);
+            else
+                r->Ge[c] = 0.0;
+        }
+    }
+    for (j = 0; j <= nj; j++) {
+        for (i = 0; i < ni; i++) {
+            int fidx = j * ni + i, cs = (j - 1) * ni + i, cn = j * ni + i;
+            int fs = j > 0 && f->region[cs] == 0;
+            int fn = j < nj && f->region[cn] == 0;
+            double h = f->h_n[fidx], len = g->len_n[j], dist;
+
+            r->Cn[fidx] = (fs || fn) ? f->u_n[fidx] * h * len : 0.0;
+            if (fs && fn) {
+                r->Gn[fidx] = conductance(h, 0.5 * (f->mu[cs] + f->mu[cn]),
+                                          len, g->dist_n[j]);
+            } else if (fs || fn) {
+                if (j == 0 || j == nj)
+                    dist = g->dist_n[j];
+                else if (fs)
+                    dist = g->s_face[j] - g->s_c[j - 1];
+                else
+                    dist = g->s_c[j] - g->s_face[j];
+                r->Gn[fidx] =
+                    conductance(h, f->mu[fs ? cs : cn], len, dist);
+            } else {
+                r->Gn[fidx] = 0.0;
+            }
+        }
+    }
+}
+
+/* One face of film cell c seen from c: its conductance, its Couette flow
+ * out of c, what lies across, and the pressure there if that is known. */
+struct face {
+    double G, Cout;
+    enum nb_kind kind;
+    int nb;       /* the neighbour cell (NB_FILM, NB_FIXED) */
+    double p_nb;  /* NB_FIXED, NB_BOUNDARY */
+};
+
+static void face_of(const struct reynolds *r, const struct film *f, int c,
+                    int dir, struct face *fa)
+{
+    int ni = r->ni, i = c % ni, j = c / ni, nb = grid_neighbour(&f->g, c, dir);
+    int fidx;
+
+    fa->nb = nb;
+    fa->p_nb = 0.0;
+    switch (dir) {
+    case DIR_E:
+        fa->G = r->Ge[c];
+        fa->Cout = r->Ce[c];
+        break;
+    case DIR_W:
+        fa->G = r->Ge[nb];
+        fa->Cout = -r->Ce[nb];
+        break;
+    case DIR_N:
+        fidx = (j + 1) * ni + i;
+        fa->G = r->Gn[fidx];
+        fa->Cout = r->Cn[fidx];
+        break;
+    default:
+        fidx = j * ni + i;
+        fa->G = r->Gn[fidx];
+        fa->Cout = -r->Cn[fidx];
+        break;
+    }
+    if (nb >= 0) {
+        if (f->region[nb]) {
+            fa->kind = NB_FIXED;
+            fa->p_nb = f->p_region[f->region[nb]];
+        } else {
+            fa->kind = NB_FILM;
+        }
+    } else if (dir == DIR_S && r->lumped) {
+        fa->kind = NB_LUMP;
+    } else {
+        fa->kind = NB_BOUNDARY;
+        fa->p_nb = (dir == DIR_S) ? f->p_south : f->p_north;
+    }
+}
+
+/* ---- assembly ---------------------------------------------------------- */
+
+/* Row of a pressurised film cell: sum G (p_c - p_nb) + sum Cout theta_up
+ * + A dh/dt = 0, unknown p_c. */
+static void row_pressure(struct reynolds *r, const struct film *f, int c,
+                         const unsigned char *st, int jfo, double *b)
+{
+    double diag = 0.0, rhs = -f->g.area[c / r->ni] * f->dhdt[c];
+    struct face fa;
+    int d;
+
+    for (d = 0; d < NDIR; d++) {
+        face_of(r, f, c, d, &fa);
+        diag += fa.G;
+        switch (fa.kind) {
+        case NB_FILM:
+            if (jfo && st[fa.nb])
+                rhs += fa.G * r->pcav;
+            else
+                r->s->Ax[r->s->pos[d][c]] -= fa.G;
+            break;
+        case NB_FIXED:
+        case NB_BOUNDARY:
+            rhs += fa.G * fa.p_nb;
+            break;
+        case NB_LUMP:
+            r->s->Ax[r->s->pos_cL[c]] -= fa.G;
+            break;
+        }
+        if (fa.Cout < 0.0 && fa.kind == NB_FILM && jfo && st[fa.nb])
+            r->s->Ax[r->s->pos[d][c]] += fa.Cout;
+        else
+            rhs -= fa.Cout;
+    }
+    r->s->Ax[r->s->pos_d[c]] += diag;
+    b[c] = rhs;
+}
+
+/* Diagonal of a JFO cavitated row: what leaves by Couette flow plus the
+ * opening squeeze. Zero or less means theta cannot be found here. */
+static double cavitated_diag(const struct reynolds *r, const struct film *f,
+                             int c)
+{
+    double diag = f->g.area[c / r->ni] * f->dhdt[c];
+    struct face fa;
+    int d;
+
+    for (d = 0; d < NDIR; d++) {
+        face_of(r, f, c, d, &fa);
+        if (fa.Cout > 0.0)
+            diag += fa.Cout;
+    }
+    return diag;
+}
+
+/* Row of a JFO cavitated cell: p_c = p_cav, unknown theta_c. */
+static void row_cavitated(struct reynolds *r, const struct film *f, int c,
+                          const unsigned char *st, double *b)
+{
+    double pc = r->pcav, diag = f->g.area[c / r->ni] * f->dhdt[c];
+    double rhs = 0.0;
+    struct face fa;
+    int d;
+
+    for (d = 0; d < NDIR; d++) {
+        face_of(r, f, c, d, &fa);
+        switch (fa.kind) {
+        case NB_FILM:
+            if (!st[fa.nb]) {
+                r->s->Ax[r->s->pos[d][c]] -= fa.G;
+                rhs -= fa.G * pc;
+            }
+            break;
+        case NB_FIXED:
+        case NB_BOUNDARY:
+            rhs -= fa.G * (pc - fa.p_nb);
+            break;
+        case NB_LUMP:
+            r->s->Ax[r->s->pos_cL[c]] -= fa.G;
+            rhs -= fa.G * pc;
+            break;
+        }
+        if (fa.Cout > 0.0)
+            diag += fa.Cout;
+        else if (fa.kind == NB_FILM && st[fa.nb])
+            r->s->Ax[r->s->pos[d][c]] += fa.Cout;
+        else
+            rhs -= fa.Cout;
+    }
+    r->s->Ax[r->s->pos_d[c]] += diag;
+    b[c] = rhs;
+}
+
+/* Row of the lumped south node: what the source feeds equals what leaves
+ * into the film plus the squeeze of the recess. */
+static void row_lump(struct reynolds *r, const struct film *f,
+                     const unsigned char *st, int jfo, double *b)
+{
+    const struct film_lump *L = &f->lump;
+    double diag = L->G_m3_Pas, rhs = L->G_m3_Pas * L->p_src_Pa -
+                                     L->area_m2 * L->dhdt_m_s;
+    int i;
+
+    for (i = 0; i < r->ni; i++) {
+        double G = r->Gn[i], C = r->Cn[i]; /* C > 0: node to cell */
+
+        if (f->region[i])
+            continue;
+        diag += G;
+        if (jfo && st[i])
+            rhs += G * r->pcav;
+        else
+            r->s->Ax[r->s->pos_Lc[i]] -= G;
+        if (C < 0.0 && jfo && st[i])
+            r->s->Ax[r->s->pos_Lc[i]] += -C;
+        else
+            rhs -= C;
+    }
+    r->s->Ax[r->s->pos_LL] = diag;
+    b[r->n] = rhs;
+}
+
+/* Assembles the matrix and main right-hand side for the active set st.
+ * Fixed cells and Guembel-cavitated cells are identity rows scaled to the
+ * magnitude of the film rows, so KLU's pivots stay comparable. */
+static void assemble(struct reynolds *r, const struct film *f,
+                     unsigned char *st, const struct film_options *o)
+{
+    int jfo = o->cavitation == FILM_CAV_JFO, c, nfilm = 0;
+    double dsum = 0.0, thr;
+
+    memset(r->s->Ax, 0, (size_t)r->s->nnz * sizeof(double));
+    for (c = 0; c < r->n; c++) {
+        if (f->region[c] || (!jfo && st[c]))
+            continue;
+        if (jfo && st[c]) {
+            thr = 1e-12 * fabs(f->g.area[c / r->ni] * f->dhdt[c]);
+            if (cavitated_diag(r, f, c) <= thr)
+                st[c] = 0; /* nothing leaves: the cell must fill */
+        }
+    }
+    for (c = 0; c < r->n; c++) {
+        if (f->region[c] || (!jfo && st[c]))
+            continue;
+        if (jfo && st[c])
+            row_cavitated(r, f, c, st, r->b);
+        else
+            row_pressure(r, f, c, st, jfo, r->b);
+        dsum += fabs(r->s->Ax[r->s->pos_d[c]]);
+        nfilm++;
+    }
+    r->dscale = nfilm ? dsum / nfilm : 1.0;
+    if (!(r->dscale > 0.0))
+        r->dscale = 1.0;
+    for (c = 0; c < r->n; c++) {
+        if (f->region[c]) {
+            r->s->Ax[r->s->pos_d[c]] = r->dscale;
+            r->b[c] = r->dscale * f->p_region[f->region[c]];
+        } else if (!jfo && st[c]) {
+            r->s->Ax[r->s->pos_d[c]] = r->dscale;
+            r->b[c] = r->dscale * r->pcav;
+        }
+    }
+    if (r->lumped)
+        row_lump(r, f, st, jfo, r->b);
+}
+
+/* ---- active set -------------------------------------------------------- */
+
+/* Net outflow of film cell c at pressure field x (the LCP's w). */
+static double net_outflow(const struct reynolds *r, const struct film *f,
+                          int c, const double *x, double *scale)
+{
+    double w = f->g.area[c / r->ni] * f->dhdt[c], pc = x[c];
+    struct face fa;
+    int d;
+
+    *scale = fabs(w);
+    for (d = 0; d < NDIR; d++) {
+        double pnb;
+
+        face_of(r, f, c, d, &fa);
+        if (fa.kind == NB_FILM)
+            pnb = x[fa.nb];
+        else if (fa.kind == NB_LUMP)
+            pnb = x[r->n];
+        else
+            pnb = fa.p_nb;
+        w += fa.G * (pc - pnb) + fa.Cout;
+        *scale += fabs(fa.G * (pc - pnb)) + fabs(fa.Cout);
+    }
+    return w;
+}
+
+static double pressure_scale(const struct reynolds *r, const struct film *f,
+                             const double *x)
+{
+    double s = fabs(f->p_south) + fabs(f->p_north) + fabs(r->pcav);
+    int nu = r->nu;
+    int k;
+
+    for (k = 1; k < FILM_MAX_REGIONS; k++)
+        if (fabs(f->p_region[k]) > s)
+            s = fabs(f->p_region[k]);
+    if (f->south_lumped && fabs(f->lump.p_src_Pa) > s)
+        s = fabs(f->lump.p_src_Pa);
+    for (k = 0; k < nu; k++)
+        if (fabs(x[k]) > s)
+            s = fabs(x[k]);
+    return s + 1.0;
+}
+
+/* Switches the cells that violate their complementarity condition; returns
+ * how many switched. */
+static int update_active_set(const struct reynolds *r, const struct film *f,
+                             unsigned char *st, const double *x,
+                             enum film_cavitation cav)
+{
+    double ptol = 1e-10 * pressure_scale(r, f, x), pcav = r->pcav;
+    int c, changes = 0;
+
+    for (c = 0; c < r->n; c++) {
+        if (f->region[c])
+            continue;
+        if (!st[c]) {
+            if (x[c] < pcav - ptol) {
+                st[c] = 1;
+                changes++;
+            }
+        } else if (cav == FILM_CAV_JFO) {
+            if (x[c] > 1.0 + 1e-10) {
+                st[c] = 0;
+                changes++;
+            }
+        } else {
+            double scale, w = net_outflow(r, f, c, x, &scale);
+
+            if (w < -1e-10 * scale) {
+                st[c] = 0;
+                changes++;
+            }
+        }
+    }
+    return changes;
+}
+
+/* ---- post-processing --------------------------------------------------- */
+
+/* theta of the upwind side of a face, given who lies on either side. */
+static double theta_of(const struct film *f, int c)
+{
+    return (c >= 0 && f->region[c] == 0) ? f->theta[c] : 1.0;
+}
+
+/* Face flows, flows per boundary and region, and the mass balance. */
+static void flows(struct reynolds *r, struct film *f)
+{
+    int ni = r->ni, nj = r->nj, i, j, k, c;
+    const double *p = r->peff;
+    struct film_mass_balance *m = &f->rep.mass;
+    double pL = f->p_lump;
+
+    memset(m, 0, sizeof(*m));
+    f->q_south_m3_s = f->q_north_m3_s = f->q_lump_src_m3_s = 0.0;
+    for (k = 0; k < FILM_MAX_REGIONS; k++)
+        f->q_region_m3_s[k] = 0.0;
+    for (c = 0; c < r->n; c++) {
+        int e = (c / ni) * ni + (c % ni + 1) % ni;
+        int fc = f->region[c] == 0, fe = f->region[e] == 0;
+        double pc = fc ? p[c] : f->p_region[f->region[c]];
+        double pe = fe ? p[e] : f->p_region[f->region[e]];
+        double C = r->Ce[c], th = C >= 0 ? theta_of(f, c) : theta_of(f, e);
+
+        f->q_e[c] = (fc || fe) ? r->Ge[c] * (pc - pe) + C * th : 0.0;
+        if (fc && !fe)
+            f->q_region_m3_s[f->region[e]] += f->q_e[c];
+        else if (fe && !fc)
+            f->q_region_m3_s[f->region[c]] -= f->q_e[c];
+    }
+    for (j = 0; j <= nj; j++) {
+        for (i = 0; i < ni; i++) {
+            int fi = j * ni + i, cs = (j - 1) * ni + i, cn = j * ni + i;
+            int fs = j > 0 && f->region[cs] == 0;
+            int fn = j < nj && f->region[cn] == 0;
+            double ps, pn, th, C = r->Cn[fi];
+
+            if (!fs && !fn) {
+                f->q_n[fi] = 0.0;
+                continue;
+            }
+            if (j == 0)
+                ps = f->south_lumped ? pL : f->p_south;
+            else
+                ps = fs ? p[cs] : f->p_region[f->region[cs]];
+            pn = j == nj ? f->p_north
+                         : (fn ? p[cn] : f->p_region[f->region[cn]]);
+            th = C >= 0 ? (j > 0 ? theta_of(f, cs) : 1.0)
+                        : (j < nj ? theta_of(f, cn) : 1.0);
+            f->q_n[fi] = r->Gn[fi] * (ps - pn) + C * th;
+            if (j == 0)
+                f->q_south_m3_s -= f->q_n[fi];
+            else if (j == nj)
+                f->q_north_m3_s += f->q_n[fi];
+            else if (fs && !fn)
+                f->q_region_m3_s[f->region[cn]] += f->q_n[fi];
+            else if (fn && !fs)
+                f->q_region_m3_s[f->region[cs]] -= f->q_n[fi];
+        }
+    }
+    /* In and out through every boundary face, face by face. */
+    for (c = 0; c < r->n; c++) {
+        int e = (c / ni) * ni + (c % ni + 1) % ni;
+        int fc = f->region[c] == 0, fe = f->region[e] == 0;
+        double q = f->q_e[c];
+
+        if (fc == fe)
+            continue;
+        if (!fc)
+            q = -q; /* flow out of the film is towards the fixed cell */
+        if (q > 0)
+            m->out_m3_s += q;
+        else
+            m->in_m3_s -= q;
+    }
+    for (j = 0; j <= nj; j++) {
+        for (i = 0; i < ni; i++) {
+            int fi = j * ni + i, cs = (j - 1) * ni + i, cn = j * ni + i;
+            int fs = j > 0 && f->region[cs] == 0;
+            int fn = j < nj && f->region[cn] == 0;
+            double q;
+
+            if (fs == fn)
+                continue;
+            q = fs ? f->q_n[fi] : -f->q_n[fi];
+            if (j == 0 && f->south_lumped)
+                continue; /* inside the film + node control volume */
+            if (q > 0)
+                m->out_m3_s += q;
+            else
+                m->in_m3_s -= q;
+        }
+    }
+    for (c = 0; c < r->n; c++)
+        if (f->region[c] == 0)
+            m->dVdt_m3_s +=
+                f->g.area[c / ni] * f->theta[c] * f->dhdt[c];
+    if (f->south_lumped) {
+        f->q_lump_src_m3_s = f->lump.G_m3_Pas * (f->lump.p_src_Pa - pL);
+        if (f->q_lump_src_m3_s > 0)
+            m->in_m3_s += f->q_lump_src_m3_s;
+        else
+            m->out_m3_s -= f->q_lump_src_m3_s;
+        m->dVdt_m3_s += f->lump.area_m2 * f->lump.dhdt_m_s;
+    }
+    m->imbalance_m3_s = m->in_m3_s - m->out_m3_s - m->dVdt_m3_s;
+}
+
+/* Pressure of the face between film cell c and whatever lies in dir. */
+static double face_pressure(const struct reynolds *r, const struct film *f,
+                            int c, int dir)
+{
+    struct face fa;
+
+    face_of(r, f, c, dir, &fa);
+    switch (fa.kind) {
+    case NB_FILM:
+        return 0.5 * (r->peff[c] + r->peff[fa.nb]);
+    case NB_LUMP:
+        return f->p_lump;
+    default:
+        return fa.p_nb;
+    }
+}
+
+/* Dissipation per area (Poiseuille part per face, split between the two
+ * film cells it joins; Couette part mu |du|^2 / h weighted by theta) and the
+ * shear stress on the body wall, -h/2 grad p - theta mu du / h. */
+static void dissipation_and_shear(struct reynolds *r, struct film *f)
+{
+    int ni = r->ni, nj = r->nj, c, d;
+    const struct grid *g = &f->g;
+
+    for (c = 0; c < r->n; c++)
+        f->phi[c] = 0.0;
+    for (c = 0; c < r->n; c++) {
+        struct face fa;
+
+        if (f->region[c])
+            continue;
+        for (d = 0; d < NDIR; d++) {
+            double pnb, dp;
+
+            face_of(r, f, c, d, &fa);
+            if (fa.kind == NB_FILM)
+                pnb = r->peff[fa.nb];
+            else if (fa.kind == NB_LUMP)
+                pnb = f->p_lump;
+            else
+                pnb = fa.p_nb;
+            dp = r->peff[c] - pnb;
+            /* a face between two film cells is visited from both sides */
+            f->phi[c] += (fa.kind == NB_FILM ? 0.5 : 1.0) * fa.G * dp * dp;
+        }
+    }
+    for (c = 0; c < r->n; c++) {
+        int j = c / ni;
+        double h = f->h[c], A = g->area[j], gi, gj, visc;
+
+        if (f->region[c]) {
+            f->phi[c] = f->tau_i[c] = f->tau_j[c] = 0.0;
+            continue;
+        }
+        gi = (face_pressure(r, f, c, DIR_E) - face_pressure(r, f, c, DIR_W)) /
+             g->dist_e[j];
+        gj = (face_pressure(r, f, c, DIR_N) - face_pressure(r, f, c, DIR_S)) /
+             (g->s_face[j + 1] - g->s_face[j]);
+        visc = f->theta[c] * f->mu[c] / h;
+        f->phi[c] = f->phi[c] / A +
+                    visc * (f->du_i[c] * f->du_i[c] + f->du_j[c] * f->du_j[c]);
+        f->tau_i[c] = -0.5 * h * gi - visc * f->du_i[c];
+        f->tau_j[c] = -0.5 * h * gj - visc * f->du_j[c];
+    }
+    (void)nj;
+}
+
+/* ---- solve ------------------------------------------------------------- */
+
+static int check_finite(struct film *f, const double *x, int nu)
+{
+    int k;
+
+    for (k = 0; k < nu; k++) {
+        if (!isfinite(x[k])) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "Reynolds solve gave a non-finite value in cell %d", k);
+            return SOLVER_ENUMERIC;
+        }
+    }
+    return SOLVER_OK;
+}
+
+/* Right-hand sides of the unit squeeze responses for the final active set:
+ * the derivative of the system with respect to each dof velocity. */
+static void unit_rhs(struct reynolds *r, const struct film *f,
+                     const unsigned char *st, const double *x, int jfo)
+{
+    int k, c, nu = r->nu;
+
+    for (k = 0; k < r->n_dof; k++) {
+        double *bk = r->b + (size_t)nu * (size_t)(k + 1);
+        const double *s = f->dhdt_unit + (size_t)k * (size_t)r->n;
+
+        for (c = 0; c < r->n; c++) {
+            double A = f->g.area[c / r->ni];
+
+            if (f->region[c] || (!jfo && st[c]))
+                bk[c] = 0.0;
+            else if (jfo && st[c])
+                bk[c] = -A * s[c] * x[c];
+            else
+                bk[c] = -A * s[c];
+        }
+        if (r->lumped)
+            bk[r->n] = -f->lump.area_m2 * f->lump.dhdt_unit[k];
+    }
+}
+
+int reynolds_solve(struct reynolds *r, struct film *f,
+                   const struct film_options *o)
+{
+    enum film_cavitation cav = o->cavitation;
+    int jfo = cav == FILM_CAV_JFO, active = jfo || cav == FILM_CAV_GUEMBEL;
+    unsigned char *st = f->cav;
+    int it, rc, c, k, changes = 0, nu = r->nu;
+    double *x = r->b;
+
+    r->pcav = o->p_cav_Pa;
+    for (c = 0; c < r->n; c++)
+        if (f->region[c] || !active)
+            st[c] = 0;
+    face_coefficients(r, f);
+    for (it = 0; it < o->max_active_set; it++) {
+        assemble(r, f, st, o);
+        memcpy(r->b_saved, r->b, (size_t)nu * sizeof(double));
+        rc = sparse_factor(r->s, f->errmsg, sizeof(f->errmsg));
+        f->rep.factorizations++;
+        if (rc)
+            return rc;
+        if (sparse_solve(r->s, x, 1)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "KLU solve failed (status %d)", r->s->common.status);
+            return SOLVER_ESINGULAR;
+        }
+        rc = check_finite(f, x, nu);
+        if (rc)
+            return rc;
+        f->rep.active_set_iterations++;
+        if (!active)
+            break;
+        changes = update_active_set(r, f, st, x, cav);
+        if (changes == 0)
+            break;
+    }
+    if (active && changes) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "cavitation active set did not settle in %d iterations "
+                 "(%d cells still switching)",
+                 o->max_active_set, changes);
+        return SOLVER_ENOCONV;
+    }
+    f->rep.rcond = r->s->rcond;
+    f->rep.cavitated_cells = 0;
+    for (c = 0; c < r->n; c++) {
+        double pc = o->p_cav_Pa;
+
+        if (f->region[c]) {
+            f->p[c] = f->p_region[f->region[c]];
+            f->theta[c] = 1.0;
+        } else if (st[c]) {
+            f->p[c] = pc;
+            f->theta[c] = jfo ? x[c] : 1.0;
+            f->rep.cavitated_cells++;
+        } else if (cav == FILM_CAV_HALF_SOMMERFELD && x[c] < pc) {
+            f->p[c] = pc;
+            f->theta[c] = 1.0;
+            f->rep.cavitated_cells++;
+        } else {
+            f->p[c] = x[c];
+            f->theta[c] = 1.0;
+        }
+        r->peff[c] = f->p[c];
+    }
+    f->p_lump = r->lumped ? x[r->n] : 0.0;
+    if (o->want_unit && r->n_dof > 0) {
+        unit_rhs(r, f, st, x, jfo);
+        if (sparse_solve(r->s, r->b + nu, r->n_dof)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "KLU solve of the unit responses failed (status %d)",
+                     r->s->common.status);
+            return SOLVER_ESINGULAR;
+        }
+        rc = check_finite(f, r->b + nu, nu * r->n_dof);
+        if (rc)
+            return rc;
+        for (k = 0; k < r->n_dof; k++) {
+            const double *xk = r->b + (size_t)nu * (size_t)(k + 1);
+            double *pk = f->p_unit + (size_t)k * (size_t)r->n;
+
+            for (c = 0; c < r->n; c++) {
+                int live = !f->region[c] && !st[c] &&
+                           !(cav == FILM_CAV_HALF_SOMMERFELD &&
+                             x[c] < o->p_cav_Pa);
+
+                pk[c] = live ? xk[c] : 0.0;
+            }
+            f->p_lump_unit[k] = r->lumped ? xk[r->n] : 0.0;
+        }
+    }
+    flows(r, f);
+    dissipation_and_shear(r, f);
+    return SOLVER_OK;
+}
+
+int reynolds_bench_refactor_solve(struct reynolds *r)
+{
+    memcpy(r->b, r->b_saved, (size_t)r->nu * sizeof(double));
+    return sparse_bench_refactor_solve(r->s, r->b);
+}

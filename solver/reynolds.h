@@ -1,0 +1,60 @@
+/*
+ * reynolds.h: finite-volume Reynolds solver of one film, on KLU.
+ *
+ * Discretisation (cell-centred finite volumes on the grid of grid.h):
+ *   every face carries q = G (p_c - p_nb) + C theta_up out of cell c, with
+ *   the Poiseuille conductance G = h_f^3 / (12 mu_f) * len / dist (h_f the
+ *   exact film height at the face, mu_f the mean of the two cell
+ *   viscosities: the harmonic mean of the conductivity 1/mu) and the Couette
+ *   flow C = U_f h_f len, upwinded in the film fraction only, so a full film
+ *   keeps second order; each film cell balances sum(q) + A theta dh/dt = 0.
+ *   A face to a boundary or a fixed-pressure region is a Dirichlet face at
+ *   half the distance. Cells of a fixed region and cavitated cells of the
+ *   Guembel model are identity rows, so the sparsity pattern never changes:
+ *   it is built and analysed (klu_analyze) once, and each solve only
+ *   refactors (klu_refactor) and solves.
+ * Cavitation is a primal-dual active set on that fixed pattern:
+ *   Guembel (Swift-Stieber, the converged state of clipping "negative
+ *   pressures when they occur in the iteration", paper sec. 3): p >= p_cav,
+ *   net outflow >= 0 in cavitated cells;
+ *   JFO (Elrod-Adams): the unknown of a cavitated cell is theta instead of
+ *   p; a pressurised cell with p < p_cav cavitates, a cavitated cell with
+ *   theta > 1 fills again. Mass is conserved to round-off.
+ * Unit responses: for the final active set the pressure is linear in the
+ * squeeze velocities, so the same factorisation solves, with n_dof further
+ * right-hand sides, the pressure per unit velocity of each degree of
+ * freedom: the exact Jacobian of the film force for a Newton iteration.
+ */
+#ifndef SWASHGAP_REYNOLDS_H
+#define SWASHGAP_REYNOLDS_H
+
+#include "film.h"
+
+/* Builds the fixed pattern of film f and runs the symbolic analysis.
+ * Returns NULL if out of memory or if KLU refuses the pattern. */
+struct reynolds *reynolds_create(const struct film *f);
+
+/* Frees the handle; accepts NULL. */
+void reynolds_destroy(struct reynolds *r);
+
+/* Solves for f->p, f->theta, f->cav (and f->p_unit, f->p_lump_unit when
+ * o->want_unit), then fills the face flows, the flows into each boundary
+ * and region, the mass balance, the dissipation f->phi and the shear
+ * f->tau_i, f->tau_j from the viscosity in f->mu. Adds its iteration and
+ * factorisation counts to f->rep. Returns 0, SOLVER_ESINGULAR,
+ * SOLVER_ENOCONV (active set did not settle) or SOLVER_ENUMERIC, with the
+ * reason in f->errmsg. */
+int reynolds_solve(struct reynolds *r, struct film *f,
+                   const struct film_options *o);
+
+/* Benchmark hooks: the time of the linear algebra alone. After one
+ * reynolds_solve(), reynolds_bench_refactor_solve() repeats exactly one
+ * klu_refactor and one klu_solve of the matrix and right-hand side that
+ * solve ended with. Returns 0 or SOLVER_ESINGULAR. */
+int reynolds_bench_refactor_solve(struct reynolds *r);
+
+/* Number of unknowns and stored non-zeros of the pattern. */
+int reynolds_unknowns(const struct reynolds *r);
+int reynolds_nonzeros(const struct reynolds *r);
+
+#endif

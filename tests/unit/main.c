@@ -1,0 +1,50 @@
+/*
+ * main.c: the unit-test runner. Every suite is one row of the table below;
+ * Check runs each test in its own process (CK_FORK) with a timeout, so a
+ * crash or a hang fails one test, not the run. The last line printed is
+ * Check's summary.
+ *   build/test_unit [SUITE...]   run only the named suites
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "suites.h"
+
+static const struct {
+    const char *name;
+    Suite *(*make)(void);
+} suites[] = {
+    {"fluid", fluid_suite},
+    {"grid", grid_suite},
+    {"reynolds", reynolds_suite},
+};
+
+int main(int argc, char **argv)
+{
+    SRunner *sr = NULL;
+    size_t k;
+    int failed, a;
+
+    for (k = 0; k < sizeof(suites) / sizeof(suites[0]); k++) {
+        int wanted = argc < 2;
+
+        for (a = 1; a < argc; a++)
+            if (strcmp(argv[a], suites[k].name) == 0)
+                wanted = 1;
+        if (!wanted)
+            continue;
+        if (!sr)
+            sr = srunner_create(suites[k].make());
+        else
+            srunner_add_suite(sr, suites[k].make());
+    }
+    if (!sr) {
+        fprintf(stderr, "no such suite\n");
+        return 2;
+    }
+    srunner_run_all(sr, CK_NORMAL);
+    failed = srunner_ntests_failed(sr);
+    srunner_free(sr);
+    return failed ? EXIT_FAILURE : EXIT_SUCCESS;
+}

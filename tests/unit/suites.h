@@ -1,0 +1,13 @@
+/*
+ * suites.h: every unit-test suite of swashgap, registered in main.c's table.
+ */
+#ifndef SWASHGAP_TEST_SUITES_H
+#define SWASHGAP_TEST_SUITES_H
+
+#include <check.h>
+
+Suite *fluid_suite(void);
+Suite *grid_suite(void);
+Suite *reynolds_suite(void);
+
+#endif
