@@ -31,6 +31,8 @@ void film_options_default(struct film_options *o)
     o->max_iter = 100;
     o->max_active_set = 200;
     o->want_unit = 1;
+    o->h_floor_m = 0.1e-6;
+    o->warm_start = 0;
 }
 
 static double *dalloc(size_t n)

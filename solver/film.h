@@ -57,6 +57,13 @@ struct film_options {
     int max_iter;            /* coupled Reynolds/energy/viscosity iterations */
     int max_active_set;      /* cavitation active-set iterations per solve */
     int want_unit;           /* also solve the unit-squeeze responses */
+    double h_floor_m;        /* minimum film height: where the parts would
+                                touch, the film is held at this height and
+                                the overlap is reported as contact (paper
+                                sec. 5: 0.1 um) */
+    int warm_start;          /* start from the film's last temperature,
+                                viscosity and cavitation state instead of
+                                the inflow state */
 };
 
 /* Global mass balance of one solve (m^3/s): what flows in through the
@@ -172,7 +179,8 @@ int film_solve(struct film *f, const struct fluid *fl,
                const struct film_options *o);
 
 /* Default options: Guembel, p_cav 0, isothermal, tol 1e-6, 100 coupled
- * and 200 active-set iterations, unit responses on. */
+ * and 200 active-set iterations, unit responses on, h_floor 0.1 um, no
+ * warm start. */
 void film_options_default(struct film_options *o);
 
 /* Index helpers. */

@@ -1,0 +1,47 @@
+/*
+ * case.h: parsing and validation of a design case (the JSON document of
+ * ../docs/case-format.md) into its canonical form.
+ *
+ * Contract: every field is checked for type, range and physical sense
+ * before anything reaches the solver; unknown keys are errors; each error
+ * names the offending field by its JSON pointer (RFC 6901). A valid case
+ * comes back canonical: every optional field filled with its documented
+ * default, so that a stored case reproduces its result. Thread-safe: no
+ * state outside the arguments.
+ */
+#ifndef SWASHGAP_CASE_H
+#define SWASHGAP_CASE_H
+
+#include <stddef.h>
+
+#define API_OK 0
+#define API_EINVALID (-1) /* the case is not valid: see struct api_errors */
+#define API_ESOLVE (-2)   /* the solver failed: see struct run_error */
+#define API_ESTOPPED (-3) /* stopped through the progress hook */
+#define API_ENOMEM (-4)
+
+#define API_MAX_FIELD_ERRORS 32
+
+struct api_field_error {
+    char pointer[160];        /* "/machine/piston/clearance_m" */
+    char detail[240];         /* "must be > 0 m (got -1e-05)" */
+};
+
+struct api_errors {
+    int syntax;               /* 1: the text is not JSON */
+    size_t offset;            /* syntax: byte offset of the error */
+    int line, column;         /* syntax: 1-based position */
+    char detail[240];         /* syntax: what is wrong there */
+    int n;                    /* field errors, in document order */
+    int truncated;            /* more than API_MAX_FIELD_ERRORS were found */
+    struct api_field_error e[API_MAX_FIELD_ERRORS];
+};
+
+/* Parses and validates the case in json[0..len). On success returns API_OK
+ * and *canonical (malloc'd, NUL-terminated JSON; the caller frees it). On
+ * failure returns API_EINVALID with err filled, or API_ENOMEM; *canonical
+ * is then NULL. */
+int case_validate(const char *json, size_t len, char **canonical,
+                  struct api_errors *err);
+
+#endif

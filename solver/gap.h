@@ -1,0 +1,37 @@
+/*
+ * gap.h: what every gap reports besides its own forces.
+ *
+ * The piston, slipper and block gaps (piston_gap.h, slipper_gap.h,
+ * block_gap.h) each solve one film and fill a struct gap_summary with the
+ * quantities a designer compares between gaps; their own result structs
+ * add the forces, moments and flows particular to each.
+ */
+#ifndef SWASHGAP_GAP_H
+#define SWASHGAP_GAP_H
+
+#include "film.h"
+
+struct gap_summary {
+    double power_loss_W;      /* viscous dissipation in the film (W) */
+    double friction_power_W;  /* shear power of the moving walls */
+    double flow_power_W;      /* pressure work of the flows through the
+                                 boundaries: sum p Q (leakage loss) */
+    double squeeze_power_W;   /* work of the approaching walls, -sum p dh/dt A */
+    double h_min_m, h_max_m;  /* film height, before the contact floor */
+    double contact_depth_m;   /* deepest overlap below h_floor (0: none) */
+    double contact_area_m2;   /* area held at h_floor */
+    double p_max_Pa;
+    double T_max_C, T_mean_C; /* film temperature (inflow value if
+                                 isothermal) */
+    double mu_min_Pa_s, mu_max_Pa_s;
+    struct film_report rep;   /* iterations, balances */
+};
+
+/* Fills the parts of s common to all films from f after a film_solve().
+ * h_geom (n values, may be NULL) is the film height before the floor was
+ * applied; moving_power_W is the gap's own shear power of the moving
+ * walls, computed from its wall velocities. */
+void gap_summarize(const struct film *f, const double *h_geom,
+                   const struct film_options *o, struct gap_summary *s);
+
+#endif
