@@ -42,22 +42,33 @@ endif
 
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/film.c
-API_SRC =
-SERVER_SRC =
+API_SRC = api/problem.c api/json_util.c api/job_json.c api/design_json.c \
+	api/worker_json.c api/result_json.c api/base64.c api/floats.c
+# The service: everything of server/ but main.c goes into an archive, so
+# that the test runner links only the modules its tests use.
+SERVER_SRC = server/clock.c server/log.c server/buf.c server/digest.c \
+	server/store.c server/embed.c server/auth.c
+SERVER_MAIN = server/main.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
-	tests/unit/test_reynolds.c
+	tests/unit/test_reynolds.c tests/unit/tmpdir.c tests/unit/test_store.c
 BENCH_SRC =
+# Files built into the binary (tools/embed.sh): migrations, OpenAPI.
+MIGRATIONS = migrations/0001_init.sql
+EMBED_FILES = $(MIGRATIONS) api/openapi.json
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)
 API_OBJ = $(API_SRC:%.c=$(B)/%.o)
-SERVER_OBJ = $(SERVER_SRC:%.c=$(B)/%.o)
+SERVER_OBJ = $(SERVER_SRC:%.c=$(B)/%.o) $(B)/gen/embed.o
+SERVER_MAIN_OBJ = $(SERVER_MAIN:%.c=$(B)/%.o)
 UNIT_OBJ = $(UNIT_SRC:%.c=$(B)/%.o)
 BENCH_OBJ = $(BENCH_SRC:%.c=$(B)/%.o)
-ALL_OBJ = $(SOLVER_OBJ) $(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ) $(BENCH_OBJ)
+ALL_OBJ = $(SOLVER_OBJ) $(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) \
+	$(UNIT_OBJ) $(BENCH_OBJ)
 
 # api/ and server/ objects see cJSON, libmicrohttpd, SQLite, curl, sodium.
-$(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ): CPPFLAGS += \
-	$(call pc_cflags,$(PKGS_SERVER) check)
+$(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) $(UNIT_OBJ) $(BENCH_OBJ): \
+	CPPFLAGS += $(call pc_cflags,$(PKGS_SERVER) check)
+SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
@@ -71,10 +82,36 @@ $(B)/libswashgap.a: $(SOLVER_OBJ)
 	@echo "  AR      $@"
 	$(Q)rm -f $@ && ar rcs $@ $^
 
-$(B)/test_unit: $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a
+$(B)/libswashgap_server.a: $(SERVER_OBJ)
+	@echo "  AR      $@"
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(B)/libswashgap_api.a: $(API_OBJ)
+	@echo "  AR      $@"
+	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(B)/swashgap: $(SERVER_MAIN_OBJ) $(B)/libswashgap_server.a \
+		$(B)/libswashgap_api.a $(B)/libswashgap.a
 	@echo "  LINK    $@"
-	$(Q)$(CC) $(LDFLAGS) -o $@ $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a \
-		$(call pc_libs,check libcjson) $(SOLVER_LIBS)
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(SERVER_MAIN_OBJ) \
+		$(B)/libswashgap_server.a $(B)/libswashgap_api.a \
+		$(B)/libswashgap.a $(SERVER_LIBS) $(SOLVER_LIBS)
+
+$(B)/test_unit: $(UNIT_OBJ) $(B)/libswashgap_server.a $(B)/libswashgap_api.a \
+		$(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(UNIT_OBJ) $(B)/libswashgap_server.a \
+		$(B)/libswashgap_api.a $(B)/libswashgap.a \
+		$(call pc_libs,check) $(SERVER_LIBS) $(SOLVER_LIBS)
+
+$(B)/gen/embed.c: tools/embed.sh $(EMBED_FILES)
+	@mkdir -p $(@D)
+	@echo "  EMBED   $@"
+	$(Q)sh tools/embed.sh $@ $(EMBED_FILES)
+
+$(B)/gen/embed.o: $(B)/gen/embed.c
+	@echo "  CC      $<"
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-missing-prototypes -c -o $@ $<
 
 $(B)/%.o: %.c
 	@mkdir -p $(@D)

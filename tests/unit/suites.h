@@ -9,5 +9,6 @@
 Suite *fluid_suite(void);
 Suite *grid_suite(void);
 Suite *reynolds_suite(void);
+Suite *store_suite(void);
 
 #endif

@@ -1,0 +1,256 @@
+/*
+ * json_util.c: parsing, field errors, times and member adders shared by
+ * the service's JSON encoders and decoders (see json_util.h).
+ *
+ * Invariant: every adder is a no-op once *oom is set, so an encoder's
+ * result is either complete or NULL, never a document with a member
+ * silently missing.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "json_util.h"
+
+static void syntax_error(const char *text, size_t len, size_t off,
+                         const char *what, struct api_errors *err)
+{
+    size_t k;
+    int line = 1, col = 1;
+
+    if (!err)
+        return;
+    if (off > len)
+        off = len;
+    for (k = 0; k < off; k++) {
+        if (text[k] == '\n') {
+            line++;
+            col = 1;
+        } else {
+            col++;
+        }
+    }
+    err->syntax = 1;
+    err->offset = off;
+    err->line = line;
+    err->column = col;
+    snprintf(err->detail, sizeof(err->detail), "%s at line %d, column %d", what,
+             line, col);
+}
+
+cJSON *json_util_parse(const char *text, size_t len, struct api_errors *err)
+{
+    const char *end = NULL;
+    cJSON *root;
+    size_t k;
+
+    if (err)
+        memset(err, 0, sizeof(*err));
+    if (len == 0) {
+        syntax_error(text, len, 0, "empty body, expected a JSON value", err);
+        return NULL;
+    }
+    root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!root) {
+        size_t off = end ? (size_t)(end - text) : 0;
+
+        syntax_error(text, len, off, "invalid JSON", err);
+        return NULL;
+    }
+    for (k = (size_t)(end - text); k < len; k++) {
+        if (!strchr(" \t\r\n", text[k])) {
+            cJSON_Delete(root);
+            syntax_error(text, len, k, "unexpected text after the JSON value",
+                         err);
+            return NULL;
+        }
+    }
+    return root;
+}
+
+void json_util_error(struct api_errors *err, const char *pointer,
+                     const char *fmt, ...)
+{
+    va_list ap;
+    struct api_field_error *e;
+
+    if (!err)
+        return;
+    if (err->n >= API_MAX_FIELD_ERRORS) {
+        err->truncated = 1;
+        return;
+    }
+    e = &err->e[err->n++];
+    snprintf(e->pointer, sizeof(e->pointer), "%s", pointer);
+    va_start(ap, fmt);
+    vsnprintf(e->detail, sizeof(e->detail), fmt, ap);
+    va_end(ap);
+}
+
+void json_util_time(char *buf, size_t size, int64_t ms)
+{
+    time_t sec = (time_t)(ms / 1000);
+    struct tm tm;
+    size_t n;
+
+    if (!gmtime_r(&sec, &tm)) {
+        snprintf(buf, size, "1970-01-01T00:00:00.000Z");
+        return;
+    }
+    n = strftime(buf, size, "%Y-%m-%dT%H:%M:%S", &tm);
+    snprintf(buf + n, size - n, ".%03dZ", (int)(ms % 1000));
+}
+
+static cJSON *add(cJSON *o, const char *k, cJSON *v, int *oom)
+{
+    if (*oom || !v || !cJSON_AddItemToObject(o, k, v)) {
+        cJSON_Delete(v);
+        *oom = 1;
+        return NULL;
+    }
+    return v;
+}
+
+cJSON *json_util_add_str(cJSON *o, const char *k, const char *v, int *oom)
+{
+    return *oom ? NULL : add(o, k, cJSON_CreateString(v ? v : ""), oom);
+}
+
+cJSON *json_util_add_str_or_null(cJSON *o, const char *k, const char *v,
+                                 int *oom)
+{
+    if (*oom)
+        return NULL;
+    return add(o, k, v && *v ? cJSON_CreateString(v) : cJSON_CreateNull(), oom);
+}
+
+cJSON *json_util_add_num(cJSON *o, const char *k, double v, int *oom)
+{
+    return *oom ? NULL : add(o, k, cJSON_CreateNumber(v), oom);
+}
+
+cJSON *json_util_add_bool(cJSON *o, const char *k, int v, int *oom)
+{
+    return *oom ? NULL : add(o, k, cJSON_CreateBool(v != 0), oom);
+}
+
+cJSON *json_util_add_time_or_null(cJSON *o, const char *k, int64_t ms, int *oom)
+{
+    char buf[40];
+
+    if (*oom)
+        return NULL;
+    if (ms <= 0)
+        return add(o, k, cJSON_CreateNull(), oom);
+    json_util_time(buf, sizeof(buf), ms);
+    return add(o, k, cJSON_CreateString(buf), oom);
+}
+
+cJSON *json_util_add_obj(cJSON *o, const char *k, int *oom)
+{
+    return *oom ? NULL : add(o, k, cJSON_CreateObject(), oom);
+}
+
+cJSON *json_util_add_arr(cJSON *o, const char *k, int *oom)
+{
+    return *oom ? NULL : add(o, k, cJSON_CreateArray(), oom);
+}
+
+cJSON *json_util_add_raw(cJSON *o, const char *k, const char *json, int *oom)
+{
+    return *oom ? NULL : add(o, k, cJSON_CreateRaw(json), oom);
+}
+
+char *json_util_finish(cJSON *item, int oom)
+{
+    char *text = NULL;
+
+    if (item && !oom)
+        text = cJSON_PrintUnformatted(item);
+    cJSON_Delete(item);
+    return text;
+}
+
+char *json_util_encode_list(const char *key, const void *items, size_t n,
+                            size_t stride,
+                            void (*enc)(cJSON *o, const void *item, int *oom),
+                            const char *next)
+{
+    cJSON *root = cJSON_CreateObject();
+    int oom = root == NULL;
+    cJSON *arr = json_util_add_arr(root, key, &oom);
+    size_t k;
+
+    for (k = 0; k < n && !oom; k++) {
+        cJSON *o = cJSON_CreateObject();
+
+        if (!o || !cJSON_AddItemToArray(arr, o)) {
+            cJSON_Delete(o);
+            oom = 1;
+            break;
+        }
+        enc(o, (const char *)items + k * stride, &oom);
+    }
+    json_util_add_str_or_null(root, "next_page_token", next, &oom);
+    return json_util_finish(root, oom);
+}
+
+int json_util_get_str(const cJSON *o, const char *k, char *buf, size_t size,
+                      const char *pointer, struct api_errors *err)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    size_t n;
+
+    if (!v)
+        return 0;
+    if (!cJSON_IsString(v)) {
+        json_util_error(err, pointer, "must be a string");
+        return -1;
+    }
+    n = strlen(v->valuestring);
+    if (n >= size) {
+        json_util_error(err, pointer, "must be at most %zu characters",
+                        size - 1);
+        return -1;
+    }
+    memcpy(buf, v->valuestring, n + 1);
+    return 1;
+}
+
+/* Appends the RFC 6901 escape of key ('~' as "~0", '/' as "~1"). */
+static void pointer_join(char *buf, size_t size, const char *prefix,
+                         const char *key)
+{
+    size_t n = (size_t)snprintf(buf, size, "%s/", prefix);
+
+    for (; *key && n + 3 < size; key++) {
+        if (*key == '~' || *key == '/') {
+            buf[n++] = '~';
+            buf[n++] = *key == '~' ? '0' : '1';
+        } else {
+            buf[n++] = *key;
+        }
+    }
+    buf[n < size ? n : size - 1] = '\0';
+}
+
+void json_util_only_keys(const cJSON *o, const char *const *names,
+                         const char *prefix, struct api_errors *err)
+{
+    const cJSON *m;
+    char ptr[160];
+
+    cJSON_ArrayForEach(m, o)
+    {
+        const char *const *n;
+
+        for (n = names; *n; n++)
+            if (m->string && !strcmp(m->string, *n))
+                break;
+        if (*n)
+            continue;
+        pointer_join(ptr, sizeof(ptr), prefix, m->string ? m->string : "");
+        json_util_error(err, ptr, "unknown key");
+    }
+}

@@ -1,0 +1,265 @@
+/*
+ * store.h: the service's SQLite database: designs with immutable
+ * revisions, jobs with their leases, results with their series and fields,
+ * and bearer tokens. store.c is the only file that sees SQLite.
+ *
+ * Invariants:
+ * - WAL mode, synchronous=NORMAL, foreign_keys=ON, busy_timeout. A commit
+ *   survives the death of the process (kill -9) at once; after a power
+ *   loss the last commits may be lost unless the store was opened with
+ *   sync_full.
+ * - Every write is one BEGIN IMMEDIATE transaction on the one writer
+ *   connection, serialised by a mutex, so writers of this process never
+ *   meet SQLITE_BUSY; reads run on a pool of reader connections and see
+ *   the last commit.
+ * - Migrations (version N = file NNNN_*.sql) run at open, each in its own
+ *   transaction that also sets PRAGMA user_version; a database newer than
+ *   the migrations known is refused.
+ * - Arrays are stored as little-endian float32 BLOBs with their shape.
+ *
+ * Thread safety: every function may be called from any thread, except
+ * store_open() and store_close(), which must not race other calls.
+ * Functions return STORE_OK or a negative STORE_E* code; the text of the
+ * last failure is store_errmsg().
+ */
+#ifndef SWASHGAP_STORE_H
+#define SWASHGAP_STORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "api/design_json.h"
+#include "api/job_json.h"
+#include "api/run.h"
+#include "api/worker_json.h"
+
+#define STORE_ERRORS(X)                                                        \
+    X(STORE_OK, 0, "ok")                                                       \
+    X(STORE_ENOTFOUND, -1, "not found")                                        \
+    X(STORE_ECONFLICT, -2, "conflicts with the current state")                 \
+    X(STORE_EMISMATCH, -3, "idempotency key reused with another body")         \
+    X(STORE_ECONSTRAINT, -4, "constraint violated")                            \
+    X(STORE_EBUSY, -5, "database busy")                                        \
+    X(STORE_ENOMEM, -6, "out of memory")                                       \
+    X(STORE_EIO, -7, "database error")                                         \
+    X(STORE_ESCHEMA, -8, "schema migration failed")
+
+enum store_err {
+#define STORE_ERR_ENUM(name, code, text) name = code,
+    STORE_ERRORS(STORE_ERR_ENUM)
+#undef STORE_ERR_ENUM
+};
+
+#define STORE_HASH_SIZE 32
+
+struct store;
+
+struct store_migration {
+    int version;      /* 1, 2, ...: NNNN of the file name */
+    const char *name; /* "0001_init.sql", for messages */
+    const char *sql;  /* NUL-terminated */
+};
+
+struct store_options {
+    int readers;           /* reader connections; 0: 4 */
+    int busy_timeout_ms;   /* 0: 5000 */
+    int sync_full;         /* 1: synchronous=FULL */
+    int manual_checkpoint; /* 1: no auto-checkpoint on commit; the
+                              owner calls store_checkpoint() */
+    const struct store_migration *migrations; /* in version order */
+    size_t n_migrations;
+};
+
+/* Opens (creating if needed) the database at path and migrates it. On
+ * failure returns a STORE_E* code with the reason in msg (msz bytes) and
+ * *out NULL. */
+int store_open(const char *path, const struct store_options *o,
+               struct store **out, char *msg, size_t msz);
+
+/* Closes every connection (checkpointing the WAL); accepts NULL. */
+void store_close(struct store *s);
+
+/* The text of the last failure of any thread, copied into buf. */
+void store_errmsg(struct store *s, char *buf, size_t size);
+
+/* The short text of a code; never NULL. */
+const char *store_strerror(int code);
+
+/* PRAGMA user_version. */
+int store_schema_version(struct store *s, int *version);
+
+/* A passive WAL checkpoint (never blocks writers). */
+int store_checkpoint(struct store *s);
+
+/* PRAGMA integrity_check: STORE_OK with "ok" in msg, STORE_EIO with the
+ * first problem in msg. */
+int store_integrity_check(struct store *s, char *msg, size_t msz);
+
+/* ---- jobs ---- */
+
+struct store_job_new {
+    const char *id;        /* fresh, unique */
+    const char *case_json; /* canonical */
+    const char *name, *analysis;
+    const char *design_id; /* NULL: inline machine */
+    int design_revision;
+    const char *owner;              /* who submitted: token id or "anonymous" */
+    const char *idem_key;           /* NULL: no Idempotency-Key */
+    const unsigned char *body_hash; /* STORE_HASH_SIZE bytes, with idem_key */
+    int max_attempts;
+    int64_t now_ms;
+};
+
+/* Inserts a queued job, or, if (owner, idem_key) was used before with the
+ * same body hash, returns that job with *replayed 1. Returns STORE_OK (out
+ * filled), STORE_EMISMATCH (key reused with another body) or an error. */
+int store_job_insert(struct store *s, const struct store_job_new *n,
+                     struct job_record *out, int *replayed);
+
+/* Reads job id; *case_json (if case_json is not NULL) gets its canonical
+ * case, malloc'd. STORE_ENOTFOUND if there is no such job. */
+int store_job_get(struct store *s, const char *id, struct job_record *out,
+                  char **case_json);
+
+struct store_job_filter {
+    unsigned state_mask;   /* bit (1 << state); 0: every state */
+    const char *design_id; /* NULL: any */
+    int64_t before_seq;    /* 0: from the newest */
+    int limit;             /* 1..1000 */
+};
+
+/* Up to f->limit jobs, newest first, into out (room for f->limit); *n
+ * gets the count. */
+int store_job_list(struct store *s, const struct store_job_filter *f,
+                   struct job_record *out, int *n);
+
+/* Counts jobs by state. */
+int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES]);
+
+/* Leases the oldest queued job to worker until now + lease_ms under the
+ * secret lease (its attempt is counted). STORE_ENOTFOUND if none is
+ * queued. *case_json gets the case, malloc'd. */
+int store_job_claim(struct store *s, const char *worker, const char *lease,
+                    int64_t lease_ms, int64_t now_ms, struct job_record *out,
+                    char **case_json);
+
+/* Extends the lease of job id to now + lease_ms and records progress p
+ * (the version changes only when p does). STORE_ENOTFOUND: no such job;
+ * STORE_ECONFLICT: lease is not the job's current lease. out gets the job
+ * (its state tells a cancel). */
+int store_job_heartbeat(struct store *s, const char *id, const char *lease,
+                        const struct job_progress *p, int64_t lease_ms,
+                        int64_t now_ms, struct job_record *out);
+
+/* Ends the attempt holding lease with the worker's outcome r: succeeded
+ * (result, series and fields stored with the state change, in one
+ * transaction), failed (with r's error), cancelled, or released (back to
+ * the queue, the attempt not counted; cancelled if a cancel was pending).
+ * STORE_ENOTFOUND, STORE_ECONFLICT (lease lost) or STORE_ECONSTRAINT (the
+ * result's arrays repeat a name). out gets the job after the change. */
+int store_job_finish(struct store *s, const char *id,
+                     const struct worker_result *r, int64_t now_ms,
+                     struct job_record *out);
+
+/* Cancels job id: a queued job becomes cancelled, a running one
+ * cancelling (its worker learns it from its next heartbeat); a cancelling
+ * one is left as it is. STORE_ECONFLICT if the job has finished. */
+int store_job_cancel(struct store *s, const char *id, int64_t now_ms,
+                     struct job_record *out);
+
+/* Called for every job whose lease store_job_expire() took away. */
+typedef void (*store_job_fn)(void *ctx, const struct job_record *j);
+
+/* Takes the lease from every running or cancelling job whose lease ran
+ * out before now_ms, or, if worker_glob is not NULL, whose worker matches
+ * it (GLOB pattern): cancelling jobs become cancelled, others go back to
+ * the queue, or fail with the code "lease_expired" and a message naming
+ * reason once max_attempts are used. fn (may be NULL) sees each job
+ * after its change; *n (may be NULL) gets their number. */
+int store_job_expire(struct store *s, int64_t now_ms, const char *worker_glob,
+                     const char *reason, store_job_fn fn, void *ctx, int *n);
+
+/* Extends to at least until_ms the leases of running jobs whose worker
+ * does not match local_glob: a daemon that restarts gives remote workers
+ * time to reach it again before their leases are judged. */
+int store_job_lease_grace(struct store *s, const char *local_glob,
+                          int64_t until_ms);
+
+/* ---- results ---- */
+
+/* The summary of job id (malloc'd JSON). STORE_ENOTFOUND if none. */
+int store_result_get(struct store *s, const char *id, char **summary_json);
+
+/* The series of job id whose names are in names (n_names of them; all if
+ * names is NULL), in stored order, with data unless meta_only. *out is
+ * malloc'd (free with worker_json_arrays_free()); names not stored are
+ * skipped, so the caller compares counts. */
+int store_series_get(struct store *s, const char *id, const char *const *names,
+                     size_t n_names, int meta_only, struct run_array **out,
+                     size_t *n);
+
+/* The descriptions (data NULL) of the fields of job id. */
+int store_fields_list(struct store *s, const char *id, struct run_array **out,
+                      size_t *n);
+
+/* The field (gap, quantity) of job id nearest to angle_deg (the first
+ * stored angle if angle_deg is NAN). STORE_ENOTFOUND if there is none.
+ * out->data is malloc'd. */
+int store_field_get(struct store *s, const char *id, const char *gap,
+                    const char *quantity, double angle_deg,
+                    struct run_array *out);
+
+/* ---- designs ---- */
+
+/* Creates design id at revision 1. */
+int store_design_create(struct store *s, const char *id,
+                        const struct design_input *in, int64_t now_ms,
+                        struct design_record *out);
+
+/* Reads revision (0: the latest) of design id; *machine_json (if not
+ * NULL) gets its machine, malloc'd. STORE_ENOTFOUND if the design does
+ * not exist, was deleted, or has no such revision. */
+int store_design_get(struct store *s, const char *id, int revision,
+                     struct design_record *out, char **machine_json);
+
+/* Adds revision expected + 1 (expected 0: whatever the latest is).
+ * STORE_ECONFLICT if the latest revision is not expected. */
+int store_design_update(struct store *s, const char *id, int expected,
+                        const struct design_input *in, int64_t now_ms,
+                        struct design_record *out);
+
+/* Deletes design id (its revisions stay, for the jobs that name them).
+ * expected 0, or STORE_ECONFLICT unless it is the latest revision. */
+int store_design_delete(struct store *s, const char *id, int expected,
+                        int64_t now_ms);
+
+/* Up to limit designs (latest revisions), newest first, seq < before_seq
+ * (0: from the newest). */
+int store_design_list(struct store *s, int64_t before_seq, int limit,
+                      struct design_record *out, int *n);
+
+/* ---- tokens ---- */
+
+struct store_token {
+    char id[32];
+    char role[16];
+    char name[64];
+    unsigned char hash[STORE_HASH_SIZE];
+    int64_t created_ms, revoked_ms; /* revoked_ms 0: valid */
+};
+
+int store_token_insert(struct store *s, const struct store_token *t);
+/* STORE_ENOTFOUND if there is no token id. */
+int store_token_get(struct store *s, const char *id, struct store_token *t);
+/* Up to cap tokens (hash zeroed), oldest first. */
+int store_token_list(struct store *s, struct store_token *out, int cap, int *n);
+int store_token_revoke(struct store *s, const char *id, int64_t now_ms);
+
+/* ---- fault injection (tests only) ---- */
+
+/* Makes SQLite's nth allocation from now, and every one after it, fail
+ * (n <= 0: stop failing). Reinitialises SQLite, so call it while no store
+ * is open. Returns STORE_OK or STORE_EIO. */
+int store_fault_inject(long n);
+
+#endif
