@@ -47,7 +47,11 @@ API_SRC = api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 # The service: everything of server/ but main.c goes into an archive, so
 # that the test runner links only the modules its tests use.
 SERVER_SRC = server/clock.c server/log.c server/buf.c server/digest.c \
-	server/store.c server/embed.c server/auth.c
+	server/store.c server/embed.c server/auth.c server/waitlist.c \
+	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
+	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
+	server/sse.c server/client.c server/worker.c server/executor.c \
+	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 SERVER_MAIN = server/main.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/tmpdir.c tests/unit/test_store.c

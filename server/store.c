@@ -116,7 +116,8 @@
       "WHERE id = ?1 AND state IN ('queued', 'running') RETURNING " JOB_COLS)  \
     X(S_JOB_EXPIRE,                                                            \
       "UPDATE jobs SET " EXPIRE_SET " WHERE state IN ('running', "             \
-      "'cancelling') AND (lease_until_ms < ?4 OR worker GLOB ?2) "             \
+      "'cancelling') AND lease_until_ms IS NOT NULL AND "                      \
+      "(lease_until_ms < ?4 OR worker GLOB ?2) "                               \
       "RETURNING " JOB_COLS)                                                   \
     X(S_JOB_GRACE,                                                             \
       "UPDATE jobs SET lease_until_ms = max(lease_until_ms, ?2) "              \

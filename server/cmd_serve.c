@@ -1,0 +1,392 @@
+/*
+ * cmd_serve.c: `swashgap serve`, the daemon.
+ *
+ * Start-up: open and migrate the store, end the leases of the local
+ * workers of an earlier daemon (they died with it), listen, start the
+ * local workers, write the ready file. The main thread then supervises:
+ * it waits for signals (SIGCHLD, SIGTERM, SIGINT; blocked in every
+ * thread, so only it takes them) and every tick ends expired leases,
+ * wakes parked connections whose wait is over, restarts dead workers and
+ * checkpoints the WAL off the request path.
+ *
+ * Shutdown on SIGTERM or SIGINT, in this order: stop taking jobs (503)
+ * and end event streams and claims; ask the local workers to hand their
+ * jobs back and wait for them (the HTTP server still runs, since that is
+ * how they hand back); stop accepting connections and let open requests
+ * finish; stop the server; close the database (which checkpoints it).
+ */
+#include <errno.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "args.h"
+#include "auth.h"
+#include "clock.h"
+#include "commands.h"
+#include "digest.h"
+#include "embed.h"
+#include "executor.h"
+#include "http.h"
+#include "log.h"
+#include "metrics.h"
+#include "queue.h"
+#include "service.h"
+#include "store.h"
+#include "waitlist.h"
+
+#define TICK_MS            100
+#define CHECKPOINT_EVERY_S 1.0
+#define MAX_MIGRATIONS     64
+
+struct serve_config {
+    const char *listen, *db, *auth, *ready_file, *log_level, *sync;
+    int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
+    int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
+    int grace_s, no_request_log;
+};
+
+/* Everything the daemon holds, so that one function tears it down. */
+struct daemon {
+    struct service svc;
+    struct http *http;
+    struct executor *exec;
+    const char **labels;
+    char *label_text;
+};
+
+static int parse_config(int argc, char **argv, struct serve_config *c)
+{
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    char *pos[1];
+    int npos;
+    const struct args_opt opts[] = {
+        {"listen", ARGS_STR, &c->listen, 0, 0,
+         "address to listen on (127.0.0.1)"},
+        {"port", ARGS_INT, &c->port, 0, 65535, "port (8080; 0: any free)"},
+        {"db", ARGS_STR, &c->db, 0, 0, "database file (./swashgap.db)"},
+        {"workers", ARGS_INT, &c->workers, 0, 256,
+         "local worker processes (one per core)"},
+        {"auth", ARGS_STR, &c->auth, 0, 0,
+         "on, off, or auto: on unless listening on loopback (auto)"},
+        {"lease-s", ARGS_INT, &c->lease_s, 1, 86400,
+         "how long a worker's lease lasts without a heartbeat (30)"},
+        {"heartbeat-ms", ARGS_INT, &c->heartbeat_ms, 50, 600000,
+         "how often workers heartbeat (300)"},
+        {"max-attempts", ARGS_INT, &c->max_attempts, 1, 100,
+         "claims before a job whose leases ran out fails (3)"},
+        {"threads", ARGS_INT, &c->threads, 0, 256,
+         "HTTP threads (one per core)"},
+        {"max-connections", ARGS_INT, &c->max_connections, 1, 100000,
+         "open connections at most (1024)"},
+        {"max-per-ip", ARGS_INT, &c->max_per_ip, 0, 100000,
+         "open connections per client address (512; 0: no limit)"},
+        {"timeout-s", ARGS_INT, &c->timeout_s, 1, 3600,
+         "idle connections are closed after this (60)"},
+        {"sse-keepalive-ms", ARGS_INT, &c->sse_keepalive_ms, 100, 600000,
+         "comment on an idle event stream this often (15000)"},
+        {"shutdown-grace-s", ARGS_INT, &c->grace_s, 0, 3600,
+         "how long workers get to hand jobs back on shutdown (10)"},
+        {"sync", ARGS_STR, &c->sync, 0, 0,
+         "normal (survives crashes) or full (also power loss) (normal)"},
+        {"ready-file", ARGS_STR, &c->ready_file, 0, 0,
+         "write the server's URL here once it listens"},
+        {"log-level", ARGS_STR, &c->log_level, 0, 0,
+         "debug, info, warn or error (info)"},
+        {"no-request-log", ARGS_FLAG, &c->no_request_log, 0, 0,
+         "no log line per request"},
+        {NULL, ARGS_STR, NULL, 0, 0, NULL},
+    };
+
+    memset(c, 0, sizeof(*c));
+    c->listen = "127.0.0.1";
+    c->port = 8080;
+    c->db = "./swashgap.db";
+    c->workers = cores > 0 ? (int)cores : 1;
+    c->auth = "auto";
+    c->lease_s = 30;
+    c->heartbeat_ms = 300;
+    c->max_attempts = 3;
+    c->max_connections = 1024;
+    c->max_per_ip = 512;
+    c->timeout_s = 60;
+    c->sse_keepalive_ms = 15000;
+    c->grace_s = 10;
+    c->sync = "normal";
+    c->log_level = "info";
+    return args_parse(argc, argv, opts, "serve [OPTIONS]", pos, 0, &npos);
+}
+
+static int parse_level(const char *s, enum log_level *l)
+{
+    static const char *const names[] = {"debug", "info", "warn", "error"};
+    int k;
+
+    for (k = 0; k < 4; k++) {
+        if (!strcmp(s, names[k])) {
+            *l = (enum log_level)k;
+            return 0;
+        }
+    }
+    return -1;
+}
+
+static int is_loopback(const char *host)
+{
+    return !strncmp(host, "127.", 4) || !strcmp(host, "::1");
+}
+
+/* Writes the URL into path through a temporary file and rename, so a
+ * reader never sees half of it. */
+static int write_ready_file(const char *path, const char *url)
+{
+    char tmp[1024];
+    FILE *f;
+    int ok;
+
+    snprintf(tmp, sizeof(tmp), "%s.tmp", path);
+    f = fopen(tmp, "w");
+    if (!f)
+        return -1;
+    ok = fprintf(f, "%s\n", url) > 0;
+    ok &= fclose(f) == 0;
+    return ok && rename(tmp, path) == 0 ? 0 : -1;
+}
+
+/* "GET /v1/jobs/{id}" for every route, for the metrics. */
+static int make_labels(struct daemon *d)
+{
+    size_t n, k, off = 0, size;
+    const struct http_route *r = http_routes(&n);
+
+    d->labels = calloc(n, sizeof(*d->labels));
+    size = n * 80;
+    d->label_text = malloc(size);
+    if (!d->labels || !d->label_text)
+        return -1;
+    for (k = 0; k < n; k++) {
+        d->labels[k] = d->label_text + off;
+        off += (size_t)snprintf(d->label_text + off, size - off, "%s %s",
+                                r[k].method, r[k].path) +
+               1;
+    }
+    return metrics_create((int)n, d->labels, &d->svc.metrics);
+}
+
+static int open_store(const struct serve_config *c, struct store **s)
+{
+    struct store_migration migs[MAX_MIGRATIONS];
+    struct store_options so = {0};
+    char msg[512];
+    int n = embed_migrations(migs, MAX_MIGRATIONS), rc;
+
+    if (n < 1 || n > MAX_MIGRATIONS) {
+        log_msg(LOG_ERROR, "startup_failed", "bad embedded migrations");
+        return -1;
+    }
+    so.migrations = migs;
+    so.n_migrations = (size_t)n;
+    so.readers = 6;
+    so.sync_full = !strcmp(c->sync, "full");
+    so.manual_checkpoint = 1;
+    rc = store_open(c->db, &so, s, msg, sizeof(msg));
+    if (rc != STORE_OK) {
+        log_kv(LOG_ERROR, "startup_failed", "db", c->db, "error",
+               store_strerror(rc), "detail", msg, NULL);
+        return -1;
+    }
+    return 0;
+}
+
+static int start(struct daemon *d, const struct serve_config *c, int auth_on,
+                 char *url, size_t usz)
+{
+    struct queue_options qo = {c->lease_s * 1000, c->heartbeat_ms,
+                               c->max_attempts};
+    struct http_options ho = {0};
+    struct executor_local_options eo = {0};
+    char msg[256], wurl[128];
+    const char *wh;
+    int v6 = strchr(c->listen, ':') != NULL;
+
+    if (open_store(c, &d->svc.store) != 0)
+        return -1;
+    if (auth_create(d->svc.store, auth_on, &d->svc.auth) != 0 ||
+        make_labels(d) != 0 || waitlist_create(&d->svc.claims) != 0 ||
+        waitlist_create(&d->svc.events) != 0 ||
+        queue_create(d->svc.store, d->svc.metrics, d->svc.claims, d->svc.events,
+                     &qo, &d->svc.queue) != 0) {
+        log_msg(LOG_ERROR, "startup_failed", "out of memory");
+        return -1;
+    }
+    d->svc.sse_keepalive_ms = c->sse_keepalive_ms;
+    if (queue_recover(d->svc.queue, "local-*") != 0)
+        log_msg(LOG_WARN, "recover_failed", "leases of old local workers");
+    ho.host = c->listen;
+    ho.port = c->port;
+    ho.threads = c->threads;
+    ho.max_connections = c->max_connections;
+    ho.max_per_ip = c->max_per_ip;
+    ho.timeout_s = c->timeout_s;
+    ho.conn_memory = 64 * 1024;
+    ho.log_requests = !c->no_request_log;
+    if (http_start(&d->svc, &ho, &d->http, msg, sizeof(msg)) != 0) {
+        log_kv(LOG_ERROR, "startup_failed", "error", msg, NULL);
+        return -1;
+    }
+    snprintf(url, usz, v6 ? "http://[%s]:%d" : "http://%s:%d", c->listen,
+             http_port(d->http));
+    /* workers reach a wildcard address through loopback */
+    wh = !strcmp(c->listen, "0.0.0.0") ? "127.0.0.1"
+         : !strcmp(c->listen, "::")    ? "::1"
+                                       : c->listen;
+    snprintf(wurl, sizeof(wurl), v6 ? "http://[%s]:%d" : "http://%s:%d", wh,
+             http_port(d->http));
+    eo.workers = c->workers;
+    eo.exe = "/proc/self/exe";
+    eo.server_url = wurl;
+    eo.token = auth_local_token(d->svc.auth);
+    eo.log_level = c->log_level;
+    d->exec = executor_local_create(&eo, d->svc.queue, d->svc.metrics);
+    if (!d->exec || d->exec->ops->start(d->exec) != 0) {
+        log_msg(LOG_ERROR, "startup_failed", "cannot start the workers");
+        return -1;
+    }
+    return 0;
+}
+
+/* Waits for a signal or the next tick; returns the signal or 0. */
+static int wait_signal(const sigset_t *set, int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    siginfo_t info;
+    int sig = sigtimedwait(set, &info, &ts);
+
+    return sig > 0 ? sig : 0;
+}
+
+static void supervise(struct daemon *d, const sigset_t *set)
+{
+    double next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
+    int sig;
+
+    for (;;) {
+        sig = wait_signal(set, TICK_MS);
+        if (sig == SIGTERM || sig == SIGINT) {
+            log_kv(LOG_INFO, "shutdown", "signal",
+                   sig == SIGTERM ? "SIGTERM" : "SIGINT", NULL);
+            return;
+        }
+        d->exec->ops->poll(d->exec);
+        queue_tick(d->svc.queue);
+        if (clock_mono_s() >= next_checkpoint) {
+            if (store_checkpoint(d->svc.store) != STORE_OK)
+                log_msg(LOG_WARN, "checkpoint_failed", "WAL checkpoint");
+            next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
+        }
+    }
+}
+
+static void drain(struct daemon *d, const struct serve_config *c)
+{
+    double until;
+    struct timespec pause = {0, 20 * 1000000L};
+
+    if (!d->svc.queue)
+        return; /* start-up failed before anything ran */
+    atomic_store(&d->svc.draining, 1);
+    waitlist_wake_all(d->svc.claims);
+    waitlist_wake_all(d->svc.events);
+    if (d->exec)
+        d->exec->ops->stop(d->exec, c->grace_s);
+    queue_worker_gone(d->svc.queue, "local-*"); /* any left unreleased */
+    if (!d->http)
+        return;
+    http_quiesce(d->http);
+    until = clock_mono_s() + 5.0;
+    while (http_connections(d->http) > 0 && clock_mono_s() < until) {
+        waitlist_wake_all(d->svc.claims);
+        waitlist_wake_all(d->svc.events);
+        nanosleep(&pause, NULL);
+    }
+    waitlist_wake_all(d->svc.claims);
+    waitlist_wake_all(d->svc.events);
+}
+
+static void teardown(struct daemon *d)
+{
+    http_stop(d->http);
+    if (d->exec)
+        d->exec->ops->destroy(d->exec);
+    queue_destroy(d->svc.queue);
+    waitlist_destroy(d->svc.claims);
+    waitlist_destroy(d->svc.events);
+    metrics_destroy(d->svc.metrics);
+    auth_destroy(d->svc.auth);
+    store_close(d->svc.store);
+    free(d->labels);
+    free(d->label_text);
+}
+
+int cmd_serve(int argc, char **argv)
+{
+    struct serve_config c;
+    struct daemon d;
+    enum log_level level;
+    sigset_t set;
+    char url[160];
+    int rc, auth_on;
+
+    rc = parse_config(argc, argv, &c);
+    if (rc)
+        return rc == 1 ? 0 : EXIT_USAGE;
+    if (parse_level(c.log_level, &level) != 0 ||
+        (strcmp(c.sync, "normal") && strcmp(c.sync, "full")) ||
+        (strcmp(c.auth, "on") && strcmp(c.auth, "off") &&
+         strcmp(c.auth, "auto"))) {
+        fprintf(stderr, "swashgap serve: bad --log-level, --sync or --auth\n");
+        return EXIT_USAGE;
+    }
+    auth_on = !strcmp(c.auth, "on") ||
+              (!strcmp(c.auth, "auto") && !is_loopback(c.listen));
+    if (!auth_on && !is_loopback(c.listen)) {
+        fprintf(stderr,
+                "swashgap serve: a non-loopback address (%s) needs "
+                "--auth on\n",
+                c.listen);
+        return EXIT_USAGE;
+    }
+    log_setup(level, "serve");
+    if (digest_init() != 0) {
+        log_msg(LOG_ERROR, "startup_failed", "libsodium cannot start");
+        return 1;
+    }
+    /* before any thread exists, so that every thread inherits the mask */
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGCHLD);
+    signal(SIGPIPE, SIG_IGN);
+    if (pthread_sigmask(SIG_BLOCK, &set, NULL) != 0)
+        return 1;
+    memset(&d, 0, sizeof(d));
+    rc = start(&d, &c, auth_on, url, sizeof(url));
+    if (rc == 0 && c.ready_file && write_ready_file(c.ready_file, url) != 0) {
+        log_kv(LOG_ERROR, "startup_failed", "ready_file", c.ready_file, "error",
+               strerror(errno), NULL);
+        rc = -1;
+    }
+    if (rc == 0) {
+        log_kv(LOG_INFO, "listening", "url", url, "db", c.db, "auth",
+               auth_on ? "on" : "off", NULL);
+        supervise(&d, &set);
+    }
+    drain(&d, &c);
+    teardown(&d);
+    log_kv(LOG_INFO, "stopped", NULL);
+    return rc == 0 ? 0 : 1;
+}

@@ -1,0 +1,775 @@
+/*
+ * http.c: the HTTP daemon: the route table, the request life cycle and
+ * the response helpers (see http.h).
+ *
+ * A request's life: libmicrohttpd calls on_request() once with the
+ * headers (the route is matched, rights, media type and declared length
+ * checked, and an early error answered at once), once per piece of body
+ * (appended to a buffer capped at the route's limit) and once at the end,
+ * when the handler runs. A parked handler runs again on every wake. When
+ * the request ends, on_completed() counts it, logs it and frees it.
+ * Invariant: a request has queued at most one response; r->status is its
+ * status.
+ */
+#include <arpa/inet.h>
+#include <microhttpd.h>
+#include <netinet/in.h>
+#include <stdarg.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "buf.h"
+#include "clock.h"
+#include "http.h"
+#include "log.h"
+#include "metrics.h"
+#include "routes.h"
+#include "service.h"
+#include "store.h"
+
+#define KIB             ((size_t)1024)
+#define MIB             (1024 * KIB)
+#define HTTP_MAX_PARAMS 4
+#define HTTP_PARAM_SIZE 64
+#define DISCARD_SLACK                                                          \
+    MIB /* body bytes swallowed past the limit before                          \
+           the connection is cut */
+
+static const struct http_route routes[] = {
+    {"POST", "/v1/jobs", routes_jobs_submit, MIB, AUTH_SUBMIT},
+    {"GET", "/v1/jobs", routes_jobs_list, 0, AUTH_READ},
+    {"GET", "/v1/jobs/{id}", routes_jobs_get, 0, AUTH_READ},
+    {"GET", "/v1/jobs/{id}/events", sse_events, 0, AUTH_READ},
+    {"POST", "/v1/jobs/{id}:cancel", routes_jobs_cancel, KIB, AUTH_SUBMIT},
+    {"GET", "/v1/jobs/{id}/result", routes_jobs_result, 0, AUTH_READ},
+    {"GET", "/v1/jobs/{id}/series", routes_jobs_series, 0, AUTH_READ},
+    {"GET", "/v1/jobs/{id}/fields", routes_jobs_fields, 0, AUTH_READ},
+    {"GET", "/v1/jobs/{id}/fields/{gap}/{quantity}", routes_jobs_field, 0,
+     AUTH_READ},
+    {"POST", "/v1/designs", routes_designs_create, 256 * KIB, AUTH_SUBMIT},
+    {"GET", "/v1/designs", routes_designs_list, 0, AUTH_READ},
+    {"GET", "/v1/designs/{id}", routes_designs_get, 0, AUTH_READ},
+    {"PUT", "/v1/designs/{id}", routes_designs_update, 256 * KIB, AUTH_SUBMIT},
+    {"DELETE", "/v1/designs/{id}", routes_designs_delete, 0, AUTH_SUBMIT},
+    {"POST", "/v1/worker/claim", routes_worker_claim, 4 * KIB, AUTH_WORKER},
+    {"POST", "/v1/worker/jobs/{id}/heartbeat", routes_worker_heartbeat,
+     16 * KIB, AUTH_WORKER},
+    {"PUT", "/v1/worker/jobs/{id}/result", routes_worker_result, 256 * MIB,
+     AUTH_WORKER},
+    {"GET", "/v1/health", routes_meta_health, 0, 0},
+    {"GET", "/v1/metrics", routes_meta_metrics, 0, AUTH_READ},
+    {"GET", "/v1/openapi.json", routes_meta_openapi, 0, 0},
+};
+
+#define NROUTES (sizeof(routes) / sizeof(routes[0]))
+
+struct http {
+    struct MHD_Daemon *d;
+    MHD_socket quiesced; /* the listen socket after http_quiesce() */
+    struct service *svc;
+    int log_requests;
+    atomic_ulong next_id;
+};
+
+struct http_req {
+    struct http *h;
+    struct MHD_Connection *conn;
+    const struct http_route *route;
+    int route_index;
+    unsigned long id;
+    char method[8];
+    char path[256];
+    char params[HTTP_MAX_PARAMS][HTTP_PARAM_SIZE];
+    struct buf body;
+    int too_large;
+    size_t discarded;
+    struct auth_principal who;
+    double t0;
+    int status;
+    int queued;
+    void *state;
+    void (*state_free)(void *);
+};
+
+const struct http_route *http_routes(size_t *n)
+{
+    *n = NROUTES;
+    return routes;
+}
+
+/* ---- matching ------------------------------------------------------------
+ */
+
+static int param_char(char c)
+{
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+           (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+}
+
+/* Matches one path segment seg[0..n) against the pattern segment
+ * pat[0..pn); a "{name}suffix" pattern captures into param. */
+static int match_segment(const char *pat, size_t pn, const char *seg, size_t n,
+                         char *param, int *np)
+{
+    const char *close;
+    size_t sl, k;
+
+    if (pn == 0 || pat[0] != '{')
+        return pn == n && !memcmp(pat, seg, n);
+    close = memchr(pat, '}', pn);
+    if (!close || *np >= HTTP_MAX_PARAMS)
+        return 0;
+    sl = pn - (size_t)(close + 1 - pat); /* literal suffix length */
+    if (n <= sl || memcmp(seg + n - sl, close + 1, sl) ||
+        n - sl >= HTTP_PARAM_SIZE)
+        return 0;
+    for (k = 0; k < n - sl; k++)
+        if (!param_char(seg[k]))
+            return 0;
+    memcpy(param, seg, n - sl);
+    param[n - sl] = '\0';
+    (*np)++;
+    return 1;
+}
+
+/* Whether path matches pattern; fills params. */
+static int match_path(const char *pattern, const char *path,
+                      char params[][HTTP_PARAM_SIZE])
+{
+    const char *p = pattern, *u = path;
+    int np = 0;
+
+    while (*p && *u) {
+        const char *pe, *ue;
+
+        if (*p != '/' || *u != '/')
+            return 0;
+        p++;
+        u++;
+        pe = strchr(p, '/');
+        ue = strchr(u, '/');
+        if (!pe)
+            pe = p + strlen(p);
+        if (!ue)
+            ue = u + strlen(u);
+        if (!match_segment(p, (size_t)(pe - p), u, (size_t)(ue - u), params[np],
+                           &np))
+            return 0;
+        p = pe;
+        u = ue;
+    }
+    return *p == '\0' && *u == '\0';
+}
+
+/* The route for (method, path): its index, or -1 with *allow listing the
+ * methods the path has (empty: unknown path). */
+static int find_route(const char *method, const char *path,
+                      char params[][HTTP_PARAM_SIZE], char *allow, size_t asz)
+{
+    char scratch[HTTP_MAX_PARAMS][HTTP_PARAM_SIZE];
+    size_t k, n = 0;
+
+    allow[0] = '\0';
+    for (k = 0; k < NROUTES; k++) {
+        if (!match_path(routes[k].path, path, scratch))
+            continue;
+        if (!strcmp(routes[k].method, method)) {
+            memcpy(params, scratch, sizeof(scratch));
+            return (int)k;
+        }
+        n += (size_t)snprintf(allow + n, n < asz ? asz - n : 0, "%s%s",
+                              n ? ", " : "", routes[k].method);
+    }
+    return -1;
+}
+
+/* ---- responses -----------------------------------------------------------
+ */
+
+static void add_header(struct MHD_Response *resp, const char *k, const char *v)
+{
+    if (v && MHD_add_response_header(resp, k, v) != MHD_YES)
+        log_kv(LOG_WARN, "http_header_failed", "header", k, NULL);
+}
+
+static void queue(struct http_req *r, int status, struct MHD_Response *resp)
+{
+    if (!resp) {
+        log_kv(LOG_ERROR, "http_response_failed", "path", r->path, NULL);
+        return;
+    }
+    if (MHD_queue_response(r->conn, (unsigned)status, resp) == MHD_YES) {
+        r->status = status;
+        r->queued = 1;
+    } else {
+        log_kv(LOG_ERROR, "http_queue_failed", "path", r->path, NULL);
+    }
+    MHD_destroy_response(resp);
+}
+
+void http_send(struct http_req *r, int status, const char *content_type,
+               void *body, size_t len, const struct http_headers *h)
+{
+    struct MHD_Response *resp;
+    int k;
+
+    if (r->queued) {
+        free(body);
+        return;
+    }
+    resp = MHD_create_response_from_buffer_with_free_callback(
+        body ? len : 0, body ? body : "", body ? free : NULL);
+    if (!resp) {
+        free(body);
+        return;
+    }
+    add_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    if (h) {
+        add_header(resp, MHD_HTTP_HEADER_ETAG, h->etag);
+        add_header(resp, MHD_HTTP_HEADER_LOCATION, h->location);
+        add_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, h->cache_control);
+        for (k = 0; k < HTTP_EXTRA_HEADERS && h->name[k]; k++)
+            add_header(resp, h->name[k], h->value[k]);
+    }
+    queue(r, status, resp);
+}
+
+void http_send_json(struct http_req *r, int status, char *json,
+                    const struct http_headers *h)
+{
+    if (!json) {
+        http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
+        return;
+    }
+    http_send(r, status, "application/json", json, strlen(json), h);
+}
+
+void http_send_not_modified(struct http_req *r, const char *etag)
+{
+    struct http_headers h = {.etag = etag};
+
+    http_send(r, MHD_HTTP_NOT_MODIFIED, NULL, NULL, 0, &h);
+}
+
+static void send_problem(struct http_req *r, enum problem_type t,
+                         const char *detail, const struct api_errors *e,
+                         int param, const char *allow)
+{
+    char *body = problem_json(t, detail, r->path, e, param);
+    struct http_headers h = {0};
+
+    if (!body) {
+        static const char oom[] =
+            "{\"type\":\"urn:swashgap:problem:internal\",\"title\":"
+            "\"Internal error\",\"status\":500,\"detail\":\"out of memory\"}";
+
+        body = malloc(sizeof(oom));
+        if (body)
+            memcpy(body, oom, sizeof(oom));
+        t = PROBLEM_INTERNAL;
+    }
+    if (t == PROBLEM_UNAUTHORIZED) {
+        h.name[0] = MHD_HTTP_HEADER_WWW_AUTHENTICATE;
+        h.value[0] = "Bearer realm=\"swashgap\"";
+    } else if (t == PROBLEM_METHOD) {
+        h.name[0] = MHD_HTTP_HEADER_ALLOW;
+        h.value[0] = allow;
+    } else if (t == PROBLEM_UNAVAILABLE) {
+        h.name[0] = MHD_HTTP_HEADER_RETRY_AFTER;
+        h.value[0] = "1";
+    }
+    http_send(r, problem_status(t), PROBLEM_MEDIA_TYPE_NAME, body,
+              body ? strlen(body) : 0, &h);
+}
+
+void http_send_problem(struct http_req *r, enum problem_type t, const char *fmt,
+                       ...)
+{
+    char detail[512];
+    va_list ap;
+
+    va_start(ap, fmt);
+    vsnprintf(detail, sizeof(detail), fmt, ap);
+    va_end(ap);
+    send_problem(r, t, detail, NULL, 0, NULL);
+}
+
+void http_send_problem_errors(struct http_req *r, enum problem_type t,
+                              const char *detail, const struct api_errors *e,
+                              int param)
+{
+    send_problem(r, t, detail, e, param, NULL);
+}
+
+void http_send_store_error(struct http_req *r, int rc, const char *what)
+{
+    char msg[512];
+
+    switch (rc) {
+    case STORE_ENOTFOUND:
+        http_send_problem(r, PROBLEM_NOT_FOUND, "%s", what);
+        return;
+    case STORE_ECONFLICT:
+        http_send_problem(r, PROBLEM_CONFLICT, "%s", what);
+        return;
+    case STORE_EMISMATCH:
+        http_send_problem(r, PROBLEM_IDEMPOTENCY, "%s", what);
+        return;
+    case STORE_ECONSTRAINT:
+        http_send_problem(r, PROBLEM_INVALID, "%s: %s", what,
+                          store_strerror(rc));
+        return;
+    case STORE_EBUSY:
+        http_send_problem(r, PROBLEM_UNAVAILABLE, "the database is busy");
+        return;
+    default:
+        store_errmsg(r->h->svc->store, msg, sizeof(msg));
+        log_kv(LOG_ERROR, "store_failed", "path", r->path, "error",
+               store_strerror(rc), "detail", msg, NULL);
+        http_send_problem(r, PROBLEM_INTERNAL, "the database failed (%s)",
+                          store_strerror(rc));
+    }
+}
+
+void http_send_stream(struct http_req *r, const char *content_type,
+                      ssize_t (*reader)(void *ctx, uint64_t pos, char *buf,
+                                        size_t max),
+                      void *ctx, void (*free_fn)(void *ctx))
+{
+    struct MHD_Response *resp = MHD_create_response_from_callback(
+        MHD_SIZE_UNKNOWN, 4096, reader, ctx, free_fn);
+
+    if (!resp) {
+        free_fn(ctx);
+        http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
+        return;
+    }
+    add_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    add_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, "no-cache");
+    add_header(resp, "X-Accel-Buffering", "no");
+    queue(r, MHD_HTTP_OK, resp);
+}
+
+/* ---- request accessors ---------------------------------------------------
+ */
+
+struct service *http_service(const struct http_req *r)
+{
+    return r->h->svc;
+}
+
+struct MHD_Connection *http_connection(const struct http_req *r)
+{
+    return r->conn;
+}
+
+const struct auth_principal *http_who(const struct http_req *r)
+{
+    return &r->who;
+}
+
+const char *http_path(const struct http_req *r)
+{
+    return r->path;
+}
+
+const char *http_param(const struct http_req *r, int i)
+{
+    return i >= 0 && i < HTTP_MAX_PARAMS ? r->params[i] : "";
+}
+
+const char *http_query(const struct http_req *r, const char *key)
+{
+    return MHD_lookup_connection_value(r->conn, MHD_GET_ARGUMENT_KIND, key);
+}
+
+const char *http_header(const struct http_req *r, const char *name)
+{
+    return MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, name);
+}
+
+const char *http_body(const struct http_req *r, size_t *len)
+{
+    *len = r->body.len;
+    return r->body.data ? r->body.data : "";
+}
+
+static void bad_parameter(struct http_req *r, const char *key, const char *fmt,
+                          ...) __attribute__((format(printf, 3, 4)));
+static void bad_parameter(struct http_req *r, const char *key, const char *fmt,
+                          ...)
+{
+    struct api_errors e;
+    va_list ap;
+
+    memset(&e, 0, sizeof(e));
+    e.n = 1;
+    snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "%s", key);
+    va_start(ap, fmt);
+    vsnprintf(e.e[0].detail, sizeof(e.e[0].detail), fmt, ap);
+    va_end(ap);
+    send_problem(r, PROBLEM_BAD_PARAMETER, e.e[0].detail, &e, 1, NULL);
+}
+
+int http_query_long(struct http_req *r, const char *key, long lo, long hi,
+                    long dflt, long *out)
+{
+    const char *v = http_query(r, key);
+    char *end;
+    long x;
+
+    *out = dflt;
+    if (!v)
+        return 0;
+    x = strtol(v, &end, 10);
+    if (end == v || *end || x < lo || x > hi) {
+        bad_parameter(r, key, "must be an integer in [%ld, %ld]", lo, hi);
+        return -1;
+    }
+    *out = x;
+    return 0;
+}
+
+int http_query_page(struct http_req *r, int dflt, int max, int *size,
+                    long long *before)
+{
+    const char *t = http_query(r, "page_token");
+    long n;
+    char *end;
+
+    if (http_query_long(r, "page_size", 1, max, dflt, &n) < 0)
+        return -1;
+    *size = (int)n;
+    *before = 0;
+    if (!t)
+        return 0;
+    if (t[0] != 'p' || (*before = strtoll(t + 1, &end, 10)) <= 0 || *end) {
+        bad_parameter(r, "page_token",
+                      "is not a page_token this server gave out");
+        return -1;
+    }
+    return 0;
+}
+
+void http_page_token(long long seq, char *buf, size_t size)
+{
+    snprintf(buf, size, "p%lld", seq);
+}
+
+void *http_state(const struct http_req *r)
+{
+    return r->state;
+}
+
+void http_set_state(struct http_req *r, void *state, void (*free_fn)(void *))
+{
+    r->state = state;
+    r->state_free = free_fn;
+}
+
+int http_etag_matches(const struct http_req *r, const char *etag)
+{
+    const char *inm = http_header(r, MHD_HTTP_HEADER_IF_NONE_MATCH);
+    const char *p;
+    size_t n = strlen(etag);
+
+    if (!inm)
+        return 0;
+    if (!strcmp(inm, "*"))
+        return 1;
+    /* a list of entity tags; W/ prefixes compare weakly, as RFC 9110
+     * wants for If-None-Match */
+    for (p = inm; (p = strstr(p, etag)) != NULL; p += n) {
+        char after = p[n];
+
+        if ((p == inm || p[-1] == ' ' || p[-1] == ',' || p[-1] == '/') &&
+            (after == '\0' || after == ',' || after == ' '))
+            return 1;
+    }
+    return 0;
+}
+
+/* ---- the life cycle ------------------------------------------------------
+ */
+
+static int is_json(const char *ct)
+{
+    size_t n = strlen("application/json");
+
+    return ct && !strncasecmp(ct, "application/json", n) &&
+           (ct[n] == '\0' || ct[n] == ';' || ct[n] == ' ');
+}
+
+/* The checks made with the headers: an early problem, or -1 if none. */
+static int early_checks(struct http_req *r, char *detail, size_t dsz,
+                        const char *allow)
+{
+    const char *cl = http_header(r, MHD_HTTP_HEADER_CONTENT_LENGTH);
+    const char *te = http_header(r, MHD_HTTP_HEADER_TRANSFER_ENCODING);
+    unsigned long long len = cl ? strtoull(cl, NULL, 10) : 0;
+    int has_body = len > 0 || te != NULL;
+    int rc;
+
+    if (!r->route) {
+        snprintf(detail, dsz,
+                 allow[0] ? "%s is not allowed here; allowed: %s"
+                          : "no route %s %s",
+                 r->method, allow[0] ? allow : r->path);
+        return allow[0] ? PROBLEM_METHOD : PROBLEM_NOT_FOUND;
+    }
+    rc = auth_check(r->h->svc->auth,
+                    http_header(r, MHD_HTTP_HEADER_AUTHORIZATION),
+                    r->route->need, &r->who);
+    if (rc == AUTH_EMISSING || rc == AUTH_EINVALID) {
+        snprintf(detail, dsz, "%s",
+                 rc == AUTH_EMISSING
+                     ? "this route needs an Authorization: Bearer token"
+                     : "the bearer token is unknown, revoked or malformed");
+        return PROBLEM_UNAUTHORIZED;
+    }
+    if (rc == AUTH_EFORBIDDEN) {
+        snprintf(detail, dsz, "the token's role may not %s %s", r->method,
+                 r->route->path);
+        return PROBLEM_FORBIDDEN;
+    }
+    if (rc != AUTH_OK) {
+        snprintf(detail, dsz, "cannot check the token");
+        return PROBLEM_INTERNAL;
+    }
+    if (has_body && r->route->body_limit == 0) {
+        snprintf(detail, dsz, "%s %s takes no body", r->method, r->route->path);
+        return PROBLEM_TOO_LARGE;
+    }
+    if (has_body && len > r->route->body_limit) {
+        snprintf(detail, dsz,
+                 "the body has %llu bytes; at most %zu are "
+                 "accepted here",
+                 len, r->route->body_limit);
+        return PROBLEM_TOO_LARGE;
+    }
+    if (has_body && !is_json(http_header(r, MHD_HTTP_HEADER_CONTENT_TYPE))) {
+        snprintf(detail, dsz, "the body must be application/json");
+        return PROBLEM_MEDIA_TYPE;
+    }
+    return -1;
+}
+
+static struct http_req *begin(struct http *h, struct MHD_Connection *c,
+                              const char *url, const char *method)
+{
+    struct http_req *r = calloc(1, sizeof(*r));
+    char allow[128], detail[256];
+    int early;
+
+    if (!r)
+        return NULL;
+    r->h = h;
+    r->conn = c;
+    r->t0 = clock_mono_s();
+    r->id = atomic_fetch_add(&h->next_id, 1) + 1;
+    snprintf(r->method, sizeof(r->method), "%s", method);
+    snprintf(r->path, sizeof(r->path), "%s", url);
+    r->route_index =
+        strlen(url) < sizeof(r->path)
+            ? find_route(method, url, r->params, allow, sizeof(allow))
+            : -1;
+    r->route = r->route_index >= 0 ? &routes[r->route_index] : NULL;
+    buf_init(&r->body, r->route ? r->route->body_limit : 0);
+    early = early_checks(r, detail, sizeof(detail), allow);
+    if (early >= 0)
+        send_problem(r, (enum problem_type)early, detail, NULL, 0, allow);
+    return r;
+}
+
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
+                                  const char *url, const char *method,
+                                  const char *version, const char *upload_data,
+                                  size_t *upload_size, void **con_cls)
+{
+    struct http_req *r = *con_cls;
+
+    (void)version;
+    if (!r) {
+        r = begin(cls, c, url, method);
+        *con_cls = r;
+        return r ? MHD_YES : MHD_NO;
+    }
+    if (*upload_size) {
+        if (!r->too_large &&
+            buf_append(&r->body, upload_data, *upload_size) != BUF_OK)
+            r->too_large = 1;
+        if (r->too_large) {
+            r->discarded += *upload_size;
+            if (r->discarded > DISCARD_SLACK)
+                return MHD_NO;
+        }
+        *upload_size = 0;
+        return MHD_YES;
+    }
+    if (r->queued)
+        return MHD_YES;
+    if (r->too_large) {
+        http_send_problem(r, PROBLEM_TOO_LARGE,
+                          "the body exceeds the %zu bytes accepted here",
+                          r->route->body_limit);
+        return MHD_YES;
+    }
+    r->route->handler(r);
+    if (!r->queued &&
+        !MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_SUSPENDED)
+             ->suspended)
+        http_send_problem(r, PROBLEM_INTERNAL, "the handler gave no answer");
+    return MHD_YES;
+}
+
+static void peer_text(struct MHD_Connection *c, char *buf, size_t size)
+{
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(c, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
+    const struct sockaddr *sa = ci ? ci->client_addr : NULL;
+
+    buf[0] = '\0';
+    if (sa && sa->sa_family == AF_INET)
+        inet_ntop(AF_INET, &((const struct sockaddr_in *)sa)->sin_addr, buf,
+                  (socklen_t)size);
+    else if (sa && sa->sa_family == AF_INET6)
+        inet_ntop(AF_INET6, &((const struct sockaddr_in6 *)sa)->sin6_addr, buf,
+                  (socklen_t)size);
+}
+
+static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
+                         enum MHD_RequestTerminationCode toe)
+{
+    struct http *h = cls;
+    struct http_req *r = *con_cls;
+    double dt;
+
+    if (!r)
+        return;
+    dt = clock_mono_s() - r->t0;
+    metrics_http(h->svc->metrics, r->route_index, r->status, dt);
+    if (h->log_requests && log_enabled(LOG_INFO)) {
+        char st[8], ms[24], id[24], peer[64];
+
+        snprintf(st, sizeof(st), "%d", r->status);
+        snprintf(ms, sizeof(ms), "%.3f", 1e3 * dt);
+        snprintf(id, sizeof(id), "%lu", r->id);
+        peer_text(c, peer, sizeof(peer));
+        log_kv(LOG_INFO, "http", "id", id, "method", r->method, "path", r->path,
+               "route", r->route ? r->route->path : "", "status", st, "ms", ms,
+               "peer", peer, "who", r->who.id, "end",
+               toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "ok" : "aborted",
+               NULL);
+    }
+    if (r->state_free)
+        r->state_free(r->state);
+    buf_free(&r->body);
+    free(r);
+    *con_cls = NULL;
+}
+
+static void mhd_log(void *cls, const char *fmt, va_list ap)
+{
+    char msg[512];
+
+    (void)cls;
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    msg[strcspn(msg, "\n")] = '\0';
+    log_kv(LOG_WARN, "libmicrohttpd", "msg", msg, NULL);
+}
+
+int http_start(struct service *svc, const struct http_options *o,
+               struct http **out, char *msg, size_t msz)
+{
+    struct http *h = calloc(1, sizeof(*h));
+    struct sockaddr_in in4;
+    struct sockaddr_in6 in6;
+    const struct sockaddr *sa;
+    unsigned flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_ALLOW_SUSPEND_RESUME |
+                     MHD_USE_ERROR_LOG;
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    unsigned threads = (unsigned)(o->threads > 0 ? o->threads
+                                  : cores > 0    ? cores
+                                                 : 1);
+
+    *out = NULL;
+    if (!h) {
+        snprintf(msg, msz, "out of memory");
+        return -1;
+    }
+    memset(&in4, 0, sizeof(in4));
+    memset(&in6, 0, sizeof(in6));
+    if (inet_pton(AF_INET, o->host, &in4.sin_addr) == 1) {
+        in4.sin_family = AF_INET;
+        in4.sin_port = htons((uint16_t)o->port);
+        sa = (const struct sockaddr *)&in4;
+    } else if (inet_pton(AF_INET6, o->host, &in6.sin6_addr) == 1) {
+        in6.sin6_family = AF_INET6;
+        in6.sin6_port = htons((uint16_t)o->port);
+        sa = (const struct sockaddr *)&in6;
+        flags |= MHD_USE_IPv6;
+    } else {
+        snprintf(msg, msz, "'%s' is not a numeric IPv4 or IPv6 address",
+                 o->host);
+        free(h);
+        return -1;
+    }
+    h->svc = svc;
+    h->log_requests = o->log_requests;
+    h->quiesced = MHD_INVALID_SOCKET;
+    h->d = MHD_start_daemon(
+        flags, (uint16_t)o->port, NULL, NULL, on_request, h,
+        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, NULL, MHD_OPTION_SOCK_ADDR, sa,
+        MHD_OPTION_THREAD_POOL_SIZE, threads, MHD_OPTION_CONNECTION_LIMIT,
+        (unsigned)o->max_connections, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+        (unsigned)o->max_per_ip, MHD_OPTION_CONNECTION_TIMEOUT,
+        (unsigned)o->timeout_s, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
+        o->conn_memory, MHD_OPTION_LISTEN_BACKLOG_SIZE, 1024u,
+        MHD_OPTION_LISTENING_ADDRESS_REUSE, 1u, MHD_OPTION_NOTIFY_COMPLETED,
+        on_completed, h, MHD_OPTION_END);
+    if (!h->d) {
+        snprintf(msg, msz, "cannot listen on %s port %d", o->host, o->port);
+        free(h);
+        return -1;
+    }
+    *out = h;
+    return 0;
+}
+
+int http_port(const struct http *h)
+{
+    const union MHD_DaemonInfo *i =
+        MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_BIND_PORT);
+
+    return i ? i->port : -1;
+}
+
+int http_connections(struct http *h)
+{
+    const union MHD_DaemonInfo *i =
+        MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_CURRENT_CONNECTIONS);
+
+    return i ? (int)i->num_connections : 0;
+}
+
+void http_quiesce(struct http *h)
+{
+    /* the socket is ours to close, but only after MHD_stop_daemon */
+    if (h->quiesced == MHD_INVALID_SOCKET)
+        h->quiesced = MHD_quiesce_daemon(h->d);
+}
+
+void http_stop(struct http *h)
+{
+    if (!h)
+        return;
+    MHD_stop_daemon(h->d);
+    if (h->quiesced != MHD_INVALID_SOCKET)
+        close(h->quiesced);
+    free(h);
+}

@@ -1,0 +1,172 @@
+/*
+ * queue.c: lease policy and wake-ups (see queue.h).
+ *
+ * Invariant: a wake follows the store call that committed the change, so
+ * that a woken waiter that reads the store sees it.
+ */
+#include <stdlib.h>
+
+#include "clock.h"
+#include "digest.h"
+#include "log.h"
+#include "metrics.h"
+#include "queue.h"
+#include "store.h"
+#include "waitlist.h"
+
+struct queue {
+    struct store *store;
+    struct metrics *metrics;
+    struct waitlist *claims, *events;
+    struct queue_options o;
+};
+
+int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
+                 struct waitlist *events, const struct queue_options *o,
+                 struct queue **out)
+{
+    struct queue *q = calloc(1, sizeof(*q));
+
+    *out = q;
+    if (!q)
+        return -1;
+    q->store = s;
+    q->metrics = m;
+    q->claims = claims;
+    q->events = events;
+    q->o = *o;
+    return 0;
+}
+
+void queue_destroy(struct queue *q)
+{
+    free(q);
+}
+
+const struct queue_options *queue_options(const struct queue *q)
+{
+    return &q->o;
+}
+
+int queue_submit(struct queue *q, const struct store_job_new *n,
+                 struct job_record *out, int *replayed)
+{
+    int rc = store_job_insert(q->store, n, out, replayed);
+
+    if (rc == 0 && !*replayed)
+        waitlist_wake(q->claims, NULL);
+    return rc;
+}
+
+int queue_claim(struct queue *q, const char *worker, struct job_record *out,
+                char **case_json)
+{
+    char lease[WORKER_LEASE_SIZE];
+    int rc;
+
+    digest_random_id(lease, sizeof(lease), "l_", 26);
+    rc = store_job_claim(q->store, worker, lease, q->o.lease_ms, clock_now_ms(),
+                         out, case_json);
+    if (rc == 0) {
+        waitlist_wake(q->events, out->id);
+        log_kv(LOG_INFO, "job_claimed", "job", out->id, "worker", worker, NULL);
+    }
+    return rc;
+}
+
+int queue_heartbeat(struct queue *q, const char *id, const char *lease,
+                    const struct job_progress *p, struct job_record *out)
+{
+    int64_t now = clock_now_ms();
+    int rc =
+        store_job_heartbeat(q->store, id, lease, p, q->o.lease_ms, now, out);
+
+    /* the store stamps the progress with now only when it changed */
+    if (rc == 0 && out->progress.updated_ms == now)
+        waitlist_wake(q->events, id);
+    return rc;
+}
+
+int queue_finish(struct queue *q, const char *id, const struct worker_result *r,
+                 struct job_record *out)
+{
+    int rc = store_job_finish(q->store, id, r, clock_now_ms(), out);
+
+    if (rc != 0)
+        return rc;
+    waitlist_wake(q->events, id);
+    if (out->state == JOB_QUEUED)
+        waitlist_wake(q->claims, NULL);
+    if ((out->state == JOB_SUCCEEDED || out->state == JOB_FAILED) &&
+        out->started_ms > 0)
+        metrics_solve(q->metrics,
+                      1e-3 * (double)(out->finished_ms - out->started_ms));
+    log_kv(LOG_INFO, "job_finished", "job", id, "state",
+           job_json_state_name(out->state), "error", out->error_code, NULL);
+    return 0;
+}
+
+int queue_cancel(struct queue *q, const char *id, struct job_record *out)
+{
+    int rc = store_job_cancel(q->store, id, clock_now_ms(), out);
+
+    if (rc == 0)
+        waitlist_wake(q->events, id);
+    return rc;
+}
+
+static void log_expired(void *ctx, const struct job_record *j)
+{
+    (void)ctx;
+    log_kv(LOG_WARN, "lease_ended", "job", j->id, "state",
+           job_json_state_name(j->state), "error", j->error_message, NULL);
+}
+
+/* Wakes everyone a batch of ended leases concerns. */
+static void woke_after_expiry(struct queue *q, int n)
+{
+    if (n <= 0)
+        return;
+    waitlist_wake(q->events, NULL);
+    waitlist_wake(q->claims, NULL);
+}
+
+int queue_tick(struct queue *q)
+{
+    int n = 0, rc;
+    double now = clock_mono_s();
+
+    rc = store_job_expire(q->store, clock_now_ms(), NULL, "lease expired",
+                          log_expired, NULL, &n);
+    if (rc != 0)
+        log_kv(LOG_ERROR, "lease_expiry_failed", "error", store_strerror(rc),
+               NULL);
+    woke_after_expiry(q, n);
+    waitlist_expire(q->claims, now);
+    waitlist_expire(q->events, now);
+    return n;
+}
+
+int queue_worker_gone(struct queue *q, const char *worker)
+{
+    int n = 0, rc;
+
+    rc = store_job_expire(q->store, clock_now_ms(), worker,
+                          "worker process died", log_expired, NULL, &n);
+    woke_after_expiry(q, n);
+    return rc;
+}
+
+int queue_recover(struct queue *q, const char *local_glob)
+{
+    int n = 0, rc;
+    int64_t now = clock_now_ms();
+
+    rc = store_job_expire(q->store, now, local_glob,
+                          "daemon restarted while it ran", log_expired, NULL,
+                          &n);
+    if (rc == 0)
+        rc = store_job_lease_grace(q->store, local_glob, now + q->o.lease_ms);
+    woke_after_expiry(q, n);
+    return rc;
+}

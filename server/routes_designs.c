@@ -1,0 +1,225 @@
+/*
+ * routes_designs.c: the team's design database: create, read, list,
+ * update (a new revision, guarded by If-Match) and delete.
+ *
+ * A design's ETag is its revision ("3"); PUT and a conditional DELETE
+ * name the revision they change in If-Match, so two engineers editing
+ * the same design cannot overwrite each other silently (412). The
+ * machine is checked with case_validate() before it is stored; only
+ * errors under /machine count, since a design is not a whole case.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case.h"
+#include "api/design_json.h"
+#include "clock.h"
+#include "digest.h"
+#include "routes.h"
+#include "service.h"
+#include "store.h"
+
+static void design_etag(int revision, char *buf, size_t size)
+{
+    snprintf(buf, size, "\"%d\"", revision);
+}
+
+/* Reads and checks a create or update body into in; -1 with the error
+ * sent. in must be freed with design_json_input_free() either way. */
+static int read_input(struct http_req *r, struct design_input *in)
+{
+    struct api_errors err;
+    const char *body;
+    char *probe = NULL, *canonical = NULL;
+    size_t len;
+    int rc;
+
+    body = http_body(r, &len);
+    rc = design_json_parse(body, len, in, &err);
+    if (rc == API_OK)
+        rc = design_json_probe_case(in->machine_json, &probe);
+    else if (rc == API_EINVALID) {
+        http_send_problem_errors(
+            r, err.syntax ? PROBLEM_MALFORMED_JSON : PROBLEM_INVALID,
+            err.syntax ? NULL : "the design is not valid", &err, 0);
+        return -1;
+    }
+    if (rc == API_OK) {
+        memset(&err, 0, sizeof(err));
+        rc = case_validate(probe, strlen(probe), &canonical, &err);
+        free(probe);
+        free(canonical);
+        if (rc == API_EINVALID && design_json_machine_errors(&err) > 0) {
+            http_send_problem_errors(r, PROBLEM_INVALID,
+                                     "the machine is not valid", &err, 0);
+            return -1;
+        }
+        if (rc == API_EINVALID)
+            rc = API_OK; /* only the parts a design does not hold */
+    }
+    if (rc != API_OK) {
+        http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
+        return -1;
+    }
+    return 0;
+}
+
+static void send_design(struct http_req *r, int status,
+                        const struct design_record *d, const char *machine)
+{
+    char etag[24], loc[64];
+    struct http_headers h = {0};
+
+    design_etag(d->revision, etag, sizeof(etag));
+    snprintf(loc, sizeof(loc), "/v1/designs/%s", d->id);
+    h.etag = etag;
+    h.location = status == 201 ? loc : NULL;
+    h.cache_control = "no-cache";
+    http_send_json(r, status, design_json_encode(d, machine), &h);
+}
+
+void routes_designs_create(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    struct design_input in;
+    struct design_record d;
+    char id[JOB_ID_SIZE];
+    int rc;
+
+    if (read_input(r, &in) < 0) {
+        design_json_input_free(&in);
+        return;
+    }
+    digest_random_id(id, sizeof(id), "d_", 20);
+    rc = store_design_create(svc->store, id, &in, clock_now_ms(), &d);
+    if (rc == STORE_OK)
+        send_design(r, 201, &d, in.machine_json);
+    else
+        http_send_store_error(r, rc, "design");
+    design_json_input_free(&in);
+}
+
+void routes_designs_get(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    struct design_record d;
+    char *machine = NULL, etag[24];
+    long rev;
+    int rc;
+
+    if (http_query_long(r, "revision", 1, 1000000000, 0, &rev) < 0)
+        return;
+    rc = store_design_get(svc->store, http_param(r, 0), (int)rev, &d, &machine);
+    if (rc != STORE_OK) {
+        http_send_store_error(
+            r, rc, rev ? "no such design revision" : "no such design");
+        return;
+    }
+    design_etag(d.revision, etag, sizeof(etag));
+    if (http_etag_matches(r, etag))
+        http_send_not_modified(r, etag);
+    else
+        send_design(r, 200, &d, machine);
+    free(machine);
+}
+
+/* The revision an If-Match header names: 0 if absent, -1 (sent) if it
+ * is not one of our ETags. */
+static int if_match(struct http_req *r, int required)
+{
+    const char *v = http_header(r, "If-Match");
+    char *end;
+    long rev;
+
+    if (!v) {
+        if (required)
+            http_send_problem(r, PROBLEM_PRECONDITION_REQUIRED,
+                              "send If-Match with the ETag of the revision "
+                              "this update starts from");
+        return required ? -1 : 0;
+    }
+    if (v[0] != '"' || (rev = strtol(v + 1, &end, 10)) < 1 || *end != '"' ||
+        end[1]) {
+        http_send_problem(r, PROBLEM_PRECONDITION,
+                          "If-Match %s names no revision of this design", v);
+        return -1;
+    }
+    return (int)rev;
+}
+
+void routes_designs_update(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    struct design_input in;
+    struct design_record d;
+    int expected = if_match(r, 1), rc;
+
+    if (expected < 0)
+        return;
+    if (read_input(r, &in) < 0) {
+        design_json_input_free(&in);
+        return;
+    }
+    rc = store_design_update(svc->store, http_param(r, 0), expected, &in,
+                             clock_now_ms(), &d);
+    if (rc == STORE_ECONFLICT)
+        http_send_problem(r, PROBLEM_PRECONDITION,
+                          "design %s is no longer at revision %d",
+                          http_param(r, 0), expected);
+    else if (rc == STORE_OK)
+        send_design(r, 200, &d, in.machine_json);
+    else
+        http_send_store_error(r, rc, "no such design");
+    design_json_input_free(&in);
+}
+
+void routes_designs_delete(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    int expected = if_match(r, 0), rc;
+
+    if (expected < 0)
+        return;
+    rc = store_design_delete(svc->store, http_param(r, 0), expected,
+                             clock_now_ms());
+    if (rc == STORE_ECONFLICT)
+        http_send_problem(r, PROBLEM_PRECONDITION,
+                          "design %s is no longer at revision %d",
+                          http_param(r, 0), expected);
+    else if (rc == STORE_OK)
+        http_send(r, 204, NULL, NULL, 0, NULL);
+    else
+        http_send_store_error(r, rc, "no such design");
+}
+
+void routes_designs_list(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    struct design_record *d;
+    char token[32];
+    long long before;
+    int size, n, rc;
+
+    if (http_query_page(r, 50, 200, &size, &before) < 0)
+        return;
+    d = malloc((size_t)(size + 1) * sizeof(*d));
+    if (!d) {
+        http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
+        return;
+    }
+    rc = store_design_list(svc->store, before, size + 1, d, &n);
+    token[0] = '\0';
+    if (rc == STORE_OK && n > size) {
+        n = size;
+        http_page_token(d[n - 1].seq, token, sizeof(token));
+    }
+    if (rc == STORE_OK)
+        http_send_json(
+            r, 200,
+            design_json_encode_list(d, (size_t)n, token[0] ? token : NULL),
+            NULL);
+    else
+        http_send_store_error(r, rc, "designs");
+    free(d);
+}
