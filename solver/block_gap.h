@@ -31,7 +31,7 @@
 
 struct block_geometry {
     int pistons;               /* z */
-    double r_seal_m[4];        /* R1 < R2 <= R3 < R4 */
+    double r_seal_m[4];        /* R1 < R2 < R3 < R4 */
     double r_bearing_m[2];     /* R5 < R6 (vented bearing land), or 0, 0 */
     double kidney_angle_deg;
     double hp_port_deg[2];     /* [start, end] of the high-pressure port */

@@ -27,11 +27,20 @@ struct gap_summary {
     struct film_report rep;   /* iterations, balances */
 };
 
-/* Fills the parts of s common to all films from f after a film_solve().
- * h_geom (n values, may be NULL) is the film height before the floor was
- * applied; moving_power_W is the gap's own shear power of the moving
- * walls, computed from its wall velocities. */
+/* Fills s from f after a film_solve(). h_geom (n values) is the film
+ * height before the contact floor was applied; friction_power_W is the
+ * power the moving walls put into the film, which only the gap can
+ * compute from its wall velocities. Balance of the terms:
+ *   power_loss = friction_power + flow_power + squeeze_power
+ * up to the discretisation error (exact in the continuum). */
 void gap_summarize(const struct film *f, const double *h_geom,
-                   const struct film_options *o, struct gap_summary *s);
+                   const struct film_options *o, double friction_power_W,
+                   struct gap_summary *s);
+
+/* Film height of the plane through three points on the circle of radius
+ * R at 90, 210 and 330 degrees with heights h[3], at (x, y); and dh/dh_k
+ * at (x, y) in dhk[3]. Used by the slipper and the block. */
+double gap_plane_height(const double h[3], double R, double x, double y);
+void gap_plane_unit(double R, double x, double y, double dhk[3]);
 
 #endif

@@ -18,6 +18,7 @@ static const struct {
     {"fluid", fluid_suite},
     {"grid", grid_suite},
     {"reynolds", reynolds_suite},
+    {"piston_gap", piston_gap_suite},
 };
 
 int main(int argc, char **argv)

@@ -9,5 +9,6 @@
 Suite *fluid_suite(void);
 Suite *grid_suite(void);
 Suite *reynolds_suite(void);
+Suite *piston_gap_suite(void);
 
 #endif
