@@ -19,6 +19,7 @@ static const struct {
     {"grid", grid_suite},
     {"reynolds", reynolds_suite},
     {"piston_gap", piston_gap_suite},
+    {"slipper_gap", slipper_gap_suite},
 };
 
 int main(int argc, char **argv)

@@ -10,5 +10,6 @@ Suite *fluid_suite(void);
 Suite *grid_suite(void);
 Suite *reynolds_suite(void);
 Suite *piston_gap_suite(void);
+Suite *slipper_gap_suite(void);
 
 #endif
