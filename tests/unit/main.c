@@ -20,6 +20,7 @@ static const struct {
     {"reynolds", reynolds_suite},
     {"piston_gap", piston_gap_suite},
     {"slipper_gap", slipper_gap_suite},
+    {"block_gap", block_gap_suite},
 };
 
 int main(int argc, char **argv)

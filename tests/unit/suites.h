@@ -11,5 +11,6 @@ Suite *grid_suite(void);
 Suite *reynolds_suite(void);
 Suite *piston_gap_suite(void);
 Suite *slipper_gap_suite(void);
+Suite *block_gap_suite(void);
 
 #endif

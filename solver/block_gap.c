@@ -1,0 +1,346 @@
+/*
+ * block_gap.c: film height, cell kinds and results of the cylinder block /
+ * valve plate gap (see block_gap.h for the geometry and conventions).
+ *
+ * Grid: polar in the valve plate's frame, theta = shaft angle from the
+ * outer dead centre. Radial cells are laid zone by zone (inner land,
+ * kidneys, outer land, [vent groove: one cell, bearing land]) so that a
+ * narrow sealing land is never left with one cell; every zone boundary is a
+ * face. Fixed-pressure regions of the film:
+ *   REGION_VENT   the vent groove, case pressure
+ *   REGION_HP     valve plate high-pressure port under a block web
+ *   REGION_LP     low-pressure port under a block web
+ *   REGION_BORE+k the kidney opening of bore k
+ * A cell in the kidney zone belongs to a kidney when its centre angle lies
+ * within half the kidney angle of the kidney's centre (phi + 360 k / z),
+ * else to a port when it lies within the port's arc, else it is film.
+ * The block is wall B, rotating at omega: du = omega r e_theta.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "block_gap.h"
+#include "errors.h"
+
+enum { REGION_VENT = 1, REGION_HP = 2, REGION_LP = 3, REGION_BORE = 4 };
+
+struct block_gap {
+    struct block_geometry geo;
+    struct film *f;
+    double *h_geom;
+    int j_kid0, j_kid1;       /* radial cells of the kidney zone [j0, j1) */
+    int j_vent;               /* the vent groove's ring, or -1 */
+    int solved;
+    char errmsg[256];
+};
+
+/* Splits n cells over nz zones of the given widths in proportion, at least
+ * two per zone (largest remainder). Returns 0, or -1 if n < 2 nz. */
+static int split_cells(int n, int nz, const double *w, int *out)
+{
+    double total = 0.0, rem[4];
+    int z, left = n, best;
+
+    if (n < 2 * nz)
+        return -1;
+    for (z = 0; z < nz; z++)
+        total += w[z];
+    for (z = 0; z < nz; z++) {
+        double share = 2.0 + (n - 2.0 * nz) * w[z] / total;
+
+        out[z] = (int)share;
+        rem[z] = share - out[z];
+        left -= out[z];
+    }
+    while (left-- > 0) {
+        best = 0;
+        for (z = 1; z < nz; z++)
+            if (rem[z] > rem[best])
+                best = z;
+        out[best]++;
+        rem[best] = -1.0;
+    }
+    return 0;
+}
+
+/* Radial faces of the zones; returns the number of cells or -1. */
+static int radial_faces(struct block_gap *g, int nj, double *r)
+{
+    const struct block_geometry *geo = &g->geo;
+    int bearing = geo->r_bearing_m[1] > geo->r_bearing_m[0];
+    double edge[6], w[4];
+    int nz = bearing ? 4 : 3, cells[4], z, k = 0, j;
+
+    edge[0] = geo->r_seal_m[0];
+    edge[1] = geo->r_seal_m[1];
+    edge[2] = geo->r_seal_m[2];
+    edge[3] = geo->r_seal_m[3];
+    edge[4] = geo->r_bearing_m[0];
+    edge[5] = geo->r_bearing_m[1];
+    for (z = 0; z < 3; z++)
+        w[z] = edge[z + 1] - edge[z];
+    w[3] = edge[5] - edge[4];
+    if (split_cells(nj - (bearing ? 1 : 0), nz, w, cells))
+        return -1;
+    r[k] = edge[0];
+    for (z = 0; z < 3; z++) {
+        for (j = 1; j <= cells[z]; j++)
+            r[k + j] = edge[z] + (edge[z + 1] - edge[z]) * j / cells[z];
+        if (z == 1) {
+            g->j_kid0 = k;
+            g->j_kid1 = k + cells[z];
+        }
+        k += cells[z];
+    }
+    g->j_vent = -1;
+    if (bearing) {
+        g->j_vent = k;
+        r[++k] = edge[4];
+        for (j = 1; j <= cells[3]; j++)
+            r[k + j] = edge[4] + (edge[5] - edge[4]) * j / cells[3];
+        k += cells[3];
+    }
+    return k;
+}
+
+static int geometry_ok(const struct block_geometry *geo)
+{
+    const double *r = geo->r_seal_m;
+    int bearing = geo->r_bearing_m[0] != 0.0 || geo->r_bearing_m[1] != 0.0;
+
+    if (geo->pistons < 1 || geo->pistons > BLOCK_MAX_PISTONS)
+        return 0;
+    if (!(r[0] > 0.0 && r[1] > r[0] && r[2] > r[1] && r[3] > r[2]))
+        return 0;
+    if (bearing && !(geo->r_bearing_m[0] > r[3] &&
+                     geo->r_bearing_m[1] > geo->r_bearing_m[0]))
+        return 0;
+    return geo->kidney_angle_deg > 0.0 &&
+           geo->kidney_angle_deg < 360.0 / geo->pistons;
+}
+
+struct block_gap *block_gap_create(const struct block_geometry *geo, int ni,
+                                   int nj)
+{
+    struct block_gap *g;
+    struct grid grid;
+    double *r;
+    int i, j, k, n;
+
+    if (!geometry_ok(geo) || nj < 1)
+        return NULL;
+    g = calloc(1, sizeof(*g));
+    r = malloc((size_t)(nj + 1) * sizeof(double));
+    if (!g || !r)
+        goto fail;
+    g->geo = *geo;
+    n = radial_faces(g, nj, r);
+    if (n != nj || grid_init_polar(&grid, ni, nj, r))
+        goto fail;
+    g->f = film_create(&grid, 3, 0);
+    g->h_geom = malloc((size_t)ni * (size_t)nj * sizeof(double));
+    if (!g->f || !g->h_geom)
+        goto fail;
+    for (j = 0; j < nj; j++) {
+        for (i = 0; i < ni; i++) {
+            int c = j * ni + i;
+            double rc = g->f->g.s_c[j], s[3];
+
+            gap_plane_unit(geo->r_seal_m[3], rc * g->f->g.cos_c[i],
+                           rc * g->f->g.sin_c[i], s);
+            for (k = 0; k < 3; k++)
+                g->f->dhdt_unit[(size_t)k * g->f->n + c] = s[k];
+        }
+    }
+    free(r);
+    return g;
+fail:
+    free(r);
+    block_gap_destroy(g);
+    return NULL;
+}
+
+void block_gap_destroy(struct block_gap *g)
+{
+    if (!g)
+        return;
+    film_destroy(g->f);
+    free(g->h_geom);
+    free(g);
+}
+
+const struct film *block_gap_film(const struct block_gap *g)
+{
+    return g->f;
+}
+
+const char *block_gap_errmsg(const struct block_gap *g)
+{
+    return g->errmsg;
+}
+
+/* Angle a (deg) brought into [0, 360). */
+static double wrap360(double a)
+{
+    a = fmod(a, 360.0);
+    return a < 0.0 ? a + 360.0 : a;
+}
+
+/* Is angle a within the arc from start to end (deg, increasing, may wrap
+ * through 360)? */
+static int in_arc(double a, const double arc[2])
+{
+    double len = wrap360(arc[1] - arc[0]);
+
+    return wrap360(a - arc[0]) < len;
+}
+
+/* The fixed region of a cell of the kidney zone at angle th (deg). */
+static int kidney_zone_region(const struct block_gap *g, double th,
+                              double phi)
+{
+    const struct block_geometry *geo = &g->geo;
+    double pitch = 360.0 / geo->pistons;
+    int k;
+
+    for (k = 0; k < geo->pistons; k++) {
+        double d = wrap360(th - (phi + k * pitch) + 180.0) - 180.0;
+
+        if (fabs(d) < 0.5 * geo->kidney_angle_deg)
+            return REGION_BORE + k;
+    }
+    if (in_arc(th, geo->hp_port_deg))
+        return REGION_HP;
+    if (in_arc(th, geo->lp_port_deg))
+        return REGION_LP;
+    return 0;
+}
+
+static void set_film(struct block_gap *g, const struct block_state *st,
+                     double h_floor)
+{
+    struct film *f = g->f;
+    const struct grid *gr = &f->g;
+    double R = g->geo.r_seal_m[3], w = st->omega_rad_s;
+    int ni = gr->ni, nj = gr->nj, i, j, k;
+
+    for (j = 0; j < nj; j++) {
+        double r = gr->s_c[j];
+        int kid = j >= g->j_kid0 && j < g->j_kid1;
+
+        for (i = 0; i < ni; i++) {
+            int c = j * ni + i;
+            double cs = gr->cos_c[i], sn = gr->sin_c[i];
+            double h = gap_plane_height(st->h_m, R, r * cs, r * sn);
+
+            g->h_geom[c] = h;
+            f->h[c] = fmax(h, h_floor);
+            f->h_e[c] = fmax(gap_plane_height(st->h_m, R, r * gr->cos_e[i],
+                                              r * gr->sin_e[i]),
+                             h_floor);
+            f->u_e[c] = 0.5 * w * r;
+            f->du_i[c] = w * r;
+            f->du_j[c] = 0.0;
+            if (j == g->j_vent)
+                f->region[c] = REGION_VENT;
+            else if (kid)
+                f->region[c] = (unsigned char)kidney_zone_region(
+                    g, grid_theta_c(gr, i) * 180.0 / M_PI, st->phi_deg);
+            else
+                f->region[c] = 0;
+            f->dhdt[c] = 0.0;
+            for (k = 0; k < 3; k++)
+                f->dhdt[c] += st->dh_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
+        }
+    }
+    for (j = 0; j <= nj; j++) {
+        double r = gr->s_face[j];
+
+        for (i = 0; i < ni; i++) {
+            int fi = j * ni + i;
+
+            f->h_n[fi] = fmax(gap_plane_height(st->h_m, R, r * gr->cos_c[i],
+                                               r * gr->sin_c[i]),
+                              h_floor);
+            f->u_n[fi] = 0.0;
+        }
+    }
+    f->p_south = f->p_north = st->p_case_Pa;
+    f->T_south = f->T_north = st->T_case_C;
+    f->p_region[REGION_VENT] = st->p_case_Pa;
+    f->T_region[REGION_VENT] = st->T_case_C;
+    f->p_region[REGION_HP] = st->p_high_Pa;
+    f->T_region[REGION_HP] = st->T_high_C;
+    f->p_region[REGION_LP] = st->p_low_Pa;
+    f->T_region[REGION_LP] = st->T_low_C;
+    for (k = 0; k < g->geo.pistons; k++) {
+        f->p_region[REGION_BORE + k] = st->p_bore_Pa[k];
+        f->T_region[REGION_BORE + k] = st->T_bore_C[k];
+    }
+}
+
+int block_gap_solve(struct block_gap *g, const struct block_state *st,
+                    const struct fluid *fl, const struct film_options *o,
+                    struct block_result *res)
+{
+    struct film *f = g->f;
+    const struct grid *gr = &f->g;
+    double fric = 0.0;
+    int c, k, rc;
+
+    memset(res, 0, sizeof(*res));
+    g->errmsg[0] = '\0';
+    set_film(g, st, o->h_floor_m);
+    if (!o->warm_start || !g->solved)
+        film_reset_state(f, fl, st->p_case_Pa, st->T_case_C);
+    rc = film_solve(f, fl, o);
+    if (rc) {
+        snprintf(g->errmsg, sizeof(g->errmsg), "block gap at %.2f deg: %.200s",
+                 st->phi_deg, f->errmsg);
+        g->solved = 0;
+        return rc;
+    }
+    g->solved = 1;
+    for (c = 0; c < f->n; c++) {
+        int i = c % gr->ni, j = c / gr->ni, reg = f->region[c];
+        double A = gr->area[j], r = gr->s_c[j], p = f->p[c];
+        double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
+
+        if (reg == REGION_BORE) /* bore 0: its kidney area on this grid */
+            res->kidney_area_m2 += A;
+        if (reg >= REGION_BORE)
+            continue; /* an opening: its pressure acts on the bore floor */
+        res->F_z_N += p * A;
+        res->M_x_Nm += p * y * A;
+        res->M_y_Nm -= p * x * A;
+        if (reg)
+            continue;
+        for (k = 0; k < 3; k++) {
+            double pk = f->p_unit[(size_t)k * f->n + c];
+
+            res->jac[0][k] += pk * A;
+            res->jac[1][k] += pk * y * A;
+            res->jac[2][k] -= pk * x * A;
+        }
+        res->M_T_Nm -= r * f->tau_i[c] * A;
+        fric -= f->tau_i[c] * f->du_i[c] * A;
+    }
+    res->Q_inner_m3_s = f->q_south_m3_s;
+    if (g->j_vent >= 0) {
+        res->Q_outer_m3_s = f->q_region_m3_s[REGION_VENT];
+        res->Q_bearing_m3_s = f->q_north_m3_s;
+    } else {
+        res->Q_outer_m3_s = f->q_north_m3_s;
+    }
+    res->Q_vent_m3_s = f->q_region_m3_s[REGION_VENT];
+    res->Q_case_m3_s =
+        res->Q_inner_m3_s + res->Q_outer_m3_s + res->Q_bearing_m3_s;
+    res->Q_high_m3_s = -f->q_region_m3_s[REGION_HP];
+    res->Q_low_m3_s = -f->q_region_m3_s[REGION_LP];
+    for (k = 0; k < g->geo.pistons; k++)
+        res->Q_bore_m3_s[k] = -f->q_region_m3_s[REGION_BORE + k];
+    gap_summarize(f, g->h_geom, o, fric, &res->s);
+    return SOLVER_OK;
+}
