@@ -318,7 +318,7 @@ static void row_lump(struct reynolds *r, const struct film *f,
         else
             r->s->Ax[r->s->pos_Lc[i]] -= G;
         if (C < 0.0 && jfo && st[i])
-            r->s->Ax[r->s->pos_Lc[i]] += -C;
+            r->s->Ax[r->s->pos_Lc[i]] += C;
         else
             rhs -= C;
     }
@@ -629,6 +629,18 @@ static void dissipation_and_shear(struct reynolds *r, struct film *f)
     (void)nj;
 }
 
+/* Does anything flow into the film, compared with the flow that merely
+ * circulates in it? Without a supply a cavitated JFO film is starved. */
+static int supplied(const struct reynolds *r, const struct film *f)
+{
+    double circ = 0.0;
+    int c;
+
+    for (c = 0; c < r->n; c++)
+        circ += fabs(r->Ce[c]);
+    return f->rep.mass.in_m3_s > 1e-9 * circ;
+}
+
 /* ---- solve ------------------------------------------------------------- */
 
 static int check_finite(struct film *f, const double *x, int nu)
@@ -763,6 +775,14 @@ int reynolds_solve(struct reynolds *r, struct film *f,
         }
     }
     flows(r, f);
+    if (jfo && f->rep.cavitated_cells > 0 && !supplied(r, f)) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "JFO film has no supply: nothing flows in through any "
+                 "boundary, so its steady film fraction is not unique (it "
+                 "starves towards zero load); feed it (a pressure "
+                 "difference, a fed pocket or port) or use guembel");
+        return SOLVER_EILLPOSED;
+    }
     dissipation_and_shear(r, f);
     return SOLVER_OK;
 }

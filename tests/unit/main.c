@@ -21,6 +21,7 @@ static const struct {
     {"piston_gap", piston_gap_suite},
     {"slipper_gap", slipper_gap_suite},
     {"block_gap", block_gap_suite},
+    {"cavitation", cavitation_suite},
 };
 
 int main(int argc, char **argv)

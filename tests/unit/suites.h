@@ -12,5 +12,6 @@ Suite *reynolds_suite(void);
 Suite *piston_gap_suite(void);
 Suite *slipper_gap_suite(void);
 Suite *block_gap_suite(void);
+Suite *cavitation_suite(void);
 
 #endif
