@@ -41,14 +41,14 @@ endif
 # ---- sources --------------------------------------------------------------
 
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
-	solver/reynolds.c solver/energy.c solver/film.c solver/gap.c \
+	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c
 API_SRC =
 SERVER_SRC =
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
 	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
-	tests/unit/test_cavitation.c
+	tests/unit/test_cavitation.c tests/unit/test_thermal.c
 BENCH_SRC =
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)

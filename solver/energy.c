@@ -126,12 +126,19 @@ static void assemble(struct energy *e, const struct film *f,
 
     memset(s->Ax, 0, (size_t)s->nnz * sizeof(double));
     for (c = 0; c < f->n; c++) {
-        double A = f->g.area[c / f->g.ni], alpha, diag = 0.0, rhs;
+        double A = f->g.area[c / f->g.ni], alpha, diag, rhs, sp;
         struct eface fa;
 
         if (f->region[c])
             continue;
-        rhs = f->phi[c] * A;
+        /* Couette heating mu |du|^2 / h falls as the film heats, d/dT =
+         * -k_T times itself: taken implicitly (Patankar's source
+         * linearisation), it damps the temperature-viscosity feedback that
+         * a plain fixed point on mu lets oscillate. */
+        sp = fl->k_T_1_K * f->theta[c] * f->mu[c] *
+             (f->du_i[c] * f->du_i[c] + f->du_j[c] * f->du_j[c]) / f->h[c] * A;
+        rhs = f->phi[c] * A + sp * f->T[c];
+        diag = sp;
         for (d = 0; d < GRID_NDIR; d++) {
             eface_of(f, c, d, fl->lambda_W_mK, &fa);
             if (fa.q_out < 0.0) {

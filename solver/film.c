@@ -4,16 +4,18 @@
  *
  * The coupling is a fixed point on the viscosity field: solve Reynolds
  * with mu, solve the energy equation with the resulting flows and
- * dissipation, set mu = mu(p, T) (paper eq. 10), until the largest relative
- * change of mu in any film cell is below tol. The viscosity update is
- * under-relaxed in log(mu) once the change stops falling, which keeps a
- * strongly heated film from oscillating.
+ * dissipation, and take mu(p, T) (paper eq. 10) as the image, until the
+ * largest change of log(mu) in any film cell (its relative change) is
+ * below tol. The iteration is accelerated by Anderson mixing (anderson.h):
+ * a plain or damped fixed point stalls in a heated film with closed
+ * streamlines, where temperature and viscosity feed back strongly.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "anderson.h"
 #include "energy.h"
 #include "errors.h"
 #include "film.h"
@@ -81,6 +83,11 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->phi = dalloc(n);
     f->tau_i = dalloc(n);
     f->tau_j = dalloc(n);
+    f->logmu = dalloc(n);
+    f->logmu_new = dalloc(n);
+    f->accel = anderson_create(n, 5);
+    if (!f->logmu || !f->logmu_new || !f->accel)
+        goto fail;
     if (!f->h || !f->h_e || !f->h_n || !f->u_e || !f->u_n || !f->du_i ||
         !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->cav ||
         !f->p || !f->theta || !f->T || !f->mu || !f->p_unit || !f->q_e ||
@@ -123,6 +130,9 @@ void film_destroy(struct film *f)
     free(f->phi);
     free(f->tau_i);
     free(f->tau_j);
+    free(f->logmu);
+    free(f->logmu_new);
+    anderson_destroy(f->accel);
     grid_free(&f->g);
     free(f);
 }
@@ -177,41 +187,22 @@ static int check_heights(struct film *f)
     return SOLVER_OK;
 }
 
-/* mu = mu(p, T) in every film cell, relaxed by w in log(mu); returns the
- * largest relative change. */
-static double update_viscosity(struct film *f, const struct fluid *fl,
-                               double w)
-{
-    double change = 0.0;
-    int c;
-
-    for (c = 0; c < f->n; c++) {
-        double mu_new, d;
-
-        if (f->region[c])
-            continue;
-        mu_new = fluid_viscosity(fl, f->p[c], f->T[c]);
-        if (w < 1.0)
-            mu_new = f->mu[c] * pow(mu_new / f->mu[c], w);
-        d = fabs(mu_new - f->mu[c]) / f->mu[c];
-        if (d > change)
-            change = d;
-        f->mu[c] = mu_new;
-    }
-    return change;
-}
-
 int film_solve(struct film *f, const struct fluid *fl,
                const struct film_options *o)
 {
-    int rc, it, coupled = o->thermal || fl->alpha_p_1_Pa != 0.0;
-    double change = 0.0, last = INFINITY, w = 1.0;
+    int rc, it, c, coupled = o->thermal || fl->alpha_p_1_Pa != 0.0;
+    double change = INFINITY;
 
     memset(&f->rep, 0, sizeof(f->rep));
     f->errmsg[0] = '\0';
     rc = check_heights(f);
     if (rc)
         return rc;
+    if (coupled) {
+        anderson_reset(f->accel);
+        for (c = 0; c < f->n; c++)
+            f->logmu[c] = log(f->mu[c]);
+    }
     for (it = 1; it <= o->max_iter; it++) {
         f->rep.iterations = it;
         rc = reynolds_solve(f->reynolds, f, o);
@@ -224,19 +215,30 @@ int film_solve(struct film *f, const struct fluid *fl,
         }
         if (!coupled)
             break;
-        change = update_viscosity(f, fl, w);
+        /* the fixed point is on log(mu): G = log mu(p, T) */
+        for (c = 0; c < f->n; c++)
+            f->logmu_new[c] = f->region[c]
+                                  ? f->logmu[c]
+                                  : log(fluid_viscosity(fl, f->p[c], f->T[c]));
+        change = anderson_step(f->accel, f->logmu, f->logmu_new);
         f->rep.mu_change = change;
-        if (change < o->tol)
+        if (change < o->tol) {
+            for (c = 0; c < f->n; c++)
+                f->mu[c] = exp(f->logmu_new[c]);
             break;
-        if (change > 0.7 * last && w > 0.2)
-            w *= 0.7; /* slow contraction: damp the update */
-        last = change;
+        }
+        for (c = 0; c < f->n; c++)
+            f->mu[c] = exp(f->logmu[c]);
     }
-    if (coupled && change >= o->tol) {
+    if (coupled && !(change < o->tol)) {
         snprintf(f->errmsg, sizeof(f->errmsg),
                  "viscosity did not converge in %d coupled iterations "
-                 "(last relative change %.3g, tolerance %.3g)",
-                 o->max_iter, change, o->tol);
+                 "(last relative change %.3g, tolerance %.3g)%s",
+                 o->max_iter, change, o->tol,
+                 o->thermal && o->walls == FILM_WALLS_ADIABATIC
+                     ? "; with adiabatic walls only conduction along the "
+                       "film cools its stagnant zones: try isothermal walls"
+                     : "");
         return SOLVER_ENOCONV;
     }
     if (!o->thermal)

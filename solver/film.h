@@ -152,6 +152,8 @@ struct film {
     struct film_report rep;
     struct reynolds *reynolds;
     struct energy *energy;
+    struct anderson *accel;  /* of the viscosity coupling */
+    double *logmu, *logmu_new; /* n: its iterate and image */
     char errmsg[256];
 };
 

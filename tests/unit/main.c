@@ -22,6 +22,7 @@ static const struct {
     {"slipper_gap", slipper_gap_suite},
     {"block_gap", block_gap_suite},
     {"cavitation", cavitation_suite},
+    {"thermal", thermal_suite},
 };
 
 int main(int argc, char **argv)

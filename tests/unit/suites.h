@@ -13,5 +13,6 @@ Suite *piston_gap_suite(void);
 Suite *slipper_gap_suite(void);
 Suite *block_gap_suite(void);
 Suite *cavitation_suite(void);
+Suite *thermal_suite(void);
 
 #endif
