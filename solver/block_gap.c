@@ -14,6 +14,11 @@
  * A cell in the kidney zone belongs to a kidney when its centre angle lies
  * within half the kidney angle of the kidney's centre (phi + 360 k / z),
  * else to a port when it lies within the port's arc, else it is film.
+ * Where a kidney or port edge cuts the ring between a film cell and a
+ * fixed one, the film gets the edge's true position (film.h, edge_e) and
+ * the force integrals move the sliver between the edge and the face to
+ * the side it belongs to, so areas are exact and the forces move smoothly
+ * with the shaft angle instead of by whole cells.
  * The block is wall B, rotating at omega: du = omega r e_theta.
  */
 #include <math.h>
@@ -30,6 +35,8 @@ struct block_gap {
     struct block_geometry geo;
     struct film *f;
     double *h_geom;
+    double *edge_w;           /* n: true edge of a face around where the
+                                 kind of cell changes (see set_edges) */
     int j_kid0, j_kid1;       /* radial cells of the kidney zone [j0, j1) */
     int j_vent;               /* the vent groove's ring, or -1 */
     int solved;
@@ -141,7 +148,8 @@ struct block_gap *block_gap_create(const struct block_geometry *geo, int ni,
         goto fail;
     g->f = film_create(&grid, 3, 0);
     g->h_geom = malloc((size_t)ni * (size_t)nj * sizeof(double));
-    if (!g->f || !g->h_geom)
+    g->edge_w = malloc((size_t)ni * (size_t)nj * sizeof(double));
+    if (!g->f || !g->h_geom || !g->edge_w)
         goto fail;
     for (j = 0; j < nj; j++) {
         for (i = 0; i < ni; i++) {
@@ -168,6 +176,7 @@ void block_gap_destroy(struct block_gap *g)
         return;
     film_destroy(g->f);
     free(g->h_geom);
+    free(g->edge_w);
     free(g);
 }
 
@@ -216,6 +225,75 @@ static int kidney_zone_region(const struct block_gap *g, double th,
     if (in_arc(th, geo->lp_port_deg))
         return REGION_LP;
     return 0;
+}
+
+/* Signed angle b - a brought into (-180, 180]. */
+static double angle_diff(double b, double a)
+{
+    return wrap360(b - a + 180.0) - 180.0;
+}
+
+/* The edge of region reg that faces a film cell lying west of it (east =
+ * 0: the region's start) or east of it (east = 1: its end), in degrees. */
+static double region_edge(const struct block_gap *g, int reg, int east,
+                          double phi)
+{
+    const struct block_geometry *geo = &g->geo;
+
+    if (reg == REGION_HP)
+        return geo->hp_port_deg[east];
+    if (reg == REGION_LP)
+        return geo->lp_port_deg[east];
+    return phi + (reg - REGION_BORE) * 360.0 / geo->pistons +
+           (east ? 0.5 : -0.5) * geo->kidney_angle_deg;
+}
+
+/* The edge between two different kinds of cell, west region rw and east
+ * region re (0: film), in degrees: a region's own edge facing film, a
+ * kidney's edge facing a port (a kidney opens over the port), else the
+ * west region's end. */
+static double edge_between(const struct block_gap *g, int rw, int re,
+                           double phi)
+{
+    if (rw == 0)
+        return region_edge(g, re, 0, phi);
+    if (re == 0 || rw >= REGION_BORE)
+        return region_edge(g, rw, 1, phi);
+    if (re >= REGION_BORE)
+        return region_edge(g, re, 0, phi);
+    return region_edge(g, rw, 1, phi);
+}
+
+/* For every face around in the kidney rings that separates two kinds of
+ * cell, where the true edge lies: the fraction of the centre distance
+ * from the west cell (g->edge_w; -1 where the kind does not change), and
+ * the same seen from the film cell for the Reynolds solver (edge_e). */
+static void set_edges(struct block_gap *g, double phi)
+{
+    struct film *f = g->f;
+    int ni = f->g.ni, i, j;
+    double dth = 360.0 / ni;
+
+    for (j = 0; j < f->g.nj; j++) {
+        for (i = 0; i < ni; i++) {
+            int c = j * ni + i, e = j * ni + (i + 1) % ni;
+            int rw = f->region[c], re = f->region[e];
+            double d;
+
+            f->edge_e[c] = 0.0;
+            g->edge_w[c] = -1.0;
+            if (j < g->j_kid0 || j >= g->j_kid1 || rw == re)
+                continue;
+            d = angle_diff(edge_between(g, rw, re, phi), (i + 0.5) * dth) /
+                dth;
+            d = d < 0.0 ? 0.0 : (d > 1.0 ? 1.0 : d);
+            g->edge_w[c] = d;
+            if (rw == 0)
+                f->edge_e[c] = d;
+            else if (re == 0)
+                f->edge_e[c] = 1.0 - d;
+        }
+    }
 }
 
 static void set_film(struct block_gap *g, const struct block_state *st,
@@ -267,6 +345,7 @@ static void set_film(struct block_gap *g, const struct block_state *st,
             f->u_n[fi] = 0.0;
         }
     }
+    set_edges(g, st->phi_deg);
     f->p_south = f->p_north = st->p_case_Pa;
     f->T_south = f->T_north = st->T_case_C;
     f->p_region[REGION_VENT] = st->p_case_Pa;
@@ -278,6 +357,56 @@ static void set_film(struct block_gap *g, const struct block_state *st,
     for (k = 0; k < g->geo.pistons; k++) {
         f->p_region[REGION_BORE + k] = st->p_bore_Pa[k];
         f->T_region[REGION_BORE + k] = st->T_bore_C[k];
+    }
+}
+
+/* Adds the fraction w (< 0: removes) of the area of cell at, carrying
+ * the kind of cell of: its pressure, and if it is film its unit responses
+ * and shear. A kidney carries nothing (its pressure acts on the bore
+ * floor) but the kidney area of bore 0. */
+static void add_area(const struct film *f, int at, int of, double w,
+                     struct block_result *res)
+{
+    const struct grid *gr = &f->g;
+    int i = at % gr->ni, j = at / gr->ni, k, reg = f->region[of];
+    double A = w * gr->area[j], r = gr->s_c[j], p = f->p[of];
+    double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
+
+    if (reg == REGION_BORE)
+        res->kidney_area_m2 += A;
+    if (reg >= REGION_BORE)
+        return;
+    res->F_z_N += p * A;
+    res->M_x_Nm += p * y * A;
+    res->M_y_Nm -= p * x * A;
+    if (reg)
+        return;
+    for (k = 0; k < 3; k++) {
+        double pk = f->p_unit[(size_t)k * f->n + of];
+
+        res->jac[0][k] += pk * A;
+        res->jac[1][k] += pk * y * A;
+        res->jac[2][k] -= pk * x * A;
+    }
+    res->M_T_Nm -= r * f->tau_i[of] * A;
+}
+
+/* The sliver between the true edge and the face east of c changes sides:
+ * the west cell's kind reaches into the east cell (edge beyond the face)
+ * or the east cell's kind into the west cell. */
+static void move_sliver(const struct block_gap *g, int c,
+                        struct block_result *res)
+{
+    const struct film *f = g->f;
+    int ni = f->g.ni, e = (c / ni) * ni + (c % ni + 1) % ni;
+    double s = g->edge_w[c] - 0.5;
+
+    if (s > 0.0) {
+        add_area(f, e, e, -s, res);
+        add_area(f, e, c, s, res);
+    } else if (s < 0.0) {
+        add_area(f, c, c, s, res);
+        add_area(f, c, e, -s, res);
     }
 }
 
@@ -304,29 +433,13 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     }
     g->solved = 1;
     for (c = 0; c < f->n; c++) {
-        int i = c % gr->ni, j = c / gr->ni, reg = f->region[c];
-        double A = gr->area[j], r = gr->s_c[j], p = f->p[c];
-        double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
-
-        if (reg == REGION_BORE) /* bore 0: its kidney area on this grid */
-            res->kidney_area_m2 += A;
-        if (reg >= REGION_BORE)
-            continue; /* an opening: its pressure acts on the bore floor */
-        res->F_z_N += p * A;
-        res->M_x_Nm += p * y * A;
-        res->M_y_Nm -= p * x * A;
-        if (reg)
-            continue;
-        for (k = 0; k < 3; k++) {
-            double pk = f->p_unit[(size_t)k * f->n + c];
-
-            res->jac[0][k] += pk * A;
-            res->jac[1][k] += pk * y * A;
-            res->jac[2][k] -= pk * x * A;
-        }
-        res->M_T_Nm -= r * f->tau_i[c] * A;
-        fric -= f->tau_i[c] * f->du_i[c] * A;
+        add_area(f, c, c, 1.0, res);
+        if (f->region[c] == 0)
+            fric -= f->tau_i[c] * f->du_i[c] * gr->area[c / gr->ni];
     }
+    for (c = 0; c < f->n; c++)
+        if (g->edge_w[c] >= 0.0)
+            move_sliver(g, c, res);
     res->Q_inner_m3_s = f->q_south_m3_s;
     if (g->j_vent >= 0) {
         res->Q_outer_m3_s = f->q_region_m3_s[REGION_VENT];

@@ -72,6 +72,7 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->dhdt = dalloc(n);
     f->dhdt_unit = dalloc(nd * n);
     f->region = calloc(n, 1);
+    f->edge_e = dalloc(n);
     f->cav = calloc(n, 1);
     f->p = dalloc(n);
     f->theta = dalloc(n);
@@ -89,7 +90,7 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     if (!f->logmu || !f->logmu_new || !f->accel)
         goto fail;
     if (!f->h || !f->h_e || !f->h_n || !f->u_e || !f->u_n || !f->du_i ||
-        !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->cav ||
+        !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->edge_e || !f->cav ||
         !f->p || !f->theta || !f->T || !f->mu || !f->p_unit || !f->q_e ||
         !f->q_n || !f->phi || !f->tau_i || !f->tau_j)
         goto fail;
@@ -119,6 +120,7 @@ void film_destroy(struct film *f)
     free(f->dhdt);
     free(f->dhdt_unit);
     free(f->region);
+    free(f->edge_e);
     free(f->cav);
     free(f->p);
     free(f->theta);

@@ -125,6 +125,10 @@ struct film {
     double *dhdt;            /* n   dh/dt at the prescribed velocities */
     double *dhdt_unit;       /* n_dof*n  dh/dt per unit velocity of dof k */
     unsigned char *region;   /* n   0: film; r > 0: fixed region r */
+    double *edge_e;          /* n   east face between a film and a fixed
+                                    cell: where the region's edge lies, as
+                                    the fraction of the centre distance
+                                    from the film cell (0: at the face) */
     double p_region[FILM_MAX_REGIONS];
     double T_region[FILM_MAX_REGIONS];
     double p_south, T_south; /* south boundary (unless lumped) */

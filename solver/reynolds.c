@@ -29,6 +29,8 @@ struct reynolds {
     int n, ni, nj, nu, n_dof, lumped;
     struct sparse *s;
     double *Ge, *Gn;   /* conductance of east faces (n), faces across (nf) */
+    double *Gn2;       /* nf: second coefficient of a three-point face */
+    int *c2n;          /* nf: its second film cell, or -1 */
     double *Ce, *Cn;   /* full-film Couette flow of the same faces */
     double *b;         /* nu * (1 + n_dof) right-hand sides */
     double *b_saved;   /* the last main right-hand side, for benchmarks */
@@ -54,10 +56,13 @@ struct reynolds *reynolds_create(const struct film *f)
     r->Ce = malloc((size_t)f->n * sizeof(double));
     r->Gn = malloc((size_t)f->nf * sizeof(double));
     r->Cn = malloc((size_t)f->nf * sizeof(double));
+    r->Gn2 = malloc((size_t)f->nf * sizeof(double));
+    r->c2n = malloc((size_t)f->nf * sizeof(int));
     r->b = malloc((size_t)r->nu * (size_t)(1 + r->n_dof) * sizeof(double));
     r->b_saved = malloc((size_t)r->nu * sizeof(double));
     r->peff = malloc((size_t)r->n * sizeof(double));
-    if (!r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->b ||
+    if (!r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 ||
+        !r->c2n || !r->b ||
         !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
@@ -74,6 +79,8 @@ void reynolds_destroy(struct reynolds *r)
     free(r->Ce);
     free(r->Gn);
     free(r->Cn);
+    free(r->Gn2);
+    free(r->c2n);
     free(r->b);
     free(r->b_saved);
     free(r->peff);
@@ -99,6 +106,48 @@ static double conductance(double h, double mu, double len, double dist)
     return h * h * h / (12.0 * mu) * len / dist;
 }
 
+/* The distance of a region's edge from the film cell's centre, as a
+ * fraction of the centre distance: half by default, else where the gap
+ * put it, kept off zero so the conductance stays finite. */
+static double edge_distance(double frac)
+{
+    if (frac <= 0.0)
+        return 0.5;
+    return frac < 0.05 ? 0.05 : (frac > 1.0 ? 1.0 : frac);
+}
+
+/* A face across between film cell c and a known pressure p_b (a boundary
+ * or a fixed region; film on the south side if south). The flow out of c
+ * is k dp/dn from the quadratic through p_b at the face and the two film
+ * cells c, c2 beyond it: A1 (p_c - p_b) + A2 (p_c2 - p_b), with
+ * A1 = k x2 / (x1 (x2 - x1)) > 0, A2 = -k x1 / (x2 (x2 - x1)) < 0 (x1, x2
+ * the distances of their centres from the face). Exact for a quadratic
+ * profile, where the two-point face (p_c - p_b) k / x1 is exact only for a
+ * linear one: across a narrow sealing land this cuts the error constant of
+ * the scheme several-fold, and the signs keep the matrix an M-matrix. The
+ * lumped node's faces keep the two-point form (its row has no slot for
+ * c2), and so does a cell with no second film cell behind it. */
+static void three_point(struct reynolds *r, const struct film *f, int fidx,
+                        int j, int c, int south)
+{
+    const struct grid *g = &f->g;
+    int ni = r->ni, jc = south ? j - 1 : j, j2 = south ? j - 2 : j + 1;
+    int c2 = c + (south ? -ni : ni);
+    double h = f->h_n[fidx], k, x1, x2;
+
+    k = h * h * h / (12.0 * f->mu[c]) * g->len_n[j];
+    x1 = fabs(g->s_face[j] - g->s_c[jc]);
+    if (j2 < 0 || j2 >= r->nj || f->region[c2] ||
+        (j == 0 && r->lumped)) {
+        r->Gn[fidx] = k / x1;
+        return;
+    }
+    x2 = fabs(g->s_face[j] - g->s_c[j2]);
+    r->Gn[fidx] = k * x2 / (x1 * (x2 - x1));
+    r->Gn2[fidx] = -k * x1 / (x2 * (x2 - x1));
+    r->c2n[fidx] = c2;
+}
+
 /* Fills Ge, Ce, Gn, Cn from the film heights, viscosities and velocities.
  * A face between two film cells spans the centre distance; a face between
  * a film cell and a fixed region, a boundary or the lumped node spans the
@@ -120,7 +169,8 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
                 r->Ge[c] = conductance(h, 0.5 * (f->mu[c] + f->mu[e]), len,
                                        dist);
             else if (fc || fe)
-                r->Ge[c] = conductance(h, f->mu[fc ? c : e], len, 0.5 * dist);
+                r->Ge[c] = conductance(h, f->mu[fc ? c : e], len,
+                                       edge_distance(f->edge_e[c]) * dist);
             else
                 r->Ge[c] = 0.0;
         }
@@ -130,21 +180,16 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
             int fidx = j * ni + i, cs = (j - 1) * ni + i, cn = j * ni + i;
             int fs = j > 0 && f->region[cs] == 0;
             int fn = j < nj && f->region[cn] == 0;
-            double h = f->h_n[fidx], len = g->len_n[j], dist;
+            double h = f->h_n[fidx], len = g->len_n[j];
 
             r->Cn[fidx] = (fs || fn) ? f->u_n[fidx] * h * len : 0.0;
+            r->Gn2[fidx] = 0.0;
+            r->c2n[fidx] = -1;
             if (fs && fn) {
                 r->Gn[fidx] = conductance(h, 0.5 * (f->mu[cs] + f->mu[cn]),
                                           len, g->dist_n[j]);
             } else if (fs || fn) {
-                if (j == 0 || j == nj)
-                    dist = g->dist_n[j];
-                else if (fs)
-                    dist = g->s_face[j] - g->s_c[j - 1];
-                else
-                    dist = g->s_c[j] - g->s_face[j];
-                r->Gn[fidx] =
-                    conductance(h, f->mu[fs ? cs : cn], len, dist);
+                three_point(r, f, fidx, j, fs ? cs : cn, fs);
             } else {
                 r->Gn[fidx] = 0.0;
             }
@@ -159,6 +204,8 @@ struct face {
     enum nb_kind kind;
     int nb;       /* the neighbour cell (NB_FILM, NB_FIXED) */
     double p_nb;  /* NB_FIXED, NB_BOUNDARY */
+    double G2;    /* three-point face: coefficient of c2 (see three_point) */
+    int c2, dir2; /* the second film cell, -1 if none; its direction */
 };
 
 static void face_of(const struct reynolds *r, const struct film *f, int c,
@@ -169,6 +216,9 @@ static void face_of(const struct reynolds *r, const struct film *f, int c,
 
     fa->nb = nb;
     fa->p_nb = 0.0;
+    fa->G2 = 0.0;
+    fa->c2 = -1;
+    fa->dir2 = dir == DIR_N ? DIR_S : DIR_N;
     switch (dir) {
     case DIR_E:
         fa->G = r->Ge[c];
@@ -181,11 +231,15 @@ static void face_of(const struct reynolds *r, const struct film *f, int c,
     case DIR_N:
         fidx = (j + 1) * ni + i;
         fa->G = r->Gn[fidx];
+        fa->G2 = r->Gn2[fidx];
+        fa->c2 = r->c2n[fidx];
         fa->Cout = r->Cn[fidx];
         break;
     default:
         fidx = j * ni + i;
         fa->G = r->Gn[fidx];
+        fa->G2 = r->Gn2[fidx];
+        fa->c2 = r->c2n[fidx];
         fa->Cout = -r->Cn[fidx];
         break;
     }
@@ -227,7 +281,11 @@ static void row_pressure(struct reynolds *r, const struct film *f, int c,
             break;
         case NB_FIXED:
         case NB_BOUNDARY:
-            rhs += fa.G * fa.p_nb;
+            rhs += (fa.G + fa.G2) * fa.p_nb;
+            if (fa.c2 >= 0 && jfo && st[fa.c2])
+                rhs -= fa.G2 * r->pcav;
+            else if (fa.c2 >= 0)
+                r->s->Ax[r->s->pos[fa.dir2][c]] += fa.G2;
             break;
         case NB_LUMP:
             r->s->Ax[r->s->pos_cL[c]] -= fa.G;
@@ -279,7 +337,11 @@ static void row_cavitated(struct reynolds *r, const struct film *f, int c,
             break;
         case NB_FIXED:
         case NB_BOUNDARY:
-            rhs -= fa.G * (pc - fa.p_nb);
+            rhs -= fa.G * pc - (fa.G + fa.G2) * fa.p_nb;
+            if (fa.c2 >= 0 && st[fa.c2])
+                rhs -= fa.G2 * pc;
+            else if (fa.c2 >= 0)
+                r->s->Ax[r->s->pos[fa.dir2][c]] += fa.G2;
             break;
         case NB_LUMP:
             r->s->Ax[r->s->pos_cL[c]] -= fa.G;
@@ -394,6 +456,10 @@ static double net_outflow(const struct reynolds *r, const struct film *f,
             pnb = fa.p_nb;
         w += fa.G * (pc - pnb) + fa.Cout;
         *scale += fabs(fa.G * (pc - pnb)) + fabs(fa.Cout);
+        if (fa.c2 >= 0) {
+            w += fa.G2 * (x[fa.c2] - pnb);
+            *scale += fabs(fa.G2 * (x[fa.c2] - pnb));
+        }
     }
     return w;
 }
@@ -503,6 +569,9 @@ static void flows(struct reynolds *r, struct film *f)
             th = C >= 0 ? (j > 0 ? theta_of(f, cs) : 1.0)
                         : (j < nj ? theta_of(f, cn) : 1.0);
             f->q_n[fi] = r->Gn[fi] * (ps - pn) + C * th;
+            if (r->c2n[fi] >= 0) /* three-point face: film on one side */
+                f->q_n[fi] += fs ? r->Gn2[fi] * (p[r->c2n[fi]] - pn)
+                                 : -r->Gn2[fi] * (p[r->c2n[fi]] - ps);
             if (j == 0)
                 f->q_south_m3_s -= f->q_n[fi];
             else if (j == nj)
@@ -604,8 +673,12 @@ static void dissipation_and_shear(struct reynolds *r, struct film *f)
             else
                 pnb = fa.p_nb;
             dp = r->peff[c] - pnb;
-            /* a face between two film cells is visited from both sides */
-            f->phi[c] += (fa.kind == NB_FILM ? 0.5 : 1.0) * fa.G * dp * dp;
+            /* a face between two film cells is visited from both sides;
+             * at a known pressure the work is (Poiseuille flow) x dp */
+            if (fa.c2 >= 0)
+                f->phi[c] += (fa.G * dp + fa.G2 * (r->peff[fa.c2] - pnb)) * dp;
+            else
+                f->phi[c] += (fa.kind == NB_FILM ? 0.5 : 1.0) * fa.G * dp * dp;
         }
     }
     for (c = 0; c < r->n; c++) {

@@ -115,11 +115,11 @@ START_TEST(annulus_squeeze)
 {
     /* Each land squeezed between zero pressures carries
      * W = 3 pi mu V / (2 h^3) [Ro^4 - Ri^4 - (Ro^2 - Ri^2)^2 / ln(Ro/Ri)].
-     * The half-cell Dirichlet faces make the error second order with a
-     * large constant: 2.5 % with 7 cells across each sealing land (nj 40),
-     * 0.6 % with 14 (nj 80). The test asserts 1 % at nj 80 and that
-     * doubling the cells divides the error by more than 3 (order ~2). The
-     * unit responses carry the same load per unit velocity. */
+     * Second order: 0.6 % with 7 cells across each sealing land (nj 40),
+     * 0.15 % with 14 (nj 80) (with two-point faces at the land edges it
+     * was 2.5 % and 0.6 %). The test asserts 1 % at nj 40 and that doubling
+     * the cells divides the error by more than 3. The unit responses carry
+     * the same load per unit velocity. */
     struct block_geometry geo = geometry(0);
     struct block_state st = uniform(4e-6, 0.0);
     struct block_result r;
@@ -142,7 +142,7 @@ START_TEST(annulus_squeeze)
         ck_assert_rel(Wu, r.F_z_N, 1e-9);
         block_gap_destroy(g);
     }
-    ck_assert_msg(err[1] < 0.01, "error %.3g at nj 80", err[1]);
+    ck_assert_msg(err[0] < 0.01, "error %.3g at nj 40", err[0]);
     ck_assert_msg(err[1] < err[0] / 3, "errors %.3g, %.3g: not second order",
                   err[0], err[1]);
 }
