@@ -27,6 +27,12 @@
 
 #include "gap.h"
 
+/* Default grid (around x across), from the grid study of
+ * docs/verification.md: at the reference state its force, moments and leakage within 0.4 %
+ * of a grid 16 times finer. */
+#define BLOCK_GAP_DEFAULT_NI 96
+#define BLOCK_GAP_DEFAULT_NJ 36
+
 #define BLOCK_MAX_PISTONS 15
 
 struct block_geometry {

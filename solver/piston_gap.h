@@ -22,6 +22,12 @@
 
 #include "gap.h"
 
+/* Default grid (around x across), from the grid study of
+ * docs/verification.md: at the reference state its force, moments and leakage within 0.6 %
+ * of a grid 16 times finer. */
+#define PISTON_GAP_DEFAULT_NI 32
+#define PISTON_GAP_DEFAULT_NJ 16
+
 struct piston_geometry {
     double diameter_m;        /* d_K */
     double clearance_m;       /* radial clearance c */

@@ -24,6 +24,12 @@
 
 #include "gap.h"
 
+/* Default grid (around x across), from the grid study of
+ * docs/verification.md: at the reference state its force, moments and leakage within 0.6 %
+ * of a grid 16 times finer. */
+#define SLIPPER_GAP_DEFAULT_NI 32
+#define SLIPPER_GAP_DEFAULT_NJ 16
+
 struct slipper_geometry {
     double pocket_radius_m;     /* R_i */
     double outer_radius_m;      /* R_o */

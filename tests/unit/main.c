@@ -23,6 +23,7 @@ static const struct {
     {"block_gap", block_gap_suite},
     {"cavitation", cavitation_suite},
     {"thermal", thermal_suite},
+    {"convergence", convergence_suite},
 };
 
 int main(int argc, char **argv)

@@ -14,5 +14,6 @@ Suite *slipper_gap_suite(void);
 Suite *block_gap_suite(void);
 Suite *cavitation_suite(void);
 Suite *thermal_suite(void);
+Suite *convergence_suite(void);
 
 #endif
