@@ -50,7 +50,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
 	tests/unit/test_convergence.c
-BENCH_SRC =
+BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)
 API_OBJ = $(API_SRC:%.c=$(B)/%.o)
@@ -65,8 +65,8 @@ $(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ): CPPFLAGS += \
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit bench asan check-style run clean
-all: $(B)/test_unit
+.PHONY: all deps test unit bench grid-study asan check-style run clean
+all: $(B)/test_unit $(B)/bench_solver $(B)/grid_study
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -79,6 +79,11 @@ $(B)/test_unit: $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a \
 		$(call pc_libs,check libcjson) $(SOLVER_LIBS)
+
+$(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
+		$(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
 
 $(B)/%.o: %.c
 	@mkdir -p $(@D)
@@ -94,6 +99,15 @@ test: deps
 unit: all
 	$(Q)$(B)/test_unit
 
+# Benchmarks print figures; they are never pass/fail on speed.
+bench: deps
+	$(Q)$(MAKE) --no-print-directory all
+	$(Q)$(B)/bench_solver
+
+# The grid-convergence study behind the default grids (about 2 minutes).
+grid-study: all
+	$(Q)$(B)/grid_study
+
 asan:
 	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \
 		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
@@ -102,11 +116,11 @@ asan:
 
 STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
 	tests/*/*.[ch])
-BANNED = sprintf|strcpy|strcat|strtok|atoi|gets
+BANNED = \<(sprintf|vsprintf|strcpy|strcat|strtok|atoi|gets)[[:space:]]*\(
 check-style:
 	$(Q)clang-format --dry-run -Werror $(STYLE_FILES)
-	$(Q)! grep -nwE '$(BANNED)' $(STYLE_FILES) | grep -vE 'snprintf|//|/\*' \
-		|| (echo "banned function used (see STYLE.md)"; exit 1)
+	$(Q)if grep -nE '$(BANNED)' $(STYLE_FILES); then \
+		echo "banned function used (see STYLE.md)"; exit 1; fi
 
 clean:
 	rm -rf build build-asan

@@ -41,8 +41,8 @@ static struct q3 piston_at(int ni, int nj, const struct fluid *fl,
     if (!moving)
         st.v_axial_m_s = st.omega_rad_s = 0.0;
     rc = piston_gap_solve(g, &st, fl, o, &r);
-    struct q3 out = {{hypot(r.F_x_N, r.F_y_N), hypot(r.M_x_Nm, r.M_y_Nm),
-                      r.Q_case_m3_s}};
+    struct q3 out = {
+        {hypot(r.F_x_N, r.F_y_N), hypot(r.M_x_Nm, r.M_y_Nm), r.Q_case_m3_s}};
 
     ck_assert_msg(rc == 0, "%s", piston_gap_errmsg(g));
     piston_gap_destroy(g);
@@ -85,8 +85,8 @@ static void assert_order(const char *gap, const struct q3 *a,
     for (m = 0; m < nq; m++) {
         double p = log2(fabs((a->q[m] - b->q[m]) / (b->q[m] - c->q[m])));
 
-        ck_assert_msg(p > 1.7 && p < 2.6, "%s %s: observed order %.2f",
-                      gap, names[m], p);
+        ck_assert_msg(p > 1.7 && p < 2.6, "%s %s: observed order %.2f", gap,
+                      names[m], p);
     }
 }
 
@@ -98,8 +98,8 @@ static void assert_within(const char *gap, const struct q3 *dflt,
 
     for (m = 0; m < NQ; m++)
         ck_assert_msg(fabs(dflt->q[m] / fine->q[m] - 1) <= tol,
-                      "%s %s: default grid %.6g, fine grid %.6g", gap,
-                      names[m], dflt->q[m], fine->q[m]);
+                      "%s %s: default grid %.6g, fine grid %.6g", gap, names[m],
+                      dflt->q[m], fine->q[m]);
 }
 
 START_TEST(piston_order)
@@ -130,8 +130,8 @@ START_TEST(default_grids_within_one_percent)
     struct q3 d, f;
 
     film_options_default(&o);
-    d = piston_at(PISTON_GAP_DEFAULT_NI, PISTON_GAP_DEFAULT_NJ, &ref_fluid,
-                  &o, 1);
+    d = piston_at(PISTON_GAP_DEFAULT_NI, PISTON_GAP_DEFAULT_NJ, &ref_fluid, &o,
+                  1);
     f = piston_at(4 * PISTON_GAP_DEFAULT_NI, 4 * PISTON_GAP_DEFAULT_NJ,
                   &ref_fluid, &o, 1);
     assert_within("piston", &d, &f, 0.01);
@@ -141,8 +141,8 @@ START_TEST(default_grids_within_one_percent)
                    &ref_fluid, &o);
     assert_within("slipper", &d, &f, 0.01);
     d = block_at(BLOCK_GAP_DEFAULT_NI, BLOCK_GAP_DEFAULT_NJ, &ref_fluid, &o);
-    f = block_at(4 * BLOCK_GAP_DEFAULT_NI, 4 * BLOCK_GAP_DEFAULT_NJ,
-                 &ref_fluid, &o);
+    f = block_at(4 * BLOCK_GAP_DEFAULT_NI, 4 * BLOCK_GAP_DEFAULT_NJ, &ref_fluid,
+                 &o);
     assert_within("block", &d, &f, 0.01);
 }
 END_TEST

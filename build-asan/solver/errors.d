@@ -1,0 +1,2 @@
+build-asan/solver/errors.o: solver/errors.c solver/errors.h
+solver/errors.h:

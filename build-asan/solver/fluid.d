@@ -1,0 +1,2 @@
+build-asan/solver/fluid.o: solver/fluid.c solver/fluid.h
+solver/fluid.h:
