@@ -42,7 +42,8 @@ endif
 
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/film.c
-API_SRC =
+API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
+	api/case.c
 SERVER_SRC =
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c

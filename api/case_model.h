@@ -1,0 +1,185 @@
+/*
+ * case_model.h: a design case as C structs, parsed and validated from its
+ * JSON (../docs/case-format.md), and turned into the solver's structs.
+ *
+ * Every member is named exactly as its JSON key (the spec tables in
+ * case_model.c take the key from the member name), in SI units with the
+ * unit in the name; angles in degrees, speeds in rpm, as in the document.
+ * After a successful case_model_parse() every field the chosen analysis
+ * uses is filled, defaults included (has_X flags say which optional
+ * fields are present; defaults that depend on other fields, like the
+ * temperatures that default to the fluid's T0_C, are filled too), and
+ * every cross-field check has passed. The conversions to solver structs
+ * only copy and convert units: they never fail and never re-parse.
+ */
+#ifndef SWASHGAP_CASE_MODEL_H
+#define SWASHGAP_CASE_MODEL_H
+
+#include <stddef.h>
+
+#include "case.h"
+#include "solver/block_gap.h"
+#include "solver/film.h"
+#include "solver/fluid.h"
+#include "solver/piston_gap.h"
+#include "solver/slipper_gap.h"
+
+#define CASE_NAME_CHARS 128
+#define CASE_MAX_PISTONS BLOCK_MAX_PISTONS
+#define CASE_MAX_CELLS 262144 /* ni * nj of one gap grid */
+
+enum case_analysis { CASE_GAP, CASE_CYCLE };
+enum case_interface { CASE_PISTON, CASE_SLIPPER, CASE_BLOCK };
+
+struct case_piston {
+    double diameter_m, clearance_m, bushing_length_m;
+    double length_m, mass_kg;               /* optional (cycle) */
+    int has_length_m, has_mass_kg;
+};
+
+struct case_slipper {
+    double pocket_radius_m, outer_radius_m;
+    double orifice_diameter_m, orifice_length_m;
+    double mass_kg;                         /* optional (cycle) */
+    int has_mass_kg;
+};
+
+struct case_block {
+    double sealing_land_m[4];               /* R1 < R2 < R3 < R4 */
+    double bearing_land_m[2];               /* R5 < R6, if has_ */
+    double spring_force_N;                  /* optional (cycle) */
+    int has_bearing_land_m, has_spring_force_N;
+};
+
+struct case_valve_plate {
+    double kidney_angle_deg;
+    double hp_port_deg[2], lp_port_deg[2];  /* [start, end], 0..360 */
+    double dead_volume_m3;                  /* optional (cycle) */
+    int has_dead_volume_m3;
+};
+
+struct case_machine {
+    int pistons;
+    double pitch_radius_m, swash_angle_deg; /* optional (cycle) */
+    struct case_piston piston;
+    struct case_slipper slipper;
+    struct case_block block;
+    struct case_valve_plate valve_plate;
+    int has_pitch_radius_m, has_swash_angle_deg;
+    int has_piston, has_slipper, has_block, has_valve_plate;
+};
+
+struct case_operating {                     /* the cycle's operating point */
+    int mode;                               /* 0 pump, 1 motor */
+    double speed_rpm, p_high_Pa, p_low_Pa, p_case_Pa;
+    double displacement_fraction;
+};
+
+struct case_fluid {
+    double density_kg_m3, viscosity_Pa_s, alpha_p_1_Pa, k_T_1_K, T0_C;
+    double bulk_modulus_Pa, bulk_modulus_dp, cp_J_kgK, conductivity_W_mK;
+};
+
+struct case_piston_state {
+    double eccentricity_m[4], eccentricity_velocity_m_s[4];
+    double axial_velocity_m_s, spin_rpm;
+    double p_chamber_Pa, p_case_Pa;
+    double T_chamber_C, T_case_C;           /* default: fluid T0_C */
+    int has_T_chamber_C, has_T_case_C;
+};
+
+struct case_slipper_state {
+    double film_m[3], film_velocity_m_s[3], sliding_velocity_m_s[2];
+    double spin_rpm, p_chamber_Pa, p_case_Pa;
+    double T_chamber_C, T_case_C;           /* default: fluid T0_C */
+    int has_T_chamber_C, has_T_case_C;
+};
+
+struct case_block_state {
+    double film_m[3], film_velocity_m_s[3];
+    double speed_rpm, shaft_angle_deg;
+    double p_bore_Pa[CASE_MAX_PISTONS];     /* n_p_bore_Pa == pistons */
+    double p_high_Pa, p_low_Pa, p_case_Pa;
+    double T_bore_C[CASE_MAX_PISTONS];      /* default: T_high_C for a
+                                               kidney centre over the HP
+                                               port, else T_low_C */
+    double T_high_C, T_low_C, T_case_C;     /* default: fluid T0_C */
+    int n_p_bore_Pa, n_T_bore_C;
+    int has_T_bore_C, has_T_high_C, has_T_low_C, has_T_case_C;
+};
+
+struct case_state {                         /* the one of `interface` */
+    struct case_piston_state piston;
+    struct case_slipper_state slipper;
+    struct case_block_state block;
+};
+
+struct case_grid {                          /* [ni around, nj across] */
+    int piston[2], slipper[2], block[2];
+};
+
+struct case_numerics {
+    int thermal;
+    int cavitation;                         /* index of cavitation_names */
+    double p_cavitation_Pa;
+    int walls;                              /* 0 adiabatic, 1 isothermal */
+    double wall_temperature_C;              /* default: fluid T0_C */
+    double tolerance;
+    int max_iterations;
+    double min_film_m;
+    struct case_grid grid;
+    int has_wall_temperature_C;
+};
+
+struct case_model {
+    char name[CASE_NAME_CHARS * 4 + 1];     /* UTF-8 */
+    int analysis;                           /* enum case_analysis */
+    int interface;                          /* enum case_interface */
+    struct case_machine machine;
+    struct case_operating operating;
+    struct case_fluid fluid;
+    struct case_state state;
+    struct case_numerics numerics;
+    int has_interface, has_machine, has_operating, has_state;
+};
+
+struct spec_object;
+
+/* Parses and validates the case json[0..len) into m (overwritten). Returns
+ * API_OK, API_EINVALID with err filled (a syntax error, or field errors
+ * in document order followed by the cross-field ones), or API_ENOMEM.
+ * Thread-safe; m and err belong to the caller. */
+int case_model_parse(const char *json, size_t len, struct case_model *m,
+                     struct api_errors *err);
+
+/* Writes m, parsed by case_model_parse(), as canonical JSON: every key in
+ * table order, every default present, compact. Returns API_OK with *out
+ * (malloc'd through cJSON's allocator: free() it unless the program
+ * installed other cJSON hooks, then cJSON_free() it) or API_ENOMEM. */
+int case_model_write(const struct case_model *m, char **out);
+
+/* The spec of the whole document (for tests and documentation). */
+const struct spec_object *case_model_spec(void);
+
+/* The names of the enums, as in the document. */
+const char *case_model_interface_name(int interface);
+
+/* rpm to rad/s: rpm * 2 pi / 60. */
+double case_model_rad_s(double rpm);
+
+/* The solver's view of a parsed case. */
+void case_model_fluid(const struct case_model *m, struct fluid *f);
+void case_model_film_options(const struct case_model *m,
+                             struct film_options *o);
+void case_model_piston(const struct case_model *m, struct piston_geometry *g,
+                       struct piston_state *s);
+void case_model_slipper(const struct case_model *m,
+                        struct slipper_geometry *g, struct slipper_state *s);
+void case_model_block(const struct case_model *m, struct block_geometry *g,
+                      struct block_state *s);
+
+/* The grid of one interface: *ni cells around, *nj across. */
+void case_model_grid(const struct case_model *m, int interface, int *ni,
+                     int *nj);
+
+#endif

@@ -1,0 +1,413 @@
+/*
+ * json_syntax.c: the strict JSON syntax check (see json_syntax.h).
+ *
+ * One pass over the bytes, no allocation, no recursion: a state machine
+ * (value, key, after a value) and a bit stack that says for each open
+ * container whether it is an object or an array. The reasons are static
+ * strings; the position is the first byte that cannot continue a valid
+ * text.
+ */
+#include <string.h>
+
+#include "json_syntax.h"
+
+enum expect { EXPECT_VALUE, EXPECT_KEY, EXPECT_AFTER };
+
+struct scan {
+    const unsigned char *s;
+    size_t n, i;
+    const char *why;
+    int depth;
+    unsigned char is_object[JSON_SYNTAX_MAX_DEPTH / 8 + 1];
+};
+
+static int fail(struct scan *sc, const char *why)
+{
+    sc->why = why;
+    return -1;
+}
+
+static int at(const struct scan *sc, size_t k)
+{
+    return sc->i + k < sc->n ? sc->s[sc->i + k] : -1;
+}
+
+static void skip_ws(struct scan *sc)
+{
+    while (sc->i < sc->n) {
+        unsigned char c = sc->s[sc->i];
+
+        if (c != ' ' && c != '\t' && c != '\n' && c != '\r')
+            break;
+        sc->i++;
+    }
+}
+
+static int hex4(const struct scan *sc, size_t k, unsigned *out)
+{
+    unsigned v = 0;
+    int d;
+
+    for (d = 0; d < 4; d++) {
+        int c = at(sc, k + (size_t)d);
+
+        v <<= 4;
+        if (c >= '0' && c <= '9')
+            v |= (unsigned)(c - '0');
+        else if (c >= 'a' && c <= 'f')
+            v |= (unsigned)(c - 'a' + 10);
+        else if (c >= 'A' && c <= 'F')
+            v |= (unsigned)(c - 'A' + 10);
+        else
+            return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+/* At a backslash inside a string. */
+static int scan_escape(struct scan *sc)
+{
+    unsigned u, lo;
+
+    switch (at(sc, 1)) {
+    case '"':
+    case '\\':
+    case '/':
+    case 'b':
+    case 'f':
+    case 'n':
+    case 'r':
+    case 't':
+        sc->i += 2;
+        return 0;
+    case 'u':
+        break;
+    default:
+        return fail(sc, "invalid escape in a string");
+    }
+    if (hex4(sc, 2, &u))
+        return fail(sc, "\\u must be followed by four hexadecimal digits");
+    if (u >= 0xDC00 && u <= 0xDFFF)
+        return fail(sc, "unpaired low surrogate in a \\u escape");
+    if (u >= 0xD800 && u <= 0xDBFF) {
+        if (at(sc, 6) != '\\' || at(sc, 7) != 'u' || hex4(sc, 8, &lo) ||
+            lo < 0xDC00 || lo > 0xDFFF)
+            return fail(sc, "unpaired high surrogate in a \\u escape");
+        sc->i += 6;
+    }
+    sc->i += 6;
+    return 0;
+}
+
+/* At a byte >= 0x80 inside a string: one well-formed UTF-8 sequence. */
+static int scan_utf8(struct scan *sc)
+{
+    int c = at(sc, 0), len, k;
+    int lo = 0x80, hi = 0xBF;
+
+    if (c >= 0xC2 && c <= 0xDF)
+        len = 2;
+    else if (c >= 0xE0 && c <= 0xEF)
+        len = 3;
+    else if (c >= 0xF0 && c <= 0xF4)
+        len = 4;
+    else
+        return fail(sc, "invalid UTF-8 in a string");
+    if (c == 0xE0)
+        lo = 0xA0;
+    else if (c == 0xED)
+        hi = 0x9F;
+    else if (c == 0xF0)
+        lo = 0x90;
+    else if (c == 0xF4)
+        hi = 0x8F;
+    for (k = 1; k < len; k++) {
+        int b = at(sc, (size_t)k);
+
+        if (b < lo || b > hi)
+            return fail(sc, "invalid UTF-8 in a string");
+        lo = 0x80;
+        hi = 0xBF;
+    }
+    sc->i += (size_t)len;
+    return 0;
+}
+
+/* At the opening quote. */
+static int scan_string(struct scan *sc)
+{
+    size_t start = sc->i;
+
+    sc->i++;
+    for (;;) {
+        int c = at(sc, 0);
+
+        if (c < 0) {
+            sc->i = start;
+            return fail(sc, "unterminated string");
+        }
+        if (c == '"') {
+            sc->i++;
+            return 0;
+        }
+        if (c < 0x20)
+            return fail(sc, "control character in a string (escape it)");
+        if (c == '\\') {
+            if (scan_escape(sc))
+                return -1;
+        } else if (c >= 0x80) {
+            if (scan_utf8(sc))
+                return -1;
+        } else {
+            sc->i++;
+        }
+    }
+}
+
+static int is_digit(int c)
+{
+    return c >= '0' && c <= '9';
+}
+
+/* At '-' or a digit. */
+static int scan_number(struct scan *sc)
+{
+    if (at(sc, 0) == '-')
+        sc->i++;
+    if (at(sc, 0) == '0') {
+        sc->i++;
+        if (is_digit(at(sc, 0)))
+            return fail(sc, "a number may not have leading zeros");
+    } else if (is_digit(at(sc, 0))) {
+        while (is_digit(at(sc, 0)))
+            sc->i++;
+    } else if (at(sc, 0) == 'I') {
+        return fail(sc, "Infinity is not a JSON number");
+    } else {
+        return fail(sc, "expected a digit");
+    }
+    if (at(sc, 0) == '.') {
+        sc->i++;
+        if (!is_digit(at(sc, 0)))
+            return fail(sc, "expected a digit after the decimal point");
+        while (is_digit(at(sc, 0)))
+            sc->i++;
+    }
+    if (at(sc, 0) == 'e' || at(sc, 0) == 'E') {
+        sc->i++;
+        if (at(sc, 0) == '+' || at(sc, 0) == '-')
+            sc->i++;
+        if (!is_digit(at(sc, 0)))
+            return fail(sc, "expected a digit in the exponent");
+        while (is_digit(at(sc, 0)))
+            sc->i++;
+    }
+    return 0;
+}
+
+static int scan_literal(struct scan *sc, const char *word)
+{
+    size_t len = strlen(word);
+
+    if (sc->n - sc->i < len || memcmp(sc->s + sc->i, word, len) != 0)
+        return fail(sc, "unexpected character: expected a value");
+    sc->i += len;
+    return 0;
+}
+
+static int push(struct scan *sc, int object)
+{
+    unsigned char bit;
+
+    if (sc->depth >= JSON_SYNTAX_MAX_DEPTH)
+        return fail(sc, "nested deeper than 1000 objects and arrays");
+    bit = (unsigned char)(1u << (sc->depth % 8));
+    if (object)
+        sc->is_object[sc->depth / 8] |= bit;
+    else
+        sc->is_object[sc->depth / 8] &= (unsigned char)~bit;
+    sc->depth++;
+    sc->i++;
+    return 0;
+}
+
+static int top_is_object(const struct scan *sc)
+{
+    int d = sc->depth - 1;
+
+    return (sc->is_object[d / 8] >> (d % 8)) & 1;
+}
+
+/* One value at sc->i; containers only open here (their contents follow
+ * through the state machine). Sets *next to the state after it. */
+static int scan_value(struct scan *sc, int after_comma, enum expect *next)
+{
+    int c = at(sc, 0);
+
+    *next = EXPECT_AFTER;
+    switch (c) {
+    case -1:
+        return fail(sc, "unexpected end of the text: expected a value");
+    case '{':
+        if (push(sc, 1))
+            return -1;
+        skip_ws(sc);
+        if (at(sc, 0) == '}') {
+            sc->depth--;
+            sc->i++;
+        } else {
+            *next = EXPECT_KEY;
+        }
+        return 0;
+    case '[':
+        if (push(sc, 0))
+            return -1;
+        skip_ws(sc);
+        if (at(sc, 0) == ']') {
+            sc->depth--;
+            sc->i++;
+        } else {
+            *next = EXPECT_VALUE;
+        }
+        return 0;
+    case ']':
+        return fail(sc, after_comma ? "trailing comma before ']'"
+                                    : "unexpected ']': expected a value");
+    case ',':
+        return fail(sc, "unexpected ',': expected a value");
+    case '"':
+        return scan_string(sc);
+    case 't':
+        return scan_literal(sc, "true");
+    case 'f':
+        return scan_literal(sc, "false");
+    case 'n':
+        return scan_literal(sc, "null");
+    case 'N':
+        return fail(sc, "NaN is not a JSON number");
+    case 'I':
+        return fail(sc, "Infinity is not a JSON number");
+    case '\'':
+        return fail(sc, "strings must be in double quotes");
+    default:
+        if (c == '-' || is_digit(c))
+            return scan_number(sc);
+        return fail(sc, "unexpected character: expected a value");
+    }
+}
+
+/* After a complete value inside a container, or at the end. */
+static int scan_after(struct scan *sc, enum expect *next, int *after_comma)
+{
+    int c = at(sc, 0);
+
+    *after_comma = 0;
+    if (sc->depth == 0) {
+        if (c < 0)
+            return 1;
+        return fail(sc, "unexpected content after the JSON value");
+    }
+    if (top_is_object(sc)) {
+        if (c == ',') {
+            *next = EXPECT_KEY;
+            *after_comma = 1;
+        } else if (c == '}') {
+            sc->depth--;
+        } else {
+            return fail(sc, c < 0 ? "unexpected end of the text: "
+                                    "expected ',' or '}'"
+                                  : "expected ',' or '}' after a member");
+        }
+    } else {
+        if (c == ',') {
+            *next = EXPECT_VALUE;
+            *after_comma = 1;
+        } else if (c == ']') {
+            sc->depth--;
+        } else {
+            return fail(sc, c < 0 ? "unexpected end of the text: "
+                                    "expected ',' or ']'"
+                                  : "expected ',' or ']' after an element");
+        }
+    }
+    sc->i++;
+    return 0;
+}
+
+static int scan_key(struct scan *sc, int after_comma)
+{
+    int c = at(sc, 0);
+
+    if (c == '}' && after_comma)
+        return fail(sc, "trailing comma before '}'");
+    if (c != '"')
+        return fail(sc, c < 0 ? "unexpected end of the text: expected a key"
+                              : "expected a key in double quotes");
+    if (scan_string(sc))
+        return -1;
+    skip_ws(sc);
+    if (at(sc, 0) != ':')
+        return fail(sc, "expected ':' after the key");
+    sc->i++;
+    return 0;
+}
+
+static int scan_text(struct scan *sc)
+{
+    enum expect state = EXPECT_VALUE;
+    int after_comma = 0, r;
+
+    if (sc->n >= 3 && memcmp(sc->s, "\xEF\xBB\xBF", 3) == 0)
+        sc->i = 3;
+    skip_ws(sc);
+    if (sc->i >= sc->n)
+        return fail(sc, "the text is empty");
+    for (;;) {
+        skip_ws(sc);
+        switch (state) {
+        case EXPECT_VALUE:
+            r = scan_value(sc, after_comma, &state);
+            after_comma = 0;
+            break;
+        case EXPECT_KEY:
+            r = scan_key(sc, after_comma);
+            state = EXPECT_VALUE;
+            after_comma = 0;
+            break;
+        default:
+            r = scan_after(sc, &state, &after_comma);
+            if (r > 0)
+                return 0;
+            break;
+        }
+        if (r)
+            return -1;
+    }
+}
+
+int json_syntax_check(const char *text, size_t len,
+                      struct json_syntax_error *e)
+{
+    struct scan sc;
+    size_t k;
+
+    memset(&sc, 0, sizeof(sc));
+    sc.s = (const unsigned char *)text;
+    sc.n = text ? len : 0;
+    if (scan_text(&sc) == 0)
+        return 0;
+    e->offset = sc.i;
+    e->reason = sc.why;
+    e->line = 1;
+    e->column = 1;
+    for (k = 0; k < sc.i && k < sc.n; k++) {
+        if (sc.s[k] == '\n') {
+            e->line++;
+            e->column = 1;
+        } else if ((sc.s[k] & 0xC0) != 0x80) {
+            e->column++;
+        }
+    }
+    return -1;
+}
