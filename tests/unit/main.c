@@ -18,6 +18,11 @@ static const struct {
     {"fluid", fluid_suite},
     {"grid", grid_suite},
     {"reynolds", reynolds_suite},
+    {"piston_gap", piston_gap_suite},
+    {"slipper_gap", slipper_gap_suite},
+    {"block_gap", block_gap_suite},
+    {"cavitation", cavitation_suite},
+    {"thermal", thermal_suite},
 };
 
 int main(int argc, char **argv)

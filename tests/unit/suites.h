@@ -9,5 +9,10 @@
 Suite *fluid_suite(void);
 Suite *grid_suite(void);
 Suite *reynolds_suite(void);
+Suite *piston_gap_suite(void);
+Suite *slipper_gap_suite(void);
+Suite *block_gap_suite(void);
+Suite *cavitation_suite(void);
+Suite *thermal_suite(void);
 
 #endif
