@@ -44,8 +44,8 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
-	api/case.c
-SERVER_SRC =
+	api/case.c api/run_summary.c api/run.c
+SERVER_SRC = server/main.c server/cmd_solve.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
 	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
@@ -66,7 +66,7 @@ $(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ): CPPFLAGS += \
 # ---- targets --------------------------------------------------------------
 
 .PHONY: all deps test unit bench asan check-style run clean
-all: $(B)/test_unit
+all: $(B)/test_unit $(B)/swashgap
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -74,6 +74,11 @@ deps:
 $(B)/libswashgap.a: $(SOLVER_OBJ)
 	@echo "  AR      $@"
 	$(Q)rm -f $@ && ar rcs $@ $^
+
+$(B)/swashgap: $(SERVER_OBJ) $(API_OBJ) $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $(SERVER_OBJ) $(API_OBJ) $(B)/libswashgap.a \
+		$(call pc_libs,libcjson) $(SOLVER_LIBS)
 
 $(B)/test_unit: $(UNIT_OBJ) $(API_OBJ) $(B)/libswashgap.a
 	@echo "  LINK    $@"

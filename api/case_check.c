@@ -45,8 +45,7 @@ static void need(struct api_errors *err, int has, const char *pointer,
         spec_error(err, pointer, "is required %s", why);
 }
 
-static void check_gap_needs(const struct case_model *m,
-                            struct api_errors *err)
+static void check_gap_needs(const struct case_model *m, struct api_errors *err)
 {
     const struct case_machine *mc = &m->machine;
 
@@ -64,8 +63,7 @@ static void check_gap_needs(const struct case_model *m,
             need(err, mc->has_piston, "/machine/piston", "for a piston gap");
             break;
         case CASE_SLIPPER:
-            need(err, mc->has_slipper, "/machine/slipper",
-                 "for a slipper gap");
+            need(err, mc->has_slipper, "/machine/slipper", "for a slipper gap");
             break;
         case CASE_BLOCK:
             need(err, mc->has_block, "/machine/block", "for a block gap");
@@ -112,8 +110,7 @@ static void check_piston(const struct case_piston *p, struct api_errors *err)
                    fmt(a, p->length_m));
 }
 
-static void check_slipper(const struct case_slipper *s,
-                          struct api_errors *err)
+static void check_slipper(const struct case_slipper *s, struct api_errors *err)
 {
     char a[NUM_CHARS], b[NUM_CHARS];
 
@@ -180,10 +177,8 @@ static void check_valve_plate(const struct case_model *m,
     const struct case_valve_plate *v = &m->machine.valve_plate;
     char a[NUM_CHARS], b[NUM_CHARS];
     int z = m->machine.pistons;
-    int hp = check_arc(v->hp_port_deg, "/machine/valve_plate/hp_port_deg",
-                       err);
-    int lp = check_arc(v->lp_port_deg, "/machine/valve_plate/lp_port_deg",
-                       err);
+    int hp = check_arc(v->hp_port_deg, "/machine/valve_plate/hp_port_deg", err);
+    int lp = check_arc(v->lp_port_deg, "/machine/valve_plate/lp_port_deg", err);
 
     if (hp && lp && v->lp_port_deg[0] < v->hp_port_deg[1] &&
         v->hp_port_deg[0] < v->lp_port_deg[1])
@@ -322,21 +317,23 @@ static void check_grids(const struct case_model *m, struct api_errors *err)
     const struct case_grid *g = &m->numerics.grid;
     const struct case_block *b = &m->machine.block;
     double kidney = m->machine.valve_plate.kidney_angle_deg;
-    int zones = b->has_bearing_land_m ? 5 : 3;
+    /* block_gap.c: two cells across each land and the kidney zone, and
+     * one for the vent groove before a bearing land */
+    int bearing = b->has_bearing_land_m;
+    int min_nj = bearing ? 2 * 4 + 1 : 2 * 3;
     char a[NUM_CHARS];
 
     check_cells(g->piston, "/numerics/grid/piston", err);
     check_cells(g->slipper, "/numerics/grid/slipper", err);
     check_cells(g->block, "/numerics/grid/block", err);
-    if (m->machine.has_block && ok_int(g->block[1]) &&
-        g->block[1] < 2 * zones)
+    if (m->machine.has_block && ok_int(g->block[1]) && g->block[1] < min_nj)
         spec_error(err, "/numerics/grid/block/1",
                    "must be at least %d for this block: two cells across "
-                   "each of its %d lands, kidney and groove",
-                   2 * zones, zones);
+                   "each sealing land%s and the kidneys%s",
+                   min_nj, bearing ? ", the bearing land" : "",
+                   bearing ? ", one for the vent groove" : "");
     if (m->machine.has_block && m->machine.has_valve_plate && ok(kidney) &&
-        ok_int(g->block[0]) &&
-        kidney * g->block[0] < 360.0)
+        ok_int(g->block[0]) && kidney * g->block[0] < 360.0)
         spec_error(err, "/numerics/grid/block/0",
                    "must be at least %d: a kidney (%s deg, "
                    "machine/valve_plate/kidney_angle_deg) must span a cell",

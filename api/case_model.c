@@ -22,72 +22,50 @@
 #include "spec.h"
 
 #define REQ SPEC_REQUIRED
-#define GT SPEC_MIN_OPEN /* lower bound open */
-#define LT SPEC_MAX_OPEN /* upper bound open */
+#define GT  SPEC_MIN_OPEN /* lower bound open */
+#define LT  SPEC_MAX_OPEN /* upper bound open */
 
 /* Bounds shared by many fields. */
-#define P_MAX 1e9        /* Pa, absolute pressures: 10 kbar */
-#define T_MIN (-273.15)  /* degC, open: above absolute zero */
-#define T_MAX 1000.0     /* degC */
-#define V_MAX 1000.0     /* m/s, any wall or squeeze velocity */
+#define P_MAX   1e9       /* Pa, absolute pressures: 10 kbar */
+#define T_MIN   (-273.15) /* degC, open: above absolute zero */
+#define T_MAX   1000.0    /* degC */
+#define V_MAX   1000.0    /* m/s, any wall or squeeze velocity */
 #define RPM_MAX 1e5
-#define H_MAX 1e-3       /* m, a film height or eccentricity */
+#define H_MAX   1e-3 /* m, a film height or eccentricity */
 
 /* Rows of a table for the struct S (#define'd before each table); the key
- * is the member's name. */
+ * is the member's name. Hand-aligned: clang-format would indent the
+ * braces of a macro body as a block. */
+/* clang-format off */
 #define KEY(m) .key = #m, .offset = offsetof(S, m)
 #define HAS(m) .has_offset = offsetof(S, has_##m)
-#define NUM(m, u, lo, hi, fl, d)                                               \
-    {                                                                          \
-        KEY(m), .type = SPEC_NUMBER, .unit = u, .min = lo, .max = hi,          \
-        .flags = (fl), .def = d                                                \
-    }
-#define OPT(m, u, lo, hi, fl)                                                  \
-    {                                                                          \
-        KEY(m), HAS(m), .type = SPEC_NUMBER, .unit = u, .min = lo, .max = hi,  \
-        .flags = (fl) | SPEC_OPTIONAL | SPEC_HAS                               \
-    }
-#define ARR(m, n, u, lo, hi, fl, d)                                            \
-    {                                                                          \
-        KEY(m), .type = SPEC_NUMBER, .len = n, .unit = u, .min = lo,           \
-        .max = hi, .flags = (fl), .def_array = d                               \
-    }
-#define VAR(m, u, lo, hi, fl)                                                  \
-    {                                                                          \
-        KEY(m), .type = SPEC_NUMBER, .len = SPEC_VARLEN,                       \
-        .max_len = CASE_MAX_PISTONS, .count_offset = offsetof(S, n_##m),       \
-        .unit = u, .min = lo, .max = hi, .flags = (fl)                         \
-    }
-#define INT(m, lo, hi, d)                                                      \
-    {                                                                          \
-        KEY(m), .type = SPEC_INTEGER, .min = lo, .max = hi, .def = d           \
-    }
-#define GRID(m, d)                                                             \
-    {                                                                          \
-        KEY(m), .type = SPEC_INTEGER, .len = 2, .unit = "cells",               \
-        .bounds = grid_bounds, .def_array = d                                  \
-    }
-#define ENUM(m, names_, fl, d)                                                 \
-    {                                                                          \
-        KEY(m), .type = SPEC_ENUM, .names = names_, .flags = (fl), .def = d    \
-    }
-#define BOOL(m, d)                                                             \
-    {                                                                          \
-        KEY(m), .type = SPEC_BOOL, .def = d                                    \
-    }
-#define OBJ(m, spec)                                                           \
-    {                                                                          \
-        KEY(m), .type = SPEC_OBJECT, .object = &spec                           \
-    }
-#define OBJ_OPT(m, spec)                                                       \
-    {                                                                          \
-        KEY(m), HAS(m), .type = SPEC_OBJECT, .object = &spec,                  \
-        .flags = SPEC_OPTIONAL | SPEC_HAS                                      \
-    }
-#define SPEC(rows)                                                             \
-    {                                                                          \
-        rows, (int)(sizeof(rows) / sizeof(rows[0]))                            \
-    }
+#define NUM(m, u, lo, hi, fl, d)                                              \
+    {KEY(m), .type = SPEC_NUMBER, .unit = u, .min = lo, .max = hi,            \
+     .flags = (fl), .def = d}
+#define OPT(m, u, lo, hi, fl)                                                 \
+    {KEY(m), HAS(m), .type = SPEC_NUMBER, .unit = u, .min = lo, .max = hi,    \
+     .flags = (fl) | SPEC_OPTIONAL | SPEC_HAS}
+#define ARR(m, n, u, lo, hi, fl, d)                                           \
+    {KEY(m), .type = SPEC_NUMBER, .len = n, .unit = u, .min = lo, .max = hi,  \
+     .flags = (fl), .def_array = d}
+#define VAR(m, u, lo, hi, fl)                                                 \
+    {KEY(m), .type = SPEC_NUMBER, .len = SPEC_VARLEN,                         \
+     .max_len = CASE_MAX_PISTONS, .count_offset = offsetof(S, n_##m),         \
+     .unit = u, .min = lo, .max = hi, .flags = (fl)}
+#define INT(m, lo, hi, d)                                                     \
+    {KEY(m), .type = SPEC_INTEGER, .min = lo, .max = hi, .def = d}
+#define GRID(m, d)                                                            \
+    {KEY(m), .type = SPEC_INTEGER, .len = 2, .unit = "cells",                 \
+     .bounds = grid_bounds, .def_array = d}
+#define ENUM(m, names_, fl, d)                                                \
+    {KEY(m), .type = SPEC_ENUM, .names = names_, .flags = (fl), .def = d}
+#define BOOL(m, d) {KEY(m), .type = SPEC_BOOL, .def = d}
+#define OBJ(m, spec) {KEY(m), .type = SPEC_OBJECT, .object = &spec}
+#define OBJ_OPT(m, spec)                                                      \
+    {KEY(m), HAS(m), .type = SPEC_OBJECT, .object = &spec,                    \
+     .flags = SPEC_OPTIONAL | SPEC_HAS}
+#define SPEC(rows) {rows, (int)(sizeof(rows) / sizeof(rows[0]))}
+/* clang-format on */
 
 static const char *const analysis_names[] = {"gap", "cycle", NULL};
 static const char *const interface_names[] = {"piston", "slipper", "block",
@@ -124,8 +102,7 @@ static const struct spec_field slipper_rows[] = {
 static const struct spec_field block_rows[] = {
     ARR(sealing_land_m, 4, "m", 0, 1, REQ | GT, NULL),
     {KEY(bearing_land_m), HAS(bearing_land_m), .type = SPEC_NUMBER, .len = 2,
-     .unit = "m", .min = 0, .max = 1,
-     .flags = GT | SPEC_NULLABLE | SPEC_HAS},
+     .unit = "m", .min = 0, .max = 1, .flags = GT | SPEC_NULLABLE | SPEC_HAS},
     OPT(spring_force_N, "N", 0, 1e6, 0),
 };
 #undef S
@@ -237,16 +214,18 @@ static const struct spec_object block_state_spec = SPEC(block_state_rows);
 
 /* The state member's spec, by interface (enum case_interface order). */
 static const struct spec_field state_choices[] = {
-    {.type = SPEC_OBJECT, .object = &piston_state_spec,
+    {.type = SPEC_OBJECT,
+     .object = &piston_state_spec,
      .offset = offsetof(struct case_model, state.piston)},
-    {.type = SPEC_OBJECT, .object = &slipper_state_spec,
+    {.type = SPEC_OBJECT,
+     .object = &slipper_state_spec,
      .offset = offsetof(struct case_model, state.slipper)},
-    {.type = SPEC_OBJECT, .object = &block_state_spec,
+    {.type = SPEC_OBJECT,
+     .object = &block_state_spec,
      .offset = offsetof(struct case_model, state.block)},
 };
 
-static const struct spec_field *choose_state(const void *base,
-                                             const char **why)
+static const struct spec_field *choose_state(const void *base, const char **why)
 {
     const struct case_model *m = base;
 
@@ -304,13 +283,15 @@ static const struct spec_field case_rows[] = {
      .max = CASE_NAME_CHARS, .def_str = "unnamed"},
     ENUM(analysis, analysis_names, REQ | SPEC_EARLY, 0),
     {KEY(interface), HAS(interface), .type = SPEC_ENUM,
-     .names = interface_names,
-     .flags = SPEC_OPTIONAL | SPEC_HAS | SPEC_EARLY},
+     .names = interface_names, .flags = SPEC_OPTIONAL | SPEC_HAS | SPEC_EARLY},
     {KEY(machine), HAS(machine), .type = SPEC_OBJECT, .object = &machine_spec,
      .flags = REQ | SPEC_HAS},
     OBJ_OPT(operating, operating_spec),
     OBJ(fluid, fluid_spec),
-    {.key = "state", HAS(state), .type = SPEC_OBJECT, .choose = choose_state,
+    {.key = "state",
+     HAS(state),
+     .type = SPEC_OBJECT,
+     .choose = choose_state,
      .flags = SPEC_OPTIONAL | SPEC_HAS},
     OBJ(numerics, numerics_spec),
 };
@@ -345,13 +326,14 @@ static void default_T(double *T_C, int *has, double T0_C)
     }
 }
 
-/* Whether angle a (deg, any turn) lies on the arc [start, end]. */
+/* Whether angle a (deg, any turn) lies on the arc [start, end), as the
+ * block gap decides which port a cell is over. */
 static int on_arc(double a, const double arc[2])
 {
     a = fmod(a, 360.0);
     if (a < 0)
         a += 360.0;
-    return a >= arc[0] && a <= arc[1];
+    return a >= arc[0] && a < arc[1];
 }
 
 static void fill_block_temperatures(struct case_model *m, double T0_C)
@@ -387,8 +369,7 @@ static void fill_defaults(struct case_model *m)
     case CASE_PISTON:
         default_T(&m->state.piston.T_chamber_C,
                   &m->state.piston.has_T_chamber_C, T0);
-        default_T(&m->state.piston.T_case_C, &m->state.piston.has_T_case_C,
-                  T0);
+        default_T(&m->state.piston.T_case_C, &m->state.piston.has_T_case_C, T0);
         break;
     case CASE_SLIPPER:
         default_T(&m->state.slipper.T_chamber_C,
@@ -475,13 +456,12 @@ void case_model_fluid(const struct case_model *m, struct fluid *f)
     f->lambda_W_mK = c->conductivity_W_mK;
 }
 
-void case_model_film_options(const struct case_model *m,
-                             struct film_options *o)
+void case_model_film_options(const struct case_model *m, struct film_options *o)
 {
     const struct case_numerics *n = &m->numerics;
-    static const enum film_cavitation cav[] = {
-        FILM_CAV_NONE, FILM_CAV_HALF_SOMMERFELD, FILM_CAV_GUEMBEL,
-        FILM_CAV_JFO};
+    static const enum film_cavitation cav[] = {FILM_CAV_NONE,
+                                               FILM_CAV_HALF_SOMMERFELD,
+                                               FILM_CAV_GUEMBEL, FILM_CAV_JFO};
 
     film_options_default(o);
     if (n->cavitation >= 0 && n->cavitation < 4)
@@ -518,8 +498,8 @@ void case_model_piston(const struct case_model *m, struct piston_geometry *g,
     s->T_case_C = c->T_case_C;
 }
 
-void case_model_slipper(const struct case_model *m,
-                        struct slipper_geometry *g, struct slipper_state *s)
+void case_model_slipper(const struct case_model *m, struct slipper_geometry *g,
+                        struct slipper_state *s)
 {
     const struct case_slipper *p = &m->machine.slipper;
     const struct case_slipper_state *c = &m->state.slipper;

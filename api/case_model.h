@@ -24,37 +24,37 @@
 #include "solver/piston_gap.h"
 #include "solver/slipper_gap.h"
 
-#define CASE_NAME_CHARS 128
+#define CASE_NAME_CHARS  128
 #define CASE_MAX_PISTONS BLOCK_MAX_PISTONS
-#define CASE_MAX_CELLS 262144 /* ni * nj of one gap grid */
+#define CASE_MAX_CELLS   262144 /* ni * nj of one gap grid */
 
 enum case_analysis { CASE_GAP, CASE_CYCLE };
 enum case_interface { CASE_PISTON, CASE_SLIPPER, CASE_BLOCK };
 
 struct case_piston {
     double diameter_m, clearance_m, bushing_length_m;
-    double length_m, mass_kg;               /* optional (cycle) */
+    double length_m, mass_kg; /* optional (cycle) */
     int has_length_m, has_mass_kg;
 };
 
 struct case_slipper {
     double pocket_radius_m, outer_radius_m;
     double orifice_diameter_m, orifice_length_m;
-    double mass_kg;                         /* optional (cycle) */
+    double mass_kg; /* optional (cycle) */
     int has_mass_kg;
 };
 
 struct case_block {
-    double sealing_land_m[4];               /* R1 < R2 < R3 < R4 */
-    double bearing_land_m[2];               /* R5 < R6, if has_ */
-    double spring_force_N;                  /* optional (cycle) */
+    double sealing_land_m[4]; /* R1 < R2 < R3 < R4 */
+    double bearing_land_m[2]; /* R5 < R6, if has_ */
+    double spring_force_N;    /* optional (cycle) */
     int has_bearing_land_m, has_spring_force_N;
 };
 
 struct case_valve_plate {
     double kidney_angle_deg;
-    double hp_port_deg[2], lp_port_deg[2];  /* [start, end], 0..360 */
-    double dead_volume_m3;                  /* optional (cycle) */
+    double hp_port_deg[2], lp_port_deg[2]; /* [start, end], 0..360 */
+    double dead_volume_m3;                 /* optional (cycle) */
     int has_dead_volume_m3;
 };
 
@@ -69,8 +69,8 @@ struct case_machine {
     int has_piston, has_slipper, has_block, has_valve_plate;
 };
 
-struct case_operating {                     /* the cycle's operating point */
-    int mode;                               /* 0 pump, 1 motor */
+struct case_operating { /* the cycle's operating point */
+    int mode;           /* 0 pump, 1 motor */
     double speed_rpm, p_high_Pa, p_low_Pa, p_case_Pa;
     double displacement_fraction;
 };
@@ -84,46 +84,46 @@ struct case_piston_state {
     double eccentricity_m[4], eccentricity_velocity_m_s[4];
     double axial_velocity_m_s, spin_rpm;
     double p_chamber_Pa, p_case_Pa;
-    double T_chamber_C, T_case_C;           /* default: fluid T0_C */
+    double T_chamber_C, T_case_C; /* default: fluid T0_C */
     int has_T_chamber_C, has_T_case_C;
 };
 
 struct case_slipper_state {
     double film_m[3], film_velocity_m_s[3], sliding_velocity_m_s[2];
     double spin_rpm, p_chamber_Pa, p_case_Pa;
-    double T_chamber_C, T_case_C;           /* default: fluid T0_C */
+    double T_chamber_C, T_case_C; /* default: fluid T0_C */
     int has_T_chamber_C, has_T_case_C;
 };
 
 struct case_block_state {
     double film_m[3], film_velocity_m_s[3];
     double speed_rpm, shaft_angle_deg;
-    double p_bore_Pa[CASE_MAX_PISTONS];     /* n_p_bore_Pa == pistons */
+    double p_bore_Pa[CASE_MAX_PISTONS]; /* n_p_bore_Pa == pistons */
     double p_high_Pa, p_low_Pa, p_case_Pa;
-    double T_bore_C[CASE_MAX_PISTONS];      /* default: T_high_C for a
-                                               kidney centre over the HP
-                                               port, else T_low_C */
-    double T_high_C, T_low_C, T_case_C;     /* default: fluid T0_C */
+    double T_bore_C[CASE_MAX_PISTONS];  /* default: T_high_C for a
+                                           kidney centre over the HP
+                                           port, else T_low_C */
+    double T_high_C, T_low_C, T_case_C; /* default: fluid T0_C */
     int n_p_bore_Pa, n_T_bore_C;
     int has_T_bore_C, has_T_high_C, has_T_low_C, has_T_case_C;
 };
 
-struct case_state {                         /* the one of `interface` */
+struct case_state { /* the one of `interface` */
     struct case_piston_state piston;
     struct case_slipper_state slipper;
     struct case_block_state block;
 };
 
-struct case_grid {                          /* [ni around, nj across] */
+struct case_grid { /* [ni around, nj across] */
     int piston[2], slipper[2], block[2];
 };
 
 struct case_numerics {
     int thermal;
-    int cavitation;                         /* index of cavitation_names */
+    int cavitation; /* index of cavitation_names */
     double p_cavitation_Pa;
-    int walls;                              /* 0 adiabatic, 1 isothermal */
-    double wall_temperature_C;              /* default: fluid T0_C */
+    int walls;                 /* 0 adiabatic, 1 isothermal */
+    double wall_temperature_C; /* default: fluid T0_C */
     double tolerance;
     int max_iterations;
     double min_film_m;
@@ -132,9 +132,9 @@ struct case_numerics {
 };
 
 struct case_model {
-    char name[CASE_NAME_CHARS * 4 + 1];     /* UTF-8 */
-    int analysis;                           /* enum case_analysis */
-    int interface;                          /* enum case_interface */
+    char name[CASE_NAME_CHARS * 4 + 1]; /* UTF-8 */
+    int analysis;                       /* enum case_analysis */
+    int interface;                      /* enum case_interface */
     struct case_machine machine;
     struct case_operating operating;
     struct case_fluid fluid;
@@ -173,8 +173,8 @@ void case_model_film_options(const struct case_model *m,
                              struct film_options *o);
 void case_model_piston(const struct case_model *m, struct piston_geometry *g,
                        struct piston_state *s);
-void case_model_slipper(const struct case_model *m,
-                        struct slipper_geometry *g, struct slipper_state *s);
+void case_model_slipper(const struct case_model *m, struct slipper_geometry *g,
+                        struct slipper_state *s);
 void case_model_block(const struct case_model *m, struct block_geometry *g,
                       struct block_state *s);
 

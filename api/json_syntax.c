@@ -386,8 +386,7 @@ static int scan_text(struct scan *sc)
     }
 }
 
-int json_syntax_check(const char *text, size_t len,
-                      struct json_syntax_error *e)
+int json_syntax_check(const char *text, size_t len, struct json_syntax_error *e)
 {
     struct scan sc;
     size_t k;

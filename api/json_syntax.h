@@ -20,9 +20,9 @@
 #define JSON_SYNTAX_MAX_DEPTH 1000
 
 struct json_syntax_error {
-    size_t offset;       /* byte offset of the first byte that is wrong */
-    int line, column;    /* 1-based; column counts UTF-8 characters */
-    const char *reason;  /* static text: "expected ':' after the key" */
+    size_t offset;      /* byte offset of the first byte that is wrong */
+    int line, column;   /* 1-based; column counts UTF-8 characters */
+    const char *reason; /* static text: "expected ':' after the key" */
 };
 
 /* Checks text[0..len). Returns 0 if it is one JSON value surrounded by

@@ -184,9 +184,8 @@ static void set_has(const struct spec_field *f, void *base, int has)
 
 /* Checks v against [lo, hi] with the field's open/closed bounds; returns 0
  * or reports and returns -1. */
-static int check_range(struct parser *p, const struct spec_field *f,
-                       double v, double lo, double hi, int open_lo,
-                       int open_hi)
+static int check_range(struct parser *p, const struct spec_field *f, double v,
+                       double lo, double hi, int open_lo, int open_hi)
 {
     char b[32], g[32], u[24];
     int below = open_lo ? !(v > lo) : !(v >= lo);
@@ -288,8 +287,7 @@ static void parse_array(struct parser *p, const struct spec_field *f,
 
     if (!cJSON_IsArray(v)) {
         if (want > 0)
-            perr(p, "must be an array of %d %s (got %s)", want, what,
-                 kind(v));
+            perr(p, "must be an array of %d %s (got %s)", want, what, kind(v));
         else
             perr(p, "must be an array of %s (got %s)", what, kind(v));
         n = 0;
@@ -339,10 +337,9 @@ static void parse_string(struct parser *p, const struct spec_field *f,
             chars++;
     }
     bytes = (size_t)(s - v->valuestring);
-    if ((double)chars < f->min || (double)chars > f->max ||
-        bytes >= f->cap) {
-        perr(p, "must be %g to %g characters long (got %zu)", f->min,
-             f->max, chars);
+    if ((double)chars < f->min || (double)chars > f->max || bytes >= f->cap) {
+        perr(p, "must be %g to %g characters long (got %zu)", f->min, f->max,
+             chars);
         return;
     }
     memcpy(dst, v->valuestring, bytes + 1);
@@ -599,8 +596,7 @@ static cJSON *make_array(const struct spec_field *f, const void *base)
     return cJSON_CreateDoubleArray(cat(base, f->offset), n);
 }
 
-static int write_field(const struct spec_field *f, const void *base,
-                       cJSON *obj)
+static int write_field(const struct spec_field *f, const void *base, cJSON *obj)
 {
     const struct spec_field *use = f;
     const char *why = NULL;

@@ -43,19 +43,21 @@ enum spec_type {
 };
 
 #define SPEC_REQUIRED 0x01u /* absent: error "is required" */
-#define SPEC_OPTIONAL 0x02u /* absent: *has = 0 and no value; the caller
-                               may fill a default that depends on other
+#define SPEC_OPTIONAL                                                          \
+    0x02u                   /* absent: *has = 0 and no value; the caller       \
+                               may fill a default that depends on other        \
                                fields, and set *has */
 #define SPEC_NULLABLE 0x04u /* null or absent: *has = 0; written as null */
 #define SPEC_MIN_OPEN 0x08u /* value > min (else >= min) */
 #define SPEC_MAX_OPEN 0x10u /* value < max (else <= max) */
-#define SPEC_EARLY    0x20u /* parsed before the other members of its
-                               object, wherever it stands: the spec of a
-                               sibling (choose) depends on it */
-#define SPEC_HAS      0x40u /* has_offset names an int presence flag */
+#define SPEC_EARLY                                                             \
+    0x20u              /* parsed before the other members of its               \
+                          object, wherever it stands: the spec of a            \
+                          sibling (choose) depends on it */
+#define SPEC_HAS 0x40u /* has_offset names an int presence flag */
 
-#define SPEC_VARLEN   (-1) /* len: between 1 and max_len numbers */
-#define SPEC_BAD_INT  INT_MIN
+#define SPEC_VARLEN     (-1) /* len: between 1 and max_len numbers */
+#define SPEC_BAD_INT    INT_MIN
 #define SPEC_MAX_FIELDS 64 /* members of one object */
 
 struct spec_field;
@@ -76,22 +78,22 @@ struct spec_field {
     const char *key;
     enum spec_type type;
     unsigned flags;
-    size_t offset;        /* of the value in the parent struct */
-    size_t has_offset;    /* SPEC_HAS: of an int, 1 if the key was given */
-    int len;              /* 0: scalar; n > 0: array of n; SPEC_VARLEN */
-    int max_len;          /* SPEC_VARLEN: capacity of the double array */
-    size_t count_offset;  /* SPEC_VARLEN: of the int element count */
-    size_t cap;           /* SPEC_STRING: bytes at offset, NUL included */
-    const char *unit;     /* for messages: "m", "Pa", "deg"; "" for none */
-    double min, max;      /* numbers and integers; strings: characters */
+    size_t offset;             /* of the value in the parent struct */
+    size_t has_offset;         /* SPEC_HAS: of an int, 1 if the key was given */
+    int len;                   /* 0: scalar; n > 0: array of n; SPEC_VARLEN */
+    int max_len;               /* SPEC_VARLEN: capacity of the double array */
+    size_t count_offset;       /* SPEC_VARLEN: of the int element count */
+    size_t cap;                /* SPEC_STRING: bytes at offset, NUL included */
+    const char *unit;          /* for messages: "m", "Pa", "deg"; "" for none */
+    double min, max;           /* numbers and integers; strings: characters */
     const double (*bounds)[2]; /* arrays: per-element [min, max], closed,
                                   instead of min and max (may be NULL) */
-    double def;           /* scalar default; enum: index */
+    double def;                /* scalar default; enum: index */
     const double *def_array;   /* array default (NULL: zeros) */
     const char *def_str;
-    const char *const *names;  /* SPEC_ENUM: NULL-terminated */
+    const char *const *names; /* SPEC_ENUM: NULL-terminated */
     const struct spec_object *object;
-    spec_choose_fn choose;     /* SPEC_OBJECT: instead of object */
+    spec_choose_fn choose; /* SPEC_OBJECT: instead of object */
 };
 
 /* Parses the JSON object json into base against o, adding errors to err

@@ -1,0 +1,429 @@
+/*
+ * run.c: run_case() for the gap analysis, the field arrays it returns, and
+ * the whole output as one JSON document (see run.h).
+ *
+ * A gap analysis: the canonical case is parsed again (never trusted, never
+ * re-parsed by hand: case_model.h gives the solver's structs), the named
+ * gap is built on the case's grid, solved once, and its result encoded by
+ * run_summary.c; its fields are copied out as floats, [nj, ni] row-major,
+ * before the gap is destroyed. A solver failure is reported with the
+ * gap's own reason and no numbers at all. The cycle analysis is not
+ * implemented here: a cycle case is validated, then refused.
+ *
+ * Ownership: everything in a struct run_output belongs to it and is freed
+ * by run_output_free(); summary_json comes from cJSON's allocator.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <cjson/cJSON.h>
+
+#include "case_model.h"
+#include "run.h"
+#include "run_summary.h"
+#include "solver/errors.h"
+
+#define N_QUANTITIES 5
+
+struct run {
+    const struct run_hooks *h;
+    struct run_error *err;
+    struct run_output *out;
+    const struct case_model *m;
+    struct fluid fl;
+    struct film_options o;
+    double t0_s;
+};
+
+static int fail(struct run_error *e, int rc, const char *code, const char *fmt,
+                ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+static int fail(struct run_error *e, int rc, const char *code, const char *fmt,
+                ...)
+{
+    va_list ap;
+
+    e->code = code;
+    va_start(ap, fmt);
+    vsnprintf(e->message, sizeof(e->message), fmt, ap);
+    va_end(ap);
+    return rc;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+
+    if (clock_gettime(CLOCK_MONOTONIC, &ts))
+        return 0.0;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Reports progress; a stop request ends the run with API_ESTOPPED. */
+static int progress(struct run *r, double fraction, const char *stage)
+{
+    if (!r->h || !r->h->progress)
+        return API_OK;
+    if (r->h->progress(r->h->ctx, fraction, stage))
+        return fail(r->err, API_ESTOPPED, "stopped", "stopped on request (%s)",
+                    stage);
+    return API_OK;
+}
+
+/* ---- fields -------------------------------------------------------------- */
+
+static int copy_fields(struct run *r, const char *gap, const struct film *f)
+{
+    static const char *const quantity[N_QUANTITIES] = {
+        "pressure", "film", "temperature", "viscosity", "theta"};
+    static const char *const unit[N_QUANTITIES] = {"Pa", "m", "degC", "Pa s",
+                                                   "1"};
+    const double *src[N_QUANTITIES] = {f->p, f->h, f->T, f->mu, f->theta};
+    size_t n = (size_t)f->n, q, c;
+
+    r->out->fields = calloc(N_QUANTITIES, sizeof(struct run_array));
+    if (!r->out->fields)
+        return API_ENOMEM;
+    r->out->n_fields = N_QUANTITIES;
+    for (q = 0; q < N_QUANTITIES; q++) {
+        struct run_array *a = &r->out->fields[q];
+
+        snprintf(a->gap, sizeof(a->gap), "%s", gap);
+        snprintf(a->quantity, sizeof(a->quantity), "%s", quantity[q]);
+        snprintf(a->unit, sizeof(a->unit), "%s", unit[q]);
+        a->angle_deg = 0.0;
+        a->rank = 2;
+        a->shape[0] = f->g.nj;
+        a->shape[1] = f->g.ni;
+        a->n = n;
+        a->data = malloc(n * sizeof(float));
+        if (!a->data)
+            return API_ENOMEM;
+        for (c = 0; c < n; c++)
+            a->data[c] = (float)src[q][c];
+    }
+    return API_OK;
+}
+
+/* ---- one gap ------------------------------------------------------------- */
+
+/* Everything after a successful solve, while the gap (and its film) lives. */
+static int finish(struct run *r, int interface, const void *res,
+                  const struct gap_summary *s, const struct film *f)
+{
+    struct run_summary_gap g;
+    cJSON *summary;
+    int rc;
+
+    g.wall_time_s = now_s() - r->t0_s;
+    rc = progress(r, 0.9, "collecting the results");
+    if (rc)
+        return rc;
+    g.name = r->m->name;
+    g.interface = interface;
+    g.result = res;
+    g.s = s;
+    g.film = f;
+    g.pistons = r->m->machine.pistons;
+    g.thermal = r->m->numerics.thermal;
+    summary = run_summary_gap(&g);
+    if (summary)
+        r->out->summary_json = cJSON_PrintUnformatted(summary);
+    cJSON_Delete(summary);
+    if (!r->out->summary_json)
+        return API_ENOMEM;
+    return copy_fields(r, case_model_interface_name(interface), f);
+}
+
+static int solve_failed(struct run *r, const char *gap, int code,
+                        const char *why)
+{
+    if (!why || !why[0])
+        why = solver_strerror(code);
+    if (code == SOLVER_ENOMEM)
+        return fail(r->err, API_ENOMEM, "no_memory",
+                    "out of memory solving the %s gap", gap);
+    if (!strncmp(why, gap, strlen(gap)))
+        return fail(r->err, API_ESOLVE, "solve_failed", "%s (%s)", why,
+                    solver_errname(code));
+    return fail(r->err, API_ESOLVE, "solve_failed", "%s gap: %s (%s)", gap, why,
+                solver_errname(code));
+}
+
+/* A gap create returns NULL for a geometry it rejects or when out of
+ * memory; a validated case has a geometry every gap accepts. */
+static int not_created(struct run *r, const char *gap, int ni, int nj)
+{
+    return fail(r->err, API_ENOMEM, "no_memory",
+                "out of memory creating the %s gap on %d x %d cells", gap, ni,
+                nj);
+}
+
+static int run_piston(struct run *r, int ni, int nj)
+{
+    struct piston_geometry geo;
+    struct piston_state st;
+    struct piston_result res;
+    struct piston_gap *g;
+    int rc;
+
+    case_model_piston(r->m, &geo, &st);
+    g = piston_gap_create(&geo, ni, nj);
+    if (!g)
+        return not_created(r, "piston", ni, nj);
+    rc = progress(r, 0.1, "piston gap: solving");
+    if (rc == API_OK) {
+        rc = piston_gap_solve(g, &st, &r->fl, &r->o, &res);
+        if (rc)
+            rc = solve_failed(r, "piston", rc, piston_gap_errmsg(g));
+        else
+            rc = finish(r, CASE_PISTON, &res, &res.s, piston_gap_film(g));
+    }
+    piston_gap_destroy(g);
+    return rc;
+}
+
+static int run_slipper(struct run *r, int ni, int nj)
+{
+    struct slipper_geometry geo;
+    struct slipper_state st;
+    struct slipper_result res;
+    struct slipper_gap *g;
+    int rc;
+
+    case_model_slipper(r->m, &geo, &st);
+    g = slipper_gap_create(&geo, ni, nj);
+    if (!g)
+        return not_created(r, "slipper", ni, nj);
+    rc = progress(r, 0.1, "slipper gap: solving");
+    if (rc == API_OK) {
+        rc = slipper_gap_solve(g, &st, &r->fl, &r->o, &res);
+        if (rc)
+            rc = solve_failed(r, "slipper", rc, slipper_gap_errmsg(g));
+        else
+            rc = finish(r, CASE_SLIPPER, &res, &res.s, slipper_gap_film(g));
+    }
+    slipper_gap_destroy(g);
+    return rc;
+}
+
+static int run_block(struct run *r, int ni, int nj)
+{
+    struct block_geometry geo;
+    struct block_state st;
+    struct block_result res;
+    struct block_gap *g;
+    int rc;
+
+    case_model_block(r->m, &geo, &st);
+    g = block_gap_create(&geo, ni, nj);
+    if (!g)
+        return not_created(r, "block", ni, nj);
+    rc = progress(r, 0.1, "block gap: solving");
+    if (rc == API_OK) {
+        rc = block_gap_solve(g, &st, &r->fl, &r->o, &res);
+        if (rc)
+            rc = solve_failed(r, "block", rc, block_gap_errmsg(g));
+        else
+            rc = finish(r, CASE_BLOCK, &res, &res.s, block_gap_film(g));
+    }
+    block_gap_destroy(g);
+    return rc;
+}
+
+/* ---- run_case ------------------------------------------------------------ */
+
+static int invalid(struct run_error *e, int rc, const struct api_errors *ae)
+{
+    int more = ae->n - 1 + (ae->truncated ? 1 : 0);
+
+    if (rc == API_ENOMEM)
+        return fail(e, rc, "no_memory", "out of memory reading the case");
+    if (ae->syntax)
+        return fail(e, API_EINVALID, "bad_case",
+                    "the case is not JSON: line %d, column %d: %s", ae->line,
+                    ae->column, ae->detail);
+    if (ae->n == 0)
+        return fail(e, API_EINVALID, "bad_case", "the case is not valid");
+    return fail(e, API_EINVALID, "bad_case", "%s: %s%s", ae->e[0].pointer,
+                ae->e[0].detail,
+                more > 0 ? (more > 1 || ae->truncated ? " (and more errors)"
+                                                      : " (and 1 more error)")
+                         : "");
+}
+
+int run_case(const char *json, size_t len, const struct run_hooks *h,
+             struct run_output *out, struct run_error *err)
+{
+    struct api_errors *ae = malloc(sizeof(*ae));
+    struct case_model *m = malloc(sizeof(*m));
+    struct run r;
+    int rc, ni, nj;
+
+    memset(out, 0, sizeof(*out));
+    memset(err, 0, sizeof(*err));
+    err->code = "";
+    if (!ae || !m) {
+        rc = fail(err, API_ENOMEM, "no_memory", "out of memory");
+        goto out;
+    }
+    memset(&r, 0, sizeof(r));
+    r.h = h;
+    r.err = err;
+    r.out = out;
+    r.m = m;
+    r.t0_s = now_s();
+    rc = case_model_parse(json, len, m, ae);
+    if (rc) {
+        rc = invalid(err, rc, ae);
+        goto out;
+    }
+    if (m->analysis != CASE_GAP) {
+        rc = fail(err, API_EINVALID, "bad_case",
+                  "the cycle analysis is not available yet");
+        goto out;
+    }
+    rc = progress(&r, 0.0, "building the gap");
+    if (rc)
+        goto out;
+    case_model_fluid(m, &r.fl);
+    case_model_film_options(m, &r.o);
+    case_model_grid(m, m->interface, &ni, &nj);
+    switch (m->interface) {
+    case CASE_PISTON:
+        rc = run_piston(&r, ni, nj);
+        break;
+    case CASE_SLIPPER:
+        rc = run_slipper(&r, ni, nj);
+        break;
+    default:
+        rc = run_block(&r, ni, nj);
+        break;
+    }
+    if (rc == API_ENOMEM && !err->code[0])
+        fail(err, rc, "no_memory", "out of memory collecting the results");
+    /* The run is complete: a stop request now changes nothing. */
+    if (rc == API_OK && h && h->progress)
+        h->progress(h->ctx, 1.0, "done");
+out:
+    if (rc)
+        run_output_free(out);
+    free(ae);
+    free(m);
+    return rc;
+}
+
+void run_output_free(struct run_output *o)
+{
+    size_t k;
+
+    if (!o)
+        return;
+    cJSON_free(o->summary_json);
+    for (k = 0; k < o->n_series && o->series; k++)
+        free(o->series[k].data);
+    for (k = 0; k < o->n_fields && o->fields; k++)
+        free(o->fields[k].data);
+    free(o->series);
+    free(o->fields);
+    memset(o, 0, sizeof(*o));
+}
+
+/* ---- the whole output as JSON -------------------------------------------- */
+
+/* The values as one JSON array text, 9 significant digits (a float
+ * round-trips), null for a value that is not finite. */
+static cJSON *data_json(const struct run_array *a)
+{
+    size_t cap = a->n * 18 + 3, used = 0, k;
+    char *buf = malloc(cap);
+    cJSON *raw;
+
+    if (!buf)
+        return NULL;
+    buf[used++] = '[';
+    for (k = 0; k < a->n; k++) {
+        if (k)
+            buf[used++] = ',';
+        if (isfinite(a->data[k]))
+            used += (size_t)snprintf(buf + used, cap - used, "%.9g",
+                                     (double)a->data[k]);
+        else
+            used += (size_t)snprintf(buf + used, cap - used, "null");
+    }
+    buf[used++] = ']';
+    buf[used] = '\0';
+    raw = cJSON_CreateRaw(buf);
+    free(buf);
+    return raw;
+}
+
+/* Adds item to obj under key, or deletes it; 0 or -1. */
+static int put(cJSON *obj, const char *key, cJSON *item)
+{
+    if (item && cJSON_AddItemToObject(obj, key, item))
+        return 0;
+    cJSON_Delete(item);
+    return -1;
+}
+
+static cJSON *array_json(const struct run_array *a)
+{
+    cJSON *o = cJSON_CreateObject();
+    int shape[2] = {a->shape[0], a->shape[1]};
+
+    if (!o || !cJSON_AddStringToObject(o, "gap", a->gap) ||
+        !cJSON_AddStringToObject(o, "quantity", a->quantity) ||
+        !cJSON_AddStringToObject(o, "unit", a->unit) ||
+        !cJSON_AddNumberToObject(o, "angle_deg", a->angle_deg) ||
+        put(o, "shape", cJSON_CreateIntArray(shape, a->rank == 2 ? 2 : 1)) ||
+        put(o, "data", data_json(a))) {
+        cJSON_Delete(o);
+        return NULL;
+    }
+    return o;
+}
+
+static int add_arrays(cJSON *root, const char *key, const struct run_array *a,
+                      size_t n)
+{
+    cJSON *list = cJSON_CreateArray();
+    size_t k;
+
+    if (put(root, key, list))
+        return API_ENOMEM;
+    for (k = 0; k < n; k++) {
+        cJSON *item = array_json(&a[k]);
+
+        if (!item || !cJSON_AddItemToArray(list, item)) {
+            cJSON_Delete(item);
+            return API_ENOMEM;
+        }
+    }
+    return API_OK;
+}
+
+char *run_output_json(const struct run_output *o, int with_arrays)
+{
+    cJSON *root =
+        o->summary_json ? cJSON_Parse(o->summary_json) : cJSON_CreateObject();
+    char *text = NULL;
+
+    if (!root)
+        return NULL;
+    if (with_arrays && (add_arrays(root, "series", o->series, o->n_series) ||
+                        add_arrays(root, "fields", o->fields, o->n_fields)))
+        goto out;
+    text = cJSON_PrintUnformatted(root);
+out:
+    cJSON_Delete(root);
+    return text;
+}

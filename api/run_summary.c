@@ -1,0 +1,278 @@
+/*
+ * run_summary.c: encodes a gap's result as the summary JSON (see
+ * run_summary.h).
+ *
+ * Tables of {key, offset} list the numbers of each result struct; the key
+ * is the member's name, so that the JSON and the headers in solver/ name
+ * every quantity alike, unit included. The writer remembers the first
+ * allocation that failed and the caller checks once, instead of after
+ * every member.
+ */
+#include <stddef.h>
+
+#include "case_model.h"
+#include "run_summary.h"
+
+struct writer {
+    int nomem;
+};
+
+struct number_key {
+    const char *key;
+    size_t offset;
+};
+
+/* clang-format off */
+#define NK(T, m) {#m, offsetof(T, m)}
+/* clang-format on */
+
+static const struct number_key piston_keys[] = {
+    NK(struct piston_result, F_x_N),
+    NK(struct piston_result, F_y_N),
+    NK(struct piston_result, M_x_Nm),
+    NK(struct piston_result, M_y_Nm),
+    NK(struct piston_result, Q_chamber_m3_s),
+    NK(struct piston_result, Q_case_m3_s),
+    NK(struct piston_result, F_T_axial_N),
+    NK(struct piston_result, F_T_circ_N),
+    NK(struct piston_result, M_T_Nm),
+    /* F_contact_N is left out: the motion model computes it, a gap
+     * analysis does not, and a 0 would read as "no contact". */
+};
+
+static const struct number_key slipper_keys[] = {
+    NK(struct slipper_result, F_z_N),
+    NK(struct slipper_result, M_x_Nm),
+    NK(struct slipper_result, M_y_Nm),
+    NK(struct slipper_result, p_pocket_Pa),
+    NK(struct slipper_result, Q_orifice_m3_s),
+    NK(struct slipper_result, Q_case_m3_s),
+    NK(struct slipper_result, F_T_x_N),
+    NK(struct slipper_result, F_T_y_N),
+    NK(struct slipper_result, M_T_Nm),
+};
+
+static const struct number_key block_keys[] = {
+    NK(struct block_result, F_z_N),
+    NK(struct block_result, M_x_Nm),
+    NK(struct block_result, M_y_Nm),
+    NK(struct block_result, Q_case_m3_s),
+    NK(struct block_result, Q_inner_m3_s),
+    NK(struct block_result, Q_outer_m3_s),
+    NK(struct block_result, Q_vent_m3_s),
+    NK(struct block_result, Q_bearing_m3_s),
+    NK(struct block_result, Q_high_m3_s),
+    NK(struct block_result, Q_low_m3_s),
+    NK(struct block_result, M_T_Nm),
+    NK(struct block_result, kidney_area_m2),
+};
+
+static const struct number_key summary_keys[] = {
+    NK(struct gap_summary, power_loss_W),
+    NK(struct gap_summary, friction_power_W),
+    NK(struct gap_summary, flow_power_W),
+    NK(struct gap_summary, squeeze_power_W),
+    NK(struct gap_summary, h_min_m),
+    NK(struct gap_summary, h_max_m),
+    NK(struct gap_summary, contact_depth_m),
+    NK(struct gap_summary, contact_area_m2),
+    NK(struct gap_summary, p_max_Pa),
+    NK(struct gap_summary, T_max_C),
+    NK(struct gap_summary, T_mean_C),
+    NK(struct gap_summary, mu_min_Pa_s),
+    NK(struct gap_summary, mu_max_Pa_s),
+};
+
+static const struct number_key mass_keys[] = {
+    NK(struct film_mass_balance, in_m3_s),
+    NK(struct film_mass_balance, out_m3_s),
+    NK(struct film_mass_balance, dVdt_m3_s),
+    NK(struct film_mass_balance, imbalance_m3_s),
+};
+
+static const struct number_key energy_keys[] = {
+    NK(struct film_energy_balance, dissipated_W),
+    NK(struct film_energy_balance, convected_W),
+    NK(struct film_energy_balance, walls_W),
+    NK(struct film_energy_balance, defect_W),
+    NK(struct film_energy_balance, imbalance_W),
+};
+
+#define NKEYS(t) (sizeof(t) / sizeof(t[0]))
+
+/* The rows and columns of each gap's Jacobian, and the unit of each row. */
+static const char *const piston_rows[] = {"F_x_N", "F_y_N", "M_x_Nm", "M_y_Nm"};
+static const char *const piston_cols[] = {"de1_m_s", "de2_m_s", "de3_m_s",
+                                          "de4_m_s"};
+static const char *const piston_units[] = {"N s/m", "N s/m", "N s", "N s"};
+static const char *const plane_rows[] = {"F_z_N", "M_x_Nm", "M_y_Nm"};
+static const char *const plane_cols[] = {"dh1_m_s", "dh2_m_s", "dh3_m_s"};
+static const char *const plane_units[] = {"N s/m", "N s", "N s"};
+
+static cJSON *checked(struct writer *w, cJSON *item)
+{
+    if (!item)
+        w->nomem = 1;
+    return item;
+}
+
+/* Adds item to obj under key; deletes it if that fails. */
+static void put(struct writer *w, cJSON *obj, const char *key, cJSON *item)
+{
+    if (!item || !obj) {
+        cJSON_Delete(item);
+        w->nomem = 1;
+        return;
+    }
+    if (!cJSON_AddItemToObject(obj, key, item)) {
+        cJSON_Delete(item);
+        w->nomem = 1;
+    }
+}
+
+static void number(struct writer *w, cJSON *obj, const char *key, double v)
+{
+    put(w, obj, key, cJSON_CreateNumber(v));
+}
+
+static void numbers(struct writer *w, cJSON *obj, const struct number_key *k,
+                    size_t n, const void *base)
+{
+    size_t i;
+
+    for (i = 0; i < n; i++)
+        number(w, obj, k[i].key,
+               *(const double *)((const char *)base + k[i].offset));
+}
+
+static cJSON *object(struct writer *w, cJSON *parent, const char *key)
+{
+    cJSON *o = checked(w, cJSON_CreateObject());
+
+    put(w, parent, key, o);
+    return w->nomem ? NULL : o;
+}
+
+static void jacobian(struct writer *w, cJSON *obj, int n, const double *jac,
+                     const char *const *rows, const char *const *cols,
+                     const char *const *units)
+{
+    cJSON *j = object(w, obj, "jacobian"), *values;
+    int r;
+
+    if (!j)
+        return;
+    put(w, j, "rows", checked(w, cJSON_CreateStringArray(rows, n)));
+    put(w, j, "columns", checked(w, cJSON_CreateStringArray(cols, n)));
+    put(w, j, "units", checked(w, cJSON_CreateStringArray(units, n)));
+    values = checked(w, cJSON_CreateArray());
+    put(w, j, "values", values);
+    for (r = 0; r < n && !w->nomem; r++)
+        if (!cJSON_AddItemToArray(
+                values, checked(w, cJSON_CreateDoubleArray(jac + r * n, n))))
+            w->nomem = 1;
+}
+
+static void leakage(struct writer *w, cJSON *obj, double Q_m3_s)
+{
+    number(w, obj, "leakage_m3_s", Q_m3_s);
+    number(w, obj, "leakage_l_min", Q_m3_s * 6e4);
+}
+
+static void gap_result(struct writer *w, cJSON *res,
+                       const struct run_summary_gap *g)
+{
+    const struct piston_result *pr = g->result;
+    const struct slipper_result *sr = g->result;
+    const struct block_result *br = g->result;
+
+    switch (g->interface) {
+    case CASE_PISTON:
+        numbers(w, res, piston_keys, NKEYS(piston_keys), pr);
+        jacobian(w, res, 4, &pr->jac[0][0], piston_rows, piston_cols,
+                 piston_units);
+        leakage(w, res, pr->Q_case_m3_s);
+        break;
+    case CASE_SLIPPER:
+        numbers(w, res, slipper_keys, NKEYS(slipper_keys), sr);
+        jacobian(w, res, 3, &sr->jac[0][0], plane_rows, plane_cols,
+                 plane_units);
+        leakage(w, res, sr->Q_case_m3_s);
+        break;
+    case CASE_BLOCK:
+        numbers(w, res, block_keys, NKEYS(block_keys), br);
+        put(w, res, "Q_bore_m3_s",
+            checked(w, cJSON_CreateDoubleArray(br->Q_bore_m3_s, g->pistons)));
+        jacobian(w, res, 3, &br->jac[0][0], plane_rows, plane_cols,
+                 plane_units);
+        leakage(w, res, br->Q_case_m3_s);
+        break;
+    }
+    numbers(w, res, summary_keys, NKEYS(summary_keys), g->s);
+}
+
+static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
+{
+    const struct film_report *r = &g->s->rep;
+    cJSON *c = object(w, obj, "cost");
+
+    number(w, c, "coupled_iterations", r->iterations);
+    number(w, c, "active_set_iterations", r->active_set_iterations);
+    number(w, c, "factorizations", r->factorizations);
+    number(w, c, "cavitated_cells", r->cavitated_cells);
+    number(w, c, "mu_change", r->mu_change);
+    number(w, c, "rcond", r->rcond);
+    number(w, c, "wall_time_s", g->wall_time_s);
+}
+
+static void grid(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
+{
+    const struct grid *gr = &g->film->g;
+    cJSON *all = object(w, obj, "grid");
+    cJSON *one =
+        all ? object(w, all, case_model_interface_name(g->interface)) : NULL;
+
+    if (!one)
+        return;
+    put(w, one, "kind",
+        checked(w, cJSON_CreateString(gr->kind == GRID_POLAR ? "polar"
+                                                             : "unwrapped")));
+    number(w, one, "ni", gr->ni);
+    number(w, one, "nj", gr->nj);
+    if (gr->kind == GRID_UNWRAPPED)
+        number(w, one, "radius_m", gr->radius_m);
+    put(w, one, "s_face_m",
+        checked(w, cJSON_CreateDoubleArray(gr->s_face, gr->nj + 1)));
+}
+
+cJSON *run_summary_gap(const struct run_summary_gap *g)
+{
+    struct writer w = {0};
+    cJSON *root = checked(&w, cJSON_CreateObject()), *o;
+
+    put(&w, root, "name", checked(&w, cJSON_CreateString(g->name)));
+    put(&w, root, "analysis", checked(&w, cJSON_CreateString("gap")));
+    put(&w, root, "interface",
+        checked(&w,
+                cJSON_CreateString(case_model_interface_name(g->interface))));
+    o = object(&w, root, "result");
+    if (o)
+        gap_result(&w, o, g);
+    o = object(&w, root, "mass_balance");
+    if (o)
+        numbers(&w, o, mass_keys, NKEYS(mass_keys), &g->s->rep.mass);
+    if (g->thermal) {
+        o = object(&w, root, "energy_balance");
+        if (o)
+            numbers(&w, o, energy_keys, NKEYS(energy_keys), &g->s->rep.energy);
+    }
+    if (!w.nomem)
+        cost(&w, root, g);
+    if (!w.nomem)
+        grid(&w, root, g);
+    if (w.nomem) {
+        cJSON_Delete(root);
+        return NULL;
+    }
+    return root;
+}

@@ -1,0 +1,276 @@
+/*
+ * cmd_solve.c: `swashgap solve CASE.json [--out FILE] [--no-fields]`:
+ * validate one case, run it, print the result as JSON.
+ *
+ * Streams: the result goes to stdout or to FILE (written to FILE.tmp and
+ * renamed, so that a failed run never leaves half a file); everything else
+ * goes to stderr, one line per problem, prefixed with the case's file name
+ * so that editors can jump to it. Exit codes (commands.h): 0 ok, 1 a
+ * failure of the program (memory, files, a stop), 2 bad input or usage,
+ * 3 a solve that failed. SIGINT asks the run to stop at its next progress
+ * report.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case.h"
+#include "api/run.h"
+#include "commands.h"
+
+#define CASE_MAX_BYTES (8u << 20) /* 8 MiB */
+
+static volatile sig_atomic_t stop_requested;
+
+static void on_sigint(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
+
+static int stop_hook(void *ctx, double fraction, const char *stage)
+{
+    (void)ctx;
+    (void)fraction;
+    (void)stage;
+    return stop_requested != 0;
+}
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: swashgap solve CASE.json [--out FILE] [--no-fields]\n\n"
+            "Validates the case (docs/case-format.md), runs it and prints "
+            "the result\nas one JSON document: the summary and, unless "
+            "--no-fields, every field.\nCASE.json may be '-' for standard "
+            "input (at most 8 MiB).\n\n"
+            "  --out FILE    write the result to FILE instead of stdout\n"
+            "  --no-fields   leave the series and fields out\n"
+            "  -h, --help    this text\n\n"
+            "exit status: 0 ok, 1 failure, 2 bad case or usage, 3 the solve "
+            "failed\n");
+}
+
+/* Reads the whole file (or stdin for "-") into *buf, at most
+ * CASE_MAX_BYTES. Returns 0, or an exit code with the reason printed. */
+static int read_case(const char *path, char **buf, size_t *len)
+{
+    FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
+    size_t cap = 64u << 10, n = 0;
+    char *b = NULL, *grown;
+    int rc = 1;
+
+    *buf = NULL;
+    if (!f) {
+        fprintf(stderr, "%s: %s\n", path, strerror(errno));
+        return EXIT_USAGE;
+    }
+    for (;;) {
+        size_t got;
+
+        if (n == cap || !b) {
+            if (b)
+                cap *= 2;
+            grown = realloc(b, cap + 1);
+            if (!grown) {
+                fprintf(stderr, "%s: out of memory\n", path);
+                goto out;
+            }
+            b = grown;
+        }
+        got = fread(b + n, 1, cap - n, f);
+        n += got;
+        if (n > CASE_MAX_BYTES) {
+            fprintf(stderr, "%s: larger than %u MiB: not a case\n", path,
+                    CASE_MAX_BYTES >> 20);
+            rc = EXIT_USAGE;
+            goto out;
+        }
+        if (got == 0)
+            break;
+    }
+    if (ferror(f)) {
+        fprintf(stderr, "%s: read error\n", path);
+        goto out;
+    }
+    b[n] = '\0';
+    *buf = b;
+    *len = n;
+    b = NULL;
+    rc = 0;
+out:
+    free(b);
+    if (f != stdin)
+        fclose(f);
+    return rc;
+}
+
+static void print_errors(const char *path, const struct api_errors *e)
+{
+    int k;
+
+    if (e->syntax) {
+        fprintf(stderr, "%s:%d:%d: not JSON: %s (byte %zu)\n", path, e->line,
+                e->column, e->detail, e->offset);
+        return;
+    }
+    for (k = 0; k < e->n; k++) {
+        if (e->e[k].pointer[0])
+            fprintf(stderr, "%s: %s: %s\n", path, e->e[k].pointer,
+                    e->e[k].detail);
+        else
+            fprintf(stderr, "%s: %s\n", path, e->e[k].detail);
+    }
+    if (e->truncated)
+        fprintf(stderr, "%s: more errors not shown (the first %d are)\n", path,
+                API_MAX_FIELD_ERRORS);
+}
+
+/* Writes text to path through path.tmp and a rename. */
+static int write_out(const char *path, const char *text)
+{
+    size_t n = strlen(path) + 5, len = strlen(text);
+    char *tmp = malloc(n);
+    FILE *f = NULL;
+    int rc = 1;
+
+    if (!tmp) {
+        fprintf(stderr, "swashgap solve: out of memory\n");
+        return 1;
+    }
+    snprintf(tmp, n, "%s.tmp", path);
+    f = fopen(tmp, "wb");
+    if (!f) {
+        fprintf(stderr, "%s: %s\n", tmp, strerror(errno));
+        goto out;
+    }
+    if (fwrite(text, 1, len, f) != len || fputc('\n', f) == EOF) {
+        fprintf(stderr, "%s: write error\n", tmp);
+        fclose(f);
+        remove(tmp);
+        goto out;
+    }
+    if (fclose(f) || rename(tmp, path)) {
+        fprintf(stderr, "%s: %s\n", path, strerror(errno));
+        remove(tmp);
+        goto out;
+    }
+    rc = 0;
+out:
+    free(tmp);
+    return rc;
+}
+
+static int parse_args(int argc, char **argv, const char **path,
+                      const char **out_path, int *fields)
+{
+    int a;
+
+    *path = NULL;
+    *out_path = NULL;
+    *fields = 1;
+    for (a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "-h") || !strcmp(argv[a], "--help")) {
+            usage(stdout);
+            return -1;
+        } else if (!strcmp(argv[a], "--no-fields")) {
+            *fields = 0;
+        } else if (!strcmp(argv[a], "--out") && a + 1 < argc) {
+            *out_path = argv[++a];
+        } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
+            fprintf(stderr, "swashgap solve: unknown option '%s'\n", argv[a]);
+            return EXIT_USAGE;
+        } else if (*path) {
+            fprintf(stderr, "swashgap solve: one case at a time\n");
+            return EXIT_USAGE;
+        } else {
+            *path = argv[a];
+        }
+    }
+    if (!*path) {
+        usage(stderr);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* Runs the canonical case and writes its result; returns the exit code. */
+static int solve(const char *path, const char *canonical, const char *out_path,
+                 int fields)
+{
+    struct run_hooks hooks = {stop_hook, NULL};
+    struct run_output out;
+    struct run_error err;
+    char *text = NULL;
+    int rc;
+
+    rc = run_case(canonical, strlen(canonical), &hooks, &out, &err);
+    switch (rc) {
+    case API_OK:
+        break;
+    case API_ESOLVE:
+        fprintf(stderr, "%s: solve failed: %s\n", path, err.message);
+        return EXIT_SOLVE;
+    case API_EINVALID:
+        fprintf(stderr, "%s: %s\n", path, err.message);
+        return EXIT_USAGE;
+    default:
+        fprintf(stderr, "%s: %s\n", path, err.message);
+        return 1;
+    }
+    text = run_output_json(&out, fields);
+    run_output_free(&out);
+    if (!text) {
+        fprintf(stderr, "swashgap solve: out of memory\n");
+        return 1;
+    }
+    if (out_path) {
+        rc = write_out(out_path, text);
+    } else {
+        rc = puts(text) == EOF || fflush(stdout) ? 1 : 0;
+        if (rc)
+            fprintf(stderr, "swashgap solve: cannot write the result\n");
+    }
+    free(text);
+    return rc;
+}
+
+int cmd_solve(int argc, char **argv)
+{
+    const char *path, *out_path;
+    struct api_errors errs;
+    struct sigaction sa;
+    char *buf = NULL, *canonical = NULL;
+    size_t len = 0;
+    int fields, rc;
+
+    rc = parse_args(argc, argv, &path, &out_path, &fields);
+    if (rc)
+        return rc < 0 ? 0 : rc;
+    rc = read_case(path, &buf, &len);
+    if (rc)
+        return rc;
+    rc = case_validate(buf, len, &canonical, &errs);
+    if (rc == API_EINVALID) {
+        print_errors(path, &errs);
+        rc = EXIT_USAGE;
+        goto out;
+    }
+    if (rc) {
+        fprintf(stderr, "swashgap solve: out of memory\n");
+        rc = 1;
+        goto out;
+    }
+    memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = on_sigint;
+    sigemptyset(&sa.sa_mask);
+    /* If this fails, Ctrl-C ends the process at once, as by default. */
+    (void)sigaction(SIGINT, &sa, NULL);
+    rc = solve(path, canonical, out_path, fields);
+out:
+    free(canonical);
+    free(buf);
+    return rc;
+}
