@@ -50,6 +50,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
 	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c
+UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
+	tests/unit/test_cli.c
 BENCH_SRC =
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)

@@ -23,6 +23,9 @@ static const struct {
     {"block_gap", block_gap_suite},
     {"cavitation", cavitation_suite},
     {"thermal", thermal_suite},
+    {"case", case_suite},
+    {"run", run_suite},
+    {"cli", cli_suite},
 };
 
 int main(int argc, char **argv)

@@ -14,5 +14,8 @@ Suite *slipper_gap_suite(void);
 Suite *block_gap_suite(void);
 Suite *cavitation_suite(void);
 Suite *thermal_suite(void);
+Suite *case_suite(void);
+Suite *run_suite(void);
+Suite *cli_suite(void);
 
 #endif

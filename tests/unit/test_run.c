@@ -1,0 +1,397 @@
+/*
+ * test_run.c: run_case() on gap cases: the summary agrees with the fields
+ * it came with, every gap reports its own numbers and grid, a solver
+ * failure carries its reason and no numbers, invalid and cycle cases are
+ * refused, progress ends at 1.0 and a stop request is honoured, the JSON
+ * output holds every field, and out-of-memory in cJSON is an error.
+ */
+#include <check.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "api/run.h"
+#include "suites.h"
+#include "testcase.h"
+#include "testutil.h"
+
+static cJSON *run_ok(const char *json, struct run_output *out)
+{
+    struct run_error err;
+    int rc = run_case(json, strlen(json), NULL, out, &err);
+    cJSON *summary;
+
+    ck_assert_msg(rc == API_OK, "run_case: %d %s: %s", rc, err.code,
+                  err.message);
+    summary = cJSON_Parse(out->summary_json);
+    ck_assert_ptr_nonnull(summary);
+    return summary;
+}
+
+static double num(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+
+    ck_assert_msg(cJSON_IsNumber(v), "no number %s", key);
+    return v->valuedouble;
+}
+
+static const cJSON *obj(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+
+    ck_assert_msg(v != NULL, "no %s", key);
+    return v;
+}
+
+static const struct run_array *field(const struct run_output *o,
+                                     const char *quantity)
+{
+    size_t k;
+
+    for (k = 0; k < o->n_fields; k++)
+        if (!strcmp(o->fields[k].quantity, quantity))
+            return &o->fields[k];
+    ck_abort_msg("no field %s", quantity);
+    return NULL;
+}
+
+static void min_max(const struct run_array *a, double *lo, double *hi)
+{
+    size_t k;
+
+    *lo = *hi = a->data[0];
+    for (k = 1; k < a->n; k++) {
+        *lo = fmin(*lo, a->data[k]);
+        *hi = fmax(*hi, a->data[k]);
+    }
+}
+
+START_TEST(piston_summary_agrees_with_fields)
+{
+    struct run_output out;
+    cJSON *s = run_ok(test_case_piston, &out);
+    const cJSON *res = obj(s, "result"), *g = obj(obj(s, "grid"), "piston");
+    const struct run_array *p = field(&out, "pressure");
+    const struct run_array *h = field(&out, "film");
+    double lo, hi;
+
+    ck_assert_str_eq(obj(s, "interface")->valuestring, "piston");
+    ck_assert_str_eq(obj(s, "name")->valuestring, "unnamed");
+    ck_assert_int_eq((int)out.n_fields, 5);
+    ck_assert_int_eq(p->rank, 2);
+    ck_assert_int_eq(p->shape[0], 32); /* nj across */
+    ck_assert_int_eq(p->shape[1], 64); /* ni around */
+    ck_assert_uint_eq(p->n, 64 * 32);
+    ck_assert_str_eq(p->gap, "piston");
+    ck_assert_str_eq(p->unit, "Pa");
+    /* floats of the same numbers the summary reports */
+    min_max(p, &lo, &hi);
+    ck_assert_rel(hi, num(res, "p_max_Pa"), 1e-6);
+    min_max(h, &lo, &hi);
+    ck_assert_rel(lo, num(res, "h_min_m"), 1e-6);
+    ck_assert_rel(hi, num(res, "h_max_m"), 1e-6);
+    /* e = (3, 0) um at the chamber end, (-3, 0) at the case end: the
+     * thinnest cells are the first ring, at z = l/64 and phi = pi/64,
+     * where h = c - 3 um (1 - 2/64) cos(pi/64) */
+    ck_assert_rel(lo, 1e-5 - 3e-6 * (62.0 / 64.0) * cos(M_PI / 64.0), 1e-6);
+    ck_assert_rel(num(res, "leakage_l_min"), 6e4 * num(res, "leakage_m3_s"),
+                  1e-12);
+    ck_assert_double_eq(num(res, "leakage_m3_s"), num(res, "Q_case_m3_s"));
+    ck_assert_int_eq(cJSON_GetArraySize(obj(obj(res, "jacobian"), "values")),
+                     4);
+    /* the grid a client needs to draw the fields */
+    ck_assert_str_eq(obj(g, "kind")->valuestring, "unwrapped");
+    ck_assert_int_eq((int)num(g, "ni"), 64);
+    ck_assert_int_eq((int)num(g, "nj"), 32);
+    ck_assert_double_eq(num(g, "radius_m"), 0.0105);
+    ck_assert_int_eq(cJSON_GetArraySize(obj(g, "s_face_m")), 33);
+    ck_assert_double_eq_tol(
+        cJSON_GetArrayItem(obj(g, "s_face_m"), 32)->valuedouble, 0.04, 1e-15);
+    /* mass balance always; energy balance only when thermal */
+    ck_assert_double_lt(fabs(num(obj(s, "mass_balance"), "imbalance_m3_s")),
+                        1e-6 * num(obj(s, "mass_balance"), "in_m3_s"));
+    ck_assert_ptr_null(cJSON_GetObjectItemCaseSensitive(s, "energy_balance"));
+    ck_assert_int_ge((int)num(obj(s, "cost"), "factorizations"), 1);
+    ck_assert_double_ge(num(obj(s, "cost"), "wall_time_s"), 0.0);
+    cJSON_Delete(s);
+    run_output_free(&out);
+    run_output_free(&out); /* a freed output may be freed again */
+}
+END_TEST
+
+START_TEST(thermal_reports_energy_balance)
+{
+    char *json = test_case_edit(test_case_piston, "/numerics",
+                                "{\"thermal\": true, \"grid\": "
+                                "{\"piston\": [32, 16]}}",
+                                NULL);
+    struct run_output out;
+    cJSON *s = run_ok(json, &out);
+    const cJSON *e = obj(s, "energy_balance");
+
+    ck_assert_double_gt(num(e, "dissipated_W"), 0.0);
+    ck_assert_double_lt(fabs(num(e, "imbalance_W")),
+                        1e-3 * num(e, "dissipated_W"));
+    cJSON_Delete(s);
+    run_output_free(&out);
+    free(json);
+}
+END_TEST
+
+START_TEST(slipper_and_block_report_their_own)
+{
+    struct run_output out;
+    cJSON *s = run_ok(test_case_slipper, &out);
+    const cJSON *g = obj(obj(s, "grid"), "slipper");
+
+    ck_assert_double_gt(num(obj(s, "result"), "p_pocket_Pa"), 1e5);
+    ck_assert_str_eq(obj(g, "kind")->valuestring, "polar");
+    ck_assert_double_eq(cJSON_GetArrayItem(obj(g, "s_face_m"), 0)->valuedouble,
+                        0.009);
+    ck_assert_int_eq(field(&out, "theta")->shape[0], 24);
+    cJSON_Delete(s);
+    run_output_free(&out);
+
+    s = run_ok(test_case_block, &out);
+    ck_assert_int_eq(cJSON_GetArraySize(obj(obj(s, "result"), "Q_bore_m3_s")),
+                     9);
+    ck_assert_double_gt(num(obj(s, "result"), "M_T_Nm"), 0.0);
+    ck_assert_int_eq(field(&out, "viscosity")->shape[1], 96);
+    cJSON_Delete(s);
+    run_output_free(&out);
+}
+END_TEST
+
+START_TEST(solver_failure_has_reason_and_no_numbers)
+{
+    char *json =
+        test_case_edit(test_case_piston, "/numerics",
+                       "{\"max_iterations\": 1, \"tolerance\": 1e-14}", NULL);
+    struct run_output out;
+    struct run_error err;
+
+    ck_assert_int_eq(run_case(json, strlen(json), NULL, &out, &err),
+                     API_ESOLVE);
+    ck_assert_str_eq(err.code, "solve_failed");
+    ck_assert_msg(strstr(err.message, "piston gap") &&
+                      strstr(err.message, "SOLVER_ENOCONV"),
+                  "message: %s", err.message);
+    ck_assert_ptr_null(out.summary_json);
+    ck_assert_ptr_null(out.fields);
+    ck_assert_uint_eq(out.n_fields, 0);
+    free(json);
+}
+END_TEST
+
+START_TEST(invalid_and_cycle_cases_are_refused)
+{
+    char *json = test_case_edit(test_case_piston, "/machine/piston/clearance_m",
+                                "-1e-5", NULL);
+    struct run_output out;
+    struct run_error err;
+
+    ck_assert_int_eq(run_case(json, strlen(json), NULL, &out, &err),
+                     API_EINVALID);
+    ck_assert_str_eq(err.code, "bad_case");
+    ck_assert_str_eq(err.message, "/machine/piston/clearance_m: must be > 0 "
+                                  "m (got -1e-05)");
+    free(json);
+    json = test_case_edit(
+        test_case_block, "/analysis", "\"cycle\"", "/interface", TEST_DELETE,
+        "/state", TEST_DELETE, "/machine/pitch_radius_m", "0.03935",
+        "/machine/swash_angle_deg", "17", "/machine/piston",
+        "{\"diameter_m\": 0.021, \"clearance_m\": 1e-5, "
+        "\"bushing_length_m\": 0.04}",
+        "/machine/slipper",
+        "{\"pocket_radius_m\": 0.009, \"outer_radius_m\": 0.013, "
+        "\"orifice_diameter_m\": 1e-3, \"orifice_length_m\": 0.08}",
+        "/operating",
+        "{\"speed_rpm\": 3000, \"p_high_Pa\": 220e5, \"p_low_Pa\": 20e5}",
+        NULL);
+    free(test_expect_valid(json));
+    ck_assert_int_eq(run_case(json, strlen(json), NULL, &out, &err),
+                     API_EINVALID);
+    ck_assert_str_eq(err.code, "bad_case");
+    ck_assert_str_eq(err.message, "the cycle analysis is not available yet");
+    ck_assert_ptr_null(out.summary_json);
+    free(json);
+}
+END_TEST
+
+struct progress_log {
+    int calls, stop_at;
+    double last;
+    int decreasing;
+};
+
+static int log_progress(void *ctx, double fraction, const char *stage)
+{
+    struct progress_log *l = ctx;
+
+    ck_assert_ptr_nonnull(stage);
+    if (fraction < l->last)
+        l->decreasing = 1;
+    l->last = fraction;
+    return ++l->calls == l->stop_at;
+}
+
+START_TEST(progress_ends_at_one_and_stop_is_honoured)
+{
+    struct progress_log log = {0, 0, 0.0, 0};
+    struct run_hooks hooks = {log_progress, &log};
+    struct run_output out;
+    struct run_error err;
+    const char *json = test_case_piston;
+    int stop;
+
+    ck_assert_int_eq(run_case(json, strlen(json), &hooks, &out, &err), API_OK);
+    ck_assert_int_ge(log.calls, 2);
+    ck_assert_double_eq(log.last, 1.0);
+    ck_assert_int_eq(log.decreasing, 0);
+    run_output_free(&out);
+    /* a stop at any report before the last ends the run, empty */
+    for (stop = 1; stop < log.calls; stop++) {
+        struct progress_log l2 = {0, stop, 0.0, 0};
+
+        hooks.ctx = &l2;
+        ck_assert_int_eq(run_case(json, strlen(json), &hooks, &out, &err),
+                         API_ESTOPPED);
+        ck_assert_str_eq(err.code, "stopped");
+        ck_assert_ptr_null(out.summary_json);
+        ck_assert_ptr_null(out.fields);
+    }
+}
+END_TEST
+
+START_TEST(output_json_holds_every_field)
+{
+    struct run_output out;
+    cJSON *s = run_ok(test_case_slipper, &out), *doc, *f;
+    char *text = run_output_json(&out, 1);
+    int n = 0;
+
+    ck_assert_ptr_nonnull(text);
+    doc = cJSON_Parse(text);
+    ck_assert_ptr_nonnull(doc);
+    ck_assert_ptr_nonnull(cJSON_GetObjectItemCaseSensitive(doc, "result"));
+    ck_assert_int_eq(cJSON_GetArraySize(obj(doc, "series")), 0);
+    cJSON_ArrayForEach(f, obj(doc, "fields"))
+    {
+        const cJSON *shape = obj(f, "shape");
+        int size = cJSON_GetArraySize(obj(f, "data"));
+
+        ck_assert_str_eq(obj(f, "gap")->valuestring, "slipper");
+        ck_assert_int_eq(size, cJSON_GetArrayItem(shape, 0)->valueint *
+                                   cJSON_GetArrayItem(shape, 1)->valueint);
+        ck_assert_double_eq(num(f, "angle_deg"), 0.0);
+        /* the values are the floats of the output, to 9 digits */
+        ck_assert_double_eq(
+            (float)cJSON_GetArrayItem(obj(f, "data"), 7)->valuedouble,
+            out.fields[n].data[7]);
+        n++;
+    }
+    ck_assert_int_eq(n, 5);
+    cJSON_Delete(doc);
+    free(text);
+    text = run_output_json(&out, 0);
+    ck_assert_ptr_null(strstr(text, "\"fields\""));
+    ck_assert_ptr_nonnull(strstr(text, "\"result\""));
+    free(text);
+    cJSON_Delete(s);
+    run_output_free(&out);
+}
+END_TEST
+
+/* ---- out of memory in cJSON ----------------------------------------------
+ */
+
+static long fail_at, n_alloc, live;
+
+static void *failing_malloc(size_t n)
+{
+    void *p;
+
+    if (++n_alloc == fail_at)
+        return NULL;
+    p = malloc(n);
+    if (p)
+        live++;
+    return p;
+}
+
+static void counting_free(void *p)
+{
+    if (p)
+        live--;
+    free(p);
+}
+
+static void hooks_reset(void)
+{
+    cJSON_InitHooks(NULL);
+}
+
+START_TEST(out_of_memory_in_run_and_output)
+{
+    cJSON_Hooks hooks = {failing_malloc, counting_free};
+    char *json = test_case_edit(test_case_block, "/numerics",
+                                "{\"grid\": {\"block\": [16, 9]}}", NULL);
+    struct run_output out;
+    struct run_error err;
+    long failures = 0;
+    int rc = API_ENOMEM;
+    char *text = NULL;
+
+    for (fail_at = 1; fail_at < 100000 && rc; fail_at++) {
+        n_alloc = live = 0;
+        cJSON_InitHooks(&hooks);
+        rc = run_case(json, strlen(json), NULL, &out, &err);
+        if (rc) {
+            ck_assert_msg(rc == API_ENOMEM, "allocation %ld: rc %d (%s)",
+                          fail_at, rc, err.message);
+            ck_assert_str_eq(err.code, "no_memory");
+            ck_assert_ptr_null(out.summary_json);
+            ck_assert_int_eq(live, 0);
+            failures++;
+        }
+    }
+    ck_assert_int_eq(rc, API_OK);
+    ck_assert_int_gt(failures, 10);
+    for (fail_at = 1; fail_at < 100000 && !text; fail_at++) {
+        long before = live;
+
+        n_alloc = 0;
+        text = run_output_json(&out, 1);
+        if (!text)
+            ck_assert_int_eq(live, before);
+    }
+    ck_assert_ptr_nonnull(text);
+    cJSON_free(text);
+    run_output_free(&out);
+    ck_assert_int_eq(live, 0);
+    hooks_reset();
+    free(json);
+}
+END_TEST
+
+Suite *run_suite(void)
+{
+    Suite *s = suite_create("run");
+    TCase *tc = tcase_create("gap");
+
+    tcase_add_checked_fixture(tc, NULL, hooks_reset);
+    tcase_add_test(tc, piston_summary_agrees_with_fields);
+    tcase_add_test(tc, thermal_reports_energy_balance);
+    tcase_add_test(tc, slipper_and_block_report_their_own);
+    tcase_add_test(tc, solver_failure_has_reason_and_no_numbers);
+    tcase_add_test(tc, invalid_and_cycle_cases_are_refused);
+    tcase_add_test(tc, progress_ends_at_one_and_stop_is_honoured);
+    tcase_add_test(tc, output_json_holds_every_field);
+    tcase_add_test(tc, out_of_memory_in_run_and_output);
+    tcase_set_timeout(tc, 120);
+    suite_add_tcase(s, tc);
+    return s;
+}
