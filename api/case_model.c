@@ -162,16 +162,24 @@ static const struct spec_field fluid_rows[] = {
 
 /* ---- state, one per interface ------------------------------------------ */
 
+/* What the piston and the slipper state share (for the struct S in
+ * effect): a spin, and the two ends of the film, the displacement chamber
+ * and the case; their temperatures default to the fluid's T0_C. */
+/* clang-format off */
+#define SPIN_AND_ENDS                                                         \
+    NUM(spin_rpm, "rpm", -RPM_MAX, RPM_MAX, 0, 0),                            \
+    NUM(p_chamber_Pa, "Pa", 0, P_MAX, REQ, 0),                                \
+    NUM(p_case_Pa, "Pa", 0, P_MAX, 0, 1e5),                                   \
+    OPT(T_chamber_C, "degC", T_MIN, T_MAX, GT),                               \
+    OPT(T_case_C, "degC", T_MIN, T_MAX, GT)
+/* clang-format on */
+
 #define S struct case_piston_state
 static const struct spec_field piston_state_rows[] = {
     ARR(eccentricity_m, 4, "m", -H_MAX, H_MAX, REQ, NULL),
     ARR(eccentricity_velocity_m_s, 4, "m/s", -V_MAX, V_MAX, 0, NULL),
     NUM(axial_velocity_m_s, "m/s", -V_MAX, V_MAX, 0, 0),
-    NUM(spin_rpm, "rpm", -RPM_MAX, RPM_MAX, 0, 0),
-    NUM(p_chamber_Pa, "Pa", 0, P_MAX, REQ, 0),
-    NUM(p_case_Pa, "Pa", 0, P_MAX, 0, 1e5),
-    OPT(T_chamber_C, "degC", T_MIN, T_MAX, GT),
-    OPT(T_case_C, "degC", T_MIN, T_MAX, GT),
+    SPIN_AND_ENDS,
 };
 #undef S
 
@@ -180,11 +188,7 @@ static const struct spec_field slipper_state_rows[] = {
     ARR(film_m, 3, "m", 0, H_MAX, REQ | GT, NULL),
     ARR(film_velocity_m_s, 3, "m/s", -V_MAX, V_MAX, 0, NULL),
     ARR(sliding_velocity_m_s, 2, "m/s", -V_MAX, V_MAX, 0, NULL),
-    NUM(spin_rpm, "rpm", -RPM_MAX, RPM_MAX, 0, 0),
-    NUM(p_chamber_Pa, "Pa", 0, P_MAX, REQ, 0),
-    NUM(p_case_Pa, "Pa", 0, P_MAX, 0, 1e5),
-    OPT(T_chamber_C, "degC", T_MIN, T_MAX, GT),
-    OPT(T_case_C, "degC", T_MIN, T_MAX, GT),
+    SPIN_AND_ENDS,
 };
 #undef S
 

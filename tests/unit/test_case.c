@@ -534,63 +534,34 @@ END_TEST
 
 /* ---- out of memory ------------------------------------------------------- */
 
-static long fail_at, n_alloc, live;
-
-static void *failing_malloc(size_t n)
-{
-    void *p;
-
-    if (++n_alloc == fail_at)
-        return NULL;
-    p = malloc(n);
-    if (p)
-        live++;
-    return p;
-}
-
-static void counting_free(void *p)
-{
-    if (p)
-        live--;
-    free(p);
-}
-
-static void hooks_reset(void)
-{
-    cJSON_InitHooks(NULL);
-}
-
 START_TEST(out_of_memory_at_every_allocation)
 {
-    cJSON_Hooks hooks = {failing_malloc, counting_free};
     const char *text = test_case_block;
-    long failures = 0, total = -1;
+    long fail_at, failures = 0, total = -1;
     struct api_errors e;
 
     for (fail_at = 1; fail_at < 100000; fail_at++) {
         char *canonical = (char *)1;
         int rc;
 
-        n_alloc = live = 0;
-        cJSON_InitHooks(&hooks);
+        test_oom_install(fail_at);
         rc = case_validate(text, strlen(text), &canonical, &e);
         if (rc == API_OK) {
             ck_assert_ptr_nonnull(canonical);
             cJSON_free(canonical);
-            ck_assert_int_eq(live, 0);
-            total = n_alloc;
+            ck_assert_int_eq(test_oom_live(), 0);
+            total = test_oom_allocations();
             break;
         }
         ck_assert_msg(rc == API_ENOMEM, "allocation %ld failed: rc %d", fail_at,
                       rc);
         ck_assert_ptr_null(canonical);
-        ck_assert_msg(live == 0,
-                      "%ld blocks leaked after allocation %ld "
-                      "failed",
-                      live, fail_at);
+        ck_assert_msg(test_oom_live() == 0,
+                      "%ld blocks leaked after allocation %ld failed",
+                      test_oom_live(), fail_at);
         failures++;
     }
-    hooks_reset();
+    test_oom_reset();
     /* every allocation of the successful run was failed once */
     ck_assert_int_gt(total, 10);
     ck_assert_int_eq(failures, total);
@@ -621,7 +592,7 @@ Suite *case_suite(void)
     tcase_add_test(tc, not_an_object);
     tcase_add_test(tc, every_key_is_documented);
     suite_add_tcase(s, tc);
-    tcase_add_checked_fixture(oom, NULL, hooks_reset);
+    tcase_add_checked_fixture(oom, NULL, test_oom_reset);
     tcase_add_test(oom, out_of_memory_at_every_allocation);
     tcase_set_timeout(oom, 60);
     suite_add_tcase(s, oom);

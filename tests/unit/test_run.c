@@ -308,71 +308,44 @@ END_TEST
 /* ---- out of memory in cJSON ----------------------------------------------
  */
 
-static long fail_at, n_alloc, live;
-
-static void *failing_malloc(size_t n)
-{
-    void *p;
-
-    if (++n_alloc == fail_at)
-        return NULL;
-    p = malloc(n);
-    if (p)
-        live++;
-    return p;
-}
-
-static void counting_free(void *p)
-{
-    if (p)
-        live--;
-    free(p);
-}
-
-static void hooks_reset(void)
-{
-    cJSON_InitHooks(NULL);
-}
-
 START_TEST(out_of_memory_in_run_and_output)
 {
-    cJSON_Hooks hooks = {failing_malloc, counting_free};
     char *json = test_case_edit(test_case_block, "/numerics",
                                 "{\"grid\": {\"block\": [16, 9]}}", NULL);
     struct run_output out;
     struct run_error err;
-    long failures = 0;
+    long fail_at, failures = 0;
     int rc = API_ENOMEM;
     char *text = NULL;
 
     for (fail_at = 1; fail_at < 100000 && rc; fail_at++) {
-        n_alloc = live = 0;
-        cJSON_InitHooks(&hooks);
+        test_oom_install(fail_at);
         rc = run_case(json, strlen(json), NULL, &out, &err);
         if (rc) {
             ck_assert_msg(rc == API_ENOMEM, "allocation %ld: rc %d (%s)",
                           fail_at, rc, err.message);
             ck_assert_str_eq(err.code, "no_memory");
             ck_assert_ptr_null(out.summary_json);
-            ck_assert_int_eq(live, 0);
+            ck_assert_int_eq(test_oom_live(), 0);
             failures++;
         }
     }
     ck_assert_int_eq(rc, API_OK);
     ck_assert_int_gt(failures, 10);
+    /* the output keeps its summary alive while run_output_json fails */
     for (fail_at = 1; fail_at < 100000 && !text; fail_at++) {
-        long before = live;
+        long before = test_oom_live();
 
-        n_alloc = 0;
+        test_oom_install(fail_at);
         text = run_output_json(&out, 1);
         if (!text)
-            ck_assert_int_eq(live, before);
+            ck_assert_int_eq(test_oom_live(), before);
     }
     ck_assert_ptr_nonnull(text);
     cJSON_free(text);
     run_output_free(&out);
-    ck_assert_int_eq(live, 0);
-    hooks_reset();
+    ck_assert_int_eq(test_oom_live(), 0);
+    test_oom_reset();
     free(json);
 }
 END_TEST
@@ -382,7 +355,7 @@ Suite *run_suite(void)
     Suite *s = suite_create("run");
     TCase *tc = tcase_create("gap");
 
-    tcase_add_checked_fixture(tc, NULL, hooks_reset);
+    tcase_add_checked_fixture(tc, NULL, test_oom_reset);
     tcase_add_test(tc, piston_summary_agrees_with_fields);
     tcase_add_test(tc, thermal_reports_energy_balance);
     tcase_add_test(tc, slipper_and_block_report_their_own);

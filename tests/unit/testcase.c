@@ -148,3 +148,51 @@ char *test_expect_valid(const char *json)
     ck_assert_ptr_nonnull(canonical);
     return canonical;
 }
+
+/* ---- fault injection ----------------------------------------------------- */
+
+static long oom_fail_at, oom_count, oom_live;
+
+static void *failing_malloc(size_t n)
+{
+    void *p;
+
+    if (++oom_count == oom_fail_at)
+        return NULL;
+    p = malloc(n);
+    if (p)
+        oom_live++;
+    return p;
+}
+
+static void counting_free(void *p)
+{
+    if (p)
+        oom_live--;
+    free(p);
+}
+
+void test_oom_install(long fail_at)
+{
+    cJSON_Hooks hooks = {failing_malloc, counting_free};
+
+    oom_fail_at = fail_at;
+    oom_count = 0;
+    cJSON_InitHooks(&hooks);
+}
+
+long test_oom_allocations(void)
+{
+    return oom_count;
+}
+
+long test_oom_live(void)
+{
+    return oom_live;
+}
+
+void test_oom_reset(void)
+{
+    cJSON_InitHooks(NULL);
+    oom_live = 0;
+}

@@ -1,7 +1,8 @@
 /*
  * testcase.h: design cases for the tests of api/: a minimal valid case of
  * each gap, a way to change one field of a case by its JSON pointer, and
- * assertions on field errors that print every error found.
+ * assertions on field errors that print every error found, and failing
+ * allocations.
  */
 #ifndef SWASHGAP_TESTCASE_H
 #define SWASHGAP_TESTCASE_H
@@ -35,5 +36,15 @@ void test_assert_error(const struct api_errors *e, const char *pointer,
 /* Validates json and expects API_OK; returns the canonical text (free()
  * it). */
 char *test_expect_valid(const char *json);
+
+/* Fault injection through cJSON's hooks: test_oom_install(n) makes the nth
+ * allocation from now fail (0: none) and counts the blocks alive;
+ * test_oom_reset() restores malloc and free. A test that installs the
+ * hooks resets them in a checked teardown, so that a failure in a run
+ * without fork (make asan) does not leave them behind. */
+void test_oom_install(long fail_at);
+long test_oom_allocations(void); /* made since the install */
+long test_oom_live(void);        /* allocated and not freed */
+void test_oom_reset(void);
 
 #endif
