@@ -69,8 +69,9 @@ struct case_machine {
     int has_piston, has_slipper, has_block, has_valve_plate;
 };
 
-struct case_operating { /* the cycle's operating point */
-    int mode;           /* 0 pump, 1 motor */
+/* The operating point of a cycle. */
+struct case_operating {
+    int mode; /* 0 pump, 1 motor */
     double speed_rpm, p_high_Pa, p_low_Pa, p_case_Pa;
     double displacement_fraction;
 };
@@ -108,13 +109,15 @@ struct case_block_state {
     int has_T_bore_C, has_T_high_C, has_T_low_C, has_T_case_C;
 };
 
-struct case_state { /* the one of `interface` */
+/* Only the member named by `interface` is parsed and used. */
+struct case_state {
     struct case_piston_state piston;
     struct case_slipper_state slipper;
     struct case_block_state block;
 };
 
-struct case_grid { /* [ni around, nj across] */
+/* Each gap's grid: [ni around, nj across]. */
+struct case_grid {
     int piston[2], slipper[2], block[2];
 };
 
@@ -161,13 +164,19 @@ int case_model_write(const struct case_model *m, char **out);
 /* The spec of the whole document (for tests and documentation). */
 const struct spec_object *case_model_spec(void);
 
-/* The names of the enums, as in the document. */
+/* The interface's name as in the document ("piston"), "" if out of
+ * range. */
 const char *case_model_interface_name(int interface);
 
 /* rpm to rad/s: rpm * 2 pi / 60. */
 double case_model_rad_s(double rpm);
 
-/* The solver's view of a parsed case. */
+/* The solver's view of a case that case_model_parse() accepted: each
+ * fills its output structs completely (zeroing what the case does not
+ * set), converting rpm to rad/s; none fails or allocates, and all are
+ * thread-safe. The fluid and the film options are those of every gap;
+ * the geometry and state of one gap are those of machine/<interface> and
+ * state (the block's also machine/valve_plate and machine/pistons). */
 void case_model_fluid(const struct case_model *m, struct fluid *f);
 void case_model_film_options(const struct case_model *m,
                              struct film_options *o);

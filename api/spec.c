@@ -511,6 +511,10 @@ static void unknown_key(struct parser *p, const struct spec_object *o,
 {
     int k, best = -1, dbest = 3;
 
+    if (p->err->n >= API_MAX_FIELD_ERRORS) {
+        perr(p, "unknown key"); /* only counted: spare the suggestion */
+        return;
+    }
     for (k = 0; k < o->n; k++) {
         int d = distance(key, o->fields[k].key);
 
