@@ -109,10 +109,12 @@ asan:
 
 STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
 	tests/*/*.[ch])
-BANNED = sprintf|strcpy|strcat|strtok|atoi|gets
+# A banned call is the name followed by '(': the words themselves may stand
+# in prose ("the film gets ..."); snprintf and fgets do not match \b.
+BANNED = \b(sprintf|strcpy|strcat|strtok|atoi|gets)[[:space:]]*\(
 check-style:
 	$(Q)clang-format --dry-run -Werror $(STYLE_FILES)
-	$(Q)! grep -nwE '$(BANNED)' $(STYLE_FILES) | grep -vE 'snprintf|//|/\*' \
+	$(Q)! grep -nE '$(BANNED)' $(STYLE_FILES) \
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 
 clean:
