@@ -14,26 +14,26 @@
 
 #include <stddef.h>
 
-#define API_OK 0
+#define API_OK       0
 #define API_EINVALID (-1) /* the case is not valid: see struct api_errors */
-#define API_ESOLVE (-2)   /* the solver failed: see struct run_error */
+#define API_ESOLVE   (-2) /* the solver failed: see struct run_error */
 #define API_ESTOPPED (-3) /* stopped through the progress hook */
-#define API_ENOMEM (-4)
+#define API_ENOMEM   (-4)
 
 #define API_MAX_FIELD_ERRORS 32
 
 struct api_field_error {
-    char pointer[160];        /* "/machine/piston/clearance_m" */
-    char detail[240];         /* "must be > 0 m (got -1e-05)" */
+    char pointer[160]; /* "/machine/piston/clearance_m" */
+    char detail[240];  /* "must be > 0 m (got -1e-05)" */
 };
 
 struct api_errors {
-    int syntax;               /* 1: the text is not JSON */
-    size_t offset;            /* syntax: byte offset of the error */
-    int line, column;         /* syntax: 1-based position */
-    char detail[240];         /* syntax: what is wrong there */
-    int n;                    /* field errors, in document order */
-    int truncated;            /* more than API_MAX_FIELD_ERRORS were found */
+    int syntax;       /* 1: the text is not JSON */
+    size_t offset;    /* syntax: byte offset of the error */
+    int line, column; /* syntax: 1-based position */
+    char detail[240]; /* syntax: what is wrong there */
+    int n;            /* field errors, in document order */
+    int truncated;    /* more than API_MAX_FIELD_ERRORS were found */
     struct api_field_error e[API_MAX_FIELD_ERRORS];
 };
 

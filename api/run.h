@@ -25,22 +25,22 @@ struct run_hooks {
 };
 
 struct run_array {
-    char gap[16];        /* "piston", "slipper", "block"; "" for series
-                            of the whole machine */
-    char quantity[48];   /* fields: "pressure", "film", "temperature",
-                            "viscosity", "theta"; series: its name */
-    char unit[16];       /* "Pa", "m", "degC", "Pa s", "1", ... */
-    double angle_deg;    /* fields: shaft angle they belong to (0 for a
-                            gap analysis) */
-    int rank;            /* 1: series, 2: field */
-    int shape[2];        /* rank 2: [nj, ni] = [across, around]; rank 1:
-                            [n, 1] */
-    size_t n;            /* number of values */
-    float *data;         /* n values, row-major (around varies fastest) */
+    char gap[16];      /* "piston", "slipper", "block"; "" for series
+                          of the whole machine */
+    char quantity[48]; /* fields: "pressure", "film", "temperature",
+                          "viscosity", "theta"; series: its name */
+    char unit[16];     /* "Pa", "m", "degC", "Pa s", "1", ... */
+    double angle_deg;  /* fields: shaft angle they belong to (0 for a
+                          gap analysis) */
+    int rank;          /* 1: series, 2: field */
+    int shape[2];      /* rank 2: [nj, ni] = [across, around]; rank 1:
+                          [n, 1] */
+    size_t n;          /* number of values */
+    float *data;       /* n values, row-major (around varies fastest) */
 };
 
 struct run_output {
-    char *summary_json;  /* JSON object: results, balances, cost, grids */
+    char *summary_json; /* JSON object: results, balances, cost, grids */
     struct run_array *series;
     size_t n_series;
     struct run_array *fields;
@@ -48,9 +48,9 @@ struct run_output {
 };
 
 struct run_error {
-    const char *code;    /* "bad_case", "solve_failed", "stopped",
-                            "no_memory" */
-    char message[512];   /* which gap, which angle, why */
+    const char *code;  /* "bad_case", "solve_failed", "stopped",
+                          "no_memory" */
+    char message[512]; /* which gap, which angle, why */
 };
 
 /* Runs the canonical case json[0..len). Returns API_OK with out filled

@@ -11,11 +11,11 @@
 
 struct anderson {
     size_t n;
-    int m, k;          /* depth, differences stored */
-    int head;          /* ring-buffer slot of the next difference */
-    double best;       /* smallest residual norm seen */
+    int m, k;    /* depth, differences stored */
+    int head;    /* ring-buffer slot of the next difference */
+    double best; /* smallest residual norm seen */
     double *f_prev, *g_prev;
-    double *dF, *dG;   /* m x n, ring buffers */
+    double *dF, *dG; /* m x n, ring buffers */
     int have_prev;
 };
 

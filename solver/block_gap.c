@@ -35,10 +35,10 @@ struct block_gap {
     struct block_geometry geo;
     struct film *f;
     double *h_geom;
-    double *edge_w;           /* n: true edge of a face around where the
-                                 kind of cell changes (see set_edges) */
-    int j_kid0, j_kid1;       /* radial cells of the kidney zone [j0, j1) */
-    int j_vent;               /* the vent groove's ring, or -1 */
+    double *edge_w;     /* n: true edge of a face around where the
+                           kind of cell changes (see set_edges) */
+    int j_kid0, j_kid1; /* radial cells of the kidney zone [j0, j1) */
+    int j_vent;         /* the vent groove's ring, or -1 */
     int solved;
     char errmsg[256];
 };
@@ -207,8 +207,7 @@ static int in_arc(double a, const double arc[2])
 }
 
 /* The fixed region of a cell of the kidney zone at angle th (deg). */
-static int kidney_zone_region(const struct block_gap *g, double th,
-                              double phi)
+static int kidney_zone_region(const struct block_gap *g, double th, double phi)
 {
     const struct block_geometry *geo = &g->geo;
     double pitch = 360.0 / geo->pistons;
@@ -284,8 +283,7 @@ static void set_edges(struct block_gap *g, double phi)
             g->edge_w[c] = -1.0;
             if (j < g->j_kid0 || j >= g->j_kid1 || rw == re)
                 continue;
-            d = angle_diff(edge_between(g, rw, re, phi), (i + 0.5) * dth) /
-                dth;
+            d = angle_diff(edge_between(g, rw, re, phi), (i + 0.5) * dth) / dth;
             d = d < 0.0 ? 0.0 : (d > 1.0 ? 1.0 : d);
             g->edge_w[c] = d;
             if (rw == 0)
@@ -330,7 +328,8 @@ static void set_film(struct block_gap *g, const struct block_state *st,
                 f->region[c] = 0;
             f->dhdt[c] = 0.0;
             for (k = 0; k < 3; k++)
-                f->dhdt[c] += st->dh_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
+                f->dhdt[c] +=
+                    st->dh_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
         }
     }
     for (j = 0; j <= nj; j++) {

@@ -30,18 +30,18 @@
 #define BLOCK_MAX_PISTONS 15
 
 struct block_geometry {
-    int pistons;               /* z */
-    double r_seal_m[4];        /* R1 < R2 < R3 < R4 */
-    double r_bearing_m[2];     /* R5 < R6 (vented bearing land), or 0, 0 */
+    int pistons;           /* z */
+    double r_seal_m[4];    /* R1 < R2 < R3 < R4 */
+    double r_bearing_m[2]; /* R5 < R6 (vented bearing land), or 0, 0 */
     double kidney_angle_deg;
-    double hp_port_deg[2];     /* [start, end] of the high-pressure port */
+    double hp_port_deg[2]; /* [start, end] of the high-pressure port */
     double lp_port_deg[2];
 };
 
 struct block_state {
     double h_m[3], dh_m_s[3];
-    double omega_rad_s;        /* block speed relative to the valve plate */
-    double phi_deg;            /* shaft angle: bore 0's kidney centre */
+    double omega_rad_s; /* block speed relative to the valve plate */
+    double phi_deg;     /* shaft angle: bore 0's kidney centre */
     double p_bore_Pa[BLOCK_MAX_PISTONS];
     double p_high_Pa, p_low_Pa, p_case_Pa;
     double T_bore_C[BLOCK_MAX_PISTONS];
@@ -49,16 +49,16 @@ struct block_state {
 };
 
 struct block_result {
-    double F_z_N;              /* fluid force on the block, off the plate */
-    double M_x_Nm, M_y_Nm;     /* its moments about the block axis */
-    double jac[3][3];          /* d(F_z, M_x, M_y) / d(dh1..dh3) */
-    double Q_case_m3_s;        /* to the case: Q_SB */
+    double F_z_N;          /* fluid force on the block, off the plate */
+    double M_x_Nm, M_y_Nm; /* its moments about the block axis */
+    double jac[3][3];      /* d(F_z, M_x, M_y) / d(dh1..dh3) */
+    double Q_case_m3_s;    /* to the case: Q_SB */
     double Q_inner_m3_s, Q_outer_m3_s, Q_vent_m3_s, Q_bearing_m3_s;
     double Q_bore_m3_s[BLOCK_MAX_PISTONS]; /* out of each bore's kidney */
     double Q_high_m3_s, Q_low_m3_s;        /* out of each port */
-    double M_T_Nm;             /* viscous torque on the block, about its
-                                  axis, positive against the rotation */
-    double kidney_area_m2;     /* area of one kidney on this grid */
+    double M_T_Nm;         /* viscous torque on the block, about its
+                              axis, positive against the rotation */
+    double kidney_area_m2; /* area of one kidney on this grid */
     struct gap_summary s;
 };
 

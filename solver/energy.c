@@ -29,8 +29,8 @@ struct energy {
  * film neighbour, and what lies across. */
 struct eface {
     double q_out, K;
-    int nb;         /* film neighbour, or -1 */
-    double T_src;   /* temperature across when it is not a film cell */
+    int nb;       /* film neighbour, or -1 */
+    double T_src; /* temperature across when it is not a film cell */
 };
 
 static void eface_of(const struct film *f, int c, int dir, double lambda,

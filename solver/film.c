@@ -90,9 +90,9 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     if (!f->logmu || !f->logmu_new || !f->accel)
         goto fail;
     if (!f->h || !f->h_e || !f->h_n || !f->u_e || !f->u_n || !f->du_i ||
-        !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->edge_e || !f->cav ||
-        !f->p || !f->theta || !f->T || !f->mu || !f->p_unit || !f->q_e ||
-        !f->q_n || !f->phi || !f->tau_i || !f->tau_j)
+        !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->edge_e ||
+        !f->cav || !f->p || !f->theta || !f->T || !f->mu || !f->p_unit ||
+        !f->q_e || !f->q_n || !f->phi || !f->tau_i || !f->tau_j)
         goto fail;
     f->reynolds = reynolds_create(f);
     f->energy = energy_create(f);

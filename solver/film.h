@@ -31,39 +31,39 @@
 #include "fluid.h"
 #include "grid.h"
 
-#define FILM_MAX_DOF 8      /* squeeze degrees of freedom of one body */
+#define FILM_MAX_DOF     8  /* squeeze degrees of freedom of one body */
 #define FILM_MAX_REGIONS 40 /* fixed-pressure regions, ids 1..39 */
 
 enum film_cavitation {
-    FILM_CAV_NONE,           /* linear Reynolds, negative pressures kept */
-    FILM_CAV_HALF_SOMMERFELD,/* clip below p_cav once, after the solve */
-    FILM_CAV_GUEMBEL,        /* clip inside the iteration (Swift-Stieber) */
-    FILM_CAV_JFO             /* mass-conserving Elrod-Adams / JFO */
+    FILM_CAV_NONE,            /* linear Reynolds, negative pressures kept */
+    FILM_CAV_HALF_SOMMERFELD, /* clip below p_cav once, after the solve */
+    FILM_CAV_GUEMBEL,         /* clip inside the iteration (Swift-Stieber) */
+    FILM_CAV_JFO              /* mass-conserving Elrod-Adams / JFO */
 };
 
 enum film_walls {
-    FILM_WALLS_ADIABATIC,    /* all dissipated heat leaves with the fluid */
-    FILM_WALLS_ISOTHERMAL    /* both walls held at wall_T_C */
+    FILM_WALLS_ADIABATIC, /* all dissipated heat leaves with the fluid */
+    FILM_WALLS_ISOTHERMAL /* both walls held at wall_T_C */
 };
 
 struct film_options {
     enum film_cavitation cavitation;
-    double p_cav_Pa;         /* cavitation pressure (absolute) */
-    int thermal;             /* solve the energy equation */
+    double p_cav_Pa; /* cavitation pressure (absolute) */
+    int thermal;     /* solve the energy equation */
     enum film_walls walls;
     double wall_T_C;
-    double tol;              /* max relative change of viscosity between two
-                                coupled iterations that counts as converged */
-    int max_iter;            /* coupled Reynolds/energy/viscosity iterations */
-    int max_active_set;      /* cavitation active-set iterations per solve */
-    int want_unit;           /* also solve the unit-squeeze responses */
-    double h_floor_m;        /* minimum film height: where the parts would
-                                touch, the film is held at this height and
-                                the overlap is reported as contact (paper
-                                sec. 5: 0.1 um) */
-    int warm_start;          /* start from the film's last temperature,
-                                viscosity and cavitation state instead of
-                                the inflow state */
+    double tol;         /* max relative change of viscosity between two
+                           coupled iterations that counts as converged */
+    int max_iter;       /* coupled Reynolds/energy/viscosity iterations */
+    int max_active_set; /* cavitation active-set iterations per solve */
+    int want_unit;      /* also solve the unit-squeeze responses */
+    double h_floor_m;   /* minimum film height: where the parts would
+                           touch, the film is held at this height and
+                           the overlap is reported as contact (paper
+                           sec. 5: 0.1 um) */
+    int warm_start;     /* start from the film's last temperature,
+                           viscosity and cavitation state instead of
+                           the inflow state */
 };
 
 /* Global mass balance of one solve (m^3/s): what flows in through the
@@ -89,46 +89,46 @@ struct film_energy_balance {
 };
 
 struct film_report {
-    int iterations;          /* coupled iterations */
+    int iterations;            /* coupled iterations */
     int active_set_iterations; /* summed over all Reynolds solves */
-    int factorizations;      /* KLU numeric factorizations (refactor+full) */
+    int factorizations;        /* KLU numeric factorizations (refactor+full) */
     int cavitated_cells;
-    double mu_change;        /* last relative change of viscosity */
-    double rcond;            /* KLU's cheap reciprocal condition estimate */
+    double mu_change; /* last relative change of viscosity */
+    double rcond;     /* KLU's cheap reciprocal condition estimate */
     struct film_mass_balance mass;
     struct film_energy_balance energy;
 };
 
 struct film_lump {
-    double G_m3_Pas;         /* conductance from the source to the node */
-    double p_src_Pa;         /* source pressure */
-    double T_src_C;          /* temperature of what flows in from it */
-    double area_m2;          /* area of the node's recess (squeeze) */
-    double dhdt_m_s;         /* its squeeze at the prescribed velocities */
+    double G_m3_Pas; /* conductance from the source to the node */
+    double p_src_Pa; /* source pressure */
+    double T_src_C;  /* temperature of what flows in from it */
+    double area_m2;  /* area of the node's recess (squeeze) */
+    double dhdt_m_s; /* its squeeze at the prescribed velocities */
     double dhdt_unit[FILM_MAX_DOF];
 };
 
 struct film {
     struct grid g;
-    int n;                   /* cells, ni*nj */
-    int nf;                  /* faces across, ni*(nj+1) */
+    int n;  /* cells, ni*nj */
+    int nf; /* faces across, ni*(nj+1) */
     int n_dof;
 
     /* Inputs, written by the gap before each solve. */
-    double *h;               /* n   film height at centres (m) */
-    double *h_e;             /* n   film height at east faces */
-    double *h_n;             /* nf  film height at faces across */
-    double *u_e;             /* n   mean wall velocity through east faces */
-    double *u_n;             /* nf  mean wall velocity through faces across */
-    double *du_i, *du_j;     /* n   body wall minus other wall, at centres,
-                                    components around and across (m/s) */
-    double *dhdt;            /* n   dh/dt at the prescribed velocities */
-    double *dhdt_unit;       /* n_dof*n  dh/dt per unit velocity of dof k */
-    unsigned char *region;   /* n   0: film; r > 0: fixed region r */
-    double *edge_e;          /* n   east face between a film and a fixed
-                                    cell: where the region's edge lies, as
-                                    the fraction of the centre distance
-                                    from the film cell (0: at the face) */
+    double *h;             /* n   film height at centres (m) */
+    double *h_e;           /* n   film height at east faces */
+    double *h_n;           /* nf  film height at faces across */
+    double *u_e;           /* n   mean wall velocity through east faces */
+    double *u_n;           /* nf  mean wall velocity through faces across */
+    double *du_i, *du_j;   /* n   body wall minus other wall, at centres,
+                                  components around and across (m/s) */
+    double *dhdt;          /* n   dh/dt at the prescribed velocities */
+    double *dhdt_unit;     /* n_dof*n  dh/dt per unit velocity of dof k */
+    unsigned char *region; /* n   0: film; r > 0: fixed region r */
+    double *edge_e;        /* n   east face between a film and a fixed
+                                  cell: where the region's edge lies, as
+                                  the fraction of the centre distance
+                                  from the film cell (0: at the face) */
     double p_region[FILM_MAX_REGIONS];
     double T_region[FILM_MAX_REGIONS];
     double p_south, T_south; /* south boundary (unless lumped) */
@@ -137,17 +137,17 @@ struct film {
     struct film_lump lump;
 
     /* Outputs (mu and T also carry the previous state into a solve). */
-    double *p;               /* n   pressure */
-    double *theta;           /* n   film fraction, 1 where p > p_cav */
-    double *T;               /* n   temperature, averaged across */
-    double *mu;              /* n   viscosity */
-    double *p_unit;          /* n_dof*n  pressure per unit dof velocity */
+    double *p;      /* n   pressure */
+    double *theta;  /* n   film fraction, 1 where p > p_cav */
+    double *T;      /* n   temperature, averaged across */
+    double *mu;     /* n   viscosity */
+    double *p_unit; /* n_dof*n  pressure per unit dof velocity */
     double p_lump, p_lump_unit[FILM_MAX_DOF];
-    double *q_e, *q_n;       /* volume flow through east faces, faces
-                                across (m^3/s, towards +i, +j) */
-    double *phi;             /* n   dissipation per area (W/m^2) */
-    double *tau_i, *tau_j;   /* n   shear stress on the body wall (Pa) */
-    unsigned char *cav;      /* n   1: cavitated (warm start kept) */
+    double *q_e, *q_n;     /* volume flow through east faces, faces
+                              across (m^3/s, towards +i, +j) */
+    double *phi;           /* n   dissipation per area (W/m^2) */
+    double *tau_i, *tau_j; /* n   shear stress on the body wall (Pa) */
+    unsigned char *cav;    /* n   1: cavitated (warm start kept) */
 
     /* Flows out of the film (m^3/s) into each boundary and region. */
     double q_south_m3_s, q_north_m3_s, q_lump_src_m3_s;
@@ -156,7 +156,7 @@ struct film {
     struct film_report rep;
     struct reynolds *reynolds;
     struct energy *energy;
-    struct anderson *accel;  /* of the viscosity coupling */
+    struct anderson *accel;    /* of the viscosity coupling */
     double *logmu, *logmu_new; /* n: its iterate and image */
     char errmsg[256];
 };

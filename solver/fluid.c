@@ -9,7 +9,8 @@ double fluid_viscosity(const struct fluid *f, double p_Pa, double T_C)
 {
     double p = p_Pa > 0.0 ? p_Pa : 0.0;
 
-    return f->mu0_Pa_s * exp(f->alpha_p_1_Pa * p - f->k_T_1_K * (T_C - f->T0_C));
+    return f->mu0_Pa_s *
+           exp(f->alpha_p_1_Pa * p - f->k_T_1_K * (T_C - f->T0_C));
 }
 
 double fluid_bulk_modulus(const struct fluid *f, double p_Pa)

@@ -13,15 +13,15 @@
 #define SWASHGAP_FLUID_H
 
 struct fluid {
-    double rho0_kg_m3;        /* density at p = 0 */
-    double mu0_Pa_s;          /* dynamic viscosity at p = 0, T = T0 */
-    double alpha_p_1_Pa;      /* pressure coefficient of viscosity */
-    double k_T_1_K;           /* temperature coefficient of viscosity */
-    double T0_C;              /* reference temperature of mu0 */
-    double K0_Pa;             /* bulk modulus at p = 0 */
-    double K1;                /* dK/dp, dimensionless (0: constant K) */
-    double cp_J_kgK;          /* specific heat capacity */
-    double lambda_W_mK;       /* thermal conductivity */
+    double rho0_kg_m3;   /* density at p = 0 */
+    double mu0_Pa_s;     /* dynamic viscosity at p = 0, T = T0 */
+    double alpha_p_1_Pa; /* pressure coefficient of viscosity */
+    double k_T_1_K;      /* temperature coefficient of viscosity */
+    double T0_C;         /* reference temperature of mu0 */
+    double K0_Pa;        /* bulk modulus at p = 0 */
+    double K1;           /* dK/dp, dimensionless (0: constant K) */
+    double cp_J_kgK;     /* specific heat capacity */
+    double lambda_W_mK;  /* thermal conductivity */
 };
 
 /* Dynamic viscosity (Pa s) at absolute pressure p_Pa and temperature T_C.

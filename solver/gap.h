@@ -12,19 +12,19 @@
 #include "film.h"
 
 struct gap_summary {
-    double power_loss_W;      /* viscous dissipation in the film (W) */
-    double friction_power_W;  /* shear power of the moving walls */
-    double flow_power_W;      /* pressure work of the flows through the
-                                 boundaries: sum p Q (leakage loss) */
-    double squeeze_power_W;   /* work of the approaching walls, -sum p dh/dt A */
-    double h_min_m, h_max_m;  /* film height, before the contact floor */
-    double contact_depth_m;   /* deepest overlap below h_floor (0: none) */
-    double contact_area_m2;   /* area held at h_floor */
+    double power_loss_W;     /* viscous dissipation in the film (W) */
+    double friction_power_W; /* shear power of the moving walls */
+    double flow_power_W;     /* pressure work of the flows through the
+                                boundaries: sum p Q (leakage loss) */
+    double squeeze_power_W;  /* work of the approaching walls, -sum p dh/dt A */
+    double h_min_m, h_max_m; /* film height, before the contact floor */
+    double contact_depth_m;  /* deepest overlap below h_floor (0: none) */
+    double contact_area_m2;  /* area held at h_floor */
     double p_max_Pa;
     double T_max_C, T_mean_C; /* film temperature (inflow value if
                                  isothermal) */
     double mu_min_Pa_s, mu_max_Pa_s;
-    struct film_report rep;   /* iterations, balances */
+    struct film_report rep; /* iterations, balances */
 };
 
 /* Fills s from f after a film_solve(). h_geom (n values) is the film

@@ -21,20 +21,20 @@ enum grid_kind { GRID_UNWRAPPED, GRID_POLAR };
 struct grid {
     enum grid_kind kind;
     int ni, nj;
-    double radius_m;  /* GRID_UNWRAPPED: radius of the cylinder */
-    double dtheta;    /* 2*pi/ni */
-    double *s_face;   /* nj+1 face positions across (m) */
-    double *s_c;      /* nj cell centres across (m) */
-    double *area;     /* nj cell areas (m^2) */
-    double *len_e;    /* nj length of the faces around (m) */
-    double *dist_e;   /* nj distance between centres around (m) */
-    double *len_n;    /* nj+1 length of the faces across (m) */
-    double *dist_n;   /* nj+1 distance between centres across; half a cell
-                         at the two boundaries (m) */
-    double *cos_c;    /* ni cos(theta) at cell centres */
-    double *sin_c;    /* ni sin(theta) at cell centres */
-    double *cos_e;    /* ni cos(theta) at east faces */
-    double *sin_e;    /* ni sin(theta) at east faces */
+    double radius_m; /* GRID_UNWRAPPED: radius of the cylinder */
+    double dtheta;   /* 2*pi/ni */
+    double *s_face;  /* nj+1 face positions across (m) */
+    double *s_c;     /* nj cell centres across (m) */
+    double *area;    /* nj cell areas (m^2) */
+    double *len_e;   /* nj length of the faces around (m) */
+    double *dist_e;  /* nj distance between centres around (m) */
+    double *len_n;   /* nj+1 length of the faces across (m) */
+    double *dist_n;  /* nj+1 distance between centres across; half a cell
+                        at the two boundaries (m) */
+    double *cos_c;   /* ni cos(theta) at cell centres */
+    double *sin_c;   /* ni sin(theta) at cell centres */
+    double *cos_e;   /* ni cos(theta) at east faces */
+    double *sin_e;   /* ni sin(theta) at east faces */
 };
 
 /* Fills g for an unwrapped cylinder of radius radius_m and axial faces

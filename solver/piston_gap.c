@@ -17,10 +17,10 @@
 
 struct piston_gap {
     struct piston_geometry geo;
-    double R;                 /* piston radius */
+    double R; /* piston radius */
     struct film *f;
-    double *h_geom;           /* n: film height before the contact floor */
-    int solved;               /* a state exists to warm-start from */
+    double *h_geom; /* n: film height before the contact floor */
+    int solved;     /* a state exists to warm-start from */
     char errmsg[256];
 };
 
@@ -33,8 +33,8 @@ static void unit_squeeze(double cs, double sn, double zl, double s[4])
     s[3] = -zl * sn;
 }
 
-struct piston_gap *piston_gap_create(const struct piston_geometry *geo,
-                                     int ni, int nj)
+struct piston_gap *piston_gap_create(const struct piston_geometry *geo, int ni,
+                                     int nj)
 {
     struct piston_gap *g;
     struct grid grid;
@@ -125,24 +125,25 @@ static void set_film(struct piston_gap *g, const struct piston_state *st,
 
             g->h_geom[c] = h;
             f->h[c] = fmax(h, h_floor);
-            f->h_e[c] = fmax(height(g, st, gr->cos_e[i], gr->sin_e[i], z),
-                             h_floor);
+            f->h_e[c] =
+                fmax(height(g, st, gr->cos_e[i], gr->sin_e[i], z), h_floor);
             f->u_e[c] = 0.5 * U;
             f->du_i[c] = U;
             f->du_j[c] = V;
             f->region[c] = 0;
             f->dhdt[c] = 0.0;
             for (k = 0; k < 4; k++)
-                f->dhdt[c] += st->de_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
+                f->dhdt[c] +=
+                    st->de_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
         }
     }
     for (j = 0; j <= nj; j++) {
         for (i = 0; i < ni; i++) {
             int fi = j * ni + i;
 
-            f->h_n[fi] = fmax(height(g, st, gr->cos_c[i], gr->sin_c[i],
-                                     gr->s_face[j]),
-                              h_floor);
+            f->h_n[fi] =
+                fmax(height(g, st, gr->cos_c[i], gr->sin_c[i], gr->s_face[j]),
+                     h_floor);
             f->u_n[fi] = 0.5 * V;
         }
     }

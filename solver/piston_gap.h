@@ -23,39 +23,39 @@
 #include "gap.h"
 
 struct piston_geometry {
-    double diameter_m;        /* d_K */
-    double clearance_m;       /* radial clearance c */
-    double bushing_length_m;  /* l_F, the length of the film */
+    double diameter_m;       /* d_K */
+    double clearance_m;      /* radial clearance c */
+    double bushing_length_m; /* l_F, the length of the film */
 };
 
 struct piston_state {
-    double e_m[4];            /* e1, e2 (section A), e3, e4 (section B) */
-    double de_m_s[4];         /* their velocities */
-    double v_axial_m_s;       /* piston velocity along +z (towards the
-                                 case) relative to the bore */
-    double omega_rad_s;       /* piston spin relative to the bore */
+    double e_m[4];      /* e1, e2 (section A), e3, e4 (section B) */
+    double de_m_s[4];   /* their velocities */
+    double v_axial_m_s; /* piston velocity along +z (towards the
+                           case) relative to the bore */
+    double omega_rad_s; /* piston spin relative to the bore */
     double p_chamber_Pa, p_case_Pa;
     double T_chamber_C, T_case_C; /* temperature of what flows in */
 };
 
 struct piston_result {
-    double F_x_N, F_y_N;      /* fluid force on the piston, eq. 11, 12 */
-    double M_x_Nm, M_y_Nm;    /* its moments about section A, eq. 13, 14 */
-    double jac[4][4];         /* d(F_x, F_y, M_x, M_y) / d(de1..de4),
-                                 N s/m and N s */
-    double Q_chamber_m3_s;    /* from the chamber into the gap (z = 0) */
-    double Q_case_m3_s;       /* from the gap into the case, Q_SK */
-    double F_T_axial_N;       /* viscous force on the piston along +z */
-    double F_T_circ_N;        /* along +phi at the surface, eq. 15, 16 */
-    double M_T_Nm;            /* friction torque about the piston axis */
-    double F_contact_N;       /* not computed here: the motion model's */
+    double F_x_N, F_y_N;   /* fluid force on the piston, eq. 11, 12 */
+    double M_x_Nm, M_y_Nm; /* its moments about section A, eq. 13, 14 */
+    double jac[4][4];      /* d(F_x, F_y, M_x, M_y) / d(de1..de4),
+                              N s/m and N s */
+    double Q_chamber_m3_s; /* from the chamber into the gap (z = 0) */
+    double Q_case_m3_s;    /* from the gap into the case, Q_SK */
+    double F_T_axial_N;    /* viscous force on the piston along +z */
+    double F_T_circ_N;     /* along +phi at the surface, eq. 15, 16 */
+    double M_T_Nm;         /* friction torque about the piston axis */
+    double F_contact_N;    /* not computed here: the motion model's */
     struct gap_summary s;
 };
 
 /* Creates the gap with ni x nj cells (around x along). Returns NULL if
  * the geometry is not positive or out of memory. */
-struct piston_gap *piston_gap_create(const struct piston_geometry *geo,
-                                     int ni, int nj);
+struct piston_gap *piston_gap_create(const struct piston_geometry *geo, int ni,
+                                     int nj);
 
 /* Frees the gap; accepts NULL. */
 void piston_gap_destroy(struct piston_gap *g);

@@ -19,8 +19,13 @@
 #include "reynolds.h"
 #include "sparse.h"
 
-enum { DIR_E = GRID_E, DIR_W = GRID_W, DIR_N = GRID_N, DIR_S = GRID_S,
-       NDIR = GRID_NDIR };
+enum {
+    DIR_E = GRID_E,
+    DIR_W = GRID_W,
+    DIR_N = GRID_N,
+    DIR_S = GRID_S,
+    NDIR = GRID_NDIR
+};
 
 /* What lies across one face of a film cell. */
 enum nb_kind { NB_FILM, NB_FIXED, NB_BOUNDARY, NB_LUMP };
@@ -28,15 +33,15 @@ enum nb_kind { NB_FILM, NB_FIXED, NB_BOUNDARY, NB_LUMP };
 struct reynolds {
     int n, ni, nj, nu, n_dof, lumped;
     struct sparse *s;
-    double *Ge, *Gn;   /* conductance of east faces (n), faces across (nf) */
-    double *Gn2;       /* nf: second coefficient of a three-point face */
-    int *c2n;          /* nf: its second film cell, or -1 */
-    double *Ce, *Cn;   /* full-film Couette flow of the same faces */
-    double *b;         /* nu * (1 + n_dof) right-hand sides */
-    double *b_saved;   /* the last main right-hand side, for benchmarks */
-    double *peff;      /* n: pressure after cavitation, for post-processing */
-    double dscale;     /* magnitude given to identity rows */
-    double pcav;       /* cavitation pressure of the current solve */
+    double *Ge, *Gn; /* conductance of east faces (n), faces across (nf) */
+    double *Gn2;     /* nf: second coefficient of a three-point face */
+    int *c2n;        /* nf: its second film cell, or -1 */
+    double *Ce, *Cn; /* full-film Couette flow of the same faces */
+    double *b;       /* nu * (1 + n_dof) right-hand sides */
+    double *b_saved; /* the last main right-hand side, for benchmarks */
+    double *peff;    /* n: pressure after cavitation, for post-processing */
+    double dscale;   /* magnitude given to identity rows */
+    double pcav;     /* cavitation pressure of the current solve */
 };
 
 struct reynolds *reynolds_create(const struct film *f)
@@ -61,9 +66,8 @@ struct reynolds *reynolds_create(const struct film *f)
     r->b = malloc((size_t)r->nu * (size_t)(1 + r->n_dof) * sizeof(double));
     r->b_saved = malloc((size_t)r->nu * sizeof(double));
     r->peff = malloc((size_t)r->n * sizeof(double));
-    if (!r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 ||
-        !r->c2n || !r->b ||
-        !r->b_saved || !r->peff) {
+    if (!r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 || !r->c2n ||
+        !r->b || !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
     }
@@ -137,8 +141,7 @@ static void three_point(struct reynolds *r, const struct film *f, int fidx,
 
     k = h * h * h / (12.0 * f->mu[c]) * g->len_n[j];
     x1 = fabs(g->s_face[j] - g->s_c[jc]);
-    if (j2 < 0 || j2 >= r->nj || f->region[c2] ||
-        (j == 0 && r->lumped)) {
+    if (j2 < 0 || j2 >= r->nj || f->region[c2] || (j == 0 && r->lumped)) {
         r->Gn[fidx] = k / x1;
         return;
     }
@@ -166,8 +169,8 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
 
             r->Ce[c] = (fc || fe) ? f->u_e[c] * h * len : 0.0;
             if (fc && fe)
-                r->Ge[c] = conductance(h, 0.5 * (f->mu[c] + f->mu[e]), len,
-                                       dist);
+                r->Ge[c] =
+                    conductance(h, 0.5 * (f->mu[c] + f->mu[e]), len, dist);
             else if (fc || fe)
                 r->Ge[c] = conductance(h, f->mu[fc ? c : e], len,
                                        edge_distance(f->edge_e[c]) * dist);
@@ -186,8 +189,8 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
             r->Gn2[fidx] = 0.0;
             r->c2n[fidx] = -1;
             if (fs && fn) {
-                r->Gn[fidx] = conductance(h, 0.5 * (f->mu[cs] + f->mu[cn]),
-                                          len, g->dist_n[j]);
+                r->Gn[fidx] = conductance(h, 0.5 * (f->mu[cs] + f->mu[cn]), len,
+                                          g->dist_n[j]);
             } else if (fs || fn) {
                 three_point(r, f, fidx, j, fs ? cs : cn, fs);
             } else {
@@ -365,8 +368,8 @@ static void row_lump(struct reynolds *r, const struct film *f,
                      const unsigned char *st, int jfo, double *b)
 {
     const struct film_lump *L = &f->lump;
-    double diag = L->G_m3_Pas, rhs = L->G_m3_Pas * L->p_src_Pa -
-                                     L->area_m2 * L->dhdt_m_s;
+    double diag = L->G_m3_Pas,
+           rhs = L->G_m3_Pas * L->p_src_Pa - L->area_m2 * L->dhdt_m_s;
     int i;
 
     for (i = 0; i < r->ni; i++) {
@@ -436,8 +439,8 @@ static void assemble(struct reynolds *r, const struct film *f,
 /* ---- active set -------------------------------------------------------- */
 
 /* Net outflow of film cell c at pressure field x (the LCP's w). */
-static double net_outflow(const struct reynolds *r, const struct film *f,
-                          int c, const double *x, double *scale)
+static double net_outflow(const struct reynolds *r, const struct film *f, int c,
+                          const double *x, double *scale)
 {
     double w = f->g.area[c / r->ni] * f->dhdt[c], pc = x[c];
     struct face fa;
@@ -617,8 +620,7 @@ static void flows(struct reynolds *r, struct film *f)
     }
     for (c = 0; c < r->n; c++)
         if (f->region[c] == 0)
-            m->dVdt_m3_s +=
-                f->g.area[c / ni] * f->theta[c] * f->dhdt[c];
+            m->dVdt_m3_s += f->g.area[c / ni] * f->theta[c] * f->dhdt[c];
     if (f->south_lumped) {
         f->q_lump_src_m3_s = f->lump.G_m3_Pas * (f->lump.p_src_Pa - pL);
         if (f->q_lump_src_m3_s > 0)
@@ -838,9 +840,9 @@ int reynolds_solve(struct reynolds *r, struct film *f,
             double *pk = f->p_unit + (size_t)k * (size_t)r->n;
 
             for (c = 0; c < r->n; c++) {
-                int live = !f->region[c] && !st[c] &&
-                           !(cav == FILM_CAV_HALF_SOMMERFELD &&
-                             x[c] < o->p_cav_Pa);
+                int live =
+                    !f->region[c] && !st[c] &&
+                    !(cav == FILM_CAV_HALF_SOMMERFELD && x[c] < o->p_cav_Pa);
 
                 pk[c] = live ? xk[c] : 0.0;
             }

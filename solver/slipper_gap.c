@@ -132,7 +132,8 @@ static void set_film(struct slipper_gap *g, const struct slipper_state *st,
             f->region[c] = 0;
             f->dhdt[c] = 0.0;
             for (k = 0; k < 3; k++)
-                f->dhdt[c] += st->dh_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
+                f->dhdt[c] +=
+                    st->dh_m_s[k] * f->dhdt_unit[(size_t)k * f->n + c];
         }
     }
     /* Through an arc face a uniform velocity carries U . e_r(theta_c) r

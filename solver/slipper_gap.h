@@ -25,30 +25,30 @@
 #include "gap.h"
 
 struct slipper_geometry {
-    double pocket_radius_m;     /* R_i */
-    double outer_radius_m;      /* R_o */
-    double orifice_diameter_m;  /* d_c */
-    double orifice_length_m;    /* l_c */
+    double pocket_radius_m;    /* R_i */
+    double outer_radius_m;     /* R_o */
+    double orifice_diameter_m; /* d_c */
+    double orifice_length_m;   /* l_c */
 };
 
 struct slipper_state {
-    double h_m[3];              /* film heights at g1, g2, g3 */
-    double dh_m_s[3];           /* their velocities */
-    double u_m_s[2];            /* slipper velocity over the plate, x_G, y_G */
-    double omega_rad_s;         /* slipper spin relative to the plate */
+    double h_m[3];      /* film heights at g1, g2, g3 */
+    double dh_m_s[3];   /* their velocities */
+    double u_m_s[2];    /* slipper velocity over the plate, x_G, y_G */
+    double omega_rad_s; /* slipper spin relative to the plate */
     double p_chamber_Pa, p_case_Pa;
     double T_chamber_C, T_case_C;
 };
 
 struct slipper_result {
-    double F_z_N;               /* fluid force pushing the slipper off */
-    double M_x_Nm, M_y_Nm;      /* its moments about the slipper centre */
-    double jac[3][3];           /* d(F_z, M_x, M_y) / d(dh1..dh3) */
+    double F_z_N;          /* fluid force pushing the slipper off */
+    double M_x_Nm, M_y_Nm; /* its moments about the slipper centre */
+    double jac[3][3];      /* d(F_z, M_x, M_y) / d(dh1..dh3) */
     double p_pocket_Pa;
-    double Q_orifice_m3_s;      /* chamber to pocket */
-    double Q_case_m3_s;         /* land to case, Q_SG */
-    double F_T_x_N, F_T_y_N;    /* viscous force on the slipper */
-    double M_T_Nm;              /* viscous torque about the slipper axis */
+    double Q_orifice_m3_s;   /* chamber to pocket */
+    double Q_case_m3_s;      /* land to case, Q_SG */
+    double F_T_x_N, F_T_y_N; /* viscous force on the slipper */
+    double M_T_Nm;           /* viscous torque about the slipper axis */
     struct gap_summary s;
 };
 

@@ -131,8 +131,7 @@ int sparse_factor(struct sparse *s, char *msg, size_t msz)
 {
     if (s->num) {
         if (klu_refactor(s->Ap, s->Ai, s->Ax, s->sym, s->num, &s->common) &&
-            klu_rcond(s->sym, s->num, &s->common) &&
-            s->common.rcond > 1e-12) {
+            klu_rcond(s->sym, s->num, &s->common) && s->common.rcond > 1e-12) {
             s->factorizations++;
             s->rcond = s->common.rcond;
             return SOLVER_OK;

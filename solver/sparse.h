@@ -17,24 +17,25 @@
 #include "grid.h"
 
 struct sparse {
-    const struct grid *g;  /* borrowed: the film's grid */
+    const struct grid *g; /* borrowed: the film's grid */
     int n, ni, nj, nu, nnz, lumped;
     int *Ap, *Ai;
     double *Ax;
-    int *pos[GRID_NDIR];   /* n: slot of (c, neighbour in dir); -1 none */
-    int *pos_d;            /* n: slot of (c, c) */
-    int *pos_cL;           /* ni: slot of (c, node), ring-0 cells */
-    int *pos_Lc;           /* ni: slot of (node, c) */
+    int *pos[GRID_NDIR]; /* n: slot of (c, neighbour in dir); -1 none */
+    int *pos_d;          /* n: slot of (c, c) */
+    int *pos_cL;         /* ni: slot of (c, node), ring-0 cells */
+    int *pos_Lc;         /* ni: slot of (node, c) */
     int pos_LL;
-    int factorizations;    /* numeric factorisations done so far */
-    double rcond;          /* KLU's estimate after the last one */
+    int factorizations; /* numeric factorisations done so far */
+    double rcond;       /* KLU's estimate after the last one */
     klu_symbolic *sym;
     klu_numeric *num;
     klu_common common;
 };
 
 /* Builds the pattern of grid g (borrowed: it must outlive the handle;
- * with a lumped south node if lumped) and analyses it. Returns NULL if out of memory or if KLU fails. */
+ * with a lumped south node if lumped) and analyses it. Returns NULL if out of
+ * memory or if KLU fails. */
 struct sparse *sparse_create(const struct grid *g, int lumped);
 
 /* Frees everything; accepts NULL. */

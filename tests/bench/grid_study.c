@@ -53,7 +53,7 @@ static void print_table(const char *gap, const char *names[NQ],
 
 static void study_piston(void)
 {
-    static const int grids[][2] = {{16, 8},   {32, 16},  {64, 32},
+    static const int grids[][2] = {{16, 8},   {32, 16},   {64, 32},
                                    {128, 64}, {256, 128}, {512, 256}};
     const char *names[NQ] = {"|F| N", "|M| Nm", "Q_case m3/s"};
     struct row r[6];
@@ -66,16 +66,16 @@ static void study_piston(void)
             piston_gap_create(&ref_piston_geo, grids[k][0], grids[k][1]);
         struct piston_result res;
 
-        if (!g || piston_gap_solve(g, &ref_piston_state, &ref_fluid, &o,
-                                   &res)) {
+        if (!g ||
+            piston_gap_solve(g, &ref_piston_state, &ref_fluid, &o, &res)) {
             fprintf(stderr, "piston %dx%d failed: %s\n", grids[k][0],
                     grids[k][1], g ? piston_gap_errmsg(g) : "create");
             return;
         }
-        r[k] = (struct row){grids[k][0], grids[k][1],
+        r[k] = (struct row){grids[k][0],
+                            grids[k][1],
                             {hypot(res.F_x_N, res.F_y_N),
-                             hypot(res.M_x_Nm, res.M_y_Nm),
-                             res.Q_case_m3_s}};
+                             hypot(res.M_x_Nm, res.M_y_Nm), res.Q_case_m3_s}};
         piston_gap_destroy(g);
     }
     print_table("piston", names, r, 6);
@@ -96,15 +96,16 @@ static void study_slipper(void)
             slipper_gap_create(&ref_slipper_geo, grids[k][0], grids[k][1]);
         struct slipper_result res;
 
-        if (!g || slipper_gap_solve(g, &ref_slipper_state, &ref_fluid, &o,
-                                    &res)) {
+        if (!g ||
+            slipper_gap_solve(g, &ref_slipper_state, &ref_fluid, &o, &res)) {
             fprintf(stderr, "slipper %dx%d failed: %s\n", grids[k][0],
                     grids[k][1], g ? slipper_gap_errmsg(g) : "create");
             return;
         }
-        r[k] = (struct row){grids[k][0], grids[k][1],
-                            {res.F_z_N, hypot(res.M_x_Nm, res.M_y_Nm),
-                             res.Q_case_m3_s}};
+        r[k] = (struct row){
+            grids[k][0],
+            grids[k][1],
+            {res.F_z_N, hypot(res.M_x_Nm, res.M_y_Nm), res.Q_case_m3_s}};
         slipper_gap_destroy(g);
     }
     print_table("slipper", names, r, 6);
@@ -112,8 +113,8 @@ static void study_slipper(void)
 
 static void study_block(void)
 {
-    static const int grids[][2] = {{72, 9},    {144, 18},  {288, 36},
-                                   {576, 72},  {1152, 144}};
+    static const int grids[][2] = {
+        {72, 9}, {144, 18}, {288, 36}, {576, 72}, {1152, 144}};
     const char *names[NQ] = {"F_z N", "|M| Nm", "Q_case m3/s"};
     struct block_state st = ref_block_state();
     struct row r[5];
@@ -131,9 +132,10 @@ static void study_block(void)
                     grids[k][1], g ? block_gap_errmsg(g) : "create");
             return;
         }
-        r[k] = (struct row){grids[k][0], grids[k][1],
-                            {res.F_z_N, hypot(res.M_x_Nm, res.M_y_Nm),
-                             res.Q_case_m3_s}};
+        r[k] = (struct row){
+            grids[k][0],
+            grids[k][1],
+            {res.F_z_N, hypot(res.M_x_Nm, res.M_y_Nm), res.Q_case_m3_s}};
         block_gap_destroy(g);
     }
     print_table("block", names, r, 5);

@@ -11,10 +11,15 @@
 #include "solver/piston_gap.h"
 #include "solver/slipper_gap.h"
 
-static const struct fluid ref_fluid = {
-    .rho0_kg_m3 = 849.0, .mu0_Pa_s = 0.0167, .alpha_p_1_Pa = 1.7e-8,
-    .k_T_1_K = 0.036, .T0_C = 52.0, .K0_Pa = 1.7e9, .K1 = 0.0,
-    .cp_J_kgK = 2000.0, .lambda_W_mK = 0.125};
+static const struct fluid ref_fluid = {.rho0_kg_m3 = 849.0,
+                                       .mu0_Pa_s = 0.0167,
+                                       .alpha_p_1_Pa = 1.7e-8,
+                                       .k_T_1_K = 0.036,
+                                       .T0_C = 52.0,
+                                       .K0_Pa = 1.7e9,
+                                       .K1 = 0.0,
+                                       .cp_J_kgK = 2000.0,
+                                       .lambda_W_mK = 0.125};
 
 static const struct piston_geometry ref_piston_geo = {
     .diameter_m = 0.021, .clearance_m = 10e-6, .bushing_length_m = 0.040};
@@ -32,8 +37,10 @@ static const struct piston_state ref_piston_state = {
     .T_case_C = 52.0};
 
 static const struct slipper_geometry ref_slipper_geo = {
-    .pocket_radius_m = 0.009, .outer_radius_m = 0.013,
-    .orifice_diameter_m = 1.0e-3, .orifice_length_m = 0.08};
+    .pocket_radius_m = 0.009,
+    .outer_radius_m = 0.013,
+    .orifice_diameter_m = 1.0e-3,
+    .orifice_length_m = 0.08};
 
 /* Sliding at the pitch circle's speed, slightly tilted, 10 um. */
 static const struct slipper_state ref_slipper_state = {

@@ -49,8 +49,7 @@ static struct block_state uniform(double h, double p_ring)
 
 static struct block_gap *solve(const struct block_geometry *geo,
                                const struct block_state *st, int ni, int nj,
-                               enum film_cavitation cav,
-                               struct block_result *r)
+                               enum film_cavitation cav, struct block_result *r)
 {
     struct block_gap *g = block_gap_create(geo, ni, nj);
     struct film_options o;

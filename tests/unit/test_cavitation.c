@@ -33,9 +33,8 @@ static struct piston_state fed_piston(void)
     return st;
 }
 
-static int solve_piston(const struct piston_state *st,
-                        enum film_cavitation cav, struct piston_result *r,
-                        struct piston_gap **keep)
+static int solve_piston(const struct piston_state *st, enum film_cavitation cav,
+                        struct piston_result *r, struct piston_gap **keep)
 {
     struct piston_gap *g = piston_gap_create(&ref_piston, 96, 32);
     struct film_options o;
@@ -120,10 +119,8 @@ START_TEST(guembel_is_complementary)
     f = piston_gap_film(g);
     for (c = 0; c < f->n; c++)
         ck_assert_double_ge(f->p[c], 0.0);
-    ck_assert_int_eq(solve_piston(&st, FILM_CAV_HALF_SOMMERFELD, &rh, NULL),
-                     0);
-    ck_assert_double_gt(hypot(rg.F_x_N, rg.F_y_N),
-                        hypot(rh.F_x_N, rh.F_y_N));
+    ck_assert_int_eq(solve_piston(&st, FILM_CAV_HALF_SOMMERFELD, &rh, NULL), 0);
+    ck_assert_double_gt(hypot(rg.F_x_N, rg.F_y_N), hypot(rh.F_x_N, rh.F_y_N));
     piston_gap_destroy(g);
 }
 END_TEST

@@ -6,10 +6,15 @@
 #include "solver/fluid.h"
 #include "suites.h"
 
-static const struct fluid hlp32 = {
-    .rho0_kg_m3 = 849.0, .mu0_Pa_s = 0.0167, .alpha_p_1_Pa = 1.7e-8,
-    .k_T_1_K = 0.036, .T0_C = 52.0, .K0_Pa = 1.7e9, .K1 = 0.0,
-    .cp_J_kgK = 2000.0, .lambda_W_mK = 0.125};
+static const struct fluid hlp32 = {.rho0_kg_m3 = 849.0,
+                                   .mu0_Pa_s = 0.0167,
+                                   .alpha_p_1_Pa = 1.7e-8,
+                                   .k_T_1_K = 0.036,
+                                   .T0_C = 52.0,
+                                   .K0_Pa = 1.7e9,
+                                   .K1 = 0.0,
+                                   .cp_J_kgK = 2000.0,
+                                   .lambda_W_mK = 0.125};
 
 START_TEST(viscosity_follows_eq10)
 {
@@ -17,8 +22,7 @@ START_TEST(viscosity_follows_eq10)
     double mu = fluid_viscosity(&hlp32, 200e5, 62.0);
 
     ck_assert_double_eq_tol(mu, 0.0167 * exp(0.34 - 0.36), 1e-15);
-    ck_assert_double_eq_tol(fluid_viscosity(&hlp32, 0.0, 52.0), 0.0167,
-                            1e-15);
+    ck_assert_double_eq_tol(fluid_viscosity(&hlp32, 0.0, 52.0), 0.0167, 1e-15);
     /* a film carries no tension: negative pressure counts as zero */
     ck_assert_double_eq(fluid_viscosity(&hlp32, -1e5, 52.0),
                         fluid_viscosity(&hlp32, 0.0, 52.0));

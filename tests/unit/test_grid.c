@@ -17,8 +17,7 @@ START_TEST(polar_areas_sum_to_annulus)
     ck_assert_int_eq(grid_init_polar(&g, 24, 8, r), 0);
     for (j = 0; j < g.nj; j++)
         sum += g.area[j] * g.ni;
-    ck_assert_double_eq_tol(sum, M_PI * (0.013 * 0.013 - 0.009 * 0.009),
-                            1e-18);
+    ck_assert_double_eq_tol(sum, M_PI * (0.013 * 0.013 - 0.009 * 0.009), 1e-18);
     grid_free(&g);
 }
 END_TEST
@@ -31,9 +30,9 @@ START_TEST(unwrapped_area_and_neighbours)
     grid_faces_uniform(z, 4, 0.0, 0.04);
     ck_assert_int_eq(grid_init_unwrapped(&g, 16, 4, 0.0105, z), 0);
     ck_assert_double_eq_tol(g.area[0] * 64, 2 * M_PI * 0.0105 * 0.04, 1e-15);
-    ck_assert_int_eq(grid_neighbour(&g, 15, GRID_E), 0);   /* periodic */
+    ck_assert_int_eq(grid_neighbour(&g, 15, GRID_E), 0); /* periodic */
     ck_assert_int_eq(grid_neighbour(&g, 0, GRID_W), 15);
-    ck_assert_int_eq(grid_neighbour(&g, 3, GRID_S), -1);   /* boundary */
+    ck_assert_int_eq(grid_neighbour(&g, 3, GRID_S), -1); /* boundary */
     ck_assert_int_eq(grid_neighbour(&g, 60, GRID_N), -1);
     ck_assert_int_eq(grid_neighbour(&g, 20, GRID_N), 36);
     grid_free(&g);

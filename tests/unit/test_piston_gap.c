@@ -157,8 +157,8 @@ START_TEST(short_journal_bearing)
     for (k = 0; k < 2; k++) {
         double LD = k ? 0.025 : 0.05, L = LD * ref_piston.diameter_m;
         double Wr, Wt;
-        double wr = mu * U * pow(L, 3) * eps * eps /
-                    (c * c * pow(1 - eps * eps, 2));
+        double wr =
+            mu * U * pow(L, 3) * eps * eps / (c * c * pow(1 - eps * eps, 2));
         double wt = M_PI * mu * U * pow(L, 3) * eps /
                     (4 * c * c * pow(1 - eps * eps, 1.5));
 
@@ -167,8 +167,10 @@ START_TEST(short_journal_bearing)
         ck_assert_rel(Wt, wt, 0.01);
         err[k] = fabs(hypot(Wr, Wt) / hypot(wr, wt) - 1);
     }
-    ck_assert_msg(err[1] < 0.5 * err[0], "error %.3g at L/D 0.025 is not "
-                  "below half of %.3g at 0.05", err[1], err[0]);
+    ck_assert_msg(err[1] < 0.5 * err[0],
+                  "error %.3g at L/D 0.025 is not "
+                  "below half of %.3g at 0.05",
+                  err[1], err[0]);
 }
 END_TEST
 
@@ -207,8 +209,8 @@ START_TEST(long_journal_bearing)
         Wr_l -= p * f->g.cos_c[i] * R * dphi;
         Wt_l -= p * f->g.sin_c[i] * R * dphi;
     }
-    Wr = 12 * mu * U * R * R * eps * eps / (c * c * (2 + eps * eps) *
-                                            (1 - eps * eps));
+    Wr = 12 * mu * U * R * R * eps * eps /
+         (c * c * (2 + eps * eps) * (1 - eps * eps));
     Wt = 6 * M_PI * mu * U * R * R * eps /
          (c * c * (2 + eps * eps) * sqrt(1 - eps * eps));
     ck_assert_rel(Wr_l, Wr, 0.01);

@@ -9,9 +9,12 @@
 #include "solver/film.h"
 #include "suites.h"
 
-static const struct fluid oil = {
-    .rho0_kg_m3 = 849.0, .mu0_Pa_s = 0.0167, .K0_Pa = 1.7e9,
-    .cp_J_kgK = 2000.0, .lambda_W_mK = 0.125, .T0_C = 50.0};
+static const struct fluid oil = {.rho0_kg_m3 = 849.0,
+                                 .mu0_Pa_s = 0.0167,
+                                 .K0_Pa = 1.7e9,
+                                 .cp_J_kgK = 2000.0,
+                                 .lambda_W_mK = 0.125,
+                                 .T0_C = 50.0};
 
 /* A polar film between r0 and r1, parallel at height h, at rest. */
 static struct film *polar_film(int ni, int nj, double r0, double r1, double h,

@@ -10,9 +10,11 @@
 #include "suites.h"
 #include "testutil.h"
 
-static const struct slipper_geometry ref_slipper = {
-    .pocket_radius_m = 0.009, .outer_radius_m = 0.013,
-    .orifice_diameter_m = 1.0e-3, .orifice_length_m = 0.08};
+static const struct slipper_geometry ref_slipper = {.pocket_radius_m = 0.009,
+                                                    .outer_radius_m = 0.013,
+                                                    .orifice_diameter_m =
+                                                        1.0e-3,
+                                                    .orifice_length_m = 0.08};
 
 static struct slipper_state parallel(double h, double p_D)
 {
@@ -25,8 +27,8 @@ static struct slipper_state parallel(double h, double p_D)
     return st;
 }
 
-static struct slipper_gap *solve(const struct slipper_state *st, int ni,
-                                 int nj, enum film_cavitation cav,
+static struct slipper_gap *solve(const struct slipper_state *st, int ni, int nj,
+                                 enum film_cavitation cav,
                                  struct slipper_result *r)
 {
     struct slipper_gap *g = slipper_gap_create(&ref_slipper, ni, nj);
@@ -164,8 +166,7 @@ START_TEST(energy_of_mechanics_balances)
     st.omega_rad_s = 30.0;
     st.dh_m_s[1] = -5e-5;
     g = solve(&st, 48, 24, FILM_CAV_NONE, &r);
-    ck_assert_rel(r.s.friction_power_W + r.s.flow_power_W +
-                      r.s.squeeze_power_W,
+    ck_assert_rel(r.s.friction_power_W + r.s.flow_power_W + r.s.squeeze_power_W,
                   r.s.power_loss_W, 0.01);
     slipper_gap_destroy(g);
 }

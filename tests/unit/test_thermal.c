@@ -127,8 +127,8 @@ START_TEST(energy_balance_closes)
      * cavitation model and both wall conditions, to 1e-6 of the
      * dissipation at a coupling tolerance of 1e-7; the defect is zero for
      * JFO and none, and what Guembel does not conserve for Guembel. */
-    static const enum film_cavitation cavs[] = {
-        FILM_CAV_NONE, FILM_CAV_GUEMBEL, FILM_CAV_JFO};
+    static const enum film_cavitation cavs[] = {FILM_CAV_NONE, FILM_CAV_GUEMBEL,
+                                                FILM_CAV_JFO};
     size_t k;
     int walls;
 

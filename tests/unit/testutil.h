@@ -11,17 +11,27 @@
 #include "solver/fluid.h"
 
 /* HLP 32 at 52 C with constant properties: the closed forms assume them. */
-static const struct fluid test_oil_const = {
-    .rho0_kg_m3 = 849.0, .mu0_Pa_s = 0.0167, .alpha_p_1_Pa = 0.0,
-    .k_T_1_K = 0.0, .T0_C = 52.0, .K0_Pa = 1.7e9, .K1 = 0.0,
-    .cp_J_kgK = 2000.0, .lambda_W_mK = 0.125};
+static const struct fluid test_oil_const = {.rho0_kg_m3 = 849.0,
+                                            .mu0_Pa_s = 0.0167,
+                                            .alpha_p_1_Pa = 0.0,
+                                            .k_T_1_K = 0.0,
+                                            .T0_C = 52.0,
+                                            .K0_Pa = 1.7e9,
+                                            .K1 = 0.0,
+                                            .cp_J_kgK = 2000.0,
+                                            .lambda_W_mK = 0.125};
 
 /* The same oil with the reference case's pressure and temperature
  * dependence. */
-static const struct fluid test_oil_hlp32 = {
-    .rho0_kg_m3 = 849.0, .mu0_Pa_s = 0.0167, .alpha_p_1_Pa = 1.7e-8,
-    .k_T_1_K = 0.036, .T0_C = 52.0, .K0_Pa = 1.7e9, .K1 = 0.0,
-    .cp_J_kgK = 2000.0, .lambda_W_mK = 0.125};
+static const struct fluid test_oil_hlp32 = {.rho0_kg_m3 = 849.0,
+                                            .mu0_Pa_s = 0.0167,
+                                            .alpha_p_1_Pa = 1.7e-8,
+                                            .k_T_1_K = 0.036,
+                                            .T0_C = 52.0,
+                                            .K0_Pa = 1.7e9,
+                                            .K1 = 0.0,
+                                            .cp_J_kgK = 2000.0,
+                                            .lambda_W_mK = 0.125};
 
 /* |got/want - 1| <= tol, printing both numbers when it fails. */
 #define ck_assert_rel(got, want, tol)                                          \
