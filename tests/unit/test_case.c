@@ -413,7 +413,7 @@ START_TEST(block_bore_temperatures_follow_ports)
 }
 END_TEST
 
-START_TEST(examples_are_valid_and_canonical_keeps_them)
+START_TEST(examples_are_valid)
 {
     static const char *names[] = {"gap-piston", "gap-slipper", "gap-block"};
     size_t k, len;
@@ -586,7 +586,7 @@ Suite *case_suite(void)
     tcase_add_test(tc, canonical_fills_defaults_in_spec_order);
     tcase_add_test(tc, canonical_is_idempotent);
     tcase_add_test(tc, block_bore_temperatures_follow_ports);
-    tcase_add_test(tc, examples_are_valid_and_canonical_keeps_them);
+    tcase_add_test(tc, examples_are_valid);
     tcase_add_test(tc, errors_in_document_order);
     tcase_add_test(tc, errors_are_capped);
     tcase_add_test(tc, not_an_object);
