@@ -244,11 +244,16 @@ static const struct spec_field *choose_state(const void *base, const char **why)
 
 /* ---- numerics ------------------------------------------------------------ */
 
-/* [ni around, nj across] */
+/* [ni around, nj across]. The defaults are the solver's, chosen by its
+ * grid study (docs/verification.md); a canonical case writes its grid
+ * out, so a stored case keeps its grid when these change. */
 static const double grid_bounds[2][2] = {{8, 1024}, {2, 512}};
-static const double grid_piston[2] = {64, 32};
-static const double grid_slipper[2] = {48, 24};
-static const double grid_block[2] = {96, 16};
+static const double grid_piston[2] = {PISTON_GAP_DEFAULT_NI,
+                                      PISTON_GAP_DEFAULT_NJ};
+static const double grid_slipper[2] = {SLIPPER_GAP_DEFAULT_NI,
+                                       SLIPPER_GAP_DEFAULT_NJ};
+static const double grid_block[2] = {BLOCK_GAP_DEFAULT_NI,
+                                     BLOCK_GAP_DEFAULT_NJ};
 
 #define S struct case_grid
 static const struct spec_field grid_rows[] = {

@@ -23,6 +23,7 @@ static const struct {
     {"block_gap", block_gap_suite},
     {"cavitation", cavitation_suite},
     {"thermal", thermal_suite},
+    {"convergence", convergence_suite},
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},

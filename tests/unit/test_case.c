@@ -370,8 +370,10 @@ START_TEST(canonical_fills_defaults_in_spec_order)
                      "guembel");
     g = at(root, "numerics", "grid", "slipper");
     ck_assert_int_eq(cJSON_GetArraySize(g), 2);
-    ck_assert_int_eq(cJSON_GetArrayItem(g, 0)->valueint, 48);
-    ck_assert_int_eq(cJSON_GetArrayItem(g, 1)->valueint, 24);
+    ck_assert_int_eq(cJSON_GetArrayItem(g, 0)->valueint,
+                     SLIPPER_GAP_DEFAULT_NI);
+    ck_assert_int_eq(cJSON_GetArrayItem(g, 1)->valueint,
+                     SLIPPER_GAP_DEFAULT_NJ);
     /* optional fields without a default stay out */
     ck_assert_ptr_null(strstr(c, "pitch_radius_m"));
     ck_assert_ptr_null(strstr(c, "\"length_m\""));

@@ -13,6 +13,8 @@
 #include <cjson/cJSON.h>
 
 #include "api/run.h"
+#include "solver/block_gap.h"
+#include "solver/slipper_gap.h"
 #include "suites.h"
 #include "testcase.h"
 #include "testutil.h"
@@ -71,8 +73,10 @@ static void min_max(const struct run_array *a, double *lo, double *hi)
 
 START_TEST(piston_summary_agrees_with_fields)
 {
+    char *json = test_case_edit(test_case_piston, "/numerics",
+                                "{\"grid\": {\"piston\": [64, 32]}}", NULL);
     struct run_output out;
-    cJSON *s = run_ok(test_case_piston, &out);
+    cJSON *s = run_ok(json, &out);
     const cJSON *res = obj(s, "result"), *g = obj(obj(s, "grid"), "piston");
     const struct run_array *p = field(&out, "pressure");
     const struct run_array *h = field(&out, "film");
@@ -119,6 +123,7 @@ START_TEST(piston_summary_agrees_with_fields)
     cJSON_Delete(s);
     run_output_free(&out);
     run_output_free(&out); /* a freed output may be freed again */
+    free(json);
 }
 END_TEST
 
@@ -151,7 +156,8 @@ START_TEST(slipper_and_block_report_their_own)
     ck_assert_str_eq(obj(g, "kind")->valuestring, "polar");
     ck_assert_double_eq(cJSON_GetArrayItem(obj(g, "s_face_m"), 0)->valuedouble,
                         0.009);
-    ck_assert_int_eq(field(&out, "theta")->shape[0], 24);
+    /* the default grid reaches the fields */
+    ck_assert_int_eq(field(&out, "theta")->shape[0], SLIPPER_GAP_DEFAULT_NJ);
     cJSON_Delete(s);
     run_output_free(&out);
 
@@ -159,7 +165,7 @@ START_TEST(slipper_and_block_report_their_own)
     ck_assert_int_eq(cJSON_GetArraySize(obj(obj(s, "result"), "Q_bore_m3_s")),
                      9);
     ck_assert_double_gt(num(obj(s, "result"), "M_T_Nm"), 0.0);
-    ck_assert_int_eq(field(&out, "viscosity")->shape[1], 96);
+    ck_assert_int_eq(field(&out, "viscosity")->shape[1], BLOCK_GAP_DEFAULT_NI);
     cJSON_Delete(s);
     run_output_free(&out);
 }
