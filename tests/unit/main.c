@@ -24,6 +24,9 @@ static const struct {
     {"cavitation", cavitation_suite},
     {"thermal", thermal_suite},
     {"convergence", convergence_suite},
+    {"case", case_suite},
+    {"run", run_suite},
+    {"cli", cli_suite},
 };
 
 int main(int argc, char **argv)
