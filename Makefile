@@ -41,12 +41,16 @@ endif
 # ---- sources --------------------------------------------------------------
 
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
-	solver/reynolds.c solver/energy.c solver/film.c
-API_SRC = api/problem.c api/json_util.c api/job_json.c api/design_json.c \
+	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
+	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c
+API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
+	api/case.c api/run_summary.c api/run.c
+API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c
-# The service: everything of server/ but main.c goes into an archive, so
-# that the test runner links only the modules its tests use.
-SERVER_SRC = server/clock.c server/log.c server/buf.c server/digest.c \
+# Everything of server/ but main.c goes into an archive, so that the test
+# runner links only the modules its tests use.
+SERVER_SRC = server/cmd_solve.c
+SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store.c server/embed.c server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
@@ -54,8 +58,14 @@ SERVER_SRC = server/clock.c server/log.c server/buf.c server/digest.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 SERVER_MAIN = server/main.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
-	tests/unit/test_reynolds.c tests/unit/tmpdir.c tests/unit/test_store.c
-BENCH_SRC =
+	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
+	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
+	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
+	tests/unit/test_convergence.c
+UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
+	tests/unit/test_cli.c
+UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c
+BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI.
 MIGRATIONS = migrations/0001_init.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json
@@ -76,8 +86,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit bench asan check-style run clean
-all: $(B)/test_unit
+.PHONY: all deps test unit bench grid-study asan check-style run clean
+all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -117,6 +127,11 @@ $(B)/gen/embed.o: $(B)/gen/embed.c
 	@echo "  CC      $<"
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-missing-prototypes -c -o $@ $<
 
+$(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
+		$(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
+
 $(B)/%.o: %.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
@@ -131,6 +146,15 @@ test: deps
 unit: all
 	$(Q)$(B)/test_unit
 
+# Benchmarks print figures; they are never pass/fail on speed.
+bench: deps
+	$(Q)$(MAKE) --no-print-directory all
+	$(Q)$(B)/bench_solver
+
+# The grid-convergence study behind the default grids (about 2 minutes).
+grid-study: all
+	$(Q)$(B)/grid_study
+
 asan:
 	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \
 		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
@@ -139,10 +163,12 @@ asan:
 
 STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
 	tests/*/*.[ch])
-BANNED = sprintf|strcpy|strcat|strtok|atoi|gets
+# A banned call is the name followed by '(': the words themselves may stand
+# in prose ("the film gets ..."); snprintf and fgets do not match \b.
+BANNED = \b(sprintf|strcpy|strcat|strtok|atoi|gets)[[:space:]]*\(
 check-style:
 	$(Q)clang-format --dry-run -Werror $(STYLE_FILES)
-	$(Q)! grep -nwE '$(BANNED)' $(STYLE_FILES) | grep -vE 'snprintf|//|/\*' \
+	$(Q)! grep -nE '$(BANNED)' $(STYLE_FILES) \
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 
 clean:

@@ -12,26 +12,35 @@
 #include "film.h"
 
 struct gap_summary {
-    double power_loss_W;      /* viscous dissipation in the film (W) */
-    double friction_power_W;  /* shear power of the moving walls */
-    double flow_power_W;      /* pressure work of the flows through the
-                                 boundaries: sum p Q (leakage loss) */
-    double squeeze_power_W;   /* work of the approaching walls, -sum p dh/dt A */
-    double h_min_m, h_max_m;  /* film height, before the contact floor */
-    double contact_depth_m;   /* deepest overlap below h_floor (0: none) */
-    double contact_area_m2;   /* area held at h_floor */
+    double power_loss_W;     /* viscous dissipation in the film (W) */
+    double friction_power_W; /* shear power of the moving walls */
+    double flow_power_W;     /* pressure work of the flows through the
+                                boundaries: sum p Q (leakage loss) */
+    double squeeze_power_W;  /* work of the approaching walls, -sum p dh/dt A */
+    double h_min_m, h_max_m; /* film height, before the contact floor */
+    double contact_depth_m;  /* deepest overlap below h_floor (0: none) */
+    double contact_area_m2;  /* area held at h_floor */
     double p_max_Pa;
     double T_max_C, T_mean_C; /* film temperature (inflow value if
                                  isothermal) */
     double mu_min_Pa_s, mu_max_Pa_s;
-    struct film_report rep;   /* iterations, balances */
+    struct film_report rep; /* iterations, balances */
 };
 
-/* Fills the parts of s common to all films from f after a film_solve().
- * h_geom (n values, may be NULL) is the film height before the floor was
- * applied; moving_power_W is the gap's own shear power of the moving
- * walls, computed from its wall velocities. */
+/* Fills s from f after a film_solve(). h_geom (n values) is the film
+ * height before the contact floor was applied; friction_power_W is the
+ * power the moving walls put into the film, which only the gap can
+ * compute from its wall velocities. Balance of the terms:
+ *   power_loss = friction_power + flow_power + squeeze_power
+ * up to the discretisation error (exact in the continuum). */
 void gap_summarize(const struct film *f, const double *h_geom,
-                   const struct film_options *o, struct gap_summary *s);
+                   const struct film_options *o, double friction_power_W,
+                   struct gap_summary *s);
+
+/* Film height of the plane through three points on the circle of radius
+ * R at 90, 210 and 330 degrees with heights h[3], at (x, y); and dh/dh_k
+ * at (x, y) in dhk[3]. Used by the slipper and the block. */
+double gap_plane_height(const double h[3], double R, double x, double y);
+void gap_plane_unit(double R, double x, double y, double dhk[3]);
 
 #endif

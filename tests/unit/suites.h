@@ -9,6 +9,15 @@
 Suite *fluid_suite(void);
 Suite *grid_suite(void);
 Suite *reynolds_suite(void);
+Suite *piston_gap_suite(void);
+Suite *slipper_gap_suite(void);
+Suite *block_gap_suite(void);
+Suite *cavitation_suite(void);
+Suite *thermal_suite(void);
+Suite *convergence_suite(void);
+Suite *case_suite(void);
+Suite *run_suite(void);
+Suite *cli_suite(void);
 Suite *store_suite(void);
 
 #endif
