@@ -65,6 +65,9 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c
+# Integration tests: the real daemon on a loopback port, in the same runner.
+UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
+	tests/integration/test_api.c tests/integration/test_faults.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI.
 MIGRATIONS = migrations/0001_init.sql

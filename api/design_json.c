@@ -11,6 +11,7 @@
 
 #include "design_json.h"
 #include "json_util.h"
+#include "spec.h"
 
 int design_json_parse(const char *body, size_t len, struct design_input *in,
                       struct api_errors *err)
@@ -25,22 +26,22 @@ int design_json_parse(const char *body, size_t len, struct design_input *in,
     if (!root)
         return err->syntax ? API_EINVALID : API_ENOMEM;
     if (!cJSON_IsObject(root)) {
-        json_util_error(err, "", "a design must be a JSON object");
+        spec_error(err, "", "a design must be a JSON object");
         goto out;
     }
     json_util_only_keys(root, keys, "", err);
     if (json_util_get_str(root, "name", in->name, sizeof(in->name), "/name",
                           err) == 0)
-        json_util_error(err, "/name", "is required");
+        spec_error(err, "/name", "is required");
     else if (!in->name[0])
-        json_util_error(err, "/name", "must not be empty");
+        spec_error(err, "/name", "must not be empty");
     json_util_get_str(root, "description", in->description,
                       sizeof(in->description), "/description", err);
     m = cJSON_GetObjectItemCaseSensitive(root, "machine");
     if (!m)
-        json_util_error(err, "/machine", "is required");
+        spec_error(err, "/machine", "is required");
     else if (!cJSON_IsObject(m))
-        json_util_error(err, "/machine", "must be an object");
+        spec_error(err, "/machine", "must be an object");
     if (err->n)
         goto out;
     in->machine_json = cJSON_PrintUnformatted(m);

@@ -11,6 +11,7 @@
 
 #include "job_json.h"
 #include "json_util.h"
+#include "spec.h"
 
 static const char *const state_names[] = {
 #define JOB_STATE_NAME(name, text) text,
@@ -150,27 +151,27 @@ static void parse_design(const cJSON *d, struct job_submit *s,
     if (cJSON_IsString(d)) {
         if (strlen(d->valuestring) >= sizeof(s->design_id) ||
             !d->valuestring[0]) {
-            json_util_error(err, "/design", "is not a design id");
+            spec_error(err, "/design", "is not a design id");
             return;
         }
         memcpy(s->design_id, d->valuestring, strlen(d->valuestring) + 1);
         return;
     }
     if (!cJSON_IsObject(d)) {
-        json_util_error(err, "/design",
-                        "must be a design id or {\"id\", \"revision\"}");
+        spec_error(err, "/design",
+                   "must be a design id or {\"id\", \"revision\"}");
         return;
     }
     json_util_only_keys(d, keys, "/design", err);
     if (json_util_get_str(d, "id", s->design_id, sizeof(s->design_id),
                           "/design/id", err) == 0)
-        json_util_error(err, "/design/id", "is required");
+        spec_error(err, "/design/id", "is required");
     rev = cJSON_GetObjectItemCaseSensitive(d, "revision");
     if (!rev)
         return;
     if (!cJSON_IsNumber(rev) || rev->valuedouble < 1 ||
         rev->valuedouble > 1e9 || rev->valuedouble != floor(rev->valuedouble))
-        json_util_error(err, "/design/revision", "must be an integer >= 1");
+        spec_error(err, "/design/revision", "must be an integer >= 1");
     else
         s->design_revision = (int)rev->valuedouble;
 }
@@ -186,7 +187,7 @@ int job_json_submit_parse(const char *body, size_t len, struct job_submit *s,
     if (!root)
         return err->syntax ? API_EINVALID : API_ENOMEM;
     if (!cJSON_IsObject(root)) {
-        json_util_error(err, "", "a case must be a JSON object");
+        spec_error(err, "", "a case must be a JSON object");
         cJSON_Delete(root);
         return API_EINVALID;
     }
@@ -195,8 +196,8 @@ int job_json_submit_parse(const char *body, size_t len, struct job_submit *s,
         s->has_design = 1;
         parse_design(d, s, err);
         if (cJSON_GetObjectItemCaseSensitive(root, "machine"))
-            json_util_error(err, "/machine",
-                            "give either \"machine\" or \"design\", not both");
+            spec_error(err, "/machine",
+                       "give either \"machine\" or \"design\", not both");
     }
     cJSON_Delete(root);
     return err->n ? API_EINVALID : API_OK;

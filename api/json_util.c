@@ -6,86 +6,34 @@
  * result is either complete or NULL, never a document with a member
  * silently missing.
  */
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
 
+#include "json_syntax.h"
 #include "json_util.h"
-
-static void syntax_error(const char *text, size_t len, size_t off,
-                         const char *what, struct api_errors *err)
-{
-    size_t k;
-    int line = 1, col = 1;
-
-    if (!err)
-        return;
-    if (off > len)
-        off = len;
-    for (k = 0; k < off; k++) {
-        if (text[k] == '\n') {
-            line++;
-            col = 1;
-        } else {
-            col++;
-        }
-    }
-    err->syntax = 1;
-    err->offset = off;
-    err->line = line;
-    err->column = col;
-    snprintf(err->detail, sizeof(err->detail), "%s at line %d, column %d", what,
-             line, col);
-}
+#include "spec.h"
 
 cJSON *json_util_parse(const char *text, size_t len, struct api_errors *err)
 {
-    const char *end = NULL;
+    struct json_syntax_error se;
     cJSON *root;
-    size_t k;
 
     if (err)
         memset(err, 0, sizeof(*err));
-    if (len == 0) {
-        syntax_error(text, len, 0, "empty body, expected a JSON value", err);
-        return NULL;
-    }
-    root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
-    if (!root) {
-        size_t off = end ? (size_t)(end - text) : 0;
-
-        syntax_error(text, len, off, "invalid JSON", err);
-        return NULL;
-    }
-    for (k = (size_t)(end - text); k < len; k++) {
-        if (!strchr(" \t\r\n", text[k])) {
-            cJSON_Delete(root);
-            syntax_error(text, len, k, "unexpected text after the JSON value",
-                         err);
-            return NULL;
+    if (json_syntax_check(text, len, &se)) {
+        if (err) {
+            err->syntax = 1;
+            err->offset = se.offset;
+            err->line = se.line;
+            err->column = se.column;
+            snprintf(err->detail, sizeof(err->detail), "%s", se.reason);
         }
+        return NULL;
     }
+    /* valid JSON (json_syntax.h): NULL from cJSON means out of memory */
+    root = cJSON_ParseWithLengthOpts(text, len, NULL, 0);
     return root;
-}
-
-void json_util_error(struct api_errors *err, const char *pointer,
-                     const char *fmt, ...)
-{
-    va_list ap;
-    struct api_field_error *e;
-
-    if (!err)
-        return;
-    if (err->n >= API_MAX_FIELD_ERRORS) {
-        err->truncated = 1;
-        return;
-    }
-    e = &err->e[err->n++];
-    snprintf(e->pointer, sizeof(e->pointer), "%s", pointer);
-    va_start(ap, fmt);
-    vsnprintf(e->detail, sizeof(e->detail), fmt, ap);
-    va_end(ap);
 }
 
 void json_util_time(char *buf, size_t size, int64_t ms)
@@ -205,13 +153,12 @@ int json_util_get_str(const cJSON *o, const char *k, char *buf, size_t size,
     if (!v)
         return 0;
     if (!cJSON_IsString(v)) {
-        json_util_error(err, pointer, "must be a string");
+        spec_error(err, pointer, "must be a string");
         return -1;
     }
     n = strlen(v->valuestring);
     if (n >= size) {
-        json_util_error(err, pointer, "must be at most %zu characters",
-                        size - 1);
+        spec_error(err, pointer, "must be at most %zu characters", size - 1);
         return -1;
     }
     memcpy(buf, v->valuestring, n + 1);
@@ -251,6 +198,6 @@ void json_util_only_keys(const cJSON *o, const char *const *names,
         if (*n)
             continue;
         pointer_join(ptr, sizeof(ptr), prefix, m->string ? m->string : "");
-        json_util_error(err, ptr, "unknown key");
+        spec_error(err, ptr, "unknown key");
     }
 }

@@ -15,17 +15,12 @@
 
 #include "case.h"
 
-/* Parses text[0..len) as one JSON value with nothing after it. On a
- * syntax error returns NULL with err->syntax, offset, line, column and
- * detail set; on out-of-memory returns NULL with err->syntax 0. err may
- * be NULL. */
+/* Parses text[0..len) as one JSON value with nothing after it, checked
+ * first by json_syntax_check() for the reason of an error. On a syntax
+ * error returns NULL with err->syntax, offset, line, column and detail
+ * set; on out-of-memory returns NULL with err->syntax 0. err may be NULL.
+ * Field errors are added with spec_error() (spec.h). */
 cJSON *json_util_parse(const char *text, size_t len, struct api_errors *err);
-
-/* Appends one field error (pointer, formatted detail) to err, or sets
- * err->truncated when it is full. */
-void json_util_error(struct api_errors *err, const char *pointer,
-                     const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
 
 /* Writes ms (milliseconds since the epoch) as "2024-05-01T12:00:00.123Z"
  * into buf (at least 32 bytes). */

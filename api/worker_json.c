@@ -13,6 +13,7 @@
 #include "base64.h"
 #include "floats.h"
 #include "json_util.h"
+#include "spec.h"
 #include "worker_json.h"
 
 static const char *const outcome_names[] = {
@@ -31,8 +32,7 @@ static int get_int(const cJSON *o, const char *k, long lo, long hi, long *out,
         return 0;
     if (!cJSON_IsNumber(v) || v->valuedouble != floor(v->valuedouble) ||
         v->valuedouble < (double)lo || v->valuedouble > (double)hi) {
-        json_util_error(err, pointer, "must be an integer in [%ld, %ld]", lo,
-                        hi);
+        spec_error(err, pointer, "must be an integer in [%ld, %ld]", lo, hi);
         return -1;
     }
     *out = (long)v->valuedouble;
@@ -54,7 +54,7 @@ static cJSON *parse_object(const char *body, size_t len,
     }
     *rc = API_EINVALID;
     if (!cJSON_IsObject(root)) {
-        json_util_error(err, "", "must be a JSON object");
+        spec_error(err, "", "must be a JSON object");
         cJSON_Delete(root);
         return NULL;
     }
@@ -86,9 +86,9 @@ int worker_json_claim_parse(const char *body, size_t len,
         return rc;
     if (json_util_get_str(root, "worker", c->worker, sizeof(c->worker),
                           "/worker", err) == 0)
-        json_util_error(err, "/worker", "is required");
+        spec_error(err, "/worker", "is required");
     else if (!c->worker[0])
-        json_util_error(err, "/worker", "must not be empty");
+        spec_error(err, "/worker", "must not be empty");
     if (get_int(root, "wait_s", 0, 60, &w, "/wait_s", err) > 0)
         c->wait_s = (int)w;
     cJSON_Delete(root);
@@ -129,7 +129,7 @@ int worker_json_assignment_parse(const char *text, size_t len,
                           "/job_id", &err) < 1 ||
         json_util_get_str(root, "lease", a->lease, sizeof(a->lease), "/lease",
                           &err) < 1)
-        json_util_error(&err, "", "job_id and lease are required");
+        spec_error(&err, "", "job_id and lease are required");
     if (get_int(root, "attempt", 1, 1000, &v, "/attempt", &err) > 0)
         a->attempt = (int)v;
     if (get_int(root, "lease_s", 1, 86400, &v, "/lease_s", &err) > 0)
@@ -173,14 +173,13 @@ static void parse_progress(const cJSON *pr, struct job_progress *p,
     long r;
 
     if (!cJSON_IsObject(pr)) {
-        json_util_error(err, "/progress", "must be an object");
+        spec_error(err, "/progress", "must be an object");
         return;
     }
     json_util_only_keys(pr, keys, "/progress", err);
     v = cJSON_GetObjectItemCaseSensitive(pr, "fraction");
     if (!cJSON_IsNumber(v) || !(v->valuedouble >= 0.0) || v->valuedouble > 1.0)
-        json_util_error(err, "/progress/fraction",
-                        "must be a number in [0, 1]");
+        spec_error(err, "/progress/fraction", "must be a number in [0, 1]");
     else
         p->fraction = v->valuedouble;
     json_util_get_str(pr, "stage", p->stage, sizeof(p->stage),
@@ -190,7 +189,7 @@ static void parse_progress(const cJSON *pr, struct job_progress *p,
         p->revolution = (int)r;
     v = cJSON_GetObjectItemCaseSensitive(pr, "shaft_angle_deg");
     if (v && (!cJSON_IsNumber(v) || !(fabs(v->valuedouble) <= 1e6)))
-        json_util_error(err, "/progress/shaft_angle_deg", "must be a number");
+        spec_error(err, "/progress/shaft_angle_deg", "must be a number");
     else if (v)
         p->shaft_angle_deg = v->valuedouble;
 }
@@ -210,7 +209,7 @@ int worker_json_beat_parse(const char *body, size_t len, char *lease,
         return rc;
     if (json_util_get_str(root, "lease", lease, WORKER_LEASE_SIZE, "/lease",
                           err) == 0)
-        json_util_error(err, "/lease", "is required");
+        spec_error(err, "/lease", "is required");
     pr = cJSON_GetObjectItemCaseSensitive(root, "progress");
     if (pr)
         parse_progress(pr, p, err);
@@ -342,7 +341,7 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
     size_t dlen;
 
     if (!cJSON_IsObject(o)) {
-        json_util_error(err, pointer, "must be an object");
+        spec_error(err, pointer, "must be an object");
         return API_EINVALID;
     }
     json_util_only_keys(o, field ? field_keys : series_keys, pointer, err);
@@ -352,23 +351,23 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
 
         snprintf(pg, sizeof(pg), "%s/gap", pointer);
         if (json_util_get_str(o, "gap", a->gap, sizeof(a->gap), pg, err) == 0)
-            json_util_error(err, pg, "is required");
+            spec_error(err, pg, "is required");
     }
     if (json_util_get_str(o, field ? "quantity" : "name", a->quantity,
                           sizeof(a->quantity), p, err) == 0)
-        json_util_error(err, p, "is required");
+        spec_error(err, p, "is required");
     snprintf(p, sizeof(p), "%s/unit", pointer);
     json_util_get_str(o, "unit", a->unit, sizeof(a->unit), p, err);
     ang = cJSON_GetObjectItemCaseSensitive(o, "angle_deg");
     snprintf(p, sizeof(p), "%s/angle_deg", pointer);
     if (ang && (!cJSON_IsNumber(ang) || !isfinite(ang->valuedouble)))
-        json_util_error(err, p, "must be a number");
+        spec_error(err, p, "must be a number");
     else if (ang)
         a->angle_deg = ang->valuedouble;
     snprintf(p, sizeof(p), "%s/shape", pointer);
     if (!cJSON_IsArray(shape) || cJSON_GetArraySize(shape) != 2 ||
         !cJSON_IsNumber(shape->child) || !cJSON_IsNumber(shape->child->next)) {
-        json_util_error(err, p, "must be [rows, columns]");
+        spec_error(err, p, "must be [rows, columns]");
         return API_EINVALID;
     }
     s0 = (long)shape->child->valuedouble;
@@ -376,19 +375,19 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
     if (s0 < 1 || s1 < 1 || (double)s0 != shape->child->valuedouble ||
         (double)s1 != shape->child->next->valuedouble ||
         s0 > WORKER_MAX_VALUES / s1) {
-        json_util_error(err, p,
-                        "must be positive integers, at most %ld "
-                        "values",
-                        WORKER_MAX_VALUES);
+        spec_error(err, p,
+                   "must be positive integers, at most %ld "
+                   "values",
+                   WORKER_MAX_VALUES);
         return API_EINVALID;
     }
     if (!field && s1 != 1) {
-        json_util_error(err, p, "a series has shape [n, 1]");
+        spec_error(err, p, "a series has shape [n, 1]");
         return API_EINVALID;
     }
     snprintf(p, sizeof(p), "%s/data", pointer);
     if (!cJSON_IsString(data)) {
-        json_util_error(err, p, "must be base64 text");
+        spec_error(err, p, "must be base64 text");
         return API_EINVALID;
     }
     if (err->n > n0)
@@ -407,10 +406,10 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
     got = base64_decode(data->valuestring, dlen, bytes, 4 * a->n);
     if (got != (long)(4 * a->n)) {
         free(bytes);
-        json_util_error(err, p,
-                        "must be base64 of %zu little-endian "
-                        "float32 values",
-                        a->n);
+        spec_error(err, p,
+                   "must be base64 of %zu little-endian "
+                   "float32 values",
+                   a->n);
         return API_EINVALID;
     }
     floats_from_le(bytes, a->n, a->data);
@@ -433,8 +432,8 @@ static int parse_arrays(const cJSON *root, const char *key, int field,
     count = cJSON_GetArraySize(list);
     if (!cJSON_IsArray(list) || count > WORKER_MAX_ARRAYS) {
         snprintf(p, sizeof(p), "/%s", key);
-        json_util_error(err, p, "must be an array of at most %d arrays",
-                        WORKER_MAX_ARRAYS);
+        spec_error(err, p, "must be an array of at most %d arrays",
+                   WORKER_MAX_ARRAYS);
         return API_EINVALID;
     }
     *out = calloc((size_t)count + 1, sizeof(**out));
@@ -467,16 +466,16 @@ int worker_json_result_parse(const char *body, size_t len,
         return rc;
     if (json_util_get_str(root, "lease", r->lease, sizeof(r->lease), "/lease",
                           err) == 0)
-        json_util_error(err, "/lease", "is required");
+        spec_error(err, "/lease", "is required");
     rc = json_util_get_str(root, "outcome", outcome, sizeof(outcome),
                            "/outcome", err);
     for (k = 0; rc > 0 && k < WORKER_NOUTCOMES; k++)
         if (!strcmp(outcome, outcome_names[k]))
             break;
     if (rc <= 0 || k == WORKER_NOUTCOMES) {
-        json_util_error(err, "/outcome",
-                        "must be one of succeeded, failed, "
-                        "cancelled, released");
+        spec_error(err, "/outcome",
+                   "must be one of succeeded, failed, "
+                   "cancelled, released");
         rc = API_EINVALID;
         goto out;
     }
@@ -485,7 +484,7 @@ int worker_json_result_parse(const char *body, size_t len,
     if (r->outcome == WORKER_SUCCEEDED) {
         sum = cJSON_GetObjectItemCaseSensitive(root, "summary");
         if (!cJSON_IsObject(sum)) {
-            json_util_error(err, "/summary", "must be an object");
+            spec_error(err, "/summary", "must be an object");
             rc = API_EINVALID;
             goto out;
         }
@@ -500,7 +499,7 @@ int worker_json_result_parse(const char *body, size_t len,
         if (!cJSON_IsObject(e) ||
             json_util_get_str(e, "code", r->error_code, sizeof(r->error_code),
                               "/error/code", err) < 1)
-            json_util_error(err, "/error", "needs a code");
+            spec_error(err, "/error", "needs a code");
         json_util_get_str(e, "message", r->error_message,
                           sizeof(r->error_message), "/error/message", err);
     }

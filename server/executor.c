@@ -44,6 +44,7 @@ struct local {
     struct metrics *m;
     struct slot *slots;
     int restarts;
+    char url[256], exe[256], level[16]; /* copies of the options' */
     char token_env[128];
     char **envp; /* environ + SWASHGAP_TOKEN */
 };
@@ -66,11 +67,11 @@ static void spawn(struct local *l, struct slot *s)
     argv[0] = "swashgap";
     argv[1] = "worker";
     argv[2] = "--server";
-    argv[3] = (char *)l->o.server_url;
+    argv[3] = l->url;
     argv[4] = "--name";
     argv[5] = s->name;
     argv[6] = "--log-level";
-    argv[7] = (char *)(l->o.log_level ? l->o.log_level : "info");
+    argv[7] = l->level;
     argv[8] = NULL;
     sigemptyset(&none);
     pid = fork();
@@ -79,7 +80,7 @@ static void spawn(struct local *l, struct slot *s)
         if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != parent)
             _exit(127);
         sigprocmask(SIG_SETMASK, &none, NULL);
-        execve(l->o.exe, argv, l->envp);
+        execve(l->exe, argv, l->envp);
         _exit(127);
     }
     if (pid < 0) {
@@ -217,6 +218,10 @@ struct executor *executor_local_create(const struct executor_local_options *o,
         return NULL;
     l->base.ops = &local_ops;
     l->o = *o;
+    snprintf(l->url, sizeof(l->url), "%s", o->server_url);
+    snprintf(l->exe, sizeof(l->exe), "%s", o->exe);
+    snprintf(l->level, sizeof(l->level), "%s",
+             o->log_level ? o->log_level : "info");
     l->q = q;
     l->m = m;
     l->slots =

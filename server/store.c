@@ -99,7 +99,9 @@
       "UPDATE jobs SET state = ?3, finished_ms = ?4, error_code = ?5, "        \
       "error_message = ?6, version = version + 1, "                            \
       "progress_fraction = CASE WHEN ?3 = 'succeeded' THEN 1.0 "               \
-      "ELSE progress_fraction END, " NO_LEASE                                  \
+      "ELSE progress_fraction END, progress_ms = CASE WHEN ?3 = 'succeeded' "  \
+      "THEN ?4 ELSE progress_ms END, progress_stage = CASE WHEN ?3 = "         \
+      "'succeeded' THEN 'done' ELSE progress_stage END, " NO_LEASE             \
       " WHERE id = ?1 AND lease = ?2 RETURNING " JOB_COLS)                     \
     X(S_JOB_RELEASE,                                                           \
       "UPDATE jobs SET state = CASE state WHEN 'cancelling' THEN "             \

@@ -1,0 +1,104 @@
+/*
+ * harness.h: the real daemon for integration tests.
+ *
+ * daemon_start() fork/execs build/swashgap serve (the binary next to the
+ * test runner) on 127.0.0.1 with port 0, a fresh database in the test's
+ * own directory, and the URL read back from its ready file; its log goes
+ * to a file in that directory, printed when a test fails. api_call() is
+ * one request through server/client.c whose answer is checked against
+ * api/openapi.json before the test sees it, so every response of every
+ * test is checked against the document.
+ */
+#ifndef SWASHGAP_HARNESS_H
+#define SWASHGAP_HARNESS_H
+
+#include <stddef.h>
+#include <sys/types.h>
+
+#include <cjson/cJSON.h>
+
+#include "server/client.h"
+#include "tests/unit/tmpdir.h"
+
+struct openapi;
+
+struct daemon {
+    pid_t pid;
+    char url[128];
+    char db[600];
+    char log[600];
+    int starts;
+};
+
+/* Starts the daemon with args (NULL-ended, after "serve"); waits until it
+ * listens. Fails the test if it does not within 15 s. */
+void daemon_start(struct daemon *d, const struct tmpdir *t,
+                  const char *const *args);
+
+/* Sends sig and, if wait_s > 0, waits that long for the process to end;
+ * returns its exit status (or -signal), or 999 if it did not end. */
+int daemon_signal(struct daemon *d, int sig, double wait_s);
+
+/* The pids of the daemon's children (its local workers); returns n. */
+int daemon_children(const struct daemon *d, pid_t *out, int cap);
+
+/* Runs build/swashgap with args (after argv[0]); returns its exit status
+ * and its stdout (malloc'd, may be NULL). */
+int swashgap_run(const char *const *args, char **out);
+
+/* Prints the daemon's log to stderr (for a failing test). */
+void daemon_dump_log(const struct daemon *d);
+
+struct api {
+    struct client *c;
+    struct openapi *doc;
+    char url[128];
+};
+
+struct reply {
+    long status;
+    cJSON *json; /* the parsed body, if it was JSON */
+    char content_type[96];
+    struct client_response raw;
+};
+
+/* A client of d with token (may be NULL). */
+void api_open(struct api *a, const struct daemon *d, const char *token);
+void api_close(struct api *a);
+
+/* One request; fails the test if no answer came or the answer is not as
+ * the OpenAPI document says. body may be NULL; headers NULL-ended "K: V"
+ * or NULL. ct is the request's content type (NULL: JSON). */
+void api_call(struct api *a, const char *method, const char *path,
+              const char *body, const char *const *headers, struct reply *r);
+void api_call_ct(struct api *a, const char *method, const char *path,
+                 const char *ct, const char *body, size_t len,
+                 const char *const *headers, struct reply *r);
+void reply_free(struct reply *r);
+
+/* A header of the reply into buf, or NULL. */
+const char *reply_header(const struct reply *r, const char *name, char *buf,
+                         size_t size);
+
+/* Member path "a/b/c" of j: string (or NULL), number (NAN if absent). */
+const char *jstr(const cJSON *j, const char *path);
+double jnum(const cJSON *j, const char *path);
+
+/* Polls GET /v1/jobs/{id} until its state is one of states (comma list)
+ * or timeout_s passes; returns the last state seen (static buffer). */
+const char *wait_state(struct api *a, const char *id, const char *states,
+                       double timeout_s);
+
+/* Submits case_json, checks the 202, returns the job id (static per
+ * call site: copy it). */
+void submit(struct api *a, const char *case_json, char *id, size_t size);
+
+/* The example case api/examples/gap-piston.json (malloc'd), optionally
+ * with the piston grid set to [ni, nj] (ni 0: default) and, if
+ * fail_fast, with a thermal solve limited to 2 iterations, which fails. */
+char *example_case(int ni, int nj, int fail_fast);
+
+/* Seconds on the monotonic clock. */
+double now_s(void);
+
+#endif

@@ -1,0 +1,454 @@
+/*
+ * test_faults.c: nothing is lost. The real daemon with its real workers,
+ * killed with SIGKILL mid-job (a worker, then the daemon itself), stopped
+ * with SIGTERM, flooded with 200 concurrent submissions, given a case the
+ * solver fails on, a cancel, and a remote worker that stops heart-beating.
+ *
+ * The slow case is the example piston gap on a 256 x 128 grid (about 4 s
+ * here); the quick one on its default grid (milliseconds).
+ */
+#include <check.h>
+#include <errno.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "harness.h"
+#include "server/embed.h"
+#include "server/store.h"
+#include "tests/unit/suites.h"
+
+#define SLOW_NI 256
+#define SLOW_NJ 128
+
+/* Whether pid is a live process (not gone, not a zombie). */
+static int alive(pid_t pid)
+{
+    char path[64], line[256], *close;
+    FILE *f;
+    int live = 0;
+
+    snprintf(path, sizeof(path), "/proc/%d/stat", (int)pid);
+    f = fopen(path, "r");
+    if (!f)
+        return 0;
+    if (fgets(line, sizeof(line), f) && (close = strrchr(line, ')')))
+        live = close[2] != 'Z' && close[2] != 'X';
+    fclose(f);
+    return live;
+}
+
+static void stop_daemon(struct daemon *d)
+{
+    int rc = daemon_signal(d, SIGTERM, 30);
+
+    if (rc != 0)
+        daemon_dump_log(d);
+    ck_assert_msg(rc == 0, "the daemon ended with %d after SIGTERM", rc);
+}
+
+static struct cJSON *get_job(struct api *a, const char *id, struct reply *r)
+{
+    char path[128];
+
+    snprintf(path, sizeof(path), "/v1/jobs/%s", id);
+    api_call(a, "GET", path, NULL, NULL, r);
+    ck_assert_int_eq(r->status, 200);
+    return r->json;
+}
+
+START_TEST(killed_worker_job_reruns_and_succeeds_once)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    char *slow = example_case(SLOW_NI, SLOW_NJ, 0), id[64], path[128];
+    pid_t kids[8];
+    int n;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "1", NULL});
+    api_open(&a, &d, NULL);
+    submit(&a, slow, id, sizeof(id));
+    ck_assert_str_eq(wait_state(&a, id, "running", 20), "running");
+    n = daemon_children(&d, kids, 8);
+    ck_assert_int_eq(n, 1);
+    usleep(300000); /* mid-job */
+    ck_assert_int_eq(kill(kids[0], SIGKILL), 0);
+    ck_assert_str_eq(wait_state(&a, id, "succeeded,failed", 90), "succeeded");
+    get_job(&a, id, &r);
+    ck_assert_double_eq(jnum(r.json, "attempt"), 2); /* run again, once */
+    reply_free(&r);
+    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
+    api_call(&a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    reply_free(&r);
+    api_call(&a, "GET", "/v1/metrics", NULL, NULL, &r);
+    ck_assert_ptr_nonnull(
+        strstr(r.raw.body.data, "swashgap_worker_restarts_total 1"));
+    /* one result uploaded, the killed attempt's never */
+    ck_assert_ptr_nonnull(strstr(r.raw.body.data,
+                                 "route=\"PUT /v1/worker/jobs/{id}/result\","
+                                 "status=\"200\"} 1\n"));
+    reply_free(&r);
+    api_close(&a);
+    stop_daemon(&d);
+    free(slow);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+START_TEST(killed_daemon_restarts_with_every_job)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    struct store *s;
+    struct store_migration migs[16];
+    struct store_options so = {0};
+    char *slow = example_case(SLOW_NI, SLOW_NJ, 0),
+         *quick = example_case(0, 0, 0);
+    char ids[6][64], msg[256];
+    pid_t kids[8];
+    int n, k, status;
+    double until;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "2", NULL});
+    api_open(&a, &d, NULL);
+    for (k = 0; k < 6; k++)
+        submit(&a, k < 2 ? slow : quick, ids[k], sizeof(ids[k]));
+    ck_assert_str_eq(wait_state(&a, ids[0], "running", 20), "running");
+    n = daemon_children(&d, kids, 8);
+    ck_assert_int_eq(n, 2);
+    ck_assert_int_eq(kill(d.pid, SIGKILL), 0);
+    ck_assert_int_eq(waitpid(d.pid, &status, 0), d.pid);
+    /* the workers die with it */
+    for (until = now_s() + 5; now_s() < until;)
+        if (!alive(kids[0]) && !alive(kids[1]))
+            break;
+        else
+            usleep(10000);
+    ck_assert_msg(!alive(kids[0]) && !alive(kids[1]),
+                  "local workers outlived their daemon");
+    api_close(&a);
+
+    daemon_start(&d, &t, (const char *const[]){"--workers", "2", NULL});
+    api_open(&a, &d, NULL);
+    api_call(&a, "GET", "/v1/jobs", NULL, NULL, &r);
+    ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetObjectItem(r.json, "jobs")),
+                     6);
+    reply_free(&r);
+    for (k = 0; k < 6; k++)
+        ck_assert_str_eq(wait_state(&a, ids[k], "succeeded,failed", 120),
+                         "succeeded");
+    api_close(&a);
+    stop_daemon(&d);
+
+    n = embed_migrations(migs, 16);
+    so.migrations = migs;
+    so.n_migrations = (size_t)n;
+    ck_assert_int_eq(store_open(d.db, &so, &s, msg, sizeof(msg)), STORE_OK);
+    ck_assert_int_eq(store_integrity_check(s, msg, sizeof(msg)), STORE_OK);
+    ck_assert_str_eq(msg, "ok");
+    store_close(s);
+    free(slow);
+    free(quick);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+struct flood {
+    const char *url;
+    const char *body;
+    int n;
+    int ok;
+    char ids[20][64];
+};
+
+static void *flood_main(void *arg)
+{
+    struct flood *f = arg;
+    struct client *c = client_create(f->url, NULL, NULL);
+    struct client_request q = {.method = "POST", .path = "/v1/jobs"};
+    struct client_response resp;
+    int k;
+
+    q.body = f->body;
+    q.len = strlen(f->body);
+    q.timeout_ms = 30000;
+    for (k = 0; c && k < f->n; k++) {
+        char *id;
+
+        if (client_do(c, &q, &resp) == 0 && resp.status == 202 &&
+            (id = strstr(resp.body.data, "\"id\":\"")) != NULL) {
+            snprintf(f->ids[f->ok], sizeof(f->ids[0]), "%.*s",
+                     (int)strcspn(id + 6, "\""), id + 6);
+            f->ok++;
+        }
+        client_response_free(&resp);
+    }
+    client_destroy(c);
+    return NULL;
+}
+
+static int by_string(const void *a, const void *b)
+{
+    return strcmp(a, b);
+}
+
+START_TEST(two_hundred_concurrent_submissions_all_complete)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    static struct flood fl[10];
+    static char all[200][64];
+    pthread_t th[10];
+    char *quick = example_case(0, 0, 0);
+    int k, m, n = 0;
+    double until;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "2", NULL});
+    api_open(&a, &d, NULL);
+    for (k = 0; k < 10; k++) {
+        fl[k] = (struct flood){d.url, quick, 20, 0, {{0}}};
+        ck_assert_int_eq(pthread_create(&th[k], NULL, flood_main, &fl[k]), 0);
+    }
+    for (k = 0; k < 10; k++) {
+        pthread_join(th[k], NULL);
+        for (m = 0; m < fl[k].ok; m++)
+            memcpy(all[n++], fl[k].ids[m], sizeof(all[0]));
+    }
+    ck_assert_int_eq(n, 200);
+    qsort(all, 200, sizeof(all[0]), by_string);
+    for (k = 1; k < 200; k++)
+        ck_assert_str_ne(all[k - 1], all[k]);
+    for (until = now_s() + 120; now_s() < until; usleep(100000)) {
+        int done;
+
+        api_call(&a, "GET", "/v1/metrics", NULL, NULL, &r);
+        done = strstr(r.raw.body.data,
+                      "swashgap_jobs{state=\"succeeded\"} 200\n") != NULL;
+        reply_free(&r);
+        if (done)
+            break;
+    }
+    api_call(&a, "GET", "/v1/metrics", NULL, NULL, &r);
+    ck_assert_msg(strstr(r.raw.body.data,
+                         "swashgap_jobs{state=\"succeeded\"} 200\n") != NULL,
+                  "%s", r.raw.body.data);
+    reply_free(&r);
+    api_close(&a);
+    stop_daemon(&d);
+    free(quick);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+START_TEST(solver_failure_fails_the_job_with_its_reason)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    char *bad = example_case(0, 0, 1), id[64];
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "1", NULL});
+    api_open(&a, &d, NULL);
+    submit(&a, bad, id, sizeof(id));
+    ck_assert_str_eq(wait_state(&a, id, "succeeded,failed", 30), "failed");
+    get_job(&a, id, &r);
+    ck_assert_str_eq(jstr(r.json, "error/code"), "solve_failed");
+    ck_assert_ptr_nonnull(
+        strstr(jstr(r.json, "error/message"), "did not converge"));
+    ck_assert_double_eq(jnum(r.json, "attempt"), 1); /* not retried */
+    reply_free(&r);
+    api_close(&a);
+    stop_daemon(&d);
+    free(bad);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+START_TEST(cancel_stops_the_worker_within_a_second)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    char *slow = example_case(SLOW_NI, SLOW_NJ, 0),
+         *quick = example_case(0, 0, 0);
+    char id[64], id2[64], path[128];
+    double t0, dt;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "1", NULL});
+    api_open(&a, &d, NULL);
+    submit(&a, slow, id, sizeof(id));
+    ck_assert_str_eq(wait_state(&a, id, "running", 20), "running");
+    usleep(300000);
+    snprintf(path, sizeof(path), "/v1/jobs/%s:cancel", id);
+    t0 = now_s();
+    api_call(&a, "POST", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 202);
+    ck_assert_str_eq(jstr(r.json, "state"), "cancelling");
+    reply_free(&r);
+    ck_assert_str_eq(wait_state(&a, id, "cancelled", 5), "cancelled");
+    dt = now_s() - t0;
+    ck_assert_msg(dt < 1.0, "the worker took %.2f s to stop", dt);
+    /* and the worker (or its successor) takes the next job */
+    submit(&a, quick, id2, sizeof(id2));
+    ck_assert_str_eq(wait_state(&a, id2, "succeeded", 30), "succeeded");
+    api_close(&a);
+    stop_daemon(&d);
+    free(slow);
+    free(quick);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+START_TEST(sigterm_hands_running_jobs_back)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    char *slow = example_case(SLOW_NI, SLOW_NJ, 0), id[64];
+    double t0;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "1", NULL});
+    api_open(&a, &d, NULL);
+    submit(&a, slow, id, sizeof(id));
+    ck_assert_str_eq(wait_state(&a, id, "running", 20), "running");
+    api_close(&a);
+    t0 = now_s();
+    stop_daemon(&d);
+    ck_assert_msg(now_s() - t0 < 5.0, "shutdown took %.1f s", now_s() - t0);
+
+    daemon_start(&d, &t, (const char *const[]){"--workers", "0", NULL});
+    api_open(&a, &d, NULL);
+    get_job(&a, id, &r);
+    ck_assert_str_eq(jstr(r.json, "state"), "queued");
+    ck_assert_double_eq(jnum(r.json, "attempt"), 0); /* not held against it */
+    reply_free(&r);
+    api_close(&a);
+    stop_daemon(&d);
+    free(slow);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+/* One worker-protocol request as the fake remote worker. */
+static long as_worker(struct api *w, const char *method, const char *path,
+                      const char *body, struct reply *r)
+{
+    api_call(w, method, path, body, NULL, r);
+    return r->status;
+}
+
+START_TEST(expired_leases_requeue_then_fail_with_the_reason)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a, w;
+    struct reply r;
+    char *quick = example_case(0, 0, 0), *out = NULL, token[128], id[64];
+    char lease1[64], path[160], body[256];
+    const char *mk[] = {"token", "create", "--role", "worker",
+                        "--db",  NULL,     NULL};
+
+    tmpdir_make(&t);
+    tmpdir_path(&t, "svc.db", d.db, sizeof(d.db));
+    mk[5] = d.db;
+    ck_assert_int_eq(swashgap_run(mk, &out), 0);
+    snprintf(token, sizeof(token), "%.*s", (int)strcspn(out, "\n"), out);
+    free(out);
+    daemon_start(&d, &t,
+                 (const char *const[]){"--workers", "0", "--lease-s", "1",
+                                       "--max-attempts", "2", NULL});
+    api_open(&a, &d, NULL);
+    api_open(&w, &d, token);
+    ck_assert_int_eq(as_worker(&w, "POST", "/v1/worker/claim",
+                               "{\"worker\": \"remote-1\", \"wait_s\": 0}", &r),
+                     204);
+    reply_free(&r);
+    submit(&a, quick, id, sizeof(id));
+    ck_assert_int_eq(as_worker(&w, "POST", "/v1/worker/claim",
+                               "{\"worker\": \"remote-1\", \"wait_s\": 5}", &r),
+                     200);
+    ck_assert_str_eq(jstr(r.json, "job_id"), id);
+    snprintf(lease1, sizeof(lease1), "%s", jstr(r.json, "lease"));
+    reply_free(&r);
+    snprintf(path, sizeof(path), "/v1/worker/jobs/%s/heartbeat", id);
+    snprintf(body, sizeof(body),
+             "{\"lease\": \"%s\", \"progress\": {\"fraction\": 0.5, "
+             "\"stage\": \"revolution 2, 90 deg\", \"revolution\": 2, "
+             "\"shaft_angle_deg\": 90}}",
+             lease1);
+    ck_assert_int_eq(as_worker(&w, "POST", path, body, &r), 200);
+    ck_assert(cJSON_IsFalse(cJSON_GetObjectItem(r.json, "cancel")));
+    reply_free(&r);
+    get_job(&a, id, &r);
+    ck_assert_double_eq(jnum(r.json, "progress/revolution"), 2);
+    ck_assert_double_eq(jnum(r.json, "progress/shaft_angle_deg"), 90);
+    reply_free(&r);
+
+    /* no more heartbeats: the lease runs out, the job is queued again */
+    ck_assert_str_eq(wait_state(&a, id, "queued", 5), "queued");
+    ck_assert_int_eq(as_worker(&w, "POST", "/v1/worker/claim",
+                               "{\"worker\": \"remote-1\", \"wait_s\": 5}", &r),
+                     200);
+    ck_assert_double_eq(jnum(r.json, "attempt"), 2);
+    reply_free(&r);
+    /* the first attempt's upload is too late */
+    snprintf(path, sizeof(path), "/v1/worker/jobs/%s/result", id);
+    snprintf(body, sizeof(body),
+             "{\"lease\": \"%s\", \"outcome\": \"failed\", \"error\": "
+             "{\"code\": \"x\", \"message\": \"late\"}}",
+             lease1);
+    ck_assert_int_eq(as_worker(&w, "PUT", path, body, &r), 409);
+    ck_assert_ptr_nonnull(strstr(jstr(r.json, "type"), "lease-lost"));
+    reply_free(&r);
+    /* the second lease runs out too: no attempts left */
+    ck_assert_str_eq(wait_state(&a, id, "failed", 5), "failed");
+    get_job(&a, id, &r);
+    ck_assert_str_eq(jstr(r.json, "error/code"), "lease_expired");
+    ck_assert_ptr_nonnull(strstr(jstr(r.json, "error/message"),
+                                 "lease expired on attempt 2 of 2 (worker "
+                                 "remote-1)"));
+    reply_free(&r);
+    api_close(&w);
+    api_close(&a);
+    stop_daemon(&d);
+    free(quick);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+Suite *faults_suite(void)
+{
+    Suite *s = suite_create("faults");
+    TCase *tc = tcase_create("daemon");
+
+    tcase_set_timeout(tc, 240);
+    tcase_add_test(tc, solver_failure_fails_the_job_with_its_reason);
+    tcase_add_test(tc, expired_leases_requeue_then_fail_with_the_reason);
+    tcase_add_test(tc, cancel_stops_the_worker_within_a_second);
+    tcase_add_test(tc, sigterm_hands_running_jobs_back);
+    tcase_add_test(tc, killed_worker_job_reruns_and_succeeds_once);
+    tcase_add_test(tc, killed_daemon_restarts_with_every_job);
+    tcase_add_test(tc, two_hundred_concurrent_submissions_all_complete);
+    suite_add_tcase(s, tc);
+    return s;
+}
