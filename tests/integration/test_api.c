@@ -333,6 +333,7 @@ START_TEST(bad_input_gets_the_right_problem)
     struct fixture f;
     struct reply r;
     char *big, *wrong_type, *unknown, *range, *impossible, *quick, *other;
+    char *failing;
     char id[64], path[128], id2[64];
     const char *key1[] = {"Idempotency-Key: k-1", NULL};
     size_t n = 1100 * 1024;
@@ -401,18 +402,16 @@ START_TEST(bad_input_gets_the_right_problem)
     ck_assert_ptr_nonnull(strstr(jstr(r.json, "type"), "idempotency"));
     reply_free(&r);
 
-    /* cancel of a finished job: 409; of a result not there: 409 */
+    /* cancel of a finished job: 409; the result of a failed one: 409 */
     ck_assert_str_eq(wait_state(&f.a, id, "succeeded,failed", 30), "succeeded");
     snprintf(path, sizeof(path), "/v1/jobs/%s:cancel", id);
     expect(&f, "POST", path, NULL, NULL, 409, NULL);
-    submit(&f.a, other, id2, sizeof(id2));
-    snprintf(path, sizeof(path), "/v1/jobs/%s:cancel", id2);
-    api_call(&f.a, "POST", path, NULL, NULL, &r);
-    ck_assert(r.status == 200 || r.status == 202);
-    reply_free(&r);
-    ck_assert_str_eq(wait_state(&f.a, id2, "cancelled", 10), "cancelled");
+    failing = example_case(0, 0, 1);
+    submit(&f.a, failing, id2, sizeof(id2));
+    ck_assert_str_eq(wait_state(&f.a, id2, "succeeded,failed", 30), "failed");
     snprintf(path, sizeof(path), "/v1/jobs/%s/result", id2);
     expect(&f, "GET", path, NULL, NULL, 409, NULL);
+    free(failing);
 
     free(big);
     free(wrong_type);

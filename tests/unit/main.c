@@ -28,6 +28,8 @@ static const struct {
     {"run", run_suite},
     {"cli", cli_suite},
     {"store", store_suite},
+    {"service_json", service_json_suite},
+    {"auth", auth_suite},
     {"api", api_suite},
     {"faults", faults_suite},
 };

@@ -19,6 +19,8 @@ Suite *case_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);
 Suite *store_suite(void);
+Suite *service_json_suite(void);
+Suite *auth_suite(void);
 Suite *api_suite(void);    /* tests/integration: the real daemon */
 Suite *faults_suite(void); /* tests/integration: kill -9 and friends */
 

@@ -221,6 +221,7 @@ START_TEST(job_runs_through_claim_heartbeat_and_result)
     ck_assert_ptr_null(got[1].data);
     ck_assert_double_eq(got[1].angle_deg, 90.0);
     worker_json_arrays_free(got, n);
+    free(arr[0].data); /* arr[0] now receives what the store reads */
     ck_assert_int_eq(
         store_field_get(s, "j_one", "piston", "pressure", 80.0, &arr[0]),
         STORE_OK);
