@@ -69,7 +69,8 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c
-BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
+BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
+	tests/bench/bare_httpd.c
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI.
 MIGRATIONS = migrations/0001_init.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json
@@ -91,7 +92,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 # ---- targets --------------------------------------------------------------
 
 .PHONY: all deps test unit bench grid-study asan check-style run clean
-all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study
+all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
+	$(B)/bare_httpd
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -136,6 +138,12 @@ $(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
 
+# The baseline of the service benchmark (tools/bench_service.sh).
+$(B)/bare_httpd: $(B)/tests/bench/bare_httpd.o
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(call pc_libs,libmicrohttpd sqlite3) \
+		-lpthread
+
 $(B)/%.o: %.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
@@ -154,6 +162,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)sh tools/bench_service.sh $(B)
 
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all

@@ -8,7 +8,6 @@
  */
 #include <stdio.h>
 #include <string.h>
-#include <time.h>
 
 #include "json_syntax.h"
 #include "json_util.h"
@@ -36,18 +35,35 @@ cJSON *json_util_parse(const char *text, size_t len, struct api_errors *err)
     return root;
 }
 
+/* Days since 1970-01-01 to a proleptic Gregorian date (the well-known
+ * era-based conversion): plain arithmetic, where gmtime_r() would take
+ * glibc's time zone lock on every call of every request thread. */
+static void civil_from_days(int64_t z, int *y, int *m, int *d)
+{
+    int64_t era, doe, yoe, doy, mp;
+
+    z += 719468;
+    era = (z >= 0 ? z : z - 146096) / 146097;
+    doe = z - era * 146097;
+    yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+    doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    mp = (5 * doy + 2) / 153;
+    *d = (int)(doy - (153 * mp + 2) / 5 + 1);
+    *m = (int)(mp < 10 ? mp + 3 : mp - 9);
+    *y = (int)(yoe + era * 400 + (*m <= 2));
+}
+
 void json_util_time(char *buf, size_t size, int64_t ms)
 {
-    time_t sec = (time_t)(ms / 1000);
-    struct tm tm;
-    size_t n;
+    int64_t sec = ms >= 0 ? ms / 1000 : (ms - 999) / 1000;
+    int64_t days = sec >= 0 ? sec / 86400 : (sec - 86399) / 86400;
+    int64_t rem = sec - days * 86400;
+    int y, m, d;
 
-    if (!gmtime_r(&sec, &tm)) {
-        snprintf(buf, size, "1970-01-01T00:00:00.000Z");
-        return;
-    }
-    n = strftime(buf, size, "%Y-%m-%dT%H:%M:%S", &tm);
-    snprintf(buf + n, size - n, ".%03dZ", (int)(ms % 1000));
+    civil_from_days(days, &y, &m, &d);
+    snprintf(buf, size, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", y, m, d,
+             (int)(rem / 3600), (int)(rem / 60 % 60), (int)(rem % 60),
+             (int)(ms - sec * 1000));
 }
 
 static cJSON *add(cJSON *o, const char *k, cJSON *v, int *oom)

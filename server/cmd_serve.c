@@ -232,7 +232,9 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
     ho.max_connections = c->max_connections;
     ho.max_per_ip = c->max_per_ip;
     ho.timeout_s = c->timeout_s;
-    ho.conn_memory = 64 * 1024;
+    /* headers only (bodies go to our own buffer); libmicrohttpd clears
+     * the whole pool for every request, so bigger is slower */
+    ho.conn_memory = 16 * 1024;
     ho.log_requests = !c->no_request_log;
     if (http_start(&d->svc, &ho, &d->http, msg, sizeof(msg)) != 0) {
         log_kv(LOG_ERROR, "startup_failed", "error", msg, NULL);

@@ -690,8 +690,11 @@ int http_start(struct service *svc, const struct http_options *o,
     struct sockaddr_in in4;
     struct sockaddr_in6 in6;
     const struct sockaddr *sa;
-    unsigned flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_ALLOW_SUSPEND_RESUME |
-                     MHD_USE_ERROR_LOG;
+    /* epoll on a thread pool, chosen by measurement (docs/benchmarks.md);
+     * turbo skips the shutdown() and fcntl() calls libmicrohttpd would
+     * make per connection, which halves the tail latency here */
+    unsigned flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_USE_TURBO |
+                     MHD_ALLOW_SUSPEND_RESUME | MHD_USE_ERROR_LOG;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     unsigned threads = (unsigned)(o->threads > 0 ? o->threads
                                   : cores > 0    ? cores

@@ -185,6 +185,7 @@ static const char *const stmt_sql[] = {
 struct conn {
     sqlite3 *db;
     sqlite3_stmt *st[S_COUNT];
+    unsigned char used[S_COUNT]; /* handed out since the last reset */
     struct conn *next_free;
 };
 
@@ -292,19 +293,22 @@ static sqlite3_stmt *stmt(struct store *s, struct conn *c, enum stmt_id id)
             return NULL;
         }
     }
+    c->used[id] = 1;
     return c->st[id];
 }
 
-/* Resets every statement of c that is in use, so that c holds no read
- * transaction when it goes back to its pool. */
+/* Resets (and unbinds) every statement of c handed out since the last
+ * reset, so that c holds no read transaction when it goes back to its
+ * pool and no statement keeps a value from an earlier call. */
 static void conn_reset(struct conn *c)
 {
     int k;
 
     for (k = 0; k < S_COUNT; k++) {
-        if (c->st[k]) {
+        if (c->used[k]) {
             sqlite3_reset(c->st[k]);
             sqlite3_clear_bindings(c->st[k]);
+            c->used[k] = 0;
         }
     }
 }
@@ -627,6 +631,10 @@ int store_open(const char *path, const struct store_options *opt,
     *out = NULL;
     if (o.readers <= 0)
         o.readers = 4;
+    /* no global allocation statistics: they take a mutex on every
+     * allocation of every connection. Refused (and harmless) once SQLite
+     * is initialised. */
+    sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
     s = calloc(1, sizeof(*s));
     if (!s) {
         snprintf(msg, msz, "out of memory");

@@ -16,6 +16,7 @@
 #include "api/design_json.h"
 #include "api/floats.h"
 #include "api/job_json.h"
+#include "api/json_util.h"
 #include "api/problem.h"
 #include "api/result_json.h"
 #include "api/worker_json.h"
@@ -58,6 +59,21 @@ START_TEST(floats_are_little_endian)
     ck_assert_int_eq(b[3], 0x3f);
     floats_from_le(b, 2, back);
     ck_assert_int_eq(memcmp(v, back, sizeof(v)), 0);
+}
+END_TEST
+
+START_TEST(times_print_as_rfc3339_utc)
+{
+    char b[40];
+
+    json_util_time(b, sizeof(b), 0);
+    ck_assert_str_eq(b, "1970-01-01T00:00:00.000Z");
+    json_util_time(b, sizeof(b), 951782400000LL + 86399999); /* leap day */
+    ck_assert_str_eq(b, "2000-02-29T23:59:59.999Z");
+    json_util_time(b, sizeof(b), 4102444800000LL); /* 2100 is no leap year */
+    ck_assert_str_eq(b, "2100-01-01T00:00:00.000Z");
+    json_util_time(b, sizeof(b), -1);
+    ck_assert_str_eq(b, "1969-12-31T23:59:59.999Z");
 }
 END_TEST
 
@@ -395,6 +411,7 @@ Suite *service_json_suite(void)
 
     tcase_add_test(tc, base64_round_trips_and_rejects_junk);
     tcase_add_test(tc, floats_are_little_endian);
+    tcase_add_test(tc, times_print_as_rfc3339_utc);
     tcase_add_test(tc, problem_bodies_carry_status_type_and_fields);
     tcase_add_test(tc, jobs_encode_without_their_lease);
     tcase_add_test(tc, submissions_may_name_a_design);
