@@ -71,7 +71,10 @@ job_id() { sed -n 's/.*"id":"\([^"]*\)".*/\1/p' | head -n 1; }
 
 row() { printf '| %-44s | %4s | %9s | %8s | %8s | %6s |\n' "$@"; }
 
-# measures with one and with two wrk threads: row label, wrk args...
+# measures with one and with two wrk threads: row label, wrk args...;
+# leaves the req/s of each in last_1 and last_2. measure's four words are
+# split into the positional parameters on purpose.
+# shellcheck disable=SC2046,SC2154
 both() {
     label=$1
     shift
@@ -96,6 +99,7 @@ for mode in pool-turbo pool per-connection; do
     while ! grep -q port "$dir/bare.port" 2>/dev/null; do sleep 0.01; done
     port=$(awk '{print $2}' "$dir/bare.port")
     both "bare handler + 1 SQLite row ($mode)" "http://127.0.0.1:$port/"
+    # shellcheck disable=SC2154
     [ "$mode" = pool-turbo ] && bare=$last_1
     stop $bp
 done
@@ -117,6 +121,7 @@ id=$(curl -fs -H 'Content-Type: application/json' \
     --data-binary "@$case_file" "$url/v1/jobs" | job_id)
 wait_done "$url" "$id"
 WT=1
+# shellcheck disable=SC2046
 set -- $(measure "$url/v1/jobs/$id")
 row "GET /v1/jobs/{id}, a log line per request" 1 "$1" "$2" "$3" "$4"
 stop $last_pid

@@ -12,7 +12,7 @@ tmp="$out.tmp"
     echo "#include \"server/embed.h\""
     k=0
     for f in "$@"; do
-        echo "static const unsigned char f$k[] = {"
+        echo "static const unsigned char f${k}[] = {"
         od -An -v -tx1 "$f" | sed -e 's/ \([0-9a-f][0-9a-f]\)/0x\1,/g'
         echo "0x00};"
         k=$((k + 1))
@@ -20,7 +20,7 @@ tmp="$out.tmp"
     echo "const struct embed_file embed_files[] = {"
     k=0
     for f in "$@"; do
-        echo "    {\"$f\", f$k, sizeof(f$k) - 1},"
+        echo "    {\"$f\", f${k}, sizeof(f${k}) - 1},"
         k=$((k + 1))
     done
     echo "};"
