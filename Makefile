@@ -184,6 +184,12 @@ check-style:
 	$(Q)! grep -nE '$(BANNED)' $(STYLE_FILES) \
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 
+# Builds what is missing (installing packages first) and starts the
+# service on 127.0.0.1:8080 with ./swashgap.db and its local workers.
+run: deps
+	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
+	$(Q)sh tools/run.sh $(B)
+
 clean:
 	rm -rf build build-asan
 
