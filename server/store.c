@@ -441,6 +441,23 @@ static int tx_end(struct store *s, struct conn *c, int rc)
     return rc;
 }
 
+/* Begins a write transaction and hands out statement id of the writer.
+ * NULL with *rc set if either fails (the transaction is then over);
+ * otherwise the caller ends it with tx_end(). */
+static sqlite3_stmt *tx_stmt(struct store *s, enum stmt_id id, struct conn **c,
+                             int *rc)
+{
+    sqlite3_stmt *st;
+
+    *c = tx_begin(s, rc);
+    if (!*c)
+        return NULL;
+    st = stmt(s, *c, id);
+    if (!st)
+        *rc = tx_end(s, *c, STORE_EIO);
+    return st;
+}
+
 /* ---- binding and reading -------------------------------------------------
  */
 
@@ -878,15 +895,12 @@ int store_job_claim(struct store *s, const char *worker, const char *lease,
                     char **case_json)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_JOB_CLAIM, &c, &rc);
 
     *case_json = NULL;
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_JOB_CLAIM);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, worker);
     bind_text(st, 2, lease);
     sqlite3_bind_int64(st, 3, now_ms + lease_ms);
@@ -923,14 +937,11 @@ int store_job_heartbeat(struct store *s, const char *id, const char *lease,
                         int64_t now_ms, struct job_record *out)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_JOB_BEAT, &c, &rc);
 
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_JOB_BEAT);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, id);
     bind_text(st, 2, lease);
     sqlite3_bind_int64(st, 3, now_ms + lease_ms);
@@ -1055,14 +1066,11 @@ int store_job_cancel(struct store *s, const char *id, int64_t now_ms,
                      struct job_record *out)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_JOB_CANCEL, &c, &rc);
 
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_JOB_CANCEL);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, id);
     sqlite3_bind_int64(st, 2, now_ms);
     rc = step_job(s, c, st, out, NULL);
@@ -1083,17 +1091,14 @@ int store_job_expire(struct store *s, int64_t now_ms, const char *worker_glob,
                      const char *reason, store_job_fn fn, void *ctx, int *n)
 {
     int rc, count = 0, step;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_JOB_EXPIRE, &c, &rc);
     struct job_record j;
 
     if (n)
         *n = 0;
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_JOB_EXPIRE);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     sqlite3_bind_int64(st, 1, now_ms);
     bind_text(st, 2, worker_glob);
     bind_text(st, 3, reason);
@@ -1115,14 +1120,11 @@ int store_job_lease_grace(struct store *s, const char *local_glob,
                           int64_t until_ms)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_JOB_GRACE, &c, &rc);
 
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_JOB_GRACE);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, local_glob);
     sqlite3_bind_int64(st, 2, until_ms);
     rc = step_done(s, c, st, "lease grace");
@@ -1396,14 +1398,11 @@ int store_design_create(struct store *s, const char *id,
                         struct design_record *out)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_DESIGN_INSERT, &c, &rc);
 
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_DESIGN_INSERT);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, id);
     sqlite3_bind_int64(st, 2, now_ms);
     rc = step_done(s, c, st, "design");
@@ -1537,14 +1536,11 @@ static void read_token(sqlite3_stmt *st, struct store_token *t, int with_hash)
 int store_token_insert(struct store *s, const struct store_token *t)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_TOKEN_INSERT, &c, &rc);
 
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_TOKEN_INSERT);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, t->id);
     sqlite3_bind_blob(st, 2, t->hash, STORE_HASH_SIZE, SQLITE_STATIC);
     bind_text(st, 3, t->role);
@@ -1596,14 +1592,11 @@ out:
 int store_token_revoke(struct store *s, const char *id, int64_t now_ms)
 {
     int rc;
-    struct conn *c = tx_begin(s, &rc);
-    sqlite3_stmt *st;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_TOKEN_REVOKE, &c, &rc);
 
-    if (!c)
-        return rc;
-    st = stmt(s, c, S_TOKEN_REVOKE);
     if (!st)
-        return tx_end(s, c, STORE_EIO);
+        return rc;
     bind_text(st, 1, id);
     sqlite3_bind_int64(st, 2, now_ms);
     rc = step_done(s, c, st, "token revoke");
