@@ -40,7 +40,8 @@ enum job_state {
         JOB_NSTATES
 };
 
-#define JOB_ID_SIZE 32 /* "j_" + 20 base32 characters, with room */
+#define JOB_ID_SIZE   32  /* "j_" + 20 base32 characters, with room */
+#define JOB_NAME_SIZE 520 /* a case name: 128 characters of UTF-8 */
 
 struct job_progress {
     double fraction;        /* 0..1 of the whole run */
@@ -55,7 +56,7 @@ struct job_record {
     int64_t seq; /* submission order, for paging */
     enum job_state state;
     int64_t version;             /* bumped by every change: ETag, event id */
-    char name[128];              /* the case's "name" */
+    char name[JOB_NAME_SIZE];    /* the case's "name" */
     char analysis[16];           /* the case's "analysis" */
     char design_id[JOB_ID_SIZE]; /* "": inline machine */
     int design_revision;

@@ -305,7 +305,8 @@ static void drain(struct daemon *d, const struct serve_config *c)
     waitlist_wake_all(d->svc.events);
     if (d->exec)
         d->exec->ops->stop(d->exec, c->grace_s);
-    queue_worker_gone(d->svc.queue, "local-*"); /* any left unreleased */
+    /* a claim answered as a worker stopped: its job never ran */
+    queue_hand_back(d->svc.queue, "local-*");
     if (!d->http)
         return;
     http_quiesce(d->http);

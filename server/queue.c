@@ -157,6 +157,17 @@ int queue_worker_gone(struct queue *q, const char *worker)
     return rc;
 }
 
+int queue_hand_back(struct queue *q, const char *worker_glob)
+{
+    int n = 0,
+        rc = store_job_release(q->store, worker_glob, clock_now_ms(), &n);
+
+    if (n > 0)
+        log_kv(LOG_INFO, "leases_handed_back", "worker", worker_glob, NULL);
+    woke_after_expiry(q, n);
+    return rc;
+}
+
 int queue_recover(struct queue *q, const char *local_glob)
 {
     int n = 0, rc;

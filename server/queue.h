@@ -69,6 +69,10 @@ int queue_tick(struct queue *q);
 /* A local worker process named worker has died: its lease ends now. */
 int queue_worker_gone(struct queue *q, const char *worker);
 
+/* At shutdown, after the local workers ended: leases they still hold
+ * (a claim answered as they stopped) go back to the queue uncounted. */
+int queue_hand_back(struct queue *q, const char *worker_glob);
+
 /* At start-up: leases held by local workers of an earlier daemon (names
  * matching local_glob) end now, since those processes died with it;
  * remote workers get one lease time to come back. */

@@ -129,7 +129,8 @@ static void enqueue(struct http_req *r, const struct job_submit *sub,
     struct store_job_new n = {0};
     struct job_record j;
     unsigned char hash[DIGEST_SIZE];
-    char id[JOB_ID_SIZE], name[128], analysis[16], loc[64], etag[32];
+    char id[JOB_ID_SIZE], name[JOB_NAME_SIZE], analysis[16], loc[64];
+    char etag[32];
     struct http_headers h = {0};
     int rc, replayed = 0;
 

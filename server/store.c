@@ -59,6 +59,17 @@
     "progress_revolution = NULL, progress_angle_deg = NULL, "                  \
     "progress_ms = NULL, version = version + 1, " NO_LEASE
 
+/* How a lease handed back ends (store_job_finish, store_job_release):
+ * queued again without counting the attempt, or cancelled if a cancel
+ * was pending. ?3 is the time. */
+#define RELEASE_SET                                                            \
+    "state = CASE state WHEN 'cancelling' THEN 'cancelled' ELSE 'queued' "     \
+    "END, finished_ms = CASE state WHEN 'cancelling' THEN ?3 ELSE NULL END, "  \
+    "attempt = max(attempt - 1, 0), progress_fraction = NULL, "                \
+    "progress_stage = NULL, progress_revolution = NULL, "                      \
+    "progress_angle_deg = NULL, progress_ms = NULL, version = version + "      \
+    "1, " NO_LEASE
+
 #define PROGRESS_CHANGED                                                       \
     "(progress_fraction IS NOT ?4 OR progress_stage IS NOT ?5 OR "             \
     "progress_revolution IS NOT ?6 OR progress_angle_deg IS NOT ?7)"
@@ -103,14 +114,11 @@
       "THEN ?4 ELSE progress_ms END, progress_stage = CASE WHEN ?3 = "         \
       "'succeeded' THEN 'done' ELSE progress_stage END, " NO_LEASE             \
       " WHERE id = ?1 AND lease = ?2 RETURNING " JOB_COLS)                     \
-    X(S_JOB_RELEASE,                                                           \
-      "UPDATE jobs SET state = CASE state WHEN 'cancelling' THEN "             \
-      "'cancelled' ELSE 'queued' END, finished_ms = CASE state WHEN "          \
-      "'cancelling' THEN ?3 ELSE NULL END, attempt = attempt - 1, "            \
-      "progress_fraction = NULL, progress_stage = NULL, "                      \
-      "progress_revolution = NULL, progress_angle_deg = NULL, "                \
-      "progress_ms = NULL, version = version + 1, " NO_LEASE                   \
-      " WHERE id = ?1 AND lease = ?2 RETURNING " JOB_COLS)                     \
+    X(S_JOB_RELEASE, "UPDATE jobs SET " RELEASE_SET                            \
+                     " WHERE id = ?1 AND lease = ?2 RETURNING " JOB_COLS)      \
+    X(S_JOB_RELEASE_BY_WORKER,                                                 \
+      "UPDATE jobs SET " RELEASE_SET " WHERE state IN ('running', "            \
+      "'cancelling') AND lease_until_ms IS NOT NULL AND worker GLOB ?1")       \
     X(S_JOB_CANCEL,                                                            \
       "UPDATE jobs SET state = CASE state WHEN 'queued' THEN 'cancelled' "     \
       "ELSE 'cancelling' END, finished_ms = CASE state WHEN 'queued' THEN "    \
@@ -1113,6 +1121,23 @@ int store_job_expire(struct store *s, int64_t now_ms, const char *worker_glob,
     rc = step == SQLITE_DONE ? STORE_OK : fail(s, c, step, "expire leases");
     if (n)
         *n = count;
+    return tx_end(s, c, rc);
+}
+
+int store_job_release(struct store *s, const char *worker_glob, int64_t now_ms,
+                      int *n)
+{
+    int rc;
+    struct conn *c;
+    sqlite3_stmt *st = tx_stmt(s, S_JOB_RELEASE_BY_WORKER, &c, &rc);
+
+    *n = 0;
+    if (!st)
+        return rc;
+    bind_text(st, 1, worker_glob);
+    sqlite3_bind_int64(st, 3, now_ms);
+    rc = step_done(s, c, st, "release leases");
+    *n = rc == STORE_OK ? sqlite3_changes(c->db) : 0;
     return tx_end(s, c, rc);
 }
 

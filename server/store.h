@@ -179,6 +179,13 @@ typedef void (*store_job_fn)(void *ctx, const struct job_record *j);
 int store_job_expire(struct store *s, int64_t now_ms, const char *worker_glob,
                      const char *reason, store_job_fn fn, void *ctx, int *n);
 
+/* Hands back every lease held by a worker matching worker_glob, as a
+ * WORKER_RELEASED outcome would: queued again, the attempt not counted
+ * (cancelled if a cancel was pending). For leases the daemon's own
+ * shutdown interrupted. *n gets their number. */
+int store_job_release(struct store *s, const char *worker_glob, int64_t now_ms,
+                      int *n);
+
 /* Extends to at least until_ms the leases of running jobs whose worker
  * does not match local_glob: a daemon that restarts gives remote workers
  * time to reach it again before their leases are judged. */

@@ -349,7 +349,7 @@ START_TEST(cancel_and_release)
     struct job_progress p = {0};
     struct worker_result r = {0};
     char *text;
-    int replayed;
+    int replayed, n;
 
     tmpdir_make(&t);
     s = open_fresh(&t);
@@ -383,6 +383,19 @@ START_TEST(cancel_and_release)
     ck_assert_int_eq(store_job_finish(s, "j_r", &r, 1600, &j), STORE_OK);
     ck_assert_int_eq(j.state, JOB_CANCELLED);
     ck_assert_int_eq(j.finished_ms, 1600);
+
+    /* the daemon's shutdown hands back what its workers still hold */
+    submit(s, "j_s", NULL, 0, 3, &j, &replayed);
+    ck_assert_int_eq(store_job_claim(s, "local-2", "N", 1000, 1700, &j, &text),
+                     STORE_OK);
+    free(text);
+    ck_assert_int_eq(store_job_release(s, "remote-*", 1800, &n), STORE_OK);
+    ck_assert_int_eq(n, 0);
+    ck_assert_int_eq(store_job_release(s, "local-*", 1800, &n), STORE_OK);
+    ck_assert_int_eq(n, 1);
+    ck_assert_int_eq(store_job_get(s, "j_s", &j, NULL), STORE_OK);
+    ck_assert_int_eq(j.state, JOB_QUEUED);
+    ck_assert_int_eq(j.attempt, 0);
     store_close(s);
     tmpdir_remove(&t);
 }
