@@ -64,6 +64,39 @@ void daemon_dump_log(const struct daemon *d)
     free(log);
 }
 
+/* Daemons started and not yet reaped: a test that fails half-way (or a
+ * runner without fork) must not leave them running. */
+#define MAX_LIVE 16
+static pid_t live[MAX_LIVE];
+
+static void kill_leftovers(void)
+{
+    int k;
+
+    for (k = 0; k < MAX_LIVE; k++)
+        if (live[k] > 0 && kill(live[k], SIGKILL) == 0)
+            waitpid(live[k], NULL, 0);
+}
+
+static void track(pid_t pid, int on)
+{
+    static int registered;
+    int k;
+
+    if (!registered && atexit(kill_leftovers) == 0)
+        registered = 1;
+    for (k = 0; k < MAX_LIVE; k++) {
+        if (on && live[k] <= 0) {
+            live[k] = pid;
+            return;
+        }
+        if (!on && live[k] == pid) {
+            live[k] = 0;
+            return;
+        }
+    }
+}
+
 void daemon_start(struct daemon *d, const struct tmpdir *t,
                   const char *const *args)
 {
@@ -99,12 +132,14 @@ void daemon_start(struct daemon *d, const struct tmpdir *t,
         execv(bin, (char *const *)argv);
         _exit(127);
     }
+    track(d->pid, 1);
     for (until = now_s() + 15; now_s() < until;) {
         int status;
 
         if ((url = slurp(ready)) != NULL)
             break;
         if (waitpid(d->pid, &status, WNOHANG) == d->pid) {
+            track(d->pid, 0);
             daemon_dump_log(d);
             ck_abort_msg("the daemon ended at start-up (status %d)", status);
         }
@@ -128,6 +163,7 @@ int daemon_signal(struct daemon *d, int sig, double wait_s)
         return 999;
     while (now_s() < until) {
         if (waitpid(d->pid, &status, WNOHANG) == d->pid) {
+            track(d->pid, 0);
             d->pid = 0;
             return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
         }

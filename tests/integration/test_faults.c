@@ -116,7 +116,7 @@ START_TEST(killed_daemon_restarts_with_every_job)
          *quick = example_case(0, 0, 0);
     char ids[6][64], msg[256];
     pid_t kids[8];
-    int n, k, status;
+    int n, k;
     double until;
 
     tmpdir_make(&t);
@@ -127,8 +127,7 @@ START_TEST(killed_daemon_restarts_with_every_job)
     ck_assert_str_eq(wait_state(&a, ids[0], "running", 20), "running");
     n = daemon_children(&d, kids, 8);
     ck_assert_int_eq(n, 2);
-    ck_assert_int_eq(kill(d.pid, SIGKILL), 0);
-    ck_assert_int_eq(waitpid(d.pid, &status, 0), d.pid);
+    ck_assert_int_eq(daemon_signal(&d, SIGKILL, 10), -SIGKILL);
     /* the workers die with it */
     for (until = now_s() + 5; now_s() < until;)
         if (!alive(kids[0]) && !alive(kids[1]))

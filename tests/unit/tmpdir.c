@@ -14,7 +14,7 @@ void tmpdir_make(struct tmpdir *t)
 {
     const char *base = getenv("TMPDIR");
 
-    snprintf(t->path, sizeof(t->path), "%s/swashgap-test-XXXXXX",
+    snprintf(t->path, sizeof(t->path), "%s/swashgap-svc-XXXXXX",
              base && *base ? base : "/tmp");
     ck_assert_msg(mkdtemp(t->path) != NULL, "mkdtemp %s", t->path);
 }
