@@ -30,6 +30,20 @@ void digest_random_id(char *buf, size_t size, const char *prefix, int nchars)
     sodium_memzero(r, sizeof(r));
 }
 
+void digest_time_id(char *buf, size_t size, const char *prefix, int64_t ms,
+                    int nrand)
+{
+    char head[64];
+    size_t n;
+    int k;
+
+    n = (size_t)snprintf(head, sizeof(head), "%s", prefix ? prefix : "");
+    for (k = 8; k >= 0 && n < sizeof(head) - 1; k--)
+        head[n++] = base32[((uint64_t)ms >> (5 * k)) & 31];
+    head[n] = '\0';
+    digest_random_id(buf, size, head, nrand);
+}
+
 void digest_hash(const void *data, size_t n, unsigned char *out)
 {
     /* cannot fail for these sizes: out and key lengths are within range */

@@ -10,6 +10,7 @@
 #define SWASHGAP_DIGEST_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #define DIGEST_SIZE 32
 
@@ -19,6 +20,14 @@ int digest_init(void);
 /* Writes prefix followed by nchars random lowercase base32 characters
  * (5 random bits each) into buf (size bytes; must hold them and a NUL). */
 void digest_random_id(char *buf, size_t size, const char *prefix, int nchars);
+
+/* An identifier that sorts by creation time: prefix, 9 base32 characters
+ * of ms (milliseconds since the epoch, most significant first; good for
+ * 1,000 years), then nrand random ones. Ids made one after another land
+ * next to each other in an index, so inserting them touches one page, not
+ * a random one. */
+void digest_time_id(char *buf, size_t size, const char *prefix, int64_t ms,
+                    int nrand);
 
 /* BLAKE2b-256 of data[0..n) into out (DIGEST_SIZE bytes). */
 void digest_hash(const void *data, size_t n, unsigned char *out);

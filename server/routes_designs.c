@@ -91,7 +91,7 @@ void routes_designs_create(struct http_req *r)
         design_json_input_free(&in);
         return;
     }
-    digest_random_id(id, sizeof(id), "d_", 20);
+    digest_time_id(id, sizeof(id), "d_", clock_now_ms(), 11);
     rc = store_design_create(svc->store, id, &in, clock_now_ms(), &d);
     if (rc == STORE_OK)
         send_design(r, 201, &d, in.machine_json);

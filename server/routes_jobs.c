@@ -139,7 +139,7 @@ static void enqueue(struct http_req *r, const struct job_submit *sub,
         http_send_problem(r, PROBLEM_INTERNAL, "cannot read the case back");
         return;
     }
-    digest_random_id(id, sizeof(id), "j_", 20);
+    digest_time_id(id, sizeof(id), "j_", clock_now_ms(), 11);
     digest_hash(body, len, hash);
     n.id = id;
     n.case_json = canonical;

@@ -31,6 +31,9 @@
     "error_code, error_message"
 #define JOB_NCOLS 23
 
+/* WAL frames (4 KiB pages) past which store_checkpoint() truncates it */
+#define STORE_WAL_MAX_FRAMES 65536
+
 /* Maps a state column to its bit for store_job_filter.state_mask. */
 #define STATE_BIT                                                              \
     "(CASE state WHEN 'queued' THEN 1 WHEN 'running' THEN 2 "                  \
@@ -724,14 +727,28 @@ int store_schema_version(struct store *s, int *version)
 int store_checkpoint(struct store *s)
 {
     struct conn *c = reader_get(s);
+    int n_log = 0, n_done = 0;
     int rc = sqlite3_wal_checkpoint_v2(c->db, NULL, SQLITE_CHECKPOINT_PASSIVE,
-                                       NULL, NULL);
+                                       &n_log, &n_done);
 
     if (rc != SQLITE_OK && rc != SQLITE_BUSY)
         rc = fail(s, c, rc, "checkpoint");
     else
         rc = STORE_OK;
     reader_put(s, c);
+    /* Under writes that never pause, a passive checkpoint never catches
+     * up with the writer, so the WAL is never restarted and grows without
+     * end. Past a bound, one checkpoint with the writer held back copies
+     * the little that is left and truncates the file. */
+    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES) {
+        pthread_mutex_lock(&s->wmu);
+        rc = sqlite3_wal_checkpoint_v2(s->writer.db, NULL,
+                                       SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+        rc = rc == SQLITE_OK || rc == SQLITE_BUSY
+                 ? STORE_OK
+                 : fail(s, &s->writer, rc, "truncating checkpoint");
+        pthread_mutex_unlock(&s->wmu);
+    }
     return rc;
 }
 

@@ -88,7 +88,10 @@ const char *store_strerror(int code);
 /* PRAGMA user_version. */
 int store_schema_version(struct store *s, int *version);
 
-/* A passive WAL checkpoint (never blocks writers). */
+/* A passive WAL checkpoint (never blocks writers); if the WAL has grown
+ * past 256 MiB nonetheless, a truncating one that holds writers back for
+ * as long as it takes. For the owner's housekeeping, off the request
+ * path. */
 int store_checkpoint(struct store *s);
 
 /* PRAGMA integrity_check: STORE_OK with "ok" in msg, STORE_EIO with the
