@@ -41,7 +41,8 @@ command -v wrk >/dev/null || { echo "wrk is missing: make deps"; exit 1; }
 measure() {
     t=$1
     shift
-    wrk -t"$t" -c32 -d"${DUR}s" --latency "$@" >"$dir/wrk.out" 2>&1
+    wrk -t"$t" -c32 -d"${DUR}s" --latency "$@" >"$dir/wrk.out" 2>&1 ||
+        { echo "wrk failed:" >&2; cat "$dir/wrk.out" >&2; }
     awk '
         /Requests\/sec/ { rps = $2 }
         $1 == "50%" { p50 = $2 } $1 == "99%" { p99 = $2 }
@@ -51,10 +52,13 @@ measure() {
 }
 
 start_bare() { # mode; sets bare_url and last_pid
+    rm -f "$dir/bare-$1.port"
     "$B/bare_httpd" 0 "$dir/bare-$1.db" "$1" >"$dir/bare-$1.port" &
     last_pid=$!
     pids="$pids $last_pid"
-    while ! grep -q port "$dir/bare-$1.port" 2>/dev/null; do sleep 0.01; done
+    while ! grep -q 'port [0-9]' "$dir/bare-$1.port" 2>/dev/null; do
+        sleep 0.01
+    done
     bare_url="http://127.0.0.1:$(awk '{print $2}' "$dir/bare-$1.port")/"
 }
 
