@@ -1,5 +1,5 @@
 /*
- * json_util.c: parsing, field errors, times and member adders shared by
+ * json_util.c: parsing, RFC 3339 times and member adders shared by
  * the service's JSON encoders and decoders (see json_util.h).
  *
  * Invariant: every adder is a no-op once *oom is set, so an encoder's

@@ -163,36 +163,35 @@ START_TEST(killed_daemon_restarts_with_every_job)
 }
 END_TEST
 
+#define FLOOD 200
+
 struct flood {
     const char *url;
     const char *body;
-    int n;
-    int ok;
-    char ids[20][64];
+    pthread_barrier_t *go;
+    char id[64]; /* "" unless a 202 came */
 };
 
+/* One submission on its own connection, sent when every thread is ready,
+ * so that all FLOOD of them are in flight at once. */
 static void *flood_main(void *arg)
 {
     struct flood *f = arg;
     struct client *c = client_create(f->url, NULL, NULL);
     struct client_request q = {.method = "POST", .path = "/v1/jobs"};
     struct client_response resp;
-    int k;
+    char *id;
 
     q.body = f->body;
     q.len = strlen(f->body);
-    q.timeout_ms = 30000;
-    for (k = 0; c && k < f->n; k++) {
-        char *id;
-
-        if (client_do(c, &q, &resp) == 0 && resp.status == 202 &&
-            (id = strstr(resp.body.data, "\"id\":\"")) != NULL) {
-            snprintf(f->ids[f->ok], sizeof(f->ids[0]), "%.*s",
-                     (int)strcspn(id + 6, "\""), id + 6);
-            f->ok++;
-        }
+    q.timeout_ms = 60000;
+    pthread_barrier_wait(f->go);
+    if (c && client_do(c, &q, &resp) == 0 && resp.status == 202 &&
+        (id = strstr(resp.body.data, "\"id\":\"")) != NULL)
+        snprintf(f->id, sizeof(f->id), "%.*s", (int)strcspn(id + 6, "\""),
+                 id + 6);
+    if (c)
         client_response_free(&resp);
-    }
     client_destroy(c);
     return NULL;
 }
@@ -208,44 +207,45 @@ START_TEST(two_hundred_concurrent_submissions_all_complete)
     struct daemon d = {0};
     struct api a;
     struct reply r;
-    static struct flood fl[10];
-    static char all[200][64];
-    pthread_t th[10];
-    char *quick = example_case(0, 0, 0);
-    int k, m, n = 0;
+    static struct flood fl[FLOOD];
+    static char ids[FLOOD][64];
+    static pthread_t th[FLOOD];
+    pthread_barrier_t go;
+    pthread_attr_t attr;
+    char *quick = example_case(0, 0, 0), want[64];
+    int k, done = 0;
     double until;
 
     tmpdir_make(&t);
     daemon_start(&d, &t, (const char *const[]){"--workers", "2", NULL});
     api_open(&a, &d, NULL);
-    for (k = 0; k < 10; k++) {
-        fl[k] = (struct flood){d.url, quick, 20, 0, {{0}}};
-        ck_assert_int_eq(pthread_create(&th[k], NULL, flood_main, &fl[k]), 0);
+    ck_assert_int_eq(pthread_barrier_init(&go, NULL, FLOOD), 0);
+    ck_assert_int_eq(pthread_attr_init(&attr), 0);
+    ck_assert_int_eq(pthread_attr_setstacksize(&attr, 256 * 1024), 0);
+    for (k = 0; k < FLOOD; k++) {
+        fl[k] = (struct flood){d.url, quick, &go, ""};
+        ck_assert_int_eq(pthread_create(&th[k], &attr, flood_main, &fl[k]), 0);
     }
-    for (k = 0; k < 10; k++) {
+    for (k = 0; k < FLOOD; k++) {
         pthread_join(th[k], NULL);
-        for (m = 0; m < fl[k].ok; m++)
-            memcpy(all[n++], fl[k].ids[m], sizeof(all[0]));
+        ck_assert_msg(fl[k].id[0], "submission %d got no id", k);
+        memcpy(ids[k], fl[k].id, sizeof(ids[0]));
     }
-    ck_assert_int_eq(n, 200);
-    qsort(all, 200, sizeof(all[0]), by_string);
-    for (k = 1; k < 200; k++)
-        ck_assert_str_ne(all[k - 1], all[k]);
-    for (until = now_s() + 120; now_s() < until; usleep(100000)) {
-        int done;
-
+    pthread_attr_destroy(&attr);
+    pthread_barrier_destroy(&go);
+    qsort(ids, FLOOD, sizeof(ids[0]), by_string);
+    for (k = 1; k < FLOOD; k++)
+        ck_assert_str_ne(ids[k - 1], ids[k]);
+    snprintf(want, sizeof(want), "swashgap_jobs{state=\"succeeded\"} %d\n",
+             FLOOD);
+    for (until = now_s() + 120; !done && now_s() < until;) {
         api_call(&a, "GET", "/v1/metrics", NULL, NULL, &r);
-        done = strstr(r.raw.body.data,
-                      "swashgap_jobs{state=\"succeeded\"} 200\n") != NULL;
+        done = strstr(r.raw.body.data, want) != NULL;
         reply_free(&r);
-        if (done)
-            break;
+        if (!done)
+            usleep(100000);
     }
-    api_call(&a, "GET", "/v1/metrics", NULL, NULL, &r);
-    ck_assert_msg(strstr(r.raw.body.data,
-                         "swashgap_jobs{state=\"succeeded\"} 200\n") != NULL,
-                  "%s", r.raw.body.data);
-    reply_free(&r);
+    ck_assert_msg(done, "not all %d jobs succeeded", FLOOD);
     api_close(&a);
     stop_daemon(&d);
     free(quick);
