@@ -1,8 +1,9 @@
 /*
  * json_util.h: what the service's JSON encoders and decoders share:
  * parsing with the position and reason of a syntax error, times as RFC
- * 3339 text, pages of lists, and members added without a check per call. Internal to api/ (it includes cJSON.h, which nothing outside api/
- * may see). Thread-safe: no state outside the arguments.
+ * 3339 text, pages of lists, and members added without a check per call.
+ * Internal to api/ (it includes cJSON.h, which nothing outside api/ may
+ * see). Thread-safe: no state outside the arguments.
  */
 #ifndef SWASHGAP_JSON_UTIL_H
 #define SWASHGAP_JSON_UTIL_H
