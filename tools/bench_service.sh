@@ -140,7 +140,11 @@ row "---" "---" "---" "---" "---" "---"
 : >"$dir/rounds"
 r=1
 while [ $r -le "$ROUNDS" ]; do
-    for what in bare reads notmod submits reads@10k submits@3k; do
+    # the saturating submission run last: it leaves the WAL for the
+    # daemon's checkpoints to write, which would be measured as the next
+    # run's latency; each run starts after a pause for that reason
+    for what in bare reads notmod reads@10k submits@3k submits; do
+        sleep 2
         case $what in
         bare) set -- "$base" ;;
         reads) set -- "$reads/v1/jobs/$id" ;;
@@ -166,7 +170,7 @@ done
 echo
 row "median of the rounds" "" "req/s" "p50 ms" "p99 ms" "!2xx"
 row "---" "---" "---" "---" "---" "---"
-for what in bare reads notmod submits reads@10k submits@3k; do
+for what in bare reads notmod reads@10k submits@3k submits; do
     rps=$(awk -v w=$what '$1 == w {print $2}' "$dir/rounds" | median)
     p50=$(awk -v w=$what '$1 == w {print $3}' "$dir/rounds" | median)
     p99=$(awk -v w=$what '$1 == w {print $4}' "$dir/rounds" | median)
