@@ -432,6 +432,16 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     }
     g->solved = 1;
     for (c = 0; c < f->n; c++) {
+        double pc = f->region[c] ? 0.0 : gap_contact_pressure(g->h_geom, c, o);
+
+        if (pc > 0.0) {
+            int i = c % gr->ni, j = c / gr->ni;
+            double A = gr->area[j], r = gr->s_c[j];
+
+            res->Fc_z_N += pc * A;
+            res->Mc_x_Nm += pc * r * gr->sin_c[i] * A;
+            res->Mc_y_Nm -= pc * r * gr->cos_c[i] * A;
+        }
         add_area(f, c, c, 1.0, res);
         if (f->region[c] == 0)
             fric -= f->tau_i[c] * f->du_i[c] * gr->area[c / gr->ni];

@@ -65,6 +65,7 @@ struct block_result {
     double M_T_Nm;         /* viscous torque on the block, about its
                               axis, positive against the rotation */
     double kidney_area_m2; /* area of one kidney on this grid */
+    double Fc_z_N, Mc_x_Nm, Mc_y_Nm; /* contact force and moments */
     struct gap_summary s;
 };
 

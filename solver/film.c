@@ -34,6 +34,7 @@ void film_options_default(struct film_options *o)
     o->max_active_set = 200;
     o->want_unit = 1;
     o->h_floor_m = 0.1e-6;
+    o->contact_stiffness_Pa_m = 0.0;
     o->warm_start = 0;
 }
 

@@ -61,6 +61,9 @@ struct film_options {
                            touch, the film is held at this height and
                            the overlap is reported as contact (paper
                            sec. 5: 0.1 um) */
+    double contact_stiffness_Pa_m; /* contact pressure per overlap below
+                                      h_floor (E / layer depth); 0: no
+                                      contact force */
     int warm_start;     /* start from the film's last temperature,
                            viscosity and cavitation state instead of
                            the inflow state */

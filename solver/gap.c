@@ -30,6 +30,14 @@ void gap_plane_unit(double R, double x, double y, double dhk[3])
         dhk[k] = (1.0 + 2.0 * (plane_cos[k] * x + plane_sin[k] * y) / R) / 3.0;
 }
 
+double gap_contact_pressure(const double *h_geom, int c,
+                            const struct film_options *o)
+{
+    double d = o->h_floor_m - h_geom[c];
+
+    return d > 0.0 ? d * o->contact_stiffness_Pa_m : 0.0;
+}
+
 void gap_summarize(const struct film *f, const double *h_geom,
                    const struct film_options *o, double friction_power_W,
                    struct gap_summary *s)

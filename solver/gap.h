@@ -37,6 +37,12 @@ void gap_summarize(const struct film *f, const double *h_geom,
                    const struct film_options *o, double friction_power_W,
                    struct gap_summary *s);
 
+/* Contact pressure of cell c (Pa): where the parts overlap below the
+ * floor, the overlap times o->contact_stiffness_Pa_m (paper sec. 5: the
+ * deformation and Young's modulus give the contact force). */
+double gap_contact_pressure(const double *h_geom, int c,
+                            const struct film_options *o);
+
 /* Film height of the plane through three points on the circle of radius
  * R at 90, 210 and 330 degrees with heights h[3], at (x, y); and dh/dh_k
  * at (x, y) in dhk[3]. Used by the slipper and the block. */

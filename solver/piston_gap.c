@@ -179,7 +179,14 @@ int piston_gap_solve(struct piston_gap *g, const struct piston_state *st,
         int i = c % gr->ni, j = c / gr->ni;
         double A = gr->area[j], z = gr->s_c[j];
         double cs = gr->cos_c[i], sn = gr->sin_c[i], p = f->p[c];
+        double pc = gap_contact_pressure(g->h_geom, c, o);
 
+        if (pc > 0.0) {
+            res->Fc_x_N -= pc * cs * A;
+            res->Fc_y_N -= pc * sn * A;
+            res->Mc_x_Nm -= z * pc * sn * A;
+            res->Mc_y_Nm += z * pc * cs * A;
+        }
         res->F_x_N -= p * cs * A;
         res->F_y_N -= p * sn * A;
         res->M_x_Nm -= z * p * sn * A;

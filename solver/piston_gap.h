@@ -54,7 +54,8 @@ struct piston_result {
     double F_T_axial_N;    /* viscous force on the piston along +z */
     double F_T_circ_N;     /* along +phi at the surface, eq. 15, 16 */
     double M_T_Nm;         /* friction torque about the piston axis */
-    double F_contact_N;    /* not computed here: the motion model's */
+    double Fc_x_N, Fc_y_N;   /* contact force on the piston (paper Fig. 10) */
+    double Mc_x_Nm, Mc_y_Nm; /* and its moments about section A */
     struct gap_summary s;
 };
 

@@ -196,7 +196,11 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
         double cs = gr->cos_c[i], sn = gr->sin_c[i], h = f->h[c];
         double ti = f->tau_i[c], tj = f->tau_j[c], visc, dui, duj;
+        double pc = gap_contact_pressure(g->h_geom, c, o);
 
+        res->Fc_z_N += pc * A;
+        res->Mc_x_Nm += pc * y * A;
+        res->Mc_y_Nm -= pc * x * A;
         res->F_z_N += p * A;
         res->M_x_Nm += p * y * A;
         res->M_y_Nm -= p * x * A;

@@ -55,6 +55,7 @@ struct slipper_result {
     double Q_case_m3_s;      /* land to case, Q_SG */
     double F_T_x_N, F_T_y_N; /* viscous force on the slipper */
     double M_T_Nm;           /* viscous torque about the slipper axis */
+    double Fc_z_N, Mc_x_Nm, Mc_y_Nm; /* contact force and moments */
     struct gap_summary s;
 };
 
