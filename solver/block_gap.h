@@ -62,9 +62,9 @@ struct block_result {
     double Q_inner_m3_s, Q_outer_m3_s, Q_vent_m3_s, Q_bearing_m3_s;
     double Q_bore_m3_s[BLOCK_MAX_PISTONS]; /* out of each bore's kidney */
     double Q_high_m3_s, Q_low_m3_s;        /* out of each port */
-    double M_T_Nm;         /* viscous torque on the block, about its
-                              axis, positive against the rotation */
-    double kidney_area_m2; /* area of one kidney on this grid */
+    double M_T_Nm;                   /* viscous torque on the block, about its
+                                        axis, positive against the rotation */
+    double kidney_area_m2;           /* area of one kidney on this grid */
     double Fc_z_N, Mc_x_Nm, Mc_y_Nm; /* contact force and moments */
     struct gap_summary s;
 };

@@ -64,9 +64,9 @@ struct film_options {
     double contact_stiffness_Pa_m; /* contact pressure per overlap below
                                       h_floor (E / layer depth); 0: no
                                       contact force */
-    int warm_start;     /* start from the film's last temperature,
-                           viscosity and cavitation state instead of
-                           the inflow state */
+    int warm_start;                /* start from the film's last temperature,
+                                      viscosity and cavitation state instead of
+                                      the inflow state */
 };
 
 /* Global mass balance of one solve (m^3/s): what flows in through the

@@ -45,15 +45,15 @@ struct piston_state {
 };
 
 struct piston_result {
-    double F_x_N, F_y_N;   /* fluid force on the piston, eq. 11, 12 */
-    double M_x_Nm, M_y_Nm; /* its moments about section A, eq. 13, 14 */
-    double jac[4][4];      /* d(F_x, F_y, M_x, M_y) / d(de1..de4),
-                              N s/m and N s */
-    double Q_chamber_m3_s; /* from the chamber into the gap (z = 0) */
-    double Q_case_m3_s;    /* from the gap into the case, Q_SK */
-    double F_T_axial_N;    /* viscous force on the piston along +z */
-    double F_T_circ_N;     /* along +phi at the surface, eq. 15, 16 */
-    double M_T_Nm;         /* friction torque about the piston axis */
+    double F_x_N, F_y_N;     /* fluid force on the piston, eq. 11, 12 */
+    double M_x_Nm, M_y_Nm;   /* its moments about section A, eq. 13, 14 */
+    double jac[4][4];        /* d(F_x, F_y, M_x, M_y) / d(de1..de4),
+                                N s/m and N s */
+    double Q_chamber_m3_s;   /* from the chamber into the gap (z = 0) */
+    double Q_case_m3_s;      /* from the gap into the case, Q_SK */
+    double F_T_axial_N;      /* viscous force on the piston along +z */
+    double F_T_circ_N;       /* along +phi at the surface, eq. 15, 16 */
+    double M_T_Nm;           /* friction torque about the piston axis */
     double Fc_x_N, Fc_y_N;   /* contact force on the piston (paper Fig. 10) */
     double Mc_x_Nm, Mc_y_Nm; /* and its moments about section A */
     struct gap_summary s;

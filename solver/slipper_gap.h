@@ -51,10 +51,10 @@ struct slipper_result {
     double M_x_Nm, M_y_Nm; /* its moments about the slipper centre */
     double jac[3][3];      /* d(F_z, M_x, M_y) / d(dh1..dh3) */
     double p_pocket_Pa;
-    double Q_orifice_m3_s;   /* chamber to pocket */
-    double Q_case_m3_s;      /* land to case, Q_SG */
-    double F_T_x_N, F_T_y_N; /* viscous force on the slipper */
-    double M_T_Nm;           /* viscous torque about the slipper axis */
+    double Q_orifice_m3_s;           /* chamber to pocket */
+    double Q_case_m3_s;              /* land to case, Q_SG */
+    double F_T_x_N, F_T_y_N;         /* viscous force on the slipper */
+    double M_T_Nm;                   /* viscous torque about the slipper axis */
     double Fc_z_N, Mc_x_Nm, Mc_y_Nm; /* contact force and moments */
     struct gap_summary s;
 };

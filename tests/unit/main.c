@@ -24,6 +24,7 @@ static const struct {
     {"cavitation", cavitation_suite},
     {"thermal", thermal_suite},
     {"convergence", convergence_suite},
+    {"motion", motion_suite},
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},

@@ -1,0 +1,187 @@
+/*
+ * cycle.h: the whole machine over shaft revolutions (paper sec. 4-6).
+ *
+ * Per output step of the shaft angle phi (piston 0's angle from its outer
+ * dead centre):
+ *   1. the chamber pressures and the high-pressure port advance over the
+ *      step (chamber.h, CVODE BDF), with the gap leakages of the step's
+ *      start held constant;
+ *   2. the positions of piston(s), slipper(s) and block advance over the
+ *      step with ARKODE (explicit Heun-Euler 2(1), error control on the
+ *      film heights), the chamber pressures interpolated linearly within
+ *      the step; each evaluation of the right-hand side solves every
+ *      body's force balance for its squeeze velocities (motion.h);
+ *   3. every gap is solved at the step's end and its flows, friction and
+ *      losses recorded.
+ * The symmetric mode simulates piston 0 and slipper 0; piston i is piston
+ * 0's history shifted by 2 pi i / z (taken from the last revolution where
+ * the shift reaches back beyond the start). The full mode simulates every
+ * piston and slipper. The block is always one body over all bores.
+ * Revolutions continue until the gap heights and the losses of a
+ * revolution repeat those of the one before within periodic_tol, after at
+ * least revolutions_min; past revolutions_max the run fails as not
+ * settled. Units SI, angles in radians, pressures absolute.
+ */
+#ifndef SWASHGAP_CYCLE_H
+#define SWASHGAP_CYCLE_H
+
+#include <stddef.h>
+
+#include "block_gap.h"
+#include "chamber.h"
+#include "film.h"
+#include "piston_gap.h"
+#include "slipper_gap.h"
+
+struct cycle_machine {
+    int z;
+    double R_B_m;        /* pitch radius */
+    double beta_max_rad; /* swash angle at full displacement */
+    struct piston_geometry piston;
+    double piston_length_m; /* inner end face to ball centre */
+    double piston_mass_kg;
+    double piston_com_m; /* centre of mass from the ball centre,
+                            towards the inner end (l_sc, eq. 24) */
+    struct slipper_geometry slipper;
+    double slipper_mass_kg;
+    double hold_down_N;   /* retainer + spring, per slipper */
+    double ball_height_m; /* ball centre above the sliding face */
+    struct block_geometry block;
+    double spring_force_N;         /* block spring */
+    struct valve_plate vp;         /* its kidney radii are the block's R2, R3 */
+    double V_dead_m3;              /* chamber volume at inner dead centre */
+    double V_hp_m3;                /* high-pressure port and line */
+    double contact_stiffness_Pa_m; /* contact pressure per overlap */
+};
+
+struct cycle_operating {
+    enum chamber_mode mode;
+    double omega_rad_s;
+    double p_high_Pa, p_low_Pa, p_case_Pa;
+    double fraction;                    /* displacement fraction 0..1 */
+    double T_high_C, T_low_C, T_case_C; /* inflow temperatures */
+};
+
+struct cycle_numerics {
+    struct film_options film; /* cavitation, thermal, tolerances */
+    int grid_piston[2], grid_slipper[2], grid_block[2];
+    double step_rad; /* output step of the shaft angle */
+    int revolutions_min, revolutions_max;
+    double periodic_tol; /* relative change between revolutions */
+    int full;            /* 1: every piston and slipper */
+    double film_tol;     /* position error per step, as a fraction
+                            of the piston clearance and of the
+                            initial slipper and block films */
+    double newton_tol;
+    double fields_every_rad; /* fields over the last revolution; 0 none */
+    double e0_m[4];          /* initial piston eccentricities */
+    double h_slipper0_m;     /* initial slipper film (parallel) */
+    double h_block0_m;       /* initial block film (parallel) */
+};
+
+/* What a cycle reports while it runs; returning nonzero stops it. */
+struct cycle_progress {
+    int revolution;  /* 1.. */
+    double phi_deg;  /* within the revolution */
+    double fraction; /* of revolutions_max, a bound */
+    double residual; /* periodicity of the last revolution */
+};
+
+typedef int (*cycle_progress_fn)(void *ctx, const struct cycle_progress *p);
+
+/* Series over the last revolution, one value per output step. */
+enum cycle_series {
+#define CYCLE_SERIES(X)                                                        \
+    X(CS_PHI, "angle_deg", "deg")                                              \
+    X(CS_P_CHAMBER, "p_chamber_Pa", "Pa")                                      \
+    X(CS_P_HP, "p_hp_port_Pa", "Pa")                                           \
+    X(CS_Q_OUT, "Q_outlet_m3_s", "m3/s")                                       \
+    X(CS_Q_SK, "Q_SK_piston_m3_s", "m3/s")                                     \
+    X(CS_Q_SG, "Q_SG_slipper_m3_s", "m3/s")                                    \
+    X(CS_Q_SK_ALL, "Q_SK_m3_s", "m3/s")                                        \
+    X(CS_Q_SG_ALL, "Q_SG_m3_s", "m3/s")                                        \
+    X(CS_Q_SB, "Q_SB_m3_s", "m3/s")                                            \
+    X(CS_Q_SE, "Q_Se_m3_s", "m3/s")                                            \
+    X(CS_E1, "e1_m", "m")                                                      \
+    X(CS_E2, "e2_m", "m")                                                      \
+    X(CS_E3, "e3_m", "m")                                                      \
+    X(CS_E4, "e4_m", "m")                                                      \
+    X(CS_HG1, "h_slipper1_m", "m")                                             \
+    X(CS_HG2, "h_slipper2_m", "m")                                             \
+    X(CS_HG3, "h_slipper3_m", "m")                                             \
+    X(CS_HB1, "h_block1_m", "m")                                               \
+    X(CS_HB2, "h_block2_m", "m")                                               \
+    X(CS_HB3, "h_block3_m", "m")                                               \
+    X(CS_F_TKX, "F_TKx_N", "N")                                                \
+    X(CS_F_TKY, "F_TKy_N", "N")                                                \
+    X(CS_F_TG, "F_TG_N", "N")                                                  \
+    X(CS_M_SK, "M_SK_Nm", "N m")                                               \
+    X(CS_M_SG, "M_SG_Nm", "N m")                                               \
+    X(CS_M_SB, "M_SB_Nm", "N m")                                               \
+    X(CS_F_N, "F_N_slipper_N", "N")                                            \
+    X(CS_M_SX, "M_Sx_Nm", "N m")                                               \
+    X(CS_P_LOSS, "P_loss_W", "W")                                              \
+    X(CS_H_MIN_K, "h_min_piston_m", "m")                                       \
+    X(CS_H_MIN_G, "h_min_slipper_m", "m")                                      \
+    X(CS_H_MIN_B, "h_min_block_m", "m")
+#define CYCLE_SERIES_ENUM(id, name, unit) id,
+    CYCLE_SERIES(CYCLE_SERIES_ENUM)
+#undef CYCLE_SERIES_ENUM
+        CS_COUNT
+};
+
+/* Name and unit of series s. */
+const char *cycle_series_name(int s);
+const char *cycle_series_unit(int s);
+
+/* A field of one gap at one shaft angle of the last revolution. */
+struct cycle_field {
+    int gap; /* 0 piston, 1 slipper, 2 block */
+    double phi_deg;
+    int ni, nj;
+    float *p, *h, *T, *mu, *theta; /* ni * nj each */
+};
+
+struct cycle_summary {
+    double Q_SK_m3_s, Q_SG_m3_s, Q_SB_m3_s, Q_Se_m3_s; /* means, all parts */
+    double M_SK_Nm, M_SG_Nm, M_SB_Nm, M_S_Nm;          /* eq. 33 */
+    double P_S_W;          /* eq. 34: omega M_S* + dp Q_Se */
+    double P_dissipated_W; /* sum of the gaps' mean dissipation */
+    double P_leak_W;       /* mean pressure work of the leakage */
+    double Q_ideal_m3_s, Q_out_m3_s;
+    double eta_v, eta_hm, eta_t;
+    double M_Sx_mean_Nm; /* eq. 35 */
+    double ripple;       /* (Qmax - Qmin) / Qmean of the outlet */
+    double periodic_residual;
+    int revolutions, steps;
+    /* cost */
+    long gap_solves[3], newton_iterations[3], ode_steps, ode_rhs;
+    long chamber_steps;
+    double wall_s[4]; /* piston, slipper, block, chamber */
+    double wall_total_s;
+};
+
+struct cycle_result {
+    int n;                    /* output steps per revolution */
+    double *series[CS_COUNT]; /* n values each */
+    struct cycle_field *fields;
+    size_t n_fields;
+    struct cycle_summary sum;
+};
+
+/* Fills n with the defaults of docs/case-format.md. */
+void cycle_numerics_default(struct cycle_numerics *n);
+
+/* Runs the cycle. On success returns 0 and fills res (free with
+ * cycle_result_free()). On failure returns a SOLVER_E code with the gap,
+ * the revolution and shaft angle and the reason in msg; SOLVER_ESTOPPED if
+ * progress asked to stop. Thread-safe: all state is local to the call. */
+int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
+              const struct fluid *fl, const struct cycle_numerics *nu,
+              cycle_progress_fn progress, void *ctx, struct cycle_result *res,
+              char *msg, size_t msz);
+
+/* Frees what cycle_run() put into res; accepts an empty result. */
+void cycle_result_free(struct cycle_result *res);
+
+#endif

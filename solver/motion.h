@@ -1,0 +1,69 @@
+/*
+ * motion.h: the force balance of a body floating on its film (paper
+ * sec. 5, eq. 27-31).
+ *
+ * Inertia across the film is negligible against the film forces (eq. 28),
+ * so at each instant the squeeze velocities dq of the body (de1..de4 of a
+ * piston, dh1..dh3 of a slipper or the block) are those for which
+ *   f(dq) = F_film(q, dq) + F_contact(q) + F_ext = 0        (eq. 29)
+ * in the body's force and moment components. f is solved by Newton with
+ * the exact Jacobian dF_film/d(dq) of the gap's unit responses, damped by
+ * 1/2^j until |f| falls (eq. 30, 31). Integrating dq in time gives the
+ * position q; that is the cycle driver's job.
+ * Convergence: every component of f within tol of its scale, the scale
+ * being |F_ext| + |F_film| + 1 N (times the body's length for moments).
+ */
+#ifndef SWASHGAP_MOTION_H
+#define SWASHGAP_MOTION_H
+
+#include <stddef.h>
+
+#include "block_gap.h"
+#include "piston_gap.h"
+#include "slipper_gap.h"
+
+struct motion_options {
+    double tol;       /* relative residual of the force balance */
+    int max_iter;     /* Newton iterations */
+    int max_halvings; /* damping steps 1/2^j per iteration */
+};
+
+struct motion_stats {
+    int iterations;  /* Newton iterations */
+    int solves;      /* gap solves */
+    int halvings;    /* damping steps taken */
+    double residual; /* final scaled residual */
+};
+
+/* Defaults: tol 1e-6, 30 iterations, 12 halvings. */
+void motion_options_default(struct motion_options *o);
+
+/* Solves the piston's balance for st->de_m_s (in: the first guess, out:
+ * the solution) at eccentricities st->e_m, with F_ext = (F_x, F_y, M_x,
+ * M_y) on the piston about section A. res holds the gap's result at the
+ * solution; stats what it took. Returns 0, SOLVER_ENOCONV (with the
+ * residual and iteration in msg), SOLVER_ESINGULAR (a Jacobian that cannot
+ * be inverted) or the gap's own error (its reason in msg). */
+int motion_piston(struct piston_gap *g, struct piston_state *st,
+                  const double F_ext[4], const struct fluid *fl,
+                  const struct film_options *o, const struct motion_options *mo,
+                  struct piston_result *res, struct motion_stats *stats,
+                  char *msg, size_t msz);
+
+/* As motion_piston for a slipper: st->dh_m_s, F_ext = (F_z, M_x, M_y) on
+ * the slipper about its centre on the sliding face. */
+int motion_slipper(struct slipper_gap *g, struct slipper_state *st,
+                   const double F_ext[3], const struct fluid *fl,
+                   const struct film_options *o,
+                   const struct motion_options *mo, struct slipper_result *res,
+                   struct motion_stats *stats, char *msg, size_t msz);
+
+/* As motion_piston for the block: st->dh_m_s, F_ext = (F_z, M_x, M_y) on
+ * the block about its axis on the running face. */
+int motion_block(struct block_gap *g, struct block_state *st,
+                 const double F_ext[3], const struct fluid *fl,
+                 const struct film_options *o, const struct motion_options *mo,
+                 struct block_result *res, struct motion_stats *stats,
+                 char *msg, size_t msz);
+
+#endif
