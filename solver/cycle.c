@@ -149,6 +149,10 @@ struct cyc {
     double *ser[2][CS_COUNT];
     struct cycle_field *fields;
     size_t n_fields, cap_fields;
+    /* the last right-hand side: the evaluation at a step's end is the
+     * next step's first stage, so it is solved once */
+    double *cache_y, *cache_ydot, cache_t;
+    int cache_ok;
     /* SUNDIALS */
     SUNContext sctx;
     void *ark;
@@ -440,14 +444,38 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot)
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
 {
     struct cyc *c = user;
-    int rc = balance_all(c, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    size_t nv = (size_t)N_VGetLength(y);
+    double *yv = N_VGetArrayPointer(y), *dv = N_VGetArrayPointer(ydot);
+    int rc;
 
+    if (c->cache_ok && t == c->cache_t &&
+        memcmp(yv, c->cache_y, nv * sizeof(double)) == 0) {
+        memcpy(dv, c->cache_ydot, nv * sizeof(double));
+        return 0;
+    }
+    rc = balance_all(c, t, yv, dv);
+    c->cache_ok = 0;
     if (rc) {
         c->failed = rc;
         return rc == SOLVER_ENOMEM ? -1 : 1;
     }
     c->failed = 0;
     return 0;
+}
+
+/* Solves every body at (t, y) for the record, and keeps the result as
+ * the next step's first stage. */
+static int evaluate_and_cache(struct cyc *c, double t, const double *y)
+{
+    size_t nv = (size_t)N_VGetLength(c->y);
+    int rc = balance_all(c, t, y, c->cache_ydot);
+
+    c->cache_ok = rc == 0;
+    if (!rc) {
+        c->cache_t = t;
+        memcpy(c->cache_y, y, nv * sizeof(double));
+    }
+    return rc;
 }
 
 /* ---- recording --------------------------------------------------------- */
@@ -769,6 +797,8 @@ static void cyc_free(struct cyc *c)
     }
     free_fields(c->fields, c->n_fields);
     free(c->fields);
+    free(c->cache_y);
+    free(c->cache_ydot);
 }
 
 static int cyc_init(struct cyc *c, char *msg, size_t msz)
@@ -844,7 +874,9 @@ static int cyc_init(struct cyc *c, char *msg, size_t msz)
         return SOLVER_ENOMEM;
     c->y = N_VNew_Serial(nv, c->sctx);
     c->atol = N_VNew_Serial(nv, c->sctx);
-    if (!c->y || !c->atol)
+    c->cache_y = calloc((size_t)nv, sizeof(double));
+    c->cache_ydot = calloc((size_t)nv, sizeof(double));
+    if (!c->y || !c->atol || !c->cache_y || !c->cache_ydot)
         return SOLVER_ENOMEM;
     y = N_VGetArrayPointer(c->y);
     atol = N_VGetArrayPointer(c->atol);
@@ -904,7 +936,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
               char *msg, size_t msz)
 {
     struct cyc c;
-    double t = 0.0, t_start = now(), resid = INFINITY, *y, *tmp;
+    double t = 0.0, t_start = now(), resid = INFINITY, *y;
     long steps = 0, nrhs = 0, csteps = 0, dummy;
     int rc, q, i;
 
@@ -929,13 +961,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     /* the state at t = 0 */
     c.rev = 1;
     c.t0 = 0.0;
-    tmp = calloc((size_t)N_VGetLength(c.y), sizeof(double));
-    if (!tmp) {
-        rc = SOLVER_ENOMEM;
-        goto out;
-    }
-    rc = balance_all(&c, 0.0, y, tmp);
-    free(tmp);
+    rc = evaluate_and_cache(&c, 0.0, y);
     if (rc) {
         snprintf(msg, msz, "%s", c.msg);
         goto out;
@@ -980,13 +1006,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
             }
             t = t1;
             /* 3. every gap at the step's end */
-            tmp = calloc((size_t)N_VGetLength(c.y), sizeof(double));
-            if (!tmp) {
-                rc = SOLVER_ENOMEM;
-                goto out;
-            }
-            rc = balance_all(&c, t, y, tmp);
-            free(tmp);
+            rc = evaluate_and_cache(&c, t, y);
             if (rc) {
                 snprintf(msg, msz, "%s", c.msg);
                 goto out;
