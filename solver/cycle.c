@@ -949,8 +949,13 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     rc = cyc_init(&c, msg, msz);
     if (rc)
         goto out;
-    for (i = 0; i < c.z; i++)
-        c.p0[i] = c.p1[i] = op->p_low_Pa;
+    /* each chamber starts at the pressure of the port it is open to */
+    for (i = 0; i < c.z; i++) {
+        double Ahp, Alp;
+
+        valve_plate_areas(&m->vp, wrap(TWO_PI * i / c.z), &Ahp, &Alp);
+        c.p0[i] = c.p1[i] = Ahp > Alp ? op->p_high_Pa : op->p_low_Pa;
+    }
     c.php0 = c.php1 = op->p_high_Pa;
     rc = chamber_reset(c.ch, 0.0, c.p0, c.php0);
     if (rc) {

@@ -2,13 +2,14 @@
  * film.c: allocation of a film and the coupled Reynolds / energy /
  * viscosity iteration (see film.h).
  *
- * The coupling is a fixed point on the viscosity field: solve Reynolds
- * with mu, solve the energy equation with the resulting flows and
- * dissipation, and take mu(p, T) (paper eq. 10) as the image, until the
- * largest change of log(mu) in any film cell (its relative change) is
- * below tol. The iteration is accelerated by Anderson mixing (anderson.h):
- * a plain or damped fixed point stalls in a heated film with closed
- * streamlines, where temperature and viscosity feed back strongly.
+ * The pressure part of the viscosity (paper eq. 10) is exact inside the
+ * Reynolds solve (reduced pressure): an isothermal film is one solve. A
+ * thermal film is a fixed point on the temperature field: solve Reynolds
+ * with mu_T(T), solve the energy equation with the resulting flows and
+ * dissipation, until the largest relative change of viscosity it causes,
+ * k_T |dT|, is below tol. The iteration is accelerated by Anderson mixing
+ * (anderson.h): a plain or damped fixed point stalls in a heated film with
+ * closed streamlines, where temperature and viscosity feed back strongly.
  */
 #include <math.h>
 #include <stdio.h>
@@ -85,10 +86,10 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->phi = dalloc(n);
     f->tau_i = dalloc(n);
     f->tau_j = dalloc(n);
-    f->logmu = dalloc(n);
-    f->logmu_new = dalloc(n);
+    f->Tx = dalloc(n);
+    f->Tg = dalloc(n);
     f->accel = anderson_create(n, 5);
-    if (!f->logmu || !f->logmu_new || !f->accel)
+    if (!f->Tx || !f->Tg || !f->accel)
         goto fail;
     if (!f->h || !f->h_e || !f->h_n || !f->u_e || !f->u_n || !f->du_i ||
         !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->edge_e ||
@@ -133,8 +134,8 @@ void film_destroy(struct film *f)
     free(f->phi);
     free(f->tau_i);
     free(f->tau_j);
-    free(f->logmu);
-    free(f->logmu_new);
+    free(f->Tx);
+    free(f->Tg);
     anderson_destroy(f->accel);
     grid_free(&f->g);
     free(f);
@@ -193,7 +194,7 @@ static int check_heights(struct film *f)
 int film_solve(struct film *f, const struct fluid *fl,
                const struct film_options *o)
 {
-    int rc, it, c, coupled = o->thermal || fl->alpha_p_1_Pa != 0.0;
+    int rc, it, c;
     double change = INFINITY;
 
     memset(&f->rep, 0, sizeof(f->rep));
@@ -201,44 +202,43 @@ int film_solve(struct film *f, const struct fluid *fl,
     rc = check_heights(f);
     if (rc)
         return rc;
-    if (coupled) {
+    if (o->thermal)
         anderson_reset(f->accel);
-        for (c = 0; c < f->n; c++)
-            f->logmu[c] = log(f->mu[c]);
-    }
     for (it = 1; it <= o->max_iter; it++) {
         f->rep.iterations = it;
-        rc = reynolds_solve(f->reynolds, f, o);
+        rc = reynolds_solve(f->reynolds, f, fl, o);
         if (rc)
             return rc;
-        if (o->thermal) {
-            rc = energy_solve(f->energy, f, fl, o);
-            if (rc)
-                return rc;
-        }
-        if (!coupled)
+        if (!o->thermal)
             break;
-        /* the fixed point is on log(mu): G = log mu(p, T) */
-        for (c = 0; c < f->n; c++)
-            f->logmu_new[c] = f->region[c]
-                                  ? f->logmu[c]
-                                  : log(fluid_viscosity(fl, f->p[c], f->T[c]));
-        change = anderson_step(f->accel, f->logmu, f->logmu_new);
+        memcpy(f->Tx, f->T, (size_t)f->n * sizeof(double));
+        rc = energy_solve(f->energy, f, fl, o);
+        if (rc)
+            return rc;
+        /* the fixed point on T: mu_T(T) is all that couples back */
+        change = 0.0;
+        for (c = 0; c < f->n; c++) {
+            f->Tg[c] = f->T[c];
+            if (!f->region[c])
+                change = fmax(change, fl->k_T_1_K * fabs(f->T[c] - f->Tx[c]));
+        }
         f->rep.mu_change = change;
         if (change < o->tol) {
             for (c = 0; c < f->n; c++)
-                f->mu[c] = exp(f->logmu_new[c]);
+                if (!f->region[c])
+                    f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
             break;
         }
-        for (c = 0; c < f->n; c++)
-            f->mu[c] = exp(f->logmu[c]);
+        anderson_step(f->accel, f->Tx, f->Tg);
+        memcpy(f->T, f->Tx, (size_t)f->n * sizeof(double));
     }
-    if (coupled && !(change < o->tol)) {
+    if (o->thermal && !(change < o->tol)) {
         snprintf(f->errmsg, sizeof(f->errmsg),
-                 "viscosity did not converge in %d coupled iterations "
-                 "(last relative change %.3g, tolerance %.3g)%s",
+                 "temperature and viscosity did not converge in %d coupled "
+                 "iterations (last relative change of viscosity %.3g, "
+                 "tolerance %.3g)%s",
                  o->max_iter, change, o->tol,
-                 o->thermal && o->walls == FILM_WALLS_ADIABATIC
+                 o->walls == FILM_WALLS_ADIABATIC
                      ? "; with adiabatic walls only conduction along the "
                        "film cools its stagnant zones: try isothermal walls"
                      : "");

@@ -13,7 +13,9 @@
  *     U = (U_A + U_B)/2 the mean velocity of the two walls.
  *   Energy, steady and averaged across the film (paper eq. 8 and 9),
  *     see energy.h.
- *   Viscosity mu(p, T) after paper eq. 10 (fluid.h).
+ *   Viscosity mu(p, T) after paper eq. 10 (fluid.h); its pressure part is
+ *   exact in the Reynolds solve (reduced pressure, reynolds.h), its
+ *   temperature part couples Reynolds and energy.
  * Boundaries across: south (s_face[0]) and north (s_face[nj]) are flooded
  * at a given pressure and inflow temperature; the south boundary may instead
  * be one lumped node (the slipper's pocket) fed through a conductance from a
@@ -159,8 +161,8 @@ struct film {
     struct film_report rep;
     struct reynolds *reynolds;
     struct energy *energy;
-    struct anderson *accel;    /* of the viscosity coupling */
-    double *logmu, *logmu_new; /* n: its iterate and image */
+    struct anderson *accel; /* of the thermal coupling */
+    double *Tx, *Tg;        /* n: its iterate and image */
     char errmsg[256];
 };
 

@@ -97,8 +97,10 @@ static int newton(int n, motion_eval_fn eval, void *ctx, const double *F_ext,
     memset(st, 0, sizeof(*st));
     rc = eval(ctx, dq, force, jac);
     st->solves++;
-    if (rc)
+    if (rc) {
+        st->gap_failed = 1;
         return rc;
+    }
     for (i = 0; i < n; i++)
         f[i] = force[i] + F_ext[i];
     norm = scaled_norm(n, f, force, F_ext, unit);
@@ -120,16 +122,27 @@ static int newton(int n, motion_eval_fn eval, void *ctx, const double *F_ext,
                 trial[i] = dq[i] + lambda * step[i];
             rc = eval(ctx, trial, force, jac);
             st->solves++;
-            if (rc)
+            if (rc == SOLVER_ENOMEM) {
+                st->gap_failed = 1;
                 return rc;
-            for (i = 0; i < n; i++)
-                f[i] = force[i] + F_ext[i];
-            tnorm = scaled_norm(n, f, force, F_ext, unit);
-            if (tnorm < norm || tnorm <= mo->tol)
-                break;
+            }
+            if (rc == 0) {
+                for (i = 0; i < n; i++)
+                    f[i] = force[i] + F_ext[i];
+                tnorm = scaled_norm(n, f, force, F_ext, unit);
+                if (tnorm < norm || tnorm <= mo->tol)
+                    break;
+            }
+            /* a worse trial, or one whose film has no solution (a squeeze
+             * so fast that the piezoviscous film runs away): go back
+             * towards the last good point (eq. 30) */
             st->halvings++;
         }
-        if (!(tnorm < norm) && tnorm > mo->tol) {
+        if (rc || (!(tnorm < norm) && tnorm > mo->tol)) {
+            if (rc) {
+                st->gap_failed = 1;
+                return rc;
+            }
             snprintf(msg, msz,
                      "force balance: Newton stalled at residual %.3g "
                      "(iteration %d, %d halvings)",
@@ -193,7 +206,7 @@ int motion_piston(struct piston_gap *g, struct piston_state *st,
 
     memcpy(dq, st->de_m_s, sizeof(dq));
     rc = newton(4, piston_eval, &c, F_ext, unit, dq, mo, stats, msg, msz);
-    if (rc && rc != SOLVER_ENOCONV && rc != SOLVER_ESINGULAR)
+    if (rc && stats->gap_failed)
         snprintf(msg, msz, "%s", piston_gap_errmsg(g));
     return rc;
 }
@@ -237,7 +250,7 @@ int motion_slipper(struct slipper_gap *g, struct slipper_state *st,
 
     memcpy(dq, st->dh_m_s, sizeof(dq));
     rc = newton(3, slipper_eval, &c, F_ext, unit, dq, mo, stats, msg, msz);
-    if (rc && rc != SOLVER_ENOCONV && rc != SOLVER_ESINGULAR)
+    if (rc && stats->gap_failed)
         snprintf(msg, msz, "%s", slipper_gap_errmsg(g));
     return rc;
 }
@@ -281,7 +294,7 @@ int motion_block(struct block_gap *g, struct block_state *st,
 
     memcpy(dq, st->dh_m_s, sizeof(dq));
     rc = newton(3, block_eval, &c, F_ext, unit, dq, mo, stats, msg, msz);
-    if (rc && rc != SOLVER_ENOCONV && rc != SOLVER_ESINGULAR)
+    if (rc && stats->gap_failed)
         snprintf(msg, msz, "%s", block_gap_errmsg(g));
     return rc;
 }

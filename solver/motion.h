@@ -33,6 +33,7 @@ struct motion_stats {
     int solves;      /* gap solves */
     int halvings;    /* damping steps taken */
     double residual; /* final scaled residual */
+    int gap_failed;  /* the error came from a gap solve */
 };
 
 /* Defaults: tol 1e-6, 30 iterations, 12 halvings. */

@@ -41,7 +41,12 @@ struct reynolds {
     double *b_saved; /* the last main right-hand side, for benchmarks */
     double *peff;    /* n: pressure after cavitation, for post-processing */
     double dscale;   /* magnitude given to identity rows */
-    double pcav;     /* cavitation pressure of the current solve */
+    /* Reduced pressure q = (1 - exp(-a p)) / a of the current solve (a =
+     * alpha_p): the known values in q, the temperature part of the
+     * viscosity, and the lumped node's linearisation point. */
+    double a, qcav, qsouth, qnorth, qreg[FILM_MAX_REGIONS], qL0;
+    double *muT;  /* n: mu0 exp(-k_T (T - T0)) */
+    double *qeff; /* n: q after cavitation, for the flows */
 };
 
 struct reynolds *reynolds_create(const struct film *f)
@@ -66,8 +71,10 @@ struct reynolds *reynolds_create(const struct film *f)
     r->b = malloc((size_t)r->nu * (size_t)(1 + r->n_dof) * sizeof(double));
     r->b_saved = malloc((size_t)r->nu * sizeof(double));
     r->peff = malloc((size_t)r->n * sizeof(double));
-    if (!r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 || !r->c2n ||
-        !r->b || !r->b_saved || !r->peff) {
+    r->muT = malloc((size_t)r->n * sizeof(double));
+    r->qeff = malloc((size_t)r->n * sizeof(double));
+    if (!r->muT || !r->qeff || !r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn ||
+        !r->Gn2 || !r->c2n || !r->b || !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
     }
@@ -88,6 +95,8 @@ void reynolds_destroy(struct reynolds *r)
     free(r->b);
     free(r->b_saved);
     free(r->peff);
+    free(r->muT);
+    free(r->qeff);
     free(r);
 }
 
@@ -99,6 +108,29 @@ int reynolds_unknowns(const struct reynolds *r)
 int reynolds_nonzeros(const struct reynolds *r)
 {
     return r->s->nnz;
+}
+
+/* ---- reduced pressure -------------------------------------------------- */
+
+/* With mu = mu_T(T) exp(a p) (paper eq. 10), q = (1 - exp(-a p)) / a turns
+ * the Poiseuille term h^3/(12 mu) grad p into h^3/(12 mu_T) grad q: the
+ * piezoviscous Reynolds equation is linear in q, exactly, and an
+ * isothermal film needs no viscosity iteration. p is finite only while
+ * a q < 1: beyond, a squeeze or wedge would need an infinite pressure
+ * (the Barus law runs away), which the solve reports. */
+static double q_of(double a, double p)
+{
+    return a != 0.0 ? -expm1(-a * p) / a : p;
+}
+
+static double p_of(double a, double q)
+{
+    return a != 0.0 ? -log1p(-a * q) / a : q;
+}
+
+static double dp_dq(double a, double q)
+{
+    return a != 0.0 ? 1.0 / (1.0 - a * q) : 1.0;
 }
 
 /* ---- faces ------------------------------------------------------------- */
@@ -139,7 +171,7 @@ static void three_point(struct reynolds *r, const struct film *f, int fidx,
     int c2 = c + (south ? -ni : ni);
     double h = f->h_n[fidx], k, x1, x2;
 
-    k = h * h * h / (12.0 * f->mu[c]) * g->len_n[j];
+    k = h * h * h / (12.0 * r->muT[c]) * g->len_n[j];
     x1 = fabs(g->s_face[j] - g->s_c[jc]);
     if (j2 < 0 || j2 >= r->nj || f->region[c2] || (j == 0 && r->lumped)) {
         r->Gn[fidx] = k / x1;
@@ -170,9 +202,9 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
             r->Ce[c] = (fc || fe) ? f->u_e[c] * h * len : 0.0;
             if (fc && fe)
                 r->Ge[c] =
-                    conductance(h, 0.5 * (f->mu[c] + f->mu[e]), len, dist);
+                    conductance(h, 0.5 * (r->muT[c] + r->muT[e]), len, dist);
             else if (fc || fe)
-                r->Ge[c] = conductance(h, f->mu[fc ? c : e], len,
+                r->Ge[c] = conductance(h, r->muT[fc ? c : e], len,
                                        edge_distance(f->edge_e[c]) * dist);
             else
                 r->Ge[c] = 0.0;
@@ -189,8 +221,8 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
             r->Gn2[fidx] = 0.0;
             r->c2n[fidx] = -1;
             if (fs && fn) {
-                r->Gn[fidx] = conductance(h, 0.5 * (f->mu[cs] + f->mu[cn]), len,
-                                          g->dist_n[j]);
+                r->Gn[fidx] = conductance(h, 0.5 * (r->muT[cs] + r->muT[cn]),
+                                          len, g->dist_n[j]);
             } else if (fs || fn) {
                 three_point(r, f, fidx, j, fs ? cs : cn, fs);
             } else {
@@ -201,12 +233,14 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
 }
 
 /* One face of film cell c seen from c: its conductance, its Couette flow
- * out of c, what lies across, and the pressure there if that is known. */
+ * out of c, what lies across, and the pressure there if that is known
+ * (both as pressure p_nb and as reduced pressure q_nb). */
 struct face {
     double G, Cout;
     enum nb_kind kind;
     int nb;       /* the neighbour cell (NB_FILM, NB_FIXED) */
     double p_nb;  /* NB_FIXED, NB_BOUNDARY */
+    double q_nb;  /* the same in q */
     double G2;    /* three-point face: coefficient of c2 (see three_point) */
     int c2, dir2; /* the second film cell, -1 if none; its direction */
 };
@@ -218,7 +252,7 @@ static void face_of(const struct reynolds *r, const struct film *f, int c,
     int fidx;
 
     fa->nb = nb;
-    fa->p_nb = 0.0;
+    fa->p_nb = fa->q_nb = 0.0;
     fa->G2 = 0.0;
     fa->c2 = -1;
     fa->dir2 = dir == DIR_N ? DIR_S : DIR_N;
@@ -250,6 +284,7 @@ static void face_of(const struct reynolds *r, const struct film *f, int c,
         if (f->region[nb]) {
             fa->kind = NB_FIXED;
             fa->p_nb = f->p_region[f->region[nb]];
+            fa->q_nb = r->qreg[f->region[nb]];
         } else {
             fa->kind = NB_FILM;
         }
@@ -258,13 +293,14 @@ static void face_of(const struct reynolds *r, const struct film *f, int c,
     } else {
         fa->kind = NB_BOUNDARY;
         fa->p_nb = (dir == DIR_S) ? f->p_south : f->p_north;
+        fa->q_nb = (dir == DIR_S) ? r->qsouth : r->qnorth;
     }
 }
 
 /* ---- assembly ---------------------------------------------------------- */
 
-/* Row of a pressurised film cell: sum G (p_c - p_nb) + sum Cout theta_up
- * + A dh/dt = 0, unknown p_c. */
+/* Row of a pressurised film cell: sum G (q_c - q_nb) + sum Cout theta_up
+ * + A dh/dt = 0, unknown q_c. */
 static void row_pressure(struct reynolds *r, const struct film *f, int c,
                          const unsigned char *st, int jfo, double *b)
 {
@@ -278,15 +314,15 @@ static void row_pressure(struct reynolds *r, const struct film *f, int c,
         switch (fa.kind) {
         case NB_FILM:
             if (jfo && st[fa.nb])
-                rhs += fa.G * r->pcav;
+                rhs += fa.G * r->qcav;
             else
                 r->s->Ax[r->s->pos[d][c]] -= fa.G;
             break;
         case NB_FIXED:
         case NB_BOUNDARY:
-            rhs += (fa.G + fa.G2) * fa.p_nb;
+            rhs += (fa.G + fa.G2) * fa.q_nb;
             if (fa.c2 >= 0 && jfo && st[fa.c2])
-                rhs -= fa.G2 * r->pcav;
+                rhs -= fa.G2 * r->qcav;
             else if (fa.c2 >= 0)
                 r->s->Ax[r->s->pos[fa.dir2][c]] += fa.G2;
             break;
@@ -324,7 +360,7 @@ static double cavitated_diag(const struct reynolds *r, const struct film *f,
 static void row_cavitated(struct reynolds *r, const struct film *f, int c,
                           const unsigned char *st, double *b)
 {
-    double pc = r->pcav, diag = f->g.area[c / r->ni] * f->dhdt[c];
+    double pc = r->qcav, diag = f->g.area[c / r->ni] * f->dhdt[c];
     double rhs = 0.0;
     struct face fa;
     int d;
@@ -340,7 +376,7 @@ static void row_cavitated(struct reynolds *r, const struct film *f, int c,
             break;
         case NB_FIXED:
         case NB_BOUNDARY:
-            rhs -= fa.G * pc - (fa.G + fa.G2) * fa.p_nb;
+            rhs -= fa.G * pc - (fa.G + fa.G2) * fa.q_nb;
             if (fa.c2 >= 0 && st[fa.c2])
                 rhs -= fa.G2 * pc;
             else if (fa.c2 >= 0)
@@ -363,13 +399,17 @@ static void row_cavitated(struct reynolds *r, const struct film *f, int c,
 }
 
 /* Row of the lumped south node: what the source feeds equals what leaves
- * into the film plus the squeeze of the recess. */
+ * into the film plus the squeeze of the recess. The source flow
+ * G (p_src - p(q_L)) is not linear in q_L: it is linearised at qL0 and
+ * the solve repeated until q_L settles. */
 static void row_lump(struct reynolds *r, const struct film *f,
                      const unsigned char *st, int jfo, double *b)
 {
     const struct film_lump *L = &f->lump;
-    double diag = L->G_m3_Pas,
-           rhs = L->G_m3_Pas * L->p_src_Pa - L->area_m2 * L->dhdt_m_s;
+    double d0 = dp_dq(r->a, r->qL0), p0 = p_of(r->a, r->qL0);
+    double diag = L->G_m3_Pas * d0,
+           rhs = L->G_m3_Pas * (L->p_src_Pa - p0 + d0 * r->qL0) -
+                 L->area_m2 * L->dhdt_m_s;
     int i;
 
     for (i = 0; i < r->ni; i++) {
@@ -379,7 +419,7 @@ static void row_lump(struct reynolds *r, const struct film *f,
             continue;
         diag += G;
         if (jfo && st[i])
-            rhs += G * r->pcav;
+            rhs += G * r->qcav;
         else
             r->s->Ax[r->s->pos_Lc[i]] -= G;
         if (C < 0.0 && jfo && st[i])
@@ -426,10 +466,10 @@ static void assemble(struct reynolds *r, const struct film *f,
     for (c = 0; c < r->n; c++) {
         if (f->region[c]) {
             r->s->Ax[r->s->pos_d[c]] = r->dscale;
-            r->b[c] = r->dscale * f->p_region[f->region[c]];
+            r->b[c] = r->dscale * r->qreg[f->region[c]];
         } else if (!jfo && st[c]) {
             r->s->Ax[r->s->pos_d[c]] = r->dscale;
-            r->b[c] = r->dscale * r->pcav;
+            r->b[c] = r->dscale * r->qcav;
         }
     }
     if (r->lumped)
@@ -438,7 +478,7 @@ static void assemble(struct reynolds *r, const struct film *f,
 
 /* ---- active set -------------------------------------------------------- */
 
-/* Net outflow of film cell c at pressure field x (the LCP's w). */
+/* Net outflow of film cell c at reduced pressure field x (the LCP's w). */
 static double net_outflow(const struct reynolds *r, const struct film *f, int c,
                           const double *x, double *scale)
 {
@@ -456,7 +496,7 @@ static double net_outflow(const struct reynolds *r, const struct film *f, int c,
         else if (fa.kind == NB_LUMP)
             pnb = x[r->n];
         else
-            pnb = fa.p_nb;
+            pnb = fa.q_nb;
         w += fa.G * (pc - pnb) + fa.Cout;
         *scale += fabs(fa.G * (pc - pnb)) + fabs(fa.Cout);
         if (fa.c2 >= 0) {
@@ -470,15 +510,15 @@ static double net_outflow(const struct reynolds *r, const struct film *f, int c,
 static double pressure_scale(const struct reynolds *r, const struct film *f,
                              const double *x)
 {
-    double s = fabs(f->p_south) + fabs(f->p_north) + fabs(r->pcav);
+    double s = fabs(r->qsouth) + fabs(r->qnorth) + fabs(r->qcav);
     int nu = r->nu;
     int k;
 
     for (k = 1; k < FILM_MAX_REGIONS; k++)
-        if (fabs(f->p_region[k]) > s)
-            s = fabs(f->p_region[k]);
-    if (f->south_lumped && fabs(f->lump.p_src_Pa) > s)
-        s = fabs(f->lump.p_src_Pa);
+        if (fabs(r->qreg[k]) > s)
+            s = fabs(r->qreg[k]);
+    if (f->south_lumped && fabs(q_of(r->a, f->lump.p_src_Pa)) > s)
+        s = fabs(q_of(r->a, f->lump.p_src_Pa));
     for (k = 0; k < nu; k++)
         if (fabs(x[k]) > s)
             s = fabs(x[k]);
@@ -491,7 +531,7 @@ static int update_active_set(const struct reynolds *r, const struct film *f,
                              unsigned char *st, const double *x,
                              enum film_cavitation cav)
 {
-    double ptol = 1e-10 * pressure_scale(r, f, x), pcav = r->pcav;
+    double ptol = 1e-10 * pressure_scale(r, f, x), pcav = r->qcav;
     int c, changes = 0;
 
     for (c = 0; c < r->n; c++) {
@@ -531,9 +571,9 @@ static double theta_of(const struct film *f, int c)
 static void flows(struct reynolds *r, struct film *f)
 {
     int ni = r->ni, nj = r->nj, i, j, k, c;
-    const double *p = r->peff;
+    const double *p = r->qeff; /* the flows are linear in q */
     struct film_mass_balance *m = &f->rep.mass;
-    double pL = f->p_lump;
+    double pL = q_of(r->a, f->p_lump);
 
     memset(m, 0, sizeof(*m));
     f->q_south_m3_s = f->q_north_m3_s = f->q_lump_src_m3_s = 0.0;
@@ -542,8 +582,8 @@ static void flows(struct reynolds *r, struct film *f)
     for (c = 0; c < r->n; c++) {
         int e = (c / ni) * ni + (c % ni + 1) % ni;
         int fc = f->region[c] == 0, fe = f->region[e] == 0;
-        double pc = fc ? p[c] : f->p_region[f->region[c]];
-        double pe = fe ? p[e] : f->p_region[f->region[e]];
+        double pc = fc ? p[c] : r->qreg[f->region[c]];
+        double pe = fe ? p[e] : r->qreg[f->region[e]];
         double C = r->Ce[c], th = C >= 0 ? theta_of(f, c) : theta_of(f, e);
 
         f->q_e[c] = (fc || fe) ? r->Ge[c] * (pc - pe) + C * th : 0.0;
@@ -564,11 +604,10 @@ static void flows(struct reynolds *r, struct film *f)
                 continue;
             }
             if (j == 0)
-                ps = f->south_lumped ? pL : f->p_south;
+                ps = f->south_lumped ? pL : r->qsouth;
             else
-                ps = fs ? p[cs] : f->p_region[f->region[cs]];
-            pn = j == nj ? f->p_north
-                         : (fn ? p[cn] : f->p_region[f->region[cn]]);
+                ps = fs ? p[cs] : r->qreg[f->region[cs]];
+            pn = j == nj ? r->qnorth : (fn ? p[cn] : r->qreg[f->region[cn]]);
             th = C >= 0 ? (j > 0 ? theta_of(f, cs) : 1.0)
                         : (j < nj ? theta_of(f, cn) : 1.0);
             f->q_n[fi] = r->Gn[fi] * (ps - pn) + C * th;
@@ -665,22 +704,27 @@ static void dissipation_and_shear(struct reynolds *r, struct film *f)
         if (f->region[c])
             continue;
         for (d = 0; d < NDIR; d++) {
-            double pnb, dp;
+            double pnb, qnb, flow;
 
             face_of(r, f, c, d, &fa);
-            if (fa.kind == NB_FILM)
+            if (fa.kind == NB_FILM) {
                 pnb = r->peff[fa.nb];
-            else if (fa.kind == NB_LUMP)
+                qnb = r->qeff[fa.nb];
+            } else if (fa.kind == NB_LUMP) {
                 pnb = f->p_lump;
-            else
+                qnb = q_of(r->a, pnb);
+            } else {
                 pnb = fa.p_nb;
-            dp = r->peff[c] - pnb;
-            /* a face between two film cells is visited from both sides;
-             * at a known pressure the work is (Poiseuille flow) x dp */
+                qnb = fa.q_nb;
+            }
+            /* the work of the Poiseuille flow through the face against its
+             * pressure drop; a face between two film cells is visited
+             * from both sides */
+            flow = fa.G * (r->qeff[c] - qnb);
             if (fa.c2 >= 0)
-                f->phi[c] += (fa.G * dp + fa.G2 * (r->peff[fa.c2] - pnb)) * dp;
-            else
-                f->phi[c] += (fa.kind == NB_FILM ? 0.5 : 1.0) * fa.G * dp * dp;
+                flow += fa.G2 * (r->qeff[fa.c2] - qnb);
+            f->phi[c] +=
+                (fa.kind == NB_FILM ? 0.5 : 1.0) * flow * (r->peff[c] - pnb);
         }
     }
     for (c = 0; c < r->n; c++) {
@@ -758,96 +802,174 @@ static void unit_rhs(struct reynolds *r, const struct film *f,
     }
 }
 
-int reynolds_solve(struct reynolds *r, struct film *f,
+/* The known values of this solve in reduced pressure, and mu_T. */
+static void set_reduced(struct reynolds *r, const struct film *f,
+                        const struct fluid *fl, const struct film_options *o)
+{
+    int k, c;
+
+    r->a = fl->alpha_p_1_Pa;
+    r->qcav = q_of(r->a, o->p_cav_Pa);
+    r->qsouth = q_of(r->a, f->p_south);
+    r->qnorth = q_of(r->a, f->p_north);
+    for (k = 0; k < FILM_MAX_REGIONS; k++)
+        r->qreg[k] = q_of(r->a, f->p_region[k]);
+    for (c = 0; c < r->n; c++)
+        r->muT[c] = fluid_viscosity(fl, 0.0, f->T[c]);
+    /* the lumped node starts from its last pressure, or its source's */
+    r->qL0 = q_of(r->a, f->p_lump > 0.0 ? f->p_lump : f->lump.p_src_Pa);
+}
+
+/* Factorises the assembled matrix and solves the main right-hand side
+ * into x. */
+static int factor_and_solve(struct reynolds *r, struct film *f, double *x)
+{
+    int rc;
+
+    memcpy(r->b_saved, r->b, (size_t)r->nu * sizeof(double));
+    rc = sparse_factor(r->s, f->errmsg, sizeof(f->errmsg));
+    f->rep.factorizations++;
+    if (rc)
+        return rc;
+    if (sparse_solve(r->s, x, 1)) {
+        snprintf(f->errmsg, sizeof(f->errmsg), "KLU solve failed (status %d)",
+                 r->s->common.status);
+        return SOLVER_ESINGULAR;
+    }
+    return check_finite(f, x, r->nu);
+}
+
+/* Pressures from the solution x, with the runaway check of the Barus law:
+ * a pressurised cell needs a q below 1/a. */
+static int pressures(struct reynolds *r, struct film *f, const double *x,
+                     const struct fluid *fl, const struct film_options *o)
+{
+    enum film_cavitation cav = o->cavitation;
+    int jfo = cav == FILM_CAV_JFO, c;
+    const unsigned char *st = f->cav;
+
+    f->rep.rcond = r->s->rcond;
+    f->rep.cavitated_cells = 0;
+    for (c = 0; c < r->n; c++) {
+        double pc = o->p_cav_Pa;
+
+        r->qeff[c] = x[c];
+        if (f->region[c]) {
+            f->p[c] = f->p_region[f->region[c]];
+            r->qeff[c] = r->qreg[f->region[c]];
+            f->theta[c] = 1.0;
+        } else if (st[c]) {
+            f->p[c] = pc;
+            r->qeff[c] = r->qcav;
+            f->theta[c] = jfo ? x[c] : 1.0;
+            f->rep.cavitated_cells++;
+        } else if (cav == FILM_CAV_HALF_SOMMERFELD && x[c] < r->qcav) {
+            f->p[c] = pc;
+            r->qeff[c] = r->qcav;
+            f->theta[c] = 1.0;
+            f->rep.cavitated_cells++;
+        } else {
+            if (r->a * x[c] >= 1.0 - 1e-12) {
+                snprintf(f->errmsg, sizeof(f->errmsg),
+                         "the film's pressure runs away in cell (%d, %d): "
+                         "with the Barus law (alpha_p %.3g 1/Pa) no finite "
+                         "pressure carries this squeeze or wedge",
+                         c % r->ni, c / r->ni, r->a);
+                return SOLVER_ENOCONV;
+            }
+            f->p[c] = p_of(r->a, x[c]);
+            f->theta[c] = 1.0;
+        }
+        r->peff[c] = f->p[c];
+        f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
+    }
+    if (r->lumped && r->a * x[r->n] >= 1.0 - 1e-12) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "the lumped pocket's pressure runs away (Barus law)");
+        return SOLVER_ENOCONV;
+    }
+    f->p_lump = r->lumped ? p_of(r->a, x[r->n]) : 0.0;
+    return SOLVER_OK;
+}
+
+/* The unit responses, in pressure: dp/d(dq_k) = dp/dq * dq/d(dq_k). */
+static int unit_responses(struct reynolds *r, struct film *f, const double *x,
+                          const struct film_options *o)
+{
+    const unsigned char *st = f->cav;
+    int jfo = o->cavitation == FILM_CAV_JFO, nu = r->nu, k, c, rc;
+
+    unit_rhs(r, f, st, x, jfo);
+    if (sparse_solve(r->s, r->b + nu, r->n_dof)) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "KLU solve of the unit responses failed (status %d)",
+                 r->s->common.status);
+        return SOLVER_ESINGULAR;
+    }
+    rc = check_finite(f, r->b + nu, nu * r->n_dof);
+    if (rc)
+        return rc;
+    for (k = 0; k < r->n_dof; k++) {
+        const double *xk = r->b + (size_t)nu * (size_t)(k + 1);
+        double *pk = f->p_unit + (size_t)k * (size_t)r->n;
+
+        for (c = 0; c < r->n; c++) {
+            int live =
+                !f->region[c] && !st[c] &&
+                !(o->cavitation == FILM_CAV_HALF_SOMMERFELD && x[c] < r->qcav);
+
+            pk[c] = live ? dp_dq(r->a, x[c]) * xk[c] : 0.0;
+        }
+        f->p_lump_unit[k] = r->lumped ? dp_dq(r->a, x[r->n]) * xk[r->n] : 0.0;
+    }
+    return SOLVER_OK;
+}
+
+int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
                    const struct film_options *o)
 {
     enum film_cavitation cav = o->cavitation;
     int jfo = cav == FILM_CAV_JFO, active = jfo || cav == FILM_CAV_GUEMBEL;
     unsigned char *st = f->cav;
-    int it, rc, c, k, changes = 0, nu = r->nu;
+    int it, rc, c, changes = 0, lump_moved = 0;
     double *x = r->b;
 
-    r->pcav = o->p_cav_Pa;
     for (c = 0; c < r->n; c++)
         if (f->region[c] || !active)
             st[c] = 0;
+    set_reduced(r, f, fl, o);
     face_coefficients(r, f);
     for (it = 0; it < o->max_active_set; it++) {
         assemble(r, f, st, o);
-        memcpy(r->b_saved, r->b, (size_t)nu * sizeof(double));
-        rc = sparse_factor(r->s, f->errmsg, sizeof(f->errmsg));
-        f->rep.factorizations++;
-        if (rc)
-            return rc;
-        if (sparse_solve(r->s, x, 1)) {
-            snprintf(f->errmsg, sizeof(f->errmsg),
-                     "KLU solve failed (status %d)", r->s->common.status);
-            return SOLVER_ESINGULAR;
-        }
-        rc = check_finite(f, x, nu);
+        rc = factor_and_solve(r, f, x);
         if (rc)
             return rc;
         f->rep.active_set_iterations++;
-        if (!active)
-            break;
-        changes = update_active_set(r, f, st, x, cav);
-        if (changes == 0)
+        changes = active ? update_active_set(r, f, st, x, cav) : 0;
+        lump_moved = 0;
+        if (r->lumped && r->a != 0.0) {
+            double qL = x[r->n];
+
+            lump_moved = fabs(qL - r->qL0) > 1e-10 * (fabs(qL) + 1.0);
+            r->qL0 = qL;
+        }
+        if (changes == 0 && !lump_moved)
             break;
     }
-    if (active && changes) {
+    if (changes || lump_moved) {
         snprintf(f->errmsg, sizeof(f->errmsg),
                  "cavitation active set did not settle in %d iterations "
                  "(%d cells still switching)",
                  o->max_active_set, changes);
         return SOLVER_ENOCONV;
     }
-    f->rep.rcond = r->s->rcond;
-    f->rep.cavitated_cells = 0;
-    for (c = 0; c < r->n; c++) {
-        double pc = o->p_cav_Pa;
-
-        if (f->region[c]) {
-            f->p[c] = f->p_region[f->region[c]];
-            f->theta[c] = 1.0;
-        } else if (st[c]) {
-            f->p[c] = pc;
-            f->theta[c] = jfo ? x[c] : 1.0;
-            f->rep.cavitated_cells++;
-        } else if (cav == FILM_CAV_HALF_SOMMERFELD && x[c] < pc) {
-            f->p[c] = pc;
-            f->theta[c] = 1.0;
-            f->rep.cavitated_cells++;
-        } else {
-            f->p[c] = x[c];
-            f->theta[c] = 1.0;
-        }
-        r->peff[c] = f->p[c];
-    }
-    f->p_lump = r->lumped ? x[r->n] : 0.0;
+    rc = pressures(r, f, x, fl, o);
+    if (rc)
+        return rc;
     if (o->want_unit && r->n_dof > 0) {
-        unit_rhs(r, f, st, x, jfo);
-        if (sparse_solve(r->s, r->b + nu, r->n_dof)) {
-            snprintf(f->errmsg, sizeof(f->errmsg),
-                     "KLU solve of the unit responses failed (status %d)",
-                     r->s->common.status);
-            return SOLVER_ESINGULAR;
-        }
-        rc = check_finite(f, r->b + nu, nu * r->n_dof);
+        rc = unit_responses(r, f, x, o);
         if (rc)
             return rc;
-        for (k = 0; k < r->n_dof; k++) {
-            const double *xk = r->b + (size_t)nu * (size_t)(k + 1);
-            double *pk = f->p_unit + (size_t)k * (size_t)r->n;
-
-            for (c = 0; c < r->n; c++) {
-                int live =
-                    !f->region[c] && !st[c] &&
-                    !(cav == FILM_CAV_HALF_SOMMERFELD && x[c] < o->p_cav_Pa);
-
-                pk[c] = live ? xk[c] : 0.0;
-            }
-            f->p_lump_unit[k] = r->lumped ? xk[r->n] : 0.0;
-        }
     }
     flows(r, f);
     if (jfo && f->rep.cavitated_cells > 0 && !supplied(r, f)) {

@@ -20,6 +20,10 @@
  *   JFO (Elrod-Adams): the unknown of a cavitated cell is theta instead of
  *   p; a pressurised cell with p < p_cav cavitates, a cavitated cell with
  *   theta > 1 fills again. Mass is conserved to round-off.
+ * Piezoviscosity: with mu = mu_T exp(alpha_p p), the reduced pressure
+ * q = (1 - exp(-alpha_p p)) / alpha_p makes the equation linear in q; the
+ * unknowns are q, and p follows. Only the temperature part mu_T couples to
+ * the energy equation.
  * Unit responses: for the final active set the pressure is linear in the
  * squeeze velocities, so the same factorisation solves, with n_dof further
  * right-hand sides, the pressure per unit velocity of each degree of
@@ -38,13 +42,14 @@ struct reynolds *reynolds_create(const struct film *f);
 void reynolds_destroy(struct reynolds *r);
 
 /* Solves for f->p, f->theta, f->cav (and f->p_unit, f->p_lump_unit when
- * o->want_unit), then fills the face flows, the flows into each boundary
- * and region, the mass balance, the dissipation f->phi and the shear
- * f->tau_i, f->tau_j from the viscosity in f->mu. Adds its iteration and
- * factorisation counts to f->rep. Returns 0, SOLVER_ESINGULAR,
+ * o->want_unit) with the viscosity mu_T(f->T) exp(alpha_p p) of fl,
+ * exactly (reduced pressure), then sets f->mu = mu(p, T) and fills the
+ * face flows, the flows into each boundary and region, the mass balance,
+ * the dissipation f->phi and the shear f->tau_i, f->tau_j. Adds its iteration
+ * and factorisation counts to f->rep. Returns 0, SOLVER_ESINGULAR,
  * SOLVER_ENOCONV (active set did not settle) or SOLVER_ENUMERIC, with the
  * reason in f->errmsg. */
-int reynolds_solve(struct reynolds *r, struct film *f,
+int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
                    const struct film_options *o);
 
 /* Benchmark hooks: the time of the linear algebra alone. After one

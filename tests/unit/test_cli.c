@@ -200,7 +200,9 @@ START_TEST(failed_solve_exits_3_with_reason)
 {
     char *json =
         test_case_edit(test_case_piston, "/numerics",
-                       "{\"max_iterations\": 1, \"tolerance\": 1e-14}", NULL);
+                       "{\"thermal\": true, \"walls\": \"isothermal\", "
+                       "\"max_iterations\": 1, \"tolerance\": 1e-14}",
+                       NULL);
     char path[64];
     const char *args[] = {"solve", path, NULL};
     struct cli c;

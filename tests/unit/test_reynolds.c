@@ -66,6 +66,42 @@ START_TEST(annular_pad_pressure_and_flow)
 }
 END_TEST
 
+START_TEST(piezoviscous_pad_is_exact)
+{
+    /* With mu = mu0 exp(alpha p) the radial pad flow is that of the reduced
+     * pressure q = (1 - exp(-alpha p)) / alpha at constant mu0:
+     * Q = pi h^3 q_s / (6 mu0 ln(Ro/Ri)), p(r) from q_s ln(Ro/r)/ln(Ro/Ri).
+     * At 400 bar and alpha 1.7e-8 the flow is 28 % below the constant
+     * viscosity one; the scheme is second order in q: 1e-3 on 32 cells,
+     * in one solve, with no viscosity iteration. */
+    double Ri = 0.009, Ro = 0.013, h = 10e-6, ps = 400e5, L = log(Ro / Ri);
+    double a = 1.7e-8, qs = -expm1(-a * ps) / a;
+    struct fluid fl = oil;
+    struct film *f = polar_film(16, 32, Ri, Ro, h, 0);
+    struct film_options o;
+    int j;
+
+    fl.alpha_p_1_Pa = a;
+    film_options_default(&o);
+    o.cavitation = FILM_CAV_NONE;
+    f->p_south = ps;
+    f->p_north = 0.0;
+    ck_assert_int_eq(film_solve(f, &fl, &o), 0);
+    ck_assert_int_eq(f->rep.iterations, 1);
+    for (j = 0; j < f->g.nj; j++) {
+        double q = qs * log(Ro / f->g.s_c[j]) / L, want = -log1p(-a * q) / a;
+
+        ck_assert_double_le(fabs(f->p[j * 16 + 3] - want), 1e-3 * ps);
+    }
+    double Q = M_PI * h * h * h * qs / (6 * oil.mu0_Pa_s * L);
+    ck_assert_double_le(fabs(f->q_north_m3_s / Q - 1.0), 1e-3);
+    ck_assert_double_le(
+        fabs(Q / (M_PI * h * h * h * ps / (6 * oil.mu0_Pa_s * L)) - 0.722),
+        0.01);
+    film_destroy(f);
+}
+END_TEST
+
 START_TEST(disc_squeeze)
 {
     /* Disc of radius R approaching at V: W = 3 pi mu V R^4 / (2 h^3).
@@ -102,6 +138,7 @@ Suite *reynolds_suite(void)
 
     tcase_add_test(tc, annular_pad_pressure_and_flow);
     tcase_add_test(tc, disc_squeeze);
+    tcase_add_test(tc, piezoviscous_pad_is_exact);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -175,7 +175,9 @@ START_TEST(solver_failure_has_reason_and_no_numbers)
 {
     char *json =
         test_case_edit(test_case_piston, "/numerics",
-                       "{\"max_iterations\": 1, \"tolerance\": 1e-14}", NULL);
+                       "{\"thermal\": true, \"walls\": \"isothermal\", "
+                       "\"max_iterations\": 1, \"tolerance\": 1e-14}",
+                       NULL);
     struct run_output out;
     struct run_error err;
 
