@@ -1064,7 +1064,8 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         free_fields(c.fields, c.n_fields);
         c.n_fields = 0;
     }
-    /* success: hand the last revolution over */
+    /* success: sum up, then hand the last revolution over */
+    summarize(&c, res);
     res->n = c.n;
     for (q = 0; q < CS_COUNT; q++) {
         res->series[q] = c.ser[0][q];
@@ -1074,7 +1075,6 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     res->n_fields = c.n_fields;
     c.fields = NULL;
     c.n_fields = 0;
-    summarize(&c, res);
     res->sum.periodic_residual = resid;
     res->sum.revolutions = c.rev;
     res->sum.steps = c.rev * c.n;

@@ -24,12 +24,15 @@ struct fluid {
     double lambda_W_mK;  /* thermal conductivity */
 };
 
-/* The exponent of eq. 10 is kept within +-FLUID_EXPONENT_CAP. */
+/* Eq. 10 holds while alpha_p p <= FLUID_PIEZO_CAP; beyond, the viscosity
+ * stays at its value there (see fluid.c). The temperature part of the
+ * exponent is kept within +-FLUID_EXPONENT_CAP. */
+#define FLUID_PIEZO_CAP    10.0
 #define FLUID_EXPONENT_CAP 20.0
 
 /* Dynamic viscosity (Pa s) at absolute pressure p_Pa and temperature T_C.
  * Negative pressures are evaluated at p = 0: a film never carries tension.
- * The exponent is capped at +-FLUID_EXPONENT_CAP (see fluid.c). */
+ * Beyond alpha_p p = FLUID_PIEZO_CAP the pressure part stays constant. */
 double fluid_viscosity(const struct fluid *f, double p_Pa, double T_C);
 
 /* Density (kg/m^3) at absolute pressure p_Pa (temperature-independent). */

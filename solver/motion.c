@@ -26,6 +26,16 @@ void motion_options_default(struct motion_options *o)
 typedef int (*motion_eval_fn)(void *ctx, const double *dq, double *force,
                               double *jac);
 
+/* Is the film's peak pressure beyond the range where the viscosity follows
+ * the Barus law (fluid.h)? Such a trial is treated as one whose film has
+ * no solution: rigid surfaces under the pure law would need an unbounded
+ * pressure there, and elastic deformation is not modelled. */
+static int beyond_barus(const struct fluid *fl, const struct gap_summary *s)
+{
+    return fl->alpha_p_1_Pa > 0.0 &&
+           fl->alpha_p_1_Pa * s->p_max_Pa >= FLUID_PIEZO_CAP;
+}
+
 /* Solves A x = b for n <= 4 by Gaussian elimination with partial pivoting
  * (A and b overwritten). Returns 0, or -1 for a singular A. */
 static int dense_solve(int n, double *A, double *b)
@@ -69,18 +79,20 @@ static int dense_solve(int n, double *A, double *b)
     return 0;
 }
 
-/* Largest component of f relative to its scale. */
-static double scaled_norm(int n, const double *f, const double *force,
-                          const double *F_ext, const double *unit)
+/* Largest component of f (moments divided by the body's length) relative
+ * to the largest of the load F_ext, plus 1 N. A fixed scale keeps the
+ * measure a merit function: with the film force in the scale, a trial
+ * whose film force is far too large would look as good as any other. */
+static double scaled_norm(int n, const double *f, const double *F_ext,
+                          const double *unit)
 {
-    double r = 0.0;
+    double r = 0.0, s = 1.0;
     int i;
 
-    for (i = 0; i < n; i++) {
-        double s = fabs(F_ext[i]) + fabs(force[i]) + unit[i];
-
-        r = fmax(r, fabs(f[i]) / s);
-    }
+    for (i = 0; i < n; i++)
+        s = fmax(s, fabs(F_ext[i]) / unit[i] + 1.0);
+    for (i = 0; i < n; i++)
+        r = fmax(r, fabs(f[i]) / unit[i] / s);
     return r;
 }
 
@@ -92,18 +104,26 @@ static int newton(int n, motion_eval_fn eval, void *ctx, const double *F_ext,
     double force[MOTION_MAX_DOF], jac[MOTION_MAX_DOF * MOTION_MAX_DOF];
     double f[MOTION_MAX_DOF], step[MOTION_MAX_DOF], trial[MOTION_MAX_DOF];
     double norm;
-    int i, it, rc;
+    int i, it, rc, j0;
 
     memset(st, 0, sizeof(*st));
     rc = eval(ctx, dq, force, jac);
     st->solves++;
+    /* a first guess (the last step's velocities) whose film has no
+     * solution here: start closer to rest */
+    for (j0 = 0; rc && rc != SOLVER_ENOMEM && j0 < 4; j0++) {
+        for (i = 0; i < n; i++)
+            dq[i] = j0 < 3 ? 0.25 * dq[i] : 0.0;
+        rc = eval(ctx, dq, force, jac);
+        st->solves++;
+    }
     if (rc) {
         st->gap_failed = 1;
         return rc;
     }
     for (i = 0; i < n; i++)
         f[i] = force[i] + F_ext[i];
-    norm = scaled_norm(n, f, force, F_ext, unit);
+    norm = scaled_norm(n, f, F_ext, unit);
     for (it = 0; it < mo->max_iter && norm > mo->tol; it++) {
         double lambda = 1.0, tnorm = INFINITY;
         int j;
@@ -129,7 +149,7 @@ static int newton(int n, motion_eval_fn eval, void *ctx, const double *F_ext,
             if (rc == 0) {
                 for (i = 0; i < n; i++)
                     f[i] = force[i] + F_ext[i];
-                tnorm = scaled_norm(n, f, force, F_ext, unit);
+                tnorm = scaled_norm(n, f, F_ext, unit);
                 if (tnorm < norm || tnorm <= mo->tol)
                     break;
             }
@@ -184,6 +204,8 @@ static int piston_eval(void *ctx, const double *dq, double *force, double *jac)
     rc = piston_gap_solve(c->g, c->st, c->fl, c->o, c->res);
     if (rc)
         return rc;
+    if (beyond_barus(c->fl, &c->res->s))
+        return SOLVER_ENOCONV;
     force[0] = r->F_x_N + r->Fc_x_N;
     force[1] = r->F_y_N + r->Fc_y_N;
     force[2] = r->M_x_Nm + r->Mc_x_Nm;
@@ -201,7 +223,8 @@ int motion_piston(struct piston_gap *g, struct piston_state *st,
                   char *msg, size_t msz)
 {
     struct piston_ctx c = {g, st, fl, o, res};
-    double dq[4], L = 0.04, unit[4] = {1.0, 1.0, L, L};
+    const struct grid *gr = &piston_gap_film(g)->g;
+    double dq[4], L = gr->s_face[gr->nj], unit[4] = {1.0, 1.0, L, L};
     int rc;
 
     memcpy(dq, st->de_m_s, sizeof(dq));
@@ -229,6 +252,8 @@ static int slipper_eval(void *ctx, const double *dq, double *force, double *jac)
     rc = slipper_gap_solve(c->g, c->st, c->fl, c->o, c->res);
     if (rc)
         return rc;
+    if (beyond_barus(c->fl, &c->res->s))
+        return SOLVER_ENOCONV;
     force[0] = r->F_z_N + r->Fc_z_N;
     force[1] = r->M_x_Nm + r->Mc_x_Nm;
     force[2] = r->M_y_Nm + r->Mc_y_Nm;
@@ -245,7 +270,8 @@ int motion_slipper(struct slipper_gap *g, struct slipper_state *st,
                    struct motion_stats *stats, char *msg, size_t msz)
 {
     struct slipper_ctx c = {g, st, fl, o, res};
-    double dq[3], L = 0.013, unit[3] = {1.0, L, L};
+    const struct grid *gr = &slipper_gap_film(g)->g;
+    double dq[3], L = gr->s_face[gr->nj], unit[3] = {1.0, L, L};
     int rc;
 
     memcpy(dq, st->dh_m_s, sizeof(dq));
@@ -273,6 +299,8 @@ static int block_eval(void *ctx, const double *dq, double *force, double *jac)
     rc = block_gap_solve(c->g, c->st, c->fl, c->o, c->res);
     if (rc)
         return rc;
+    if (beyond_barus(c->fl, &c->res->s))
+        return SOLVER_ENOCONV;
     force[0] = r->F_z_N + r->Fc_z_N;
     force[1] = r->M_x_Nm + r->Mc_x_Nm;
     force[2] = r->M_y_Nm + r->Mc_y_Nm;
@@ -289,7 +317,8 @@ int motion_block(struct block_gap *g, struct block_state *st,
                  char *msg, size_t msz)
 {
     struct block_ctx c = {g, st, fl, o, res};
-    double dq[3], L = 0.05, unit[3] = {1.0, L, L};
+    const struct grid *gr = &block_gap_film(g)->g;
+    double dq[3], L = gr->s_face[gr->nj], unit[3] = {1.0, L, L};
     int rc;
 
     memcpy(dq, st->dh_m_s, sizeof(dq));

@@ -10,8 +10,8 @@
  * the exact Jacobian dF_film/d(dq) of the gap's unit responses, damped by
  * 1/2^j until |f| falls (eq. 30, 31). Integrating dq in time gives the
  * position q; that is the cycle driver's job.
- * Convergence: every component of f within tol of its scale, the scale
- * being |F_ext| + |F_film| + 1 N (times the body's length for moments).
+ * Convergence: every component of f (moments divided by the body's
+ * length) within tol of the largest component of the load, plus 1 N.
  */
 #ifndef SWASHGAP_MOTION_H
 #define SWASHGAP_MOTION_H

@@ -115,22 +115,39 @@ int reynolds_nonzeros(const struct reynolds *r)
 /* With mu = mu_T(T) exp(a p) (paper eq. 10), q = (1 - exp(-a p)) / a turns
  * the Poiseuille term h^3/(12 mu) grad p into h^3/(12 mu_T) grad q: the
  * piezoviscous Reynolds equation is linear in q, exactly, and an
- * isothermal film needs no viscosity iteration. p is finite only while
- * a q < 1: beyond, a squeeze or wedge would need an infinite pressure
- * (the Barus law runs away), which the solve reports. */
+ * isothermal film needs no viscosity iteration. Beyond a p = P_CAP the
+ * viscosity stays constant (fluid.h), so q continues linearly: p is
+ * finite for every q, where under the pure law it would run away at
+ * q = 1/a. */
 static double q_of(double a, double p)
 {
-    return a != 0.0 ? -expm1(-a * p) / a : p;
+    if (a == 0.0)
+        return p;
+    if (a > 0.0 && a * p > FLUID_PIEZO_CAP)
+        return -expm1(-FLUID_PIEZO_CAP) / a +
+               (p - FLUID_PIEZO_CAP / a) * exp(-FLUID_PIEZO_CAP);
+    return -expm1(-a * p) / a;
 }
 
 static double p_of(double a, double q)
 {
-    return a != 0.0 ? -log1p(-a * q) / a : q;
+    double q_cap;
+
+    if (a == 0.0)
+        return q;
+    q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
+    if (a > 0.0 && q > q_cap)
+        return FLUID_PIEZO_CAP / a + (q - q_cap) * exp(FLUID_PIEZO_CAP);
+    return -log1p(-a * q) / a;
 }
 
 static double dp_dq(double a, double q)
 {
-    return a != 0.0 ? 1.0 / (1.0 - a * q) : 1.0;
+    if (a == 0.0)
+        return 1.0;
+    if (a > 0.0 && q > -expm1(-FLUID_PIEZO_CAP) / a)
+        return exp(FLUID_PIEZO_CAP);
+    return 1.0 / (1.0 - a * q);
 }
 
 /* ---- faces ------------------------------------------------------------- */
@@ -839,8 +856,7 @@ static int factor_and_solve(struct reynolds *r, struct film *f, double *x)
     return check_finite(f, x, r->nu);
 }
 
-/* Pressures from the solution x, with the runaway check of the Barus law:
- * a pressurised cell needs a q below 1/a. */
+/* Pressures from the solution x. */
 static int pressures(struct reynolds *r, struct film *f, const double *x,
                      const struct fluid *fl, const struct film_options *o)
 {
@@ -869,24 +885,11 @@ static int pressures(struct reynolds *r, struct film *f, const double *x,
             f->theta[c] = 1.0;
             f->rep.cavitated_cells++;
         } else {
-            if (r->a * x[c] >= 1.0 - 1e-12) {
-                snprintf(f->errmsg, sizeof(f->errmsg),
-                         "the film's pressure runs away in cell (%d, %d): "
-                         "with the Barus law (alpha_p %.3g 1/Pa) no finite "
-                         "pressure carries this squeeze or wedge",
-                         c % r->ni, c / r->ni, r->a);
-                return SOLVER_ENOCONV;
-            }
             f->p[c] = p_of(r->a, x[c]);
             f->theta[c] = 1.0;
         }
         r->peff[c] = f->p[c];
         f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
-    }
-    if (r->lumped && r->a * x[r->n] >= 1.0 - 1e-12) {
-        snprintf(f->errmsg, sizeof(f->errmsg),
-                 "the lumped pocket's pressure runs away (Barus law)");
-        return SOLVER_ENOCONV;
     }
     f->p_lump = r->lumped ? p_of(r->a, x[r->n]) : 0.0;
     return SOLVER_OK;

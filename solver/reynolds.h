@@ -22,7 +22,8 @@
  *   theta > 1 fills again. Mass is conserved to round-off.
  * Piezoviscosity: with mu = mu_T exp(alpha_p p), the reduced pressure
  * q = (1 - exp(-alpha_p p)) / alpha_p makes the equation linear in q; the
- * unknowns are q, and p follows. Only the temperature part mu_T couples to
+ * unknowns are q, and p follows (linearly continued beyond the pressure
+ * where fluid.h stops the Barus law). Only the temperature part mu_T couples to
  * the energy equation.
  * Unit responses: for the final active set the pressure is linear in the
  * squeeze velocities, so the same factorisation solves, with n_dof further

@@ -140,6 +140,7 @@ int sparse_factor(struct sparse *s, char *msg, size_t msz)
     }
     s->num = klu_factor(s->Ap, s->Ai, s->Ax, s->sym, &s->common);
     s->factorizations++;
+    s->full_factorizations++;
     if (!s->num || !klu_rcond(s->sym, s->num, &s->common) ||
         s->common.rcond < 1e-15) {
         snprintf(msg, msz, "matrix is singular (KLU status %d, rcond %.3g)",
