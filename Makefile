@@ -27,7 +27,8 @@ CPPFLAGS += -D_DEFAULT_SOURCE -I. -I/usr/include/suitesparse
 CFLAGS += -std=c11 $(OPT) -g $(WARN) $(SAN) -MMD -MP
 LDFLAGS += $(SAN)
 SOLVER_LIBS = -lsundials_cvode -lsundials_nvecserial \
-	-lsundials_sunlinsolklu -lsundials_sunmatrixsparse -lklu -lamd \
+	-lsundials_sunlinsolklu -lsundials_sunmatrixsparse \
+	-lsundials_sunlinsoldense -lsundials_sunmatrixdense -lklu -lamd \
 	-lcolamd -lbtf -lsuitesparseconfig -lm
 pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
 pc_libs = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
@@ -42,7 +43,8 @@ endif
 
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
-	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c
+	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
+	solver/kinematics.c solver/valve_plate.c solver/chamber.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/run_summary.c api/run.c
 SERVER_SRC = server/main.c server/cmd_solve.c
@@ -50,7 +52,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
 	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
-	tests/unit/test_convergence.c
+	tests/unit/test_convergence.c tests/unit/test_kinematics.c \
+	tests/unit/test_valve_plate.c tests/unit/test_chamber.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
