@@ -19,6 +19,10 @@
  * stays near p_high. All orifices use the density at p_low (constant, so
  * the Jacobian needs no density derivative; the density varies by about
  * 1 % between the two sides).
+ * Three more states integrate volumes since the last reset, so that
+ * balances need no sampling of the flows: dV_load/dt = Q_load,
+ * dV_hp/dt = sum_i Q_hp,i, dV_lp/dt = sum_i Q_lp,i (m^3). They feed back
+ * into nothing; their Jacobian rows are the flows' derivatives.
  * Jacobian, dense, in closed form, with q' = dQ/dp_b < 0 from
  * valve_plate_flow:
  *   d f_i / d p_i   = K1 R_i / V_i + K(p_i) / V_i (q'_hp,i + q'_lp,i)
@@ -53,6 +57,10 @@
 #define CHAMBER_MAX_STEP_RAD (0.25 * M_PI / 180.0)
 /* Steps allowed within one chamber_advance call. */
 #define CHAMBER_MAX_STEPS 100000L
+/* Absolute tolerance of the volume states as a fraction of V_g. */
+#define CHAMBER_ATOL_VOLUME 1e-9
+/* Unknowns: z chamber pressures, the port's, three volumes. */
+#define CHAMBER_NY (CHAMBER_MAX + 4)
 
 struct chamber {
     struct chamber_config cfg;
@@ -61,10 +69,12 @@ struct chamber {
     double A_load_m2; /* load (pump) or supply (motor) orifice */
     double p_far_Pa;  /* pressure behind the load orifice */
     double Q_leak_m3_s[CHAMBER_MAX];
-    double t; /* time of the state in y */
+    double V_leak_m3; /* leaked since the last reset */
+    double t;         /* time of the state in y */
+    int fresh;        /* no CVode call since the last reset */
     SUNContext ctx;
     void *cvode;
-    N_Vector y;
+    N_Vector y, atol;
     SUNMatrix J;
     SUNLinearSolver ls;
     char cv_msg[256]; /* CVODE's last error message */
@@ -117,8 +127,8 @@ static void net_inflows(const struct chamber *c, const struct chamber_eval *e,
     R[c->z] = -out_hp - e->f.Q_load;
 }
 
-/* dp/dt and, unless jac is NULL, the Jacobian (row-major, n x n with
- * n = z + 1) at state y. Returns 0, or 1 if a rate is not finite or a bulk
+/* dy/dt and, unless jac is NULL, the Jacobian (row-major, n x n with
+ * n = z + 4) at state y. Returns 0, or 1 if a rate is not finite or a bulk
  * modulus not positive (CVODE then retries with a smaller step). */
 static int rates(const struct chamber *c, double t, const double *y,
                  double *ydot, double *jac)
@@ -126,11 +136,14 @@ static int rates(const struct chamber *c, double t, const double *y,
     const struct fluid *fl = &c->cfg.fluid;
     struct chamber_eval e;
     double R[CHAMBER_MAX + 1], K[CHAMBER_MAX + 1], cap[CHAMBER_MAX + 1];
-    int z = c->z, n = z + 1, i;
+    int z = c->z, n = z + 4, i;
+    int iv_load = z + 1, iv_hp = z + 2, iv_lp = z + 3;
 
     evaluate(c, t, y, y[z], &e);
     net_inflows(c, &e, R);
-    for (i = 0; i < n; i++) {
+    ydot[iv_load] = e.f.Q_load;
+    ydot[iv_hp] = ydot[iv_lp] = 0.0;
+    for (i = 0; i <= z; i++) {
         K[i] = fluid_bulk_modulus(fl, y[i]);
         if (!(K[i] > 0.0))
             return 1;
@@ -138,17 +151,25 @@ static int rates(const struct chamber *c, double t, const double *y,
         ydot[i] = K[i] / cap[i] * R[i];
         if (!isfinite(ydot[i]))
             return 1;
+        if (i < z) {
+            ydot[iv_hp] += e.f.Q_hp[i];
+            ydot[iv_lp] += e.f.Q_lp[i];
+        }
     }
     if (!jac)
         return 0;
     memset(jac, 0, (size_t)n * (size_t)n * sizeof(double));
     jac[z * n + z] = fl->K1 * R[z] / cap[z] + K[z] / cap[z] * e.dQload;
+    jac[iv_load * n + z] = -e.dQload;
     for (i = 0; i < z; i++) {
         jac[i * n + i] =
             fl->K1 * R[i] / cap[i] + K[i] / cap[i] * (e.dQhp[i] + e.dQlp[i]);
         jac[i * n + z] = -K[i] / cap[i] * e.dQhp[i];
         jac[z * n + i] = -K[z] / cap[z] * e.dQhp[i];
         jac[z * n + z] += K[z] / cap[z] * e.dQhp[i];
+        jac[iv_hp * n + i] = e.dQhp[i];
+        jac[iv_hp * n + z] -= e.dQhp[i];
+        jac[iv_lp * n + i] = e.dQlp[i];
     }
     return 0;
 }
@@ -163,9 +184,8 @@ static int cv_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J,
                   void *user, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
 {
     const struct chamber *c = user;
-    double jac[(CHAMBER_MAX + 1) * (CHAMBER_MAX + 1)];
-    double ydot[CHAMBER_MAX + 1];
-    int n = c->z + 1, i, j, rc;
+    double jac[CHAMBER_NY * CHAMBER_NY], ydot[CHAMBER_NY];
+    int n = c->z + 4, i, j, rc;
 
     (void)fy;
     (void)tmp1;
@@ -301,7 +321,7 @@ static int config_valid(const struct chamber_config *cfg)
     return 0;
 }
 
-/* The CVODE objects for c->z + 1 unknowns, initialised at c->t from c->y;
+/* The CVODE objects for c->z + 4 unknowns, initialised at c->t from c->y;
  * 0 or -1 on any failure (only out of memory is possible with a valid
  * configuration). */
 static int cv_setup(struct chamber *c)
@@ -310,19 +330,23 @@ static int cv_setup(struct chamber *c)
     double rtol = cfg->rtol > 0.0 ? cfg->rtol : CHAMBER_RTOL_DEFAULT;
     double atol = cfg->atol_Pa > 0.0 ? cfg->atol_Pa : CHAMBER_ATOL_DEFAULT_PA;
     double hmax = CHAMBER_MAX_STEP_RAD / cfg->kin.omega_rad_s;
-    int n = c->z + 1;
+    double atol_V = CHAMBER_ATOL_VOLUME * kinematics_displacement(&cfg->kin);
+    int n = c->z + 4, i;
 
     c->cvode = CVodeCreate(CV_BDF, c->ctx);
     c->J = SUNDenseMatrix(n, n, c->ctx);
-    if (!c->cvode || !c->J)
+    c->atol = N_VNew_Serial(n, c->ctx);
+    if (!c->cvode || !c->J || !c->atol)
         return -1;
+    for (i = 0; i < n; i++)
+        NV_Ith_S(c->atol, i) = i <= c->z ? atol : atol_V;
     c->ls = SUNLinSol_Dense(c->y, c->J, c->ctx);
     if (!c->ls)
         return -1;
     if (CVodeSetErrHandlerFn(c->cvode, cv_err, c) != CV_SUCCESS ||
         CVodeInit(c->cvode, cv_rhs, c->t, c->y) != CV_SUCCESS ||
         CVodeSetUserData(c->cvode, c) != CV_SUCCESS ||
-        CVodeSStolerances(c->cvode, rtol, atol) != CV_SUCCESS ||
+        CVodeSVtolerances(c->cvode, rtol, c->atol) != CV_SUCCESS ||
         CVodeSetLinearSolver(c->cvode, c->ls, c->J) != CVLS_SUCCESS ||
         CVodeSetJacFn(c->cvode, cv_jac) != CVLS_SUCCESS ||
         CVodeSetMaxNumSteps(c->cvode, CHAMBER_MAX_STEPS) != CV_SUCCESS ||
@@ -357,9 +381,10 @@ struct chamber *chamber_create(const struct chamber_config *cfg)
         c->ctx = NULL;
         goto fail;
     }
-    c->y = N_VNew_Serial(c->z + 1, c->ctx);
+    c->y = N_VNew_Serial(c->z + 4, c->ctx);
     if (!c->y)
         goto fail;
+    N_VConst(0.0, c->y);
     for (i = 0; i < c->z; i++)
         NV_Ith_S(c->y, i) = cfg->p_low_Pa;
     NV_Ith_S(c->y, c->z) = cfg->p_high_Pa;
@@ -379,6 +404,7 @@ void chamber_destroy(struct chamber *c)
     SUNLinSolFree(c->ls);
     SUNMatDestroy(c->J);
     N_VDestroy(c->y);
+    N_VDestroy(c->atol);
     SUNContext_Free(&c->ctx);
     free(c);
 }
@@ -395,10 +421,13 @@ int chamber_reset(struct chamber *c, double t0, const double *p0, double p_hp0)
         if (!isfinite(p0[i]))
             return fail(c, SOLVER_EINVAL,
                         "chamber: reset with p[%d] = %g, not finite", i, p0[i]);
+    N_VConst(0.0, c->y);
     for (i = 0; i < c->z; i++)
         NV_Ith_S(c->y, i) = p0[i];
     NV_Ith_S(c->y, c->z) = p_hp0;
     c->t = t0;
+    c->V_leak_m3 = 0.0;
+    c->fresh = 1;
     return cv_check(c, CVodeReInit(c->cvode, t0, c->y), "CVodeReInit");
 }
 
@@ -426,6 +455,9 @@ int chamber_advance(struct chamber *c, double t_out, double *p_Pa,
         if (rc)
             return rc;
         rc = CVode(c->cvode, t_out, c->y, &tret, CV_NORMAL);
+        c->fresh = 0;
+        for (i = 0; i < c->z; i++)
+            c->V_leak_m3 += c->Q_leak_m3_s[i] * (tret - c->t);
         c->t = tret;
         rc = cv_check(c, rc, "CVode");
         if (rc)
@@ -449,12 +481,29 @@ void chamber_get_flows(const struct chamber *c, struct chamber_flows *out)
 int chamber_rates(const struct chamber *c, double t, const double *p,
                   double p_hp, double *dpdt, double *jac)
 {
-    double y[CHAMBER_MAX + 1];
-    int z = c->z;
+    double y[CHAMBER_NY] = {0}, ydot[CHAMBER_NY];
+    double J[CHAMBER_NY * CHAMBER_NY];
+    int z = c->z, n = z + 4, i, j;
 
     memcpy(y, p, (size_t)z * sizeof(double));
     y[z] = p_hp;
-    return rates(c, t, y, dpdt, jac) ? SOLVER_ENUMERIC : 0;
+    if (rates(c, t, y, ydot, jac ? J : NULL))
+        return SOLVER_ENUMERIC;
+    /* the pressures' block of the full system */
+    for (i = 0; i <= z; i++) {
+        dpdt[i] = ydot[i];
+        for (j = 0; jac && j <= z; j++)
+            jac[i * (z + 1) + j] = J[i * n + j];
+    }
+    return 0;
+}
+
+void chamber_get_volumes(const struct chamber *c, struct chamber_volumes *v)
+{
+    v->V_load_m3 = NV_Ith_S(c->y, c->z + 1);
+    v->V_hp_m3 = NV_Ith_S(c->y, c->z + 2);
+    v->V_lp_m3 = NV_Ith_S(c->y, c->z + 3);
+    v->V_leak_m3 = c->V_leak_m3;
 }
 
 double chamber_load_area(const struct chamber *c)
@@ -465,6 +514,12 @@ double chamber_load_area(const struct chamber *c)
 void chamber_get_stats(const struct chamber *c, long *steps, long *rhs,
                        long *jac, long *newton)
 {
+    /* CVodeReInit restarts CVODE's counters, but the linear solver's
+     * (Jacobian evaluations) only at the first step after it */
+    if (c->fresh) {
+        *steps = *rhs = *jac = *newton = 0;
+        return;
+    }
     if (CVodeGetNumSteps(c->cvode, steps) != CV_SUCCESS)
         *steps = -1;
     if (CVodeGetNumRhsEvals(c->cvode, rhs) != CV_SUCCESS)

@@ -57,6 +57,18 @@ struct chamber_flows {
     double A_hp[CHAMBER_MAX], A_lp[CHAMBER_MAX];
 };
 
+/* Volumes (m^3) passed since the last reset, integrated with the
+ * pressures (no sampling error). Over a revolution whose end state equals
+ * its start state (periodic), with constant K: V_load = -V_hp, and
+ * V_hp + V_lp - V_leak = sum_i (closed integral of V_i / K dp_i), the
+ * volume lost to compression. */
+struct chamber_volumes {
+    double V_load_m3; /* out of the HP port into the load: int Q_load dt */
+    double V_hp_m3;   /* into the chambers from the HP port */
+    double V_lp_m3;   /* into the chambers from the LP port */
+    double V_leak_m3; /* out of the chambers as leakage */
+};
+
 /* Creates the integrator (cfg is copied); returns NULL if out of memory
  * or if cfg is not valid: 1 <= z <= CHAMBER_MAX, omega > 0, positive
  * lengths, areas and volumes, valve_plate_check(), rho0, K0 > 0, K1 >= 0,
@@ -68,7 +80,8 @@ struct chamber *chamber_create(const struct chamber_config *cfg);
 void chamber_destroy(struct chamber *c);
 
 /* (Re)starts at time t0 with chamber pressures p0[z] and port p_hp0; the
- * counters of chamber_get_stats restart from 0, the leakage is kept.
+ * counters of chamber_get_stats and the volumes restart from 0, the
+ * leakage is kept.
  * Returns 0 or SOLVER_EINVAL (a value not finite). */
 int chamber_reset(struct chamber *c, double t0, const double *p0, double p_hp0);
 
@@ -91,6 +104,9 @@ int chamber_advance(struct chamber *c, double t_out, double *p_Pa,
 
 /* Flows and areas at the last state reached. */
 void chamber_get_flows(const struct chamber *c, struct chamber_flows *out);
+
+/* Volumes passed between the last reset and the last state reached. */
+void chamber_get_volumes(const struct chamber *c, struct chamber_volumes *v);
 
 /* The right-hand side at any state, for tests and for callers that want
  * the rates: dpdt[0..z-1] the chambers', dpdt[z] the port's (Pa/s), and,

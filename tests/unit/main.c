@@ -27,6 +27,9 @@ static const struct {
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},
+    {"kinematics", kinematics_suite},
+    {"valve_plate", valve_plate_suite},
+    {"chamber", chamber_suite},
 };
 
 int main(int argc, char **argv)

@@ -18,5 +18,8 @@ Suite *convergence_suite(void);
 Suite *case_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);
+Suite *kinematics_suite(void);
+Suite *valve_plate_suite(void);
+Suite *chamber_suite(void);
 
 #endif
