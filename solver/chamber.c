@@ -2,7 +2,8 @@
  * chamber.c: pressures of the displacement chambers and of the
  * high-pressure port, paper eq. 18, integrated with CVODE (see chamber.h).
  *
- * State y = (p_0 .. p_{z-1}, p_HP), Pa, at time t = phi / omega (s).
+ * State y = (p_0 .. p_{z-1}, p_HP) in Pa, then three volumes (below), at
+ * time t = phi / omega (s).
  * Chamber i sits at phi_i = omega t + 2 pi i / z; its kidney is centred at
  * phi_i in the valve plate's frame. With K(p) = K0 + K1 p (fluid.h) and the
  * orifice law Q(A, p_a, p_b) of valve_plate.h:
@@ -51,9 +52,12 @@
 /* Default tolerances where the configuration gives 0. */
 #define CHAMBER_RTOL_DEFAULT    1e-6
 #define CHAMBER_ATOL_DEFAULT_PA 1.0
-/* Largest step in shaft angle: no step may jump over a groove or a port
- * edge (the areas have kinks there that the error test sees only when a
- * step straddles them). */
+/* Largest step, in shaft angle. The opening areas are continuous but kink
+ * at every port edge and groove tip; on a quiet stretch (a closed chamber
+ * near a dead centre) a long step could carry a chamber past a whole
+ * groove before the error test notices. Output steps of 0.5 deg with a
+ * stop time bound the step anyway; this guards callers that step
+ * farther. */
 #define CHAMBER_MAX_STEP_RAD (0.25 * M_PI / 180.0)
 /* Steps allowed within one chamber_advance call. */
 #define CHAMBER_MAX_STEPS 100000L
@@ -368,6 +372,7 @@ struct chamber *chamber_create(const struct chamber_config *cfg)
         return NULL;
     c->cfg = *cfg;
     c->z = cfg->kin.z;
+    c->fresh = 1;
     c->rho_kg_m3 = fluid_density(&cfg->fluid, cfg->p_low_Pa);
     dp = cfg->p_high_Pa - cfg->p_low_Pa;
     c->p_far_Pa =
@@ -379,19 +384,19 @@ struct chamber *chamber_create(const struct chamber_config *cfg)
     c->A_load_m2 = Q_mean / unit;
     if (SUNContext_Create(NULL, &c->ctx) != 0) {
         c->ctx = NULL;
-        goto fail;
+        goto out;
     }
     c->y = N_VNew_Serial(c->z + 4, c->ctx);
     if (!c->y)
-        goto fail;
+        goto out;
     N_VConst(0.0, c->y);
     for (i = 0; i < c->z; i++)
         NV_Ith_S(c->y, i) = cfg->p_low_Pa;
     NV_Ith_S(c->y, c->z) = cfg->p_high_Pa;
     if (cv_setup(c))
-        goto fail;
+        goto out;
     return c;
-fail:
+out:
     chamber_destroy(c);
     return NULL;
 }

@@ -48,15 +48,24 @@ static struct chamber_config reference(void)
     return cfg;
 }
 
+/* A valve plate of kidney (deg) and ports hp0..hp1, lp0..lp1 (deg),
+ * without grooves. */
+static void set_plate(struct chamber_config *cfg, double kidney, double hp0,
+                      double hp1, double lp0, double lp1)
+{
+    cfg->vp.kidney_rad = kidney * DEG;
+    cfg->vp.hp_rad[0] = hp0 * DEG;
+    cfg->vp.hp_rad[1] = hp1 * DEG;
+    cfg->vp.lp_rad[0] = lp0 * DEG;
+    cfg->vp.lp_rad[1] = lp1 * DEG;
+    cfg->vp.groove_rad = 0.0;
+}
+
 /* Ports line to line with the kidneys (no overlap, no grooves): no
  * chamber is ever closed, none joins both ports. */
 static void line_to_line(struct chamber_config *cfg)
 {
-    cfg->vp.hp_rad[0] = 13.0 * DEG;
-    cfg->vp.hp_rad[1] = 167.0 * DEG;
-    cfg->vp.lp_rad[0] = 193.0 * DEG;
-    cfg->vp.lp_rad[1] = 347.0 * DEG;
-    cfg->vp.groove_rad = 0.0;
+    set_plate(cfg, 26.0, 13.0, 167.0, 193.0, 347.0);
 }
 
 /* What a run of whole revolutions records, sampled every 0.5 deg. */
@@ -232,12 +241,7 @@ START_TEST(closed_chamber_follows_compression_law)
     ck_assert_int_eq(kinematics_init(&cfg.kin, 1, 39.35e-3, 17.0 * DEG, 1.0,
                                      cfg.kin.omega_rad_s, 21e-3, 3e-6),
                      0);
-    cfg.vp.kidney_rad = 10.0 * DEG;
-    cfg.vp.hp_rad[0] = 140.0 * DEG;
-    cfg.vp.hp_rad[1] = 170.0 * DEG;
-    cfg.vp.lp_rad[0] = 200.0 * DEG;
-    cfg.vp.lp_rad[1] = 340.0 * DEG;
-    cfg.vp.groove_rad = 0.0;
+    set_plate(&cfg, 10.0, 140.0, 170.0, 200.0, 340.0);
     for (int var = 0; var < 4; var++) {
         struct chamber *c;
         double p0 = 20e5, p, php, V0 = kinematics_volume(&cfg.kin, 0.0);
@@ -261,8 +265,8 @@ START_TEST(closed_chamber_follows_compression_law)
             /* defaults: near ODC, where p hardly moves, atol (1 Pa)
              * bounds the local error; the first steps leave tens of Pa,
              * carried along (and, with K1, amplified as K(p) / K(p0)):
-             * 1e-4 of the rise. Tight tolerances converge to the closed
-             * form: 1e-7 of p (6e-8 seen) */
+             * 1e-4 of the rise (2e-5 seen). Tight tolerances converge to
+             * the closed form: 1e-6 of p (3e-7 seen) */
             if (var < 2)
                 ck_assert_abs(p, want, 1e-4 * (want - p0));
             else
@@ -281,12 +285,7 @@ START_TEST(open_chambers_track_their_port)
     double dt = 2.0 * M_PI / STEPS_PER_REV / cfg.kin.omega_rad_s;
 
     /* 10 deg kidneys in 170 deg ports: most chambers wide open */
-    cfg.vp.kidney_rad = 10.0 * DEG;
-    cfg.vp.hp_rad[0] = 5.0 * DEG;
-    cfg.vp.hp_rad[1] = 175.0 * DEG;
-    cfg.vp.lp_rad[0] = 185.0 * DEG;
-    cfg.vp.lp_rad[1] = 355.0 * DEG;
-    cfg.vp.groove_rad = 0.0;
+    set_plate(&cfg, 10.0, 5.0, 175.0, 185.0, 355.0);
     cfg.vp.dp_transition_Pa = 10.0;
     Ak = valve_plate_kidney_area(&cfg.vp);
     rho = fluid_density(&cfg.fluid, cfg.p_low_Pa);
