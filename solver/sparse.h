@@ -26,9 +26,9 @@ struct sparse {
     int *pos_cL;         /* ni: slot of (c, node), ring-0 cells */
     int *pos_Lc;         /* ni: slot of (node, c) */
     int pos_LL;
-    int factorizations; /* numeric factorisations done so far */
+    int factorizations;      /* numeric factorisations done so far */
     int full_factorizations; /* of which with pivoting (klu_factor) */
-    double rcond;       /* KLU's estimate after the last one */
+    double rcond;            /* KLU's estimate after the last one */
     klu_symbolic *sym;
     klu_numeric *num;
     klu_common common;
