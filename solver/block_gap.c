@@ -185,6 +185,11 @@ const struct film *block_gap_film(const struct block_gap *g)
     return g->f;
 }
 
+struct film *block_gap_film_mut(struct block_gap *g)
+{
+    return g->f;
+}
+
 const char *block_gap_errmsg(const struct block_gap *g)
 {
     return g->errmsg;
@@ -359,54 +364,76 @@ static void set_film(struct block_gap *g, const struct block_state *st,
     }
 }
 
-/* Adds the fraction w (< 0: removes) of the area of cell at, carrying
- * the kind of cell of: its pressure, and if it is film its unit responses
- * and shear. A kidney carries nothing (its pressure acts on the bore
- * floor) but the kidney area of bore 0. */
+/* What the integrals of the block's face sum (see block_sum). */
+enum block_kernel {
+    KERNEL_FORCE,  /* a pressure field: (F_z, M_x, M_y), ports included,
+                      kidney openings excluded */
+    KERNEL_TORQUE, /* the shear around: viscous torque, film only */
+    KERNEL_KIDNEY  /* the area of bore 0's kidney */
+};
+
+/* Adds the fraction w (< 0: removes) of the area of cell at, carrying the
+ * kind of cell of and the value field[of], to out for the kernel. */
 static void add_area(const struct film *f, int at, int of, double w,
-                     struct block_result *res)
+                     const double *field, enum block_kernel kernel,
+                     double out[3])
 {
     const struct grid *gr = &f->g;
-    int i = at % gr->ni, j = at / gr->ni, k, reg = f->region[of];
-    double A = w * gr->area[j], r = gr->s_c[j], p = f->p[of];
-    double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
+    int i = at % gr->ni, j = at / gr->ni, reg = f->region[of];
+    double A = w * gr->area[j], r = gr->s_c[j];
 
-    if (reg == REGION_BORE)
-        res->kidney_area_m2 += A;
-    if (reg >= REGION_BORE)
-        return;
-    res->F_z_N += p * A;
-    res->M_x_Nm += p * y * A;
-    res->M_y_Nm -= p * x * A;
-    if (reg)
-        return;
-    for (k = 0; k < 3; k++) {
-        double pk = f->p_unit[(size_t)k * f->n + of];
-
-        res->jac[0][k] += pk * A;
-        res->jac[1][k] += pk * y * A;
-        res->jac[2][k] -= pk * x * A;
+    switch (kernel) {
+    case KERNEL_FORCE:
+        if (reg >= REGION_BORE)
+            return; /* an opening: its pressure acts on the bore floor */
+        out[0] += field[of] * A;
+        out[1] += field[of] * r * gr->sin_c[i] * A;
+        out[2] -= field[of] * r * gr->cos_c[i] * A;
+        break;
+    case KERNEL_TORQUE:
+        if (reg == 0)
+            out[0] -= r * field[of] * A;
+        break;
+    case KERNEL_KIDNEY:
+        if (reg == REGION_BORE)
+            out[0] += A;
+        break;
     }
-    res->M_T_Nm -= r * f->tau_i[of] * A;
 }
 
-/* The sliver between the true edge and the face east of c changes sides:
- * the west cell's kind reaches into the east cell (edge beyond the face)
- * or the east cell's kind into the west cell. */
-static void move_sliver(const struct block_gap *g, int c,
-                        struct block_result *res)
+/* Integrates field over the block's face for the kernel: every cell, then
+ * the slivers between a kidney or port edge and the face next to it,
+ * moved to the side they belong to (the west cell's kind reaches into the
+ * east cell when the edge lies beyond the face, and the other way). */
+static void block_sum(const struct block_gap *g, const double *field,
+                      enum block_kernel kernel, double out[3])
 {
     const struct film *f = g->f;
-    int ni = f->g.ni, e = (c / ni) * ni + (c % ni + 1) % ni;
-    double s = g->edge_w[c] - 0.5;
+    int ni = f->g.ni, c;
 
-    if (s > 0.0) {
-        add_area(f, e, e, -s, res);
-        add_area(f, e, c, s, res);
-    } else if (s < 0.0) {
-        add_area(f, c, c, s, res);
-        add_area(f, c, e, -s, res);
+    out[0] = out[1] = out[2] = 0.0;
+    for (c = 0; c < f->n; c++)
+        add_area(f, c, c, 1.0, field, kernel, out);
+    for (c = 0; c < f->n; c++) {
+        int e = (c / ni) * ni + (c % ni + 1) % ni;
+        double s = g->edge_w[c] - 0.5;
+
+        if (g->edge_w[c] < 0.0)
+            continue;
+        if (s > 0.0) {
+            add_area(f, e, e, -s, field, kernel, out);
+            add_area(f, e, c, s, field, kernel, out);
+        } else if (s < 0.0) {
+            add_area(f, c, c, s, field, kernel, out);
+            add_area(f, c, e, -s, field, kernel, out);
+        }
     }
+}
+
+void block_gap_integrate(const struct block_gap *g, const double *p,
+                         double out[3])
+{
+    block_sum(g, p, KERNEL_FORCE, out);
 }
 
 int block_gap_solve(struct block_gap *g, const struct block_state *st,
@@ -415,7 +442,7 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
 {
     struct film *f = g->f;
     const struct grid *gr = &f->g;
-    double fric = 0.0;
+    double fric = 0.0, v[3];
     int c, k, rc;
 
     memset(res, 0, sizeof(*res));
@@ -442,13 +469,23 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
             res->Mc_x_Nm += pc * r * gr->sin_c[i] * A;
             res->Mc_y_Nm -= pc * r * gr->cos_c[i] * A;
         }
-        add_area(f, c, c, 1.0, res);
         if (f->region[c] == 0)
             fric -= f->tau_i[c] * f->du_i[c] * gr->area[c / gr->ni];
     }
-    for (c = 0; c < f->n; c++)
-        if (g->edge_w[c] >= 0.0)
-            move_sliver(g, c, res);
+    block_sum(g, f->p, KERNEL_FORCE, v);
+    res->F_z_N = v[0];
+    res->M_x_Nm = v[1];
+    res->M_y_Nm = v[2];
+    for (k = 0; k < 3; k++) {
+        block_sum(g, f->p_unit + (size_t)k * f->n, KERNEL_FORCE, v);
+        res->jac[0][k] = v[0];
+        res->jac[1][k] = v[1];
+        res->jac[2][k] = v[2];
+    }
+    block_sum(g, f->tau_i, KERNEL_TORQUE, v);
+    res->M_T_Nm = v[0];
+    block_sum(g, f->p, KERNEL_KIDNEY, v);
+    res->kidney_area_m2 = v[0];
     res->Q_inner_m3_s = f->q_south_m3_s;
     if (g->j_vent >= 0) {
         res->Q_outer_m3_s = f->q_region_m3_s[REGION_VENT];

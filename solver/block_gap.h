@@ -78,6 +78,14 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
                     const struct fluid *fl, const struct film_options *o,
                     struct block_result *res);
 const struct film *block_gap_film(const struct block_gap *g);
+struct film *block_gap_film_mut(struct block_gap *g);
+
+/* Force and moments (F_z, M_x, M_y) on the block of the pressure field p
+ * over the face (fixed cells hold their region's pressure; kidney
+ * openings are left out, slivers at kidney and port edges counted where
+ * they belong). A field of unit responses gives a Jacobian column. */
+void block_gap_integrate(const struct block_gap *g, const double *p,
+                         double out[3]);
 const char *block_gap_errmsg(const struct block_gap *g);
 
 #endif

@@ -364,12 +364,22 @@ static void block_set(struct cyc *c, double t, const double *h)
  * pistons 4 each, slippers 3 each, block 3), writing the squeeze
  * velocities into ydot. Returns 0 or a SOLVER_E code with the reason in
  * c->msg. */
-static int balance_all(struct cyc *c, double t, const double *y, double *ydot)
+static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
+                       int full)
 {
     double phi = phi_at(c, t), F[4], t0;
     struct motion_stats ms;
+    struct motion_options mo = c->mo;
+    struct film_options fo = c->fo;
     char why[256];
     int k, rc, off = 0;
+
+    /* Inside a step the temperature field stays that of the step's start
+     * and a predicted balance is not confirmed: the stages need only the
+     * squeeze velocities. The step's end is solved in full. */
+    mo.confirm = full;
+    if (!full)
+        fo.thermal = 0;
 
     for (k = 0; k < c->np; k++, off += 4) {
         struct body_piston *b = &c->pis[k];
@@ -379,7 +389,7 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot)
         piston_load(c, ph, pD, b->solved ? &b->res : NULL,
                     c->sli[k].solved ? &c->sli[k].res : NULL, F);
         t0 = now();
-        rc = motion_piston(b->gap, &b->st, F, c->fl, &c->fo, &c->mo, &b->res,
+        rc = motion_piston(b->gap, &b->st, F, c->fl, &fo, &mo, &b->res,
                            &ms, why, sizeof(why));
         c->wall[0] += now() - t0;
         c->solves[0] += ms.solves;
@@ -401,7 +411,7 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot)
         slipper_load(c, ph, pD, c->pis[k].solved ? &c->pis[k].res : NULL,
                      b->solved ? &b->res : NULL, F);
         t0 = now();
-        rc = motion_slipper(b->gap, &b->st, F, c->fl, &c->fo, &c->mo, &b->res,
+        rc = motion_slipper(b->gap, &b->st, F, c->fl, &fo, &mo, &b->res,
                             &ms, why, sizeof(why));
         c->wall[1] += now() - t0;
         c->solves[1] += ms.solves;
@@ -423,7 +433,7 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot)
                                     pow(c->m->block.r_seal_m[1], 2)),
                F);
     t0 = now();
-    rc = motion_block(c->blk, &c->bst, F, c->fl, &c->fo, &c->mo, &c->bres, &ms,
+    rc = motion_block(c->blk, &c->bst, F, c->fl, &fo, &mo, &c->bres, &ms,
                       why, sizeof(why));
     c->wall[2] += now() - t0;
     c->solves[2] += ms.solves;
@@ -453,7 +463,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
         memcpy(dv, c->cache_ydot, nv * sizeof(double));
         return 0;
     }
-    rc = balance_all(c, t, yv, dv);
+    rc = balance_all(c, t, yv, dv, 0);
     c->cache_ok = 0;
     if (rc) {
         c->failed = rc;
@@ -468,7 +478,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
 static int evaluate_and_cache(struct cyc *c, double t, const double *y)
 {
     size_t nv = (size_t)N_VGetLength(c->y);
-    int rc = balance_all(c, t, y, c->cache_ydot);
+    int rc = balance_all(c, t, y, c->cache_ydot, 1);
 
     c->cache_ok = rc == 0;
     if (!rc) {
@@ -580,6 +590,9 @@ static int record(struct cyc *c, double t, const double *y)
     s[CS_H_MIN_K][k] = pr->s.h_min_m;
     s[CS_H_MIN_G][k] = sr->s.h_min_m;
     s[CS_H_MIN_B][k] = br->s.h_min_m;
+    s[CS_P_MAX_K][k] = pr->s.p_max_Pa;
+    s[CS_P_MAX_G][k] = sr->s.p_max_Pa;
+    s[CS_P_MAX_B][k] = br->s.p_max_Pa;
     s[CS_F_N][k] = sr->F_z_N - c->op->p_case_Pa * M_PI * Ro * Ro;
     /* piston 0's history, for the symmetric mode and the sums */
     c->hist[0][H_Q_K][k] = pr->Q_chamber_m3_s;

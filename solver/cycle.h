@@ -123,7 +123,10 @@ enum cycle_series {
     X(CS_P_LOSS, "P_loss_W", "W")                                              \
     X(CS_H_MIN_K, "h_min_piston_m", "m")                                       \
     X(CS_H_MIN_G, "h_min_slipper_m", "m")                                      \
-    X(CS_H_MIN_B, "h_min_block_m", "m")
+    X(CS_H_MIN_B, "h_min_block_m", "m")                                        \
+    X(CS_P_MAX_K, "p_max_piston_Pa", "Pa")                                     \
+    X(CS_P_MAX_G, "p_max_slipper_Pa", "Pa")                                    \
+    X(CS_P_MAX_B, "p_max_block_Pa", "Pa")
 #define CYCLE_SERIES_ENUM(id, name, unit) id,
     CYCLE_SERIES(CYCLE_SERIES_ENUM)
 #undef CYCLE_SERIES_ENUM

@@ -76,6 +76,7 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->region = calloc(n, 1);
     f->edge_e = dalloc(n);
     f->cav = calloc(n, 1);
+    f->cav_used = -1;
     f->p = dalloc(n);
     f->theta = dalloc(n);
     f->T = dalloc(n);
@@ -86,6 +87,16 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->phi = dalloc(n);
     f->tau_i = dalloc(n);
     f->tau_j = dalloc(n);
+    f->qx = dalloc(n + 1);
+    f->qx_unit = dalloc(nd * (n + 1));
+    f->w0 = dalloc(n);
+    f->w_unit = dalloc(nd * n);
+    f->w_scale = dalloc(n);
+    f->pv = dalloc(n);
+    f->uv = dalloc(nd * n);
+    if (!f->qx || !f->qx_unit || !f->w0 || !f->w_unit || !f->w_scale ||
+        !f->pv || !f->uv)
+        goto fail;
     f->Tx = dalloc(n);
     f->Tg = dalloc(n);
     f->accel = anderson_create(n, 5);
@@ -134,6 +145,13 @@ void film_destroy(struct film *f)
     free(f->phi);
     free(f->tau_i);
     free(f->tau_j);
+    free(f->qx);
+    free(f->qx_unit);
+    free(f->w0);
+    free(f->w_unit);
+    free(f->w_scale);
+    free(f->pv);
+    free(f->uv);
     free(f->Tx);
     free(f->Tg);
     anderson_destroy(f->accel);
@@ -247,4 +265,87 @@ int film_solve(struct film *f, const struct fluid *fl,
     if (!o->thermal)
         energy_balance(f, fl, o);
     return SOLVER_OK;
+}
+
+/* p(q) of the last solve's law (see reynolds.c: the Barus law, continued
+ * linearly beyond FLUID_PIEZO_CAP). */
+static double predict_p(double a, double q, double *dpdq)
+{
+    double q_cap;
+
+    if (a == 0.0) {
+        *dpdq = 1.0;
+        return q;
+    }
+    q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
+    if (a > 0.0 && q > q_cap) {
+        *dpdq = exp(FLUID_PIEZO_CAP);
+        return FLUID_PIEZO_CAP / a + (q - q_cap) * *dpdq;
+    }
+    *dpdq = 1.0 / (1.0 - a * q);
+    return -log1p(-a * q) / a;
+}
+
+int film_predict(struct film *f, const double *ddq)
+{
+    int n = f->n, nd = f->n_dof, nu = n + (f->south_lumped ? 1 : 0);
+    int c, k, moved = 0;
+    double a = f->alpha_used, qtol = 0.0, pcav;
+
+    for (k = 0; k < nd; k++)
+        moved |= ddq[k] != 0.0;
+    if (f->cav_used < 0 || (f->cav_used == FILM_CAV_JFO && moved))
+        return 0;
+    for (c = 0; c < nu; c++)
+        qtol = fmax(qtol, fabs(f->qx[c]));
+    qtol = 1e-10 * (qtol + fabs(f->qcav_used) + 1.0);
+    pcav = predict_p(a, f->qcav_used, &(double){0.0});
+    for (c = 0; c < n; c++) {
+        double q = f->qx[c], d;
+
+        if (f->region[c]) {
+            f->pv[c] = f->p[c];
+            for (k = 0; k < nd; k++)
+                f->uv[(size_t)k * n + c] = 0.0;
+            continue;
+        }
+        if (f->cav[c]) {
+            double w = f->w0[c];
+
+            for (k = 0; k < nd; k++)
+                w += ddq[k] * f->w_unit[(size_t)k * n + c];
+            if (f->cav_used == FILM_CAV_GUEMBEL &&
+                w < -1e-10 * f->w_scale[c])
+                return 0;
+            f->pv[c] = pcav;
+            for (k = 0; k < nd; k++)
+                f->uv[(size_t)k * n + c] = 0.0;
+            continue;
+        }
+        for (k = 0; k < nd; k++)
+            q += ddq[k] * f->qx_unit[(size_t)k * nu + c];
+        if (q < f->qcav_used - qtol && (f->cav_used == FILM_CAV_GUEMBEL ||
+                                         f->cav_used == FILM_CAV_JFO))
+            return 0;
+        if (f->cav_used == FILM_CAV_HALF_SOMMERFELD && q < f->qcav_used) {
+            f->pv[c] = pcav;
+            for (k = 0; k < nd; k++)
+                f->uv[(size_t)k * n + c] = 0.0;
+            continue;
+        }
+        f->pv[c] = predict_p(a, q, &d);
+        for (k = 0; k < nd; k++)
+            f->uv[(size_t)k * n + c] = d * f->qx_unit[(size_t)k * nu + c];
+    }
+    f->pv_lump = 0.0;
+    if (f->south_lumped) {
+        double q = f->qx[n], d;
+
+        for (k = 0; k < nd; k++)
+            q += ddq[k] * f->qx_unit[(size_t)k * nu + n];
+        f->pv_lump = predict_p(a, q, &d);
+        for (k = 0; k < nd; k++)
+            f->uv_lump[k] = d * f->qx_unit[(size_t)k * nu + n];
+    }
+    return 1;
 }

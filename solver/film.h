@@ -161,6 +161,16 @@ struct film {
     struct film_report rep;
     struct reynolds *reynolds;
     struct energy *energy;
+    /* The last solve in reduced pressure (reynolds.h): its solution and
+     * unit responses (nu = n + lumped values each), and for the cells
+     * Guembel cavitated their net outflow and its unit responses: what
+     * film_predict() needs to evaluate the film at other squeeze
+     * velocities without a new solve. */
+    double *qx, *qx_unit, *w0, *w_unit, *w_scale;
+    double alpha_used, qcav_used;
+    int cav_used; /* enum film_cavitation of that solve; -1: none */
+    /* film_predict()'s output: pressure and its unit responses */
+    double *pv, *uv, pv_lump, uv_lump[FILM_MAX_DOF];
     struct anderson *accel; /* of the thermal coupling */
     double *Tx, *Tg;        /* n: its iterate and image */
     char errmsg[256];
@@ -193,6 +203,17 @@ int film_solve(struct film *f, const struct fluid *fl,
  * and 200 active-set iterations, unit responses on, h_floor 0.1 um, no
  * warm start. */
 void film_options_default(struct film_options *o);
+
+/* Evaluates the film of the last solve at squeeze velocities changed by
+ * ddq (n_dof values) without solving: for a fixed cavitation state and
+ * temperature the reduced pressure is exactly linear in the squeeze
+ * velocities, so q = q0 + sum ddq_k q_k and p = p(q). Writes the pressure
+ * into f->pv (f->pv_lump) and dp/d(dq_k) into f->uv (f->uv_lump). Returns
+ * 1 if the cavitation state of the last solve still holds there (every
+ * pressurised cell at or above p_cav, every Guembel-cavitated cell still
+ * losing fluid), 0 if a new solve is needed (always 0 for JFO, whose
+ * film fraction makes the system depend on the squeeze). */
+int film_predict(struct film *f, const double *ddq);
 
 /* Index helpers. */
 static inline int film_cell(const struct film *f, int i, int j)

@@ -27,7 +27,7 @@ struct fluid {
 /* Eq. 10 holds while alpha_p p <= FLUID_PIEZO_CAP; beyond, the viscosity
  * stays at its value there (see fluid.c). The temperature part of the
  * exponent is kept within +-FLUID_EXPONENT_CAP. */
-#define FLUID_PIEZO_CAP    10.0
+#define FLUID_PIEZO_CAP    3.0
 #define FLUID_EXPONENT_CAP 20.0
 
 /* Dynamic viscosity (Pa s) at absolute pressure p_Pa and temperature T_C.

@@ -8,7 +8,9 @@
  *   f(dq) = F_film(q, dq) + F_contact(q) + F_ext = 0        (eq. 29)
  * in the body's force and moment components. f is solved by Newton with
  * the exact Jacobian dF_film/d(dq) of the gap's unit responses, damped by
- * 1/2^j until |f| falls (eq. 30, 31). Integrating dq in time gives the
+ * 1/2^j until |f| falls (eq. 30, 31). Trial points are predicted from the
+ * last gap solve where its cavitation state holds (film_predict()), so
+ * most iterations need no solve. Integrating dq in time gives the
  * position q; that is the cycle driver's job.
  * Convergence: every component of f (moments divided by the body's
  * length) within tol of the largest component of the load, plus 1 N.
@@ -26,17 +28,21 @@ struct motion_options {
     double tol;       /* relative residual of the force balance */
     int max_iter;     /* Newton iterations */
     int max_halvings; /* damping steps 1/2^j per iteration */
+    int confirm;      /* solve the gap at the solution when it was only
+                         predicted (film_predict()); without, the result
+                         is that of the last real solve */
 };
 
 struct motion_stats {
     int iterations;  /* Newton iterations */
     int solves;      /* gap solves */
+    int predictions; /* film evaluations predicted without a solve */
     int halvings;    /* damping steps taken */
     double residual; /* final scaled residual */
     int gap_failed;  /* the error came from a gap solve */
 };
 
-/* Defaults: tol 1e-6, 30 iterations, 12 halvings. */
+/* Defaults: tol 1e-6, 30 iterations, 12 halvings, confirm. */
 void motion_options_default(struct motion_options *o);
 
 /* Solves the piston's balance for st->de_m_s (in: the first guess, out:

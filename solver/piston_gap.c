@@ -91,6 +91,30 @@ const struct film *piston_gap_film(const struct piston_gap *g)
     return g->f;
 }
 
+struct film *piston_gap_film_mut(struct piston_gap *g)
+{
+    return g->f;
+}
+
+void piston_gap_integrate(const struct piston_gap *g, const double *p,
+                          double out[4])
+{
+    const struct grid *gr = &g->f->g;
+    int c;
+
+    out[0] = out[1] = out[2] = out[3] = 0.0;
+    for (c = 0; c < g->f->n; c++) {
+        int i = c % gr->ni, j = c / gr->ni;
+        double A = gr->area[j], z = gr->s_c[j];
+        double cs = gr->cos_c[i], sn = gr->sin_c[i];
+
+        out[0] -= p[c] * cs * A;
+        out[1] -= p[c] * sn * A;
+        out[2] -= z * p[c] * sn * A;
+        out[3] += z * p[c] * cs * A;
+    }
+}
+
 const char *piston_gap_errmsg(const struct piston_gap *g)
 {
     return g->errmsg;
@@ -159,8 +183,8 @@ int piston_gap_solve(struct piston_gap *g, const struct piston_state *st,
 {
     struct film *f = g->f;
     const struct grid *gr = &f->g;
-    double fric = 0.0;
-    int c, k, rc;
+    double fric = 0.0, v[4];
+    int c, k, m, rc;
 
     memset(res, 0, sizeof(*res));
     g->errmsg[0] = '\0';
@@ -175,10 +199,20 @@ int piston_gap_solve(struct piston_gap *g, const struct piston_state *st,
         return rc;
     }
     g->solved = 1;
+    piston_gap_integrate(g, f->p, v);
+    res->F_x_N = v[0];
+    res->F_y_N = v[1];
+    res->M_x_Nm = v[2];
+    res->M_y_Nm = v[3];
+    for (k = 0; k < 4; k++) {
+        piston_gap_integrate(g, f->p_unit + (size_t)k * f->n, v);
+        for (m = 0; m < 4; m++)
+            res->jac[m][k] = v[m];
+    }
     for (c = 0; c < f->n; c++) {
         int i = c % gr->ni, j = c / gr->ni;
         double A = gr->area[j], z = gr->s_c[j];
-        double cs = gr->cos_c[i], sn = gr->sin_c[i], p = f->p[c];
+        double cs = gr->cos_c[i], sn = gr->sin_c[i];
         double pc = gap_contact_pressure(g->h_geom, c, o);
 
         if (pc > 0.0) {
@@ -186,18 +220,6 @@ int piston_gap_solve(struct piston_gap *g, const struct piston_state *st,
             res->Fc_y_N -= pc * sn * A;
             res->Mc_x_Nm -= z * pc * sn * A;
             res->Mc_y_Nm += z * pc * cs * A;
-        }
-        res->F_x_N -= p * cs * A;
-        res->F_y_N -= p * sn * A;
-        res->M_x_Nm -= z * p * sn * A;
-        res->M_y_Nm += z * p * cs * A;
-        for (k = 0; k < 4; k++) {
-            double pk = f->p_unit[(size_t)k * f->n + c];
-
-            res->jac[0][k] -= pk * cs * A;
-            res->jac[1][k] -= pk * sn * A;
-            res->jac[2][k] -= z * pk * sn * A;
-            res->jac[3][k] += z * pk * cs * A;
         }
         res->F_T_circ_N += f->tau_i[c] * A;
         res->F_T_axial_N += f->tau_j[c] * A;

@@ -77,6 +77,15 @@ int piston_gap_solve(struct piston_gap *g, const struct piston_state *st,
 /* The film with the fields of the last solve (borrowed). */
 const struct film *piston_gap_film(const struct piston_gap *g);
 
+/* The film of the last solve, for film_predict() (borrowed, mutable). */
+struct film *piston_gap_film_mut(struct piston_gap *g);
+
+/* Force and moments (F_x, F_y, M_x, M_y) on the piston of the pressure
+ * field p (eq. 11-14); a field of unit responses gives a Jacobian
+ * column. */
+void piston_gap_integrate(const struct piston_gap *g, const double *p,
+                          double out[4]);
+
 /* The reason of the last failure ("" after a success). */
 const char *piston_gap_errmsg(const struct piston_gap *g);
 

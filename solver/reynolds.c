@@ -928,6 +928,52 @@ static int unit_responses(struct reynolds *r, struct film *f, const double *x,
     return SOLVER_OK;
 }
 
+/* Net outflow of Guembel-cavitated cell c in the system of unit response
+ * k (no Couette, known values 0, squeeze of dof k alone). */
+static double unit_outflow(const struct reynolds *r, const struct film *f,
+                           int c, const double *xk, int k)
+{
+    double w = f->g.area[c / r->ni] * f->dhdt_unit[(size_t)k * r->n + c];
+    struct face fa;
+    int d;
+
+    for (d = 0; d < NDIR; d++) {
+        face_of(r, f, c, d, &fa);
+        if (fa.kind == NB_FILM)
+            w -= fa.G * xk[fa.nb];
+        else if (fa.kind == NB_LUMP)
+            w -= fa.G * xk[r->n];
+        if (fa.c2 >= 0)
+            w += fa.G2 * xk[fa.c2];
+    }
+    return w;
+}
+
+/* Keeps this solve's reduced-pressure solution and unit responses in the
+ * film for film_predict(). */
+static void store_base(const struct reynolds *r, struct film *f,
+                       const double *x, const struct film_options *o)
+{
+    int nu = r->nu, k, c;
+
+    memcpy(f->qx, x, (size_t)nu * sizeof(double));
+    memcpy(f->qx_unit, x + nu, (size_t)nu * (size_t)r->n_dof * sizeof(double));
+    f->alpha_used = r->a;
+    f->qcav_used = r->qcav;
+    f->cav_used = o->cavitation;
+    for (c = 0; c < r->n; c++) {
+        f->w0[c] = f->w_scale[c] = 0.0;
+        for (k = 0; k < r->n_dof; k++)
+            f->w_unit[(size_t)k * r->n + c] = 0.0;
+        if (f->region[c] || !f->cav[c] || o->cavitation != FILM_CAV_GUEMBEL)
+            continue;
+        f->w0[c] = net_outflow(r, f, c, x, &f->w_scale[c]);
+        for (k = 0; k < r->n_dof; k++)
+            f->w_unit[(size_t)k * r->n + c] =
+                unit_outflow(r, f, c, x + (size_t)nu * (size_t)(k + 1), k);
+    }
+}
+
 int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
                    const struct film_options *o)
 {
@@ -969,10 +1015,12 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
     rc = pressures(r, f, x, fl, o);
     if (rc)
         return rc;
+    f->cav_used = -1; /* no base for film_predict() unless stored */
     if (o->want_unit && r->n_dof > 0) {
         rc = unit_responses(r, f, x, o);
         if (rc)
             return rc;
+        store_base(r, f, x, o);
     }
     flows(r, f);
     if (jfo && f->rep.cavitated_cells > 0 && !supplied(r, f)) {

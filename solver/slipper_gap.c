@@ -88,6 +88,29 @@ const struct film *slipper_gap_film(const struct slipper_gap *g)
     return g->f;
 }
 
+struct film *slipper_gap_film_mut(struct slipper_gap *g)
+{
+    return g->f;
+}
+
+void slipper_gap_integrate(const struct slipper_gap *g, const double *p,
+                           double p_pocket, double out[3])
+{
+    const struct grid *gr = &g->f->g;
+    int c;
+
+    out[0] = p_pocket * g->f->lump.area_m2;
+    out[1] = out[2] = 0.0;
+    for (c = 0; c < g->f->n; c++) {
+        int i = c % gr->ni, j = c / gr->ni;
+        double A = gr->area[j], r = gr->s_c[j];
+
+        out[0] += p[c] * A;
+        out[1] += p[c] * r * gr->sin_c[i] * A;
+        out[2] -= p[c] * r * gr->cos_c[i] * A;
+    }
+}
+
 const char *slipper_gap_errmsg(const struct slipper_gap *g)
 {
     return g->errmsg;
@@ -170,7 +193,7 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
 {
     struct film *f = g->f;
     const struct grid *gr = &f->g;
-    double Ap = f->lump.area_m2, fric = 0.0;
+    double fric = 0.0, v[3];
     int c, k, rc;
 
     memset(res, 0, sizeof(*res));
@@ -187,12 +210,20 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         return rc;
     }
     g->solved = 1;
-    res->F_z_N = f->p_lump * Ap;
-    for (k = 0; k < 3; k++)
-        res->jac[0][k] = f->p_lump_unit[k] * Ap;
+    slipper_gap_integrate(g, f->p, f->p_lump, v);
+    res->F_z_N = v[0];
+    res->M_x_Nm = v[1];
+    res->M_y_Nm = v[2];
+    for (k = 0; k < 3; k++) {
+        slipper_gap_integrate(g, f->p_unit + (size_t)k * f->n,
+                              f->p_lump_unit[k], v);
+        res->jac[0][k] = v[0];
+        res->jac[1][k] = v[1];
+        res->jac[2][k] = v[2];
+    }
     for (c = 0; c < f->n; c++) {
         int i = c % gr->ni, j = c / gr->ni;
-        double A = gr->area[j], r = gr->s_c[j], p = f->p[c];
+        double A = gr->area[j], r = gr->s_c[j];
         double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
         double cs = gr->cos_c[i], sn = gr->sin_c[i], h = f->h[c];
         double ti = f->tau_i[c], tj = f->tau_j[c], visc, dui, duj;
@@ -201,16 +232,6 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         res->Fc_z_N += pc * A;
         res->Mc_x_Nm += pc * y * A;
         res->Mc_y_Nm -= pc * x * A;
-        res->F_z_N += p * A;
-        res->M_x_Nm += p * y * A;
-        res->M_y_Nm -= p * x * A;
-        for (k = 0; k < 3; k++) {
-            double pk = f->p_unit[(size_t)k * f->n + c];
-
-            res->jac[0][k] += pk * A;
-            res->jac[1][k] += pk * y * A;
-            res->jac[2][k] -= pk * x * A;
-        }
         res->F_T_x_N += (-ti * sn + tj * cs) * A;
         res->F_T_y_N += (ti * cs + tj * sn) * A;
         res->M_T_Nm += r * ti * A;

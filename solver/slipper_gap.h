@@ -68,6 +68,13 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
                       const struct fluid *fl, const struct film_options *o,
                       struct slipper_result *res);
 const struct film *slipper_gap_film(const struct slipper_gap *g);
+struct film *slipper_gap_film_mut(struct slipper_gap *g);
+
+/* Force and moments (F_z, M_x, M_y) on the slipper of the pressure field
+ * p over the land and p_pocket over the pocket; unit responses give a
+ * Jacobian column. */
+void slipper_gap_integrate(const struct slipper_gap *g, const double *p,
+                           double p_pocket, double out[3]);
 const char *slipper_gap_errmsg(const struct slipper_gap *g);
 
 #endif
