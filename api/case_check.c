@@ -93,6 +93,26 @@ static void check_cycle_needs(const struct case_model *m,
         need(err, mc->has_block, "/machine/block", why);
         need(err, mc->has_valve_plate, "/machine/valve_plate", why);
     }
+    if (mc->has_piston) {
+        need(err, mc->piston.has_length_m, "/machine/piston/length_m", why);
+        need(err, mc->piston.has_mass_kg, "/machine/piston/mass_kg", why);
+    }
+    if (mc->has_slipper) {
+        need(err, mc->slipper.has_mass_kg, "/machine/slipper/mass_kg", why);
+        need(err, mc->slipper.has_hold_down_N, "/machine/slipper/hold_down_N",
+             why);
+        need(err, mc->slipper.has_ball_height_m,
+             "/machine/slipper/ball_height_m", why);
+    }
+    if (mc->has_block)
+        need(err, mc->block.has_spring_force_N, "/machine/block/spring_force_N",
+             why);
+    if (mc->has_valve_plate) {
+        need(err, mc->valve_plate.has_dead_volume_m3,
+             "/machine/valve_plate/dead_volume_m3", why);
+        need(err, mc->valve_plate.has_hp_volume_m3,
+             "/machine/valve_plate/hp_volume_m3", why);
+    }
     need(err, m->has_operating, "/operating", why);
 }
 
@@ -107,6 +127,12 @@ static void check_piston(const struct case_piston *p, struct api_errors *err)
         spec_error(err, "/machine/piston/bushing_length_m",
                    "must not exceed the piston's length_m (%s m): the film "
                    "cannot be longer than the piston",
+                   fmt(a, p->length_m));
+    if (p->has_length_m && p->has_com_from_ball_m && ok(p->length_m) &&
+        ok(p->com_from_ball_m) && !(p->com_from_ball_m < p->length_m))
+        spec_error(err, "/machine/piston/com_from_ball_m",
+                   "must be below length_m (%s m): the centre of mass lies "
+                   "between the ball centre and the piston's inner end",
                    fmt(a, p->length_m));
 }
 
@@ -196,10 +222,10 @@ static void check_valve_plate(const struct case_model *m,
 
 /* ---- states -------------------------------------------------------------- */
 
-static void check_eccentricity(const struct case_model *m,
-                               struct api_errors *err)
+/* The piston axis at e[4] must stay inside the bore at both ends. */
+static void check_eccentricity(const struct case_model *m, const double *e,
+                               const char *pointer, struct api_errors *err)
 {
-    const double *e = m->state.piston.eccentricity_m;
     double c = m->machine.piston.clearance_m;
     char a[NUM_CHARS], b[NUM_CHARS];
     int end;
@@ -211,7 +237,7 @@ static void check_eccentricity(const struct case_model *m,
 
         if (!ok(r) || r < c)
             continue;
-        spec_error(err, "/state/eccentricity_m",
+        spec_error(err, pointer,
                    "the piston would cut into the bore: |(e%d, e%d)| = %s m "
                    "is not below machine/piston/clearance_m = %s m",
                    2 * end + 1, 2 * end + 2, fmt(a, r), fmt(b, c));
@@ -285,7 +311,8 @@ static void check_state(const struct case_model *m, struct api_errors *err)
         return;
     switch (m->interface) {
     case CASE_PISTON:
-        check_eccentricity(m, err);
+        check_eccentricity(m, m->state.piston.eccentricity_m,
+                           "/state/eccentricity_m", err);
         break;
     case CASE_SLIPPER:
         if (m->machine.has_slipper)
@@ -350,6 +377,260 @@ static void check_operating(const struct case_operating *o,
                    "must be below p_high_Pa (%s Pa)", fmt(a, o->p_high_Pa));
 }
 
+/* ---- a cycle --------------------------------------------------------------
+ *
+ * A cycle puts the parts together: the pistons on the pitch circle, the
+ * stroke 2 R_B tan(beta) inside the piston, the kidneys under the bores
+ * and the valve plate's ports timed for the mode; and it bounds the work
+ * and the output of the run. The solver refuses what these checks let
+ * through only for reasons they cannot see (chamber.h, valve_plate.h).
+ */
+
+static double rad(double deg)
+{
+    return deg * M_PI / 180.0;
+}
+
+/* Angle from the end of arc `from` to the start of arc `to`, in the
+ * direction of rotation: the bridge a kidney crosses between them. */
+static double bridge_deg(const double from[2], const double to[2])
+{
+    double d = fmod(to[0] - from[1], 360.0);
+
+    return d < 0.0 ? d + 360.0 : d;
+}
+
+/* Pistons, slippers and kidneys on the pitch circle; the stroke in the
+ * piston. */
+static void check_cycle_machine(const struct case_model *m,
+                                struct api_errors *err)
+{
+    const struct case_machine *mc = &m->machine;
+    const struct case_piston *p = &mc->piston;
+    const double *r = mc->block.sealing_land_m;
+    double R = mc->pitch_radius_m, beta = mc->swash_angle_deg;
+    double kidney = mc->valve_plate.kidney_angle_deg, chord;
+    char a[NUM_CHARS], b[NUM_CHARS];
+    int z = mc->pistons;
+
+    if (mc->has_swash_angle_deg && ok(beta) && !(beta > 0.0))
+        spec_error(err, "/machine/swash_angle_deg",
+                   "must be > 0 deg for a cycle (got %s): the stroke is "
+                   "2 R_B tan(beta); a motor is operating/mode \"motor\" "
+                   "with the HP port over 180..360 deg",
+                   fmt(a, beta));
+    if (!mc->has_pitch_radius_m || !ok(R) || !ok_int(z))
+        return;
+    chord = 2.0 * R * sin(M_PI / z); /* between neighbouring bores */
+    if (mc->has_piston && ok(p->diameter_m) && !(p->diameter_m < chord))
+        spec_error(err, "/machine/piston/diameter_m",
+                   "must be below %s m, the distance of two neighbouring "
+                   "bores on machine/pitch_radius_m: the bores would "
+                   "overlap",
+                   fmt(a, chord));
+    if (mc->has_slipper && ok(mc->slipper.outer_radius_m) &&
+        !(2.0 * mc->slipper.outer_radius_m < chord))
+        spec_error(err, "/machine/slipper/outer_radius_m",
+                   "must be below %s m, half the distance of two "
+                   "neighbouring pistons: their slippers would overlap at "
+                   "the outer dead centre",
+                   fmt(a, 0.5 * chord));
+    if (mc->has_piston && p->has_length_m && ok(p->length_m) &&
+        ok(p->bushing_length_m) && ok(beta) && beta > 0.0) {
+        double need_m = p->bushing_length_m + 2.0 * R * tan(rad(beta));
+
+        if (!(p->length_m > need_m))
+            spec_error(err, "/machine/piston/length_m",
+                       "must exceed bushing_length_m plus the stroke "
+                       "2 R_B tan(beta), %s m: at the outer dead centre the "
+                       "inner end is at the bushing's chamber end, and at "
+                       "the inner dead centre the ball would enter the "
+                       "bushing",
+                       fmt(a, need_m));
+    }
+    if (mc->has_block && ok(r[1]) && ok(r[2]) && !(r[1] < R && R < r[2]))
+        spec_error(err, "/machine/pitch_radius_m",
+                   "must lie between the kidney radii R2 = %s m and R3 = "
+                   "%s m (machine/block/sealing_land_m): each kidney opens "
+                   "its bore to the valve plate",
+                   fmt(a, r[1]), fmt(b, r[2]));
+    if (mc->has_block && mc->has_valve_plate && mc->has_piston && ok(r[1]) &&
+        ok(r[2]) && ok(kidney) && ok(p->diameter_m)) {
+        double A_k = 0.5 * rad(kidney) * (r[2] * r[2] - r[1] * r[1]);
+        double A_K = 0.25 * M_PI * p->diameter_m * p->diameter_m;
+
+        if (!(A_k < A_K))
+            spec_error(err, "/machine/valve_plate/kidney_angle_deg",
+                       "gives a kidney of %s m2 between R2 and R3, not "
+                       "smaller than the piston's %s m2: a kidney is an "
+                       "opening in its bore's floor",
+                       fmt(a, A_k), fmt(b, A_K));
+    }
+}
+
+/* Ports as wide as a kidney, grooves inside the bridges, the HP port over
+ * the stroke of the mode. */
+static void check_cycle_ports(const struct case_model *m,
+                              struct api_errors *err)
+{
+    const struct case_valve_plate *v = &m->machine.valve_plate;
+    const double *hp = v->hp_port_deg, *lp = v->lp_port_deg;
+    double k = v->kidney_angle_deg, g = v->groove_angle_deg;
+    int mode = m->operating.mode;
+    char a[NUM_CHARS], b[NUM_CHARS];
+
+    if (!ok(hp[0]) || !ok(hp[1]) || !ok(lp[0]) || !ok(lp[1]) ||
+        !(hp[0] < hp[1]) || !(lp[0] < lp[1]))
+        return; /* check_valve_plate() has said why */
+    if (ok(k) && !(hp[1] - hp[0] >= k))
+        spec_error(err, "/machine/valve_plate/hp_port_deg",
+                   "must be at least as wide as a kidney (kidney_angle_deg "
+                   "= %s deg)",
+                   fmt(a, k));
+    if (ok(k) && !(lp[1] - lp[0] >= k))
+        spec_error(err, "/machine/valve_plate/lp_port_deg",
+                   "must be at least as wide as a kidney (kidney_angle_deg "
+                   "= %s deg)",
+                   fmt(a, k));
+    if (ok(g) && ok(k) && !(g + k < 180.0))
+        spec_error(err, "/machine/valve_plate/groove_angle_deg",
+                   "plus kidney_angle_deg (%s deg) must be below 180 deg",
+                   fmt(a, k));
+    if (ok(g) && g > 0.0) {
+        double bridge = fmin(bridge_deg(lp, hp), bridge_deg(hp, lp));
+
+        if (!(g < bridge))
+            spec_error(err, "/machine/valve_plate/groove_angle_deg",
+                       "must be below %s deg, the narrower bridge between "
+                       "the ports: a groove ahead of one port would reach "
+                       "the other",
+                       fmt(a, bridge));
+    }
+    if (ok(g) && ok(v->groove_area_m2) && (g > 0.0) != (v->groove_area_m2 > 0))
+        spec_error(err, "/machine/valve_plate/groove_area_m2",
+                   g > 0.0 ? "must be > 0 m2: the grooves (groove_angle_deg "
+                             "= %s deg) need a cross-section"
+                           : "must be 0 without grooves (groove_angle_deg = "
+                             "%s deg)",
+                   fmt(a, g));
+    if (!ok_int(mode))
+        return;
+    if (mode == 0 && !(0.5 * (hp[0] + hp[1]) < 180.0))
+        spec_error(err, "/machine/valve_plate/hp_port_deg",
+                   "must lie over the delivery stroke of a pump, its middle "
+                   "below 180 deg (got %s to %s deg): for a motor set "
+                   "operating/mode to \"motor\"",
+                   fmt(a, hp[0]), fmt(b, hp[1]));
+    if (mode == 1 && !(0.5 * (hp[0] + hp[1]) > 180.0))
+        spec_error(err, "/machine/valve_plate/hp_port_deg",
+                   "must lie over the stroke where the chambers grow in a "
+                   "motor, its middle above 180 deg (got %s to %s deg)",
+                   fmt(a, hp[0]), fmt(b, hp[1]));
+}
+
+/* In the low-pressure stroke the net pressure force on a piston is
+ * (p_low - p_case) A_K: below the case pressure it pulls piston and
+ * slipper off the swash plate, against the hold-down alone. The model has
+ * no lift-off and no retainer stop, so it needs p_low >= p_case, as in
+ * the paper's boosted closed circuit. */
+static void check_cycle_operating(const struct case_operating *o,
+                                  struct api_errors *err)
+{
+    char a[NUM_CHARS];
+
+    if (ok(o->p_low_Pa) && ok(o->p_case_Pa) && !(o->p_low_Pa >= o->p_case_Pa))
+        spec_error(err, "/operating/p_low_Pa",
+                   "must be at least p_case_Pa (%s Pa): below the case "
+                   "pressure the low-pressure stroke pulls the slippers off "
+                   "the swash plate, which the model does not follow",
+                   fmt(a, o->p_case_Pa));
+}
+
+/* 1 if x is within round-off of a positive integer. */
+static int integral(double x)
+{
+    return x >= 1.0 - 1e-9 && fabs(x - nearbyint(x)) <= 1e-9 * x;
+}
+
+static long grid_cells(const int g[2])
+{
+    return ok_int(g[0]) && ok_int(g[1]) ? (long)g[0] * g[1] : 0;
+}
+
+/* Steps that divide the revolution, fields on steps, and the work and
+ * output of the run within their caps. */
+static void check_cycle_numerics(const struct case_model *m,
+                                 struct api_errors *err)
+{
+    const struct case_numerics *n = &m->numerics;
+    const struct case_grid *g = &n->grid;
+    double step = n->step_deg, every = n->fields_every_deg;
+    int z = m->machine.pistons, revs = n->max_revolutions;
+    char a[NUM_CHARS], b[NUM_CHARS], c[NUM_CHARS];
+
+    if (ok_int(n->revolutions) && ok_int(revs) && revs < n->revolutions)
+        spec_error(err, "/numerics/max_revolutions",
+                   "must be at least revolutions (%d)", n->revolutions);
+    if (ok(step) && !integral(360.0 / step)) {
+        spec_error(err, "/numerics/step_deg",
+                   "must divide 360 deg into whole steps (got %s deg, "
+                   "360 / %s = %s)",
+                   fmt(a, step), fmt(b, step), fmt(c, 360.0 / step));
+        return;
+    }
+    if (ok(step) && ok(every) && every > 0.0 && !integral(every / step))
+        spec_error(err, "/numerics/fields_every_deg",
+                   "must be 0 or a multiple of step_deg (%s deg)",
+                   fmt(a, step));
+    if (ok(step) && ok_int(revs) && ok_int(z) && ok_int(n->parts)) {
+        long bodies = n->parts == CASE_FULL ? 2L * z + 1 : 3;
+        double work = revs * nearbyint(360.0 / step) * (double)bodies;
+
+        if (work > (double)CASE_MAX_BODY_STEPS)
+            spec_error(err, "/numerics/max_revolutions",
+                       "%d revolutions of %s steps with %ld bodies (parts "
+                       "\"%s\") are %s body steps: at most %ld",
+                       revs, fmt(a, nearbyint(360.0 / step)), bodies,
+                       n->parts == CASE_FULL ? "full" : "symmetric",
+                       fmt(b, work), CASE_MAX_BODY_STEPS);
+    }
+    if (ok(every) && every > 0.0) {
+        double values = floor(360.0 / every + 1e-9) * 5.0 *
+                        (double)(grid_cells(g->piston) +
+                                 grid_cells(g->slipper) + grid_cells(g->block));
+
+        if (values > (double)CASE_MAX_FIELD_VALUES)
+            spec_error(err, "/numerics/fields_every_deg",
+                       "keeps %s field values over a revolution on these "
+                       "grids: at most %ld",
+                       fmt(a, values), CASE_MAX_FIELD_VALUES);
+    }
+    if (ok(n->min_film_m) && ok(n->initial_slipper_film_m) &&
+        !(n->initial_slipper_film_m > n->min_film_m))
+        spec_error(err, "/numerics/initial_slipper_film_m",
+                   "must be above min_film_m (%s m): the slippers would "
+                   "start in contact",
+                   fmt(a, n->min_film_m));
+    if (ok(n->min_film_m) && ok(n->initial_block_film_m) &&
+        !(n->initial_block_film_m > n->min_film_m))
+        spec_error(err, "/numerics/initial_block_film_m",
+                   "must be above min_film_m (%s m): the block would start "
+                   "in contact",
+                   fmt(a, n->min_film_m));
+    check_eccentricity(m, n->initial_eccentricity_m,
+                       "/numerics/initial_eccentricity_m", err);
+}
+
+static void check_cycle(const struct case_model *m, struct api_errors *err)
+{
+    check_cycle_machine(m, err);
+    if (m->machine.has_valve_plate && m->has_operating)
+        check_cycle_ports(m, err);
+    if (m->has_operating)
+        check_cycle_operating(&m->operating, err);
+    check_cycle_numerics(m, err);
+}
+
 void case_check(const struct case_model *m, struct api_errors *err)
 {
     const struct case_machine *mc = &m->machine;
@@ -370,4 +651,6 @@ void case_check(const struct case_model *m, struct api_errors *err)
     check_grids(m, err);
     if (m->has_operating)
         check_operating(&m->operating, err);
+    if (m->analysis == CASE_CYCLE)
+        check_cycle(m, err);
 }

@@ -32,6 +32,16 @@
 #define V_MAX   1000.0    /* m/s, any wall or squeeze velocity */
 #define RPM_MAX 1e5
 #define H_MAX   1e-3 /* m, a film height or eccentricity */
+#define F_MAX   1e6  /* N, a spring or hold-down force */
+
+/* Defaults of the cycle's valve plate and contact model (docs/validation.md
+ * says why). */
+#define DISCHARGE_COEFFICIENT 0.7
+#define YOUNG_MODULUS_PA      1.1e11 /* steel on bronze */
+#define CONTACT_LAYER_M       1e-3
+
+/* The pistons of a case must fit the chamber model and the block gap. */
+_Static_assert(CASE_MAX_PISTONS <= CHAMBER_MAX, "pistons beyond chamber.h");
 
 /* Rows of a table for the struct S (#define'd before each table); the key
  * is the member's name. Hand-aligned: clang-format would indent the
@@ -75,6 +85,7 @@ static const char *const cavitation_names[] = {"none", "half_sommerfeld",
                                                "guembel", "jfo", NULL};
 static const char *const walls_names[] = {"adiabatic", "isothermal", NULL};
 static const char *const mode_names[] = {"pump", "motor", NULL};
+static const char *const parts_names[] = {"symmetric", "full", NULL};
 
 /* ---- machine ------------------------------------------------------------- */
 
@@ -85,6 +96,7 @@ static const struct spec_field piston_rows[] = {
     NUM(bushing_length_m, "m", 0, 1, REQ | GT, 0),
     OPT(length_m, "m", 0, 2, GT),
     OPT(mass_kg, "kg", 0, 100, GT),
+    OPT(com_from_ball_m, "m", 0, 2, 0),
 };
 #undef S
 
@@ -95,6 +107,8 @@ static const struct spec_field slipper_rows[] = {
     NUM(orifice_diameter_m, "m", 0, 0.05, REQ | GT, 0),
     NUM(orifice_length_m, "m", 0, 1, REQ | GT, 0),
     OPT(mass_kg, "kg", 0, 100, GT),
+    OPT(hold_down_N, "N", 0, F_MAX, 0),
+    OPT(ball_height_m, "m", 0, 0.5, GT),
 };
 #undef S
 
@@ -103,7 +117,7 @@ static const struct spec_field block_rows[] = {
     ARR(sealing_land_m, 4, "m", 0, 1, REQ | GT, NULL),
     {KEY(bearing_land_m), HAS(bearing_land_m), .type = SPEC_NUMBER, .len = 2,
      .unit = "m", .min = 0, .max = 1, .flags = GT | SPEC_NULLABLE | SPEC_HAS},
-    OPT(spring_force_N, "N", 0, 1e6, 0),
+    OPT(spring_force_N, "N", 0, F_MAX, 0),
 };
 #undef S
 
@@ -112,7 +126,18 @@ static const struct spec_field valve_plate_rows[] = {
     NUM(kidney_angle_deg, "deg", 0, 120, REQ | GT, 0),
     ARR(hp_port_deg, 2, "deg", 0, 360, REQ, NULL),
     ARR(lp_port_deg, 2, "deg", 0, 360, REQ, NULL),
+    NUM(groove_angle_deg, "deg", 0, 90, LT, 0),
+    NUM(groove_area_m2, "m2", 0, 1e-2, 0, 0),
+    NUM(discharge_coefficient, "", 0, 1, GT, DISCHARGE_COEFFICIENT),
     OPT(dead_volume_m3, "m3", 0, 1e-3, GT),
+    OPT(hp_volume_m3, "m3", 0, 1, GT),
+};
+#undef S
+
+#define S struct case_contact
+static const struct spec_field contact_rows[] = {
+    NUM(young_modulus_Pa, "Pa", 0, 1e13, GT, YOUNG_MODULUS_PA),
+    NUM(layer_m, "m", 0, 1, GT, CONTACT_LAYER_M),
 };
 #undef S
 
@@ -120,6 +145,7 @@ static const struct spec_object piston_spec = SPEC(piston_rows);
 static const struct spec_object slipper_spec = SPEC(slipper_rows);
 static const struct spec_object block_spec = SPEC(block_rows);
 static const struct spec_object valve_plate_spec = SPEC(valve_plate_rows);
+static const struct spec_object contact_spec = SPEC(contact_rows);
 
 #define S struct case_machine
 static const struct spec_field machine_rows[] = {
@@ -130,6 +156,7 @@ static const struct spec_field machine_rows[] = {
     OBJ_OPT(slipper, slipper_spec),
     OBJ_OPT(block, block_spec),
     OBJ_OPT(valve_plate, valve_plate_spec),
+    OBJ(contact, contact_spec),
 };
 #undef S
 
@@ -137,10 +164,13 @@ static const struct spec_field machine_rows[] = {
 static const struct spec_field operating_rows[] = {
     ENUM(mode, mode_names, 0, 0),
     NUM(speed_rpm, "rpm", 0, RPM_MAX, REQ | GT, 0),
-    NUM(p_high_Pa, "Pa", 0, P_MAX, REQ, 0),
-    NUM(p_low_Pa, "Pa", 0, P_MAX, REQ, 0),
+    NUM(p_high_Pa, "Pa", 0, P_MAX, REQ | GT, 0),
+    NUM(p_low_Pa, "Pa", 0, P_MAX, REQ | GT, 0),
     NUM(p_case_Pa, "Pa", 0, P_MAX, 0, 1e5),
-    NUM(displacement_fraction, "", 0, 1, 0, 1),
+    NUM(displacement_fraction, "", 0, 1, GT, 1),
+    OPT(T_high_C, "degC", T_MIN, T_MAX, GT),
+    OPT(T_low_C, "degC", T_MIN, T_MAX, GT),
+    OPT(T_case_C, "degC", T_MIN, T_MAX, GT),
 };
 #undef S
 
@@ -276,6 +306,19 @@ static const struct spec_field numerics_rows[] = {
     INT(max_iterations, 1, 10000, 100),
     NUM(min_film_m, "m", 0, 1e-5, GT, 1e-7),
     OBJ(grid, grid_spec),
+    /* the cycle's; the defaults are cycle_numerics_default()'s
+     * (test_cycle_case.c compares them) */
+    INT(revolutions, 2, 1000, 3),
+    INT(max_revolutions, 2, 1000, 12),
+    NUM(step_deg, "deg", 0, 10, GT, 0.5),
+    NUM(periodic_tolerance, "", 0, 1, GT, 0.01),
+    ENUM(parts, parts_names, 0, CASE_SYMMETRIC),
+    NUM(fields_every_deg, "deg", 0, 360, 0, 10),
+    NUM(position_tolerance, "", 0, 1, GT, 0.01),
+    NUM(newton_tolerance, "", 1e-14, 0.1, 0, 1e-6),
+    NUM(initial_slipper_film_m, "m", 0, H_MAX, GT, 10e-6),
+    NUM(initial_block_film_m, "m", 0, H_MAX, GT, 2e-6),
+    ARR(initial_eccentricity_m, 4, "m", -H_MAX, H_MAX, 0, NULL),
 };
 #undef S
 
@@ -366,12 +409,32 @@ static void fill_block_temperatures(struct case_model *m, double T0_C)
     b->has_T_bore_C = 1;
 }
 
+/* The piston's centre of mass halfway along it, and the inflow
+ * temperatures of the operating point at the fluid's T0_C. */
+static void fill_cycle_defaults(struct case_model *m, double T0_C)
+{
+    struct case_piston *p = &m->machine.piston;
+    struct case_operating *o = &m->operating;
+
+    if (m->machine.has_piston && p->has_length_m && isfinite(p->length_m) &&
+        !p->has_com_from_ball_m) {
+        p->com_from_ball_m = 0.5 * p->length_m;
+        p->has_com_from_ball_m = 1;
+    }
+    if (!m->has_operating)
+        return;
+    default_T(&o->T_high_C, &o->has_T_high_C, T0_C);
+    default_T(&o->T_low_C, &o->has_T_low_C, T0_C);
+    default_T(&o->T_case_C, &o->has_T_case_C, T0_C);
+}
+
 static void fill_defaults(struct case_model *m)
 {
     double T0 = m->fluid.T0_C;
 
     default_T(&m->numerics.wall_temperature_C,
               &m->numerics.has_wall_temperature_C, T0);
+    fill_cycle_defaults(m, T0);
     if (m->analysis != CASE_GAP || !m->has_state)
         return;
     switch (m->interface) {

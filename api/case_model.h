@@ -19,6 +19,7 @@
 
 #include "case.h"
 #include "solver/block_gap.h"
+#include "solver/cycle.h"
 #include "solver/film.h"
 #include "solver/fluid.h"
 #include "solver/piston_gap.h"
@@ -27,21 +28,33 @@
 #define CASE_NAME_CHARS  128
 #define CASE_MAX_PISTONS BLOCK_MAX_PISTONS
 #define CASE_MAX_CELLS   262144 /* ni * nj of one gap grid */
+/* A cycle's work and output, bounded so that no case can hold a worker
+ * for days or fill its memory: output steps of all revolutions times the
+ * bodies simulated (max_revolutions * 360 / step_deg * (2 z' + 1), z' = 1
+ * or z), and the values of the fields kept over the last revolution. */
+#define CASE_MAX_BODY_STEPS   10000000L
+#define CASE_MAX_FIELD_VALUES 50000000L
+/* The valve plate's laminar-turbulent transition (valve_plate.h), not a
+ * case field: it only keeps the orifice law smooth through dp = 0. */
+#define CASE_DP_TRANSITION_PA 1e4
 
 enum case_analysis { CASE_GAP, CASE_CYCLE };
 enum case_interface { CASE_PISTON, CASE_SLIPPER, CASE_BLOCK };
 
 struct case_piston {
     double diameter_m, clearance_m, bushing_length_m;
-    double length_m, mass_kg; /* optional (cycle) */
-    int has_length_m, has_mass_kg;
+    /* optional, a cycle needs them */
+    double length_m, mass_kg;
+    double com_from_ball_m; /* default: length_m / 2 */
+    int has_length_m, has_mass_kg, has_com_from_ball_m;
 };
 
 struct case_slipper {
     double pocket_radius_m, outer_radius_m;
     double orifice_diameter_m, orifice_length_m;
-    double mass_kg; /* optional (cycle) */
-    int has_mass_kg;
+    /* optional, a cycle needs them */
+    double mass_kg, hold_down_N, ball_height_m;
+    int has_mass_kg, has_hold_down_N, has_ball_height_m;
 };
 
 struct case_block {
@@ -54,8 +67,17 @@ struct case_block {
 struct case_valve_plate {
     double kidney_angle_deg;
     double hp_port_deg[2], lp_port_deg[2]; /* [start, end], 0..360 */
-    double dead_volume_m3;                 /* optional (cycle) */
-    int has_dead_volume_m3;
+    double groove_angle_deg, groove_area_m2; /* V-notches (cycle) */
+    double discharge_coefficient;            /* of the ports (cycle) */
+    /* optional, a cycle needs them */
+    double dead_volume_m3, hp_volume_m3;
+    int has_dead_volume_m3, has_hp_volume_m3;
+};
+
+/* Solid contact below the film floor (paper sec. 5): the contact pressure
+ * is the overlap times young_modulus_Pa / layer_m. */
+struct case_contact {
+    double young_modulus_Pa, layer_m;
 };
 
 struct case_machine {
@@ -65,6 +87,7 @@ struct case_machine {
     struct case_slipper slipper;
     struct case_block block;
     struct case_valve_plate valve_plate;
+    struct case_contact contact;
     int has_pitch_radius_m, has_swash_angle_deg;
     int has_piston, has_slipper, has_block, has_valve_plate;
 };
@@ -74,6 +97,8 @@ struct case_operating {
     int mode; /* 0 pump, 1 motor */
     double speed_rpm, p_high_Pa, p_low_Pa, p_case_Pa;
     double displacement_fraction;
+    double T_high_C, T_low_C, T_case_C; /* default: fluid T0_C */
+    int has_T_high_C, has_T_low_C, has_T_case_C;
 };
 
 struct case_fluid {
@@ -121,6 +146,8 @@ struct case_grid {
     int piston[2], slipper[2], block[2];
 };
 
+enum case_parts { CASE_SYMMETRIC, CASE_FULL };
+
 struct case_numerics {
     int thermal;
     int cavitation; /* index of cavitation_names */
@@ -131,6 +158,13 @@ struct case_numerics {
     int max_iterations;
     double min_film_m;
     struct case_grid grid;
+    /* a cycle's (written for every case, used by a cycle only) */
+    int revolutions, max_revolutions;
+    double step_deg, periodic_tolerance;
+    int parts; /* enum case_parts */
+    double fields_every_deg, position_tolerance, newton_tolerance;
+    double initial_slipper_film_m, initial_block_film_m;
+    double initial_eccentricity_m[4];
     int has_wall_temperature_C;
 };
 
@@ -190,5 +224,15 @@ void case_model_block(const struct case_model *m, struct block_geometry *g,
 /* The grid of one interface: *ni cells around, *nj across. */
 void case_model_grid(const struct case_model *m, int interface, int *ni,
                      int *nj);
+
+/* The solver's view of a cycle case that case_model_parse() accepted
+ * (case_model_cycle.c): fills every member of the three structs of
+ * solver/cycle.h, starting from cycle_numerics_default(), converting
+ * degrees to radians and rpm to rad/s. The valve plate's kidney radii are
+ * the block's R2 and R3 (machine/block/sealing_land_m[1], [2]); the
+ * contact stiffness is young_modulus_Pa / layer_m. Never fails, never
+ * allocates; thread-safe. */
+void case_model_cycle(const struct case_model *m, struct cycle_machine *mc,
+                      struct cycle_operating *op, struct cycle_numerics *nu);
 
 #endif
