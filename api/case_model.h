@@ -66,7 +66,7 @@ struct case_block {
 
 struct case_valve_plate {
     double kidney_angle_deg;
-    double hp_port_deg[2], lp_port_deg[2]; /* [start, end], 0..360 */
+    double hp_port_deg[2], lp_port_deg[2];   /* [start, end], 0..360 */
     double groove_angle_deg, groove_area_m2; /* V-notches (cycle) */
     double discharge_coefficient;            /* of the ports (cycle) */
     /* optional, a cycle needs them */

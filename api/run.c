@@ -1,14 +1,14 @@
 /*
- * run.c: run_case() for the gap analysis, the field arrays it returns, and
- * the whole output as one JSON document (see run.h).
+ * run.c: run_case(), the gap analysis, the field arrays both analyses
+ * return, and the whole output as one JSON document (see run.h).
  *
- * A gap analysis: the canonical case is parsed again (never trusted, never
- * re-parsed by hand: case_model.h gives the solver's structs), the named
- * gap is built on the case's grid, solved once, and its result encoded by
- * run_summary.c; its fields are copied out as floats, [nj, ni] row-major,
- * before the gap is destroyed. A solver failure is reported with the
- * gap's own reason and no numbers at all. The cycle analysis is not
- * implemented here: a cycle case is validated, then refused.
+ * The canonical case is parsed again (never trusted, never re-parsed by
+ * hand: case_model.h gives the solver's structs) and its analysis run: a
+ * cycle by run_cycle.c; a gap here: the named gap is built on the case's
+ * grid, solved once, and its result encoded by run_summary.c; its fields
+ * are copied out as floats, [nj, ni] row-major, before the gap is
+ * destroyed. A solver failure is reported with the gap's own reason and
+ * no numbers at all.
  *
  * Ownership: everything in a struct run_output belongs to it and is freed
  * by run_output_free(); summary_json comes from cJSON's allocator.
@@ -24,30 +24,17 @@
 
 #include "case_model.h"
 #include "run.h"
+#include "run_int.h"
 #include "run_summary.h"
 #include "solver/errors.h"
 
-#define N_QUANTITIES 5
+const char *const run__quantity[RUN_N_QUANTITIES] = {
+    "pressure", "film", "temperature", "viscosity", "theta"};
+const char *const run__unit[RUN_N_QUANTITIES] = {"Pa", "m", "degC", "Pa s",
+                                                 "1"};
 
-struct run {
-    const struct run_hooks *h;
-    struct run_error *err;
-    struct run_output *out;
-    const struct case_model *m;
-    struct fluid fl;
-    struct film_options o;
-    double t0_s;
-};
-
-static int fail(struct run_error *e, int rc, const char *code, const char *fmt,
-                ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
-
-static int fail(struct run_error *e, int rc, const char *code, const char *fmt,
-                ...)
+int run__fail(struct run_error *e, int rc, const char *code, const char *fmt,
+              ...)
 {
     va_list ap;
 
@@ -58,7 +45,7 @@ static int fail(struct run_error *e, int rc, const char *code, const char *fmt,
     return rc;
 }
 
-static double now_s(void)
+double run__now_s(void)
 {
     struct timespec ts;
 
@@ -67,47 +54,49 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Reports progress; a stop request ends the run with API_ESTOPPED. */
-static int progress(struct run *r, double fraction, const char *stage)
+int run__progress(struct run *r, double fraction, const char *stage)
 {
     if (!r->h || !r->h->progress)
         return API_OK;
     if (r->h->progress(r->h->ctx, fraction, stage))
-        return fail(r->err, API_ESTOPPED, "stopped", "stopped on request (%s)",
-                    stage);
+        return run__fail(r->err, API_ESTOPPED, "stopped",
+                         "stopped on request (%s)", stage);
     return API_OK;
 }
 
 /* ---- fields -------------------------------------------------------------- */
 
+int run__field_array(struct run_array *a, const char *gap, int q,
+                     double angle_deg, int ni, int nj)
+{
+    snprintf(a->gap, sizeof(a->gap), "%s", gap);
+    snprintf(a->quantity, sizeof(a->quantity), "%s", run__quantity[q]);
+    snprintf(a->unit, sizeof(a->unit), "%s", run__unit[q]);
+    a->angle_deg = angle_deg;
+    a->rank = 2;
+    a->shape[0] = nj;
+    a->shape[1] = ni;
+    a->n = (size_t)ni * (size_t)nj;
+    a->data = malloc(a->n * sizeof(float));
+    return a->data ? API_OK : API_ENOMEM;
+}
+
 static int copy_fields(struct run *r, const char *gap, const struct film *f)
 {
-    static const char *const quantity[N_QUANTITIES] = {
-        "pressure", "film", "temperature", "viscosity", "theta"};
-    static const char *const unit[N_QUANTITIES] = {"Pa", "m", "degC", "Pa s",
-                                                   "1"};
-    const double *src[N_QUANTITIES] = {f->p, f->h, f->T, f->mu, f->theta};
-    size_t n = (size_t)f->n, q, c;
+    const double *src[RUN_N_QUANTITIES] = {f->p, f->h, f->T, f->mu, f->theta};
+    size_t c;
+    int q;
 
-    r->out->fields = calloc(N_QUANTITIES, sizeof(struct run_array));
+    r->out->fields = calloc(RUN_N_QUANTITIES, sizeof(struct run_array));
     if (!r->out->fields)
         return API_ENOMEM;
-    r->out->n_fields = N_QUANTITIES;
-    for (q = 0; q < N_QUANTITIES; q++) {
+    r->out->n_fields = RUN_N_QUANTITIES;
+    for (q = 0; q < RUN_N_QUANTITIES; q++) {
         struct run_array *a = &r->out->fields[q];
 
-        snprintf(a->gap, sizeof(a->gap), "%s", gap);
-        snprintf(a->quantity, sizeof(a->quantity), "%s", quantity[q]);
-        snprintf(a->unit, sizeof(a->unit), "%s", unit[q]);
-        a->angle_deg = 0.0;
-        a->rank = 2;
-        a->shape[0] = f->g.nj;
-        a->shape[1] = f->g.ni;
-        a->n = n;
-        a->data = malloc(n * sizeof(float));
-        if (!a->data)
+        if (run__field_array(a, gap, q, 0.0, f->g.ni, f->g.nj))
             return API_ENOMEM;
-        for (c = 0; c < n; c++)
+        for (c = 0; c < a->n; c++)
             a->data[c] = (float)src[q][c];
     }
     return API_OK;
@@ -123,8 +112,8 @@ static int finish(struct run *r, int interface, const void *res,
     cJSON *summary;
     int rc;
 
-    g.wall_time_s = now_s() - r->t0_s;
-    rc = progress(r, 0.9, "collecting the results");
+    g.wall_time_s = run__now_s() - r->t0_s;
+    rc = run__progress(r, 0.9, "collecting the results");
     if (rc)
         return rc;
     g.name = r->m->name;
@@ -149,22 +138,22 @@ static int solve_failed(struct run *r, const char *gap, int code,
     if (!why || !why[0])
         why = solver_strerror(code);
     if (code == SOLVER_ENOMEM)
-        return fail(r->err, API_ENOMEM, "no_memory",
-                    "out of memory solving the %s gap", gap);
+        return run__fail(r->err, API_ENOMEM, "no_memory",
+                         "out of memory solving the %s gap", gap);
     if (!strncmp(why, gap, strlen(gap)))
-        return fail(r->err, API_ESOLVE, "solve_failed", "%s (%s)", why,
-                    solver_errname(code));
-    return fail(r->err, API_ESOLVE, "solve_failed", "%s gap: %s (%s)", gap, why,
-                solver_errname(code));
+        return run__fail(r->err, API_ESOLVE, "solve_failed", "%s (%s)", why,
+                         solver_errname(code));
+    return run__fail(r->err, API_ESOLVE, "solve_failed", "%s gap: %s (%s)", gap,
+                     why, solver_errname(code));
 }
 
 /* A gap create returns NULL for a geometry it rejects or when out of
  * memory; a validated case has a geometry every gap accepts. */
 static int not_created(struct run *r, const char *gap, int ni, int nj)
 {
-    return fail(r->err, API_ENOMEM, "no_memory",
-                "out of memory creating the %s gap on %d x %d cells", gap, ni,
-                nj);
+    return run__fail(r->err, API_ENOMEM, "no_memory",
+                     "out of memory creating the %s gap on %d x %d cells", gap,
+                     ni, nj);
 }
 
 static int run_piston(struct run *r, int ni, int nj)
@@ -179,7 +168,7 @@ static int run_piston(struct run *r, int ni, int nj)
     g = piston_gap_create(&geo, ni, nj);
     if (!g)
         return not_created(r, "piston", ni, nj);
-    rc = progress(r, 0.1, "piston gap: solving");
+    rc = run__progress(r, 0.1, "piston gap: solving");
     if (rc == API_OK) {
         rc = piston_gap_solve(g, &st, &r->fl, &r->o, &res);
         if (rc)
@@ -203,7 +192,7 @@ static int run_slipper(struct run *r, int ni, int nj)
     g = slipper_gap_create(&geo, ni, nj);
     if (!g)
         return not_created(r, "slipper", ni, nj);
-    rc = progress(r, 0.1, "slipper gap: solving");
+    rc = run__progress(r, 0.1, "slipper gap: solving");
     if (rc == API_OK) {
         rc = slipper_gap_solve(g, &st, &r->fl, &r->o, &res);
         if (rc)
@@ -227,7 +216,7 @@ static int run_block(struct run *r, int ni, int nj)
     g = block_gap_create(&geo, ni, nj);
     if (!g)
         return not_created(r, "block", ni, nj);
-    rc = progress(r, 0.1, "block gap: solving");
+    rc = run__progress(r, 0.1, "block gap: solving");
     if (rc == API_OK) {
         rc = block_gap_solve(g, &st, &r->fl, &r->o, &res);
         if (rc)
@@ -239,6 +228,21 @@ static int run_block(struct run *r, int ni, int nj)
     return rc;
 }
 
+static int run_gap(struct run *r)
+{
+    int ni, nj;
+
+    case_model_grid(r->m, r->m->interface, &ni, &nj);
+    switch (r->m->interface) {
+    case CASE_PISTON:
+        return run_piston(r, ni, nj);
+    case CASE_SLIPPER:
+        return run_slipper(r, ni, nj);
+    default:
+        return run_block(r, ni, nj);
+    }
+}
+
 /* ---- run_case ------------------------------------------------------------ */
 
 static int invalid(struct run_error *e, int rc, const struct api_errors *ae)
@@ -246,16 +250,17 @@ static int invalid(struct run_error *e, int rc, const struct api_errors *ae)
     int more = ae->n - 1 + (ae->truncated ? 1 : 0);
 
     if (rc == API_ENOMEM)
-        return fail(e, rc, "no_memory", "out of memory reading the case");
+        return run__fail(e, rc, "no_memory", "out of memory reading the case");
     if (ae->syntax)
-        return fail(e, API_EINVALID, "bad_case",
-                    "the case is not JSON: line %d, column %d: %s", ae->line,
-                    ae->column, ae->detail);
+        return run__fail(e, API_EINVALID, "bad_case",
+                         "the case is not JSON: line %d, column %d: %s",
+                         ae->line, ae->column, ae->detail);
     if (ae->n == 0)
-        return fail(e, API_EINVALID, "bad_case", "the case is not valid");
-    return fail(e, API_EINVALID, "bad_case", "%s: %s%s", ae->e[0].pointer,
-                ae->e[0].detail,
-                more > 0 ? (more > 1 || ae->truncated ? " (and more errors)"
+        return run__fail(e, API_EINVALID, "bad_case", "the case is not valid");
+    return run__fail(e, API_EINVALID, "bad_case", "%s: %s%s", ae->e[0].pointer,
+                     ae->e[0].detail,
+                     more > 0
+                         ? (more > 1 || ae->truncated ? " (and more errors)"
                                                       : " (and 1 more error)")
                          : "");
 }
@@ -266,13 +271,13 @@ int run_case(const char *json, size_t len, const struct run_hooks *h,
     struct api_errors *ae = malloc(sizeof(*ae));
     struct case_model *m = malloc(sizeof(*m));
     struct run r;
-    int rc, ni, nj;
+    int rc;
 
     memset(out, 0, sizeof(*out));
     memset(err, 0, sizeof(*err));
     err->code = "";
     if (!ae || !m) {
-        rc = fail(err, API_ENOMEM, "no_memory", "out of memory");
+        rc = run__fail(err, API_ENOMEM, "no_memory", "out of memory");
         goto out;
     }
     memset(&r, 0, sizeof(r));
@@ -280,36 +285,22 @@ int run_case(const char *json, size_t len, const struct run_hooks *h,
     r.err = err;
     r.out = out;
     r.m = m;
-    r.t0_s = now_s();
+    r.t0_s = run__now_s();
     rc = case_model_parse(json, len, m, ae);
     if (rc) {
         rc = invalid(err, rc, ae);
         goto out;
     }
-    if (m->analysis != CASE_GAP) {
-        rc = fail(err, API_EINVALID, "bad_case",
-                  "the cycle analysis is not available yet");
-        goto out;
-    }
-    rc = progress(&r, 0.0, "building the gap");
+    rc = run__progress(&r, 0.0,
+                       m->analysis == CASE_CYCLE ? "building the machine"
+                                                 : "building the gap");
     if (rc)
         goto out;
     case_model_fluid(m, &r.fl);
     case_model_film_options(m, &r.o);
-    case_model_grid(m, m->interface, &ni, &nj);
-    switch (m->interface) {
-    case CASE_PISTON:
-        rc = run_piston(&r, ni, nj);
-        break;
-    case CASE_SLIPPER:
-        rc = run_slipper(&r, ni, nj);
-        break;
-    default:
-        rc = run_block(&r, ni, nj);
-        break;
-    }
+    rc = m->analysis == CASE_CYCLE ? run__cycle(&r) : run_gap(&r);
     if (rc == API_ENOMEM && !err->code[0])
-        fail(err, rc, "no_memory", "out of memory collecting the results");
+        run__fail(err, rc, "no_memory", "out of memory collecting the results");
     /* The run is complete: a stop request now changes nothing. */
     if (rc == API_OK && h && h->progress)
         h->progress(h->ctx, 1.0, "done");

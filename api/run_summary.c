@@ -1,6 +1,6 @@
 /*
- * run_summary.c: encodes a gap's result as the summary JSON (see
- * run_summary.h).
+ * run_summary.c: encodes a gap's or a cycle's result as the summary JSON
+ * (see run_summary.h).
  *
  * Tables of {key, offset} list the numbers of each result struct; the key
  * is the member's name, so that the JSON and the headers in solver/ name
@@ -8,6 +8,7 @@
  * allocation that failed and the caller checks once, instead of after
  * every member.
  */
+#include <math.h>
 #include <stddef.h>
 
 #include "case_model.h"
@@ -225,12 +226,11 @@ static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
     number(w, c, "wall_time_s", g->wall_time_s);
 }
 
-static void grid(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
+/* The grid of one gap, as all[name]. */
+static void grid(struct writer *w, cJSON *all, const char *name,
+                 const struct grid *gr)
 {
-    const struct grid *gr = &g->film->g;
-    cJSON *all = object(w, obj, "grid");
-    cJSON *one =
-        all ? object(w, all, case_model_interface_name(g->interface)) : NULL;
+    cJSON *one = all ? object(w, all, name) : NULL;
 
     if (!one)
         return;
@@ -269,7 +269,127 @@ cJSON *run_summary_gap(const struct run_summary_gap *g)
     if (!w.nomem)
         cost(&w, root, g);
     if (!w.nomem)
-        grid(&w, root, g);
+        grid(&w, object(&w, root, "grid"),
+             case_model_interface_name(g->interface), &g->film->g);
+    if (w.nomem) {
+        cJSON_Delete(root);
+        return NULL;
+    }
+    return root;
+}
+
+/* ---- a cycle ------------------------------------------------------------- */
+
+static const struct number_key cycle_keys[] = {
+    NK(struct cycle_summary, Q_SK_m3_s),
+    NK(struct cycle_summary, Q_SG_m3_s),
+    NK(struct cycle_summary, Q_SB_m3_s),
+    NK(struct cycle_summary, Q_Se_m3_s),
+    NK(struct cycle_summary, M_SK_Nm),
+    NK(struct cycle_summary, M_SG_Nm),
+    NK(struct cycle_summary, M_SB_Nm),
+    NK(struct cycle_summary, M_S_Nm),
+    NK(struct cycle_summary, P_S_W),
+    NK(struct cycle_summary, P_dissipated_W),
+    NK(struct cycle_summary, P_leak_W),
+    NK(struct cycle_summary, Q_ideal_m3_s),
+    NK(struct cycle_summary, Q_out_m3_s),
+    NK(struct cycle_summary, eta_v),
+    NK(struct cycle_summary, eta_hm),
+    NK(struct cycle_summary, eta_t),
+    NK(struct cycle_summary, M_Sx_mean_Nm),
+    NK(struct cycle_summary, ripple),
+    NK(struct cycle_summary, periodic_residual),
+};
+
+/* The flows also in l/min, as a designer reads them. */
+static const struct number_key cycle_l_min_keys[] = {
+    {"Q_SK_l_min", offsetof(struct cycle_summary, Q_SK_m3_s)},
+    {"Q_SG_l_min", offsetof(struct cycle_summary, Q_SG_m3_s)},
+    {"Q_SB_l_min", offsetof(struct cycle_summary, Q_SB_m3_s)},
+    {"Q_Se_l_min", offsetof(struct cycle_summary, Q_Se_m3_s)},
+    {"Q_ideal_l_min", offsetof(struct cycle_summary, Q_ideal_m3_s)},
+    {"Q_out_l_min", offsetof(struct cycle_summary, Q_out_m3_s)},
+};
+
+static const char *const part_names[4] = {"piston", "slipper", "block",
+                                          "chamber"};
+
+int run_summary_cycle_finite(const struct cycle_summary *s, const char **key)
+{
+    size_t i;
+
+    for (i = 0; i < NKEYS(cycle_keys); i++) {
+        double v = *(const double *)((const char *)s + cycle_keys[i].offset);
+
+        if (!isfinite(v)) {
+            *key = cycle_keys[i].key;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Per part: {"piston": v[0], "slipper": v[1], "block": v[2]
+ * [, "chamber": v[3]]}. */
+static void per_part(struct writer *w, cJSON *obj, const char *key,
+                     const double *v, int n)
+{
+    cJSON *o = object(w, obj, key);
+    int k;
+
+    for (k = 0; k < n && o; k++)
+        number(w, o, part_names[k], v[k]);
+}
+
+static void cycle_cost(struct writer *w, cJSON *obj,
+                       const struct run_summary_cycle *c)
+{
+    const struct cycle_summary *s = c->sum;
+    cJSON *o = object(w, obj, "cost");
+    double solves[3], newton[3];
+    int k;
+
+    if (!o)
+        return;
+    for (k = 0; k < 3; k++) {
+        solves[k] = (double)s->gap_solves[k];
+        newton[k] = (double)s->newton_iterations[k];
+    }
+    per_part(w, o, "gap_solves", solves, 3);
+    per_part(w, o, "newton_iterations", newton, 3);
+    number(w, o, "ode_steps", (double)s->ode_steps);
+    number(w, o, "ode_rhs", (double)s->ode_rhs);
+    number(w, o, "chamber_steps", (double)s->chamber_steps);
+    number(w, o, "steps", s->steps);
+    number(w, o, "steps_per_revolution", c->steps_per_revolution);
+    per_part(w, o, "wall_time_s", s->wall_s, 4);
+    number(w, o, "wall_total_s", s->wall_total_s);
+}
+
+cJSON *run_summary_cycle(const struct run_summary_cycle *c)
+{
+    struct writer w = {0};
+    cJSON *root = checked(&w, cJSON_CreateObject()), *o;
+    size_t i;
+    int k;
+
+    put(&w, root, "name", checked(&w, cJSON_CreateString(c->name)));
+    put(&w, root, "analysis", checked(&w, cJSON_CreateString("cycle")));
+    o = object(&w, root, "result");
+    if (o) {
+        numbers(&w, o, cycle_keys, NKEYS(cycle_keys), c->sum);
+        for (i = 0; i < NKEYS(cycle_l_min_keys); i++)
+            number(&w, o, cycle_l_min_keys[i].key,
+                   6e4 * *(const double *)((const char *)c->sum +
+                                           cycle_l_min_keys[i].offset));
+        number(&w, o, "revolutions", c->sum->revolutions);
+    }
+    if (!w.nomem)
+        cycle_cost(&w, root, c);
+    o = w.nomem ? NULL : object(&w, root, "grid");
+    for (k = 0; k < 3 && o; k++)
+        grid(&w, o, part_names[k], c->grids[k]);
     if (w.nomem) {
         cJSON_Delete(root);
         return NULL;

@@ -1,15 +1,16 @@
 /*
- * run_summary.h: the summary JSON of a gap analysis (docs/case-format.md,
- * "Results"): every number of the gap's result struct, keyed by the
- * struct member's name, which carries its unit; the mass and energy
- * balances; what the solve cost; and the grid, so that a client can draw
- * the fields.
+ * run_summary.h: the summary JSON of a gap or a cycle analysis
+ * (docs/case-format.md, "Results"): every number of the result struct,
+ * keyed by the struct member's name, which carries its unit; for a gap
+ * the mass and energy balances; what the run cost; and the grids, so that
+ * a client can draw the fields.
  */
 #ifndef SWASHGAP_RUN_SUMMARY_H
 #define SWASHGAP_RUN_SUMMARY_H
 
 #include <cjson/cJSON.h>
 
+#include "solver/cycle.h"
 #include "solver/gap.h"
 
 struct run_summary_gap {
@@ -27,5 +28,22 @@ struct run_summary_gap {
 /* Builds the summary object of one gap solve. Returns it (the caller
  * deletes it) or NULL if out of memory. */
 cJSON *run_summary_gap(const struct run_summary_gap *g);
+
+struct run_summary_cycle {
+    const char *name;                /* the case's name */
+    const struct cycle_summary *sum; /* borrowed */
+    const struct grid *grids[3];     /* piston, slipper, block (borrowed) */
+    int steps_per_revolution;
+};
+
+/* Builds the summary object of a cycle: result (every number of struct
+ * cycle_summary, the flows also in l/min, the revolutions), cost (per
+ * part where the solver counts per part) and grid. Returns it (the caller
+ * deletes it) or NULL if out of memory. */
+cJSON *run_summary_cycle(const struct run_summary_cycle *c);
+
+/* 1 if every number the summary of s reports is finite; else 0 with the
+ * first key that is not in *key. */
+int run_summary_cycle_finite(const struct cycle_summary *s, const char **key);
 
 #endif

@@ -1,0 +1,301 @@
+/*
+ * run_cycle.c: the cycle analysis of run_case() (run_int.h): the case
+ * through case_model_cycle() into cycle_run(), and its result into the
+ * summary, the series and the fields of a struct run_output.
+ *
+ * Progress: the driver reports after every output step; each report goes
+ * to the run hook as a fraction in [FRACTION_START, FRACTION_END] and a
+ * stage "revolution 2, 145 deg, periodicity 0.03" (the periodicity from
+ * the second revolution on), and a stop request ends the run with
+ * API_ESTOPPED. Failures: the driver's message (it names the part, the
+ * revolution, the shaft angle and the reason) with the code's name, as
+ * API_ESOLVE "solve_failed"; no numbers at all. A result with a number
+ * that is not finite is a failure too: the output never carries what the
+ * solver did not converge to.
+ * Grids: the summary gives each gap's grid like the gap analysis does. A
+ * cycle keeps its gaps to itself, so the three gaps are built here on the
+ * same geometry and grids, before the run (a geometry a gap refuses
+ * stops the run before it starts), and destroyed after the summary.
+ * Output order: one series per enum cycle_series member, in its order;
+ * then for every field angle of the driver, the five quantities of the
+ * piston, slipper and block gaps, as the driver lists them.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cjson/cJSON.h>
+
+#include "case_model.h"
+#include "run_int.h"
+#include "run_summary.h"
+#include "solver/cycle.h"
+#include "solver/errors.h"
+
+#define FRACTION_START 0.02 /* after building the machine */
+#define FRACTION_END   0.95 /* before collecting the results */
+
+static const char *const gap_names[3] = {"piston", "slipper", "block"};
+
+/* The gap a series belongs to ("": the whole machine). */
+static const char *const series_gap[CS_COUNT] = {
+    [CS_Q_SK] = "piston",     [CS_Q_SK_ALL] = "piston",
+    [CS_E1] = "piston",       [CS_E2] = "piston",
+    [CS_E3] = "piston",       [CS_E4] = "piston",
+    [CS_F_TKX] = "piston",    [CS_F_TKY] = "piston",
+    [CS_M_SK] = "piston",     [CS_H_MIN_K] = "piston",
+    [CS_Q_SG] = "slipper",    [CS_Q_SG_ALL] = "slipper",
+    [CS_HG1] = "slipper",     [CS_HG2] = "slipper",
+    [CS_HG3] = "slipper",     [CS_F_TG] = "slipper",
+    [CS_M_SG] = "slipper",    [CS_F_N] = "slipper",
+    [CS_H_MIN_G] = "slipper", [CS_Q_SB] = "block",
+    [CS_HB1] = "block",       [CS_HB2] = "block",
+    [CS_HB3] = "block",       [CS_M_SB] = "block",
+    [CS_H_MIN_B] = "block",
+};
+
+static const char *gap_name(int gap)
+{
+    return gap >= 0 && gap < 3 ? gap_names[gap] : "";
+}
+
+struct gaps {
+    struct piston_gap *piston;
+    struct slipper_gap *slipper;
+    struct block_gap *block;
+};
+
+struct hook {
+    struct run *r;
+    int stopped; /* the run hook asked to stop */
+};
+
+static int on_progress(void *ctx, const struct cycle_progress *p)
+{
+    struct hook *k = ctx;
+    double f = FRACTION_START + (FRACTION_END - FRACTION_START) * p->fraction;
+    char stage[96];
+
+    if (isfinite(p->residual))
+        snprintf(stage, sizeof(stage),
+                 "revolution %d, %.6g deg, periodicity %.2g", p->revolution,
+                 p->phi_deg, p->residual);
+    else
+        snprintf(stage, sizeof(stage), "revolution %d, %.6g deg", p->revolution,
+                 p->phi_deg);
+    if (run__progress(k->r, f, stage) == API_OK)
+        return 0;
+    k->stopped = 1;
+    return 1;
+}
+
+static void gaps_destroy(struct gaps *g)
+{
+    piston_gap_destroy(g->piston);
+    slipper_gap_destroy(g->slipper);
+    block_gap_destroy(g->block);
+}
+
+/* The three gaps of the cycle, for their grids. */
+static int gaps_create(struct run *r, const struct cycle_machine *mc,
+                       const struct cycle_numerics *nu, struct gaps *g)
+{
+    g->piston =
+        piston_gap_create(&mc->piston, nu->grid_piston[0], nu->grid_piston[1]);
+    g->slipper = slipper_gap_create(&mc->slipper, nu->grid_slipper[0],
+                                    nu->grid_slipper[1]);
+    g->block =
+        block_gap_create(&mc->block, nu->grid_block[0], nu->grid_block[1]);
+    if (g->piston && g->slipper && g->block)
+        return API_OK;
+    /* a validated case has a geometry every gap accepts */
+    return run__fail(r->err, API_ENOMEM, "no_memory",
+                     "out of memory creating the %s gap",
+                     !g->piston    ? "piston"
+                     : !g->slipper ? "slipper"
+                                   : "block");
+}
+
+static int failed(struct run *r, const struct hook *k, int code,
+                  const char *msg)
+{
+    if (!msg[0])
+        msg = solver_strerror(code);
+    if (code == SOLVER_ESTOPPED) {
+        if (k->stopped)
+            return API_ESTOPPED; /* r->err says why */
+        return run__fail(r->err, API_ESTOPPED, "stopped", "%s", msg);
+    }
+    if (code == SOLVER_ENOMEM)
+        return run__fail(r->err, API_ENOMEM, "no_memory", "cycle: %s", msg);
+    return run__fail(r->err, API_ESOLVE, "solve_failed", "cycle: %s (%s)", msg,
+                     solver_errname(code));
+}
+
+/* 1 if all n values are finite. */
+static int all_finite(const double *v, size_t n)
+{
+    size_t k;
+
+    for (k = 0; k < n; k++)
+        if (!isfinite(v[k]))
+            return 0;
+    return 1;
+}
+
+static int all_finite_f(const float *v, size_t n)
+{
+    size_t k;
+
+    for (k = 0; k < n; k++)
+        if (!isfinite(v[k]))
+            return 0;
+    return 1;
+}
+
+/* Refuses a result with a number that is not finite. */
+static int check_finite(struct run *r, const struct cycle_result *res)
+{
+    const char *key = NULL;
+    size_t f;
+    int s;
+
+    if (!run_summary_cycle_finite(&res->sum, &key))
+        return run__fail(r->err, API_ESOLVE, "solve_failed",
+                         "cycle: the summary's %s is not a finite number", key);
+    for (s = 0; s < CS_COUNT; s++)
+        if (!all_finite(res->series[s], (size_t)res->n))
+            return run__fail(r->err, API_ESOLVE, "solve_failed",
+                             "cycle: the series %s is not finite everywhere",
+                             cycle_series_name(s));
+    for (f = 0; f < res->n_fields; f++) {
+        const struct cycle_field *d = &res->fields[f];
+        size_t n = (size_t)d->ni * (size_t)d->nj;
+
+        if (!all_finite_f(d->p, n) || !all_finite_f(d->h, n) ||
+            !all_finite_f(d->T, n) || !all_finite_f(d->mu, n) ||
+            !all_finite_f(d->theta, n))
+            return run__fail(r->err, API_ESOLVE, "solve_failed",
+                             "cycle: the %s fields at %.6g deg are not "
+                             "finite everywhere",
+                             gap_name(d->gap), d->phi_deg);
+    }
+    return API_OK;
+}
+
+static int copy_series(struct run *r, const struct cycle_result *res)
+{
+    struct run_output *o = r->out;
+    size_t n = (size_t)res->n, k;
+    int s;
+
+    o->series = calloc(CS_COUNT, sizeof(*o->series));
+    if (!o->series)
+        return API_ENOMEM;
+    o->n_series = CS_COUNT;
+    for (s = 0; s < CS_COUNT; s++) {
+        struct run_array *a = &o->series[s];
+
+        snprintf(a->gap, sizeof(a->gap), "%s",
+                 series_gap[s] ? series_gap[s] : "");
+        snprintf(a->quantity, sizeof(a->quantity), "%s", cycle_series_name(s));
+        snprintf(a->unit, sizeof(a->unit), "%s", cycle_series_unit(s));
+        a->rank = 1;
+        a->shape[0] = res->n;
+        a->shape[1] = 1;
+        a->n = n;
+        a->data = malloc(n * sizeof(float));
+        if (!a->data)
+            return API_ENOMEM;
+        for (k = 0; k < n; k++)
+            a->data[k] = (float)res->series[s][k];
+    }
+    return API_OK;
+}
+
+static int copy_fields(struct run *r, const struct cycle_result *res)
+{
+    struct run_output *o = r->out;
+    size_t f;
+    int q;
+
+    if (res->n_fields == 0)
+        return API_OK;
+    o->fields = calloc(res->n_fields * RUN_N_QUANTITIES, sizeof(*o->fields));
+    if (!o->fields)
+        return API_ENOMEM;
+    o->n_fields = res->n_fields * RUN_N_QUANTITIES;
+    for (f = 0; f < res->n_fields; f++) {
+        const struct cycle_field *d = &res->fields[f];
+        const float *src[RUN_N_QUANTITIES] = {d->p, d->h, d->T, d->mu,
+                                              d->theta};
+
+        for (q = 0; q < RUN_N_QUANTITIES; q++) {
+            struct run_array *a = &o->fields[f * RUN_N_QUANTITIES + q];
+
+            if (run__field_array(a, gap_name(d->gap), q, d->phi_deg, d->ni,
+                                 d->nj))
+                return API_ENOMEM;
+            memcpy(a->data, src[q], a->n * sizeof(float));
+        }
+    }
+    return API_OK;
+}
+
+/* Summary, series and fields of a successful run. */
+static int collect(struct run *r, const struct cycle_result *res,
+                   const struct gaps *g)
+{
+    struct run_summary_cycle c;
+    cJSON *summary;
+    int rc = check_finite(r, res);
+
+    if (rc)
+        return rc;
+    rc = run__progress(r, FRACTION_END, "collecting the results");
+    if (rc)
+        return rc;
+    c.name = r->m->name;
+    c.sum = &res->sum;
+    c.grids[0] = &piston_gap_film(g->piston)->g;
+    c.grids[1] = &slipper_gap_film(g->slipper)->g;
+    c.grids[2] = &block_gap_film(g->block)->g;
+    c.steps_per_revolution = res->n;
+    summary = run_summary_cycle(&c);
+    if (summary)
+        r->out->summary_json = cJSON_PrintUnformatted(summary);
+    cJSON_Delete(summary);
+    if (!r->out->summary_json || copy_series(r, res) || copy_fields(r, res))
+        return API_ENOMEM;
+    return API_OK;
+}
+
+int run__cycle(struct run *r)
+{
+    struct cycle_machine mc;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result res;
+    struct gaps g = {NULL, NULL, NULL};
+    struct hook k = {r, 0};
+    char msg[sizeof(r->err->message)];
+    int rc, code;
+
+    memset(&res, 0, sizeof(res));
+    case_model_cycle(r->m, &mc, &op, &nu);
+    rc = gaps_create(r, &mc, &nu, &g);
+    if (rc)
+        goto out;
+    rc = run__progress(r, FRACTION_START, "revolution 1, 0 deg");
+    if (rc)
+        goto out;
+    msg[0] = '\0';
+    code = cycle_run(&mc, &op, &r->fl, &nu, on_progress, &k, &res, msg,
+                     sizeof(msg));
+    rc = code ? failed(r, &k, code, msg) : collect(r, &res, &g);
+out:
+    cycle_result_free(&res);
+    gaps_destroy(&g);
+    return rc;
+}
