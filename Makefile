@@ -54,6 +54,14 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c
+# The cycle analysis calls solver/cycle.c: its files join the lists as soon
+# as SOLVER_SRC has it (SWASHGAP_CYCLE); until then run_case() refuses a
+# cycle case and its tests are not built.
+ifneq ($(filter solver/cycle.c,$(SOLVER_SRC)),)
+API_SRC += api/case_model_cycle.c api/run_cycle.c
+UNIT_SRC += tests/unit/test_cycle_case.c
+CPPFLAGS += -DSWASHGAP_CYCLE=1
+endif
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)

@@ -298,7 +298,16 @@ int run_case(const char *json, size_t len, const struct run_hooks *h,
         goto out;
     case_model_fluid(m, &r.fl);
     case_model_film_options(m, &r.o);
+#if SWASHGAP_CYCLE
     rc = m->analysis == CASE_CYCLE ? run__cycle(&r) : run_gap(&r);
+#else
+    /* the solver is built without its cycle driver (Makefile) */
+    rc = m->analysis == CASE_CYCLE
+             ? run__fail(err, API_EINVALID, "bad_case",
+                         "this build has no cycle analysis: solver/cycle.c "
+                         "is not in the library yet")
+             : run_gap(&r);
+#endif
     if (rc == API_ENOMEM && !err->code[0])
         run__fail(err, rc, "no_memory", "out of memory collecting the results");
     /* The run is complete: a stop request now changes nothing. */

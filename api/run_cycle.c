@@ -214,6 +214,17 @@ static int copy_series(struct run *r, const struct cycle_result *res)
     return API_OK;
 }
 
+/* Fields are kept at the end of an output step: their angle is a whole
+ * number of steps, which the driver's phi_deg carries with the round-off
+ * of omega t (89.99999999999623). A client looks a field up by its angle,
+ * so it gets the exact multiple. */
+static double step_angle(const struct run *r, double phi_deg)
+{
+    double step = r->m->numerics.step_deg;
+
+    return step * nearbyint(phi_deg / step);
+}
+
 static int copy_fields(struct run *r, const struct cycle_result *res)
 {
     struct run_output *o = r->out;
@@ -234,8 +245,8 @@ static int copy_fields(struct run *r, const struct cycle_result *res)
         for (q = 0; q < RUN_N_QUANTITIES; q++) {
             struct run_array *a = &o->fields[f * RUN_N_QUANTITIES + q];
 
-            if (run__field_array(a, gap_name(d->gap), q, d->phi_deg, d->ni,
-                                 d->nj))
+            if (run__field_array(a, gap_name(d->gap), q,
+                                 step_angle(r, d->phi_deg), d->ni, d->nj))
                 return API_ENOMEM;
             memcpy(a->data, src[q], a->n * sizeof(float));
         }
@@ -287,7 +298,7 @@ int run__cycle(struct run *r)
     rc = gaps_create(r, &mc, &nu, &g);
     if (rc)
         goto out;
-    rc = run__progress(r, FRACTION_START, "revolution 1, 0 deg");
+    rc = run__progress(r, FRACTION_START, "starting the cycle");
     if (rc)
         goto out;
     msg[0] = '\0';

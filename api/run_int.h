@@ -50,7 +50,9 @@ int run__progress(struct run *r, double fraction, const char *stage);
 int run__field_array(struct run_array *a, const char *gap, int q,
                      double angle_deg, int ni, int nj);
 
-/* The cycle analysis of r->m (run_cycle.c): fills r->out or r->err. */
+/* The cycle analysis of r->m (run_cycle.c): fills r->out or r->err.
+ * Built with SWASHGAP_CYCLE (the Makefile sets it when the solver library
+ * has solver/cycle.c). */
 int run__cycle(struct run *r);
 
 #endif

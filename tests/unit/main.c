@@ -28,6 +28,9 @@ static const struct {
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},
+#if SWASHGAP_CYCLE
+    {"cycle_case", cycle_case_suite}, /* with solver/cycle.c (Makefile) */
+#endif
 };
 
 int main(int argc, char **argv)

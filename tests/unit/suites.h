@@ -19,5 +19,6 @@ Suite *motion_suite(void);
 Suite *case_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);
+Suite *cycle_case_suite(void);
 
 #endif

@@ -3,9 +3,12 @@
  * errors by JSON pointer (types, unknown keys, ranges, huge numbers),
  * cross-field checks, canonical form and its idempotence, the document
  * order and the cap of the errors, the strict syntax check against cJSON,
- * every key documented, and out-of-memory at every allocation.
+ * every key documented, and out-of-memory at every allocation; for a
+ * cycle case the range of every field it adds, every check across its
+ * fields, and its defaults.
  */
 #include <check.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -415,24 +418,341 @@ START_TEST(block_bore_temperatures_follow_ports)
 }
 END_TEST
 
+/* api/examples/<name>.json, malloc'd. */
+static char *read_example(const char *name)
+{
+    char path[4096], *text;
+
+    ck_assert_int_eq(test_repo_path(path, sizeof(path), "api/examples/"), 0);
+    strncat(path, name, sizeof(path) - strlen(path) - 1);
+    strncat(path, ".json", sizeof(path) - strlen(path) - 1);
+    text = test_read_file(path, NULL);
+    ck_assert_msg(text != NULL, "cannot read %s", path);
+    return text;
+}
+
 START_TEST(examples_are_valid)
 {
-    static const char *names[] = {"gap-piston", "gap-slipper", "gap-block"};
-    size_t k, len;
+    static const char *names[] = {"gap-piston", "gap-slipper", "gap-block",
+                                  "reference-75cc"};
+    size_t k;
 
-    for (k = 0; k < 3; k++) {
-        char path[4096], *text, *c;
+    for (k = 0; k < sizeof(names) / sizeof(names[0]); k++) {
+        char *text = read_example(names[k]);
+        char *c = test_expect_valid(text), *c2 = test_expect_valid(c);
 
-        ck_assert_int_eq(test_repo_path(path, sizeof(path), "api/examples/"),
-                         0);
-        strncat(path, names[k], sizeof(path) - strlen(path) - 1);
-        strncat(path, ".json", sizeof(path) - strlen(path) - 1);
-        text = test_read_file(path, &len);
-        ck_assert_msg(text != NULL, "cannot read %s", path);
-        c = test_expect_valid(text);
+        ck_assert_str_eq(c, c2);
+        free(c2);
         free(c);
         free(text);
     }
+}
+END_TEST
+
+/* ---- a cycle case -------------------------------------------------------- */
+
+/* Only what a cycle has no default for: the reference pump of
+ * docs/validation.md. */
+static const char cycle_case[] =
+    "{\"analysis\": \"cycle\", \"machine\": {\"pitch_radius_m\": 0.03935,"
+    " \"swash_angle_deg\": 17,"
+    " \"piston\": {\"diameter_m\": 0.021, \"clearance_m\": 1e-5,"
+    " \"bushing_length_m\": 0.04, \"length_m\": 0.065, \"mass_kg\": 0.1},"
+    " \"slipper\": {\"pocket_radius_m\": 0.009, \"outer_radius_m\": 0.013,"
+    " \"orifice_diameter_m\": 1e-3, \"orifice_length_m\": 0.08,"
+    " \"mass_kg\": 0.035, \"hold_down_N\": 75, \"ball_height_m\": 0.008},"
+    " \"block\": {\"sealing_land_m\": [0.0315, 0.035, 0.044, 0.0475],"
+    " \"bearing_land_m\": [0.05, 0.056], \"spring_force_N\": 1500},"
+    " \"valve_plate\": {\"kidney_angle_deg\": 26, \"hp_port_deg\": [15, 165],"
+    " \"lp_port_deg\": [195, 345], \"dead_volume_m3\": 3e-6,"
+    " \"hp_volume_m3\": 1e-4}, \"contact\": {}},"
+    " \"operating\": {\"speed_rpm\": 3000, \"p_high_Pa\": 220e5,"
+    " \"p_low_Pa\": 20e5}, \"numerics\": {}}";
+
+/* One edit of the cycle case and the error it must give at the same
+ * pointer. */
+struct bad_value {
+    const char *pointer, *value, *text;
+};
+
+START_TEST(cycle_field_ranges)
+{
+    /* every field a cycle adds, just outside its range */
+    static const struct bad_value bad[] = {
+        {"/machine/piston/com_from_ball_m", "-0.001", "must be >= 0 m"},
+        {"/machine/slipper/hold_down_N", "-1", "must be >= 0 N"},
+        {"/machine/slipper/hold_down_N", "2e6", "must be <= 1e+06 N"},
+        {"/machine/slipper/ball_height_m", "0", "must be > 0 m"},
+        {"/machine/valve_plate/hp_volume_m3", "0", "must be > 0 m3"},
+        {"/machine/valve_plate/hp_volume_m3", "2", "must be <= 1 m3"},
+        {"/machine/valve_plate/groove_angle_deg", "90", "must be < 90 deg"},
+        {"/machine/valve_plate/groove_angle_deg", "-1", "must be >= 0 deg"},
+        {"/machine/valve_plate/groove_area_m2", "-1e-6", "must be >= 0 m2"},
+        {"/machine/valve_plate/discharge_coefficient", "0", "must be > 0"},
+        {"/machine/valve_plate/discharge_coefficient", "1.2", "must be <= 1"},
+        {"/machine/contact/young_modulus_Pa", "0", "must be > 0 Pa"},
+        {"/machine/contact/layer_m", "0", "must be > 0 m"},
+        {"/operating/p_low_Pa", "0", "must be > 0 Pa"},
+        {"/operating/p_high_Pa", "0", "must be > 0 Pa"},
+        {"/operating/displacement_fraction", "0", "must be > 0"},
+        {"/operating/T_high_C", "-300", "must be > -273.15 degC"},
+        {"/operating/T_low_C", "1001", "must be <= 1000 degC"},
+        {"/operating/T_case_C", "\"hot\"", "must be a number"},
+        {"/operating/mode", "\"brake\"", "\"pump\", \"motor\""},
+        {"/numerics/revolutions", "1", "must be >= 2"},
+        {"/numerics/revolutions", "2.5", "must be an integer"},
+        {"/numerics/max_revolutions", "1001", "must be <= 1000"},
+        {"/numerics/step_deg", "0", "must be > 0 deg"},
+        {"/numerics/step_deg", "12", "must be <= 10 deg"},
+        {"/numerics/periodic_tolerance", "0", "must be > 0"},
+        {"/numerics/parts", "\"half\"", "\"symmetric\", \"full\""},
+        {"/numerics/fields_every_deg", "-10", "must be >= 0 deg"},
+        {"/numerics/fields_every_deg", "361", "must be <= 360 deg"},
+        {"/numerics/position_tolerance", "0", "must be > 0"},
+        {"/numerics/newton_tolerance", "1", "must be <= 0.1"},
+        {"/numerics/initial_slipper_film_m", "0", "must be > 0 m"},
+        {"/numerics/initial_block_film_m", "2e-3", "must be <= 0.001 m"},
+        {"/numerics/initial_eccentricity_m", "[0, 0, 0]",
+         "must have 4 elements"},
+    };
+    size_t k;
+
+    free(test_expect_valid(cycle_case));
+    for (k = 0; k < sizeof(bad) / sizeof(bad[0]); k++)
+        expect_edit_error(cycle_case, bad[k].pointer, bad[k].value,
+                          bad[k].pointer, bad[k].text);
+    /* an element of an array by its index */
+    expect_edit_error(cycle_case, "/numerics/initial_eccentricity_m",
+                      "[0, 0, 0, -2e-3]", "/numerics/initial_eccentricity_m/3",
+                      "must be >= -0.001 m");
+}
+END_TEST
+
+START_TEST(cycle_needs_its_fields)
+{
+    static const char *const required[] = {
+        "/machine/piston/length_m",
+        "/machine/piston/mass_kg",
+        "/machine/slipper/mass_kg",
+        "/machine/slipper/hold_down_N",
+        "/machine/slipper/ball_height_m",
+        "/machine/block/spring_force_N",
+        "/machine/valve_plate/dead_volume_m3",
+        "/machine/valve_plate/hp_volume_m3",
+        "/machine/swash_angle_deg",
+        "/operating",
+    };
+    size_t k;
+
+    for (k = 0; k < sizeof(required) / sizeof(required[0]); k++)
+        expect_edit_error(cycle_case, required[k], TEST_DELETE, required[k],
+                          "is required for a cycle analysis");
+    expect_edit_error(cycle_case, "/interface", "\"piston\"", "/interface",
+                      "only a gap analysis names an interface");
+}
+END_TEST
+
+/* Each edit (pairs of pointer and value, NULL-terminated) of the cycle
+ * case gives an error at `at` containing text. */
+static void expect_cycle_error(const char *at, const char *text, ...)
+{
+    struct api_errors e;
+    char *json = test_case_edit(cycle_case, NULL), *edited;
+    const char *pointer;
+    va_list ap;
+
+    va_start(ap, text);
+    while ((pointer = va_arg(ap, const char *)) != NULL) {
+        edited = test_case_edit(json, pointer, va_arg(ap, const char *), NULL);
+        free(json);
+        json = edited;
+    }
+    va_end(ap);
+    ck_assert_int_eq(case_validate(json, strlen(json), NULL, &e), API_EINVALID);
+    test_assert_error(&e, at, text);
+    free(json);
+}
+
+START_TEST(cycle_cross_field_checks)
+{
+    expect_cycle_error("/machine/swash_angle_deg",
+                       "must be > 0 deg for a cycle",
+                       "/machine/swash_angle_deg", "-17", NULL);
+    /* 2 R_B sin(pi / 9) = 26.9 mm between neighbouring bores */
+    expect_cycle_error("/machine/piston/diameter_m", "the bores would overlap",
+                       "/machine/piston/diameter_m", "0.027", NULL);
+    expect_cycle_error("/machine/slipper/outer_radius_m",
+                       "their slippers would overlap",
+                       "/machine/slipper/outer_radius_m", "0.0135", NULL);
+    /* 40 mm bushing + 24.06 mm stroke */
+    expect_cycle_error("/machine/piston/length_m",
+                       "must exceed bushing_length_m plus the stroke",
+                       "/machine/piston/length_m", "0.064", NULL);
+    expect_cycle_error("/machine/piston/com_from_ball_m",
+                       "must be below length_m (0.065 m)",
+                       "/machine/piston/com_from_ball_m", "0.065", NULL);
+    expect_cycle_error("/machine/pitch_radius_m",
+                       "between the kidney radii R2 = 0.035 m",
+                       "/machine/pitch_radius_m", "0.034", NULL);
+    /* five bores: a 57 deg kidney is larger than a 21 mm piston */
+    expect_cycle_error("/machine/valve_plate/kidney_angle_deg",
+                       "not smaller than the piston's", "/machine/pistons", "5",
+                       "/machine/valve_plate/kidney_angle_deg", "57", NULL);
+    expect_cycle_error("/machine/valve_plate/hp_port_deg",
+                       "at least as wide as a kidney",
+                       "/machine/valve_plate/hp_port_deg", "[15, 35]", NULL);
+    expect_cycle_error("/machine/valve_plate/lp_port_deg",
+                       "at least as wide as a kidney",
+                       "/machine/valve_plate/lp_port_deg", "[195, 220]", NULL);
+    expect_cycle_error("/machine/valve_plate/groove_angle_deg",
+                       "the narrower bridge between the ports",
+                       "/machine/valve_plate/groove_angle_deg", "30",
+                       "/machine/valve_plate/groove_area_m2", "1e-6", NULL);
+    expect_cycle_error("/machine/valve_plate/groove_angle_deg",
+                       "must be below 180 deg", "/machine/pistons", "3",
+                       "/machine/valve_plate/kidney_angle_deg", "100",
+                       "/machine/valve_plate/hp_port_deg", "[10, 170]",
+                       "/machine/valve_plate/lp_port_deg", "[190, 350]",
+                       "/machine/valve_plate/groove_angle_deg", "85",
+                       "/machine/valve_plate/groove_area_m2", "1e-6", NULL);
+    expect_cycle_error("/machine/valve_plate/groove_area_m2",
+                       "need a cross-section",
+                       "/machine/valve_plate/groove_angle_deg", "4", NULL);
+    expect_cycle_error("/machine/valve_plate/groove_area_m2",
+                       "must be 0 without grooves",
+                       "/machine/valve_plate/groove_area_m2", "1e-6", NULL);
+    expect_cycle_error("/machine/valve_plate/hp_port_deg",
+                       "delivery stroke of a pump",
+                       "/machine/valve_plate/hp_port_deg", "[195, 345]",
+                       "/machine/valve_plate/lp_port_deg", "[15, 165]", NULL);
+    expect_cycle_error("/machine/valve_plate/hp_port_deg",
+                       "where the chambers grow in a motor", "/operating/mode",
+                       "\"motor\"", NULL);
+    expect_cycle_error("/operating/p_low_Pa", "must be at least p_case_Pa",
+                       "/operating/p_low_Pa", "0.5e5", NULL);
+    expect_cycle_error("/operating/p_low_Pa", "must be below p_high_Pa",
+                       "/operating/p_low_Pa", "230e5", NULL);
+    expect_cycle_error("/numerics/step_deg", "whole steps",
+                       "/numerics/step_deg", "0.7", NULL);
+    expect_cycle_error("/numerics/fields_every_deg", "multiple of step_deg",
+                       "/numerics/fields_every_deg", "5.25", NULL);
+    expect_cycle_error("/numerics/max_revolutions", "at least revolutions (5)",
+                       "/numerics/revolutions", "5",
+                       "/numerics/max_revolutions", "4", NULL);
+    /* 1000 revolutions of 3600 steps with 19 bodies */
+    expect_cycle_error("/numerics/max_revolutions", "body steps: at most",
+                       "/numerics/max_revolutions", "1000",
+                       "/numerics/step_deg", "0.1", "/numerics/parts",
+                       "\"full\"", NULL);
+    expect_cycle_error("/numerics/fields_every_deg", "field values",
+                       "/numerics/fields_every_deg", "0.5", "/numerics/grid",
+                       "{\"block\": [1024, 256]}", NULL);
+    expect_cycle_error("/numerics/initial_block_film_m",
+                       "must be above min_film_m",
+                       "/numerics/initial_block_film_m", "1e-7", NULL);
+    expect_cycle_error("/numerics/initial_slipper_film_m",
+                       "must be above min_film_m", "/numerics/min_film_m",
+                       "1e-5", NULL);
+    expect_cycle_error("/numerics/initial_eccentricity_m",
+                       "the piston would cut into the bore",
+                       "/numerics/initial_eccentricity_m", "[0, 0, 8e-6, 8e-6]",
+                       NULL);
+    expect_cycle_error("/numerics/grid/block/1", "at least 9", "/numerics/grid",
+                       "{\"block\": [96, 8]}", NULL);
+}
+END_TEST
+
+START_TEST(cycle_unusual_is_valid)
+{
+    char *json, *c;
+
+    /* a motor: the HP port over the stroke where the chambers grow */
+    json =
+        test_case_edit(cycle_case, "/operating/mode", "\"motor\"",
+                       "/machine/valve_plate/hp_port_deg", "[195, 345]",
+                       "/machine/valve_plate/lp_port_deg", "[15, 165]", NULL);
+    free(test_expect_valid(json));
+    free(json);
+    /* no hold-down, no spring, a case at the low pressure, every piston
+     * simulated, one step per 10 deg and no fields */
+    json = test_case_edit(cycle_case, "/machine/slipper/hold_down_N", "0",
+                          "/machine/block/spring_force_N", "0",
+                          "/operating/p_case_Pa", "20e5", "/numerics",
+                          "{\"parts\": \"full\", \"step_deg\": 10, "
+                          "\"fields_every_deg\": 0}",
+                          NULL);
+    free(test_expect_valid(json));
+    free(json);
+    /* a gap case ignores the cycle's numerics and the operating point */
+    json = test_case_edit(test_case_piston, "/numerics",
+                          "{\"step_deg\": 0.7, \"revolutions\": 9, "
+                          "\"max_revolutions\": 3}",
+                          "/operating",
+                          "{\"speed_rpm\": 3000, \"p_high_Pa\": 220e5, "
+                          "\"p_low_Pa\": 0.5e5}",
+                          NULL);
+    c = test_expect_valid(json);
+    free(c);
+    free(json);
+}
+END_TEST
+
+START_TEST(cycle_canonical_fills_defaults)
+{
+    char *json = test_case_edit(cycle_case, "/fluid", "{\"T0_C\": 45}", NULL);
+    char *c = test_expect_valid(json), *c2 = test_expect_valid(c);
+    cJSON *root = cJSON_Parse(c);
+    const cJSON *n, *e;
+
+    ck_assert_str_eq(c, c2);
+    ck_assert_ptr_nonnull(root);
+    /* defaults that follow other fields */
+    ck_assert_double_eq(
+        at(root, "machine", "piston", "com_from_ball_m")->valuedouble, 0.0325);
+    ck_assert_double_eq(at(root, "operating", "T_high_C", NULL)->valuedouble,
+                        45);
+    ck_assert_double_eq(at(root, "operating", "T_low_C", NULL)->valuedouble,
+                        45);
+    ck_assert_double_eq(at(root, "operating", "T_case_C", NULL)->valuedouble,
+                        45);
+    /* the table's */
+    ck_assert_double_eq(
+        at(root, "machine", "valve_plate", "discharge_coefficient")
+            ->valuedouble,
+        0.7);
+    ck_assert_double_eq(
+        at(root, "machine", "valve_plate", "groove_angle_deg")->valuedouble, 0);
+    ck_assert_double_eq(
+        at(root, "machine", "contact", "young_modulus_Pa")->valuedouble,
+        1.1e11);
+    ck_assert_double_eq(at(root, "machine", "contact", "layer_m")->valuedouble,
+                        1e-3);
+    n = at(root, "numerics", NULL, NULL);
+    ck_assert_int_eq(at(n, "revolutions", NULL, NULL)->valueint, 3);
+    ck_assert_int_eq(at(n, "max_revolutions", NULL, NULL)->valueint, 12);
+    ck_assert_double_eq(at(n, "step_deg", NULL, NULL)->valuedouble, 0.5);
+    ck_assert_double_eq(at(n, "periodic_tolerance", NULL, NULL)->valuedouble,
+                        0.01);
+    ck_assert_str_eq(at(n, "parts", NULL, NULL)->valuestring, "symmetric");
+    ck_assert_double_eq(at(n, "fields_every_deg", NULL, NULL)->valuedouble, 10);
+    ck_assert_double_eq(at(n, "position_tolerance", NULL, NULL)->valuedouble,
+                        0.01);
+    ck_assert_double_eq(at(n, "newton_tolerance", NULL, NULL)->valuedouble,
+                        1e-6);
+    ck_assert_double_eq(
+        at(n, "initial_slipper_film_m", NULL, NULL)->valuedouble, 10e-6);
+    ck_assert_double_eq(at(n, "initial_block_film_m", NULL, NULL)->valuedouble,
+                        2e-6);
+    e = at(n, "initial_eccentricity_m", NULL, NULL);
+    ck_assert_int_eq(cJSON_GetArraySize(e), 4);
+    ck_assert_double_eq(cJSON_GetArrayItem(e, 3)->valuedouble, 0);
+    /* a cycle has neither interface nor state */
+    ck_assert_ptr_null(cJSON_GetObjectItemCaseSensitive(root, "interface"));
+    ck_assert_ptr_null(cJSON_GetObjectItemCaseSensitive(root, "state"));
+    cJSON_Delete(root);
+    free(c2);
+    free(c);
+    free(json);
 }
 END_TEST
 
@@ -536,9 +856,10 @@ END_TEST
 
 /* ---- out of memory ------------------------------------------------------- */
 
-START_TEST(out_of_memory_at_every_allocation)
+/* Validates text failing each allocation in turn: every failure is
+ * API_ENOMEM without a leak, until the run that needs no more. */
+static void out_of_memory_in(const char *text)
 {
-    const char *text = test_case_block;
     long fail_at, failures = 0, total = -1;
     struct api_errors e;
 
@@ -568,6 +889,12 @@ START_TEST(out_of_memory_at_every_allocation)
     ck_assert_int_gt(total, 10);
     ck_assert_int_eq(failures, total);
 }
+
+START_TEST(out_of_memory_at_every_allocation)
+{
+    out_of_memory_in(test_case_block);
+    out_of_memory_in(cycle_case);
+}
 END_TEST
 
 Suite *case_suite(void)
@@ -593,6 +920,11 @@ Suite *case_suite(void)
     tcase_add_test(tc, errors_are_capped);
     tcase_add_test(tc, not_an_object);
     tcase_add_test(tc, every_key_is_documented);
+    tcase_add_test(tc, cycle_field_ranges);
+    tcase_add_test(tc, cycle_needs_its_fields);
+    tcase_add_test(tc, cycle_cross_field_checks);
+    tcase_add_test(tc, cycle_unusual_is_valid);
+    tcase_add_test(tc, cycle_canonical_fills_defaults);
     suite_add_tcase(s, tc);
     tcase_add_checked_fixture(oom, NULL, test_oom_reset);
     tcase_add_test(oom, out_of_memory_at_every_allocation);

@@ -1,9 +1,12 @@
 /*
  * test_run.c: run_case() on gap cases: the summary agrees with the fields
  * it came with, every gap reports its own numbers and grid, a solver
- * failure carries its reason and no numbers, invalid and cycle cases are
- * refused, progress ends at 1.0 and a stop request is honoured, the JSON
- * output holds every field, and out-of-memory in cJSON is an error.
+ * failure carries its reason and no numbers, invalid cases are refused,
+ * progress ends at 1.0 and a stop request is honoured, the JSON output
+ * holds every field, and out-of-memory in cJSON is an error. The summary
+ * of a cycle (run_summary.h) from a cycle_summary of known numbers: every
+ * member under its key, the flows in l/min, the cost per part, the grids,
+ * and out-of-memory. The cycle's runs are in test_cycle_case.c.
  */
 #include <check.h>
 #include <math.h>
@@ -13,7 +16,9 @@
 #include <cjson/cJSON.h>
 
 #include "api/run.h"
+#include "api/run_summary.h"
 #include "solver/block_gap.h"
+#include "solver/piston_gap.h"
 #include "solver/slipper_gap.h"
 #include "suites.h"
 #include "testcase.h"
@@ -194,7 +199,7 @@ START_TEST(solver_failure_has_reason_and_no_numbers)
 }
 END_TEST
 
-START_TEST(invalid_and_cycle_cases_are_refused)
+START_TEST(invalid_cases_are_refused)
 {
     char *json = test_case_edit(test_case_piston, "/machine/piston/clearance_m",
                                 "-1e-5", NULL);
@@ -206,24 +211,18 @@ START_TEST(invalid_and_cycle_cases_are_refused)
     ck_assert_str_eq(err.code, "bad_case");
     ck_assert_str_eq(err.message, "/machine/piston/clearance_m: must be > 0 "
                                   "m (got -1e-05)");
+    ck_assert_ptr_null(out.summary_json);
     free(json);
-    json = test_case_edit(
-        test_case_block, "/analysis", "\"cycle\"", "/interface", TEST_DELETE,
-        "/state", TEST_DELETE, "/machine/pitch_radius_m", "0.03935",
-        "/machine/swash_angle_deg", "17", "/machine/piston",
-        "{\"diameter_m\": 0.021, \"clearance_m\": 1e-5, "
-        "\"bushing_length_m\": 0.04}",
-        "/machine/slipper",
-        "{\"pocket_radius_m\": 0.009, \"outer_radius_m\": 0.013, "
-        "\"orifice_diameter_m\": 1e-3, \"orifice_length_m\": 0.08}",
-        "/operating",
-        "{\"speed_rpm\": 3000, \"p_high_Pa\": 220e5, \"p_low_Pa\": 20e5}",
-        NULL);
-    free(test_expect_valid(json));
+    /* a cycle case without the fields a cycle needs */
+    json =
+        test_case_edit(test_case_piston, "/analysis", "\"cycle\"", "/interface",
+                       TEST_DELETE, "/state", TEST_DELETE, NULL);
     ck_assert_int_eq(run_case(json, strlen(json), NULL, &out, &err),
                      API_EINVALID);
     ck_assert_str_eq(err.code, "bad_case");
-    ck_assert_str_eq(err.message, "the cycle analysis is not available yet");
+    ck_assert_msg(strstr(err.message, "required for a cycle analysis") &&
+                      strstr(err.message, "(and more errors)"),
+                  "message: %s", err.message);
     ck_assert_ptr_null(out.summary_json);
     free(json);
 }
@@ -358,6 +357,172 @@ START_TEST(out_of_memory_in_run_and_output)
 }
 END_TEST
 
+/* ---- the summary of a cycle ---------------------------------------------- */
+
+/* A summary whose every number is distinct, and the real grids of the
+ * three gaps on small grids. */
+struct cycle_fixture {
+    struct cycle_summary sum;
+    struct piston_gap *pg;
+    struct slipper_gap *sg;
+    struct block_gap *bg;
+    struct run_summary_cycle c;
+};
+
+static void cycle_fixture_init(struct cycle_fixture *f)
+{
+    const struct piston_geometry pgeo = {0.021, 1e-5, 0.04};
+    const struct slipper_geometry sgeo = {0.009, 0.013, 1e-3, 0.08};
+    const struct block_geometry bgeo = {
+        9,         {0.0315, 0.035, 0.044, 0.0475}, {0.05, 0.056}, 26, {15, 165},
+        {195, 345}};
+    struct cycle_summary *s = &f->sum;
+    int k;
+
+    memset(f, 0, sizeof(*f));
+    s->Q_SK_m3_s = 1e-7;
+    s->Q_SG_m3_s = 2.5e-5;
+    s->Q_SB_m3_s = 1e-6;
+    s->Q_Se_m3_s = 2.61e-5;
+    s->M_SK_Nm = 1.5;
+    s->M_SG_Nm = 2.5;
+    s->M_SB_Nm = 22.5;
+    s->M_S_Nm = 26.5;
+    s->P_S_W = 8770;
+    s->P_dissipated_W = 8700;
+    s->P_leak_W = 570;
+    s->Q_ideal_m3_s = 3.75e-3;
+    s->Q_out_m3_s = 3.72e-3;
+    s->eta_v = 0.992;
+    s->eta_hm = 0.9;
+    s->eta_t = 0.8928;
+    s->M_Sx_mean_Nm = 17.98;
+    s->ripple = 0.021;
+    s->periodic_residual = 0.004;
+    s->revolutions = 3;
+    s->steps = 2160;
+    for (k = 0; k < 3; k++) {
+        s->gap_solves[k] = 1000 + k;
+        s->newton_iterations[k] = 2000 + k;
+    }
+    s->ode_steps = 2200;
+    s->ode_rhs = 4400;
+    s->chamber_steps = 9000;
+    for (k = 0; k < 4; k++)
+        s->wall_s[k] = 1.0 + k;
+    s->wall_total_s = 11.0;
+    f->pg = piston_gap_create(&pgeo, 16, 8);
+    f->sg = slipper_gap_create(&sgeo, 16, 6);
+    f->bg = block_gap_create(&bgeo, 48, 12);
+    ck_assert(f->pg && f->sg && f->bg);
+    f->c.name = "a cycle";
+    f->c.sum = s;
+    f->c.grids[0] = &piston_gap_film(f->pg)->g;
+    f->c.grids[1] = &slipper_gap_film(f->sg)->g;
+    f->c.grids[2] = &block_gap_film(f->bg)->g;
+    f->c.steps_per_revolution = 720;
+}
+
+static void cycle_fixture_free(struct cycle_fixture *f)
+{
+    piston_gap_destroy(f->pg);
+    slipper_gap_destroy(f->sg);
+    block_gap_destroy(f->bg);
+}
+
+START_TEST(cycle_summary_has_every_member)
+{
+    struct cycle_fixture f;
+    cJSON *s, *res, *cost, *g;
+    const char *key = NULL;
+
+    cycle_fixture_init(&f);
+    s = run_summary_cycle(&f.c);
+    ck_assert_ptr_nonnull(s);
+    ck_assert_str_eq(obj(s, "name")->valuestring, "a cycle");
+    ck_assert_str_eq(obj(s, "analysis")->valuestring, "cycle");
+    res = (cJSON *)obj(s, "result");
+    ck_assert_double_eq(num(res, "Q_SK_m3_s"), 1e-7);
+    ck_assert_double_eq(num(res, "Q_SG_m3_s"), 2.5e-5);
+    ck_assert_double_eq(num(res, "Q_SB_m3_s"), 1e-6);
+    ck_assert_double_eq(num(res, "Q_Se_m3_s"), 2.61e-5);
+    ck_assert_double_eq(num(res, "M_SK_Nm"), 1.5);
+    ck_assert_double_eq(num(res, "M_SG_Nm"), 2.5);
+    ck_assert_double_eq(num(res, "M_SB_Nm"), 22.5);
+    ck_assert_double_eq(num(res, "M_S_Nm"), 26.5);
+    ck_assert_double_eq(num(res, "P_S_W"), 8770);
+    ck_assert_double_eq(num(res, "P_dissipated_W"), 8700);
+    ck_assert_double_eq(num(res, "P_leak_W"), 570);
+    ck_assert_double_eq(num(res, "Q_ideal_m3_s"), 3.75e-3);
+    ck_assert_double_eq(num(res, "Q_out_m3_s"), 3.72e-3);
+    ck_assert_double_eq(num(res, "eta_v"), 0.992);
+    ck_assert_double_eq(num(res, "eta_hm"), 0.9);
+    ck_assert_double_eq(num(res, "eta_t"), 0.8928);
+    ck_assert_double_eq(num(res, "M_Sx_mean_Nm"), 17.98);
+    ck_assert_double_eq(num(res, "ripple"), 0.021);
+    ck_assert_double_eq(num(res, "periodic_residual"), 0.004);
+    ck_assert_int_eq((int)num(res, "revolutions"), 3);
+    /* the flows as a designer reads them: 1 m^3/s = 6e4 l/min */
+    ck_assert_double_eq_tol(num(res, "Q_SG_l_min"), 1.5, 1e-12);
+    ck_assert_double_eq_tol(num(res, "Q_SK_l_min"), 6e-3, 1e-15);
+    ck_assert_double_eq_tol(num(res, "Q_SB_l_min"), 0.06, 1e-14);
+    ck_assert_double_eq_tol(num(res, "Q_Se_l_min"), 1.566, 1e-12);
+    ck_assert_double_eq_tol(num(res, "Q_ideal_l_min"), 225, 1e-10);
+    ck_assert_double_eq_tol(num(res, "Q_out_l_min"), 223.2, 1e-10);
+    cost = (cJSON *)obj(s, "cost");
+    ck_assert_double_eq(num(obj(cost, "gap_solves"), "piston"), 1000);
+    ck_assert_double_eq(num(obj(cost, "gap_solves"), "block"), 1002);
+    ck_assert_double_eq(num(obj(cost, "newton_iterations"), "slipper"), 2001);
+    ck_assert_double_eq(num(cost, "ode_steps"), 2200);
+    ck_assert_double_eq(num(cost, "ode_rhs"), 4400);
+    ck_assert_double_eq(num(cost, "chamber_steps"), 9000);
+    ck_assert_double_eq(num(cost, "steps"), 2160);
+    ck_assert_double_eq(num(cost, "steps_per_revolution"), 720);
+    ck_assert_double_eq(num(obj(cost, "wall_time_s"), "piston"), 1.0);
+    ck_assert_double_eq(num(obj(cost, "wall_time_s"), "chamber"), 4.0);
+    ck_assert_double_eq(num(cost, "wall_total_s"), 11.0);
+    /* the grids the fields are drawn on */
+    g = (cJSON *)obj(s, "grid");
+    ck_assert_str_eq(obj(obj(g, "piston"), "kind")->valuestring, "unwrapped");
+    ck_assert_double_eq(num(obj(g, "piston"), "radius_m"), 0.0105);
+    ck_assert_str_eq(obj(obj(g, "slipper"), "kind")->valuestring, "polar");
+    ck_assert_int_eq((int)num(obj(g, "block"), "ni"), 48);
+    ck_assert_int_eq(cJSON_GetArraySize(obj(obj(g, "block"), "s_face_m")), 13);
+    ck_assert_int_eq(cJSON_GetArraySize(g), 3);
+    /* nothing that is not finite passes */
+    ck_assert_int_eq(run_summary_cycle_finite(&f.sum, &key), 1);
+    f.sum.ripple = INFINITY;
+    ck_assert_int_eq(run_summary_cycle_finite(&f.sum, &key), 0);
+    ck_assert_str_eq(key, "ripple");
+    cJSON_Delete(s);
+    cycle_fixture_free(&f);
+}
+END_TEST
+
+START_TEST(cycle_summary_out_of_memory)
+{
+    struct cycle_fixture f;
+    cJSON *s = NULL;
+    long fail_at, failures = 0;
+
+    cycle_fixture_init(&f);
+    for (fail_at = 1; fail_at < 100000 && !s; fail_at++) {
+        test_oom_install(fail_at);
+        s = run_summary_cycle(&f.c);
+        if (!s) {
+            ck_assert_int_eq(test_oom_live(), 0);
+            failures++;
+        }
+    }
+    ck_assert_ptr_nonnull(s);
+    ck_assert_int_gt(failures, 50);
+    cJSON_Delete(s);
+    ck_assert_int_eq(test_oom_live(), 0);
+    test_oom_reset();
+    cycle_fixture_free(&f);
+}
+END_TEST
+
 Suite *run_suite(void)
 {
     Suite *s = suite_create("run");
@@ -368,10 +533,12 @@ Suite *run_suite(void)
     tcase_add_test(tc, thermal_reports_energy_balance);
     tcase_add_test(tc, slipper_and_block_report_their_own);
     tcase_add_test(tc, solver_failure_has_reason_and_no_numbers);
-    tcase_add_test(tc, invalid_and_cycle_cases_are_refused);
+    tcase_add_test(tc, invalid_cases_are_refused);
     tcase_add_test(tc, progress_ends_at_one_and_stop_is_honoured);
     tcase_add_test(tc, output_json_holds_every_field);
     tcase_add_test(tc, out_of_memory_in_run_and_output);
+    tcase_add_test(tc, cycle_summary_has_every_member);
+    tcase_add_test(tc, cycle_summary_out_of_memory);
     tcase_set_timeout(tc, 120);
     suite_add_tcase(s, tc);
     return s;
