@@ -28,9 +28,10 @@ static const struct {
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},
-#if SWASHGAP_CYCLE
-    {"cycle_case", cycle_case_suite}, /* with solver/cycle.c (Makefile) */
-#endif
+    {"kinematics", kinematics_suite},
+    {"valve_plate", valve_plate_suite},
+    {"chamber", chamber_suite},
+    {"cycle_case", cycle_case_suite},
 };
 
 int main(int argc, char **argv)

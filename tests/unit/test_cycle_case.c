@@ -5,10 +5,8 @@
  * format's defaults are the solver's, a short run returns every series
  * with one value per step and a summary of positive losses, or a clear
  * error and nothing else, and a stop through the hook ends the run.
- *
- * Built with the cycle driver (the Makefile adds this file when
- * SOLVER_SRC has solver/cycle.c). The runs are short on purpose: coarse
- * grids, 2 degree steps, two to four revolutions.
+ * The runs are short on purpose: coarse grids, 2 degree steps, two to
+ * four revolutions.
  */
 #include <check.h>
 #include <math.h>
