@@ -557,6 +557,19 @@ static long grid_cells(const int g[2])
     return ok_int(g[0]) && ok_int(g[1]) ? (long)g[0] * g[1] : 0;
 }
 
+/* A film the cycle starts from must be above the contact floor. */
+static void check_initial_film(double h, double floor_m, const char *pointer,
+                               const char *part, struct api_errors *err)
+{
+    char a[NUM_CHARS];
+
+    if (ok(h) && ok(floor_m) && !(h > floor_m))
+        spec_error(err, pointer,
+                   "must be above min_film_m (%s m): the %s would start in "
+                   "contact",
+                   fmt(a, floor_m), part);
+}
+
 /* Steps that divide the revolution, fields on steps, and the work and
  * output of the run within their caps. */
 static void check_cycle_numerics(const struct case_model *m,
@@ -605,18 +618,10 @@ static void check_cycle_numerics(const struct case_model *m,
                        "grids: at most %ld",
                        fmt(a, values), CASE_MAX_FIELD_VALUES);
     }
-    if (ok(n->min_film_m) && ok(n->initial_slipper_film_m) &&
-        !(n->initial_slipper_film_m > n->min_film_m))
-        spec_error(err, "/numerics/initial_slipper_film_m",
-                   "must be above min_film_m (%s m): the slippers would "
-                   "start in contact",
-                   fmt(a, n->min_film_m));
-    if (ok(n->min_film_m) && ok(n->initial_block_film_m) &&
-        !(n->initial_block_film_m > n->min_film_m))
-        spec_error(err, "/numerics/initial_block_film_m",
-                   "must be above min_film_m (%s m): the block would start "
-                   "in contact",
-                   fmt(a, n->min_film_m));
+    check_initial_film(n->initial_slipper_film_m, n->min_film_m,
+                       "/numerics/initial_slipper_film_m", "slippers", err);
+    check_initial_film(n->initial_block_film_m, n->min_film_m,
+                       "/numerics/initial_block_film_m", "block", err);
     check_eccentricity(m, n->initial_eccentricity_m,
                        "/numerics/initial_eccentricity_m", err);
 }

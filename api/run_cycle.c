@@ -134,7 +134,7 @@ static int failed(struct run *r, const struct hook *k, int code,
 }
 
 /* 1 if all n values are finite. */
-static int all_finite(const double *v, size_t n)
+static int all_finite(const float *v, size_t n)
 {
     size_t k;
 
@@ -144,44 +144,39 @@ static int all_finite(const double *v, size_t n)
     return 1;
 }
 
-static int all_finite_f(const float *v, size_t n)
+/* Refuses an output with a value that is not finite: checked on the
+ * floats, so that a double too large for a float is caught too. */
+static int check_finite(struct run *r)
 {
+    const struct run_output *o = r->out;
     size_t k;
 
-    for (k = 0; k < n; k++)
-        if (!isfinite(v[k]))
-            return 0;
-    return 1;
-}
-
-/* Refuses a result with a number that is not finite. */
-static int check_finite(struct run *r, const struct cycle_result *res)
-{
-    const char *key = NULL;
-    size_t f;
-    int s;
-
-    if (!run_summary_cycle_finite(&res->sum, &key))
-        return run__fail(r->err, API_ESOLVE, "solve_failed",
-                         "cycle: the summary's %s is not a finite number", key);
-    for (s = 0; s < CS_COUNT; s++)
-        if (!all_finite(res->series[s], (size_t)res->n))
+    for (k = 0; k < o->n_series; k++)
+        if (!all_finite(o->series[k].data, o->series[k].n))
             return run__fail(r->err, API_ESOLVE, "solve_failed",
                              "cycle: the series %s is not finite everywhere",
-                             cycle_series_name(s));
-    for (f = 0; f < res->n_fields; f++) {
-        const struct cycle_field *d = &res->fields[f];
-        size_t n = (size_t)d->ni * (size_t)d->nj;
-
-        if (!all_finite_f(d->p, n) || !all_finite_f(d->h, n) ||
-            !all_finite_f(d->T, n) || !all_finite_f(d->mu, n) ||
-            !all_finite_f(d->theta, n))
+                             o->series[k].quantity);
+    for (k = 0; k < o->n_fields; k++)
+        if (!all_finite(o->fields[k].data, o->fields[k].n))
             return run__fail(r->err, API_ESOLVE, "solve_failed",
-                             "cycle: the %s fields at %.6g deg are not "
+                             "cycle: the %s gap's %s at %.6g deg is not "
                              "finite everywhere",
-                             gap_name(d->gap), d->phi_deg);
-    }
+                             o->fields[k].gap, o->fields[k].quantity,
+                             o->fields[k].angle_deg);
     return API_OK;
+}
+
+/* The driver records at the end of every output step, so an angle it
+ * reports is a whole number of steps (360 / step_deg is whole: case_check.c)
+ * carried with the round-off of omega t: 89.99999999999623, and the last
+ * step at either side of 0. A client looks a field up by its angle, so
+ * the output has the exact multiple, in (0, 360]. */
+static double exact_angle(const struct run *r, double phi_deg)
+{
+    double step = r->m->numerics.step_deg;
+    double a = fmod(step * nearbyint(phi_deg / step), 360.0);
+
+    return a <= 0.0 ? a + 360.0 : a;
 }
 
 static int copy_series(struct run *r, const struct cycle_result *res)
@@ -209,20 +204,10 @@ static int copy_series(struct run *r, const struct cycle_result *res)
         if (!a->data)
             return API_ENOMEM;
         for (k = 0; k < n; k++)
-            a->data[k] = (float)res->series[s][k];
+            a->data[k] = (float)(s == CS_PHI ? exact_angle(r, res->series[s][k])
+                                             : res->series[s][k]);
     }
     return API_OK;
-}
-
-/* Fields are kept at the end of an output step: their angle is a whole
- * number of steps, which the driver's phi_deg carries with the round-off
- * of omega t (89.99999999999623). A client looks a field up by its angle,
- * so it gets the exact multiple. */
-static double step_angle(const struct run *r, double phi_deg)
-{
-    double step = r->m->numerics.step_deg;
-
-    return step * nearbyint(phi_deg / step);
 }
 
 static int copy_fields(struct run *r, const struct cycle_result *res)
@@ -246,7 +231,7 @@ static int copy_fields(struct run *r, const struct cycle_result *res)
             struct run_array *a = &o->fields[f * RUN_N_QUANTITIES + q];
 
             if (run__field_array(a, gap_name(d->gap), q,
-                                 step_angle(r, d->phi_deg), d->ni, d->nj))
+                                 exact_angle(r, d->phi_deg), d->ni, d->nj))
                 return API_ENOMEM;
             memcpy(a->data, src[q], a->n * sizeof(float));
         }
@@ -259,11 +244,13 @@ static int collect(struct run *r, const struct cycle_result *res,
                    const struct gaps *g)
 {
     struct run_summary_cycle c;
+    const char *key = NULL;
     cJSON *summary;
-    int rc = check_finite(r, res);
+    int rc;
 
-    if (rc)
-        return rc;
+    if (!run_summary_cycle_finite(&res->sum, &key))
+        return run__fail(r->err, API_ESOLVE, "solve_failed",
+                         "cycle: the summary's %s is not a finite number", key);
     rc = run__progress(r, FRACTION_END, "collecting the results");
     if (rc)
         return rc;
@@ -279,7 +266,7 @@ static int collect(struct run *r, const struct cycle_result *res,
     cJSON_Delete(summary);
     if (!r->out->summary_json || copy_series(r, res) || copy_fields(r, res))
         return API_ENOMEM;
-    return API_OK;
+    return check_finite(r);
 }
 
 int run__cycle(struct run *r)

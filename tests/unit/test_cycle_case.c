@@ -272,6 +272,15 @@ static int log_progress(void *ctx, double fraction, const char *stage)
     return l->calls == l->stop_at;
 }
 
+/* run_case() with the progress logged in l. */
+static int run_logged(const char *json, struct log *l, struct run_output *out,
+                      struct run_error *err)
+{
+    struct run_hooks hooks = {log_progress, l};
+
+    return run_case(json, strlen(json), &hooks, out, err);
+}
+
 static double num(const cJSON *o, const char *key)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
@@ -299,8 +308,9 @@ static void check_output(const struct run_output *out, const struct log *l)
         ck_assert_uint_eq(a->n, 180); /* 360 / 2 deg */
         ck_assert_int_eq(a->shape[0], 180);
     }
-    /* the angle series: one value per step, the last at a full turn */
-    ck_assert_double_eq_tol(out->series[CS_PHI].data[179], 360.0, 1e-3);
+    /* the angle series: exactly one step after another, to a full turn */
+    for (k = 0; k < 180; k++)
+        ck_assert_double_eq(out->series[CS_PHI].data[k], 2.0 * (k + 1));
     ck_assert_double_gt(num(res, "Q_Se_m3_s"), 0.0);
     ck_assert_double_gt(num(res, "M_SK_Nm"), 0.0);
     ck_assert_double_gt(num(res, "M_SG_Nm"), 0.0);
@@ -315,7 +325,7 @@ static void check_output(const struct run_output *out, const struct log *l)
     for (k = 0; k < out->n_fields; k++) {
         const struct run_array *a = &out->fields[k];
 
-        ck_assert_double_eq(fmod(a->angle_deg, 90.0), 0.0);
+        ck_assert_double_eq(a->angle_deg, 90.0 * (1 + k / 15));
         ck_assert_int_eq(a->rank, 2);
         ck_assert_str_eq(a->gap, k % 15 < 5    ? "piston"
                                  : k % 15 < 10 ? "slipper"
@@ -336,10 +346,9 @@ START_TEST(short_run_returns_every_series_or_a_clear_error)
 {
     char *json = short_case();
     struct log l = {0, 0, 0, 0, 0, 0.0, ""};
-    struct run_hooks hooks = {log_progress, &l};
     struct run_output out;
     struct run_error err;
-    int rc = run_case(json, strlen(json), &hooks, &out, &err);
+    int rc = run_logged(json, &l, &out, &err);
 
     if (rc == API_OK) {
         check_output(&out, &l);
@@ -365,10 +374,9 @@ START_TEST(gentle_run_returns_every_series)
 {
     char *json = gentle_case();
     struct log l = {0, 0, 0, 0, 0, 0.0, ""};
-    struct run_hooks hooks = {log_progress, &l};
     struct run_output out;
     struct run_error err;
-    int rc = run_case(json, strlen(json), &hooks, &out, &err);
+    int rc = run_logged(json, &l, &out, &err);
 
     ck_assert_msg(rc == API_OK, "rc %d: %s: %s", rc, err.code, err.message);
     check_output(&out, &l);
@@ -387,10 +395,8 @@ START_TEST(stop_through_the_hook)
     /* 1: building the machine, 2: starting the cycle, 3: its first step */
     for (stop = 1; stop <= 3; stop++) {
         struct log l = {0, stop, 0, 0, 0, 0.0, ""};
-        struct run_hooks hooks = {log_progress, &l};
 
-        ck_assert_int_eq(run_case(json, strlen(json), &hooks, &out, &err),
-                         API_ESTOPPED);
+        ck_assert_int_eq(run_logged(json, &l, &out, &err), API_ESTOPPED);
         ck_assert_str_eq(err.code, "stopped");
         ck_assert_int_eq(l.calls, stop);
         ck_assert_ptr_null(out.summary_json);
