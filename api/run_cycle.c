@@ -5,13 +5,13 @@
  *
  * Progress: the driver reports after every output step; each report goes
  * to the run hook as a fraction in [FRACTION_START, FRACTION_END] and a
- * stage "revolution 2, 145 deg, periodicity 0.03" (the periodicity from
- * the second revolution on), and a stop request ends the run with
- * API_ESTOPPED. Failures: the driver's message (it names the part, the
- * revolution, the shaft angle and the reason) with the code's name, as
- * API_ESOLVE "solve_failed"; no numbers at all. A result with a number
- * that is not finite is a failure too: the output never carries what the
- * solver did not converge to.
+ * stage "revolution 3, 145 deg, periodicity 0.03" (the periodicity of
+ * the revolution before, from the third on), and a stop request ends the
+ * run with API_ESTOPPED. Failures: the driver's message (it names the
+ * part, the revolution, the shaft angle and the reason) with the code's
+ * name, as API_ESOLVE "solve_failed"; no numbers at all. A result with a
+ * number that is not finite is a failure too: the output never carries
+ * what the solver did not converge to.
  * Grids: the summary gives each gap's grid like the gap analysis does. A
  * cycle keeps its gaps to itself, so the three gaps are built here on the
  * same geometry and grids, before the run (a geometry a gap refuses

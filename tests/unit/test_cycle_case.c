@@ -47,16 +47,24 @@ static void parse(const char *json, struct case_model *m)
 
 /* ---- the conversion ------------------------------------------------------ */
 
+/* The solver's structs of the case json. */
+static void convert(const char *json, struct cycle_machine *mc,
+                    struct cycle_operating *op, struct cycle_numerics *nu)
+{
+    struct case_model m;
+
+    parse(json, &m);
+    case_model_cycle(&m, mc, op, nu);
+}
+
 START_TEST(conversion_fills_the_machine)
 {
     char *json = reference_case();
-    struct case_model m;
     struct cycle_machine mc;
     struct cycle_operating op;
     struct cycle_numerics nu;
 
-    parse(json, &m);
-    case_model_cycle(&m, &mc, &op, &nu);
+    convert(json, &mc, &op, &nu);
     ck_assert_int_eq(mc.z, 9);
     ck_assert_double_eq(mc.R_B_m, 0.03935);
     ck_assert_double_eq_tol(mc.beta_max_rad, 17 * DEG, 1e-15);
@@ -104,14 +112,12 @@ END_TEST
 START_TEST(conversion_fills_operating_and_numerics)
 {
     char *json = reference_case();
-    struct case_model m;
     struct cycle_machine mc;
     struct cycle_operating op;
     struct cycle_numerics nu;
     int k;
 
-    parse(json, &m);
-    case_model_cycle(&m, &mc, &op, &nu);
+    convert(json, &mc, &op, &nu);
     ck_assert_int_eq(op.mode, CHAMBER_PUMP);
     ck_assert_double_eq_tol(op.omega_rad_s, 100 * M_PI, 1e-12);
     ck_assert_double_eq(op.p_high_Pa, 220e5);
@@ -161,13 +167,11 @@ START_TEST(conversion_of_a_motor_with_every_part)
         "/numerics/parts", "\"full\"", "/numerics/initial_eccentricity_m",
         "[1e-6, -2e-6, 3e-6, -4e-6]", "/operating/displacement_fraction", "0.5",
         "/operating/speed_rpm", "1500", NULL);
-    struct case_model m;
     struct cycle_machine mc;
     struct cycle_operating op;
     struct cycle_numerics nu;
 
-    parse(json, &m);
-    case_model_cycle(&m, &mc, &op, &nu);
+    convert(json, &mc, &op, &nu);
     ck_assert_int_eq(op.mode, CHAMBER_MOTOR);
     ck_assert_int_eq(nu.full, 1);
     ck_assert_double_eq(op.fraction, 0.5);
@@ -187,13 +191,11 @@ START_TEST(defaults_are_the_solvers)
 {
     char *ref = reference_case();
     char *json = test_case_edit(ref, "/numerics", TEST_DELETE, NULL);
-    struct case_model m;
     struct cycle_machine mc;
     struct cycle_operating op;
     struct cycle_numerics nu, def;
 
-    parse(json, &m);
-    case_model_cycle(&m, &mc, &op, &nu);
+    convert(json, &mc, &op, &nu);
     cycle_numerics_default(&def);
     ck_assert_double_eq_tol(nu.step_rad, def.step_rad, 1e-16);
     ck_assert_int_eq(nu.revolutions_min, def.revolutions_min);
