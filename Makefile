@@ -47,7 +47,8 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
 	solver/cycle.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
-	api/case.c api/run_summary.c api/run.c
+	api/case.c api/case_model_cycle.c api/run_summary.c api/run.c \
+	api/run_cycle.c
 SERVER_SRC = server/main.c server/cmd_solve.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
@@ -57,7 +58,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
 	tests/unit/test_chamber.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
-	tests/unit/test_cli.c
+	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)

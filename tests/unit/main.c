@@ -31,6 +31,7 @@ static const struct {
     {"kinematics", kinematics_suite},
     {"valve_plate", valve_plate_suite},
     {"chamber", chamber_suite},
+    {"cycle_case", cycle_case_suite},
 };
 
 int main(int argc, char **argv)

@@ -22,5 +22,6 @@ Suite *cli_suite(void);
 Suite *kinematics_suite(void);
 Suite *valve_plate_suite(void);
 Suite *chamber_suite(void);
+Suite *cycle_case_suite(void);
 
 #endif
