@@ -516,6 +516,11 @@ double chamber_load_area(const struct chamber *c)
     return c->A_load_m2;
 }
 
+void chamber_set_load_area(struct chamber *c, double A_m2)
+{
+    c->A_load_m2 = A_m2;
+}
+
 void chamber_get_stats(const struct chamber *c, long *steps, long *rhs,
                        long *jac, long *newton)
 {

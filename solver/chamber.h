@@ -119,6 +119,11 @@ int chamber_rates(const struct chamber *c, double t, const double *p,
 /* Area of the load (pump) or supply (motor) orifice, m^2. */
 double chamber_load_area(const struct chamber *c);
 
+/* Sets it (a pressure controller of the test rig: the caller adjusts the
+ * throttle so that the mean port pressure is the operating one). Takes
+ * effect from the next chamber_advance(). */
+void chamber_set_load_area(struct chamber *c, double A_m2);
+
 /* CVODE's counters since the last reset: steps, RHS evaluations,
  * Jacobian evaluations, nonlinear iterations (-1 where CVODE does not
  * answer). */

@@ -160,7 +160,10 @@ struct cyc {
     /* cost */
     long solves[3], newton[3];
     double wall[4];
-    int failed; /* a right-hand side failed: why in msg */
+    int failed;        /* a right-hand side failed: why in msg */
+    char ark_msg[256]; /* ARKODE's own reason */
+
+    double p_hp_sum; /* port pressure summed over a revolution */
     char msg[512];
 };
 
@@ -389,8 +392,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         piston_load(c, ph, pD, b->solved ? &b->res : NULL,
                     c->sli[k].solved ? &c->sli[k].res : NULL, F);
         t0 = now();
-        rc = motion_piston(b->gap, &b->st, F, c->fl, &fo, &mo, &b->res,
-                           &ms, why, sizeof(why));
+        rc = motion_piston(b->gap, &b->st, F, c->fl, &fo, &mo, &b->res, &ms,
+                           why, sizeof(why));
         c->wall[0] += now() - t0;
         c->solves[0] += ms.solves;
         c->newton[0] += ms.iterations;
@@ -411,8 +414,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         slipper_load(c, ph, pD, c->pis[k].solved ? &c->pis[k].res : NULL,
                      b->solved ? &b->res : NULL, F);
         t0 = now();
-        rc = motion_slipper(b->gap, &b->st, F, c->fl, &fo, &mo, &b->res,
-                            &ms, why, sizeof(why));
+        rc = motion_slipper(b->gap, &b->st, F, c->fl, &fo, &mo, &b->res, &ms,
+                            why, sizeof(why));
         c->wall[1] += now() - t0;
         c->solves[1] += ms.solves;
         c->newton[1] += ms.iterations;
@@ -433,8 +436,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
                                     pow(c->m->block.r_seal_m[1], 2)),
                F);
     t0 = now();
-    rc = motion_block(c->blk, &c->bst, F, c->fl, &fo, &mo, &c->bres, &ms,
-                      why, sizeof(why));
+    rc = motion_block(c->blk, &c->bst, F, c->fl, &fo, &mo, &c->bres, &ms, why,
+                      sizeof(why));
     c->wall[2] += now() - t0;
     c->solves[2] += ms.solves;
     c->newton[2] += ms.iterations;
@@ -726,6 +729,40 @@ static double periodic_residual(const struct cyc *c)
     return r;
 }
 
+/* ---- between revolutions ---------------------------------------------- */
+
+/* The test rig's pressure control: the load (or supply) orifice is
+ * throttled so that the port's mean pressure over the revolution becomes
+ * the operating p_high (at a fixed flow dp ~ 1/A^2). */
+static void control_pressure(struct cyc *c)
+{
+    double mean = 0.0, far, A = chamber_load_area(c->ch), want;
+    int k;
+
+    for (k = 0; k < c->n; k++)
+        mean += c->ser[1][CS_P_HP][k]; /* the revolution just finished */
+    mean /= c->n;
+    far = c->op->mode == CHAMBER_PUMP
+              ? c->op->p_low_Pa
+              : 2.0 * c->op->p_high_Pa - c->op->p_low_Pa;
+    want = fabs(c->op->p_high_Pa - far);
+    if (fabs(mean - far) > 0.0 && want > 0.0)
+        chamber_set_load_area(c->ch, A * sqrt(fabs(mean - far) / want));
+}
+
+/* Between revolutions: the pressure control, and the next revolution's
+ * first stage at the state reached. */
+static int next_revolution(struct cyc *c, double t, char *msg, size_t msz)
+{
+    int rc;
+
+    control_pressure(c);
+    rc = evaluate_and_cache(c, t, N_VGetArrayPointer(c->y));
+    if (rc)
+        snprintf(msg, msz, "%s", c->msg);
+    return rc;
+}
+
 /* ---- summary ----------------------------------------------------------- */
 
 static double mean(const double *v, int n)
@@ -781,6 +818,19 @@ static void summarize(struct cyc *c, struct cycle_result *res)
 }
 
 /* ---- set-up and tear-down --------------------------------------------- */
+
+/* ARKODE's messages go into the run's message, not to stderr: solver/
+ * does no I/O. */
+static void ark_err(int code, const char *module, const char *function,
+                    char *text, void *user)
+{
+    struct cyc *c = user;
+
+    if (code == ARK_WARNING || c->failed)
+        return;
+    snprintf(c->ark_msg, sizeof(c->ark_msg), "%s: %s: %s", module, function,
+             text);
+}
 
 static void cyc_free(struct cyc *c)
 {
@@ -914,7 +964,8 @@ static int cyc_init(struct cyc *c, char *msg, size_t msz)
         ERKStepSetTableNum(c->ark, ARKODE_HEUN_EULER_2_1_2) ||
         ERKStepSVtolerances(c->ark, 1e-3, c->atol) ||
         ERKStepSetInitStep(c->ark, c->dt) || ERKStepSetMaxStep(c->ark, c->dt) ||
-        ERKStepSetMaxNumSteps(c->ark, 20000)) {
+        ERKStepSetMaxNumSteps(c->ark, 20000) ||
+        ERKStepSetErrHandlerFn(c->ark, ark_err, c)) {
         snprintf(msg, msz, "ARKODE: cannot set up the position integrator");
         return SOLVER_ENOMEM;
     }
@@ -984,6 +1035,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         snprintf(msg, msz, "%s", c.msg);
         goto out;
     }
+
     for (c.rev = 1;; c.rev++) {
         for (c.k = 0; c.k < c.n; c.k++) {
             double t1 = t + c.dt, tret, t0w;
@@ -1017,8 +1069,9 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
                 else
                     snprintf(msg, msz,
                              "position integrator failed at revolution %d, "
-                             "shaft angle %.2f deg (ARKODE flag %d)",
-                             c.rev, wrap(phi_at(&c, t)) * 180.0 / M_PI, rc);
+                             "shaft angle %.2f deg (ARKODE flag %d: %.200s)",
+                             c.rev, wrap(phi_at(&c, t)) * 180.0 / M_PI, rc,
+                             c.ark_msg);
                 rc = c.failed ? c.failed : SOLVER_ENOCONV;
                 goto out;
             }
@@ -1076,6 +1129,9 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         c.have_prev = 1;
         free_fields(c.fields, c.n_fields);
         c.n_fields = 0;
+        rc = next_revolution(&c, t, msg, msz);
+        if (rc)
+            goto out;
     }
     /* success: sum up, then hand the last revolution over */
     summarize(&c, res);

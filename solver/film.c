@@ -314,8 +314,7 @@ int film_predict(struct film *f, const double *ddq)
 
             for (k = 0; k < nd; k++)
                 w += ddq[k] * f->w_unit[(size_t)k * n + c];
-            if (f->cav_used == FILM_CAV_GUEMBEL &&
-                w < -1e-10 * f->w_scale[c])
+            if (f->cav_used == FILM_CAV_GUEMBEL && w < -1e-10 * f->w_scale[c])
                 return 0;
             f->pv[c] = pcav;
             for (k = 0; k < nd; k++)
@@ -324,8 +323,8 @@ int film_predict(struct film *f, const double *ddq)
         }
         for (k = 0; k < nd; k++)
             q += ddq[k] * f->qx_unit[(size_t)k * nu + c];
-        if (q < f->qcav_used - qtol && (f->cav_used == FILM_CAV_GUEMBEL ||
-                                         f->cav_used == FILM_CAV_JFO))
+        if (q < f->qcav_used - qtol &&
+            (f->cav_used == FILM_CAV_GUEMBEL || f->cav_used == FILM_CAV_JFO))
             return 0;
         if (f->cav_used == FILM_CAV_HALF_SOMMERFELD && q < f->qcav_used) {
             f->pv[c] = pcav;

@@ -47,7 +47,7 @@ struct body {
     void *gap, *state, *res;
     const struct fluid *fl;
     const struct film_options *o;
-    double base[MOTION_MAX_DOF];  /* squeeze velocities of the last solve */
+    double base[MOTION_MAX_DOF]; /* squeeze velocities of the last solve */
 };
 
 /* Solves A x = b for n <= 4 by Gaussian elimination with partial pivoting
@@ -315,9 +315,9 @@ static void piston_contact(const struct body *b, double *fc)
 
 int motion_piston(struct piston_gap *g, struct piston_state *st,
                   const double F_ext[4], const struct fluid *fl,
-                  const struct film_options *o,
-                  const struct motion_options *mo, struct piston_result *res,
-                  struct motion_stats *stats, char *msg, size_t msz)
+                  const struct film_options *o, const struct motion_options *mo,
+                  struct piston_result *res, struct motion_stats *stats,
+                  char *msg, size_t msz)
 {
     const struct grid *gr = &piston_gap_film(g)->g;
     double L = gr->s_face[gr->nj], dq[4];
@@ -383,9 +383,8 @@ static void slipper_contact(const struct body *b, double *fc)
 int motion_slipper(struct slipper_gap *g, struct slipper_state *st,
                    const double F_ext[3], const struct fluid *fl,
                    const struct film_options *o,
-                   const struct motion_options *mo,
-                   struct slipper_result *res, struct motion_stats *stats,
-                   char *msg, size_t msz)
+                   const struct motion_options *mo, struct slipper_result *res,
+                   struct motion_stats *stats, char *msg, size_t msz)
 {
     const struct grid *gr = &slipper_gap_film(g)->g;
     double L = gr->s_face[gr->nj], dq[3];
@@ -451,9 +450,9 @@ static void block_contact(const struct body *b, double *fc)
 
 int motion_block(struct block_gap *g, struct block_state *st,
                  const double F_ext[3], const struct fluid *fl,
-                 const struct film_options *o,
-                 const struct motion_options *mo, struct block_result *res,
-                 struct motion_stats *stats, char *msg, size_t msz)
+                 const struct film_options *o, const struct motion_options *mo,
+                 struct block_result *res, struct motion_stats *stats,
+                 char *msg, size_t msz)
 {
     const struct grid *gr = &block_gap_film(g)->g;
     double L = gr->s_face[gr->nj], dq[3];
