@@ -84,6 +84,7 @@ void cycle_numerics_default(struct cycle_numerics *n)
     n->full = 0;
     n->film_tol = 0.01;
     n->newton_tol = 1e-6;
+    n->block_speedup = 10.0;
     n->fields_every_rad = 10.0 * M_PI / 180.0;
     n->h_slipper0_m = 10e-6;
     n->h_block0_m = 2e-6;
@@ -160,10 +161,14 @@ struct cyc {
     /* cost */
     long solves[3], newton[3];
     double wall[4];
-    int failed;        /* a right-hand side failed: why in msg */
-    char ark_msg[256]; /* ARKODE's own reason */
-
-    double p_hp_sum; /* port pressure summed over a revolution */
+    int failed;              /* a right-hand side failed: why in msg */
+    char ark_msg[256];       /* ARKODE's own reason */
+    double speedup;          /* factor on the block's squeeze velocities: > 1
+                                while it settles (cycle.h), 1 after */
+    int final_revs;          /* revolutions since the speed-up ended */
+    double *y_end;           /* positions at the end of the last revolution */
+    int restarts;            /* of ARKODE after an averaging */
+    long ode_steps, ode_rhs; /* ARKODE's counters before its restarts */
     char msg[512];
 };
 
@@ -370,7 +375,7 @@ static void block_set(struct cyc *c, double t, const double *h)
 static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
                        int full)
 {
-    double phi = phi_at(c, t), F[4], t0;
+    double phi = phi_at(c, t), F[4], t0, dmean;
     struct motion_stats ms;
     struct motion_options mo = c->mo;
     struct film_options fo = c->fo;
@@ -448,7 +453,11 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         return rc;
     }
     c->blk_solved = 1;
-    memcpy(ydot + off, c->bst.dh_m_s, 3 * sizeof(double));
+    /* the settling speed-up acts on the mean film alone: the tilt follows
+     * the kidneys nine times a revolution and settles on its own */
+    dmean = (c->bst.dh_m_s[0] + c->bst.dh_m_s[1] + c->bst.dh_m_s[2]) / 3.0;
+    for (k = 0; k < 3; k++)
+        ydot[off + k] = c->bst.dh_m_s[k] + (c->speedup - 1.0) * dmean;
     return SOLVER_OK;
 }
 
@@ -692,39 +701,66 @@ static void finish_revolution(struct cyc *c)
     }
 }
 
+static double mean(const double *v, int n)
+{
+    double s = 0.0;
+    int k;
+
+    for (k = 0; k < n; k++)
+        s += v[k];
+    return s / n;
+}
+
 /* Periodicity: the largest change between this revolution and the last
- * of the film heights (relative to the clearance and the initial films)
- * and of the losses (relative to their means). */
-static double periodic_residual(const struct cyc *c)
+ * of the film heights (the piston's relative to its clearance, the
+ * slipper's and the block's relative to their mean film over the
+ * revolution) and of the mean losses of each gap (relative to the
+ * machine's total leakage and total torque loss: a gap that leaks a
+ * thousandth of the total need not repeat its own tiny leakage to 1 %).
+ * *what is the series that changes most. */
+static double periodic_residual(const struct cyc *c, int *what)
 {
     static const int pos[] = {CS_E1,  CS_E2,  CS_E3,  CS_E4,  CS_HG1,
                               CS_HG2, CS_HG3, CS_HB1, CS_HB2, CS_HB3};
-    static const int loss[] = {CS_Q_SK_ALL, CS_Q_SG_ALL, CS_Q_SB,
-                               CS_M_SK,     CS_M_SG,     CS_M_SB};
-    double r = 0.0;
+    static const int leak[] = {CS_Q_SK_ALL, CS_Q_SG_ALL, CS_Q_SB};
+    static const int torque[] = {CS_M_SK, CS_M_SG, CS_M_SB};
+    double r = 0.0, Q = 0.0, M = 0.0, d;
     size_t q;
     int k;
 
-    for (q = 0; q < sizeof(pos) / sizeof(pos[0]); q++) {
-        double scale = pos[q] < CS_HG1   ? c->m->piston.clearance_m
-                       : pos[q] < CS_HB1 ? c->nu->h_slipper0_m
-                                         : c->nu->h_block0_m;
-
-        for (k = 0; k < c->n; k++)
-            r = fmax(r,
-                     fabs(c->ser[0][pos[q]][k] - c->ser[1][pos[q]][k]) / scale);
+    *what = CS_PHI;
+    for (q = 0; q < 3; q++) {
+        Q += fabs(mean(c->ser[0][leak[q]], c->n));
+        M += fabs(mean(c->ser[0][torque[q]], c->n));
     }
-    for (q = 0; q < sizeof(loss) / sizeof(loss[0]); q++) {
-        double m0 = 0.0, m1 = 0.0;
+    for (q = 0; q < sizeof(pos) / sizeof(pos[0]); q++) {
+        const double *s0 = c->ser[0][pos[q]], *s1 = c->ser[1][pos[q]];
+        double scale =
+            pos[q] < CS_HG1 ? c->m->piston.clearance_m : fabs(mean(s0, c->n));
 
         for (k = 0; k < c->n; k++) {
-            m0 += c->ser[0][loss[q]][k];
-            m1 += c->ser[1][loss[q]][k];
+            d = fabs(s0[k] - s1[k]) / scale;
+            if (d > r) {
+                r = d;
+                *what = pos[q];
+            }
         }
-        m0 /= c->n;
-        m1 /= c->n;
-        if (fabs(m0) > 0.0)
-            r = fmax(r, fabs(m0 - m1) / fabs(m0));
+    }
+    for (q = 0; q < 3; q++) {
+        d = fabs(mean(c->ser[0][leak[q]], c->n) -
+                 mean(c->ser[1][leak[q]], c->n)) /
+            Q;
+        if (Q > 0.0 && d > r) {
+            r = d;
+            *what = leak[q];
+        }
+        d = fabs(mean(c->ser[0][torque[q]], c->n) -
+                 mean(c->ser[1][torque[q]], c->n)) /
+            M;
+        if (M > 0.0 && d > r) {
+            r = d;
+            *what = torque[q];
+        }
     }
     return r;
 }
@@ -736,44 +772,61 @@ static double periodic_residual(const struct cyc *c)
  * the operating p_high (at a fixed flow dp ~ 1/A^2). */
 static void control_pressure(struct cyc *c)
 {
-    double mean = 0.0, far, A = chamber_load_area(c->ch), want;
-    int k;
+    double mean_p = mean(c->ser[1][CS_P_HP], c->n), far, want;
+    double A = chamber_load_area(c->ch);
 
-    for (k = 0; k < c->n; k++)
-        mean += c->ser[1][CS_P_HP][k]; /* the revolution just finished */
-    mean /= c->n;
     far = c->op->mode == CHAMBER_PUMP
               ? c->op->p_low_Pa
               : 2.0 * c->op->p_high_Pa - c->op->p_low_Pa;
     want = fabs(c->op->p_high_Pa - far);
-    if (fabs(mean - far) > 0.0 && want > 0.0)
-        chamber_set_load_area(c->ch, A * sqrt(fabs(mean - far) / want));
+    if (fabs(mean_p - far) > 0.0 && want > 0.0)
+        chamber_set_load_area(c->ch, A * sqrt(fabs(mean_p - far) / want));
 }
 
-/* Between revolutions: the pressure control, and the next revolution's
- * first stage at the state reached. */
-static int next_revolution(struct cyc *c, double t, char *msg, size_t msz)
+/* Between revolutions: the pressure control; while the motion is far
+ * from periodic, the two-revolution average of the positions; and the
+ * next revolution's first stage at the state reached.
+ * Why the average: a piston spinning in its bore and the block turning on
+ * its plate carry the journal bearing's half-speed whirl, a weakly damped
+ * mode that turns half a turn each revolution and so flips sign from one
+ * revolution to the next; the mean of two consecutive end states cancels
+ * it, where plain revolutions would take tens to let it die out. */
+static int next_revolution(struct cyc *c, double t, double resid, char *msg,
+                           size_t msz)
 {
-    int rc;
+    double *y = N_VGetArrayPointer(c->y);
+    int nv = (int)N_VGetLength(c->y), k, rc;
 
     control_pressure(c);
-    rc = evaluate_and_cache(c, t, N_VGetArrayPointer(c->y));
+    if (c->rev >= 2 && c->rev % 2 == 0 && resid > 3.0 * c->nu->periodic_tol) {
+        for (k = 0; k < nv; k++) {
+            double natural = y[k];
+
+            y[k] = 0.5 * (y[k] + c->y_end[k]);
+            c->y_end[k] = natural;
+        }
+        long nst = 0, nfe = 0;
+
+        /* a restart clears ARKODE's counters: keep them */
+        ERKStepGetNumSteps(c->ark, &nst);
+        ERKStepGetNumRhsEvals(c->ark, &nfe);
+        c->ode_steps += nst;
+        c->ode_rhs += nfe;
+        if (ERKStepReInit(c->ark, rhs, t, c->y)) {
+            snprintf(msg, msz, "ARKODE: cannot restart the positions");
+            return SOLVER_ENOMEM;
+        }
+        c->restarts++;
+    } else {
+        memcpy(c->y_end, y, (size_t)nv * sizeof(double));
+    }
+    rc = evaluate_and_cache(c, t, y);
     if (rc)
         snprintf(msg, msz, "%s", c->msg);
     return rc;
 }
 
 /* ---- summary ----------------------------------------------------------- */
-
-static double mean(const double *v, int n)
-{
-    double s = 0.0;
-    int k;
-
-    for (k = 0; k < n; k++)
-        s += v[k];
-    return s / n;
-}
 
 static void summarize(struct cyc *c, struct cycle_result *res)
 {
@@ -862,6 +915,7 @@ static void cyc_free(struct cyc *c)
     free(c->fields);
     free(c->cache_y);
     free(c->cache_ydot);
+    free(c->y_end);
 }
 
 static int cyc_init(struct cyc *c, char *msg, size_t msz)
@@ -939,7 +993,8 @@ static int cyc_init(struct cyc *c, char *msg, size_t msz)
     c->atol = N_VNew_Serial(nv, c->sctx);
     c->cache_y = calloc((size_t)nv, sizeof(double));
     c->cache_ydot = calloc((size_t)nv, sizeof(double));
-    if (!c->y || !c->atol || !c->cache_y || !c->cache_ydot)
+    c->y_end = calloc((size_t)nv, sizeof(double));
+    if (!c->y || !c->atol || !c->cache_y || !c->cache_ydot || !c->y_end)
         return SOLVER_ENOMEM;
     y = N_VGetArrayPointer(c->y);
     atol = N_VGetArrayPointer(c->atol);
@@ -1002,7 +1057,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     struct cyc c;
     double t = 0.0, t_start = now(), resid = INFINITY, *y;
     long steps = 0, nrhs = 0, csteps = 0, dummy;
-    int rc, q, i;
+    int rc, q, i, what = CS_PHI;
 
     memset(res, 0, sizeof(*res));
     memset(&c, 0, sizeof(c));
@@ -1036,7 +1091,8 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         goto out;
     }
 
-    for (c.rev = 1;; c.rev++) {
+    c.speedup = nu->block_speedup > 1.0 ? nu->block_speedup : 1.0;
+    for (c.rev = 1;; c.rev++, c.final_revs++) {
         for (c.k = 0; c.k < c.n; c.k++) {
             double t1 = t + c.dt, tret, t0w;
             struct cycle_progress pg;
@@ -1101,15 +1157,24 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         }
         finish_revolution(&c);
         if (c.rev > 1)
-            resid = periodic_residual(&c);
-        if (c.rev >= nu->revolutions_min && resid < nu->periodic_tol)
+            resid = periodic_residual(&c, &what);
+        if (c.speedup != 1.0 &&
+            (resid < nu->periodic_tol || c.rev >= nu->revolutions_max / 2)) {
+            /* the block's mean film has settled: from here on its true
+             * dynamics, and the revolutions that count */
+            c.speedup = 1.0;
+            c.final_revs = 0;
+            resid = INFINITY;
+        } else if (c.speedup == 1.0 && c.final_revs >= nu->revolutions_min &&
+                   resid < nu->periodic_tol) {
             break;
+        }
         if (c.rev >= nu->revolutions_max) {
             snprintf(msg, msz,
                      "the motion did not settle in %d revolutions: the "
                      "gap heights and losses still change by %.3g between "
-                     "revolutions (tolerance %.3g)",
-                     c.rev, resid, nu->periodic_tol);
+                     "revolutions, most in %s (tolerance %.3g)",
+                     c.rev, resid, cycle_series_name(what), nu->periodic_tol);
             rc = SOLVER_ENOCONV;
             goto out;
         }
@@ -1129,7 +1194,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         c.have_prev = 1;
         free_fields(c.fields, c.n_fields);
         c.n_fields = 0;
-        rc = next_revolution(&c, t, msg, msz);
+        rc = next_revolution(&c, t, resid, msg, msz);
         if (rc)
             goto out;
     }
@@ -1150,8 +1215,8 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     ERKStepGetNumSteps(c.ark, &steps);
     ERKStepGetNumRhsEvals(c.ark, &nrhs);
     chamber_get_stats(c.ch, &csteps, &dummy, &dummy, &dummy);
-    res->sum.ode_steps = steps;
-    res->sum.ode_rhs = nrhs;
+    res->sum.ode_steps = c.ode_steps + steps;
+    res->sum.ode_rhs = c.ode_rhs + nrhs;
     res->sum.chamber_steps = csteps;
     for (q = 0; q < 3; q++) {
         res->sum.gap_solves[q] = c.solves[q];

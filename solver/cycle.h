@@ -18,9 +18,21 @@
  * the shift reaches back beyond the start). The full mode simulates every
  * piston and slipper. The block is always one body over all bores.
  * Revolutions continue until the gap heights and the losses of a
- * revolution repeat those of the one before within periodic_tol, after at
- * least revolutions_min; past revolutions_max the run fails as not
- * settled. Units SI, angles in radians, pressures absolute.
+ * revolution repeat those of the one before within periodic_tol (heights
+ * relative to the piston clearance and to the slipper's and block's mean
+ * films, each gap's mean losses relative to the machine's totals), after
+ * at least revolutions_min; past revolutions_max the run fails as not
+ * settled, naming the quantity that still moves. The block's film, two
+ * micrometres thick over wide lands, settles over tens of revolutions
+ * under its squeeze; while it settles its mean squeeze velocity is taken
+ * block_speedup times (the mean film where the revolution's squeeze sums
+ * to zero is the same; the tilt, driven nine times a revolution, is left
+ * alone), until the motion repeats, and then the true dynamics run for at
+ * least revolutions_min more revolutions until it repeats again: only
+ * those count. Between revolutions the
+ * load orifice is throttled, as a test rig's pressure control does, until
+ * the port's mean pressure is p_high. Units SI, angles in radians, pressures
+ * absolute.
  */
 #ifndef SWASHGAP_CYCLE_H
 #define SWASHGAP_CYCLE_H
@@ -73,6 +85,8 @@ struct cycle_numerics {
                             of the piston clearance and of the
                             initial slipper and block films */
     double newton_tol;
+    double block_speedup;    /* factor on the block's mean squeeze
+                                velocity while it settles (1: none) */
     double fields_every_rad; /* fields over the last revolution; 0 none */
     double e0_m[4];          /* initial piston eccentricities */
     double h_slipper0_m;     /* initial slipper film (parallel) */
