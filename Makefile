@@ -56,7 +56,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
-	tests/unit/test_chamber.c
+	tests/unit/test_chamber.c tests/unit/test_cycle.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c

@@ -107,6 +107,8 @@ enum hist {
     H_Q_CASE_G,
     H_LOSS_B,
     H_FLOW_B,
+    H_SQ, /* squeeze power of piston 0 + slipper 0, and the block's */
+    H_SQ_B,
     H_COUNT
 };
 
@@ -192,12 +194,21 @@ static double phi_at(const struct cyc *c, double t)
     return c->op->omega_rad_s * t;
 }
 
+/* The fractional index into a revolution's records of shaft angle a:
+ * record k holds the state at the end of step k, angle (k + 1) step. */
+static double step_index(const struct cyc *c, double a)
+{
+    double x = wrap(a) / (TWO_PI / c->n) - 1.0;
+
+    return x < 0.0 ? x + c->n : x;
+}
+
 /* Value of history quantity q of piston 0 at shaft angle a (wrapped),
  * linear in the steps; for angles not yet reached in this revolution the
  * last revolution's value, or in the first revolution piston 0's latest. */
 static double history(const struct cyc *c, int q, double a)
 {
-    double x = wrap(a) / (TWO_PI / c->n), f;
+    double x = step_index(c, a), f;
     int k0 = (int)floor(x), k1, reached;
     const double *cur = c->hist[0][q], *prev = c->hist[1][q];
     double v0, v1;
@@ -368,6 +379,25 @@ static void block_set(struct cyc *c, double t, const double *h)
     s->T_case_C = c->op->T_case_C;
 }
 
+/* A film crushed beyond what the contact model describes. */
+static int collapsed(struct cyc *c, const char *part, int k, double phi,
+                     const struct gap_summary *s)
+{
+    char who[32];
+
+    if (k >= 0)
+        snprintf(who, sizeof(who), "%s %d", part, k);
+    else
+        snprintf(who, sizeof(who), "%s", part);
+    snprintf(c->msg, sizeof(c->msg),
+             "%s, revolution %d, shaft angle %.2f deg: the film collapsed: "
+             "the parts overlap by %.3g um over %.3g mm^2, beyond the "
+             "contact model's %.3g um",
+             who, c->rev, wrap(phi) * 180.0 / M_PI, s->contact_depth_m * 1e6,
+             s->contact_area_m2 * 1e6, CYCLE_COLLAPSE_M * 1e6);
+    return SOLVER_ECOLLAPSE;
+}
+
 /* Solves every body's force balance at time t and positions y (layout:
  * pistons 4 each, slippers 3 each, block 3), writing the squeeze
  * velocities into ydot. Returns 0 or a SOLVER_E code with the reason in
@@ -409,6 +439,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
             return rc;
         }
         b->solved = 1;
+        if (full && b->res.s.contact_depth_m > CYCLE_COLLAPSE_M)
+            return collapsed(c, "piston", k, ph, &b->res.s);
         memcpy(ydot + off, b->st.de_m_s, 4 * sizeof(double));
     }
     for (k = 0; k < c->np; k++, off += 3) {
@@ -431,6 +463,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
             return rc;
         }
         b->solved = 1;
+        if (full && b->res.s.contact_depth_m > CYCLE_COLLAPSE_M)
+            return collapsed(c, "slipper", k, ph, &b->res.s);
         memcpy(ydot + off, b->st.dh_m_s, 3 * sizeof(double));
     }
     block_set(c, t, y + off);
@@ -453,6 +487,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         return rc;
     }
     c->blk_solved = 1;
+    if (full && c->bres.s.contact_depth_m > CYCLE_COLLAPSE_M)
+        return collapsed(c, "block", -1, phi, &c->bres.s);
     /* the settling speed-up acts on the mean film alone: the tilt follows
      * the kidneys nine times a revolution and settles on its own */
     dmean = (c->bst.dh_m_s[0] + c->bst.dh_m_s[1] + c->bst.dh_m_s[2]) / 3.0;
@@ -508,7 +544,7 @@ static double sum_shifted(const struct cyc *c, const double *v, double phi)
     int i, k0, k1;
 
     for (i = 0; i < c->z; i++) {
-        x = wrap(phi + TWO_PI * i / c->z) / (TWO_PI / c->n);
+        x = step_index(c, phi + TWO_PI * i / c->z);
         k0 = (int)floor(x);
         f = x - k0;
         k0 %= c->n;
@@ -621,6 +657,8 @@ static int record(struct cyc *c, double t, const double *y)
     c->hist[0][H_Q_CASE_G][k] = sr->Q_case_m3_s;
     c->hist[0][H_LOSS_B][k] = br->s.power_loss_W;
     c->hist[0][H_FLOW_B][k] = br->s.flow_power_W;
+    c->hist[0][H_SQ][k] = pr->s.squeeze_power_W + sr->s.squeeze_power_W;
+    c->hist[0][H_SQ_B][k] = br->s.squeeze_power_W;
     if (c->nu->full) {
         double qk = 0, qg = 0, mk = 0, mg = 0, msx = 0, loss = 0;
 
@@ -683,7 +721,7 @@ static void finish_revolution(struct cyc *c)
                 double th = phi + TWO_PI * i / c->z, x, f;
                 int k0, k1;
 
-                x = wrap(th) / (TWO_PI / c->n);
+                x = step_index(c, th);
                 k0 = (int)floor(x);
                 f = x - k0;
                 k0 %= c->n;
@@ -859,6 +897,8 @@ static void summarize(struct cyc *c, struct cycle_result *res)
     s->P_dissipated_W = mean(v[CS_P_LOSS], n);
     /* over a periodic revolution every piston does what piston 0 does */
     s->P_leak_W = (c->z * (flowK + flowG) + flowB) / n;
+    s->P_squeeze_W =
+        (c->z * mean(c->hist[0][H_SQ], n) + mean(c->hist[0][H_SQ_B], n));
     if (c->op->mode == CHAMBER_PUMP) {
         s->eta_v = s->Q_out_m3_s / s->Q_ideal_m3_s;
         s->eta_hm = M_ideal / (M_ideal + s->M_S_Nm);

@@ -45,6 +45,11 @@
 #include "piston_gap.h"
 #include "slipper_gap.h"
 
+/* The deepest overlap of two parts the contact model (paper sec. 5: the
+ * film held at 0.1 um, the overlap as an elastic deformation) is trusted
+ * with; a run whose parts overlap more fails as collapsed. */
+#define CYCLE_COLLAPSE_M 1e-6
+
 struct cycle_machine {
     int z;
     double R_B_m;        /* pitch radius */
@@ -164,7 +169,14 @@ struct cycle_summary {
     double M_SK_Nm, M_SG_Nm, M_SB_Nm, M_S_Nm;          /* eq. 33 */
     double P_S_W;          /* eq. 34: omega M_S* + dp Q_Se */
     double P_dissipated_W; /* sum of the gaps' mean dissipation */
-    double P_leak_W;       /* mean pressure work of the leakage */
+    double P_leak_W;       /* mean pressure work of the gap flows,
+                              -sum p Q over every boundary (negative where
+                              a piston's motion pumps oil up from the
+                              case) */
+    double P_squeeze_W;    /* mean work of the squeeze motion (zero over
+                              a periodic revolution, to its residual);
+                              P_dissipated = omega M_S* + P_leak +
+                              P_squeeze, to the gaps' discretisation */
     double Q_ideal_m3_s, Q_out_m3_s;
     double eta_v, eta_hm, eta_t;
     double M_Sx_mean_Nm; /* eq. 35 */

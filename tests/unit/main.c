@@ -25,6 +25,7 @@ static const struct {
     {"thermal", thermal_suite},
     {"convergence", convergence_suite},
     {"motion", motion_suite},
+    {"cycle", cycle_suite},
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},

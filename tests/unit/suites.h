@@ -16,6 +16,7 @@ Suite *cavitation_suite(void);
 Suite *thermal_suite(void);
 Suite *convergence_suite(void);
 Suite *motion_suite(void);
+Suite *cycle_suite(void);
 Suite *case_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);

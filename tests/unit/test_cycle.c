@@ -1,0 +1,308 @@
+/*
+ * test_cycle.c: the whole machine over revolutions (solver/cycle.h) on the
+ * reference pump at coarse grids and steps (16 x 8 piston and slipper
+ * cells, 48 x 18 block cells, 4 degree steps), so that a run takes
+ * seconds: it settles into a periodic motion, its powers balance, the
+ * symmetric mode agrees with the full one, motoring runs with losses of the
+ * right sign, and a run that cannot be solved says where and why.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "solver/cycle.h"
+#include "solver/errors.h"
+#include "suites.h"
+#include "testutil.h"
+
+static void reference(struct cycle_machine *m, struct cycle_operating *op,
+                      struct cycle_numerics *nu)
+{
+    static const struct block_geometry block = {9,
+                                                {0.0307, 0.035, 0.044, 0.0483},
+                                                {0.0508, 0.056},
+                                                26.0,
+                                                {15.0, 165.0},
+                                                {195.0, 345.0}};
+    double deg = M_PI / 180.0;
+
+    memset(m, 0, sizeof(*m));
+    m->z = 9;
+    m->R_B_m = 0.03935;
+    m->beta_max_rad = 17.0 * deg;
+    m->piston = (struct piston_geometry){0.021, 5e-6, 0.040};
+    m->piston_length_m = 0.065;
+    m->piston_mass_kg = 0.10;
+    m->piston_com_m = 0.023;
+    m->slipper = (struct slipper_geometry){0.0098, 0.013, 0.6e-3, 0.07};
+    m->slipper_mass_kg = 0.035;
+    m->hold_down_N = 75.0;
+    m->ball_height_m = 0.008;
+    m->block = block;
+    m->spring_force_N = 1500.0;
+    m->vp.kidney_rad = 26.0 * deg;
+    m->vp.r_inner_m = 0.035;
+    m->vp.r_outer_m = 0.044;
+    m->vp.hp_rad[0] = 15.0 * deg;
+    m->vp.hp_rad[1] = 165.0 * deg;
+    m->vp.lp_rad[0] = 195.0 * deg;
+    m->vp.lp_rad[1] = 345.0 * deg;
+    m->vp.groove_rad = 4.0 * deg;
+    m->vp.groove_area_m2 = 1e-6;
+    m->vp.Cd = 0.7;
+    m->vp.dp_transition_Pa = 1e4;
+    m->V_dead_m3 = 3e-6;
+    m->V_hp_m3 = 1e-4;
+    m->contact_stiffness_Pa_m = 1.1e14;
+    *op = (struct cycle_operating){
+        CHAMBER_PUMP, 3000 * 2 * M_PI / 60, 220e5, 20e5, 1e5, 1.0, 52.0, 52.0,
+        52.0};
+    cycle_numerics_default(nu);
+    nu->grid_piston[0] = nu->grid_slipper[0] = 16;
+    nu->grid_piston[1] = nu->grid_slipper[1] = 8;
+    nu->grid_block[0] = 48;
+    nu->grid_block[1] = 18;
+    nu->step_rad = 4.0 * deg; /* 40 deg between pistons: 10 steps */
+    nu->newton_tol = 1e-4;
+    nu->revolutions_min = 3;
+    nu->revolutions_max = 20;
+    nu->fields_every_rad = 90.0 * deg;
+}
+
+static double series_mean(const struct cycle_result *r, int s)
+{
+    double sum = 0.0;
+    int k;
+
+    for (k = 0; k < r->n; k++)
+        sum += r->series[s][k];
+    return sum / r->n;
+}
+
+static void run_ok(const struct cycle_machine *m,
+                   const struct cycle_operating *op,
+                   const struct cycle_numerics *nu, struct cycle_result *r)
+{
+    char msg[512] = "";
+    int rc =
+        cycle_run(m, op, &test_oil_hlp32, nu, NULL, NULL, r, msg, sizeof(msg));
+
+    ck_assert_msg(rc == 0, "cycle failed (%d): %s", rc, msg);
+}
+
+START_TEST(settles_and_balances_its_power)
+{
+    /* The pump settles into a periodic motion (the run stops only then);
+     * every loss is positive; eq. 34 holds by definition, and the gaps'
+     * dissipation equals the friction power plus the pressure work of the
+     * gap flows plus the squeeze work, to the 1 % of each gap's power
+     * split (slipper_gap: energy_of_mechanics_balances), 2 % here. */
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result r;
+    const struct cycle_summary *s = &r.sum;
+    double dp;
+    size_t k;
+
+    reference(&m, &op, &nu);
+    dp = op.p_high_Pa - op.p_low_Pa;
+    run_ok(&m, &op, &nu, &r);
+    ck_assert_double_lt(s->periodic_residual, nu.periodic_tol);
+    ck_assert_int_ge(s->revolutions, nu.revolutions_min);
+    ck_assert_int_eq(r.n, 90);
+    ck_assert_double_gt(s->Q_SG_m3_s, 0.0);
+    ck_assert_double_gt(s->Q_SB_m3_s, 0.0);
+    ck_assert_double_gt(s->Q_Se_m3_s, 0.0);
+    ck_assert_double_gt(s->M_SK_Nm, 0.0);
+    ck_assert_double_gt(s->M_SG_Nm, 0.0);
+    ck_assert_double_gt(s->M_SB_Nm, 0.0);
+    ck_assert_rel(s->P_S_W, op.omega_rad_s * s->M_S_Nm + dp * s->Q_Se_m3_s,
+                  1e-12);
+    ck_assert_rel(s->P_dissipated_W,
+                  op.omega_rad_s * s->M_S_Nm + s->P_leak_W + s->P_squeeze_W,
+                  0.02);
+    ck_assert_double_gt(s->eta_v, 0.9);
+    ck_assert_double_lt(s->eta_v, 1.0);
+    ck_assert_double_gt(s->eta_hm, 0.5);
+    ck_assert_double_lt(s->eta_hm, 1.0);
+    ck_assert_rel(s->eta_t, s->eta_v * s->eta_hm, 1e-12);
+    /* the port pressure is held at p_high by the rig's pressure control */
+    ck_assert_rel(series_mean(&r, CS_P_HP), op.p_high_Pa, 0.005);
+    /* fields every 90 degrees for the three gaps */
+    ck_assert_uint_eq(r.n_fields, 12);
+    for (k = 0; k < r.n_fields; k++)
+        ck_assert_ptr_nonnull(r.fields[k].p);
+    cycle_result_free(&r);
+}
+END_TEST
+
+START_TEST(symmetric_agrees_with_full)
+{
+    /* The symmetric mode takes pistons 1..8 from piston 0's history; the
+     * full mode simulates each. Over a settled revolution they agree to
+     * 2 %: each gap's mean leakage relative to the total leakage, its
+     * torque loss relative to the total, the outlet flow and the swash
+     * plate moment relative to themselves (the block leaks a hundredth of
+     * the total, as h^3 of a 1 um film: on its own it differs by 5 %). */
+    static const int means[] = {CS_Q_SK_ALL, CS_Q_SG_ALL, CS_Q_SB,  CS_M_SK,
+                                CS_M_SG,     CS_M_SB,     CS_Q_OUT, CS_M_SX};
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result rs, rf;
+    size_t k;
+
+    reference(&m, &op, &nu);
+    run_ok(&m, &op, &nu, &rs);
+    nu.full = 1;
+    run_ok(&m, &op, &nu, &rf);
+    for (k = 0; k < sizeof(means) / sizeof(means[0]); k++) {
+        double a = series_mean(&rs, means[k]), b = series_mean(&rf, means[k]);
+        double scale = k < 3   ? rf.sum.Q_Se_m3_s
+                       : k < 6 ? rf.sum.M_S_Nm
+                               : fabs(b);
+
+        ck_assert_msg(fabs(a - b) < 0.02 * scale,
+                      "%s: symmetric %.6g, full %.6g",
+                      cycle_series_name(means[k]), a, b);
+    }
+    cycle_result_free(&rs);
+    cycle_result_free(&rf);
+}
+END_TEST
+
+START_TEST(motoring_has_losses_of_the_right_sign)
+{
+    /* As a motor, high pressure feeds the chambers as they grow (ports
+     * swapped): oil flows into the port (negative outlet flow), the
+     * machine takes in more than its displacement (eta_v < 1) and gives
+     * less torque than ideal (eta_hm < 1); every loss stays positive. */
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result r;
+    double deg = M_PI / 180.0;
+
+    reference(&m, &op, &nu);
+    op.mode = CHAMBER_MOTOR;
+    m.vp.hp_rad[0] = m.block.hp_port_deg[0] = 195.0;
+    m.vp.hp_rad[1] = m.block.hp_port_deg[1] = 345.0;
+    m.vp.lp_rad[0] = m.block.lp_port_deg[0] = 15.0;
+    m.vp.lp_rad[1] = m.block.lp_port_deg[1] = 165.0;
+    m.vp.hp_rad[0] *= deg;
+    m.vp.hp_rad[1] *= deg;
+    m.vp.lp_rad[0] *= deg;
+    m.vp.lp_rad[1] *= deg;
+    nu.periodic_tol = 0.05;
+    run_ok(&m, &op, &nu, &r);
+    ck_assert_double_lt(r.sum.Q_out_m3_s, 0.0);
+    ck_assert_double_gt(r.sum.Q_Se_m3_s, 0.0);
+    ck_assert_double_gt(r.sum.M_S_Nm, 0.0);
+    ck_assert_double_gt(r.sum.eta_v, 0.5);
+    ck_assert_double_lt(r.sum.eta_v, 1.0);
+    ck_assert_double_gt(r.sum.eta_hm, 0.5);
+    ck_assert_double_lt(r.sum.eta_hm, 1.0);
+    cycle_result_free(&r);
+}
+END_TEST
+
+/* A run that must fail; returns its code, msg holds the reason. */
+static int run_fails(const struct cycle_machine *m,
+                     const struct cycle_operating *op,
+                     const struct cycle_numerics *nu, char *msg, size_t msz)
+{
+    struct cycle_result r;
+    int rc = cycle_run(m, op, &test_oil_hlp32, nu, NULL, NULL, &r, msg, msz);
+
+    ck_assert_int_ne(rc, 0);
+    ck_assert_int_eq(r.n, 0); /* nothing it did not converge to */
+    ck_assert_ptr_null(r.series[0]);
+    return rc;
+}
+
+START_TEST(collapsed_film_fails_with_where_and_why)
+{
+    /* A piston started 7 um deeper into its bore wall than the 5 um
+     * clearance allows overlaps the bore beyond what the contact model is
+     * trusted with: the run fails at once, naming the part and the angle.
+     * (A load alone does not get there: the film held at 0.1 um carries
+     * it by squeeze while the contact force grows.) */
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    char msg[512];
+
+    reference(&m, &op, &nu);
+    nu.e0_m[0] = nu.e0_m[2] = 12e-6;
+    ck_assert_msg(run_fails(&m, &op, &nu, msg, sizeof(msg)) == SOLVER_ECOLLAPSE,
+                  "%s", msg);
+    ck_assert_msg(strstr(msg, "piston 0, revolution 1, shaft angle") &&
+                      strstr(msg, "collapsed"),
+                  "%s", msg);
+}
+END_TEST
+
+START_TEST(unreachable_tolerances_fail_with_where_and_why)
+{
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    char msg[512];
+
+    /* a Newton tolerance below round-off */
+    reference(&m, &op, &nu);
+    nu.newton_tol = 1e-18;
+    ck_assert_int_eq(run_fails(&m, &op, &nu, msg, sizeof(msg)), SOLVER_ENOCONV);
+    ck_assert_msg(strstr(msg, "shaft angle") && strstr(msg, "force balance"),
+                  "%s", msg);
+    /* a periodicity the revolutions allowed cannot reach */
+    reference(&m, &op, &nu);
+    nu.revolutions_min = 2;
+    nu.revolutions_max = 3;
+    nu.periodic_tol = 1e-9;
+    ck_assert_int_eq(run_fails(&m, &op, &nu, msg, sizeof(msg)), SOLVER_ENOCONV);
+    ck_assert_msg(strstr(msg, "did not settle in 3 revolutions"), "%s", msg);
+}
+END_TEST
+
+static int stop_at_second(void *ctx, const struct cycle_progress *p)
+{
+    int *calls = ctx;
+
+    ck_assert_double_ge(p->fraction, 0.0);
+    ck_assert_double_le(p->fraction, 1.0);
+    return ++*calls >= 2;
+}
+
+START_TEST(progress_can_stop_a_run)
+{
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result r;
+    char msg[512];
+    int calls = 0;
+
+    reference(&m, &op, &nu);
+    ck_assert_int_eq(cycle_run(&m, &op, &test_oil_hlp32, &nu, stop_at_second,
+                               &calls, &r, msg, sizeof(msg)),
+                     SOLVER_ESTOPPED);
+    ck_assert_int_eq(calls, 2);
+}
+END_TEST
+
+Suite *cycle_suite(void)
+{
+    Suite *s = suite_create("cycle");
+    TCase *tc = tcase_create("machine");
+
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, settles_and_balances_its_power);
+    tcase_add_test(tc, symmetric_agrees_with_full);
+    tcase_add_test(tc, motoring_has_losses_of_the_right_sign);
+    tcase_add_test(tc, collapsed_film_fails_with_where_and_why);
+    tcase_add_test(tc, unreachable_tolerances_fail_with_where_and_why);
+    tcase_add_test(tc, progress_can_stop_a_run);
+    suite_add_tcase(s, tc);
+    return s;
+}
