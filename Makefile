@@ -26,8 +26,9 @@ PKGS_SERVER = libcjson libmicrohttpd sqlite3 libcurl libsodium
 CPPFLAGS += -D_DEFAULT_SOURCE -I. -I/usr/include/suitesparse
 CFLAGS += -std=c11 $(OPT) -g $(WARN) $(SAN) -MMD -MP
 LDFLAGS += $(SAN)
-SOLVER_LIBS = -lsundials_cvode -lsundials_nvecserial \
-	-lsundials_sunlinsolklu -lsundials_sunmatrixsparse -lklu -lamd \
+SOLVER_LIBS = -lsundials_arkode -lsundials_cvode -lsundials_nvecserial \
+	-lsundials_sunlinsolklu -lsundials_sunmatrixsparse \
+	-lsundials_sunlinsoldense -lsundials_sunmatrixdense -lklu -lamd \
 	-lcolamd -lbtf -lsuitesparseconfig -lm
 pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
 pc_libs = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
@@ -42,9 +43,12 @@ endif
 
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
-	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c
+	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
+	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
+	solver/cycle.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
-	api/case.c api/run_summary.c api/run.c
+	api/case.c api/case_model_cycle.c api/run_summary.c api/run.c \
+	api/run_cycle.c
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c
 # Everything of server/ but main.c goes into an archive, so that the test
@@ -61,9 +65,11 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
 	tests/unit/test_slipper_gap.c tests/unit/test_block_gap.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
-	tests/unit/test_convergence.c
+	tests/unit/test_convergence.c tests/unit/test_motion.c \
+	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
+	tests/unit/test_chamber.c tests/unit/test_cycle.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
-	tests/unit/test_cli.c
+	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 	tests/unit/test_service_json.c tests/unit/test_auth.c
 # Integration tests: the real daemon on a loopback port, in the same runner.

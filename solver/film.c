@@ -2,13 +2,14 @@
  * film.c: allocation of a film and the coupled Reynolds / energy /
  * viscosity iteration (see film.h).
  *
- * The coupling is a fixed point on the viscosity field: solve Reynolds
- * with mu, solve the energy equation with the resulting flows and
- * dissipation, and take mu(p, T) (paper eq. 10) as the image, until the
- * largest change of log(mu) in any film cell (its relative change) is
- * below tol. The iteration is accelerated by Anderson mixing (anderson.h):
- * a plain or damped fixed point stalls in a heated film with closed
- * streamlines, where temperature and viscosity feed back strongly.
+ * The pressure part of the viscosity (paper eq. 10) is exact inside the
+ * Reynolds solve (reduced pressure): an isothermal film is one solve. A
+ * thermal film is a fixed point on the temperature field: solve Reynolds
+ * with mu_T(T), solve the energy equation with the resulting flows and
+ * dissipation, until the largest relative change of viscosity it causes,
+ * k_T |dT|, is below tol. The iteration is accelerated by Anderson mixing
+ * (anderson.h): a plain or damped fixed point stalls in a heated film with
+ * closed streamlines, where temperature and viscosity feed back strongly.
  */
 #include <math.h>
 #include <stdio.h>
@@ -34,6 +35,7 @@ void film_options_default(struct film_options *o)
     o->max_active_set = 200;
     o->want_unit = 1;
     o->h_floor_m = 0.1e-6;
+    o->contact_stiffness_Pa_m = 0.0;
     o->warm_start = 0;
 }
 
@@ -74,6 +76,7 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->region = calloc(n, 1);
     f->edge_e = dalloc(n);
     f->cav = calloc(n, 1);
+    f->cav_used = -1;
     f->p = dalloc(n);
     f->theta = dalloc(n);
     f->T = dalloc(n);
@@ -84,10 +87,20 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped)
     f->phi = dalloc(n);
     f->tau_i = dalloc(n);
     f->tau_j = dalloc(n);
-    f->logmu = dalloc(n);
-    f->logmu_new = dalloc(n);
+    f->qx = dalloc(n + 1);
+    f->qx_unit = dalloc(nd * (n + 1));
+    f->w0 = dalloc(n);
+    f->w_unit = dalloc(nd * n);
+    f->w_scale = dalloc(n);
+    f->pv = dalloc(n);
+    f->uv = dalloc(nd * n);
+    if (!f->qx || !f->qx_unit || !f->w0 || !f->w_unit || !f->w_scale ||
+        !f->pv || !f->uv)
+        goto fail;
+    f->Tx = dalloc(n);
+    f->Tg = dalloc(n);
     f->accel = anderson_create(n, 5);
-    if (!f->logmu || !f->logmu_new || !f->accel)
+    if (!f->Tx || !f->Tg || !f->accel)
         goto fail;
     if (!f->h || !f->h_e || !f->h_n || !f->u_e || !f->u_n || !f->du_i ||
         !f->du_j || !f->dhdt || !f->dhdt_unit || !f->region || !f->edge_e ||
@@ -132,8 +145,15 @@ void film_destroy(struct film *f)
     free(f->phi);
     free(f->tau_i);
     free(f->tau_j);
-    free(f->logmu);
-    free(f->logmu_new);
+    free(f->qx);
+    free(f->qx_unit);
+    free(f->w0);
+    free(f->w_unit);
+    free(f->w_scale);
+    free(f->pv);
+    free(f->uv);
+    free(f->Tx);
+    free(f->Tg);
     anderson_destroy(f->accel);
     grid_free(&f->g);
     free(f);
@@ -192,7 +212,7 @@ static int check_heights(struct film *f)
 int film_solve(struct film *f, const struct fluid *fl,
                const struct film_options *o)
 {
-    int rc, it, c, coupled = o->thermal || fl->alpha_p_1_Pa != 0.0;
+    int rc, it, c;
     double change = INFINITY;
 
     memset(&f->rep, 0, sizeof(f->rep));
@@ -200,44 +220,43 @@ int film_solve(struct film *f, const struct fluid *fl,
     rc = check_heights(f);
     if (rc)
         return rc;
-    if (coupled) {
+    if (o->thermal)
         anderson_reset(f->accel);
-        for (c = 0; c < f->n; c++)
-            f->logmu[c] = log(f->mu[c]);
-    }
     for (it = 1; it <= o->max_iter; it++) {
         f->rep.iterations = it;
-        rc = reynolds_solve(f->reynolds, f, o);
+        rc = reynolds_solve(f->reynolds, f, fl, o);
         if (rc)
             return rc;
-        if (o->thermal) {
-            rc = energy_solve(f->energy, f, fl, o);
-            if (rc)
-                return rc;
-        }
-        if (!coupled)
+        if (!o->thermal)
             break;
-        /* the fixed point is on log(mu): G = log mu(p, T) */
-        for (c = 0; c < f->n; c++)
-            f->logmu_new[c] = f->region[c]
-                                  ? f->logmu[c]
-                                  : log(fluid_viscosity(fl, f->p[c], f->T[c]));
-        change = anderson_step(f->accel, f->logmu, f->logmu_new);
+        memcpy(f->Tx, f->T, (size_t)f->n * sizeof(double));
+        rc = energy_solve(f->energy, f, fl, o);
+        if (rc)
+            return rc;
+        /* the fixed point on T: mu_T(T) is all that couples back */
+        change = 0.0;
+        for (c = 0; c < f->n; c++) {
+            f->Tg[c] = f->T[c];
+            if (!f->region[c])
+                change = fmax(change, fl->k_T_1_K * fabs(f->T[c] - f->Tx[c]));
+        }
         f->rep.mu_change = change;
         if (change < o->tol) {
             for (c = 0; c < f->n; c++)
-                f->mu[c] = exp(f->logmu_new[c]);
+                if (!f->region[c])
+                    f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
             break;
         }
-        for (c = 0; c < f->n; c++)
-            f->mu[c] = exp(f->logmu[c]);
+        anderson_step(f->accel, f->Tx, f->Tg);
+        memcpy(f->T, f->Tx, (size_t)f->n * sizeof(double));
     }
-    if (coupled && !(change < o->tol)) {
+    if (o->thermal && !(change < o->tol)) {
         snprintf(f->errmsg, sizeof(f->errmsg),
-                 "viscosity did not converge in %d coupled iterations "
-                 "(last relative change %.3g, tolerance %.3g)%s",
+                 "temperature and viscosity did not converge in %d coupled "
+                 "iterations (last relative change of viscosity %.3g, "
+                 "tolerance %.3g)%s",
                  o->max_iter, change, o->tol,
-                 o->thermal && o->walls == FILM_WALLS_ADIABATIC
+                 o->walls == FILM_WALLS_ADIABATIC
                      ? "; with adiabatic walls only conduction along the "
                        "film cools its stagnant zones: try isothermal walls"
                      : "");
@@ -246,4 +265,86 @@ int film_solve(struct film *f, const struct fluid *fl,
     if (!o->thermal)
         energy_balance(f, fl, o);
     return SOLVER_OK;
+}
+
+/* p(q) of the last solve's law (see reynolds.c: the Barus law, continued
+ * linearly beyond FLUID_PIEZO_CAP). */
+static double predict_p(double a, double q, double *dpdq)
+{
+    double q_cap;
+
+    if (a == 0.0) {
+        *dpdq = 1.0;
+        return q;
+    }
+    q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
+    if (a > 0.0 && q > q_cap) {
+        *dpdq = exp(FLUID_PIEZO_CAP);
+        return FLUID_PIEZO_CAP / a + (q - q_cap) * *dpdq;
+    }
+    *dpdq = 1.0 / (1.0 - a * q);
+    return -log1p(-a * q) / a;
+}
+
+int film_predict(struct film *f, const double *ddq)
+{
+    int n = f->n, nd = f->n_dof, nu = n + (f->south_lumped ? 1 : 0);
+    int c, k, moved = 0;
+    double a = f->alpha_used, qtol = 0.0, pcav;
+
+    for (k = 0; k < nd; k++)
+        moved |= ddq[k] != 0.0;
+    if (f->cav_used < 0 || (f->cav_used == FILM_CAV_JFO && moved))
+        return 0;
+    for (c = 0; c < nu; c++)
+        qtol = fmax(qtol, fabs(f->qx[c]));
+    qtol = 1e-10 * (qtol + fabs(f->qcav_used) + 1.0);
+    pcav = predict_p(a, f->qcav_used, &(double){0.0});
+    for (c = 0; c < n; c++) {
+        double q = f->qx[c], d;
+
+        if (f->region[c]) {
+            f->pv[c] = f->p[c];
+            for (k = 0; k < nd; k++)
+                f->uv[(size_t)k * n + c] = 0.0;
+            continue;
+        }
+        if (f->cav[c]) {
+            double w = f->w0[c];
+
+            for (k = 0; k < nd; k++)
+                w += ddq[k] * f->w_unit[(size_t)k * n + c];
+            if (f->cav_used == FILM_CAV_GUEMBEL && w < -1e-10 * f->w_scale[c])
+                return 0;
+            f->pv[c] = pcav;
+            for (k = 0; k < nd; k++)
+                f->uv[(size_t)k * n + c] = 0.0;
+            continue;
+        }
+        for (k = 0; k < nd; k++)
+            q += ddq[k] * f->qx_unit[(size_t)k * nu + c];
+        if (q < f->qcav_used - qtol &&
+            (f->cav_used == FILM_CAV_GUEMBEL || f->cav_used == FILM_CAV_JFO))
+            return 0;
+        if (f->cav_used == FILM_CAV_HALF_SOMMERFELD && q < f->qcav_used) {
+            f->pv[c] = pcav;
+            for (k = 0; k < nd; k++)
+                f->uv[(size_t)k * n + c] = 0.0;
+            continue;
+        }
+        f->pv[c] = predict_p(a, q, &d);
+        for (k = 0; k < nd; k++)
+            f->uv[(size_t)k * n + c] = d * f->qx_unit[(size_t)k * nu + c];
+    }
+    f->pv_lump = 0.0;
+    if (f->south_lumped) {
+        double q = f->qx[n], d;
+
+        for (k = 0; k < nd; k++)
+            q += ddq[k] * f->qx_unit[(size_t)k * nu + n];
+        f->pv_lump = predict_p(a, q, &d);
+        for (k = 0; k < nd; k++)
+            f->uv_lump[k] = d * f->qx_unit[(size_t)k * nu + n];
+    }
+    return 1;
 }

@@ -45,16 +45,17 @@ struct piston_state {
 };
 
 struct piston_result {
-    double F_x_N, F_y_N;   /* fluid force on the piston, eq. 11, 12 */
-    double M_x_Nm, M_y_Nm; /* its moments about section A, eq. 13, 14 */
-    double jac[4][4];      /* d(F_x, F_y, M_x, M_y) / d(de1..de4),
-                              N s/m and N s */
-    double Q_chamber_m3_s; /* from the chamber into the gap (z = 0) */
-    double Q_case_m3_s;    /* from the gap into the case, Q_SK */
-    double F_T_axial_N;    /* viscous force on the piston along +z */
-    double F_T_circ_N;     /* along +phi at the surface, eq. 15, 16 */
-    double M_T_Nm;         /* friction torque about the piston axis */
-    double F_contact_N;    /* not computed here: the motion model's */
+    double F_x_N, F_y_N;     /* fluid force on the piston, eq. 11, 12 */
+    double M_x_Nm, M_y_Nm;   /* its moments about section A, eq. 13, 14 */
+    double jac[4][4];        /* d(F_x, F_y, M_x, M_y) / d(de1..de4),
+                                N s/m and N s */
+    double Q_chamber_m3_s;   /* from the chamber into the gap (z = 0) */
+    double Q_case_m3_s;      /* from the gap into the case, Q_SK */
+    double F_T_axial_N;      /* viscous force on the piston along +z */
+    double F_T_circ_N;       /* along +phi at the surface, eq. 15, 16 */
+    double M_T_Nm;           /* friction torque about the piston axis */
+    double Fc_x_N, Fc_y_N;   /* contact force on the piston (paper Fig. 10) */
+    double Mc_x_Nm, Mc_y_Nm; /* and its moments about section A */
     struct gap_summary s;
 };
 
@@ -75,6 +76,15 @@ int piston_gap_solve(struct piston_gap *g, const struct piston_state *st,
 
 /* The film with the fields of the last solve (borrowed). */
 const struct film *piston_gap_film(const struct piston_gap *g);
+
+/* The film of the last solve, for film_predict() (borrowed, mutable). */
+struct film *piston_gap_film_mut(struct piston_gap *g);
+
+/* Force and moments (F_x, F_y, M_x, M_y) on the piston of the pressure
+ * field p (eq. 11-14); a field of unit responses gives a Jacobian
+ * column. */
+void piston_gap_integrate(const struct piston_gap *g, const double *p,
+                          double out[4]);
 
 /* The reason of the last failure ("" after a success). */
 const char *piston_gap_errmsg(const struct piston_gap *g);

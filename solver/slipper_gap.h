@@ -51,10 +51,11 @@ struct slipper_result {
     double M_x_Nm, M_y_Nm; /* its moments about the slipper centre */
     double jac[3][3];      /* d(F_z, M_x, M_y) / d(dh1..dh3) */
     double p_pocket_Pa;
-    double Q_orifice_m3_s;   /* chamber to pocket */
-    double Q_case_m3_s;      /* land to case, Q_SG */
-    double F_T_x_N, F_T_y_N; /* viscous force on the slipper */
-    double M_T_Nm;           /* viscous torque about the slipper axis */
+    double Q_orifice_m3_s;           /* chamber to pocket */
+    double Q_case_m3_s;              /* land to case, Q_SG */
+    double F_T_x_N, F_T_y_N;         /* viscous force on the slipper */
+    double M_T_Nm;                   /* viscous torque about the slipper axis */
+    double Fc_z_N, Mc_x_Nm, Mc_y_Nm; /* contact force and moments */
     struct gap_summary s;
 };
 
@@ -67,6 +68,13 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
                       const struct fluid *fl, const struct film_options *o,
                       struct slipper_result *res);
 const struct film *slipper_gap_film(const struct slipper_gap *g);
+struct film *slipper_gap_film_mut(struct slipper_gap *g);
+
+/* Force and moments (F_z, M_x, M_y) on the slipper of the pressure field
+ * p over the land and p_pocket over the pocket; unit responses give a
+ * Jacobian column. */
+void slipper_gap_integrate(const struct slipper_gap *g, const double *p,
+                           double p_pocket, double out[3]);
 const char *slipper_gap_errmsg(const struct slipper_gap *g);
 
 #endif
