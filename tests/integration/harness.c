@@ -383,15 +383,21 @@ void submit(struct api *a, const char *case_json, char *id, size_t size)
     reply_free(&r);
 }
 
+char *read_example(const char *rel)
+{
+    char path[4096], *text;
+
+    ck_assert_int_eq(test_repo_path(path, sizeof(path), rel), 0);
+    text = slurp(path);
+    ck_assert_msg(text != NULL, "cannot read %s", path);
+    return text;
+}
+
 char *example_case(int ni, int nj, int fail_fast)
 {
-    char path[4096], *text, *out;
+    char *text = read_example("api/examples/gap-piston.json"), *out;
     cJSON *c, *num, *grid, *g;
 
-    ck_assert_int_eq(
-        test_repo_path(path, sizeof(path), "api/examples/gap-piston.json"), 0);
-    text = slurp(path);
-    ck_assert_ptr_nonnull(text);
     c = cJSON_Parse(text);
     free(text);
     ck_assert_ptr_nonnull(c);

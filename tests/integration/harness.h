@@ -98,6 +98,10 @@ void submit(struct api *a, const char *case_json, char *id, size_t size);
  * fail_fast, with a thermal solve limited to 2 iterations, which fails. */
 char *example_case(int ni, int nj, int fail_fast);
 
+/* A file of the source tree (e.g. "api/examples/reference-75cc.json"),
+ * malloc'd; fails the test if it cannot be read. */
+char *read_example(const char *rel);
+
 /* Seconds on the monotonic clock. */
 double now_s(void);
 

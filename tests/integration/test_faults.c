@@ -316,6 +316,51 @@ START_TEST(cancel_stops_the_worker_within_a_second)
 }
 END_TEST
 
+START_TEST(cycle_reports_revolutions_and_obeys_cancel_through_its_hook)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    char *cycle = read_example("api/examples/reference-75cc.json");
+    char id[64], path[128];
+    pid_t before[4], after[4];
+    double until, t0;
+    int seen = 0;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "1", NULL});
+    api_open(&a, &d, NULL);
+    ck_assert_int_eq(daemon_children(&d, before, 4), 1);
+    submit(&a, cycle, id, sizeof(id));
+    for (until = now_s() + 60; !seen && now_s() < until;) {
+        get_job(&a, id, &r);
+        seen = jnum(r.json, "progress/revolution") >= 1 &&
+               jnum(r.json, "progress/shaft_angle_deg") > 0;
+        if (seen)
+            ck_assert_ptr_nonnull(
+                strstr(jstr(r.json, "progress/stage"), "revolution"));
+        reply_free(&r);
+        usleep(50000);
+    }
+    ck_assert_msg(seen, "no progress with revolution and shaft angle");
+    snprintf(path, sizeof(path), "/v1/jobs/%s:cancel", id);
+    t0 = now_s();
+    api_call(&a, "POST", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 202);
+    reply_free(&r);
+    ck_assert_str_eq(wait_state(&a, id, "cancelled", 5), "cancelled");
+    ck_assert_msg(now_s() - t0 < 1.0, "took %.2f s", now_s() - t0);
+    /* the solver stopped through its hook: the worker lives on */
+    ck_assert_int_eq(daemon_children(&d, after, 4), 1);
+    ck_assert_int_eq(after[0], before[0]);
+    api_close(&a);
+    stop_daemon(&d);
+    free(cycle);
+    tmpdir_remove(&t);
+}
+END_TEST
+
 START_TEST(sigterm_hands_running_jobs_back)
 {
     struct tmpdir t;
@@ -444,6 +489,8 @@ Suite *faults_suite(void)
     tcase_add_test(tc, solver_failure_fails_the_job_with_its_reason);
     tcase_add_test(tc, expired_leases_requeue_then_fail_with_the_reason);
     tcase_add_test(tc, cancel_stops_the_worker_within_a_second);
+    tcase_add_test(tc,
+                   cycle_reports_revolutions_and_obeys_cancel_through_its_hook);
     tcase_add_test(tc, sigterm_hands_running_jobs_back);
     tcase_add_test(tc, killed_worker_job_reruns_and_succeeds_once);
     tcase_add_test(tc, killed_daemon_restarts_with_every_job);
