@@ -122,7 +122,8 @@ static int reap(struct local *l, int restart)
     pid_t pid;
     char how[48];
 
-    while ((pid = waitpid(-1, &status, WNOHANG)) > 0) {
+    for (pid = waitpid(-1, &status, WNOHANG); pid > 0;
+         pid = waitpid(-1, &status, WNOHANG)) {
         struct slot *s = slot_of(l, pid);
         double lived;
 

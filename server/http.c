@@ -448,7 +448,10 @@ int http_query_page(struct http_req *r, int dflt, int max, int *size,
     *before = 0;
     if (!t)
         return 0;
-    if (t[0] != 'p' || (*before = strtoll(t + 1, &end, 10)) <= 0 || *end) {
+    end = (char *)t;
+    if (t[0] == 'p')
+        *before = strtoll(t + 1, &end, 10);
+    if (*before <= 0 || *end) {
         bad_parameter(r, "page_token",
                       "is not a page_token this server gave out");
         return -1;

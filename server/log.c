@@ -121,7 +121,7 @@ void log_kv(enum log_level level, const char *event, ...)
         return;
     line_start(&l, level, event);
     va_start(ap, event);
-    while ((k = va_arg(ap, const char *)) != NULL)
+    for (k = va_arg(ap, const char *); k; k = va_arg(ap, const char *))
         put_pair(&l, k, va_arg(ap, const char *));
     va_end(ap);
     line_end(&l);

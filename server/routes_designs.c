@@ -129,8 +129,8 @@ void routes_designs_get(struct http_req *r)
 static int if_match(struct http_req *r, int required)
 {
     const char *v = http_header(r, "If-Match");
-    char *end;
-    long rev;
+    char *end = NULL;
+    long rev = 0;
 
     if (!v) {
         if (required)
@@ -139,8 +139,9 @@ static int if_match(struct http_req *r, int required)
                               "this update starts from");
         return required ? -1 : 0;
     }
-    if (v[0] != '"' || (rev = strtol(v + 1, &end, 10)) < 1 || *end != '"' ||
-        end[1]) {
+    if (v[0] == '"')
+        rev = strtol(v + 1, &end, 10);
+    if (rev < 1 || *end != '"' || end[1]) {
         http_send_problem(r, PROBLEM_PRECONDITION,
                           "If-Match %s names no revision of this design", v);
         return -1;

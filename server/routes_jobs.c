@@ -253,7 +253,8 @@ void routes_jobs_list(struct http_req *r)
 
     if (http_query_page(r, 50, 200, &size, &before) < 0)
         return;
-    if ((mask = state_mask(r)) < 0)
+    mask = state_mask(r);
+    if (mask < 0)
         return;
     f.state_mask = (unsigned)mask;
     f.design_id = http_query(r, "design");
@@ -546,7 +547,8 @@ void routes_jobs_field(struct http_req *r)
             return;
         }
     }
-    if ((octets = wants_octets(r)) < 0)
+    octets = wants_octets(r);
+    if (octets < 0)
         return;
     if (finished_job(r, &j, octets ? "b" : "j", etag, sizeof(etag)) != 0)
         return;

@@ -884,7 +884,8 @@ int store_job_list(struct store *s, const struct store_job_filter *f,
     sqlite3_bind_int(st, 2, (int)f->state_mask);
     bind_text(st, 3, f->design_id);
     sqlite3_bind_int(st, 4, f->limit);
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW && *n < f->limit)
+    for (rc = sqlite3_step(st); rc == SQLITE_ROW && *n < f->limit;
+         rc = sqlite3_step(st))
         read_job(st, &out[(*n)++]);
     rc = rc == SQLITE_DONE || rc == SQLITE_ROW ? STORE_OK
                                                : fail(s, c, rc, "job list");
@@ -904,7 +905,7 @@ int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES])
     memset(counts, 0, JOB_NSTATES * sizeof(counts[0]));
     if (!st)
         goto out;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    for (rc = sqlite3_step(st); rc == SQLITE_ROW; rc = sqlite3_step(st)) {
         col_text(st, 0, name, sizeof(name));
         if (job_json_state_parse(name, &state) == 0)
             counts[state] = sqlite3_column_int64(st, 1);
@@ -1129,7 +1130,7 @@ int store_job_expire(struct store *s, int64_t now_ms, const char *worker_glob,
     bind_text(st, 3, reason);
     /* with a glob, only the named workers' leases, expired or not */
     sqlite3_bind_int64(st, 4, worker_glob ? INT64_MIN : now_ms);
-    while ((step = sqlite3_step(st)) == SQLITE_ROW) {
+    for (step = sqlite3_step(st); step == SQLITE_ROW; step = sqlite3_step(st)) {
         read_job(st, &j);
         if (fn)
             fn(ctx, &j);
@@ -1261,7 +1262,8 @@ int store_series_get(struct store *s, const char *id, const char *const *names,
     bind_text(st, 1, id);
     sqlite3_bind_int(st, 2, meta_only);
     rc = STORE_OK;
-    while (rc == STORE_OK && (step = sqlite3_step(st)) == SQLITE_ROW) {
+    for (step = sqlite3_step(st); rc == STORE_OK && step == SQLITE_ROW;
+         step = sqlite3_step(st)) {
         struct run_array *a;
 
         col_text(st, 0, name, sizeof(name));
@@ -1319,7 +1321,7 @@ int store_fields_list(struct store *s, const char *id, struct run_array **out,
         goto out;
     bind_text(st, 1, id);
     rc = STORE_OK;
-    while ((step = sqlite3_step(st)) == SQLITE_ROW) {
+    for (step = sqlite3_step(st); step == SQLITE_ROW; step = sqlite3_step(st)) {
         struct run_array *a = push_array(out, n, &cap);
 
         if (!a) {
@@ -1551,7 +1553,8 @@ int store_design_list(struct store *s, int64_t before_seq, int limit,
         goto out;
     sqlite3_bind_int64(st, 1, before_seq > 0 ? before_seq : INT64_MAX);
     sqlite3_bind_int(st, 2, limit);
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW && *n < limit)
+    for (rc = sqlite3_step(st); rc == SQLITE_ROW && *n < limit;
+         rc = sqlite3_step(st))
         read_design(st, &out[(*n)++]);
     rc = rc == SQLITE_DONE || rc == SQLITE_ROW ? STORE_OK
                                                : fail(s, c, rc, "designs");
@@ -1622,7 +1625,8 @@ int store_token_list(struct store *s, struct store_token *out, int cap, int *n)
     *n = 0;
     if (!st)
         goto out;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW && *n < cap)
+    for (rc = sqlite3_step(st); rc == SQLITE_ROW && *n < cap;
+         rc = sqlite3_step(st))
         read_token(st, &out[(*n)++], 0);
     rc = rc == SQLITE_DONE || rc == SQLITE_ROW ? STORE_OK
                                                : fail(s, c, rc, "tokens");

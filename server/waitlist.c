@@ -75,7 +75,7 @@ static int wake_where(struct waitlist *w,
     struct waitlist_entry **pp = &w->head, *e;
     int n = 0;
 
-    while ((e = *pp) != NULL) {
+    for (e = *pp; e; e = *pp) {
         if (!pick(e, arg)) {
             pp = &e->next;
             continue;

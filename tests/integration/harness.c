@@ -35,24 +35,9 @@ static void binary(char *buf, size_t n)
 
 static char *slurp(const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    char *text = NULL;
-    long n;
+    size_t len;
 
-    if (!f)
-        return NULL;
-    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
-        fseek(f, 0, SEEK_SET) == 0) {
-        text = malloc((size_t)n + 1);
-        if (text && fread(text, 1, (size_t)n, f) == (size_t)n)
-            text[n] = '\0';
-        else {
-            free(text);
-            text = NULL;
-        }
-    }
-    fclose(f);
-    return text;
+    return test_read_file(path, &len);
 }
 
 void daemon_dump_log(const struct daemon *d)
@@ -136,7 +121,8 @@ void daemon_start(struct daemon *d, const struct tmpdir *t,
     for (until = now_s() + 15; now_s() < until;) {
         int status;
 
-        if ((url = slurp(ready)) != NULL)
+        url = slurp(ready);
+        if (url)
             break;
         if (waitpid(d->pid, &status, WNOHANG) == d->pid) {
             track(d->pid, 0);
@@ -172,30 +158,43 @@ int daemon_signal(struct daemon *d, int sig, double wait_s)
     return 999;
 }
 
+int proc_stat(pid_t pid, char *state, long *ppid)
+{
+    char path[64], line[512], *close = NULL;
+    FILE *f;
+    int rc = -1;
+
+    snprintf(path, sizeof(path), "/proc/%ld/stat", (long)pid);
+    f = fopen(path, "r");
+    if (!f)
+        return -1;
+    /* "pid (comm) S ppid ...": comm may hold spaces and ')' */
+    if (fgets(line, sizeof(line), f))
+        close = strrchr(line, ')');
+    if (close && sscanf(close + 2, "%c %ld", state, ppid) == 2)
+        rc = 0;
+    fclose(f);
+    return rc;
+}
+
 int daemon_children(const struct daemon *d, pid_t *out, int cap)
 {
     DIR *dir = opendir("/proc");
     struct dirent *e;
-    char path[300], line[512];
     int n = 0;
 
     if (!dir)
         return 0;
-    while ((e = readdir(dir)) != NULL && n < cap) {
-        FILE *f;
+    for (e = readdir(dir); e && n < cap; e = readdir(dir)) {
+        pid_t pid;
         long ppid;
-        char *close;
+        char state;
 
         if (e->d_name[0] < '0' || e->d_name[0] > '9')
             continue;
-        snprintf(path, sizeof(path), "/proc/%s/stat", e->d_name);
-        f = fopen(path, "r");
-        if (!f)
-            continue;
-        if (fgets(line, sizeof(line), f) && (close = strrchr(line, ')')) &&
-            sscanf(close + 2, "%*c %ld", &ppid) == 1 && ppid == d->pid)
-            out[n++] = (pid_t)strtol(e->d_name, NULL, 10);
-        fclose(f);
+        pid = (pid_t)strtol(e->d_name, NULL, 10);
+        if (proc_stat(pid, &state, &ppid) == 0 && ppid == d->pid)
+            out[n++] = pid;
     }
     closedir(dir);
     return n;

@@ -39,6 +39,10 @@ void daemon_start(struct daemon *d, const struct tmpdir *t,
  * returns its exit status (or -signal), or 999 if it did not end. */
 int daemon_signal(struct daemon *d, int sig, double wait_s);
 
+/* The state letter ('R', 'S', 'Z', ...) and parent of process pid, from
+ * /proc/PID/stat; 0, or -1 if there is no such process. */
+int proc_stat(pid_t pid, char *state, long *ppid);
+
 /* The pids of the daemon's children (its local workers); returns n. */
 int daemon_children(const struct daemon *d, pid_t *out, int cap);
 

@@ -20,31 +20,18 @@ struct openapi {
 
 struct openapi *openapi_load(void)
 {
-    char path[4096];
+    char path[4096], *text;
     struct openapi *o;
-    FILE *f;
-    long n;
-    char *text;
+    size_t len;
 
     if (test_repo_path(path, sizeof(path), "api/openapi.json"))
         return NULL;
-    f = fopen(path, "rb");
-    if (!f)
+    text = test_read_file(path, &len);
+    if (!text)
         return NULL;
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    text = malloc((size_t)n + 1);
-    if (!text || fread(text, 1, (size_t)n, f) != (size_t)n) {
-        fclose(f);
-        free(text);
-        return NULL;
-    }
-    fclose(f);
-    text[n] = '\0';
     o = calloc(1, sizeof(*o));
     if (o)
-        o->doc = cJSON_Parse(text);
+        o->doc = cJSON_ParseWithLength(text, len);
     free(text);
     if (o && !o->doc) {
         free(o);

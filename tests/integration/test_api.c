@@ -66,7 +66,7 @@ static int on_events(void *ctx, const char *data, size_t n)
     e->len += n;
     e->text[e->len] = '\0';
     /* look at every complete event */
-    while ((end = strstr(e->text, "\n\n")) != NULL) {
+    for (end = strstr(e->text, "\n\n"); end; end = strstr(e->text, "\n\n")) {
         char *id = strstr(e->text, "id: "), *ev = strstr(e->text, "event: ");
         char *dt = strstr(e->text, "data: ");
         size_t used = (size_t)(end + 2 - e->text);

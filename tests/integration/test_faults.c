@@ -28,18 +28,10 @@
 /* Whether pid is a live process (not gone, not a zombie). */
 static int alive(pid_t pid)
 {
-    char path[64], line[256], *close;
-    FILE *f;
-    int live = 0;
+    char state;
+    long ppid;
 
-    snprintf(path, sizeof(path), "/proc/%d/stat", (int)pid);
-    f = fopen(path, "r");
-    if (!f)
-        return 0;
-    if (fgets(line, sizeof(line), f) && (close = strrchr(line, ')')))
-        live = close[2] != 'Z' && close[2] != 'X';
-    fclose(f);
-    return live;
+    return proc_stat(pid, &state, &ppid) == 0 && state != 'Z' && state != 'X';
 }
 
 static void stop_daemon(struct daemon *d)

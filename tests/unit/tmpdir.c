@@ -33,7 +33,7 @@ void tmpdir_remove(struct tmpdir *t)
 
     if (!d)
         return;
-    while ((e = readdir(d)) != NULL) {
+    for (e = readdir(d); e; e = readdir(d)) {
         if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
             continue;
         snprintf(p, sizeof(p), "%s/%s", t->path, e->d_name);
