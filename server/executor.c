@@ -115,7 +115,8 @@ static struct slot *slot_of(struct local *l, pid_t pid)
     return NULL;
 }
 
-/* Reaps every child that ended; returns how many. */
+/* Reaps every child that ended; returns how many. restart: the daemon
+ * runs on (restart the dead), else it is stopping them. */
 static int reap(struct local *l, int restart)
 {
     int status, n = 0;
@@ -137,9 +138,13 @@ static int reap(struct local *l, int restart)
         log_kv(restart ? LOG_WARN : LOG_INFO, "worker_ended", "name", s->name,
                "how", how, NULL);
         s->pid = 0;
-        queue_worker_gone(l->q, s->name);
-        if (!restart)
+        /* one that ends because stop() asked it to has its job handed
+         * back; one that dies on its own costs the job an attempt */
+        if (!restart) {
+            queue_hand_back(l->q, s->name);
             continue;
+        }
+        queue_worker_gone(l->q, s->name);
         lived = clock_mono_s() - s->started_s;
         s->backoff_s = lived >= HEALTHY_S ? 0
                        : s->backoff_s > 0 ? 2 * s->backoff_s
