@@ -59,7 +59,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_chamber.c tests/unit/test_cycle.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
-BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c
+BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
+	tests/bench/bench_cycle.c
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)
 API_OBJ = $(API_SRC:%.c=$(B)/%.o)
@@ -69,13 +70,14 @@ BENCH_OBJ = $(BENCH_SRC:%.c=$(B)/%.o)
 ALL_OBJ = $(SOLVER_OBJ) $(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ) $(BENCH_OBJ)
 
 # api/ and server/ objects see cJSON, libmicrohttpd, SQLite, curl, sodium.
-$(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ): CPPFLAGS += \
+$(API_OBJ) $(SERVER_OBJ) $(UNIT_OBJ) $(B)/tests/bench/bench_cycle.o: CPPFLAGS += \
 	$(call pc_cflags,$(PKGS_SERVER) check)
 
 # ---- targets --------------------------------------------------------------
 
 .PHONY: all deps test unit bench grid-study asan check-style run clean
-all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study
+all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
+	$(B)/bench_cycle
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -99,6 +101,11 @@ $(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
 
+$(B)/bench_cycle: $(B)/tests/bench/bench_cycle.o $(API_OBJ) $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
+		$(call pc_libs,libcjson) $(SOLVER_LIBS)
+
 $(B)/%.o: %.c
 	@mkdir -p $(@D)
 	@echo "  CC      $<"
@@ -117,6 +124,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)$(B)/bench_cycle
 
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all

@@ -292,6 +292,7 @@ static const struct number_key cycle_keys[] = {
     NK(struct cycle_summary, P_S_W),
     NK(struct cycle_summary, P_dissipated_W),
     NK(struct cycle_summary, P_leak_W),
+    NK(struct cycle_summary, P_squeeze_W),
     NK(struct cycle_summary, Q_ideal_m3_s),
     NK(struct cycle_summary, Q_out_m3_s),
     NK(struct cycle_summary, eta_v),

@@ -1132,7 +1132,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     }
 
     c.speedup = nu->block_speedup > 1.0 ? nu->block_speedup : 1.0;
-    for (c.rev = 1;; c.rev++, c.final_revs++) {
+    for (c.rev = 1;; c.rev++) {
         for (c.k = 0; c.k < c.n; c.k++) {
             double t1 = t + c.dt, tret, t0w;
             struct cycle_progress pg;
@@ -1196,6 +1196,8 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
             }
         }
         finish_revolution(&c);
+        if (c.speedup == 1.0)
+            c.final_revs++;
         if (c.rev > 1)
             resid = periodic_residual(&c, &what);
         if (c.speedup != 1.0 &&

@@ -391,6 +391,7 @@ static void cycle_fixture_init(struct cycle_fixture *f)
     s->P_S_W = 8770;
     s->P_dissipated_W = 8700;
     s->P_leak_W = 570;
+    s->P_squeeze_W = -3;
     s->Q_ideal_m3_s = 3.75e-3;
     s->Q_out_m3_s = 3.72e-3;
     s->eta_v = 0.992;
@@ -453,6 +454,7 @@ START_TEST(cycle_summary_has_every_member)
     ck_assert_double_eq(num(res, "P_S_W"), 8770);
     ck_assert_double_eq(num(res, "P_dissipated_W"), 8700);
     ck_assert_double_eq(num(res, "P_leak_W"), 570);
+    ck_assert_double_eq(num(res, "P_squeeze_W"), -3);
     ck_assert_double_eq(num(res, "Q_ideal_m3_s"), 3.75e-3);
     ck_assert_double_eq(num(res, "Q_out_m3_s"), 3.72e-3);
     ck_assert_double_eq(num(res, "eta_v"), 0.992);

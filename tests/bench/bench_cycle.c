@@ -1,0 +1,119 @@
+/*
+ * bench_cycle.c: what a cycle of the whole machine costs (a benchmark: it
+ * prints figures and never fails on speed).
+ *
+ * The reference case (api/examples/reference-75cc.json) exactly as it is
+ * written (0.5 degree steps, thermal films, its grids and tolerances) but
+ * for exactly three revolutions with the block's true dynamics from the
+ * start (no settling speed-up, no periodicity test): the figure issue 3
+ * asks for. It prints the wall time, its split by part (piston, slipper,
+ * block gap evaluations with their Newton iterations, chamber ODE, the
+ * rest), what each part did (gap solves, Newton iterations) and the time
+ * per gap solve; then the same three revolutions isothermal, so that the
+ * share of the energy equation is measured in the same run.
+ *   build/bench_cycle [CASE.json]
+ * Single-threaded: the figures are one core's.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case_model.h"
+#include "solver/cycle.h"
+
+static char *read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *s = NULL;
+    long n;
+
+    if (!f)
+        return NULL;
+    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
+        fseek(f, 0, SEEK_SET) == 0 && (s = malloc((size_t)n + 1)) != NULL) {
+        *len = fread(s, 1, (size_t)n, f);
+        s[*len] = '\0';
+    }
+    fclose(f);
+    return s;
+}
+
+static int run(const char *label, const struct case_model *m, int thermal)
+{
+    static const char *part[3] = {"piston", "slipper", "block"};
+    struct cycle_machine mc;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result res;
+    struct fluid fl;
+    const struct cycle_summary *s = &res.sum;
+    char msg[512];
+    double rest;
+    int rc, g;
+
+    case_model_cycle(m, &mc, &op, &nu);
+    case_model_fluid(m, &fl);
+    nu.film.thermal = thermal;
+    nu.revolutions_min = nu.revolutions_max = 3;
+    nu.periodic_tol = INFINITY;
+    nu.block_speedup = 1.0;
+    memset(&res, 0, sizeof(res));
+    rc = cycle_run(&mc, &op, &fl, &nu, NULL, NULL, &res, msg, sizeof(msg));
+    if (rc) {
+        fprintf(stderr, "bench_cycle: %s run failed: %s\n", label, msg);
+        cycle_result_free(&res);
+        return 1;
+    }
+    rest = s->wall_total_s - s->wall_s[0] - s->wall_s[1] - s->wall_s[2] -
+           s->wall_s[3];
+    printf("%s: 3 revolutions, %d steps of %.2f deg: %.1f s wall "
+           "(%.1f s a revolution)\n",
+           label, s->steps, nu.step_rad * 180.0 / M_PI, s->wall_total_s,
+           s->wall_total_s / 3.0);
+    printf("  %-8s %8s %6s %10s %10s %12s\n", "part", "wall s", "share",
+           "gap solves", "Newton it", "ms a solve");
+    for (g = 0; g < 3; g++)
+        printf("  %-8s %8.2f %5.1f%% %10ld %10ld %12.3f\n", part[g],
+               s->wall_s[g], 100.0 * s->wall_s[g] / s->wall_total_s,
+               s->gap_solves[g], s->newton_iterations[g],
+               s->gap_solves[g] ? 1e3 * s->wall_s[g] / s->gap_solves[g] : 0.0);
+    printf("  %-8s %8.2f %5.1f%%   (%ld CVODE steps)\n", "chamber",
+           s->wall_s[3], 100.0 * s->wall_s[3] / s->wall_total_s,
+           s->chamber_steps);
+    printf("  %-8s %8.2f %5.1f%%   (ARKODE %ld steps, %ld right-hand "
+           "sides; recording)\n",
+           "rest", rest, 100.0 * rest / s->wall_total_s, s->ode_steps,
+           s->ode_rhs);
+    printf("  after 3 revolutions: Q_Se %.3f l/min, M_S* %.2f Nm, P_S* %.2f "
+           "kW, periodicity residual %.3g\n",
+           s->Q_Se_m3_s * 6e4, s->M_S_Nm, s->P_S_W / 1e3, s->periodic_residual);
+    cycle_result_free(&res);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = argc > 1 ? argv[1] : "api/examples/reference-75cc.json";
+    struct case_model m;
+    struct api_errors e;
+    size_t len = 0;
+    char *json = read_file(path, &len);
+    int rc;
+
+    if (!json) {
+        fprintf(stderr, "bench_cycle: cannot read %s\n", path);
+        return 1;
+    }
+    rc = case_model_parse(json, len, &m, &e);
+    free(json);
+    if (rc != API_OK) {
+        fprintf(stderr, "bench_cycle: %s: %s: %s\n", path,
+                e.n ? e.e[0].pointer : "-", e.n ? e.e[0].detail : "-");
+        return 1;
+    }
+    printf("bench_cycle: %s (goal: thermal under 20 s on one core)\n", path);
+    rc = run("thermal", &m, 1);
+    rc |= run("isothermal", &m, 0);
+    return rc;
+}
