@@ -76,7 +76,7 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
-	tests/bench/bare_httpd.c
+	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI.
 MIGRATIONS = migrations/0001_init.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json
@@ -99,7 +99,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 .PHONY: all deps test unit bench grid-study asan check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bare_httpd
+	$(B)/bench_cycle $(B)/bare_httpd
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -144,6 +144,11 @@ $(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
 
+$(B)/bench_cycle: $(B)/tests/bench/bench_cycle.o $(API_OBJ) $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
+		$(call pc_libs,libcjson) $(SOLVER_LIBS)
+
 # The baseline of the service benchmark (tools/bench_service.sh).
 $(B)/bare_httpd: $(B)/tests/bench/bare_httpd.o
 	@echo "  LINK    $@"
@@ -168,6 +173,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
 
 # The grid-convergence study behind the default grids (about 2 minutes).
