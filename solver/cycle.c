@@ -163,14 +163,16 @@ struct cyc {
     /* cost */
     long solves[3], newton[3];
     double wall[4];
-    int failed;              /* a right-hand side failed: why in msg */
-    char ark_msg[256];       /* ARKODE's own reason */
-    double speedup;          /* factor on the block's squeeze velocities: > 1
-                                while it settles (cycle.h), 1 after */
-    int final_revs;          /* revolutions since the speed-up ended */
-    double *y_end;           /* positions at the end of the last revolution */
-    int restarts;            /* of ARKODE after an averaging */
-    long ode_steps, ode_rhs; /* ARKODE's counters before its restarts */
+    int failed;               /* a right-hand side failed: why in msg */
+    char ark_msg[256];        /* ARKODE's own reason */
+    double speedup;           /* factor on the block's squeeze velocities: > 1
+                                 while it settles (cycle.h), 1 after */
+    int final_revs;           /* revolutions since the speed-up ended */
+    double resid, resid_prev; /* periodicity of the last two revolutions */
+    double fraction;          /* the progress reported so far */
+    double *y_end;            /* positions at the end of the last revolution */
+    int restarts;             /* of ARKODE after an averaging */
+    long ode_steps, ode_rhs;  /* ARKODE's counters before its restarts */
     char msg[512];
 };
 
@@ -803,6 +805,32 @@ static double periodic_residual(const struct cyc *c, int *what)
     return r;
 }
 
+/* The progress of revolution c->rev, done of it: the revolutions run over
+ * those expected. While the residual falls, the revolutions left are
+ * those its decay rate needs to reach the tolerance (plus the counted
+ * ones still to come while the block is sped up); before it has a rate,
+ * the minimum. Bounded by revolutions_max, never decreasing, and below 1
+ * until the run ends: a progress bar, not a promise. */
+static double progress_fraction(struct cyc *c, double done)
+{
+    const struct cycle_numerics *nu = c->nu;
+    double ran = c->rev - 1 + done, left = nu->revolutions_min, f;
+
+    if (isfinite(c->resid) && isfinite(c->resid_prev) &&
+        c->resid < c->resid_prev && c->resid > nu->periodic_tol) {
+        left = log(nu->periodic_tol / c->resid) / log(c->resid / c->resid_prev);
+        if (c->speedup != 1.0)
+            left += nu->revolutions_min;
+    } else if (c->speedup == 1.0) {
+        left = fmax(1.0, nu->revolutions_min - c->final_revs);
+    }
+    left = fmin(left, fmax(1.0, nu->revolutions_max - (c->rev - 1)));
+    f = fmin(0.99, ran / (c->rev - 1 + fmax(left, done)));
+    if (f > c->fraction)
+        c->fraction = f;
+    return c->fraction;
+}
+
 /* ---- between revolutions ---------------------------------------------- */
 
 /* The test rig's pressure control: the load (or supply) orifice is
@@ -1101,6 +1129,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
 
     memset(res, 0, sizeof(*res));
     memset(&c, 0, sizeof(c));
+    c.resid = c.resid_prev = INFINITY;
     c.m = m;
     c.op = op;
     c.fl = fl;
@@ -1185,8 +1214,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
             }
             pg.revolution = c.rev;
             pg.phi_deg = 360.0 * (c.k + 1) / c.n;
-            pg.fraction = fmin(0.99, ((c.rev - 1) + (c.k + 1.0) / c.n) /
-                                         nu->revolutions_min);
+            pg.fraction = progress_fraction(&c, (c.k + 1.0) / c.n);
             pg.residual = resid;
             if (progress && progress(ctx, &pg)) {
                 snprintf(msg, msz, "stopped at revolution %d, %.1f deg", c.rev,
@@ -1198,8 +1226,11 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         finish_revolution(&c);
         if (c.speedup == 1.0)
             c.final_revs++;
-        if (c.rev > 1)
+        if (c.rev > 1) {
+            c.resid_prev = resid;
             resid = periodic_residual(&c, &what);
+            c.resid = resid;
+        }
         if (c.speedup != 1.0 &&
             (resid < nu->periodic_tol || c.rev >= nu->revolutions_max / 2)) {
             /* the block's mean film has settled: from here on its true
@@ -1207,6 +1238,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
             c.speedup = 1.0;
             c.final_revs = 0;
             resid = INFINITY;
+            c.resid = c.resid_prev = INFINITY;
         } else if (c.speedup == 1.0 && c.final_revs >= nu->revolutions_min &&
                    resid < nu->periodic_tol) {
             break;

@@ -102,7 +102,9 @@ struct cycle_numerics {
 struct cycle_progress {
     int revolution;  /* 1.. */
     double phi_deg;  /* within the revolution */
-    double fraction; /* of revolutions_max, a bound */
+    double fraction; /* done of the revolutions expected: those left
+                        estimated from the residual's decay between
+                        revolutions; never decreases, < 1 until the end */
     double residual; /* periodicity of the last revolution */
 };
 

@@ -29,7 +29,10 @@ cat <<MSG
 
 swashgap is listening on $url (database ./swashgap.db; Ctrl-C stops it)
 
-submit the reference case (the 75 cc pump's piston gap):
+submit the reference case (the paper's 75 cc pump over shaft revolutions,
+about a minute):
+  curl -s -H 'Content-Type: application/json' --data-binary @api/examples/reference-75cc.json $url/v1/jobs
+or only its piston gap at one instant (milliseconds):
   curl -s -H 'Content-Type: application/json' --data-binary @api/examples/gap-piston.json $url/v1/jobs
 
 then follow the Location it answers with; README.md shows the round trip.

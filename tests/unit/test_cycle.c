@@ -89,6 +89,27 @@ static void run_ok(const struct cycle_machine *m,
     ck_assert_msg(rc == 0, "cycle failed (%d): %s", rc, msg);
 }
 
+/* What a run reported: its progress must only move forward. */
+struct progress_log {
+    int calls, revolution;
+    double fraction, phi_deg;
+};
+
+static int log_progress(void *ctx, const struct cycle_progress *p)
+{
+    struct progress_log *l = ctx;
+
+    ck_assert_double_ge(p->fraction, l->fraction);
+    ck_assert_double_lt(p->fraction, 1.0);
+    ck_assert_int_ge(p->revolution, l->revolution);
+    ck_assert(p->revolution > l->revolution || p->phi_deg > l->phi_deg);
+    l->fraction = p->fraction;
+    l->revolution = p->revolution;
+    l->phi_deg = p->phi_deg;
+    l->calls++;
+    return 0;
+}
+
 START_TEST(settles_and_balances_its_power)
 {
     /* The pump settles into a periodic motion (the run stops only then);
@@ -103,12 +124,20 @@ START_TEST(settles_and_balances_its_power)
     const struct cycle_summary *s = &r.sum;
     double dp;
     size_t k;
+    struct progress_log log = {0, 0, 0.0, 0.0};
+    char msg[512] = "";
 
     reference(&m, &op, &nu);
     dp = op.p_high_Pa - op.p_low_Pa;
-    run_ok(&m, &op, &nu, &r);
+    ck_assert_msg(cycle_run(&m, &op, &test_oil_hlp32, &nu, log_progress, &log,
+                            &r, msg, sizeof(msg)) == 0,
+                  "%s", msg);
     ck_assert_double_lt(s->periodic_residual, nu.periodic_tol);
     ck_assert_int_ge(s->revolutions, nu.revolutions_min);
+    /* progress once a step, monotone, and near its end at the end */
+    ck_assert_int_eq(log.calls, s->revolutions * r.n);
+    ck_assert_int_eq(log.revolution, s->revolutions);
+    ck_assert_double_gt(log.fraction, 0.8);
     ck_assert_int_eq(r.n, 90);
     ck_assert_double_gt(s->Q_SG_m3_s, 0.0);
     ck_assert_double_gt(s->Q_SB_m3_s, 0.0);
