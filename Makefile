@@ -3,6 +3,7 @@
 #   make            build build/swashgap and the test programs
 #   make deps       install the Debian packages the build needs (as root)
 #   make test       deps + build + every test (unit, integration, browser)
+#   make browser    the browser tests alone (Chromium on the real daemon)
 #   make bench      benchmarks (not tests: they print figures, never fail
 #                   on speed)
 #   make asan       build and run the unit tests with ASan + UBSan
@@ -58,6 +59,7 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store.c server/embed.c server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
+	server/routes_web.c \
 	server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 SERVER_MAIN = server/main.c
@@ -74,12 +76,29 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 	tests/unit/test_service_json.c tests/unit/test_auth.c
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
-	tests/integration/test_api.c tests/integration/test_faults.c
+	tests/integration/test_api.c tests/integration/test_faults.c \
+	tests/integration/test_web.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bare_httpd.c
-# Files built into the binary (tools/embed.sh): migrations, OpenAPI.
+# The results page (docs/web.md): its own files, the plotting libraries'
+# dist files (copied from node_modules, which npm ci fills as
+# package-lock.json pins), and the example cases its form starts from.
+WEB_FILES = web/index.html web/app.css web/main.js web/api.js \
+	web/events.js web/units.js web/inspect.js web/jobs_view.js \
+	web/submit_view.js web/case_form.js web/job_view.js web/summary.js \
+	web/series_plots.js web/fields_view.js web/heatmap.js \
+	web/compare_view.js web/downloads.js
+VENDOR_FILES = web/vendor/uPlot.esm.js web/vendor/uPlot.min.css \
+	web/vendor/d3-color.min.js web/vendor/d3-interpolate.min.js \
+	web/vendor/d3-scale-chromatic.min.js
+EXAMPLES = api/examples/reference-75cc.json api/examples/gap-piston.json \
+	api/examples/gap-slipper.json api/examples/gap-block.json
+BROWSER_TESTS = tests/browser/page.test.mjs tests/browser/auth.test.mjs
+# Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
+# page.
 MIGRATIONS = migrations/0001_init.sql
-EMBED_FILES = $(MIGRATIONS) api/openapi.json
+EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
+	$(EXAMPLES)
 
 SOLVER_OBJ = $(SOLVER_SRC:%.c=$(B)/%.o)
 API_OBJ = $(API_SRC:%.c=$(B)/%.o)
@@ -97,7 +116,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit bench grid-study asan check-style run clean
+.PHONY: all deps test unit browser bench grid-study asan check-style run \
+	clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bare_httpd
 
@@ -130,6 +150,24 @@ $(B)/test_unit: $(UNIT_OBJ) $(B)/libswashgap_server.a $(B)/libswashgap_api.a \
 		$(B)/libswashgap_api.a $(B)/libswashgap.a \
 		$(call pc_libs,check) $(SERVER_LIBS) $(SOLVER_LIBS)
 
+# npm ci runs only when the lock (or package.json) is newer than the last
+# install, so a build with node_modules in place needs no network.
+NPM_STAMP = node_modules/.swashgap-installed
+$(NPM_STAMP): package.json package-lock.json
+	@echo "  NPM     ci"
+	$(Q)npm ci --no-audit --no-fund --loglevel=error
+	$(Q)touch $@
+
+# The libraries' files, as each package ships them in its dist/.
+web/vendor/%: $(NPM_STAMP)
+	@mkdir -p $(@D)
+	$(Q)cp node_modules/$(VENDOR_PKG_$*)/dist/$* $@
+VENDOR_PKG_uPlot.esm.js = uplot
+VENDOR_PKG_uPlot.min.css = uplot
+VENDOR_PKG_d3-color.min.js = d3-color
+VENDOR_PKG_d3-interpolate.min.js = d3-interpolate
+VENDOR_PKG_d3-scale-chromatic.min.js = d3-scale-chromatic
+
 $(B)/gen/embed.c: tools/embed.sh $(EMBED_FILES)
 	@mkdir -p $(@D)
 	@echo "  EMBED   $@"
@@ -156,10 +194,17 @@ $(B)/%.o: %.c
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -c -o $@ $<
 
 # The unit tests run in one Check runner, every test in its own process
-# with a timeout; its summary line is the last line of the output.
+# with a timeout; its summary line is the last line of the output. The
+# browser tests (node's test runner driving Chromium on the real daemon)
+# run before it.
 test: deps
 	$(Q)$(MAKE) --no-print-directory all
+	$(Q)$(MAKE) --no-print-directory browser
 	$(Q)$(B)/test_unit
+
+# Screenshots and the measured page-open times land in $(B)/browser/.
+browser: $(B)/swashgap $(NPM_STAMP)
+	$(Q)SWASHGAP_BUILD=$(B) node --test $(BROWSER_TESTS)
 
 unit: all
 	$(Q)$(B)/test_unit
@@ -197,6 +242,6 @@ run: deps
 	$(Q)sh tools/run.sh $(B)
 
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan web/vendor
 
 -include $(ALL_OBJ:.o=.d)

@@ -64,6 +64,10 @@ static const struct http_route routes[] = {
     {"GET", "/v1/health", routes_meta_health, 0, 0},
     {"GET", "/v1/metrics", routes_meta_metrics, 0, AUTH_READ},
     {"GET", "/v1/openapi.json", routes_meta_openapi, 0, 0},
+    {"GET", "/", routes_web_index, 0, 0},
+    {"GET", "/ui/{file}", routes_web_file, 0, 0},
+    {"GET", "/ui/vendor/{file}", routes_web_vendor, 0, 0},
+    {"GET", "/ui/examples/{file}", routes_web_example, 0, 0},
 };
 
 #define NROUTES (sizeof(routes) / sizeof(routes[0]))
@@ -232,6 +236,31 @@ void http_send(struct http_req *r, int status, const char *content_type,
     if (h) {
         add_header(resp, MHD_HTTP_HEADER_ETAG, h->etag);
         add_header(resp, MHD_HTTP_HEADER_LOCATION, h->location);
+        add_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, h->cache_control);
+        for (k = 0; k < HTTP_EXTRA_HEADERS && h->name[k]; k++)
+            add_header(resp, h->name[k], h->value[k]);
+    }
+    queue(r, status, resp);
+}
+
+void http_send_static(struct http_req *r, int status, const char *content_type,
+                      const void *body, size_t len,
+                      const struct http_headers *h)
+{
+    struct MHD_Response *resp;
+    int k;
+
+    if (r->queued)
+        return;
+    /* persistent: libmicrohttpd neither copies nor frees it, nor writes
+     * to it, so the cast of const is safe */
+    resp = MHD_create_response_from_buffer(len, (void *)body,
+                                           MHD_RESPMEM_PERSISTENT);
+    if (!resp)
+        return;
+    add_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
+    if (h) {
+        add_header(resp, MHD_HTTP_HEADER_ETAG, h->etag);
         add_header(resp, MHD_HTTP_HEADER_CACHE_CONTROL, h->cache_control);
         for (k = 0; k < HTTP_EXTRA_HEADERS && h->name[k]; k++)
             add_header(resp, h->name[k], h->value[k]);

@@ -126,6 +126,11 @@ struct http_headers {
 /* A response with body[0..len) (taken; may be NULL for none). */
 void http_send(struct http_req *r, int status, const char *content_type,
                void *body, size_t len, const struct http_headers *h);
+/* A response whose body lives as long as the process (an embedded file):
+ * borrowed, never copied or freed. */
+void http_send_static(struct http_req *r, int status, const char *content_type,
+                      const void *body, size_t len,
+                      const struct http_headers *h);
 /* application/json; body is NUL-terminated text (taken). NULL body means
  * the encoder ran out of memory: a 500 is sent instead. */
 void http_send_json(struct http_req *r, int status, char *json,

@@ -2,7 +2,8 @@
  * routes.h: the handlers of http.c's route table, one file per group:
  * routes_jobs.c (jobs and their results), sse.c (a job's events),
  * routes_designs.c, routes_worker.c (the worker protocol), routes_meta.c
- * (health, metrics, the OpenAPI document). Each is an http_handler_fn: it
+ * (health, metrics, the OpenAPI document), routes_web.c (the results page
+ * and its files). Each is an http_handler_fn: it
  * runs on a daemon thread once the request is complete and checked
  * against the route's limits and rights (see http.h).
  */
@@ -35,5 +36,10 @@ void routes_worker_result(struct http_req *r);
 void routes_meta_health(struct http_req *r);
 void routes_meta_metrics(struct http_req *r);
 void routes_meta_openapi(struct http_req *r);
+
+void routes_web_index(struct http_req *r);
+void routes_web_file(struct http_req *r);
+void routes_web_vendor(struct http_req *r);
+void routes_web_example(struct http_req *r);
 
 #endif

@@ -38,6 +38,7 @@ static const struct {
     {"auth", auth_suite},
     {"api", api_suite},
     {"faults", faults_suite},
+    {"web", web_suite},
 };
 
 int main(int argc, char **argv)

@@ -29,5 +29,6 @@ Suite *service_json_suite(void);
 Suite *auth_suite(void);
 Suite *api_suite(void);    /* tests/integration: the real daemon */
 Suite *faults_suite(void); /* tests/integration: kill -9 and friends */
+Suite *web_suite(void);    /* tests/integration: the results page */
 
 #endif

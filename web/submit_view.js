@@ -1,0 +1,239 @@
+// submit_view.js: the form that submits a case (POST /v1/jobs): start from
+// the reference pump and edit its main fields, or paste or upload a whole
+// case as JSON.
+//
+// The page does not judge a case: the API does (its 422 names each bad
+// field by JSON pointer, its 400 gives the line and column of bad JSON),
+// and the form shows each error next to the input whose pointer it names.
+// Errors on fields the form has no input for are listed above the form
+// with their pointer. The form has novalidate and text inputs for numbers
+// for the same reason: what was typed goes to the API as typed.
+
+import { ApiError, getJson, idempotencyKey, submitCase } from './api.js';
+import { SECTIONS, fromInput, getAt, inputId, setAt, toInput }
+    from './case_form.js';
+import { markReady } from './inspect.js';
+import { esc } from './units.js';
+
+const REFERENCE = '/ui/examples/reference-75cc.json';
+const EXAMPLES = [
+    ['reference-75cc.json', 'the reference pump (cycle, about a minute)'],
+    ['gap-piston.json', 'piston gap (one solve)'],
+    ['gap-slipper.json', 'slipper gap (one solve)'],
+    ['gap-block.json', 'block gap (one solve)'],
+];
+
+function fieldHtml(f) {
+    const id = inputId(f.p);
+    const unit = f.unit ? ` <span class="unit">(${esc(f.unit)})</span>` : '';
+    const aria = `aria-describedby="${id}-error"`;
+    let input;
+    if (f.type === 'bool') {
+        return `<div class="field check">
+  <input type="checkbox" id="${id}" data-pointer="${f.p}" ${aria}>
+  <label for="${id}">${esc(f.label)}</label>
+  <p class="field-error" id="${id}-error" hidden></p></div>`;
+    }
+    if (f.type === 'select') {
+        input = `<select id="${id}" data-pointer="${f.p}" ${aria}>${
+            f.options.map((o) => `<option>${esc(o)}</option>`).join('')}
+          </select>`;
+    } else {
+        const mode = f.type === 'text' ? '' : ` inputmode="${
+            f.type === 'int' ? 'numeric' : 'decimal'}"`;
+        input = `<input type="text" id="${id}" data-pointer="${f.p}"${mode}
+          autocomplete="off" spellcheck="false" ${aria}>`;
+    }
+    return `<div class="field"><label for="${id}">${esc(f.label)}${unit}</label>
+  ${input}<p class="field-error" id="${id}-error" hidden></p></div>`;
+}
+
+export async function submitView(root, _params, ctx) {
+    root.innerHTML = `
+<div class="view-head"><h1>Submit a case</h1></div>
+<form id="submit-form" novalidate>
+  <fieldset class="source">
+    <legend>Start from</legend>
+    <label><input type="radio" name="source" value="reference"
+      id="src-reference" checked> the reference pump: edit its main
+      fields</label>
+    <label><input type="radio" name="source" value="json" id="src-json">
+      a whole case as JSON: paste or upload</label>
+  </fieldset>
+  <div id="problem" class="problem" role="alert" tabindex="-1" hidden></div>
+  <div id="ref-fields">
+    <p class="hint">The 75 cm³ pump of the paper (api/examples/reference-75cc.json);
+      every field not shown keeps its value there. Pressures are absolute.</p>
+    <div class="sections">${SECTIONS.map((s) => `
+      <fieldset class="section"><legend>${esc(s.title)}</legend>
+      ${s.fields.map(fieldHtml).join('')}</fieldset>`).join('')}
+    </div>
+  </div>
+  <div id="json-fields" hidden>
+    <div class="field wide">
+      <label for="case-json">Case (JSON, docs/case-format.md)</label>
+      <textarea id="case-json" rows="18" spellcheck="false"
+        aria-describedby="case-json-error"></textarea>
+      <div class="field-error" id="case-json-error" hidden></div>
+    </div>
+    <div class="row">
+      <div class="field"><label for="case-file">Upload a file</label>
+        <input type="file" id="case-file" accept=".json,application/json">
+      </div>
+      <div class="field"><label for="case-example">Or load an example</label>
+        <select id="case-example"><option value="">choose…</option>${
+            EXAMPLES.map(([f, t]) => `<option value="${f}">${esc(t)}</option>`)
+                .join('')}</select>
+      </div>
+    </div>
+  </div>
+  <div class="actions">
+    <button type="submit" id="submit">Submit</button>
+    <span id="submit-status" class="hint" role="status"></span>
+  </div>
+</form>`;
+
+    const form = root.querySelector('#submit-form');
+    const reference = await getJson(REFERENCE, { signal: ctx.signal });
+    const fields = SECTIONS.flatMap((s) => s.fields);
+    for (const f of fields) {
+        const el = root.querySelector(`#${CSS.escape(inputId(f.p))}`);
+        const v = getAt(reference, f.p);
+        if (f.type === 'bool')
+            el.checked = !!v;
+        else
+            el.value = toInput(f, v);
+    }
+    const textarea = root.querySelector('#case-json');
+
+    function mode() {
+        return root.querySelector('input[name=source]:checked').value;
+    }
+    function showMode() {
+        root.querySelector('#ref-fields').hidden = mode() !== 'reference';
+        root.querySelector('#json-fields').hidden = mode() !== 'json';
+    }
+    root.querySelectorAll('input[name=source]').forEach((r) =>
+        r.addEventListener('change', showMode));
+
+    root.querySelector('#case-file').addEventListener('change', async (e) => {
+        const file = e.target.files[0];
+        if (file)
+            textarea.value = await file.text();
+    });
+    root.querySelector('#case-example').addEventListener('change', async (e) => {
+        if (!e.target.value)
+            return;
+        const resp = await fetch(`/ui/examples/${e.target.value}`);
+        textarea.value = await resp.text();
+    });
+
+    function caseFromFields() {
+        const c = structuredClone(reference);
+        for (const f of fields) {
+            const el = root.querySelector(`#${CSS.escape(inputId(f.p))}`);
+            setAt(c, f.p, f.type === 'bool' ? el.checked
+                : fromInput(f, el.value));
+        }
+        return JSON.stringify(c, null, 1);
+    }
+
+    function clearErrors() {
+        root.querySelectorAll('.field-error').forEach((p) => {
+            p.hidden = true;
+            p.textContent = '';
+        });
+        root.querySelectorAll('[aria-invalid]').forEach((el) =>
+            el.removeAttribute('aria-invalid'));
+        const box = root.querySelector('#problem');
+        box.hidden = true;
+        box.replaceChildren();
+    }
+
+    // The input an error's pointer names: the same pointer, or the first
+    // input inside the object or array it names.
+    function inputFor(pointer) {
+        const all = Array.from(form.querySelectorAll('[data-pointer]'));
+        return all.find((el) => el.dataset.pointer === pointer)
+            || all.find((el) => el.dataset.pointer.startsWith(pointer + '/'));
+    }
+
+    function showErrors(err) {
+        const p = err.problem || {};
+        const list = p.errors || [];
+        const box = root.querySelector('#problem');
+        const loose = [];
+        let first = null;
+        if (mode() === 'json') {
+            const out = root.querySelector('#case-json-error');
+            const where = p.line ? `line ${p.line}, column ${p.column}: ` : '';
+            const items = list.length ? list.map((e) =>
+                `<li><code>${esc(e.pointer || e.parameter || '')}</code> ${
+                    esc(e.detail)}</li>`).join('')
+                : `<li>${esc(where + (p.detail || err.message))}</li>`;
+            out.innerHTML = `<ul>${items}</ul>`;
+            out.hidden = false;
+            textarea.setAttribute('aria-invalid', 'true');
+            if (typeof p.offset === 'number')
+                textarea.setSelectionRange(p.offset, p.offset);
+            first = textarea;
+        } else {
+            for (const e of list) {
+                const el = e.pointer !== undefined && inputFor(e.pointer);
+                if (!el) {
+                    loose.push(e);
+                    continue;
+                }
+                const msg = root.querySelector(`#${CSS.escape(el.id)}-error`);
+                msg.textContent = msg.textContent
+                    ? `${msg.textContent}; ${e.detail}` : e.detail;
+                msg.hidden = false;
+                el.setAttribute('aria-invalid', 'true');
+                first = first || el;
+            }
+            if (!list.length)
+                loose.push({ detail: p.detail || err.message });
+        }
+        if (loose.length || mode() === 'reference') {
+            box.innerHTML = `<p>${esc(p.title || 'Not accepted')}${
+                err.status ? ` (HTTP ${err.status})` : ''}: ${
+                esc(list.length ? `${list.length} field${
+                    list.length > 1 ? 's' : ''} to change`
+                    : p.detail || err.message)}</p>${loose.length ? `<ul>${
+                loose.map((e) => `<li>${e.pointer ? `<code>${
+                    esc(e.pointer)}</code> ` : ''}${esc(e.detail)}</li>`)
+                    .join('')}</ul>` : ''}`;
+            box.hidden = false;
+        }
+        (first || box).focus();
+    }
+
+    let pending = null; // {body, key}: reused only to retry a lost answer
+    form.addEventListener('submit', async (e) => {
+        e.preventDefault();
+        clearErrors();
+        const body = mode() === 'reference' ? caseFromFields()
+            : textarea.value;
+        if (!pending || pending.body !== body)
+            pending = { body, key: idempotencyKey() };
+        const button = root.querySelector('#submit');
+        const status = root.querySelector('#submit-status');
+        button.disabled = true;
+        status.textContent = 'submitting…';
+        try {
+            const job = await submitCase(body, pending.key);
+            pending = null;
+            location.hash = `#/jobs/${job.id}`;
+        } catch (err) {
+            status.textContent = '';
+            if (err instanceof ApiError)
+                showErrors(err);
+            else
+                ctx.banner(`submit: ${err.message}`);
+        } finally {
+            button.disabled = false;
+        }
+    });
+    showMode();
+    markReady('new');
+}
