@@ -5,7 +5,7 @@
 
 import { getJson, jobPath } from './api.js';
 import { markReady } from './inspect.js';
-import { drawSeriesPlots } from './series_plots.js';
+import { COLOURS, drawSeriesPlots } from './series_plots.js';
 import { renderCompareTable } from './summary.js';
 import { esc } from './units.js';
 
@@ -14,7 +14,7 @@ export async function compareView(root, [list], ctx) {
     root.innerHTML = `
 <div class="view-head"><h1>Compare ${ids.length} jobs</h1>
   <a href="#/" class="button secondary">All jobs</a></div>
-<ol class="compare-jobs" id="compare-jobs"></ol>
+<ul class="compare-jobs" id="compare-jobs"></ul>
 <section><h2>Summaries</h2><div id="compare-summary"></div></section>
 <section id="compare-series" hidden><h2>Over shaft angle, overlaid</h2>
   <div class="plots" id="plots"></div></section>`;
@@ -30,9 +30,16 @@ export async function compareView(root, [list], ctx) {
             ? await getJson(jobPath(id, '/series'), opt) : null;
         return { job, result, series };
     }));
-    root.querySelector('#compare-jobs').innerHTML = loaded.map(({ job }) =>
-        `<li><a href="#/jobs/${esc(job.id)}">${esc(job.name)}</a>
-  <code>${esc(job.id)}</code> ${esc(job.analysis)}</li>`).join('');
+    // each job's letter and colour, as the plots' legends use them
+    const tagged = loaded.filter((l) => l.series);
+    root.querySelector('#compare-jobs').innerHTML = loaded.map(({ job }) => {
+        const k = tagged.findIndex((l) => l.job.id === job.id);
+        const tag = k >= 0 ? `<span class="swatch" style="background:${
+            COLOURS[k % COLOURS.length]}"></span><b>${
+            String.fromCharCode(65 + k)}</b> ` : '';
+        return `<li>${tag}<a href="#/jobs/${esc(job.id)}">${esc(job.name)}</a>
+  <code>${esc(job.id)}</code> ${esc(job.analysis)}</li>`;
+    }).join('');
     renderCompareTable(root.querySelector('#compare-summary'),
                        loaded.map((l) => l.job),
                        loaded.map((l) => l.result.summary));

@@ -24,9 +24,11 @@ function snapshot(id) {
     if (!p)
         return null;
     if (p.kind === 'uplot') {
+        // uPlot.join marks "no point at this x" as undefined: null here
+        const plain = (a) => Array.from(a, (v) => (v === undefined ? null : v));
         const data = p.u.data.map((s) => (s === null ? null
             : Array.isArray(s[0]) || ArrayBuffer.isView(s[0])
-                ? s.map((a) => Array.from(a)) : Array.from(s)));
+                ? s.map(plain) : plain(s)));
         return { kind: p.kind, mode: p.mode || 1, data, sources: p.sources,
                  labels: p.u.series.map((s) => s.label),
                  axes: p.u.axes.map((a) => a.label || '') };

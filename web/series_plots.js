@@ -62,7 +62,7 @@ export const PLOTS = [
 ];
 
 // Okabe–Ito: told apart by colour-blind readers too.
-const COLOURS = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00',
+export const COLOURS = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00',
                  '#56B4E9', '#000000', '#F0E442'];
 const DASHES = [[], [6, 3], [2, 2], [8, 3, 2, 3], [1, 3], [10, 5]];
 
@@ -117,10 +117,12 @@ function byName(list) {
     return m;
 }
 
-// runs: [{job, series: [{name, values}], clearance_m}] (one for a job
-// view, several to compare). Draws every plot that has data into parent;
+// runs: [{job, series: [{name, values}], clearance_m, tag}] (one for a
+// job view, several to compare; tag, "A", "B"…, names a run in the
+// legends, so that they stay short). Draws every plot that has data into parent;
 // returns the uPlot objects (for resizing and cleanup).
 export function drawSeriesPlots(parent, runs) {
+    runs.forEach((r, k) => { r.tag = r.tag || String.fromCharCode(65 + k); });
     const plots = [];
     const many = runs.length > 1;
     const maps = runs.map((r) => byName(r.series));
@@ -149,7 +151,7 @@ export function drawSeriesPlots(parent, runs) {
                     });
                     data.push([xs, ys]);
                     series.push({
-                        label: many ? `${run.job.name}: ${label}` : label,
+                        label: many ? `${run.tag}: ${label}` : label,
                         stroke: COLOURS[(many ? j : k) % COLOURS.length],
                         dash: DASHES[(many ? k : 0) % DASHES.length],
                         width: 1.5, paths: xyPath,
@@ -168,7 +170,7 @@ export function drawSeriesPlots(parent, runs) {
                     data.push([t.map((a) => c * Math.cos(a)),
                                t.map((a) => c * Math.sin(a))]);
                     series.push({
-                        label: many ? `${run.job.name}: clearance`
+                        label: many ? `${run.tag}: clearance`
                             : 'clearance', stroke: '#888', width: 1,
                         dash: [3, 3], paths: xyPath,
                         facets: [{ scale: 'x', auto: false },
@@ -212,7 +214,7 @@ export function drawSeriesPlots(parent, runs) {
         const sources = [{ name: 'angle_deg', factor: 1 }];
         tables.forEach((t, j) => t.cols.forEach(([n, label, show], k) => {
             series.push({
-                label: many ? `${runs[j].job.name}: ${label}` : label,
+                label: many ? `${runs[j].tag}: ${label}` : label,
                 stroke: COLOURS[(many ? j : k) % COLOURS.length],
                 dash: DASHES[(many ? k : 0) % DASHES.length],
                 width: 1.5, spanGaps: true, show: show !== false,
