@@ -67,7 +67,8 @@ async function route() {
             else if (typeof cleanup === 'function')
                 cleanup();
         } catch (e) {
-            if (!abort.signal.aborted)
+            // a 401 has already asked for a token (setupToken)
+            if (!abort.signal.aborted && e.status !== 401)
                 banner(`${e.message}${e.status ? ` (HTTP ${e.status})` : ''}`);
         }
         return;
