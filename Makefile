@@ -93,7 +93,7 @@ VENDOR_FILES = web/vendor/uPlot.esm.js web/vendor/uPlot.min.css \
 	web/vendor/d3-scale-chromatic.min.js
 EXAMPLES = api/examples/reference-75cc.json api/examples/gap-piston.json \
 	api/examples/gap-slipper.json api/examples/gap-block.json
-BROWSER_TESTS = tests/browser/page.test.mjs tests/browser/auth.test.mjs
+BROWSER_TESTS = tests/browser/auth.test.mjs tests/browser/page.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
 MIGRATIONS = migrations/0001_init.sql
@@ -203,8 +203,11 @@ test: deps
 	$(Q)$(B)/test_unit
 
 # Screenshots and the measured page-open times land in $(B)/browser/.
+# One file at a time: the page-open time is measured with nothing else of
+# the suite running beside it.
 browser: $(B)/swashgap $(NPM_STAMP)
-	$(Q)SWASHGAP_BUILD=$(B) node --test $(BROWSER_TESTS)
+	$(Q)for t in $(BROWSER_TESTS); do \
+		SWASHGAP_BUILD=$(B) node --test $$t || exit 1; done
 
 unit: all
 	$(Q)$(B)/test_unit
