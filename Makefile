@@ -79,7 +79,7 @@ UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
 	tests/integration/test_web.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
-	tests/bench/bare_httpd.c
+	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # The results page (docs/web.md): its own files, the plotting libraries'
 # dist files (copied from node_modules, which npm ci fills as
 # package-lock.json pins), and the example cases its form starts from.
@@ -119,7 +119,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 .PHONY: all deps test unit browser bench grid-study asan check-style run \
 	clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bare_httpd
+	$(B)/bench_cycle $(B)/bare_httpd
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -182,6 +182,11 @@ $(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
 
+$(B)/bench_cycle: $(B)/tests/bench/bench_cycle.o $(API_OBJ) $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
+		$(call pc_libs,libcjson) $(SOLVER_LIBS)
+
 # The baseline of the service benchmark (tools/bench_service.sh).
 $(B)/bare_httpd: $(B)/tests/bench/bare_httpd.o
 	@echo "  LINK    $@"
@@ -216,6 +221,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
 
 # The grid-convergence study behind the default grids (about 2 minutes).
