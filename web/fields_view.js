@@ -114,13 +114,8 @@ export async function drawFields(parent, result, { signal } = {}) {
                 kind: 'heatmap', gap, quantity: q, angle_deg: angle,
                 factor: d.factor, shape: hit.meta.shape, values: hit.f.values,
                 layout: grid.kind, grid, map: m.map,
-                labels: [xlabel(grid.kind), caption],
             });
         });
-    }
-
-    function xlabel(kind) {
-        return axisLabels(kind)[0];
     }
 
     function pickGap() {

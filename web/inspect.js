@@ -38,7 +38,7 @@ function snapshot(id) {
         factor: p.factor, shape: p.shape, layout: p.layout, grid: p.grid,
         z: Array.from(p.map.z, (v) => (Number.isFinite(v) ? v : null)),
         source: Array.from(p.values, (v) => (Number.isFinite(v) ? v : null)),
-        range: p.map.range, labels: p.labels,
+        range: p.map.range,
         axes: p.map.u.axes.map((a) => a.label || ''),
     };
 }

@@ -176,9 +176,9 @@ export async function jobsView(root, _params, ctx) {
             rows.set(job.id, tr);
         }
         fill(tr, job);
-        if (!isActive(job))
-            selected.has(job.id) && job.state !== 'succeeded'
-                && selected.delete(job.id);
+        // only a succeeded job has series to compare
+        if (job.state !== 'succeeded' && selected.delete(job.id))
+            updateCompare();
     }
 
     function order() {

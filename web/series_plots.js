@@ -233,8 +233,11 @@ export function drawSeriesPlots(parent, runs) {
         plots.push({ u, body, square: false });
     }
     // plots follow the width of the page (a phone turned, a window resized)
-    const ro = new ResizeObserver(() => plots.forEach((p) =>
-        p.u.setSize(sizeOf(p.body, p.square))));
+    const ro = new ResizeObserver(() => plots.forEach((p) => {
+        const size = sizeOf(p.body, p.square);
+        if (size.width !== p.u.width)
+            p.u.setSize(size);
+    }));
     plots.forEach((p) => ro.observe(p.body));
     return () => {
         ro.disconnect();
