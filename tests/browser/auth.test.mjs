@@ -6,7 +6,8 @@
 
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { startDaemon, makeToken, client, readCase } from './daemon.mjs';
+import { startDaemon, makeToken, client } from './daemon.mjs';
+import { smallCycle } from './cases.mjs';
 import { launch, open, ready, shot } from './browser.mjs';
 
 let daemon, browser, token, reader;
@@ -59,8 +60,7 @@ test('with auth on, the page asks for a token and then works with it',
     await page.goto(`${daemon.url}/#/new`);
     await ready(page, 'new');
     await page.check('#src-json');
-    const small = readCase('tests/browser/cases/small-cycle.json');
-    small.name = 'small cycle, with a token';
+    const small = smallCycle((c) => { c.name = 'small cycle, with a token'; });
     await page.fill('#case-json', JSON.stringify(small));
     await page.click('#submit');
     await page.waitForURL(/#\/jobs\/j_/);

@@ -14,12 +14,12 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startDaemon, client, readCase, ROOT } from './daemon.mjs';
+import { startDaemon, client, readCase } from './daemon.mjs';
+import { smallCycle, pistonGap } from './cases.mjs';
 import { launch, open, ready, shot, OUT, DESKTOP, PHONE } from './browser.mjs';
 import { checkSeriesPlot, checkHeatmap, checkLabels, close } from './checks.mjs';
 
-const SMALL = readFileSync(join(ROOT, 'tests/browser/cases/small-cycle.json'),
-                           'utf8');
+const SMALL = JSON.stringify(smallCycle(), null, 1);
 const PLOT_IDS = ['pressure', 'leakage', 'friction', 'eccentricity',
                   'shifting', 'slipper', 'block', 'outlet', 'moment', 'torque',
                   'power', 'hmin'];
@@ -40,12 +40,6 @@ after(async () => {
     await browser?.close();
     await daemon?.stop();
 });
-
-function smallCase(changes) {
-    const c = JSON.parse(SMALL);
-    changes(c);
-    return c;
-}
 
 // Every registered plot of the page against the API's answers.
 async function checkJobPlots(page, id, cycle) {
@@ -218,7 +212,7 @@ test('a bad case: each error next to the field it names; the form is '
     await page.waitForSelector('#case-json-error', { state: 'visible' });
     assert.match(await page.textContent('#case-json-error'), /line 3, column/);
     // and a whole case with a bad field: its pointer is named
-    const bad = smallCase((c) => { c.machine.pistons = 99; });
+    const bad = smallCycle((c) => { c.machine.pistons = 99; });
     await page.fill('#case-json', JSON.stringify(bad, null, 1));
     await page.click('#submit');
     await page.waitForFunction(() => document.querySelector('#case-json-error')
@@ -240,7 +234,8 @@ test('the reference form writes what was typed, in SI units', async () => {
         '#f-fluid-viscosity_Pa_s': '16.7',
         '#f-numerics-step_deg': '2',
         '#f-numerics-revolutions': '2',
-        '#f-numerics-max_revolutions': '3',
+        '#f-numerics-max_revolutions': '6',
+        '#f-numerics-periodic_tolerance': '0.05',
         '#f-numerics-fields_every_deg': '90',
         '#f-numerics-grid-piston-0': '16', '#f-numerics-grid-piston-1': '8',
         '#f-numerics-grid-slipper-0': '16', '#f-numerics-grid-slipper-1': '8',
@@ -279,7 +274,7 @@ test('the jobs list follows a running job live, and filters', async () => {
     // 1 degree steps: two seconds or more of running, so the list, opened
     // once the job is in, sees it move; at that step the coarse block film
     // settles to 10 %, not 5 %
-    const id = await api.submit(smallCase((c) => {
+    const id = await api.submit(smallCycle((c) => {
         c.name = 'small cycle at 2000 rpm';
         c.operating.speed_rpm = 2000;
         c.numerics.step_deg = 1;
@@ -398,10 +393,7 @@ function median(xs) {
 }
 
 test('time to open a job page (measured, reported, not asserted)', async () => {
-    const gap = readCase('api/examples/gap-piston.json');
-    gap.name = 'piston gap at 128 x 64 cells';
-    gap.numerics.grid = { piston: [128, 64] };
-    const gid = await api.submit(gap);
+    const gid = await api.submit(pistonGap(128, 64));
     await api.waitFor(gid, ['succeeded']);
     const report = { machine: '2 cores (this machine)', runs: 3 };
     for (const [what, id] of [['cycle, all plots and 3 heat maps', jobs.small],
