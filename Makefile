@@ -239,8 +239,11 @@ STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
 # A banned call is the name followed by '(': the words themselves may stand
 # in prose ("the film gets ..."); snprintf and fgets do not match \b.
 BANNED = \b(sprintf|strcpy|strcat|strtok|atoi|gets)[[:space:]]*\(
+# The page's and the browser tests' JavaScript must at least parse.
+JS_FILES = $(filter %.js,$(WEB_FILES)) $(wildcard tests/browser/*.mjs)
 check-style:
 	$(Q)clang-format --dry-run -Werror $(STYLE_FILES)
+	$(Q)for f in $(JS_FILES); do node --check $$f || exit 1; done
 	$(Q)! grep -nE '$(BANNED)' $(STYLE_FILES) \
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 

@@ -51,3 +51,27 @@ export async function ready(page, what, timeout = 30000) {
 export async function shot(page, name) {
     await page.screenshot({ path: join(OUT, `${name}.png`), fullPage: true });
 }
+
+// Opens job id's page runs times, each in a new context (an empty cache,
+// as a first visit), and returns the page's own timings (web/job_view.js:
+// since_load_ms from the start of navigation to the mark
+// swashgap:job-ready, view_ms from the view's start), each with its
+// median. onFirst(page) runs on the first open, before it is closed.
+export async function measureOpen(browser, url, id, runs = 3, onFirst) {
+    const times = [];
+    for (let k = 0; k < runs; k++) {
+        const page = await open(browser, url);
+        await page.goto(`${url}/#/jobs/${id}`);
+        await ready(page, id);
+        times.push(await page.evaluate(() => window.swashgap.open));
+        if (k === 0 && onFirst)
+            await onFirst(page);
+        await page.context().close();
+    }
+    const median = (xs) => [...xs].sort((x, y) => x - y)[xs.length >> 1];
+    return {
+        since_load_ms: Math.round(median(times.map((t) => t.since_load_ms))),
+        view_ms: Math.round(median(times.map((t) => t.view_ms))),
+        all_ms: times.map((t) => Math.round(t.since_load_ms)),
+    };
+}

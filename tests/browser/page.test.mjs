@@ -16,7 +16,8 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { startDaemon, client, readCase } from './daemon.mjs';
 import { smallCycle, pistonGap } from './cases.mjs';
-import { launch, open, ready, shot, OUT, DESKTOP, PHONE } from './browser.mjs';
+import { launch, measureOpen, open, ready, shot, OUT, PHONE }
+    from './browser.mjs';
 import { checkSeriesPlot, checkHeatmap, checkLabels, close } from './checks.mjs';
 
 const SMALL = JSON.stringify(smallCycle(), null, 1);
@@ -387,38 +388,23 @@ test('a phone: one column, nothing wider than the screen', async () => {
     await page.context().close();
 });
 
-function median(xs) {
-    const s = [...xs].sort((x, y) => x - y);
-    return s[s.length >> 1];
-}
-
 test('time to open a job page (measured, reported, not asserted)', async () => {
     const gid = await api.submit(pistonGap(128, 64));
     await api.waitFor(gid, ['succeeded']);
     const report = { machine: '2 cores (this machine)', runs: 3 };
     for (const [what, id] of [['cycle, all plots and 3 heat maps', jobs.small],
                               ['gap, 3 heat maps of 128x64 cells', gid]]) {
-        const times = [];
-        for (let k = 0; k < 3; k++) {
-            // a new context each time: an empty cache, as a first visit
-            const page = await open(browser, daemon.url);
-            await page.goto(`${daemon.url}/#/jobs/${id}`);
-            await ready(page, id);
-            times.push(await page.evaluate(() => window.swashgap.open));
-            if (k === 0 && id === gid) {
-                const { snaps } = await checkJobPlots(page, id, false);
-                assert.deepEqual(snaps.pressure.shape, [64, 128]);
-                await shot(page, 'job-gap-128x64-1280');
-            }
-            await page.context().close();
-        }
-        const load = median(times.map((t) => t.since_load_ms));
-        const view = median(times.map((t) => t.view_ms));
-        report[what] = { since_load_ms: Math.round(load),
-                         view_ms: Math.round(view),
-                         all: times.map((t) => Math.round(t.since_load_ms)) };
-        console.log(`open time, ${what}: ${Math.round(load)} ms from navigation`
-                    + ` (view ${Math.round(view)} ms; median of 3 cold opens)`);
+        const t = await measureOpen(browser, daemon.url, id, 3, async (page) => {
+            if (id !== gid)
+                return;
+            const { snaps } = await checkJobPlots(page, id, false);
+            assert.deepEqual(snaps.pressure.shape, [64, 128]);
+            await shot(page, 'job-gap-128x64-1280');
+        });
+        report[what] = t;
+        console.log(`open time, ${what}: ${t.since_load_ms} ms from navigation`
+                    + ` (view ${t.view_ms} ms; median of 3 cold opens: ${
+                        t.all_ms.join(', ')})`);
     }
     writeFileSync(join(OUT, 'open-times.json'), JSON.stringify(report, null, 1));
 });
