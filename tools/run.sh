@@ -29,6 +29,8 @@ cat <<MSG
 
 swashgap is listening on $url (database ./swashgap.db; Ctrl-C stops it)
 
+the results page: $url/
+
 submit the reference case (the 75 cc pump's piston gap):
   curl -s -H 'Content-Type: application/json' --data-binary @api/examples/gap-piston.json $url/v1/jobs
 

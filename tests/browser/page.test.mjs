@@ -206,9 +206,14 @@ test('a bad case: each error next to the field it names; the form is '
     assert.equal(await page.isVisible('#f-machine-piston-diameter_m-error'), false);
     await shot(page, 'form-errors-1280');
 
-    // pasted JSON that is not JSON: the line and column
+    // an uploaded file that is not JSON: the line and column
     await page.check('#src-json');
-    await page.fill('#case-json', '{\n  "name": "x",\n  "analysis": gap\n}');
+    await page.setInputFiles('#case-file', {
+        name: 'case.json', mimeType: 'application/json',
+        buffer: Buffer.from('{\n  "name": "x",\n  "analysis": gap\n}'),
+    });
+    await page.waitForFunction(() =>
+        document.querySelector('#case-json').value.includes('"analysis": gap'));
     await page.click('#submit');
     await page.waitForSelector('#case-json-error', { state: 'visible' });
     assert.match(await page.textContent('#case-json-error'), /line 3, column/);
@@ -397,8 +402,14 @@ test('time to open a job page (measured, reported, not asserted)', async () => {
         const t = await measureOpen(browser, daemon.url, id, 3, async (page) => {
             if (id !== gid)
                 return;
-            const { snaps } = await checkJobPlots(page, id, false);
+            const { snaps, result } = await checkJobPlots(page, id, false);
             assert.deepEqual(snaps.pressure.shape, [64, 128]);
+            // a gap job's summary: its leakage in l/min
+            const q = Number((await page.textContent(
+                '#summary td[data-path="result/leakage_m3_s"]'))
+                .replace('−', '-'));
+            const want = result.summary.result.leakage_m3_s * 6e4;
+            assert.ok(Math.abs(q - want) <= 1e-3 * Math.abs(want), 'leakage');
             await shot(page, 'job-gap-128x64-1280');
         });
         report[what] = t;
