@@ -93,7 +93,8 @@ VENDOR_FILES = web/vendor/uPlot.esm.js web/vendor/uPlot.min.css \
 	web/vendor/d3-scale-chromatic.min.js
 EXAMPLES = api/examples/reference-75cc.json api/examples/gap-piston.json \
 	api/examples/gap-slipper.json api/examples/gap-block.json
-BROWSER_TESTS = tests/browser/auth.test.mjs tests/browser/page.test.mjs
+BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
+	tests/browser/page.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
 MIGRATIONS = migrations/0001_init.sql

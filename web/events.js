@@ -14,11 +14,15 @@ import { authHeaders, ApiError } from './api.js';
 
 // Splits the text/event-stream into events; calls onEvent({id, event,
 // data}) for each complete one; keeps the retry delay the server asks
-// for in state.retry.
-function parseChunk(state, text, onEvent) {
+// for in state.retry. state starts as {buf: '', data: [], event: '',
+// id: '', retry}; text may end anywhere, even inside a line.
+export function parseChunk(state, text, onEvent) {
     state.buf += text;
     let nl;
     while ((nl = state.buf.search(/\r\n|\r|\n/)) >= 0) {
+        // a CR that ends the text may be half of a CRLF: wait for more
+        if (nl === state.buf.length - 1 && state.buf[nl] === '\r')
+            break;
         const line = state.buf.slice(0, nl);
         const len = state.buf.startsWith('\r\n', nl) ? 2 : 1;
         state.buf = state.buf.slice(nl + len);

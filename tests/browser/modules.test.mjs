@@ -1,0 +1,78 @@
+// modules.test.mjs: the page's pure parts, in node without a browser: the
+// form's unit conversions (what is typed becomes exactly the SI number),
+// JSON pointers, the event-stream parser (events split anywhere, comments,
+// retry), the CSV of the downloads and number formatting.
+
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { SECTIONS, fromInput, toInput, getAt, setAt, inputId }
+    from '../../web/case_form.js';
+import { parseChunk } from '../../web/events.js';
+import { seriesCsv } from '../../web/downloads.js';
+import { fmt, unitOfKey, display } from '../../web/units.js';
+
+const field = (p) => SECTIONS.flatMap((s) => s.fields).find((f) => f.p === p);
+
+test('typed values become exactly the SI numbers, and back', () => {
+    const clearance = field('/machine/piston/clearance_m');
+    assert.equal(fromInput(clearance, '5'), 5e-6);
+    assert.equal(fromInput(clearance, '10.5'), 10.5e-6);
+    assert.equal(fromInput(clearance, '1e1'), 1e-5);
+    assert.equal(toInput(clearance, 5e-6), '5');
+    const p = field('/operating/p_high_Pa');
+    assert.equal(fromInput(p, '220'), 220e5);
+    assert.equal(toInput(p, 22000000), '220');
+    const mu = field('/fluid/viscosity_Pa_s');
+    assert.equal(fromInput(mu, '16.7'), 0.0167);
+    assert.equal(toInput(mu, 0.0167), '16.7');
+    // not a number: passed on as typed, for the API to name the field
+    assert.equal(fromInput(p, 'twenty'), 'twenty');
+    assert.equal(fromInput(p, ''), null);
+    assert.equal(fromInput(field('/machine/pistons'), '9'), 9);
+    for (const f of SECTIONS.flatMap((s) => s.fields))
+        assert.match(inputId(f.p), /^f-[A-Za-z0-9_-]+$/, f.p);
+});
+
+test('JSON pointers (RFC 6901) read and write the case', () => {
+    const doc = { a: { 'b/c': 1, 'd~e': [10, 20] } };
+    assert.equal(getAt(doc, '/a/b~1c'), 1);
+    assert.equal(getAt(doc, '/a/d~0e/1'), 20);
+    assert.equal(getAt(doc, '/a/x/y'), undefined);
+    setAt(doc, '/numerics/grid/piston/0', 16);
+    assert.deepEqual(doc.numerics, { grid: { piston: [16] } });
+});
+
+test('the event stream parser: events split anywhere, comments, retry', () => {
+    const text = 'retry: 2000\n\n: keep-alive\n\nid: 3\nevent: progress\n'
+        + 'data: {"state":"running"}\n\nid: 4\r\nevent: done\r\ndata: {"a":\r\n'
+        + 'data: 1}\r\n\r\n';
+    // fed one character at a time, as a network might
+    const state = { buf: '', data: [], event: '', id: '', retry: 0 };
+    const got = [];
+    for (const c of text)
+        parseChunk(state, c, (e) => got.push(e));
+    assert.equal(state.retry, 2000);
+    assert.deepEqual(got, [
+        { id: '3', event: 'progress', data: '{"state":"running"}' },
+        { id: '4', event: 'done', data: '{"a":\n1}' },
+    ]);
+});
+
+test('the series CSV: a header of API names, a row per step', () => {
+    const csv = seriesCsv([{ name: 'angle_deg', values: [2, 4] },
+                           { name: 'p_chamber_Pa', values: [1e5, 2.5e7] }]);
+    assert.equal(csv, 'angle_deg,p_chamber_Pa\n2,100000\n4,25000000\n');
+});
+
+test('units and numbers as an engineer reads them', () => {
+    assert.equal(unitOfKey('Q_SK_m3_s'), 'm3/s');
+    assert.equal(unitOfKey('mu_max_Pa_s'), 'Pa s');
+    assert.equal(unitOfKey('p_max_Pa'), 'Pa');
+    assert.equal(unitOfKey('M_SK_Nm'), 'N m');
+    assert.equal(unitOfKey('eta_t'), '1');
+    assert.deepEqual(display('m3/s'), { unit: 'l/min', factor: 6e4 });
+    assert.equal(fmt(0.91792898), '0.9179');
+    assert.equal(fmt(-27.795), '−27.8');
+    assert.equal(fmt(1.6e-4), '1.6×10⁻⁴');
+    assert.equal(fmt(0), '0');
+});
