@@ -87,9 +87,12 @@ static void send_file(struct http_req *r, const char *dir, const char *name)
     char path[WEB_NAME_SIZE];
     size_t k;
 
-    if ((size_t)snprintf(path, sizeof(path), "%s%s", dir, name) >=
-            sizeof(path) ||
-        name[0] == '.' || !(f = embed_find(path))) {
+    f = NULL;
+    if ((size_t)snprintf(path, sizeof(path), "%s%s", dir, name) <
+            sizeof(path) &&
+        name[0] != '.')
+        f = embed_find(path);
+    if (!f) {
         http_send_problem(r, PROBLEM_NOT_FOUND, "no file %s", http_path(r));
         return;
     }
