@@ -29,6 +29,8 @@ cat <<MSG
 
 swashgap is listening on $url (database ./swashgap.db; Ctrl-C stops it)
 
+the results page: $url/
+
 submit the reference case (the paper's 75 cc pump over shaft revolutions,
 about a minute):
   curl -s -H 'Content-Type: application/json' --data-binary @api/examples/reference-75cc.json $url/v1/jobs
