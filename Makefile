@@ -56,7 +56,8 @@ API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 # runner links only the modules its tests use.
 SERVER_SRC = server/cmd_solve.c
 SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
-	server/store.c server/embed.c server/auth.c server/waitlist.c \
+	server/store.c server/store_jobs.c server/store_designs.c \
+	server/store_tokens.c server/embed.c server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
 	server/routes_web.c \

@@ -1,7 +1,8 @@
 /*
  * store.h: the service's SQLite database: designs with immutable
  * revisions, jobs with their leases, results with their series and fields,
- * and bearer tokens. store.c is the only file that sees SQLite.
+ * and bearer tokens. store*.c (through store_int.h) are the only files
+ * that see SQLite.
  *
  * Invariants:
  * - WAL mode, synchronous=NORMAL, foreign_keys=ON, busy_timeout. A commit

@@ -5,7 +5,7 @@
  * requests per second under the same wrk run are what `make bench`
  * compares the service's status reads with.
  *
- * This program includes sqlite3.h although only server/store.c may in
+ * This program includes sqlite3.h although only server/store*.c may in
  * the service: a baseline that went through the store would not be bare.
  * It prints "port N" on stdout once it listens (PORT 0: any free port).
  * Modes: an epoll thread pool (one thread per core, or THREADS), the same
