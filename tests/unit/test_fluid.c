@@ -5,33 +5,25 @@
 
 #include "solver/fluid.h"
 #include "suites.h"
-
-static const struct fluid hlp32 = {.rho0_kg_m3 = 849.0,
-                                   .mu0_Pa_s = 0.0167,
-                                   .alpha_p_1_Pa = 1.7e-8,
-                                   .k_T_1_K = 0.036,
-                                   .T0_C = 52.0,
-                                   .K0_Pa = 1.7e9,
-                                   .K1 = 0.0,
-                                   .cp_J_kgK = 2000.0,
-                                   .lambda_W_mK = 0.125};
+#include "testutil.h"
 
 START_TEST(viscosity_follows_eq10)
 {
     /* 200 bar raises mu by exp(0.34); 10 K lowers it by exp(-0.36). */
-    double mu = fluid_viscosity(&hlp32, 200e5, 62.0);
+    double mu = fluid_viscosity(&test_oil_hlp32, 200e5, 62.0);
 
     ck_assert_double_eq_tol(mu, 0.0167 * exp(0.34 - 0.36), 1e-15);
-    ck_assert_double_eq_tol(fluid_viscosity(&hlp32, 0.0, 52.0), 0.0167, 1e-15);
+    ck_assert_double_eq_tol(fluid_viscosity(&test_oil_hlp32, 0.0, 52.0), 0.0167,
+                            1e-15);
     /* a film carries no tension: negative pressure counts as zero */
-    ck_assert_double_eq(fluid_viscosity(&hlp32, -1e5, 52.0),
-                        fluid_viscosity(&hlp32, 0.0, 52.0));
+    ck_assert_double_eq(fluid_viscosity(&test_oil_hlp32, -1e5, 52.0),
+                        fluid_viscosity(&test_oil_hlp32, 0.0, 52.0));
 }
 END_TEST
 
 START_TEST(density_consistent_with_bulk_modulus)
 {
-    struct fluid f = hlp32;
+    struct fluid f = test_oil_hlp32;
     double p, dp = 1e3;
 
     /* d(rho)/dp = rho / K(p), checked by central differences, for a
@@ -46,7 +38,7 @@ START_TEST(density_consistent_with_bulk_modulus)
             ck_assert_double_eq_tol(d / want, 1.0, 1e-7);
         }
     }
-    ck_assert_double_eq(fluid_density(&hlp32, 0.0), 849.0);
+    ck_assert_double_eq(fluid_density(&test_oil_hlp32, 0.0), 849.0);
 }
 END_TEST
 
