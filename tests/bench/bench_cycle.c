@@ -11,7 +11,7 @@
  * rest), what each part did (gap solves, Newton iterations) and the time
  * per gap solve; then the same three revolutions isothermal, so that the
  * share of the energy equation is measured in the same run.
- *   build/bench_cycle [CASE.json]
+ *   build/bench_cycle [CASE.json]   (default: the source tree's)
  * Single-threaded: the figures are one core's.
  */
 #include <math.h>
@@ -21,23 +21,7 @@
 
 #include "api/case_model.h"
 #include "solver/cycle.h"
-
-static char *read_file(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    char *s = NULL;
-    long n;
-
-    if (!f)
-        return NULL;
-    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
-        fseek(f, 0, SEEK_SET) == 0 && (s = malloc((size_t)n + 1)) != NULL) {
-        *len = fread(s, 1, (size_t)n, f);
-        s[*len] = '\0';
-    }
-    fclose(f);
-    return s;
-}
+#include "tests/unit/testrepo.h"
 
 static int run(const char *label, const struct case_model *m, int thermal)
 {
@@ -94,12 +78,24 @@ static int run(const char *label, const struct case_model *m, int thermal)
 
 int main(int argc, char **argv)
 {
-    const char *path = argc > 1 ? argv[1] : "api/examples/reference-75cc.json";
+    char ref[4096];
+    const char *path = argv[1];
     struct case_model m;
     struct api_errors e;
     size_t len = 0;
-    char *json = read_file(path, &len);
+    char *json;
     int rc;
+
+    /* the reference case of the source tree, wherever this is started */
+    if (argc < 2) {
+        if (test_repo_path(ref, sizeof(ref),
+                           "api/examples/reference-75cc.json")) {
+            fprintf(stderr, "bench_cycle: cannot find the source tree\n");
+            return 1;
+        }
+        path = ref;
+    }
+    json = test_read_file(path, &len);
 
     if (!json) {
         fprintf(stderr, "bench_cycle: cannot read %s\n", path);
