@@ -857,14 +857,14 @@ static void control_pressure(struct cyc *c)
  * mode that turns half a turn each revolution and so flips sign from one
  * revolution to the next; the mean of two consecutive end states cancels
  * it, where plain revolutions would take tens to let it die out. */
-static int next_revolution(struct cyc *c, double t, double resid, char *msg,
-                           size_t msz)
+static int next_revolution(struct cyc *c, double t, char *msg, size_t msz)
 {
     double *y = N_VGetArrayPointer(c->y);
     int nv = (int)N_VGetLength(c->y), k, rc;
 
     control_pressure(c);
-    if (c->rev >= 2 && c->rev % 2 == 0 && resid > 3.0 * c->nu->periodic_tol) {
+    if (c->rev >= 2 && c->rev % 2 == 0 &&
+        c->resid > 3.0 * c->nu->periodic_tol) {
         for (k = 0; k < nv; k++) {
             double natural = y[k];
 
@@ -1123,7 +1123,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
               char *msg, size_t msz)
 {
     struct cyc c;
-    double t = 0.0, t_start = now(), resid = INFINITY, *y;
+    double t = 0.0, t_start = now(), *y;
     long steps = 0, nrhs = 0, csteps = 0, dummy;
     int rc, q, i, what = CS_PHI;
 
@@ -1215,7 +1215,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
             pg.revolution = c.rev;
             pg.phi_deg = 360.0 * (c.k + 1) / c.n;
             pg.fraction = progress_fraction(&c, (c.k + 1.0) / c.n);
-            pg.residual = resid;
+            pg.residual = c.resid;
             if (progress && progress(ctx, &pg)) {
                 snprintf(msg, msz, "stopped at revolution %d, %.1f deg", c.rev,
                          pg.phi_deg);
@@ -1227,20 +1227,18 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         if (c.speedup == 1.0)
             c.final_revs++;
         if (c.rev > 1) {
-            c.resid_prev = resid;
-            resid = periodic_residual(&c, &what);
-            c.resid = resid;
+            c.resid_prev = c.resid;
+            c.resid = periodic_residual(&c, &what);
         }
         if (c.speedup != 1.0 &&
-            (resid < nu->periodic_tol || c.rev >= nu->revolutions_max / 2)) {
+            (c.resid < nu->periodic_tol || c.rev >= nu->revolutions_max / 2)) {
             /* the block's mean film has settled: from here on its true
              * dynamics, and the revolutions that count */
             c.speedup = 1.0;
             c.final_revs = 0;
-            resid = INFINITY;
             c.resid = c.resid_prev = INFINITY;
         } else if (c.speedup == 1.0 && c.final_revs >= nu->revolutions_min &&
-                   resid < nu->periodic_tol) {
+                   c.resid < nu->periodic_tol) {
             break;
         }
         if (c.rev >= nu->revolutions_max) {
@@ -1248,7 +1246,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
                      "the motion did not settle in %d revolutions: the "
                      "gap heights and losses still change by %.3g between "
                      "revolutions, most in %s (tolerance %.3g)",
-                     c.rev, resid, cycle_series_name(what), nu->periodic_tol);
+                     c.rev, c.resid, cycle_series_name(what), nu->periodic_tol);
             rc = SOLVER_ENOCONV;
             goto out;
         }
@@ -1268,7 +1266,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
         c.have_prev = 1;
         free_fields(c.fields, c.n_fields);
         c.n_fields = 0;
-        rc = next_revolution(&c, t, resid, msg, msz);
+        rc = next_revolution(&c, t, msg, msz);
         if (rc)
             goto out;
     }
@@ -1283,7 +1281,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
     res->n_fields = c.n_fields;
     c.fields = NULL;
     c.n_fields = 0;
-    res->sum.periodic_residual = resid;
+    res->sum.periodic_residual = c.resid;
     res->sum.revolutions = c.rev;
     res->sum.steps = c.rev * c.n;
     ERKStepGetNumSteps(c.ark, &steps);
