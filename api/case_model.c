@@ -18,7 +18,7 @@
 
 #include "case_check.h"
 #include "case_model.h"
-#include "json_syntax.h"
+#include "json_util.h"
 #include "spec.h"
 
 #define REQ SPEC_REQUIRED
@@ -460,24 +460,13 @@ static void fill_defaults(struct case_model *m)
 int case_model_parse(const char *json, size_t len, struct case_model *m,
                      struct api_errors *err)
 {
-    struct json_syntax_error se;
-    cJSON *root = NULL;
+    cJSON *root;
     int rc = API_OK;
 
     memset(m, 0, sizeof(*m));
-    memset(err, 0, sizeof(*err));
-    if (json_syntax_check(json, len, &se)) {
-        err->syntax = 1;
-        err->offset = se.offset;
-        err->line = se.line;
-        err->column = se.column;
-        snprintf(err->detail, sizeof(err->detail), "%s", se.reason);
-        return API_EINVALID;
-    }
-    /* The text is valid JSON (json_syntax.h): NULL means out of memory. */
-    root = cJSON_ParseWithLengthOpts(json, len, NULL, 0);
+    root = json_util_parse(json, len, err);
     if (!root)
-        return API_ENOMEM;
+        return err->syntax ? API_EINVALID : API_ENOMEM;
     if (!cJSON_IsObject(root)) {
         spec_error(err, "", "a case must be a JSON object (got %s)",
                    cJSON_IsArray(root) ? "an array" : "a single value");
