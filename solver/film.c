@@ -267,23 +267,10 @@ int film_solve(struct film *f, const struct fluid *fl,
     return SOLVER_OK;
 }
 
-/* p(q) of the last solve's law (see reynolds.c: the Barus law, continued
- * linearly beyond FLUID_PIEZO_CAP). */
+/* p(q) of the last solve's law (fluid.h's reduced pressure). */
 static double predict_p(double a, double q, double *dpdq)
 {
-    double q_cap;
-
-    if (a == 0.0) {
-        *dpdq = 1.0;
-        return q;
-    }
-    q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
-    if (a > 0.0 && q > q_cap) {
-        *dpdq = exp(FLUID_PIEZO_CAP);
-        return FLUID_PIEZO_CAP / a + (q - q_cap) * *dpdq;
-    }
-    *dpdq = 1.0 / (1.0 - a * q);
-    return -log1p(-a * q) / a;
+    return fluid_pressure_from_reduced(a, q, dpdq);
 }
 
 int film_predict(struct film *f, const double *ddq)

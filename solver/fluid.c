@@ -5,12 +5,54 @@
 
 #include "fluid.h"
 
+double fluid_piezo_exponent(double alpha_p_1_Pa, double p_Pa)
+{
+    double x = alpha_p_1_Pa * (p_Pa > 0.0 ? p_Pa : 0.0);
+
+    return x < FLUID_PIEZO_CAP ? x : FLUID_PIEZO_CAP;
+}
+
 double fluid_viscosity(const struct fluid *f, double p_Pa, double T_C)
 {
-    double p = p_Pa > 0.0 ? p_Pa : 0.0;
+    double xT = f->k_T_1_K * (T_C - f->T0_C);
 
-    return f->mu0_Pa_s *
-           exp(f->alpha_p_1_Pa * p - f->k_T_1_K * (T_C - f->T0_C));
+    if (xT > FLUID_EXPONENT_CAP)
+        xT = FLUID_EXPONENT_CAP;
+    else if (xT < -FLUID_EXPONENT_CAP)
+        xT = -FLUID_EXPONENT_CAP;
+    return f->mu0_Pa_s * exp(fluid_piezo_exponent(f->alpha_p_1_Pa, p_Pa) - xT);
+}
+
+double fluid_reduced_pressure(double a, double p)
+{
+    if (a == 0.0)
+        return p;
+    if (a > 0.0 && a * p > FLUID_PIEZO_CAP)
+        return -expm1(-FLUID_PIEZO_CAP) / a +
+               (p - FLUID_PIEZO_CAP / a) * exp(-FLUID_PIEZO_CAP);
+    return -expm1(-a * p) / a;
+}
+
+double fluid_pressure_from_reduced(double a, double q, double *dpdq)
+{
+    double q_cap, d, p;
+
+    if (a == 0.0) {
+        d = 1.0;
+        p = q;
+    } else {
+        q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
+        if (a > 0.0 && q > q_cap) {
+            d = exp(FLUID_PIEZO_CAP);
+            p = FLUID_PIEZO_CAP / a + (q - q_cap) * d;
+        } else {
+            d = 1.0 / (1.0 - a * q);
+            p = -log1p(-a * q) / a;
+        }
+    }
+    if (dpdq)
+        *dpdq = d;
+    return p;
 }
 
 double fluid_bulk_modulus(const struct fluid *f, double p_Pa)

@@ -32,8 +32,27 @@ struct fluid {
 
 /* Dynamic viscosity (Pa s) at absolute pressure p_Pa and temperature T_C.
  * Negative pressures are evaluated at p = 0: a film never carries tension.
- * Beyond alpha_p p = FLUID_PIEZO_CAP the pressure part stays constant. */
+ * Beyond alpha_p p = FLUID_PIEZO_CAP the pressure part stays constant.
+ * This is the one viscosity law: the Reynolds solve's reduced pressure
+ * below is its exact transform, and shear, friction and dissipation use
+ * it directly. */
 double fluid_viscosity(const struct fluid *f, double p_Pa, double T_C);
+
+/* The pressure part of the viscosity's exponent, min(alpha_p max(p, 0),
+ * FLUID_PIEZO_CAP) for alpha_p >= 0. */
+double fluid_piezo_exponent(double alpha_p_1_Pa, double p_Pa);
+
+/* Reduced pressure of the piezoviscous Reynolds equation: with mu =
+ * mu_T exp(a p), q = (1 - exp(-a p)) / a has dq/dp = mu_T / mu, which
+ * makes the Poiseuille term linear in q. Beyond a p = FLUID_PIEZO_CAP,
+ * where the viscosity stops growing, q continues linearly with the slope
+ * exp(-FLUID_PIEZO_CAP); a = 0 gives q = p. */
+double fluid_reduced_pressure(double alpha_p_1_Pa, double p_Pa);
+
+/* The inverse of fluid_reduced_pressure(), and dp/dq there (if dpdq is
+ * not NULL): finite for every q, where the pure Barus law would run away
+ * at q = 1/a. */
+double fluid_pressure_from_reduced(double alpha_p_1_Pa, double q, double *dpdq);
 
 /* Density (kg/m^3) at absolute pressure p_Pa (temperature-independent). */
 double fluid_density(const struct fluid *f, double p_Pa);

@@ -112,42 +112,26 @@ int reynolds_nonzeros(const struct reynolds *r)
 
 /* ---- reduced pressure -------------------------------------------------- */
 
-/* With mu = mu_T(T) exp(a p) (paper eq. 10), q = (1 - exp(-a p)) / a turns
- * the Poiseuille term h^3/(12 mu) grad p into h^3/(12 mu_T) grad q: the
- * piezoviscous Reynolds equation is linear in q, exactly, and an
- * isothermal film needs no viscosity iteration. Beyond a p = P_CAP the
- * viscosity stays constant (fluid.h), so q continues linearly: p is
- * finite for every q, where under the pure law it would run away at
- * q = 1/a. */
+/* The Reynolds equation is solved in the reduced pressure of fluid.h
+ * (fluid_reduced_pressure()), in which the piezoviscous Poiseuille term
+ * h^3/(12 mu) grad p = h^3/(12 mu_T) grad q is linear, exactly: an
+ * isothermal film needs no viscosity iteration. */
 static double q_of(double a, double p)
 {
-    if (a == 0.0)
-        return p;
-    if (a > 0.0 && a * p > FLUID_PIEZO_CAP)
-        return -expm1(-FLUID_PIEZO_CAP) / a +
-               (p - FLUID_PIEZO_CAP / a) * exp(-FLUID_PIEZO_CAP);
-    return -expm1(-a * p) / a;
+    return fluid_reduced_pressure(a, p);
 }
 
 static double p_of(double a, double q)
 {
-    double q_cap;
-
-    if (a == 0.0)
-        return q;
-    q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
-    if (a > 0.0 && q > q_cap)
-        return FLUID_PIEZO_CAP / a + (q - q_cap) * exp(FLUID_PIEZO_CAP);
-    return -log1p(-a * q) / a;
+    return fluid_pressure_from_reduced(a, q, NULL);
 }
 
 static double dp_dq(double a, double q)
 {
-    if (a == 0.0)
-        return 1.0;
-    if (a > 0.0 && q > -expm1(-FLUID_PIEZO_CAP) / a)
-        return exp(FLUID_PIEZO_CAP);
-    return 1.0 / (1.0 - a * q);
+    double d;
+
+    fluid_pressure_from_reduced(a, q, &d);
+    return d;
 }
 
 /* ---- faces ------------------------------------------------------------- */
@@ -678,7 +662,9 @@ static void flows(struct reynolds *r, struct film *f)
         if (f->region[c] == 0)
             m->dVdt_m3_s += f->g.area[c / ni] * f->theta[c] * f->dhdt[c];
     if (f->south_lumped) {
-        f->q_lump_src_m3_s = f->lump.G_m3_Pas * (f->lump.p_src_Pa - pL);
+        /* the capillary sees the physical pressures (its own viscosity
+         * is in G); pL is the node's reduced pressure, for the film */
+        f->q_lump_src_m3_s = f->lump.G_m3_Pas * (f->lump.p_src_Pa - f->p_lump);
         if (f->q_lump_src_m3_s > 0)
             m->in_m3_s += f->q_lump_src_m3_s;
         else

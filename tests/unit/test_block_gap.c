@@ -182,6 +182,62 @@ START_TEST(kidney_openings)
 }
 END_TEST
 
+START_TEST(guembel_imbalance_is_the_clipping)
+{
+    /* api/examples/gap-block.json: the block tilted (3, 2.5, 2 um) at
+     * shaft angle 0 with the piezoviscous oil. Its mass balance misses by
+     * about a tenth of the inflow with Guembel; this shows the miss is the
+     * clipping's and nothing else: the same film closes to round-off
+     * without cavitation and with the mass-conserving model, and with
+     * Guembel the miss is exactly the fluid the clipped cells create, the
+     * sum of their net outflows at p_cav (film_predict()'s w0: in - out
+     * - dV/dt = -created), to
+     * round-off. Tolerance 1e-9 of the inflow: round-off of the solve. */
+    static const enum film_cavitation cav[3] = {FILM_CAV_NONE, FILM_CAV_JFO,
+                                                FILM_CAV_GUEMBEL};
+    struct block_geometry geo = geometry(1);
+    struct block_state st = uniform(0.0, 20e5);
+    int k, c;
+
+    st.h_m[0] = 3.0e-6;
+    st.h_m[1] = 2.5e-6;
+    st.h_m[2] = 2.0e-6;
+    st.omega_rad_s = 2.0 * M_PI * 3000.0 / 60.0;
+    st.p_high_Pa = 220e5;
+    st.p_case_Pa = 1e5;
+    for (k = 0; k < 9; k++)
+        st.p_bore_Pa[k] = (k >= 1 && k <= 4) ? 220e5 : 20e5;
+    for (k = 0; k < 3; k++) {
+        struct block_gap *g = block_gap_create(&geo, 96, 36);
+        struct block_result r;
+        struct film_options o;
+        const struct film_mass_balance *m = &r.s.rep.mass;
+        const struct film *f;
+        double created = 0.0;
+
+        ck_assert_ptr_nonnull(g);
+        film_options_default(&o);
+        o.cavitation = cav[k];
+        ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_hlp32, &o, &r), 0);
+        f = block_gap_film(g);
+        if (cav[k] != FILM_CAV_NONE)
+            ck_assert_int_gt(r.s.rep.cavitated_cells, 100);
+        if (cav[k] != FILM_CAV_GUEMBEL) {
+            ck_assert_msg(fabs(m->imbalance_m3_s) <= 1e-9 * m->in_m3_s,
+                          "cavitation %d: imbalance %.3g of inflow %.3g",
+                          cav[k], m->imbalance_m3_s, m->in_m3_s);
+        } else {
+            for (c = 0; c < f->n; c++)
+                if (!f->region[c] && f->cav[c])
+                    created += f->w0[c];
+            ck_assert_double_gt(fabs(m->imbalance_m3_s), 0.05 * m->in_m3_s);
+            ck_assert_abs(m->imbalance_m3_s, -created, 1e-9 * m->in_m3_s);
+        }
+        block_gap_destroy(g);
+    }
+}
+END_TEST
+
 Suite *block_gap_suite(void)
 {
     Suite *s = suite_create("block_gap");
@@ -191,6 +247,7 @@ Suite *block_gap_suite(void)
     tcase_add_test(tc, viscous_torque_of_the_lands);
     tcase_add_test(tc, annulus_squeeze);
     tcase_add_test(tc, kidney_openings);
+    tcase_add_test(tc, guembel_imbalance_is_the_clipping);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -42,6 +42,36 @@ START_TEST(density_consistent_with_bulk_modulus)
 }
 END_TEST
 
+START_TEST(one_viscosity_cap)
+{
+    /* Past alpha_p p = FLUID_PIEZO_CAP the viscosity stays at its value
+     * there (5,800 bar here is alpha_p p = 9.9): the same law the reduced
+     * pressure of the Reynolds solve transforms, whose slope dq/dp must be
+     * mu(0)/mu(p) on both sides of the cap, and whose inverse returns p. */
+    const struct fluid *f = &test_oil_hlp32;
+    double a = f->alpha_p_1_Pa, p_cap = FLUID_PIEZO_CAP / a, p, dp = 1.0;
+
+    ck_assert_rel(fluid_viscosity(f, 5800e5, 52.0),
+                  fluid_viscosity(f, 2.0 * p_cap, 52.0), 1e-15);
+    ck_assert_rel(fluid_viscosity(f, 5800e5, 52.0),
+                  fluid_viscosity(f, p_cap, 52.0), 1e-14);
+    ck_assert_rel(fluid_viscosity(f, p_cap, 52.0),
+                  0.0167 * exp(FLUID_PIEZO_CAP), 1e-14);
+    for (p = 0.2 * p_cap; p < 3.0 * p_cap; p += 0.37 * p_cap) {
+        double q = fluid_reduced_pressure(a, p), d;
+        double slope = (fluid_reduced_pressure(a, p + dp) -
+                        fluid_reduced_pressure(a, p - dp)) /
+                       (2 * dp);
+
+        ck_assert_rel(
+            slope, fluid_viscosity(f, 0.0, 52.0) / fluid_viscosity(f, p, 52.0),
+            1e-6);
+        ck_assert_rel(fluid_pressure_from_reduced(a, q, &d), p, 1e-12);
+        ck_assert_rel(d, 1.0 / slope, 1e-6);
+    }
+}
+END_TEST
+
 Suite *fluid_suite(void)
 {
     Suite *s = suite_create("fluid");
@@ -49,6 +79,7 @@ Suite *fluid_suite(void)
 
     tcase_add_test(tc, viscosity_follows_eq10);
     tcase_add_test(tc, density_consistent_with_bulk_modulus);
+    tcase_add_test(tc, one_viscosity_cap);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -172,12 +172,54 @@ START_TEST(energy_of_mechanics_balances)
 }
 END_TEST
 
+START_TEST(piezoviscous_orifice_balance)
+{
+    /* With mu = mu0 exp(alpha_p p) the land's leakage is the pad's closed
+     * form in reduced pressure, Q = pi h^3 q(p_s) / (6 mu0 ln(Ro/Ri)),
+     * q(p) = (1 - exp(-alpha_p p)) / alpha_p, and what the capillary
+     * passes at the chamber's viscosity, G (p_D - p_s) with G = pi d^4 /
+     * (128 mu(p_D) l), must be the same flow: the pocket node conserves
+     * mass. A slipper spinning and sliding, tilted, at the reference's
+     * 220 bar (no cavitated cell at this tilt). Tolerances: the balance
+     * to 1e-9 of the flow (round-off of the solve); the closed form 2e-3
+     * (the tilt perturbs the parallel pad's profile only through the
+     * mean height; second-order grid error 2e-4 on 32 cells). */
+    double Ri = 0.009, Ro = 0.013, h = 10e-6, pD = 220e5, mu0 = 0.0167;
+    double a = test_oil_hlp32.alpha_p_1_Pa, L = log(Ro / Ri);
+    double dc = 1e-3, lc = 0.08, G, qs;
+    struct slipper_state st = parallel(h, pD);
+    struct slipper_gap *g = slipper_gap_create(&ref_slipper, 32, 32);
+    struct slipper_result r;
+    struct film_options o;
+    const struct film_mass_balance *m = &r.s.rep.mass;
+
+    ck_assert_ptr_nonnull(g);
+    film_options_default(&o);
+    o.cavitation = FILM_CAV_GUEMBEL;
+    st.u_m_s[0] = 12.0;
+    st.omega_rad_s = 314.0;
+    ck_assert_int_eq(slipper_gap_solve(g, &st, &test_oil_hlp32, &o, &r), 0);
+    ck_assert_int_eq(r.s.rep.cavitated_cells, 0);
+    ck_assert_rel(r.Q_orifice_m3_s, r.Q_case_m3_s, 1e-9);
+    ck_assert_msg(fabs(m->imbalance_m3_s) <= 1e-9 * m->in_m3_s,
+                  "imbalance %.3g of inflow %.3g", m->imbalance_m3_s,
+                  m->in_m3_s);
+    G = M_PI * pow(dc, 4) /
+        (128.0 * fluid_viscosity(&test_oil_hlp32, pD, 52.0) * lc);
+    ck_assert_rel(r.Q_orifice_m3_s, G * (pD - r.p_pocket_Pa), 1e-12);
+    qs = -expm1(-a * r.p_pocket_Pa) / a;
+    ck_assert_rel(r.Q_case_m3_s, M_PI * pow(h, 3) * qs / (6 * mu0 * L), 2e-3);
+    slipper_gap_destroy(g);
+}
+END_TEST
+
 Suite *slipper_gap_suite(void)
 {
     Suite *s = suite_create("slipper_gap");
     TCase *tc = tcase_create("closed_form");
 
     tcase_add_test(tc, orifice_fed_hydrostatic_pad);
+    tcase_add_test(tc, piezoviscous_orifice_balance);
     tcase_add_test(tc, spinning_annulus_torque);
     tcase_add_test(tc, sliding_friction_of_parallel_land);
     tcase_add_test(tc, squeeze_jacobian_is_exact);
