@@ -38,7 +38,11 @@
  * says why). */
 #define DISCHARGE_COEFFICIENT 0.7
 #define YOUNG_MODULUS_PA      1.1e11 /* steel on bronze */
-#define CONTACT_LAYER_M       1e-3
+/* A retainer plate of a few millimetres of steel, bent between its guide
+ * and the slipper's collar: 1e8 N/m, a micrometre of overlap pushes back
+ * with 100 N (docs/case-format.md) */
+#define RETAINER_STIFFNESS_N_M 1e8
+#define CONTACT_LAYER_M        1e-3
 
 /* The pistons of a case must fit the chamber model and the block gap. */
 _Static_assert(CASE_MAX_PISTONS <= CHAMBER_MAX, "pistons beyond chamber.h");
@@ -86,6 +90,8 @@ static const char *const cavitation_names[] = {"none", "half_sommerfeld",
 static const char *const walls_names[] = {"adiabatic", "isothermal", NULL};
 static const char *const mode_names[] = {"pump", "motor", NULL};
 static const char *const parts_names[] = {"symmetric", "full", NULL};
+/* In the order of enum cycle_protocol. */
+static const char *const protocol_names[] = {"settled", "paper", NULL};
 
 /* ---- machine ------------------------------------------------------------- */
 
@@ -109,6 +115,8 @@ static const struct spec_field slipper_rows[] = {
     OPT(mass_kg, "kg", 0, 100, GT),
     OPT(hold_down_N, "N", 0, F_MAX, 0),
     OPT(ball_height_m, "m", 0, 0.5, GT),
+    NUM(retainer_play_m, "m", 0, 1e-3, 0, 0),
+    NUM(retainer_stiffness_N_m, "N/m", 0, 1e12, GT, RETAINER_STIFFNESS_N_M),
 };
 #undef S
 
@@ -118,6 +126,7 @@ static const struct spec_field block_rows[] = {
     {KEY(bearing_land_m), HAS(bearing_land_m), .type = SPEC_NUMBER, .len = 2,
      .unit = "m", .min = 0, .max = 1, .flags = GT | SPEC_NULLABLE | SPEC_HAS},
     OPT(spring_force_N, "N", 0, F_MAX, 0),
+    OPT(spline_position_m, "m", -2, 2, 0),
 };
 #undef S
 
@@ -312,6 +321,9 @@ static const struct spec_field numerics_rows[] = {
     INT(max_revolutions, 2, 1000, 12),
     NUM(step_deg, "deg", 0, 10, GT, 0.5),
     NUM(periodic_tolerance, "", 0, 1, GT, 0.01),
+    ENUM(protocol, protocol_names, 0, CYCLE_PROTOCOL_SETTLED),
+    NUM(drift_tolerance, "", 0, 1, GT, 1e-3),
+    NUM(squeeze_tolerance, "", 0, 1, GT, 0.01),
     ENUM(parts, parts_names, 0, CASE_SYMMETRIC),
     NUM(fields_every_deg, "deg", 0, 360, 0, 10),
     NUM(position_tolerance, "", 0, 1, GT, 0.01),
@@ -409,17 +421,31 @@ static void fill_block_temperatures(struct case_model *m, double T0_C)
     b->has_T_bore_C = 1;
 }
 
-/* The piston's centre of mass halfway along it, and the inflow
+/* The piston's centre of mass halfway along it, the block's spline at
+ * the balls' mean position, and the inflow
  * temperatures of the operating point at the fluid's T0_C. */
 static void fill_cycle_defaults(struct case_model *m, double T0_C)
 {
     struct case_piston *p = &m->machine.piston;
     struct case_operating *o = &m->operating;
 
+    struct case_block *b = &m->machine.block;
+
     if (m->machine.has_piston && p->has_length_m && isfinite(p->length_m) &&
         !p->has_com_from_ball_m) {
         p->com_from_ball_m = 0.5 * p->length_m;
         p->has_com_from_ball_m = 1;
+    }
+    /* the spline where the balls sit on average, l_K - R_B tan(beta): the
+     * swash plate's lateral reaction then tilts the block only by how
+     * far each ball is from its mean */
+    if (m->machine.has_piston && m->machine.has_block && p->has_length_m &&
+        m->machine.has_pitch_radius_m && m->machine.has_swash_angle_deg &&
+        !b->has_spline_position_m) {
+        b->spline_position_m =
+            p->length_m - m->machine.pitch_radius_m *
+                              tan(m->machine.swash_angle_deg * M_PI / 180.0);
+        b->has_spline_position_m = isfinite(b->spline_position_m);
     }
     if (!m->has_operating)
         return;

@@ -55,13 +55,18 @@ struct case_slipper {
     /* optional, a cycle needs them */
     double mass_kg, hold_down_N, ball_height_m;
     int has_mass_kg, has_hold_down_N, has_ball_height_m;
+    /* the retainer's stop (cycle): 0 play for none */
+    double retainer_play_m, retainer_stiffness_N_m;
 };
 
 struct case_block {
     double sealing_land_m[4]; /* R1 < R2 < R3 < R4 */
     double bearing_land_m[2]; /* R5 < R6, if has_ */
     double spring_force_N;    /* optional (cycle) */
-    int has_bearing_land_m, has_spring_force_N;
+    double spline_position_m; /* where the shaft carries the block, from
+                                 the bushings' chamber end (cycle);
+                                 default: the balls' mean position */
+    int has_bearing_land_m, has_spring_force_N, has_spline_position_m;
 };
 
 struct case_valve_plate {
@@ -161,6 +166,8 @@ struct case_numerics {
     /* a cycle's (written for every case, used by a cycle only) */
     int revolutions, max_revolutions;
     double step_deg, periodic_tolerance;
+    int protocol; /* enum cycle_protocol */
+    double drift_tolerance, squeeze_tolerance;
     int parts; /* enum case_parts */
     double fields_every_deg, position_tolerance, newton_tolerance;
     double initial_slipper_film_m, initial_block_film_m;

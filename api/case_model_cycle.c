@@ -40,8 +40,11 @@ static void machine(const struct case_model *m, struct cycle_machine *mc)
     mc->slipper_mass_kg = c->slipper.mass_kg;
     mc->hold_down_N = c->slipper.hold_down_N;
     mc->ball_height_m = c->slipper.ball_height_m;
+    mc->retainer_play_m = c->slipper.retainer_play_m;
+    mc->retainer_stiffness_N_m = c->slipper.retainer_stiffness_N_m;
     case_model_block(m, &mc->block, &bs);
     mc->spring_force_N = c->block.spring_force_N;
+    mc->block_support_m = c->block.spline_position_m;
     mc->vp.kidney_rad = rad(v->kidney_angle_deg);
     mc->vp.r_inner_m = c->block.sealing_land_m[1];
     mc->vp.r_outer_m = c->block.sealing_land_m[2];
@@ -94,6 +97,10 @@ static void numerics(const struct case_model *m, struct cycle_numerics *nu)
     nu->revolutions_min = n->revolutions;
     nu->revolutions_max = n->max_revolutions;
     nu->periodic_tol = n->periodic_tolerance;
+    nu->protocol = n->protocol == CYCLE_PROTOCOL_PAPER ? CYCLE_PROTOCOL_PAPER
+                                                       : CYCLE_PROTOCOL_SETTLED;
+    nu->drift_tol = n->drift_tolerance;
+    nu->squeeze_tol = n->squeeze_tolerance;
     nu->full = n->parts == CASE_FULL;
     nu->film_tol = n->position_tolerance;
     nu->newton_tol = n->newton_tolerance;

@@ -26,6 +26,7 @@
 #include "run.h"
 #include "run_int.h"
 #include "run_summary.h"
+#include "solver/body.h"
 #include "solver/errors.h"
 
 const char *const run__quantity[RUN_N_QUANTITIES] = {
@@ -156,91 +157,48 @@ static int not_created(struct run *r, const char *gap, int ni, int nj)
                      ni, nj);
 }
 
-static int run_piston(struct run *r, int ni, int nj)
-{
-    struct piston_geometry geo;
-    struct piston_state st;
-    struct piston_result res;
-    struct piston_gap *g;
-    int rc;
-
-    case_model_piston(r->m, &geo, &st);
-    g = piston_gap_create(&geo, ni, nj);
-    if (!g)
-        return not_created(r, "piston", ni, nj);
-    rc = run__progress(r, 0.1, "piston gap: solving");
-    if (rc == API_OK) {
-        rc = piston_gap_solve(g, &st, &r->fl, &r->o, &res);
-        if (rc)
-            rc = solve_failed(r, "piston", rc, piston_gap_errmsg(g));
-        else
-            rc = finish(r, CASE_PISTON, &res, &res.s, piston_gap_film(g));
-    }
-    piston_gap_destroy(g);
-    return rc;
-}
-
-static int run_slipper(struct run *r, int ni, int nj)
-{
-    struct slipper_geometry geo;
-    struct slipper_state st;
-    struct slipper_result res;
-    struct slipper_gap *g;
-    int rc;
-
-    case_model_slipper(r->m, &geo, &st);
-    g = slipper_gap_create(&geo, ni, nj);
-    if (!g)
-        return not_created(r, "slipper", ni, nj);
-    rc = run__progress(r, 0.1, "slipper gap: solving");
-    if (rc == API_OK) {
-        rc = slipper_gap_solve(g, &st, &r->fl, &r->o, &res);
-        if (rc)
-            rc = solve_failed(r, "slipper", rc, slipper_gap_errmsg(g));
-        else
-            rc = finish(r, CASE_SLIPPER, &res, &res.s, slipper_gap_film(g));
-    }
-    slipper_gap_destroy(g);
-    return rc;
-}
-
-static int run_block(struct run *r, int ni, int nj)
-{
-    struct block_geometry geo;
-    struct block_state st;
-    struct block_result res;
-    struct block_gap *g;
-    int rc;
-
-    case_model_block(r->m, &geo, &st);
-    g = block_gap_create(&geo, ni, nj);
-    if (!g)
-        return not_created(r, "block", ni, nj);
-    rc = run__progress(r, 0.1, "block gap: solving");
-    if (rc == API_OK) {
-        rc = block_gap_solve(g, &st, &r->fl, &r->o, &res);
-        if (rc)
-            rc = solve_failed(r, "block", rc, block_gap_errmsg(g));
-        else
-            rc = finish(r, CASE_BLOCK, &res, &res.s, block_gap_film(g));
-    }
-    block_gap_destroy(g);
-    return rc;
-}
-
+/* The named gap as a body (solver/body.h), its geometry and prescribed
+ * state from the case. */
 static int run_gap(struct run *r)
 {
-    int ni, nj;
+    int itf = r->m->interface, ni, nj, rc;
+    const char *name = case_model_interface_name(itf);
+    union body_geometry geo;
+    union body_state st;
+    enum body_kind kind;
+    struct body *b;
+    char stage[40];
 
-    case_model_grid(r->m, r->m->interface, &ni, &nj);
-    switch (r->m->interface) {
+    case_model_grid(r->m, itf, &ni, &nj);
+    switch (itf) {
     case CASE_PISTON:
-        return run_piston(r, ni, nj);
+        kind = BODY_PISTON;
+        case_model_piston(r->m, &geo.piston, &st.piston);
+        break;
     case CASE_SLIPPER:
-        return run_slipper(r, ni, nj);
+        kind = BODY_SLIPPER;
+        case_model_slipper(r->m, &geo.slipper, &st.slipper);
+        break;
     default:
-        return run_block(r, ni, nj);
+        kind = BODY_BLOCK;
+        case_model_block(r->m, &geo.block, &st.block);
+        break;
     }
+    b = body_create(kind, &geo, ni, nj);
+    if (!b)
+        return not_created(r, name, ni, nj);
+    b->st = st;
+    snprintf(stage, sizeof(stage), "%s gap: solving", name);
+    rc = run__progress(r, 0.1, stage);
+    if (rc == API_OK) {
+        rc = body_solve(b, &r->fl, &r->o);
+        if (rc)
+            rc = solve_failed(r, name, rc, body_errmsg(b));
+        else
+            rc = finish(r, itf, &b->res, body_summary(b), body_film(b));
+    }
+    body_destroy(b);
+    return rc;
 }
 
 /* ---- run_case ------------------------------------------------------------ */

@@ -30,6 +30,7 @@
 #include "case_model.h"
 #include "run_int.h"
 #include "run_summary.h"
+#include "solver/body.h"
 #include "solver/cycle.h"
 #include "solver/errors.h"
 
@@ -60,10 +61,9 @@ static const char *gap_name(int gap)
     return gap >= 0 && gap < 3 ? gap_names[gap] : "";
 }
 
+/* The three gaps of the cycle, for their grids. */
 struct gaps {
-    struct piston_gap *piston;
-    struct slipper_gap *slipper;
-    struct block_gap *block;
+    struct body *body[BODY_KINDS];
 };
 
 struct hook {
@@ -92,29 +92,33 @@ static int on_progress(void *ctx, const struct cycle_progress *p)
 
 static void gaps_destroy(struct gaps *g)
 {
-    piston_gap_destroy(g->piston);
-    slipper_gap_destroy(g->slipper);
-    block_gap_destroy(g->block);
+    int k;
+
+    for (k = 0; k < BODY_KINDS; k++)
+        body_destroy(g->body[k]);
 }
 
 /* The three gaps of the cycle, for their grids. */
 static int gaps_create(struct run *r, const struct cycle_machine *mc,
                        const struct cycle_numerics *nu, struct gaps *g)
 {
-    g->piston =
-        piston_gap_create(&mc->piston, nu->grid_piston[0], nu->grid_piston[1]);
-    g->slipper = slipper_gap_create(&mc->slipper, nu->grid_slipper[0],
-                                    nu->grid_slipper[1]);
-    g->block =
-        block_gap_create(&mc->block, nu->grid_block[0], nu->grid_block[1]);
-    if (g->piston && g->slipper && g->block)
-        return API_OK;
-    /* a validated case has a geometry every gap accepts */
-    return run__fail(r->err, API_ENOMEM, "no_memory",
-                     "out of memory creating the %s gap",
-                     !g->piston    ? "piston"
-                     : !g->slipper ? "slipper"
-                                   : "block");
+    const int *grid[BODY_KINDS] = {nu->grid_piston, nu->grid_slipper,
+                                   nu->grid_block};
+    union body_geometry geo[BODY_KINDS];
+    int k;
+
+    geo[BODY_PISTON].piston = mc->piston;
+    geo[BODY_SLIPPER].slipper = mc->slipper;
+    geo[BODY_BLOCK].block = mc->block;
+    for (k = 0; k < BODY_KINDS; k++) {
+        g->body[k] = body_create(k, &geo[k], grid[k][0], grid[k][1]);
+        /* a validated case has a geometry every gap accepts */
+        if (!g->body[k])
+            return run__fail(r->err, API_ENOMEM, "no_memory",
+                             "out of memory creating the %s gap",
+                             body_kind_name(k));
+    }
+    return API_OK;
 }
 
 static int failed(struct run *r, const struct hook *k, int code,
@@ -241,12 +245,12 @@ static int copy_fields(struct run *r, const struct cycle_result *res)
 
 /* Summary, series and fields of a successful run. */
 static int collect(struct run *r, const struct cycle_result *res,
-                   const struct gaps *g)
+                   const struct cycle_numerics *nu, const struct gaps *g)
 {
     struct run_summary_cycle c;
     const char *key = NULL;
     cJSON *summary;
-    int rc;
+    int rc, k;
 
     if (!run_summary_cycle_finite(&res->sum, &key))
         return run__fail(r->err, API_ESOLVE, "solve_failed",
@@ -256,9 +260,9 @@ static int collect(struct run *r, const struct cycle_result *res,
         return rc;
     c.name = r->m->name;
     c.sum = &res->sum;
-    c.grids[0] = &piston_gap_film(g->piston)->g;
-    c.grids[1] = &slipper_gap_film(g->slipper)->g;
-    c.grids[2] = &block_gap_film(g->block)->g;
+    c.nu = nu;
+    for (k = 0; k < BODY_KINDS; k++)
+        c.grids[k] = &body_film(g->body[k])->g;
     c.steps_per_revolution = res->n;
     summary = run_summary_cycle(&c);
     if (summary)
@@ -275,7 +279,7 @@ int run__cycle(struct run *r)
     struct cycle_operating op;
     struct cycle_numerics nu;
     struct cycle_result res;
-    struct gaps g = {NULL, NULL, NULL};
+    struct gaps g = {{NULL, NULL, NULL}};
     struct hook k = {r, 0};
     char msg[sizeof(r->err->message)];
     int rc, code;
@@ -291,7 +295,7 @@ int run__cycle(struct run *r)
     msg[0] = '\0';
     code = cycle_run(&mc, &op, &r->fl, &nu, on_progress, &k, &res, msg,
                      sizeof(msg));
-    rc = code ? failed(r, &k, code, msg) : collect(r, &res, &g);
+    rc = code ? failed(r, &k, code, msg) : collect(r, &res, &nu, &g);
 out:
     cycle_result_free(&res);
     gaps_destroy(&g);

@@ -328,6 +328,12 @@ int run_summary_cycle_finite(const struct cycle_summary *s, const char **key)
             return 0;
         }
     }
+    for (i = 0; i < 3; i++) {
+        if (!isfinite(s->drift[i]) || !isfinite(s->squeeze[i])) {
+            *key = !isfinite(s->drift[i]) ? "drift" : "squeeze";
+            return 0;
+        }
+    }
     return 1;
 }
 
@@ -368,6 +374,28 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     number(w, o, "wall_total_s", s->wall_total_s);
 }
 
+/* How the run ended its revolutions, and the settled criterion's figures
+ * for the last one (cycle_settle.c). */
+static void settling(struct writer *w, cJSON *obj,
+                     const struct run_summary_cycle *c)
+{
+    cJSON *o = object(w, obj, "settling");
+
+    if (!o)
+        return;
+    put(w, o, "protocol",
+        checked(w, cJSON_CreateString(c->nu->protocol == CYCLE_PROTOCOL_PAPER
+                                          ? "paper"
+                                          : "settled")));
+    put(w, o, "settled",
+        checked(w, cJSON_CreateBool(cycle_settled(c->sum, c->nu))));
+    number(w, o, "periodic_tolerance", c->nu->periodic_tol);
+    per_part(w, o, "drift", c->sum->drift, 3);
+    number(w, o, "drift_tolerance", c->nu->drift_tol);
+    per_part(w, o, "squeeze", c->sum->squeeze, 3);
+    number(w, o, "squeeze_tolerance", c->nu->squeeze_tol);
+}
+
 cJSON *run_summary_cycle(const struct run_summary_cycle *c)
 {
     struct writer w = {0};
@@ -386,6 +414,8 @@ cJSON *run_summary_cycle(const struct run_summary_cycle *c)
                                            cycle_l_min_keys[i].offset));
         number(&w, o, "revolutions", c->sum->revolutions);
     }
+    if (!w.nomem)
+        settling(&w, root, c);
     if (!w.nomem)
         cycle_cost(&w, root, c);
     o = w.nomem ? NULL : object(&w, root, "grid");

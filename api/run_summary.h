@@ -32,12 +32,15 @@ cJSON *run_summary_gap(const struct run_summary_gap *g);
 struct run_summary_cycle {
     const char *name;                /* the case's name */
     const struct cycle_summary *sum; /* borrowed */
+    const struct cycle_numerics *nu; /* what it ran with (borrowed) */
     const struct grid *grids[3];     /* piston, slipper, block (borrowed) */
     int steps_per_revolution;
 };
 
 /* Builds the summary object of a cycle: result (every number of struct
- * cycle_summary, the flows also in l/min, the revolutions), cost (per
+ * cycle_summary, the flows also in l/min, the revolutions), settling
+ * (the protocol, whether the last revolution passed the settled
+ * criterion, and its drift and squeeze per part), cost (per
  * part where the solver counts per part) and grid. Returns it (the caller
  * deletes it) or NULL if out of memory. */
 cJSON *run_summary_cycle(const struct run_summary_cycle *c);

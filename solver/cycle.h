@@ -10,28 +10,25 @@
  *      step with ARKODE (explicit Heun-Euler 2(1), error control on the
  *      film heights), the chamber pressures interpolated linearly within
  *      the step; each evaluation of the right-hand side solves every
- *      body's force balance for its squeeze velocities (motion.h);
+ *      body's force balance (motion.h) under its external loads
+ *      (cycle_loads.h) for its squeeze velocities;
  *   3. every gap is solved at the step's end and its flows, friction and
  *      losses recorded.
  * The symmetric mode simulates piston 0 and slipper 0; piston i is piston
  * 0's history shifted by 2 pi i / z (taken from the last revolution where
  * the shift reaches back beyond the start). The full mode simulates every
  * piston and slipper. The block is always one body over all bores.
- * Revolutions continue until the gap heights and the losses of a
- * revolution repeat those of the one before within periodic_tol (heights
- * relative to the piston clearance and to the slipper's and block's mean
- * films, each gap's mean losses relative to the machine's totals), after
- * at least revolutions_min; past revolutions_max the run fails as not
- * settled, naming the quantity that still moves. The block's film, two
- * micrometres thick over wide lands, settles over tens of revolutions
- * under its squeeze; while it settles its mean squeeze velocity is taken
- * block_speedup times (the mean film where the revolution's squeeze sums
- * to zero is the same; the tilt, driven nine times a revolution, is left
- * alone), until the motion repeats, and then the true dynamics run for at
- * least revolutions_min more revolutions until it repeats again: only
- * those count. Between revolutions the
- * load orifice is throttled, as a test rig's pressure control does, until
- * the port's mean pressure is p_high. Units SI, angles in radians, pressures
+ * Revolutions continue until the motion has settled (cycle_settle.c:
+ * periodic within periodic_tol, each body's mean film drifting less than
+ * drift_tol a revolution and its squeeze carrying less than squeeze_tol
+ * of its load), after at least revolutions_min true revolutions; past
+ * revolutions_max the run fails as not settled, naming the quantity that
+ * still moves. While the block's mean film settles its squeeze is sped up
+ * (block_speedup); only the true revolutions after count. The paper's
+ * protocol instead runs revolutions_min revolutions from the initial
+ * films and reports whether they settled. Between revolutions the load
+ * orifice is throttled, as a test rig's pressure control does, until the
+ * port's mean pressure is p_high. Units SI, angles in radians, pressures
  * absolute.
  */
 #ifndef SWASHGAP_CYCLE_H
@@ -61,10 +58,17 @@ struct cycle_machine {
                             towards the inner end (l_sc, eq. 24) */
     struct slipper_geometry slipper;
     double slipper_mass_kg;
-    double hold_down_N;   /* retainer + spring, per slipper */
-    double ball_height_m; /* ball centre above the sliding face */
+    double hold_down_N;            /* constant hold-down (a spring on the
+                                      retainer), per slipper */
+    double retainer_play_m;        /* film height at g1..g3 where the retainer
+                                      stops the slipper (0: no stop) */
+    double retainer_stiffness_N_m; /* its stiffness at each point */
+    double ball_height_m;          /* ball centre above the sliding face */
     struct block_geometry block;
     double spring_force_N;         /* block spring */
+    double block_support_m;        /* where the shaft carries the block (its
+                                      spline), from the bushings' chamber end
+                                      (section A) towards the swash plate */
     struct valve_plate vp;         /* its kidney radii are the block's R2, R3 */
     double V_dead_m3;              /* chamber volume at inner dead centre */
     double V_hp_m3;                /* high-pressure port and line */
@@ -79,16 +83,25 @@ struct cycle_operating {
     double T_high_C, T_low_C, T_case_C; /* inflow temperatures */
 };
 
+enum cycle_protocol {
+    CYCLE_PROTOCOL_SETTLED, /* until settled (cycle_settle.c) */
+    CYCLE_PROTOCOL_PAPER    /* the paper's: revolutions_min revolutions
+                               from the initial films, no speed-up */
+};
+
 struct cycle_numerics {
     struct film_options film; /* cavitation, thermal, tolerances */
     int grid_piston[2], grid_slipper[2], grid_block[2];
     double step_rad; /* output step of the shaft angle */
     int revolutions_min, revolutions_max;
     double periodic_tol; /* relative change between revolutions */
-    int full;            /* 1: every piston and slipper */
-    double film_tol;     /* position error per step, as a fraction
-                            of the piston clearance and of the
-                            initial slipper and block films */
+    double drift_tol;    /* change of a body's mean film a revolution */
+    double squeeze_tol;  /* mean squeeze force over the mean load */
+    enum cycle_protocol protocol;
+    int full;        /* 1: every piston and slipper */
+    double film_tol; /* position error per step, as a fraction
+                        of the piston clearance and of the
+                        initial slipper and block films */
     double newton_tol;
     double block_speedup;    /* factor on the block's mean squeeze
                                 velocity while it settles (1: none) */
@@ -184,6 +197,10 @@ struct cycle_summary {
     double M_Sx_mean_Nm; /* eq. 35 */
     double ripple;       /* (Qmax - Qmin) / Qmean of the outlet */
     double periodic_residual;
+    /* the settled criterion of the last revolution, per body kind
+     * (piston, slipper, block): its mean film's relative change and its
+     * mean squeeze force over its mean load */
+    double drift[3], squeeze[3];
     int revolutions, steps;
     /* cost */
     long gap_solves[3], newton_iterations[3], ode_steps, ode_rhs;
@@ -211,6 +228,12 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
               const struct fluid *fl, const struct cycle_numerics *nu,
               cycle_progress_fn progress, void *ctx, struct cycle_result *res,
               char *msg, size_t msz);
+
+/* 1 if the summary's revolution passes the settled criterion of nu
+ * (periodicity, drift and squeeze), else 0: what a run of the paper's
+ * protocol reports. */
+int cycle_settled(const struct cycle_summary *s,
+                  const struct cycle_numerics *nu);
 
 /* Frees what cycle_run() put into res; accepts an empty result. */
 void cycle_result_free(struct cycle_result *res);

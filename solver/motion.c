@@ -10,8 +10,7 @@
  * state holds there. Only when it does not is the gap solved again. A
  * converged dq that was only predicted is confirmed by a real solve when
  * asked (the result's flows and friction are then those of the solution).
- * One generic iteration serves the three bodies through a small table of
- * body operations.
+ * One iteration serves the three bodies through body.h.
  */
 #include <math.h>
 #include <stdio.h>
@@ -20,7 +19,7 @@
 #include "errors.h"
 #include "motion.h"
 
-#define MOTION_MAX_DOF 4
+#define MOTION_MAX_DOF BODY_MAX_DOF
 
 void motion_options_default(struct motion_options *o)
 {
@@ -30,24 +29,14 @@ void motion_options_default(struct motion_options *o)
     o->confirm = 1;
 }
 
-/* What the iteration needs of a body. */
-struct body {
-    int n;
-    double unit[MOTION_MAX_DOF]; /* 1 for forces, the length for moments */
-    /* solves the gap at squeeze velocities dq; 0 or a SOLVER_E code */
-    int (*solve)(struct body *b, const double *dq);
-    /* film + contact force and Jacobian of the last solve */
-    void (*result)(const struct body *b, double *force, double *jac);
-    /* the force of a pressure field (land, pocket) */
-    void (*integrate)(const struct body *b, const double *p, double p_lump,
-                      double *out);
-    /* the contact force of the last solve (it depends on position only) */
-    void (*contact)(const struct body *b, double *fc);
-    struct film *film;
-    void *gap, *state, *res;
+/* The iteration's view of a body: the body, what it is solved with, and
+ * the squeeze velocities of its last real solve (the base of
+ * film_predict()). */
+struct iter {
+    struct body *b;
     const struct fluid *fl;
     const struct film_options *o;
-    double base[MOTION_MAX_DOF]; /* squeeze velocities of the last solve */
+    double base[MOTION_MAX_DOF];
 };
 
 /* Solves A x = b for n <= 4 by Gaussian elimination with partial pivoting
@@ -103,85 +92,90 @@ static double scaled_norm(const struct body *b, const double *f,
     double r = 0.0, s = 1.0;
     int i;
 
-    for (i = 0; i < b->n; i++)
+    for (i = 0; i < b->n_dof; i++)
         s = fmax(s, fabs(F_ext[i]) / b->unit[i] + 1.0);
-    for (i = 0; i < b->n; i++)
+    for (i = 0; i < b->n_dof; i++)
         r = fmax(r, fabs(f[i]) / b->unit[i] / s);
     return r;
 }
 
 /* A real solve at dq, which becomes the base. */
-static int solve_at(struct body *b, const double *dq, struct motion_stats *st)
+static int solve_at(struct iter *it, const double *dq, struct motion_stats *st)
 {
-    int rc = b->solve(b, dq);
+    struct body *b = it->b;
+    int rc;
 
+    memcpy(body_velocity(b), dq, (size_t)b->n_dof * sizeof(double));
+    rc = body_solve(b, it->fl, it->o);
     st->solves++;
     if (rc == 0)
-        memcpy(b->base, dq, (size_t)b->n * sizeof(double));
+        memcpy(it->base, dq, (size_t)b->n_dof * sizeof(double));
     return rc;
 }
 
 /* Film + contact force and Jacobian at dq: predicted from the base when
  * its cavitation state holds there, else solved. Returns 0 or the gap's
  * error. */
-static int evaluate(struct body *b, const double *dq, double *force,
+static int evaluate(struct iter *it, const double *dq, double *force,
                     double *jac, struct motion_stats *st, int *predicted)
 {
+    struct body *b = it->b;
+    struct film *f = body_film_mut(b);
     double ddq[MOTION_MAX_DOF], fc[MOTION_MAX_DOF];
-    int i, k, same = 1, rc;
+    int i, k, same = 1, rc, n = b->n_dof;
 
     *predicted = 0;
-    for (i = 0; i < b->n; i++) {
-        ddq[i] = dq[i] - b->base[i];
+    for (i = 0; i < n; i++) {
+        ddq[i] = dq[i] - it->base[i];
         same &= ddq[i] == 0.0;
     }
-    if (!same && film_predict(b->film, ddq)) {
+    if (!same && film_predict(f, ddq)) {
         double col[MOTION_MAX_DOF];
 
-        b->integrate(b, b->film->pv, b->film->pv_lump, force);
-        b->contact(b, fc);
-        for (i = 0; i < b->n; i++)
+        body_integrate(b, f->pv, f->pv_lump, force);
+        body_contact(b, fc);
+        for (i = 0; i < n; i++)
             force[i] += fc[i];
-        for (k = 0; k < b->n; k++) {
-            b->integrate(b, b->film->uv + (size_t)k * b->film->n,
-                         b->film->uv_lump[k], col);
-            for (i = 0; i < b->n; i++)
-                jac[i * b->n + k] = col[i];
+        for (k = 0; k < n; k++) {
+            body_integrate(b, f->uv + (size_t)k * f->n, f->uv_lump[k], col);
+            for (i = 0; i < n; i++)
+                jac[i * n + k] = col[i];
         }
         st->predictions++;
         *predicted = 1;
         return SOLVER_OK;
     }
     if (!same) {
-        rc = solve_at(b, dq, st);
+        rc = solve_at(it, dq, st);
         if (rc)
             return rc;
     }
-    b->result(b, force, jac);
+    body_force(b, force, jac);
     return SOLVER_OK;
 }
 
-static int newton(struct body *b, const double *F_ext, double *dq,
+static int newton(struct iter *itr, const double *F_ext, double *dq,
                   const struct motion_options *mo, struct motion_stats *st,
                   char *msg, size_t msz)
 {
+    const struct body *b = itr->b;
     double force[MOTION_MAX_DOF], jac[MOTION_MAX_DOF * MOTION_MAX_DOF];
     double f[MOTION_MAX_DOF], step[MOTION_MAX_DOF], trial[MOTION_MAX_DOF];
     double norm = INFINITY, tnorm = INFINITY;
-    int n = b->n, i, it, rc, j0, predicted = 0;
+    int n = b->n_dof, i, it, rc, j0, predicted = 0;
 
     memset(st, 0, sizeof(*st));
-    rc = solve_at(b, dq, st);
+    rc = solve_at(itr, dq, st);
     if (rc == 0)
-        rc = evaluate(b, dq, force, jac, st, &predicted);
+        rc = evaluate(itr, dq, force, jac, st, &predicted);
     /* a first guess (the last step's velocities) whose film has no
      * solution here: start closer to rest */
     for (j0 = 0; rc && rc != SOLVER_ENOMEM && j0 < 4; j0++) {
         for (i = 0; i < n; i++)
             dq[i] = j0 < 3 ? 0.25 * dq[i] : 0.0;
-        rc = solve_at(b, dq, st);
+        rc = solve_at(itr, dq, st);
         if (rc == 0)
-            rc = evaluate(b, dq, force, jac, st, &predicted);
+            rc = evaluate(itr, dq, force, jac, st, &predicted);
     }
     if (rc) {
         st->gap_failed = 1;
@@ -198,13 +192,13 @@ static int newton(struct body *b, const double *F_ext, double *dq,
             int at_base = 1;
 
             for (i = 0; i < n; i++)
-                at_base &= dq[i] == b->base[i];
+                at_base &= dq[i] == itr->base[i];
             if (at_base || !mo->confirm)
                 break;
             /* converged on a prediction: confirm by a real solve */
-            rc = solve_at(b, dq, st);
+            rc = solve_at(itr, dq, st);
             if (rc == 0)
-                rc = evaluate(b, dq, force, jac, st, &predicted);
+                rc = evaluate(itr, dq, force, jac, st, &predicted);
             if (rc) {
                 st->gap_failed = 1;
                 return rc;
@@ -227,7 +221,7 @@ static int newton(struct body *b, const double *F_ext, double *dq,
         for (j = 0; j <= mo->max_halvings; j++, lambda *= 0.5) {
             for (i = 0; i < n; i++)
                 trial[i] = dq[i] + lambda * step[i];
-            rc = evaluate(b, trial, force, jac, st, &predicted);
+            rc = evaluate(itr, trial, force, jac, st, &predicted);
             if (rc == SOLVER_ENOMEM) {
                 st->gap_failed = 1;
                 return rc;
@@ -272,209 +266,18 @@ static int newton(struct body *b, const double *F_ext, double *dq,
     return SOLVER_OK;
 }
 
-/* ---- the three bodies -------------------------------------------------- */
-
-static int piston_solve(struct body *b, const double *dq)
-{
-    struct piston_state *st = b->state;
-
-    memcpy(st->de_m_s, dq, 4 * sizeof(double));
-    return piston_gap_solve(b->gap, st, b->fl, b->o, b->res);
-}
-
-static void piston_result(const struct body *b, double *force, double *jac)
-{
-    const struct piston_result *r = b->res;
-    int i, k;
-
-    force[0] = r->F_x_N + r->Fc_x_N;
-    force[1] = r->F_y_N + r->Fc_y_N;
-    force[2] = r->M_x_Nm + r->Mc_x_Nm;
-    force[3] = r->M_y_Nm + r->Mc_y_Nm;
-    for (i = 0; i < 4; i++)
-        for (k = 0; k < 4; k++)
-            jac[i * 4 + k] = r->jac[i][k];
-}
-
-static void piston_integrate(const struct body *b, const double *p,
-                             double p_lump, double *out)
-{
-    (void)p_lump;
-    piston_gap_integrate(b->gap, p, out);
-}
-
-static void piston_contact(const struct body *b, double *fc)
-{
-    const struct piston_result *r = b->res;
-
-    fc[0] = r->Fc_x_N;
-    fc[1] = r->Fc_y_N;
-    fc[2] = r->Mc_x_Nm;
-    fc[3] = r->Mc_y_Nm;
-}
-
-int motion_piston(struct piston_gap *g, struct piston_state *st,
-                  const double F_ext[4], const struct fluid *fl,
-                  const struct film_options *o, const struct motion_options *mo,
-                  struct piston_result *res, struct motion_stats *stats,
-                  char *msg, size_t msz)
-{
-    const struct grid *gr = &piston_gap_film(g)->g;
-    double L = gr->s_face[gr->nj], dq[4];
-    struct body b = {4,
-                     {1.0, 1.0, L, L},
-                     piston_solve,
-                     piston_result,
-                     piston_integrate,
-                     piston_contact,
-                     piston_gap_film_mut(g),
-                     g,
-                     st,
-                     res,
-                     fl,
-                     o,
-                     {0}};
-    int rc;
-
-    memcpy(dq, st->de_m_s, sizeof(dq));
-    rc = newton(&b, F_ext, dq, mo, stats, msg, msz);
-    memcpy(st->de_m_s, dq, sizeof(dq));
-    if (rc && stats->gap_failed)
-        snprintf(msg, msz, "%s", piston_gap_errmsg(g));
-    return rc;
-}
-
-static int slipper_solve(struct body *b, const double *dq)
-{
-    struct slipper_state *st = b->state;
-
-    memcpy(st->dh_m_s, dq, 3 * sizeof(double));
-    return slipper_gap_solve(b->gap, st, b->fl, b->o, b->res);
-}
-
-static void slipper_result(const struct body *b, double *force, double *jac)
-{
-    const struct slipper_result *r = b->res;
-    int i, k;
-
-    force[0] = r->F_z_N + r->Fc_z_N;
-    force[1] = r->M_x_Nm + r->Mc_x_Nm;
-    force[2] = r->M_y_Nm + r->Mc_y_Nm;
-    for (i = 0; i < 3; i++)
-        for (k = 0; k < 3; k++)
-            jac[i * 3 + k] = r->jac[i][k];
-}
-
-static void slipper_integrate(const struct body *b, const double *p,
-                              double p_lump, double *out)
-{
-    slipper_gap_integrate(b->gap, p, p_lump, out);
-}
-
-static void slipper_contact(const struct body *b, double *fc)
-{
-    const struct slipper_result *r = b->res;
-
-    fc[0] = r->Fc_z_N;
-    fc[1] = r->Mc_x_Nm;
-    fc[2] = r->Mc_y_Nm;
-}
-
-int motion_slipper(struct slipper_gap *g, struct slipper_state *st,
-                   const double F_ext[3], const struct fluid *fl,
-                   const struct film_options *o,
-                   const struct motion_options *mo, struct slipper_result *res,
-                   struct motion_stats *stats, char *msg, size_t msz)
-{
-    const struct grid *gr = &slipper_gap_film(g)->g;
-    double L = gr->s_face[gr->nj], dq[3];
-    struct body b = {3,
-                     {1.0, L, L},
-                     slipper_solve,
-                     slipper_result,
-                     slipper_integrate,
-                     slipper_contact,
-                     slipper_gap_film_mut(g),
-                     g,
-                     st,
-                     res,
-                     fl,
-                     o,
-                     {0}};
-    int rc;
-
-    memcpy(dq, st->dh_m_s, sizeof(dq));
-    rc = newton(&b, F_ext, dq, mo, stats, msg, msz);
-    memcpy(st->dh_m_s, dq, sizeof(dq));
-    if (rc && stats->gap_failed)
-        snprintf(msg, msz, "%s", slipper_gap_errmsg(g));
-    return rc;
-}
-
-static int block_solve(struct body *b, const double *dq)
-{
-    struct block_state *st = b->state;
-
-    memcpy(st->dh_m_s, dq, 3 * sizeof(double));
-    return block_gap_solve(b->gap, st, b->fl, b->o, b->res);
-}
-
-static void block_result(const struct body *b, double *force, double *jac)
-{
-    const struct block_result *r = b->res;
-    int i, k;
-
-    force[0] = r->F_z_N + r->Fc_z_N;
-    force[1] = r->M_x_Nm + r->Mc_x_Nm;
-    force[2] = r->M_y_Nm + r->Mc_y_Nm;
-    for (i = 0; i < 3; i++)
-        for (k = 0; k < 3; k++)
-            jac[i * 3 + k] = r->jac[i][k];
-}
-
-static void block_integrate(const struct body *b, const double *p,
-                            double p_lump, double *out)
-{
-    (void)p_lump;
-    block_gap_integrate(b->gap, p, out);
-}
-
-static void block_contact(const struct body *b, double *fc)
-{
-    const struct block_result *r = b->res;
-
-    fc[0] = r->Fc_z_N;
-    fc[1] = r->Mc_x_Nm;
-    fc[2] = r->Mc_y_Nm;
-}
-
-int motion_block(struct block_gap *g, struct block_state *st,
-                 const double F_ext[3], const struct fluid *fl,
+int motion_solve(struct body *b, const double *F_ext, const struct fluid *fl,
                  const struct film_options *o, const struct motion_options *mo,
-                 struct block_result *res, struct motion_stats *stats,
-                 char *msg, size_t msz)
+                 struct motion_stats *stats, char *msg, size_t msz)
 {
-    const struct grid *gr = &block_gap_film(g)->g;
-    double L = gr->s_face[gr->nj], dq[3];
-    struct body b = {3,
-                     {1.0, L, L},
-                     block_solve,
-                     block_result,
-                     block_integrate,
-                     block_contact,
-                     block_gap_film_mut(g),
-                     g,
-                     st,
-                     res,
-                     fl,
-                     o,
-                     {0}};
+    struct iter it = {b, fl, o, {0}};
+    double dq[MOTION_MAX_DOF];
     int rc;
 
-    memcpy(dq, st->dh_m_s, sizeof(dq));
-    rc = newton(&b, F_ext, dq, mo, stats, msg, msz);
-    memcpy(st->dh_m_s, dq, sizeof(dq));
+    memcpy(dq, body_velocity(b), (size_t)b->n_dof * sizeof(double));
+    rc = newton(&it, F_ext, dq, mo, stats, msg, msz);
+    memcpy(body_velocity(b), dq, (size_t)b->n_dof * sizeof(double));
     if (rc && stats->gap_failed)
-        snprintf(msg, msz, "%s", block_gap_errmsg(g));
+        snprintf(msg, msz, "%s", body_errmsg(b));
     return rc;
 }

@@ -20,9 +20,7 @@
 
 #include <stddef.h>
 
-#include "block_gap.h"
-#include "piston_gap.h"
-#include "slipper_gap.h"
+#include "body.h"
 
 struct motion_options {
     double tol;       /* relative residual of the force balance */
@@ -45,32 +43,15 @@ struct motion_stats {
 /* Defaults: tol 1e-6, 30 iterations, 12 halvings, confirm. */
 void motion_options_default(struct motion_options *o);
 
-/* Solves the piston's balance for st->de_m_s (in: the first guess, out:
- * the solution) at eccentricities st->e_m, with F_ext = (F_x, F_y, M_x,
- * M_y) on the piston about section A. res holds the gap's result at the
- * solution; stats what it took. Returns 0, SOLVER_ENOCONV (with the
- * residual and iteration in msg), SOLVER_ESINGULAR (a Jacobian that cannot
- * be inverted) or the gap's own error (its reason in msg). */
-int motion_piston(struct piston_gap *g, struct piston_state *st,
-                  const double F_ext[4], const struct fluid *fl,
-                  const struct film_options *o, const struct motion_options *mo,
-                  struct piston_result *res, struct motion_stats *stats,
-                  char *msg, size_t msz);
-
-/* As motion_piston for a slipper: st->dh_m_s, F_ext = (F_z, M_x, M_y) on
- * the slipper about its centre on the sliding face. */
-int motion_slipper(struct slipper_gap *g, struct slipper_state *st,
-                   const double F_ext[3], const struct fluid *fl,
-                   const struct film_options *o,
-                   const struct motion_options *mo, struct slipper_result *res,
-                   struct motion_stats *stats, char *msg, size_t msz);
-
-/* As motion_piston for the block: st->dh_m_s, F_ext = (F_z, M_x, M_y) on
- * the block about its axis on the running face. */
-int motion_block(struct block_gap *g, struct block_state *st,
-                 const double F_ext[3], const struct fluid *fl,
+/* Solves the body's balance for its squeeze velocities (body_velocity():
+ * in, the first guess; out, the solution) at its positions, with F_ext
+ * the external load in the body's force components (body.h). b->res holds
+ * the gap's result at the solution (with mo->confirm; else that of the
+ * last real solve); stats what it took. Returns 0, SOLVER_ENOCONV (with
+ * the residual and iteration in msg), SOLVER_ESINGULAR (a Jacobian that
+ * cannot be inverted) or the gap's own error (its reason in msg). */
+int motion_solve(struct body *b, const double *F_ext, const struct fluid *fl,
                  const struct film_options *o, const struct motion_options *mo,
-                 struct block_result *res, struct motion_stats *stats,
-                 char *msg, size_t msz);
+                 struct motion_stats *stats, char *msg, size_t msz);
 
 #endif

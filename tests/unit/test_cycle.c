@@ -39,6 +39,8 @@ static void reference(struct cycle_machine *m, struct cycle_operating *op,
     m->ball_height_m = 0.008;
     m->block = block;
     m->spring_force_N = 1500.0;
+    /* the spline at the balls' mean position (case-format.md's default) */
+    m->block_support_m = 0.065 - 0.03935 * tan(17.0 * deg);
     m->vp.kidney_rad = 26.0 * deg;
     m->vp.r_inner_m = 0.035;
     m->vp.r_outer_m = 0.044;

@@ -363,6 +363,7 @@ END_TEST
  * three gaps on small grids. */
 struct cycle_fixture {
     struct cycle_summary sum;
+    struct cycle_numerics nu;
     struct piston_gap *pg;
     struct slipper_gap *sg;
     struct block_gap *bg;
@@ -418,6 +419,12 @@ static void cycle_fixture_init(struct cycle_fixture *f)
     ck_assert(f->pg && f->sg && f->bg);
     f->c.name = "a cycle";
     f->c.sum = s;
+    cycle_numerics_default(&f->nu);
+    f->c.nu = &f->nu;
+    for (k = 0; k < 3; k++) {
+        s->drift[k] = 1e-4 * (k + 1);
+        s->squeeze[k] = 1e-3 * (k + 1);
+    }
     f->c.grids[0] = &piston_gap_film(f->pg)->g;
     f->c.grids[1] = &slipper_gap_film(f->sg)->g;
     f->c.grids[2] = &block_gap_film(f->bg)->g;
@@ -461,6 +468,15 @@ START_TEST(cycle_summary_has_every_member)
     ck_assert_double_eq(num(res, "eta_hm"), 0.9);
     ck_assert_double_eq(num(res, "eta_t"), 0.8928);
     ck_assert_double_eq(num(res, "M_Sx_mean_Nm"), 17.98);
+    {
+        const cJSON *st = obj(s, "settling");
+
+        ck_assert_str_eq(obj(st, "protocol")->valuestring, "settled");
+        ck_assert(cJSON_IsTrue(obj(st, "settled")));
+        ck_assert_double_eq_tol(num(obj(st, "drift"), "block"), 3e-4, 1e-18);
+        ck_assert_double_eq(num(obj(st, "squeeze"), "piston"), 1e-3);
+        ck_assert_double_eq(num(st, "drift_tolerance"), 1e-3);
+    }
     ck_assert_double_eq(num(res, "ripple"), 0.021);
     ck_assert_double_eq(num(res, "periodic_residual"), 0.004);
     ck_assert_int_eq((int)num(res, "revolutions"), 3);

@@ -1,0 +1,204 @@
+/*
+ * cycle_int.h: the inside of the cycle driver, shared by its files.
+ *
+ *   cycle.c         the driver: set-up, the step loop (chamber pressures,
+ *                   positions, the gaps at the step's end), the bodies'
+ *                   balances, the revolution loop
+ *   cycle_loads.c   the external loads on the bodies (cycle_loads.h)
+ *   cycle_record.c  what a step and a revolution record: series, the
+ *                   history of piston 0 for the symmetric mode, fields,
+ *                   the summary (paper eq. 32-35)
+ *   cycle_settle.c  when the motion has settled: periodicity, the drift
+ *                   and squeeze of each body, the block's speed-up, the
+ *                   two-revolution average, the rig's pressure control,
+ *                   the progress estimate
+ * The driver owns one struct cyc; each concept keeps its state in its own
+ * member struct, which only its file writes.
+ */
+#ifndef SWASHGAP_CYCLE_INT_H
+#define SWASHGAP_CYCLE_INT_H
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+
+#include "body.h"
+#include "chamber.h"
+#include "cycle.h"
+#include "cycle_loads.h"
+#include "kinematics.h"
+#include "motion.h"
+
+/* Quantities of piston 0 (and slipper 0) kept per output step, so that in
+ * the symmetric mode piston i can be piston 0 shifted by 2 pi i / z, and
+ * what the settled criterion needs of every body. */
+enum cycle_hist {
+    H_Q_K,
+    H_Q_G,
+    H_FT_AX,
+    H_FTG_X,
+    H_FTG_Y,
+    H_P_FRIC_K,
+    H_P_FRIC_G,
+    H_F_N,
+    H_LOSS_K,
+    H_LOSS_G,
+    H_FLOW_K,
+    H_FLOW_G,
+    H_Q_CASE_K,
+    H_Q_CASE_G,
+    H_LOSS_B,
+    H_FLOW_B,
+    H_SQ, /* squeeze power of piston 0 + slipper 0, and the block's */
+    H_SQ_B,
+    /* per body kind, the mean film: the piston's mean eccentricity, the
+     * plane bodies' mean height */
+    H_MEAN_K,
+    H_MEAN_G,
+    H_MEAN_B,
+    H_COUNT
+};
+
+/* The chamber pressures at the ends of the current output step. */
+struct cycle_step {
+    double t0, dt;
+    double p0[CHAMBER_MAX], p1[CHAMBER_MAX], php0, php1;
+};
+
+/* The records of the current (index 0) and the last (index 1) revolution:
+ * series, piston 0's history, fields of the current one. */
+struct cycle_record {
+    double *ser[2][CS_COUNT];
+    double *hist[2][H_COUNT];
+    int have_prev; /* index 1 holds a whole revolution */
+    struct cycle_field *fields;
+    size_t n_fields, cap_fields;
+};
+
+/* The revolutions' control (cycle_settle.c). */
+struct cycle_settle {
+    double speedup;             /* factor on the block's mean squeeze: > 1
+                                   while it settles (cycle.h), 1 after */
+    int final_revs;             /* revolutions since the speed-up ended */
+    double resid, resid_prev;   /* periodicity of the last two revolutions */
+    int what;                   /* the series that changed most */
+    double drift[BODY_KINDS];   /* mean film's change over the last
+                                   revolution, relative */
+    double squeeze[BODY_KINDS]; /* the creep's squeeze force over the
+                                   mean load */
+    /* sums over the revolution's steps, per kind (body 0 of each): the
+     * film's Jacobian, the squeeze velocities and the load's size */
+    double J_sum[BODY_KINDS][BODY_MAX_DOF * BODY_MAX_DOF];
+    double dq_sum[BODY_KINDS][BODY_MAX_DOF], load_sum[BODY_KINDS];
+    int samples;
+    double fraction; /* the progress reported so far */
+    double *y_end;   /* positions at the last revolution's end */
+    int restarts;    /* of ARKODE after an averaging */
+};
+
+/* The positions' integrator. */
+struct cycle_ode {
+    SUNContext sctx;
+    void *ark;
+    N_Vector y, atol;
+    /* the last right-hand side: the evaluation at a step's end is the
+     * next step's first stage, so it is solved once */
+    double *cache_y, *cache_ydot, cache_t;
+    int cache_ok;
+    int failed;        /* a right-hand side failed: why in msg */
+    char ark_msg[256]; /* ARKODE's own reason */
+    long steps, rhs;   /* counters before its restarts */
+};
+
+/* What the run cost. */
+struct cycle_cost {
+    long solves[BODY_KINDS], newton[BODY_KINDS];
+    double wall[4]; /* piston, slipper, block, chamber */
+};
+
+struct cyc {
+    const struct cycle_machine *m;
+    const struct cycle_operating *op;
+    const struct fluid *fl;
+    const struct cycle_numerics *nu;
+    struct kinematics kin;
+    struct cycle_loads loads;
+    struct chamber *ch;
+    int z, np, n; /* pistons, simulated pistons, steps/rev */
+    int rev, k;   /* revolution (1..), step within it */
+    /* bodies: pistons 0..np-1, slippers np..2np-1, the block 2np; their
+     * positions in the ODE state in the same order */
+    struct body **body;
+    int nbody, *off;
+    double (*F_ext)[BODY_MAX_DOF]; /* each body's last external load */
+    struct film_options fo;
+    struct motion_options mo;
+    struct cycle_step step;
+    struct cycle_record rec;
+    struct cycle_settle set;
+    struct cycle_ode ode;
+    struct cycle_cost cost;
+    char msg[512];
+};
+
+static inline struct body *cycle__piston(const struct cyc *c, int k)
+{
+    return c->body[k];
+}
+
+static inline struct body *cycle__slipper(const struct cyc *c, int k)
+{
+    return c->body[c->np + k];
+}
+
+static inline struct body *cycle__block(const struct cyc *c)
+{
+    return c->body[2 * c->np];
+}
+
+/* ---- cycle.c ------------------------------------------------------------- */
+
+double cycle__wrap(double a);
+/* The shaft angle of piston 0 at time t. */
+double cycle__phi(const struct cyc *c, double t);
+/* Solves every body at (t, y) for the record and keeps the result as the
+ * next step's first stage; 0 or a SOLVER_E code with the reason in msg. */
+int cycle__evaluate(struct cyc *c, double t, const double *y);
+/* Restarts the positions' integrator at (t, y) after y was changed. */
+int cycle__restart(struct cyc *c, double t);
+
+/* ---- cycle_record.c ------------------------------------------------------ */
+
+int cycle__record_init(struct cyc *c);
+void cycle__record_free(struct cyc *c);
+/* Value of history quantity q of piston 0 at shaft angle a (wrapped),
+ * linear in the steps; for angles not yet reached in this revolution the
+ * last revolution's value, or in the first revolution the latest. */
+double cycle__history(const struct cyc *c, int q, double a);
+/* Records step c->k from the bodies' results at its end. */
+int cycle__record_step(struct cyc *c, double t, const double *y);
+/* At the end of a revolution: the machine sums over the pistons. */
+void cycle__record_finish(struct cyc *c);
+/* This revolution becomes the last one; the fields are dropped. */
+void cycle__record_rotate(struct cyc *c);
+/* The mean of a series over the current revolution. */
+double cycle__mean(const double *v, int n);
+void cycle__summarize(struct cyc *c, struct cycle_result *res);
+/* Hands the current revolution's series and fields over to res. */
+void cycle__record_take(struct cyc *c, struct cycle_result *res);
+
+/* ---- cycle_settle.c ------------------------------------------------------ */
+
+void cycle__settle_init(struct cyc *c);
+/* After a revolution's records are finished: the residuals, and whether
+ * the run is done (1), goes on (0) or has failed (a SOLVER_E code with the
+ * reason in msg). */
+int cycle__settle_revolution(struct cyc *c, char *msg, size_t msz);
+/* Between revolutions: pressure control, averaging, the next first
+ * stage. */
+int cycle__settle_next(struct cyc *c, double t, char *msg, size_t msz);
+/* Adds the step's end to the sums of the settled criterion. */
+void cycle__settle_sample(struct cyc *c);
+/* The progress of the current revolution, done of it. */
+double cycle__settle_progress(struct cyc *c, double done);
+
+#endif
