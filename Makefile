@@ -6,6 +6,7 @@
 #   make browser    the browser tests alone (Chromium on the real daemon)
 #   make bench      benchmarks (not tests: they print figures, never fail
 #                   on speed)
+#   make sensitivity  the reference pump over its estimated parameters
 #   make asan       build and run the unit tests with ASan + UBSan
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
@@ -71,7 +72,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
-	tests/unit/test_chamber.c tests/unit/test_cycle.c
+	tests/unit/test_chamber.c tests/unit/test_cycle.c \
+	tests/unit/test_cycle_loads.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
@@ -119,8 +121,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit browser bench grid-study asan check-style run \
-	clean
+.PHONY: all deps test unit browser bench grid-study sensitivity asan \
+	check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bench_cycle $(B)/bare_httpd
 
@@ -230,6 +232,12 @@ bench: deps
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all
 	$(Q)$(B)/grid_study
+
+# The reference pump at both ends of each estimated parameter's range
+# (docs/validation.md): about 35 cycle runs, an hour on two cores.
+sensitivity: deps
+	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
+	$(Q)sh tools/sensitivity.sh $(B) 2
 
 asan:
 	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \

@@ -41,19 +41,19 @@ static const char *const gap_names[3] = {"piston", "slipper", "block"};
 
 /* The gap a series belongs to ("": the whole machine). */
 static const char *const series_gap[CS_COUNT] = {
-    [CS_Q_SK] = "piston",     [CS_Q_SK_ALL] = "piston",
-    [CS_E1] = "piston",       [CS_E2] = "piston",
-    [CS_E3] = "piston",       [CS_E4] = "piston",
-    [CS_F_TKX] = "piston",    [CS_F_TKY] = "piston",
-    [CS_M_SK] = "piston",     [CS_H_MIN_K] = "piston",
-    [CS_Q_SG] = "slipper",    [CS_Q_SG_ALL] = "slipper",
-    [CS_HG1] = "slipper",     [CS_HG2] = "slipper",
-    [CS_HG3] = "slipper",     [CS_F_TG] = "slipper",
-    [CS_M_SG] = "slipper",    [CS_F_N] = "slipper",
-    [CS_H_MIN_G] = "slipper", [CS_Q_SB] = "block",
-    [CS_HB1] = "block",       [CS_HB2] = "block",
-    [CS_HB3] = "block",       [CS_M_SB] = "block",
-    [CS_H_MIN_B] = "block",
+    [CS_Q_SK] = "piston",   [CS_Q_SK_ALL] = "piston",
+    [CS_E1] = "piston",     [CS_E2] = "piston",
+    [CS_E3] = "piston",     [CS_E4] = "piston",
+    [CS_F_TKX] = "piston",  [CS_F_TKY] = "piston",
+    [CS_M_SK] = "piston",   [CS_H_MIN_K] = "piston",
+    [CS_Q_SG] = "slipper",  [CS_Q_SG_ALL] = "slipper",
+    [CS_HG1] = "slipper",   [CS_HG2] = "slipper",
+    [CS_HG3] = "slipper",   [CS_F_TG] = "slipper",
+    [CS_M_SG] = "slipper",  [CS_F_N] = "slipper",
+    [CS_F_RET] = "slipper", [CS_H_MIN_G] = "slipper",
+    [CS_Q_SB] = "block",    [CS_HB1] = "block",
+    [CS_HB2] = "block",     [CS_HB3] = "block",
+    [CS_M_SB] = "block",    [CS_H_MIN_B] = "block",
 };
 
 static const char *gap_name(int gap)

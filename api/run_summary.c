@@ -328,7 +328,7 @@ int run_summary_cycle_finite(const struct cycle_summary *s, const char **key)
             return 0;
         }
     }
-    for (i = 0; i < 3; i++) {
+    for (i = 1; i < 3; i++) {
         if (!isfinite(s->drift[i]) || !isfinite(s->squeeze[i])) {
             *key = !isfinite(s->drift[i]) ? "drift" : "squeeze";
             return 0;
@@ -374,8 +374,20 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     number(w, o, "wall_total_s", s->wall_total_s);
 }
 
+/* {"slipper": v[1], "block": v[2]}: the parts with a mean film. */
+static void plane_parts(struct writer *w, cJSON *obj, const char *key,
+                        const double *v)
+{
+    cJSON *o = object(w, obj, key);
+    int k;
+
+    for (k = 1; k < 3 && o; k++)
+        number(w, o, part_names[k], v[k]);
+}
+
 /* How the run ended its revolutions, and the settled criterion's figures
- * for the last one (cycle_settle.c). */
+ * for the last one (cycle_settle.c): the slipper's and the block's, the
+ * parts with a mean film to creep in. */
 static void settling(struct writer *w, cJSON *obj,
                      const struct run_summary_cycle *c)
 {
@@ -390,9 +402,9 @@ static void settling(struct writer *w, cJSON *obj,
     put(w, o, "settled",
         checked(w, cJSON_CreateBool(cycle_settled(c->sum, c->nu))));
     number(w, o, "periodic_tolerance", c->nu->periodic_tol);
-    per_part(w, o, "drift", c->sum->drift, 3);
+    plane_parts(w, o, "drift", c->sum->drift);
     number(w, o, "drift_tolerance", c->nu->drift_tol);
-    per_part(w, o, "squeeze", c->sum->squeeze, 3);
+    plane_parts(w, o, "squeeze", c->sum->squeeze);
     number(w, o, "squeeze_tolerance", c->nu->squeeze_tol);
 }
 

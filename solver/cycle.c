@@ -235,21 +235,82 @@ static void body_label(const struct cyc *c, int ib, char *out, size_t osz)
                  b->kind == BODY_PISTON ? ib : ib - c->np);
 }
 
-/* A film crushed beyond what the contact model describes. */
-static int collapsed(struct cyc *c, int ib, double phi)
+/* A film crushed beyond what the contact model describes: the parts
+ * overlap by depth_m below the contact floor. */
+static int collapsed(struct cyc *c, int ib, double phi, double depth_m)
 {
-    const struct gap_summary *s = body_summary(c->body[ib]);
     char who[32];
 
     body_label(c, ib, who, sizeof(who));
     snprintf(c->msg, sizeof(c->msg),
              "%s, revolution %d, shaft angle %.2f deg: the film collapsed: "
-             "the parts overlap by %.3g um over %.3g mm^2, beyond the "
-             "contact model's %.3g um",
-             who, c->rev, cycle__wrap(phi) * 180.0 / M_PI,
-             s->contact_depth_m * 1e6, s->contact_area_m2 * 1e6,
+             "the parts overlap by %.3g um, beyond the contact model's "
+             "%.3g um",
+             who, c->rev, cycle__wrap(phi) * 180.0 / M_PI, depth_m * 1e6,
              CYCLE_COLLAPSE_M * 1e6);
     return SOLVER_ECOLLAPSE;
+}
+
+/* The deepest overlap below the contact floor that body ib's positions q
+ * give at its film's cell centres (where the film and its contact model
+ * live), from the geometry alone, before any solve: the piston's
+ * eccentricity beyond its clearance at its first and last rings of
+ * cells; a plane body's lowest point (the plane through h1..h3 on the
+ * points' circle R, down its slope to its last ring of cells). */
+static double overlap(const struct cyc *c, int ib, const double *q)
+{
+    const struct cycle_machine *m = c->m;
+    const struct body *b = c->body[ib];
+    const struct grid *g = &body_film(b)->g;
+    double floor = c->fo.h_floor_m, R, R_out = g->s_c[g->nj - 1], gx, gy;
+
+    if (b->kind == BODY_PISTON) {
+        double L = m->piston.bushing_length_m, e = 0.0;
+        int end;
+
+        for (end = 0; end < 2; end++) {
+            double w = (end ? R_out : g->s_c[0]) / L;
+
+            e = fmax(e,
+                     hypot(q[0] + w * (q[2] - q[0]), q[1] + w * (q[3] - q[1])));
+        }
+        return e - m->piston.clearance_m + floor;
+    }
+    R = b->kind == BODY_SLIPPER ? m->slipper.outer_radius_m
+                                : m->block.r_seal_m[3];
+    /* h = mean + (gx x + gy y): the points at 90, 210, 330 deg (gap.h) */
+    gx = 2.0 / (3.0 * R) * (0.86602540378443865 * (q[2] - q[1]));
+    gy = 2.0 / (3.0 * R) * (q[0] - 0.5 * (q[1] + q[2]));
+    return floor - ((q[0] + q[1] + q[2]) / 3.0 - R_out * hypot(gx, gy));
+}
+
+/* A plane body (slipper, block) whose film has grown past
+ * CYCLE_LIFTOFF_M: SOLVER_ELIFTOFF with where, how far and under which
+ * load; else 0. */
+static int lifted_off(struct cyc *c, int ib, double phi, const double *q)
+{
+    const struct body *b = c->body[ib];
+    const double *F = c->F_ext[ib];
+    char who[32];
+
+    if (b->kind == BODY_PISTON ||
+        !(q[0] > CYCLE_LIFTOFF_M || q[1] > CYCLE_LIFTOFF_M ||
+          q[2] > CYCLE_LIFTOFF_M))
+        return SOLVER_OK;
+    body_label(c, ib, who, sizeof(who));
+    snprintf(c->msg, sizeof(c->msg),
+             "%s, revolution %d, shaft angle %.2f deg: lifted off its film: "
+             "film heights %.3g, %.3g, %.3g um, beyond %.3g um, under a "
+             "load of %.4g N and moments %.4g, %.4g N m (%s)",
+             who, c->rev, cycle__wrap(phi) * 180.0 / M_PI, q[0] * 1e6,
+             q[1] * 1e6, q[2] * 1e6, CYCLE_LIFTOFF_M * 1e6, F[0], F[1], F[2],
+             b->kind == BODY_BLOCK
+                 ? "a moment the film can balance only with a tilt whose "
+                   "hydrodynamic lift exceeds the press-on force: see "
+                   "machine.block.spline_position_m"
+                 : "a load that pulls the slipper off: see "
+                   "machine.slipper.retainer_play_m");
+    return SOLVER_ELIFTOFF;
 }
 
 /* Solves every body's force balance at time t and positions y, writing
@@ -279,6 +340,11 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
             phi + (b->kind == BODY_BLOCK ? 0.0 : TWO_PI * (ib % c->np) / c->z);
 
         set_body(c, ib, t, q, F);
+        rc = lifted_off(c, ib, ph, q);
+        if (rc)
+            return rc;
+        if (overlap(c, ib, q) > CYCLE_COLLAPSE_M)
+            return collapsed(c, ib, ph, overlap(c, ib, q));
         t0 = now();
         rc = motion_solve(b, F, c->fl, &fo, &mo, &ms, why, sizeof(why));
         c->cost.wall[b->kind] += now() - t0;
@@ -292,7 +358,7 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
             return rc;
         }
         if (full && body_summary(b)->contact_depth_m > CYCLE_COLLAPSE_M)
-            return collapsed(c, ib, ph);
+            return collapsed(c, ib, ph, body_summary(b)->contact_depth_m);
         memcpy(ydot + c->off[ib], body_velocity(b),
                (size_t)b->n_dof * sizeof(double));
     }
@@ -323,8 +389,10 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
     rc = balance_all(c, t, yv, dv, 0);
     o->cache_ok = 0;
     if (rc) {
+        /* a failed gap may recover on a shorter step; a lift-off or the
+         * memory will not */
         o->failed = rc;
-        return rc == SOLVER_ENOMEM ? -1 : 1;
+        return rc == SOLVER_ENOMEM || rc == SOLVER_ELIFTOFF ? -1 : 1;
     }
     o->failed = 0;
     return 0;

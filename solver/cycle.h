@@ -19,9 +19,10 @@
  * the shift reaches back beyond the start). The full mode simulates every
  * piston and slipper. The block is always one body over all bores.
  * Revolutions continue until the motion has settled (cycle_settle.c:
- * periodic within periodic_tol, each body's mean film drifting less than
- * drift_tol a revolution and its squeeze carrying less than squeeze_tol
- * of its load), after at least revolutions_min true revolutions; past
+ * periodic within periodic_tol, the slipper's and the block's mean films
+ * drifting less than drift_tol a revolution and their squeeze carrying
+ * less than squeeze_tol of their load), after at least revolutions_min
+ * true revolutions; past
  * revolutions_max the run fails as not settled, naming the quantity that
  * still moves. While the block's mean film settles its squeeze is sped up
  * (block_speedup); only the true revolutions after count. The paper's
@@ -46,6 +47,11 @@
  * film held at 0.1 um, the overlap as an elastic deformation) is trusted
  * with; a run whose parts overlap more fails as collapsed. */
 #define CYCLE_COLLAPSE_M 1e-6
+
+/* The film beyond which a slipper or the block has lifted off: nothing
+ * the film can do holds it any more (a load that pulls, or a moment no
+ * tilt of the film balances); the run fails as lifted off. */
+#define CYCLE_LIFTOFF_M 1e-4
 
 struct cycle_machine {
     int z;
@@ -153,6 +159,7 @@ enum cycle_series {
     X(CS_M_SG, "M_SG_Nm", "N m")                                               \
     X(CS_M_SB, "M_SB_Nm", "N m")                                               \
     X(CS_F_N, "F_N_slipper_N", "N")                                            \
+    X(CS_F_RET, "F_retainer_N", "N")                                           \
     X(CS_M_SX, "M_Sx_Nm", "N m")                                               \
     X(CS_P_LOSS, "P_loss_W", "W")                                              \
     X(CS_H_MIN_K, "h_min_piston_m", "m")                                       \

@@ -199,6 +199,13 @@ int cycle__record_step(struct cyc *c, double t, const double *y)
     s[CS_P_MAX_G][k] = sr->s.p_max_Pa;
     s[CS_P_MAX_B][k] = br->s.p_max_Pa;
     s[CS_F_N][k] = normal_force(c, sr);
+    {
+        double Fr[3];
+
+        /* what the retainer's stop presses slipper 0 on with */
+        cycle_loads_retainer(c->m, y + og, Fr);
+        s[CS_F_RET][k] = -Fr[0];
+    }
     /* piston 0's history, for the symmetric mode and the sums */
     h[H_Q_K][k] = pr->Q_chamber_m3_s;
     h[H_Q_G][k] = sr->Q_orifice_m3_s;

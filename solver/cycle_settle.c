@@ -7,10 +7,9 @@
  *     those of the revolution before within periodic_tol (heights
  *     relative to the piston clearance and to the plane bodies' mean
  *     films, losses relative to the machine's totals);
- *   - no drift: each body's mean film (the piston's mean eccentricity,
- *     relative to its clearance; the slipper's and the block's mean
- *     height, relative to itself) changes by less than drift_tol over the
- *     revolution;
+ *   - no drift: the mean film of each body that has one (the slipper's
+ *     and the block's mean height, relative to itself) changes by less
+ *     than drift_tol over the revolution;
  *   - no creep: the squeeze force of the revolution's mean motion, the
  *     mean film Jacobian times the mean squeeze velocities (J dq, in the
  *     body's force components), is below squeeze_tol of its mean load. A
@@ -19,6 +18,10 @@
  *     it would float. (The mean of J dq itself is not zero over a
  *     periodic motion: a film squeezed at high pressure and released at
  *     low pressure carries load by squeeze in every revolution.)
+ * A piston has no mean film to creep in: its clearance fixes it, and its
+ * eccentricities repeat or not, which the periodicity tests. Its drift
+ * (of its mean eccentricity, relative to the clearance) and squeeze are
+ * reported with the others but do not decide.
  * Speed-up: the block's film, two micrometres thick over wide lands,
  * settles over tens of revolutions under its squeeze; while it does, its
  * mean squeeze velocity is taken block_speedup times (the mean film where
@@ -175,14 +178,13 @@ static int unsettled(const struct cyc *c, char *why, size_t wsz)
                  nu->periodic_tol);
         return 0;
     }
-    for (k = 0; k < BODY_KINDS; k++) {
+    for (k = BODY_SLIPPER; k < BODY_KINDS; k++) {
         if (!(c->set.drift[k] < nu->drift_tol)) {
             snprintf(why, wsz,
-                     "the %s's mean %s still drifts by %.3g %% a revolution "
-                     "(tolerance %.3g %%)",
-                     body_kind_name(k),
-                     k == BODY_PISTON ? "eccentricity" : "film",
-                     100.0 * c->set.drift[k], 100.0 * nu->drift_tol);
+                     "the %s's mean film still drifts by %.3g %% a "
+                     "revolution (tolerance %.3g %%)",
+                     body_kind_name(k), 100.0 * c->set.drift[k],
+                     100.0 * nu->drift_tol);
             return 1;
         }
         if (!(c->set.squeeze[k] < nu->squeeze_tol)) {
@@ -244,7 +246,7 @@ int cycle_settled(const struct cycle_summary *s,
 
     if (!(s->periodic_residual < nu->periodic_tol))
         return 0;
-    for (k = 0; k < BODY_KINDS; k++)
+    for (k = BODY_SLIPPER; k < BODY_KINDS; k++)
         if (!(s->drift[k] < nu->drift_tol) ||
             !(s->squeeze[k] < nu->squeeze_tol))
             return 0;
@@ -283,14 +285,20 @@ int cycle__settle_next(struct cyc *c, double t, char *msg, size_t msz)
     int nv = (int)N_VGetLength(c->ode.y), k, rc;
 
     control_pressure(c);
-    if (c->nu->protocol == CYCLE_PROTOCOL_SETTLED && c->rev >= 2 &&
-        c->rev % 2 == 0 && s->resid > 3.0 * c->nu->periodic_tol) {
-        for (k = 0; k < nv; k++) {
+    if (c->rev >= 2 && c->rev % 2 == 0 &&
+        s->resid > 3.0 * c->nu->periodic_tol) {
+        /* the paper's protocol leaves the block alone: only the pistons
+         * lose their start-up whirl */
+        int last = c->nu->protocol == CYCLE_PROTOCOL_PAPER ? c->off[c->np] : nv;
+
+        for (k = 0; k < last; k++) {
             double natural = y[k];
 
             y[k] = 0.5 * (y[k] + s->y_end[k]);
             s->y_end[k] = natural;
         }
+        for (; k < nv; k++)
+            s->y_end[k] = y[k];
         rc = cycle__restart(c, t);
         if (rc) {
             snprintf(msg, msz, "ARKODE: cannot restart the positions");

@@ -18,7 +18,8 @@
     X(SOLVER_ECOLLAPSE, -5, "film collapsed")                                  \
     X(SOLVER_ENUMERIC, -6, "non-finite number")                                \
     X(SOLVER_ESTOPPED, -7, "stopped on request")                               \
-    X(SOLVER_EILLPOSED, -8, "problem has no unique solution")
+    X(SOLVER_EILLPOSED, -8, "problem has no unique solution")                  \
+    X(SOLVER_ELIFTOFF, -9, "a part lifted off its film")
 
 enum solver_err {
 #define SOLVER_ERR_ENUM(name, code, text) name = code,

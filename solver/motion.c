@@ -162,7 +162,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
     double force[MOTION_MAX_DOF], jac[MOTION_MAX_DOF * MOTION_MAX_DOF];
     double f[MOTION_MAX_DOF], step[MOTION_MAX_DOF], trial[MOTION_MAX_DOF];
     double norm = INFINITY, tnorm = INFINITY;
-    int n = b->n_dof, i, it, rc, j0, predicted = 0;
+    int n = b->n_dof, i, it, rc, j0, predicted = 0, rebased = 0;
 
     memset(st, 0, sizeof(*st));
     rc = solve_at(itr, dq, st);
@@ -238,6 +238,37 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
              * towards the last good point (eq. 30) */
             st->halvings++;
         }
+        if (rc == 0 && !(tnorm < norm) && tnorm > mo->tol && rebased < 2) {
+            int at_base = 1;
+
+            /* No trial along the step is better: the point or its
+             * Jacobian may be a prediction whose cavitation state is
+             * about to change. Solve the gap at the point itself and go
+             * on from there; if that stalls too, start once more from
+             * rest (the last step's velocities may have led the iteration
+             * into a valley of a cavitating film). */
+            for (i = 0; i < n; i++)
+                at_base &= dq[i] == itr->base[i];
+            if (at_base || rebased == 1) {
+                for (i = 0; i < n; i++)
+                    dq[i] = 0.0;
+                rebased = 2;
+            } else {
+                rebased = 1;
+            }
+            rc = solve_at(itr, dq, st);
+            if (rc == 0)
+                rc = evaluate(itr, dq, force, jac, st, &predicted);
+            if (rc) {
+                st->gap_failed = 1;
+                return rc;
+            }
+            for (i = 0; i < n; i++)
+                f[i] = force[i] + F_ext[i];
+            norm = scaled_norm(b, f, F_ext);
+            st->iterations++;
+            continue;
+        }
         if (rc || (!(tnorm < norm) && tnorm > mo->tol)) {
             if (rc) {
                 st->gap_failed = 1;
@@ -251,6 +282,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
         }
         memcpy(dq, trial, (size_t)n * sizeof(double));
         norm = tnorm;
+        rebased = 0;
         st->iterations++;
     }
     st->residual = norm;

@@ -7,7 +7,7 @@ set -eu
 
 PKGS="build-essential pkg-config libsundials-dev libsuitesparse-dev \
 libmicrohttpd-dev libcjson-dev libsqlite3-dev sqlite3 libcurl4-openssl-dev \
-libsodium-dev check wrk chromium nodejs npm"
+libsodium-dev check wrk chromium nodejs npm jq"
 
 missing=""
 for p in $PKGS; do

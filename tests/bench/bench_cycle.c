@@ -5,12 +5,12 @@
  * The reference case (api/examples/reference-75cc.json) exactly as it is
  * written (0.5 degree steps, thermal films, its grids and tolerances) but
  * for exactly three revolutions with the block's true dynamics from the
- * start (no settling speed-up, no periodicity test): the figure issue 3
- * asks for. It prints the wall time, its split by part (piston, slipper,
- * block gap evaluations with their Newton iterations, chamber ODE, the
- * rest), what each part did (gap solves, Newton iterations) and the time
- * per gap solve; then the same three revolutions isothermal, so that the
- * share of the energy equation is measured in the same run.
+ * start (the paper's protocol: no settling speed-up, no periodicity
+ * test): the figure issue 3 asks for. It prints the wall time, its split by
+ * part (piston, slipper, block gap evaluations with their Newton iterations,
+ * chamber ODE, the rest), what each part did (gap solves, Newton iterations)
+ * and the time per gap solve; then the same three revolutions isothermal, so
+ * that the share of the energy equation is measured in the same run.
  *   build/bench_cycle [CASE.json]   (default: the source tree's)
  * Single-threaded: the figures are one core's.
  */
@@ -39,9 +39,11 @@ static int run(const char *label, const struct case_model *m, int thermal)
     case_model_cycle(m, &mc, &op, &nu);
     case_model_fluid(m, &fl);
     nu.film.thermal = thermal;
-    nu.revolutions_min = nu.revolutions_max = 3;
-    nu.periodic_tol = INFINITY;
-    nu.block_speedup = 1.0;
+    /* the paper's protocol: exactly three revolutions from the initial
+     * films, no speed-up, no test of periodicity */
+    nu.protocol = CYCLE_PROTOCOL_PAPER;
+    nu.revolutions_min = 3;
+    nu.revolutions_max = 3;
     memset(&res, 0, sizeof(res));
     rc = cycle_run(&mc, &op, &fl, &nu, NULL, NULL, &res, msg, sizeof(msg));
     if (rc) {

@@ -26,6 +26,7 @@ static const struct {
     {"convergence", convergence_suite},
     {"motion", motion_suite},
     {"cycle", cycle_suite},
+    {"cycle_loads", cycle_loads_suite},
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},

@@ -18,24 +18,26 @@ static void reference(struct cycle_machine *m, struct cycle_operating *op,
                       struct cycle_numerics *nu)
 {
     static const struct block_geometry block = {9,
-                                                {0.0307, 0.035, 0.044, 0.0483},
-                                                {0.0508, 0.056},
+                                                {0.031, 0.035, 0.044, 0.048},
+                                                {0.050, 0.056},
                                                 26.0,
-                                                {15.0, 165.0},
-                                                {195.0, 345.0}};
+                                                {13.0, 164.0},
+                                                {194.0, 343.0}};
     double deg = M_PI / 180.0;
 
     memset(m, 0, sizeof(*m));
     m->z = 9;
     m->R_B_m = 0.03935;
     m->beta_max_rad = 17.0 * deg;
-    m->piston = (struct piston_geometry){0.021, 5e-6, 0.040};
+    m->piston = (struct piston_geometry){0.021, 10e-6, 0.040};
     m->piston_length_m = 0.065;
     m->piston_mass_kg = 0.10;
     m->piston_com_m = 0.023;
-    m->slipper = (struct slipper_geometry){0.0098, 0.013, 0.6e-3, 0.07};
+    m->slipper = (struct slipper_geometry){0.009, 0.013, 1.0e-3, 0.07};
     m->slipper_mass_kg = 0.035;
-    m->hold_down_N = 75.0;
+    m->hold_down_N = 0.0;
+    m->retainer_play_m = 30e-6;
+    m->retainer_stiffness_N_m = 1e8;
     m->ball_height_m = 0.008;
     m->block = block;
     m->spring_force_N = 1500.0;
@@ -44,12 +46,12 @@ static void reference(struct cycle_machine *m, struct cycle_operating *op,
     m->vp.kidney_rad = 26.0 * deg;
     m->vp.r_inner_m = 0.035;
     m->vp.r_outer_m = 0.044;
-    m->vp.hp_rad[0] = 15.0 * deg;
-    m->vp.hp_rad[1] = 165.0 * deg;
-    m->vp.lp_rad[0] = 195.0 * deg;
-    m->vp.lp_rad[1] = 345.0 * deg;
+    m->vp.hp_rad[0] = 13.0 * deg;
+    m->vp.hp_rad[1] = 164.0 * deg;
+    m->vp.lp_rad[0] = 194.0 * deg;
+    m->vp.lp_rad[1] = 343.0 * deg;
     m->vp.groove_rad = 4.0 * deg;
-    m->vp.groove_area_m2 = 1e-6;
+    m->vp.groove_area_m2 = 4e-6;
     m->vp.Cd = 0.7;
     m->vp.dp_transition_Pa = 1e4;
     m->V_dead_m3 = 3e-6;
@@ -68,6 +70,9 @@ static void reference(struct cycle_machine *m, struct cycle_operating *op,
     nu->revolutions_min = 3;
     nu->revolutions_max = 20;
     nu->fields_every_rad = 90.0 * deg;
+    /* the reference case's protocol (docs/validation.md): the block's three
+     * revolutions from 2 um, as the paper's */
+    nu->protocol = CYCLE_PROTOCOL_PAPER;
 }
 
 static double series_mean(const struct cycle_result *r, int s)
@@ -78,6 +83,19 @@ static double series_mean(const struct cycle_result *r, int s)
     for (k = 0; k < r->n; k++)
         sum += r->series[s][k];
     return sum / r->n;
+}
+
+/* max - min of series s over the revolution. */
+static double swing(const struct cycle_result *r, int s)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    int k;
+
+    for (k = 0; k < r->n; k++) {
+        lo = fmin(lo, r->series[s][k]);
+        hi = fmax(hi, r->series[s][k]);
+    }
+    return hi - lo;
 }
 
 static void run_ok(const struct cycle_machine *m,
@@ -112,13 +130,15 @@ static int log_progress(void *ctx, const struct cycle_progress *p)
     return 0;
 }
 
-START_TEST(settles_and_balances_its_power)
+START_TEST(balances_its_power)
 {
-    /* The pump settles into a periodic motion (the run stops only then);
-     * every loss is positive; eq. 34 holds by definition, and the gaps'
-     * dissipation equals the friction power plus the pressure work of the
-     * gap flows plus the squeeze work, to the 1 % of each gap's power
-     * split (slipper_gap: energy_of_mechanics_balances), 2 % here. */
+    /* Three revolutions of the paper's protocol: every loss is positive;
+     * eq. 34 holds by definition, and the gaps' dissipation equals the
+     * friction power plus the pressure work of the gap flows plus the
+     * squeeze work, to the 1 % of each gap's power split (slipper_gap:
+     * energy_of_mechanics_balances), 2 % here; the run reports itself as
+     * not settled (the block still creeps: creeping_block_is_not_settled
+     * and docs/validation.md). */
     struct cycle_machine m;
     struct cycle_operating op;
     struct cycle_numerics nu;
@@ -134,8 +154,8 @@ START_TEST(settles_and_balances_its_power)
     ck_assert_msg(cycle_run(&m, &op, &test_oil_hlp32, &nu, log_progress, &log,
                             &r, msg, sizeof(msg)) == 0,
                   "%s", msg);
-    ck_assert_double_lt(s->periodic_residual, nu.periodic_tol);
-    ck_assert_int_ge(s->revolutions, nu.revolutions_min);
+    ck_assert_int_eq(s->revolutions, nu.revolutions_min);
+    ck_assert_int_eq(cycle_settled(s, &nu), 0);
     /* progress once a step, monotone, and near its end at the end */
     ck_assert_int_eq(log.calls, s->revolutions * r.n);
     ck_assert_int_eq(log.revolution, s->revolutions);
@@ -174,7 +194,10 @@ START_TEST(symmetric_agrees_with_full)
      * 2 %: each gap's mean leakage relative to the total leakage, its
      * torque loss relative to the total, the outlet flow and the swash
      * plate moment relative to themselves (the block leaks a hundredth of
-     * the total, as h^3 of a 1 um film: on its own it differs by 5 %). */
+     * the total, as h^3 of a 1 um film: on its own it differs by 5 %); the
+     * swash plate moment's mean, a small difference of a moment that
+     * swings by some 500 N m in a revolution, relative to itself plus 5 %
+     * of its swing (0.1 % of the swing over 2 %). */
     static const int means[] = {CS_Q_SK_ALL, CS_Q_SG_ALL, CS_Q_SB,  CS_M_SK,
                                 CS_M_SG,     CS_M_SB,     CS_Q_OUT, CS_M_SX};
     struct cycle_machine m;
@@ -184,6 +207,13 @@ START_TEST(symmetric_agrees_with_full)
     size_t k;
 
     reference(&m, &op, &nu);
+    /* six revolutions, for the full mode's pistons, each started at its
+     * own angle, to lose their start-up whirl; a 20 um retainer play: in
+     * the full mode slipper 7 starts in the low-pressure stroke and, at
+     * these coarse grids, tilts into contact as it lifts towards a 30 um
+     * stop (docs/cycle.md) */
+    nu.revolutions_min = 6;
+    m.retainer_play_m = 20e-6;
     run_ok(&m, &op, &nu, &rs);
     nu.full = 1;
     run_ok(&m, &op, &nu, &rf);
@@ -191,7 +221,8 @@ START_TEST(symmetric_agrees_with_full)
         double a = series_mean(&rs, means[k]), b = series_mean(&rf, means[k]);
         double scale = k < 3   ? rf.sum.Q_Se_m3_s
                        : k < 6 ? rf.sum.M_S_Nm
-                               : fabs(b);
+                       : k < 7 ? fabs(b)
+                               : fabs(b) + 0.05 * swing(&rf, CS_M_SX);
 
         ck_assert_msg(fabs(a - b) < 0.02 * scale,
                       "%s: symmetric %.6g, full %.6g",
@@ -245,7 +276,8 @@ static int run_fails(const struct cycle_machine *m,
     struct cycle_result r;
     int rc = cycle_run(m, op, &test_oil_hlp32, nu, NULL, NULL, &r, msg, msz);
 
-    ck_assert_int_ne(rc, 0);
+    ck_assert_msg(rc != 0, "the run did not fail (%d revolutions)",
+                  r.sum.revolutions);
     ck_assert_int_eq(r.n, 0); /* nothing it did not converge to */
     ck_assert_ptr_null(r.series[0]);
     return rc;
@@ -253,7 +285,7 @@ static int run_fails(const struct cycle_machine *m,
 
 START_TEST(collapsed_film_fails_with_where_and_why)
 {
-    /* A piston started 7 um deeper into its bore wall than the 5 um
+    /* A piston started 2 um deeper into its bore wall than the 10 um
      * clearance allows overlaps the bore beyond what the contact model is
      * trusted with: the run fails at once, naming the part and the angle.
      * (A load alone does not get there: the film held at 0.1 um carries
@@ -288,11 +320,51 @@ START_TEST(unreachable_tolerances_fail_with_where_and_why)
                   "%s", msg);
     /* a periodicity the revolutions allowed cannot reach */
     reference(&m, &op, &nu);
+    nu.protocol = CYCLE_PROTOCOL_SETTLED;
     nu.revolutions_min = 2;
     nu.revolutions_max = 3;
     nu.periodic_tol = 1e-9;
     ck_assert_int_eq(run_fails(&m, &op, &nu, msg, sizeof(msg)), SOLVER_ENOCONV);
     ck_assert_msg(strstr(msg, "did not settle in 3 revolutions"), "%s", msg);
+}
+END_TEST
+
+START_TEST(creeping_block_is_not_settled)
+{
+    /* The estimate's 3.5 mm sealing lands (31.5..35, 44..47.5 mm) carry
+     * some 93 % of the block's press-on force hydrostatically at a
+     * parallel film; the rest needs a squeeze, so the block sinks a little
+     * every revolution and its motion can repeat itself to 2 % while it
+     * does. The settled criterion must see it: the run fails naming the
+     * block's creep or drift, and the paper's protocol, which stops after
+     * its revolutions, reports it as not settled with the block's creep
+     * squeeze above the 1 % tolerance. */
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result r;
+    char msg[512];
+
+    reference(&m, &op, &nu);
+    nu.protocol = CYCLE_PROTOCOL_SETTLED;
+    m.block.r_seal_m[0] = 0.0315;
+    m.block.r_seal_m[3] = 0.0475;
+    nu.revolutions_max = 6;
+    nu.periodic_tol = 1.0; /* the creep alone */
+    ck_assert_int_eq(run_fails(&m, &op, &nu, msg, sizeof(msg)), SOLVER_ENOCONV);
+    /* the first test that fails is named (at six revolutions the slipper
+     * may still be settling too); the block's own figure below */
+    ck_assert_msg(strstr(msg, "did not settle") &&
+                      (strstr(msg, "creeps") || strstr(msg, "drifts")),
+                  "%s", msg);
+    nu.protocol = CYCLE_PROTOCOL_PAPER;
+    nu.revolutions_min = 3;
+    run_ok(&m, &op, &nu, &r);
+    ck_assert_int_eq(r.sum.revolutions, 3);
+    ck_assert_int_eq(cycle_settled(&r.sum, &nu), 0);
+    ck_assert_msg(r.sum.squeeze[2] > nu.squeeze_tol,
+                  "block squeeze %.3g of its load", r.sum.squeeze[2]);
+    cycle_result_free(&r);
 }
 END_TEST
 
@@ -328,11 +400,12 @@ Suite *cycle_suite(void)
     TCase *tc = tcase_create("machine");
 
     tcase_set_timeout(tc, 300);
-    tcase_add_test(tc, settles_and_balances_its_power);
+    tcase_add_test(tc, balances_its_power);
     tcase_add_test(tc, symmetric_agrees_with_full);
     tcase_add_test(tc, motoring_has_losses_of_the_right_sign);
     tcase_add_test(tc, collapsed_film_fails_with_where_and_why);
     tcase_add_test(tc, unreachable_tolerances_fail_with_where_and_why);
+    tcase_add_test(tc, creeping_block_is_not_settled);
     tcase_add_test(tc, progress_can_stop_a_run);
     suite_add_tcase(s, tc);
     return s;

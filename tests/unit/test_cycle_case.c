@@ -17,6 +17,7 @@
 
 #include "api/case_model.h"
 #include "api/run.h"
+#include "solver/chamber.h"
 #include "solver/cycle.h"
 #include "suites.h"
 #include "testcase.h"
@@ -69,37 +70,40 @@ START_TEST(conversion_fills_the_machine)
     ck_assert_double_eq(mc.R_B_m, 0.03935);
     ck_assert_double_eq_tol(mc.beta_max_rad, 17 * DEG, 1e-15);
     ck_assert_double_eq(mc.piston.diameter_m, 0.021);
-    ck_assert_double_eq(mc.piston.clearance_m, 5e-6);
+    ck_assert_double_eq(mc.piston.clearance_m, 10e-6);
     ck_assert_double_eq(mc.piston.bushing_length_m, 0.040);
     ck_assert_double_eq(mc.piston_length_m, 0.065);
     ck_assert_double_eq(mc.piston_mass_kg, 0.10);
     ck_assert_double_eq(mc.piston_com_m, 0.023);
-    ck_assert_double_eq(mc.slipper.pocket_radius_m, 0.0098);
+    ck_assert_double_eq(mc.slipper.pocket_radius_m, 0.009);
     ck_assert_double_eq(mc.slipper.outer_radius_m, 0.013);
-    ck_assert_double_eq(mc.slipper.orifice_diameter_m, 0.6e-3);
+    ck_assert_double_eq(mc.slipper.orifice_diameter_m, 1.0e-3);
     ck_assert_double_eq(mc.slipper.orifice_length_m, 0.070);
     ck_assert_double_eq(mc.slipper_mass_kg, 0.035);
-    ck_assert_double_eq(mc.hold_down_N, 75);
+    ck_assert_double_eq(mc.hold_down_N, 0);
+    ck_assert_double_eq(mc.retainer_play_m, 30e-6);
+    ck_assert_double_eq(mc.retainer_stiffness_N_m, 1e8);
     ck_assert_double_eq(mc.ball_height_m, 0.008);
     ck_assert_int_eq(mc.block.pistons, 9);
-    ck_assert_double_eq(mc.block.r_seal_m[0], 0.0307);
-    ck_assert_double_eq(mc.block.r_seal_m[3], 0.0483);
-    ck_assert_double_eq(mc.block.r_bearing_m[0], 0.0508);
+    ck_assert_double_eq(mc.block.r_seal_m[0], 0.031);
+    ck_assert_double_eq(mc.block.r_seal_m[3], 0.048);
+    ck_assert_double_eq(mc.block.r_bearing_m[0], 0.050);
     ck_assert_double_eq(mc.block.r_bearing_m[1], 0.056);
     ck_assert_double_eq(mc.block.kidney_angle_deg, 26); /* block_gap.h: deg */
-    ck_assert_double_eq(mc.block.hp_port_deg[1], 165);
-    ck_assert_double_eq(mc.block.lp_port_deg[0], 195);
+    ck_assert_double_eq(mc.block.hp_port_deg[1], 164);
+    ck_assert_double_eq(mc.block.lp_port_deg[0], 194);
     ck_assert_double_eq(mc.spring_force_N, 1500);
+    ck_assert_double_eq(mc.block_support_m, 0.053);
     /* valve_plate.h: radians, and the block's kidney radii R2, R3 */
     ck_assert_double_eq_tol(mc.vp.kidney_rad, 26 * DEG, 1e-15);
     ck_assert_double_eq(mc.vp.r_inner_m, 0.035);
     ck_assert_double_eq(mc.vp.r_outer_m, 0.044);
-    ck_assert_double_eq_tol(mc.vp.hp_rad[0], 15 * DEG, 1e-15);
-    ck_assert_double_eq_tol(mc.vp.hp_rad[1], 165 * DEG, 1e-15);
-    ck_assert_double_eq_tol(mc.vp.lp_rad[0], 195 * DEG, 1e-15);
-    ck_assert_double_eq_tol(mc.vp.lp_rad[1], 345 * DEG, 1e-15);
+    ck_assert_double_eq_tol(mc.vp.hp_rad[0], 13 * DEG, 1e-15);
+    ck_assert_double_eq_tol(mc.vp.hp_rad[1], 164 * DEG, 1e-15);
+    ck_assert_double_eq_tol(mc.vp.lp_rad[0], 194 * DEG, 1e-15);
+    ck_assert_double_eq_tol(mc.vp.lp_rad[1], 343 * DEG, 1e-15);
     ck_assert_double_eq_tol(mc.vp.groove_rad, 4 * DEG, 1e-15);
-    ck_assert_double_eq(mc.vp.groove_area_m2, 1e-6);
+    ck_assert_double_eq(mc.vp.groove_area_m2, 4e-6);
     ck_assert_double_eq(mc.vp.Cd, 0.7);
     ck_assert_double_eq(mc.vp.dp_transition_Pa, 1e4);
     ck_assert_double_eq(mc.V_dead_m3, 3e-6);
@@ -146,6 +150,9 @@ START_TEST(conversion_fills_operating_and_numerics)
     ck_assert_int_eq(nu.revolutions_min, 3);
     ck_assert_int_eq(nu.revolutions_max, 20);
     ck_assert_double_eq(nu.periodic_tol, 0.02);
+    ck_assert_double_eq(nu.drift_tol, 0.001);
+    ck_assert_double_eq(nu.squeeze_tol, 0.01);
+    ck_assert_int_eq(nu.protocol, CYCLE_PROTOCOL_PAPER);
     ck_assert_int_eq(nu.full, 0);
     ck_assert_double_eq(nu.film_tol, 0.01);
     ck_assert_double_eq(nu.newton_tol, 1e-4);
@@ -236,16 +243,15 @@ static char *short_case(void)
     return json;
 }
 
-/* The short case made easy for the solver: 40 bar against 20, constant
- * viscosity, no energy equation, and any periodicity accepted after the
- * two revolutions: a run that must succeed. */
+/* The short case made easy for the solver: constant viscosity, no energy
+ * equation, and the paper's protocol (its two revolutions, settled or
+ * not): a run that must succeed. */
 static char *gentle_case(void)
 {
     char *s = short_case();
     char *json =
-        test_case_edit(s, "/operating/p_high_Pa", "40e5", "/fluid/alpha_p_1_Pa",
-                       "0", "/numerics/thermal", "false",
-                       "/numerics/periodic_tolerance", "1", NULL);
+        test_case_edit(s, "/fluid/alpha_p_1_Pa", "0", "/numerics/thermal",
+                       "false", "/numerics/protocol", "\"paper\"", NULL);
 
     free(s);
     return json;
@@ -344,6 +350,78 @@ static void check_output(const struct run_output *out, const struct log *l)
     cJSON_Delete(s);
 }
 
+START_TEST(reference_valve_plate_timing)
+{
+    /* The reference case's valve plate (docs/validation.md) must bring a
+     * chamber to its new port's pressure promptly: within 10 % of the
+     * pressure difference of the HP port's pressure 2 deg after outer
+     * dead centre, and of p_low 2 deg after inner dead centre. The
+     * chamber model alone (chamber.h) with the case's plate, volumes and
+     * fluid, no leakage, three revolutions from the ports' pressures
+     * (periodic to 0.1 % of dp by then: test_chamber.c). */
+    char *json = reference_case();
+    struct case_model m;
+    struct cycle_machine mc;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct chamber_config cfg = {0};
+    struct chamber *c;
+    double p[CHAMBER_MAX], p0[CHAMBER_MAX], php, dt, dp;
+    int n = 720, k, i, z, checked = 0;
+
+    parse(json, &m);
+    case_model_cycle(&m, &mc, &op, &nu);
+    ck_assert_int_eq(kinematics_init(&cfg.kin, mc.z, mc.R_B_m, mc.beta_max_rad,
+                                     op.fraction, op.omega_rad_s,
+                                     mc.piston.diameter_m, mc.V_dead_m3),
+                     0);
+    cfg.vp = mc.vp;
+    case_model_fluid(&m, &cfg.fluid);
+    cfg.mode = op.mode;
+    cfg.p_high_Pa = op.p_high_Pa;
+    cfg.p_low_Pa = op.p_low_Pa;
+    cfg.V_hp_m3 = mc.V_hp_m3;
+    c = chamber_create(&cfg);
+    ck_assert_ptr_nonnull(c);
+    z = mc.z;
+    for (i = 0; i < z; i++) {
+        double ah, al;
+
+        valve_plate_areas(&cfg.vp, 2.0 * M_PI * i / z, &ah, &al);
+        p0[i] = ah > al ? op.p_high_Pa : op.p_low_Pa;
+    }
+    ck_assert_int_eq(chamber_reset(c, 0.0, p0, op.p_high_Pa), 0);
+    dt = 2.0 * M_PI / n / op.omega_rad_s;
+    for (k = 1; k <= 3 * n; k++) {
+        ck_assert_int_eq(chamber_advance(c, k * dt, p, &php), 0);
+        if (k <= 2 * n)
+            continue;
+        dp = php - op.p_low_Pa;
+        for (i = 0; i < z; i++) {
+            /* piston i's angle in tenths of a degree */
+            int a = (int)lround(fmod(k * 3600.0 / n + 3600.0 * i / z, 3600.0));
+
+            if (a == 20) {
+                ck_assert_msg(php - p[i] <= 0.1 * dp,
+                              "piston %d 2 deg after ODC at %.1f bar, port "
+                              "at %.1f bar",
+                              i, p[i] / 1e5, php / 1e5);
+                checked++;
+            } else if (a == 1820) {
+                ck_assert_msg(p[i] - op.p_low_Pa <= 0.1 * dp,
+                              "piston %d 2 deg after IDC at %.1f bar, p_low "
+                              "%.1f bar",
+                              i, p[i] / 1e5, op.p_low_Pa / 1e5);
+                checked++;
+            }
+        }
+    }
+    ck_assert_int_eq(checked, 2 * z);
+    chamber_destroy(c);
+    free(json);
+}
+END_TEST
+
 START_TEST(short_run_returns_every_series_or_a_clear_error)
 {
     char *json = short_case();
@@ -422,6 +500,7 @@ Suite *cycle_case_suite(void)
     tcase_add_test(conv, conversion_fills_operating_and_numerics);
     tcase_add_test(conv, conversion_of_a_motor_with_every_part);
     tcase_add_test(conv, defaults_are_the_solvers);
+    tcase_add_test(conv, reference_valve_plate_timing);
     suite_add_tcase(s, conv);
     tcase_add_test(run, short_run_returns_every_series_or_a_clear_error);
     tcase_add_test(run, gentle_run_returns_every_series);

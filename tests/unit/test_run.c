@@ -474,7 +474,9 @@ START_TEST(cycle_summary_has_every_member)
         ck_assert_str_eq(obj(st, "protocol")->valuestring, "settled");
         ck_assert(cJSON_IsTrue(obj(st, "settled")));
         ck_assert_double_eq_tol(num(obj(st, "drift"), "block"), 3e-4, 1e-18);
-        ck_assert_double_eq(num(obj(st, "squeeze"), "piston"), 1e-3);
+        ck_assert_double_eq(num(obj(st, "squeeze"), "slipper"), 2e-3);
+        ck_assert_ptr_null(
+            cJSON_GetObjectItemCaseSensitive(obj(st, "drift"), "piston"));
         ck_assert_double_eq(num(st, "drift_tolerance"), 1e-3);
     }
     ck_assert_double_eq(num(res, "ripple"), 0.021);
