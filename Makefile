@@ -9,6 +9,7 @@
 #   make asan       build and run the unit tests with ASan + UBSan
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
+#                   (PORT=N and DB=FILE choose another port and database)
 #   make clean
 # V=1 shows the commands; WERROR=1 turns warnings into errors (CI sets it).
 
@@ -78,7 +79,7 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c
+	tests/integration/test_web.c tests/integration/test_http.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # The results page (docs/web.md): its own files, the plotting libraries'
@@ -250,10 +251,12 @@ check-style:
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 
 # Builds what is missing (installing packages first) and starts the
-# service on 127.0.0.1:8080 with ./swashgap.db and its local workers.
+# service on 127.0.0.1:$(PORT) with $(DB) and its local workers.
+PORT ?= 8080
+DB ?= ./swashgap.db
 run: deps
 	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
-	$(Q)sh tools/run.sh $(B)
+	$(Q)PORT=$(PORT) DB=$(DB) sh tools/run.sh $(B)
 
 clean:
 	rm -rf build build-asan web/vendor

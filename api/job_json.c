@@ -72,8 +72,10 @@ static void add_links(cJSON *o, const struct job_record *j, int *oom)
     json_util_add_str(l, "self", buf, oom);
     snprintf(buf, sizeof(buf), "/v1/jobs/%s/events", j->id);
     json_util_add_str(l, "events", buf, oom);
-    snprintf(buf, sizeof(buf), "/v1/jobs/%s:cancel", j->id);
-    json_util_add_str(l, "cancel", buf, oom);
+    if (!job_json_state_terminal(j->state)) {
+        snprintf(buf, sizeof(buf), "/v1/jobs/%s:cancel", j->id);
+        json_util_add_str(l, "cancel", buf, oom);
+    }
     if (j->state == JOB_SUCCEEDED) {
         snprintf(buf, sizeof(buf), "/v1/jobs/%s/result", j->id);
         json_util_add_str(l, "result", buf, oom);

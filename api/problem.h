@@ -20,6 +20,7 @@
 
 #define PROBLEM_TYPES(X)                                                       \
     X(PROBLEM_MALFORMED_JSON, 400, "malformed-json", "Malformed JSON")         \
+    X(PROBLEM_FRAMING, 400, "bad-framing", "The request's framing is invalid") \
     X(PROBLEM_BAD_PARAMETER, 400, "bad-parameter", "Invalid parameter")        \
     X(PROBLEM_UNAUTHORIZED, 401, "unauthorized", "Authentication required")    \
     X(PROBLEM_FORBIDDEN, 403, "forbidden", "Not allowed for this token")       \
@@ -32,6 +33,7 @@
     X(PROBLEM_PRECONDITION, 412, "precondition-failed",                        \
       "The resource has changed")                                              \
     X(PROBLEM_TOO_LARGE, 413, "too-large", "Request body too large")           \
+    X(PROBLEM_URI_TOO_LONG, 414, "uri-too-long", "Request path too long")      \
     X(PROBLEM_MEDIA_TYPE, 415, "unsupported-media-type",                       \
       "Unsupported media type")                                                \
     X(PROBLEM_INVALID, 422, "invalid", "Invalid input")                        \
@@ -39,8 +41,13 @@
       "Idempotency-Key reused with another body")                              \
     X(PROBLEM_PRECONDITION_REQUIRED, 428, "precondition-required",             \
       "If-Match is required")                                                  \
+    X(PROBLEM_TOO_MANY, 429, "too-many-requests", "Too many requests")         \
     X(PROBLEM_INTERNAL, 500, "internal", "Internal error")                     \
-    X(PROBLEM_UNAVAILABLE, 503, "unavailable", "Service unavailable")
+    X(PROBLEM_NOT_IMPLEMENTED, 501, "not-implemented",                         \
+      "Transfer coding not implemented")                                       \
+    X(PROBLEM_UNAVAILABLE, 503, "unavailable", "Service unavailable")          \
+    X(PROBLEM_QUEUE_FULL, 503, "queue-full", "The job queue is full")          \
+    X(PROBLEM_STORAGE, 507, "insufficient-storage", "Insufficient storage")
 
 enum problem_type {
 #define PROBLEM_ENUM(name, status, type, title) name,

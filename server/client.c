@@ -135,6 +135,9 @@ static struct curl_slist *set_options(struct client *c,
     *ok &= curl_easy_setopt(e, CURLOPT_XFERINFODATA, c) == CURLE_OK;
     if (!strcmp(q->method, "GET"))
         *ok &= curl_easy_setopt(e, CURLOPT_HTTPGET, 1L) == CURLE_OK;
+    /* the answer to HEAD has the headers of a body that does not come */
+    if (!strcmp(q->method, "HEAD"))
+        *ok &= curl_easy_setopt(e, CURLOPT_NOBODY, 1L) == CURLE_OK;
     if (q->body) {
         *ok &= curl_easy_setopt(e, CURLOPT_POSTFIELDS, q->body) == CURLE_OK;
         *ok &= curl_easy_setopt(e, CURLOPT_POSTFIELDSIZE_LARGE,

@@ -12,6 +12,8 @@
  * status.
  */
 #include <arpa/inet.h>
+#include <errno.h>
+#include <limits.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
 #include <stdarg.h>
@@ -25,6 +27,7 @@
 
 #include "buf.h"
 #include "clock.h"
+#include "digest.h"
 #include "http.h"
 #include "log.h"
 #include "metrics.h"
@@ -36,9 +39,9 @@
 #define MIB             (1024 * KIB)
 #define HTTP_MAX_PARAMS 4
 #define HTTP_PARAM_SIZE 64
-#define DISCARD_SLACK                                                          \
-    MIB /* body bytes swallowed past the limit before                          \
-           the connection is cut */
+/* body bytes swallowed past a route's limit, so that the answer can be a
+ * 413, before the connection is cut instead */
+#define DISCARD_SLACK (64 * MIB)
 
 static const struct http_route routes[] = {
     {"POST", "/v1/jobs", routes_jobs_submit, MIB, AUTH_SUBMIT},
@@ -96,6 +99,8 @@ struct http_req {
     double t0;
     int status;
     int queued;
+    int close_after;   /* answer with Connection: close */
+    int retry_after_s; /* a handler's Retry-After; 0: the kind's own */
     void *state;
     void (*state_free)(void *);
 };
@@ -171,23 +176,27 @@ static int match_path(const char *pattern, const char *path,
 }
 
 /* The route for (method, path): its index, or -1 with *allow listing the
- * methods the path has (empty: unknown path). */
+ * methods the path has (empty: unknown path). HEAD runs the GET route
+ * (libmicrohttpd sends the headers of its answer and no body), so every
+ * GET route answers HEAD too. */
 static int find_route(const char *method, const char *path,
                       char params[][HTTP_PARAM_SIZE], char *allow, size_t asz)
 {
     char scratch[HTTP_MAX_PARAMS][HTTP_PARAM_SIZE];
+    const char *want = strcmp(method, "HEAD") ? method : "GET";
     size_t k, n = 0;
 
     allow[0] = '\0';
     for (k = 0; k < NROUTES; k++) {
         if (!match_path(routes[k].path, path, scratch))
             continue;
-        if (!strcmp(routes[k].method, method)) {
+        if (!strcmp(routes[k].method, want)) {
             memcpy(params, scratch, sizeof(scratch));
             return (int)k;
         }
-        n += (size_t)snprintf(allow + n, n < asz ? asz - n : 0, "%s%s",
-                              n ? ", " : "", routes[k].method);
+        n += (size_t)snprintf(allow + n, n < asz ? asz - n : 0, "%s%s%s",
+                              n ? ", " : "", routes[k].method,
+                              strcmp(routes[k].method, "GET") ? "" : ", HEAD");
     }
     return -1;
 }
@@ -285,12 +294,34 @@ void http_send_not_modified(struct http_req *r, const char *etag)
     http_send(r, MHD_HTTP_NOT_MODIFIED, NULL, NULL, 0, &h);
 }
 
+/* Seconds a client should wait before it tries again after a problem of
+ * kind t (the request's own figure if a handler set one), 0: no
+ * Retry-After. */
+static int retry_after_s(const struct http_req *r, enum problem_type t)
+{
+    if (r->retry_after_s > 0)
+        return r->retry_after_s;
+    switch (t) {
+    case PROBLEM_UNAVAILABLE:
+        return 1;
+    case PROBLEM_TOO_MANY:
+        return 1;
+    case PROBLEM_QUEUE_FULL:
+        return 10;
+    case PROBLEM_STORAGE:
+        return 60;
+    default:
+        return 0;
+    }
+}
+
 static void send_problem(struct http_req *r, enum problem_type t,
                          const char *detail, const struct api_errors *e,
                          int param, const char *allow)
 {
-    char *body = problem_json(t, detail, r->path, e, param);
+    char *body = problem_json(t, detail, r->path, e, param), retry[16];
     struct http_headers h = {0};
+    int k = 0, wait_s;
 
     if (!body) {
         static const char oom[] =
@@ -302,15 +333,24 @@ static void send_problem(struct http_req *r, enum problem_type t,
             memcpy(body, oom, sizeof(oom));
         t = PROBLEM_INTERNAL;
     }
+    wait_s = retry_after_s(r, t);
     if (t == PROBLEM_UNAUTHORIZED) {
-        h.name[0] = MHD_HTTP_HEADER_WWW_AUTHENTICATE;
-        h.value[0] = "Bearer realm=\"swashgap\"";
+        h.name[k] = MHD_HTTP_HEADER_WWW_AUTHENTICATE;
+        h.value[k++] = "Bearer realm=\"swashgap\"";
     } else if (t == PROBLEM_METHOD) {
-        h.name[0] = MHD_HTTP_HEADER_ALLOW;
-        h.value[0] = allow;
-    } else if (t == PROBLEM_UNAVAILABLE) {
-        h.name[0] = MHD_HTTP_HEADER_RETRY_AFTER;
-        h.value[0] = "1";
+        h.name[k] = MHD_HTTP_HEADER_ALLOW;
+        h.value[k++] = allow;
+    } else if (wait_s > 0) {
+        snprintf(retry, sizeof(retry), "%d", wait_s);
+        h.name[k] = MHD_HTTP_HEADER_RETRY_AFTER;
+        h.value[k++] = retry;
+    }
+    /* an answer before the body was read, or to a request whose framing
+     * cannot be trusted: the connection ends after it, since where the
+     * next request would start is unknown */
+    if (r->close_after) {
+        h.name[k] = MHD_HTTP_HEADER_CONNECTION;
+        h.value[k++] = "close";
     }
     http_send(r, problem_status(t), PROBLEM_MEDIA_TYPE_NAME, body,
               body ? strlen(body) : 0, &h);
@@ -335,6 +375,11 @@ void http_send_problem_errors(struct http_req *r, enum problem_type t,
     send_problem(r, t, detail, e, param, NULL);
 }
 
+void http_set_retry_after(struct http_req *r, int seconds)
+{
+    r->retry_after_s = seconds;
+}
+
 void http_send_store_error(struct http_req *r, int rc, const char *what)
 {
     char msg[512];
@@ -355,6 +400,16 @@ void http_send_store_error(struct http_req *r, int rc, const char *what)
         return;
     case STORE_EBUSY:
         http_send_problem(r, PROBLEM_UNAVAILABLE, "the database is busy");
+        return;
+    case STORE_EFULL:
+    case STORE_EDISK:
+        store_errmsg(r->h->svc->store, msg, sizeof(msg));
+        log_kv(LOG_ERROR, "store_failed", "path", r->path, "error",
+               store_strerror(rc), "detail", msg, NULL);
+        http_send_problem(r, PROBLEM_STORAGE,
+                          "%s: the database cannot be written (%s); what "
+                          "is stored can still be read",
+                          what, store_strerror(rc));
         return;
     default:
         store_errmsg(r->h->svc->store, msg, sizeof(msg));
@@ -412,6 +467,11 @@ const char *http_param(const struct http_req *r, int i)
     return i >= 0 && i < HTTP_MAX_PARAMS ? r->params[i] : "";
 }
 
+int http_is_head(const struct http_req *r)
+{
+    return !strcmp(r->method, "HEAD");
+}
+
 const char *http_query(const struct http_req *r, const char *key)
 {
     return MHD_lookup_connection_value(r->conn, MHD_GET_ARGUMENT_KIND, key);
@@ -464,33 +524,81 @@ int http_query_long(struct http_req *r, const char *key, long lo, long hi,
     return 0;
 }
 
-int http_query_page(struct http_req *r, int dflt, int max, int *size,
-                    long long *before)
+/* The mask and check of a page token: BLAKE2b of the list's filter
+ * (what), and of the filter with the position. */
+static void token_keys(const char *what, uint64_t seq, uint64_t *mask,
+                       unsigned char check[DIGEST_SIZE])
+{
+    unsigned char h[DIGEST_SIZE];
+    char text[600];
+    int k;
+
+    digest_hash(what, strlen(what), h);
+    *mask = 0;
+    for (k = 0; k < 8; k++)
+        *mask = *mask << 8 | h[k];
+    snprintf(text, sizeof(text), "%s|%llu", what, (unsigned long long)seq);
+    digest_hash(text, strlen(text), check);
+}
+
+void http_page_token(const char *what, long long seq, char *buf, size_t size)
+{
+    unsigned char check[DIGEST_SIZE];
+    uint64_t mask;
+    size_t k, n = 0;
+
+    token_keys(what, (uint64_t)seq, &mask, check);
+    n += (size_t)snprintf(buf, size, "%016llx",
+                          (unsigned long long)((uint64_t)seq ^ mask));
+    for (k = 0; k < HTTP_TOKEN_CHECK && n < size; k++)
+        n += (size_t)snprintf(buf + n, size - n, "%02x", check[k]);
+}
+
+/* The position a page token of list what names; 0 if it is not one this
+ * server made for that list. */
+static long long page_token_seq(const char *what, const char *t)
+{
+    unsigned char check[DIGEST_SIZE];
+    char hex[17], want[64];
+    uint64_t x, mask, seq;
+    char *end;
+
+    if (strlen(t) != 16 + 2 * HTTP_TOKEN_CHECK)
+        return 0;
+    memcpy(hex, t, 16);
+    hex[16] = '\0';
+    x = strtoull(hex, &end, 16);
+    if (*end)
+        return 0;
+    token_keys(what, 0, &mask, check);
+    seq = x ^ mask;
+    if (seq == 0 || seq > INT64_MAX)
+        return 0;
+    http_page_token(what, (long long)seq, want, sizeof(want));
+    return strcmp(want, t) ? 0 : (long long)seq;
+}
+
+int http_query_page(struct http_req *r, const char *what, int dflt, int max,
+                    int *size, long long *before)
 {
     const char *t = http_query(r, "page_token");
     long n;
-    char *end;
 
-    if (http_query_long(r, "page_size", 1, max, dflt, &n) < 0)
+    /* AIP-158: a page_size above the maximum is coerced to it */
+    if (http_query_long(r, "page_size", 0, LONG_MAX, 0, &n) < 0)
         return -1;
-    *size = (int)n;
+    *size = n == 0 ? dflt : n > max ? max : (int)n;
     *before = 0;
-    if (!t)
+    if (!t || !*t)
         return 0;
-    end = (char *)t;
-    if (t[0] == 'p')
-        *before = strtoll(t + 1, &end, 10);
-    if (*before <= 0 || *end) {
+    *before = page_token_seq(what, t);
+    if (*before <= 0) {
         bad_parameter(r, "page_token",
-                      "is not a page_token this server gave out");
+                      "is not a page_token this server gave out for this "
+                      "list and filter");
         return -1;
     }
     return 0;
-}
-
-void http_page_token(long long seq, char *buf, size_t size)
-{
-    snprintf(buf, size, "p%lld", seq);
 }
 
 void *http_state(const struct http_req *r)
@@ -504,26 +612,85 @@ void http_set_state(struct http_req *r, void *state, void (*free_fn)(void *))
     r->state_free = free_fn;
 }
 
+/* The next entity tag of list *p (RFC 9110 8.8.3: [W/] DQUOTE *etagc
+ * DQUOTE, elements separated by commas and optional white space): 1 with
+ * the opaque tag in [*tag, *tag + *n) (quotes included) and *weak, 0 at
+ * the end of the list, -1 if the list is malformed. */
+static int next_etag(const char **p, const char **tag, size_t *n, int *weak)
+{
+    const char *s = *p, *q;
+
+    while (*s == ' ' || *s == '\t' || *s == ',')
+        s++;
+    if (!*s)
+        return 0;
+    *weak = s[0] == 'W' && s[1] == '/';
+    if (*weak)
+        s += 2;
+    if (*s != '"')
+        return -1;
+    for (q = s + 1; *q && *q != '"'; q++)
+        if ((unsigned char)*q < 0x21 || *q == 0x7f)
+            return -1;
+    if (*q != '"')
+        return -1;
+    *tag = s;
+    *n = (size_t)(q + 1 - s);
+    s = q + 1;
+    while (*s == ' ' || *s == '\t')
+        s++;
+    if (*s && *s != ',')
+        return -1;
+    *p = s;
+    return 1;
+}
+
+int http_etag_list_match(const char *v, const char *etag, int weak_ok)
+{
+    const char *p = v, *tag, *mine = etag;
+    size_t n, mn;
+    int weak, rc, mine_weak = etag[0] == 'W' && etag[1] == '/';
+
+    while (*p == ' ' || *p == '\t')
+        p++;
+    if (p[0] == '*') {
+        for (p++; *p == ' ' || *p == '\t'; p++)
+            ;
+        return *p ? -1 : 1;
+    }
+    if (mine_weak)
+        mine += 2;
+    mn = strlen(mine);
+    while ((rc = next_etag(&p, &tag, &n, &weak)) == 1) {
+        /* strong comparison: neither may be weak (RFC 9110 8.8.3.2) */
+        if ((weak_ok || (!weak && !mine_weak)) && n == mn &&
+            !memcmp(tag, mine, n)) {
+            /* the rest must still parse */
+            while ((rc = next_etag(&p, &tag, &n, &weak)) == 1)
+                ;
+            return rc < 0 ? -1 : 1;
+        }
+    }
+    return rc;
+}
+
 int http_etag_matches(const struct http_req *r, const char *etag)
 {
     const char *inm = http_header(r, MHD_HTTP_HEADER_IF_NONE_MATCH);
-    const char *p;
-    size_t n = strlen(etag);
 
-    if (!inm)
-        return 0;
-    if (!strcmp(inm, "*"))
-        return 1;
-    /* a list of entity tags; W/ prefixes compare weakly, as RFC 9110
-     * wants for If-None-Match */
-    for (p = inm; (p = strstr(p, etag)) != NULL; p += n) {
-        char after = p[n];
+    /* weak comparison, as RFC 9110 wants for If-None-Match; a malformed
+     * header is no match, so the full answer goes out */
+    return inm && http_etag_list_match(inm, etag, 1) == 1;
+}
 
-        if ((p == inm || p[-1] == ' ' || p[-1] == ',' || p[-1] == '/') &&
-            (after == '\0' || after == ',' || after == ' '))
-            return 1;
-    }
-    return 0;
+int http_if_match(const struct http_req *r, const char *current)
+{
+    const char *v = http_header(r, MHD_HTTP_HEADER_IF_MATCH);
+
+    if (!v)
+        return HTTP_PRE_NONE;
+    return http_etag_list_match(v, current, 0) == 1 ? HTTP_PRE_OK
+                                                    : HTTP_PRE_FAILED;
 }
 
 /* ---- the life cycle ------------------------------------------------------
@@ -537,16 +704,83 @@ static int is_json(const char *ct)
            (ct[n] == '\0' || ct[n] == ';' || ct[n] == ' ');
 }
 
-/* The checks made with the headers: an early problem, or -1 if none. */
-static int early_checks(struct http_req *r, char *detail, size_t dsz,
-                        const char *allow)
-{
-    const char *cl = http_header(r, MHD_HTTP_HEADER_CONTENT_LENGTH);
-    const char *te = http_header(r, MHD_HTTP_HEADER_TRANSFER_ENCODING);
-    unsigned long long len = cl ? strtoull(cl, NULL, 10) : 0;
-    int has_body = len > 0 || te != NULL;
-    int rc;
+/* What the headers say about the body's framing. */
+struct framing {
+    int n_length, n_encoding; /* Content-Length, Transfer-Encoding lines */
+    int bad_length;           /* a Content-Length that is not 1*DIGIT */
+    int chunked_only;         /* the one Transfer-Encoding is "chunked" */
+    unsigned long long length;
+};
 
+static enum MHD_Result count_framing(void *cls, enum MHD_ValueKind kind,
+                                     const char *key, const char *value)
+{
+    struct framing *f = cls;
+    const char *v = value ? value : "";
+    char *end;
+
+    (void)kind;
+    if (!strcasecmp(key, MHD_HTTP_HEADER_CONTENT_LENGTH)) {
+        f->n_length++;
+        f->length = strtoull(v, &end, 10);
+        if (v[0] < '0' || v[0] > '9' || *end)
+            f->bad_length = 1;
+    } else if (!strcasecmp(key, MHD_HTTP_HEADER_TRANSFER_ENCODING)) {
+        f->n_encoding++;
+        f->chunked_only = !strcasecmp(v, "chunked");
+    }
+    return MHD_YES;
+}
+
+/* The problems of the body's framing (RFC 9112 6): several
+ * Content-Length lines, Content-Length with Transfer-Encoding (a request
+ * smuggling vector), a transfer coding other than chunked. -1 if none. */
+static int framing_checks(struct http_req *r, struct framing *f, char *detail,
+                          size_t dsz)
+{
+    memset(f, 0, sizeof(*f));
+    MHD_get_connection_values(r->conn, MHD_HEADER_KIND, count_framing, f);
+    if (f->n_length > 1 || f->bad_length) {
+        snprintf(detail, dsz, "%s",
+                 f->bad_length ? "Content-Length must be one decimal number"
+                               : "the request has more than one "
+                                 "Content-Length");
+        return PROBLEM_FRAMING;
+    }
+    if (f->n_encoding && f->n_length) {
+        snprintf(detail, dsz,
+                 "a request may not carry both Content-Length "
+                 "and Transfer-Encoding");
+        return PROBLEM_FRAMING;
+    }
+    if (f->n_encoding > 1 || (f->n_encoding && !f->chunked_only)) {
+        snprintf(detail, dsz,
+                 "the only transfer coding understood here is "
+                 "chunked");
+        return PROBLEM_NOT_IMPLEMENTED;
+    }
+    return -1;
+}
+
+/* The checks made with the headers: an early problem, or -1 if none. */
+static int early_checks(struct http_req *r, int long_path, char *detail,
+                        size_t dsz, const char *allow)
+{
+    struct framing f;
+    int has_body, rc = framing_checks(r, &f, detail, dsz);
+
+    has_body = f.length > 0 || f.n_encoding > 0;
+    /* a request whose body is not read ends its connection */
+    r->close_after = rc >= 0 || has_body;
+    if (rc >= 0)
+        return rc;
+    if (long_path) {
+        snprintf(detail, dsz,
+                 "the path has %zu bytes or more; at most %zu "
+                 "are accepted",
+                 sizeof(r->path), sizeof(r->path) - 1);
+        return PROBLEM_URI_TOO_LONG;
+    }
     if (!r->route) {
         snprintf(detail, dsz,
                  allow[0] ? "%s is not allowed here; allowed: %s"
@@ -577,17 +811,19 @@ static int early_checks(struct http_req *r, char *detail, size_t dsz,
         snprintf(detail, dsz, "%s %s takes no body", r->method, r->route->path);
         return PROBLEM_TOO_LARGE;
     }
-    if (has_body && len > r->route->body_limit) {
+    if (has_body && f.length > r->route->body_limit) {
         snprintf(detail, dsz,
                  "the body has %llu bytes; at most %zu are "
                  "accepted here",
-                 len, r->route->body_limit);
+                 f.length, r->route->body_limit);
         return PROBLEM_TOO_LARGE;
     }
     if (has_body && !is_json(http_header(r, MHD_HTTP_HEADER_CONTENT_TYPE))) {
         snprintf(detail, dsz, "the body must be application/json");
         return PROBLEM_MEDIA_TYPE;
     }
+    /* the body will be read: the connection may be kept */
+    r->close_after = 0;
     return -1;
 }
 
@@ -596,7 +832,7 @@ static struct http_req *begin(struct http *h, struct MHD_Connection *c,
 {
     struct http_req *r = calloc(1, sizeof(*r));
     char allow[128], detail[256];
-    int early;
+    int early, long_path;
 
     if (!r)
         return NULL;
@@ -606,13 +842,14 @@ static struct http_req *begin(struct http *h, struct MHD_Connection *c,
     r->id = atomic_fetch_add(&h->next_id, 1) + 1;
     snprintf(r->method, sizeof(r->method), "%s", method);
     snprintf(r->path, sizeof(r->path), "%s", url);
+    allow[0] = '\0';
+    long_path = strlen(url) >= sizeof(r->path);
     r->route_index =
-        strlen(url) < sizeof(r->path)
-            ? find_route(method, url, r->params, allow, sizeof(allow))
-            : -1;
+        long_path ? -1
+                  : find_route(method, url, r->params, allow, sizeof(allow));
     r->route = r->route_index >= 0 ? &routes[r->route_index] : NULL;
     buf_init(&r->body, r->route ? r->route->body_limit : 0);
-    early = early_checks(r, detail, sizeof(detail), allow);
+    early = early_checks(r, long_path, detail, sizeof(detail), allow);
     if (early >= 0)
         send_problem(r, (enum problem_type)early, detail, NULL, 0, allow);
     return r;
@@ -633,8 +870,14 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
     }
     if (*upload_size) {
         if (!r->too_large &&
-            buf_append(&r->body, upload_data, *upload_size) != BUF_OK)
+            buf_append(&r->body, upload_data, *upload_size) != BUF_OK) {
             r->too_large = 1;
+            r->close_after = 1;
+        }
+        /* libmicrohttpd 0.9.75 cannot queue an answer while a body is
+         * coming in, so a body over the cap (chunked: its size was not
+         * declared) is swallowed to its end and answered 413 then; one
+         * that goes on past DISCARD_SLACK more ends the connection */
         if (r->too_large) {
             r->discarded += *upload_size;
             if (r->discarded > DISCARD_SLACK)
@@ -715,6 +958,50 @@ static void mhd_log(void *cls, const char *fmt, va_list ap)
     log_kv(LOG_WARN, "libmicrohttpd", "msg", msg, NULL);
 }
 
+/* A listening TCP socket on sa, made here rather than by libmicrohttpd
+ * so that a busy port is an error that says so. SO_REUSEADDR only lets
+ * it bind over connections in TIME_WAIT; no SO_REUSEPORT, which would let
+ * a second daemon share the port (and the kernel split the clients
+ * between two databases). */
+static int listen_tcp(const struct sockaddr *sa, socklen_t len,
+                      const struct http_options *o, char *msg, size_t msz)
+{
+    int fd = socket(sa->sa_family, SOCK_STREAM | SOCK_CLOEXEC, 0), one = 1;
+
+    if (fd < 0) {
+        snprintf(msg, msz, "cannot make a socket: %s", strerror(errno));
+        return -1;
+    }
+    if (setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one)) != 0 ||
+        (sa->sa_family == AF_INET6 &&
+         setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &one, sizeof(one)) != 0)) {
+        snprintf(msg, msz, "cannot set up the socket: %s", strerror(errno));
+        close(fd);
+        return -1;
+    }
+    if (bind(fd, sa, len) != 0) {
+        int e = errno;
+
+        if (e == EADDRINUSE)
+            snprintf(msg, msz,
+                     "port %d on %s is in use (by another swashgap serve, or "
+                     "another program); choose another with --port",
+                     o->port, o->host);
+        else
+            snprintf(msg, msz, "cannot listen on %s port %d: %s", o->host,
+                     o->port, strerror(e));
+        close(fd);
+        return -1;
+    }
+    if (listen(fd, 1024) != 0) {
+        snprintf(msg, msz, "cannot listen on %s port %d: %s", o->host, o->port,
+                 strerror(errno));
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
 int http_start(struct service *svc, const struct http_options *o,
                struct http **out, char *msg, size_t msz)
 {
@@ -722,6 +1009,7 @@ int http_start(struct service *svc, const struct http_options *o,
     struct sockaddr_in in4;
     struct sockaddr_in6 in6;
     const struct sockaddr *sa;
+    socklen_t salen;
     /* epoll on a thread pool, chosen by measurement (docs/benchmarks.md);
      * turbo skips the shutdown() and fcntl() calls libmicrohttpd would
      * make per connection, which halves the tail latency here */
@@ -731,6 +1019,7 @@ int http_start(struct service *svc, const struct http_options *o,
     unsigned threads = (unsigned)(o->threads > 0 ? o->threads
                                   : cores > 0    ? cores
                                                  : 1);
+    int fd;
 
     *out = NULL;
     if (!h) {
@@ -743,14 +1032,21 @@ int http_start(struct service *svc, const struct http_options *o,
         in4.sin_family = AF_INET;
         in4.sin_port = htons((uint16_t)o->port);
         sa = (const struct sockaddr *)&in4;
+        salen = sizeof(in4);
     } else if (inet_pton(AF_INET6, o->host, &in6.sin6_addr) == 1) {
         in6.sin6_family = AF_INET6;
         in6.sin6_port = htons((uint16_t)o->port);
         sa = (const struct sockaddr *)&in6;
+        salen = sizeof(in6);
         flags |= MHD_USE_IPv6;
     } else {
         snprintf(msg, msz, "'%s' is not a numeric IPv4 or IPv6 address",
                  o->host);
+        free(h);
+        return -1;
+    }
+    fd = listen_tcp(sa, salen, o, msg, msz);
+    if (fd < 0) {
         free(h);
         return -1;
     }
@@ -759,16 +1055,17 @@ int http_start(struct service *svc, const struct http_options *o,
     h->quiesced = MHD_INVALID_SOCKET;
     h->d = MHD_start_daemon(
         flags, (uint16_t)o->port, NULL, NULL, on_request, h,
-        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, NULL, MHD_OPTION_SOCK_ADDR, sa,
+        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, NULL, MHD_OPTION_LISTEN_SOCKET, fd,
         MHD_OPTION_THREAD_POOL_SIZE, threads, MHD_OPTION_CONNECTION_LIMIT,
         (unsigned)o->max_connections, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
         (unsigned)o->max_per_ip, MHD_OPTION_CONNECTION_TIMEOUT,
         (unsigned)o->timeout_s, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
-        o->conn_memory, MHD_OPTION_LISTEN_BACKLOG_SIZE, 1024u,
-        MHD_OPTION_LISTENING_ADDRESS_REUSE, 1u, MHD_OPTION_NOTIFY_COMPLETED,
-        on_completed, h, MHD_OPTION_END);
+        o->conn_memory, MHD_OPTION_NOTIFY_COMPLETED, on_completed, h,
+        MHD_OPTION_END);
     if (!h->d) {
-        snprintf(msg, msz, "cannot listen on %s port %d", o->host, o->port);
+        snprintf(msg, msz, "cannot start the HTTP server on %s port %d",
+                 o->host, o->port);
+        close(fd);
         free(h);
         return -1;
     }

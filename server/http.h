@@ -83,6 +83,8 @@ const struct auth_principal *http_who(const struct http_req *r);
 /* The request path, and the i-th "{...}" of the route's path. */
 const char *http_path(const struct http_req *r);
 const char *http_param(const struct http_req *r, int i);
+/* Whether the request is a HEAD (its handler is the GET route's). */
+int http_is_head(const struct http_req *r);
 /* A query argument or header, NULL if absent. */
 const char *http_query(const struct http_req *r, const char *key);
 const char *http_header(const struct http_req *r, const char *name);
@@ -95,24 +97,51 @@ const char *http_body(const struct http_req *r, size_t *len);
 int http_query_long(struct http_req *r, const char *key, long lo, long hi,
                     long dflt, long *out);
 
-/* The paging arguments of a list: page_size (1..max, default dflt) and
- * page_token (opaque to clients: the seq below which the page starts; 0
- * for the first page). Sends a 400 and returns -1 on bad values. */
-int http_query_page(struct http_req *r, int dflt, int max, int *size,
-                    long long *before);
+/* Bytes of the check in a page token (hex-encoded). */
+#define HTTP_TOKEN_CHECK 6
+/* Room for a page token. */
+#define HTTP_TOKEN_SIZE 48
 
-/* Writes the page_token that continues after seq into buf. */
-void http_page_token(long long seq, char *buf, size_t size);
+/* The paging arguments of list what (a text that names the list and its
+ * filter, e.g. "jobs|state=3|design="): page_size (default dflt; 1..max,
+ * a larger one is coerced to max, as AIP-158 says) and page_token (0 for
+ * the first page, else the seq below which the page starts). A token is
+ * opaque and bound to what: one made for another list or filter is
+ * refused. Sends a 400 and returns -1 on bad values. */
+int http_query_page(struct http_req *r, const char *what, int dflt, int max,
+                    int *size, long long *before);
+
+/* Writes the page_token of list what that continues below seq into buf
+ * (HTTP_TOKEN_SIZE bytes). */
+void http_page_token(const char *what, long long seq, char *buf, size_t size);
 
 /* State a handler keeps across being parked and woken; free_fn (may be
  * NULL) runs when the request ends. */
 void *http_state(const struct http_req *r);
 void http_set_state(struct http_req *r, void *state, void (*free_fn)(void *));
 
-/* Whether the If-None-Match header names etag (or is "*"). */
+/* Whether the If-None-Match header names etag (or is "*"), compared
+ * weakly; a malformed header names nothing. */
 int http_etag_matches(const struct http_req *r, const char *etag);
 
-#define HTTP_EXTRA_HEADERS 4
+/* Whether list v of entity tags (an If-Match or If-None-Match value:
+ * "*" or a comma-separated list of [W/]"..." tags, RFC 9110 8.8.3) names
+ * etag: 1 yes, 0 no, -1 if v is malformed. weak_ok: weak comparison
+ * (If-None-Match), else strong (If-Match: a W/ tag never matches). */
+int http_etag_list_match(const char *v, const char *etag, int weak_ok);
+
+enum { HTTP_PRE_NONE, HTTP_PRE_OK, HTTP_PRE_FAILED };
+
+/* The If-Match precondition of the request against the current entity
+ * tag of the resource: HTTP_PRE_NONE without the header, HTTP_PRE_OK if
+ * it is "*" or names current (strong comparison), HTTP_PRE_FAILED
+ * otherwise, a malformed header included. */
+int http_if_match(const struct http_req *r, const char *current);
+
+/* The Retry-After (seconds) of the problem the handler sends next. */
+void http_set_retry_after(struct http_req *r, int seconds);
+
+#define HTTP_EXTRA_HEADERS 6
 
 /* Extra headers of a response; any may be NULL. */
 struct http_headers {

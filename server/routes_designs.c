@@ -3,8 +3,10 @@
  * update (a new revision, guarded by If-Match) and delete.
  *
  * A design's ETag is its revision ("3"); PUT and a conditional DELETE
- * name the revision they change in If-Match, so two engineers editing
- * the same design cannot overwrite each other silently (412). The
+ * name the revision they change in If-Match (RFC 9110: "*" or a list of
+ * entity tags, compared as opaque strings, never as numbers), so two
+ * engineers editing the same design cannot overwrite each other silently
+ * (412). The
  * machine is checked with case_validate() before it is stored; only
  * errors under /machine count, since a design is not a whole case.
  */
@@ -124,29 +126,38 @@ void routes_designs_get(struct http_req *r)
     free(machine);
 }
 
-/* The revision an If-Match header names: 0 if absent, -1 (sent) if it
- * is not one of our ETags. */
+/* The revision the request's If-Match lets it change: the latest
+ * revision of the design if If-Match is "*" or names its ETag (strong
+ * comparison, RFC 9110 13.1.1), 0 if there is no If-Match and it is not
+ * required; -1 with the error sent (404, 412 for any other If-Match, a
+ * malformed one included, 428 if required and absent). */
 static int if_match(struct http_req *r, int required)
 {
-    const char *v = http_header(r, "If-Match");
-    char *end = NULL;
-    long rev = 0;
+    struct service *svc = http_service(r);
+    struct design_record d;
+    char etag[24];
+    int rc = store_design_get(svc->store, http_param(r, 0), 0, &d, NULL), pre;
 
-    if (!v) {
-        if (required)
-            http_send_problem(r, PROBLEM_PRECONDITION_REQUIRED,
-                              "send If-Match with the ETag of the revision "
-                              "this update starts from");
-        return required ? -1 : 0;
-    }
-    if (v[0] == '"')
-        rev = strtol(v + 1, &end, 10);
-    if (rev < 1 || *end != '"' || end[1]) {
-        http_send_problem(r, PROBLEM_PRECONDITION,
-                          "If-Match %s names no revision of this design", v);
+    if (rc != STORE_OK) {
+        http_send_store_error(r, rc, "no such design");
         return -1;
     }
-    return (int)rev;
+    design_etag(d.revision, etag, sizeof(etag));
+    pre = http_if_match(r, etag);
+    if (pre == HTTP_PRE_NONE && required) {
+        http_send_problem(r, PROBLEM_PRECONDITION_REQUIRED,
+                          "send If-Match with the ETag of the revision "
+                          "this update starts from");
+        return -1;
+    }
+    if (pre == HTTP_PRE_FAILED) {
+        http_send_problem(r, PROBLEM_PRECONDITION,
+                          "If-Match %.100s does not name the latest revision "
+                          "of design %s, which is %s",
+                          http_header(r, "If-Match"), d.id, etag);
+        return -1;
+    }
+    return pre == HTTP_PRE_OK ? d.revision : 0;
 }
 
 void routes_designs_update(struct http_req *r)
@@ -154,8 +165,9 @@ void routes_designs_update(struct http_req *r)
     struct service *svc = http_service(r);
     struct design_input in;
     struct design_record d;
-    int expected = if_match(r, 1), rc;
+    int expected, rc;
 
+    expected = if_match(r, 1);
     if (expected < 0)
         return;
     if (read_input(r, &in) < 0) {
@@ -198,11 +210,11 @@ void routes_designs_list(struct http_req *r)
 {
     struct service *svc = http_service(r);
     struct design_record *d;
-    char token[32];
+    char token[HTTP_TOKEN_SIZE];
     long long before;
     int size, n, rc;
 
-    if (http_query_page(r, 50, 200, &size, &before) < 0)
+    if (http_query_page(r, "designs", 50, 200, &size, &before) < 0)
         return;
     d = malloc((size_t)(size + 1) * sizeof(*d));
     if (!d) {
@@ -213,7 +225,7 @@ void routes_designs_list(struct http_req *r)
     token[0] = '\0';
     if (rc == STORE_OK && n > size) {
         n = size;
-        http_page_token(d[n - 1].seq, token, sizeof(token));
+        http_page_token("designs", d[n - 1].seq, token, sizeof(token));
     }
     if (rc == STORE_OK)
         http_send_json(

@@ -246,18 +246,21 @@ void routes_jobs_list(struct http_req *r)
     struct service *svc = http_service(r);
     struct store_job_filter f = {0};
     struct job_record *jobs;
-    char token[32];
+    char token[HTTP_TOKEN_SIZE], what[160];
     long mask;
     long long before;
     int size, n, rc;
 
-    if (http_query_page(r, 50, 200, &size, &before) < 0)
-        return;
     mask = state_mask(r);
     if (mask < 0)
         return;
     f.state_mask = (unsigned)mask;
     f.design_id = http_query(r, "design");
+    /* a token is bound to the filter it was made for */
+    snprintf(what, sizeof(what), "jobs|state=%ld|design=%.100s", mask,
+             f.design_id ? f.design_id : "");
+    if (http_query_page(r, what, 50, 200, &size, &before) < 0)
+        return;
     f.before_seq = before;
     f.limit = size + 1; /* one more tells whether a next page exists */
     jobs = malloc((size_t)f.limit * sizeof(*jobs));
@@ -274,7 +277,7 @@ void routes_jobs_list(struct http_req *r)
     token[0] = '\0';
     if (n > size) {
         n = size;
-        http_page_token(jobs[n - 1].seq, token, sizeof(token));
+        http_page_token(what, jobs[n - 1].seq, token, sizeof(token));
     }
     http_send_json(
         r, 200, job_json_encode_list(jobs, (size_t)n, token[0] ? token : NULL),
@@ -343,7 +346,8 @@ void routes_jobs_cancel(struct http_req *r)
         http_send_store_error(r, rc, "cancel");
         return;
     }
-    /* 202 while the worker has yet to stop; 200 once it is cancelled */
+    /* 202 while the worker has yet to stop; 200 once it is cancelled,
+     * also for a job cancelled before (a cancel is idempotent) */
     http_send_json(r, j.state == JOB_CANCELLING ? 202 : 200,
                    job_json_encode(&j, NULL), NULL);
 }
@@ -355,6 +359,8 @@ void routes_jobs_cancel(struct http_req *r)
 static int finished_job(struct http_req *r, struct job_record *j,
                         const char *suffix, char *etag, size_t esz)
 {
+    struct http_headers h = {0};
+
     if (load_job(r, j, NULL) < 0)
         return -1;
     if (j->state != JOB_SUCCEEDED) {
@@ -365,16 +371,29 @@ static int finished_job(struct http_req *r, struct job_record *j,
     }
     snprintf(etag, esz, "\"r%lld%s\"", (long long)j->version, suffix);
     if (http_etag_matches(r, etag)) {
-        http_send_not_modified(r, etag);
+        /* a field (suffix b or j) has two representations at its URL */
+        h.etag = etag;
+        if (suffix[0]) {
+            h.name[0] = "Vary";
+            h.value[0] = "Accept";
+        }
+        http_send(r, 304, NULL, NULL, 0, &h);
         return 1;
     }
     return 0;
 }
 
-static void send_result_json(struct http_req *r, char *json, const char *etag)
+/* A result's JSON; vary: the URL also serves another representation,
+ * chosen by Accept, so caches must key on it. */
+static void send_result_json(struct http_req *r, char *json, const char *etag,
+                             int vary)
 {
     struct http_headers h = {.etag = etag, .cache_control = "max-age=86400"};
 
+    if (vary) {
+        h.name[0] = "Vary";
+        h.value[0] = "Accept";
+    }
     http_send_json(r, 200, json, &h);
 }
 
@@ -398,8 +417,8 @@ void routes_jobs_result(struct http_req *r)
         http_send_store_error(r, rc, "result");
     else
         send_result_json(
-            r, result_json_summary(j.id, summary, series, ns, fields, nf),
-            etag);
+            r, result_json_summary(j.id, summary, series, ns, fields, nf), etag,
+            0);
     free(summary);
     worker_json_arrays_free(series, ns);
     worker_json_arrays_free(fields, nf);
@@ -458,7 +477,7 @@ void routes_jobs_series(struct http_req *r)
             return;
         }
     }
-    send_result_json(r, result_json_series(j.id, a, n), etag);
+    send_result_json(r, result_json_series(j.id, a, n), etag, 0);
     worker_json_arrays_free(a, n);
 }
 
@@ -478,7 +497,7 @@ void routes_jobs_fields(struct http_req *r)
         http_send_store_error(r, rc, "fields");
         return;
     }
-    send_result_json(r, result_json_field_list(j.id, a, n), etag);
+    send_result_json(r, result_json_field_list(j.id, a, n), etag, 0);
     worker_json_arrays_free(a, n);
 }
 
@@ -526,6 +545,8 @@ static void send_octets(struct http_req *r, const struct run_array *a,
     h.value[2] = angle;
     h.name[3] = "X-Format";
     h.value[3] = "float32-le, row-major";
+    h.name[4] = "Vary";
+    h.value[4] = "Accept";
     http_send(r, 200, "application/octet-stream", le, 4 * a->n, &h);
 }
 
@@ -566,6 +587,6 @@ void routes_jobs_field(struct http_req *r)
     if (octets)
         send_octets(r, &a, etag);
     else
-        send_result_json(r, result_json_field(j.id, &a), etag);
+        send_result_json(r, result_json_field(j.id, &a), etag, 1);
     free(a.data);
 }

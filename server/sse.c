@@ -147,6 +147,25 @@ void sse_events(struct http_req *r)
         http_send_store_error(r, rc, "job");
         return;
     }
+    /* a reconnect (EventSource after the "done" event ended the stream)
+     * to a finished job it has seen the last of: 204 tells it to stop
+     * retrying (WHATWG HTML, server-sent events) */
+    if (last && job_json_state_terminal(j.state)) {
+        long long v = strtoll(last, &end, 10);
+
+        if (end != last && !*end && v >= j.version) {
+            http_send(r, 204, NULL, NULL, 0, NULL);
+            return;
+        }
+    }
+    /* HEAD: the headers of the stream; not the stream itself, whose
+     * chunked end libmicrohttpd 0.9.75 would send as a body */
+    if (http_is_head(r)) {
+        struct http_headers h = {.cache_control = "no-cache"};
+
+        http_send(r, 200, "text/event-stream", NULL, 0, &h);
+        return;
+    }
     s = calloc(1, sizeof(*s));
     if (!s) {
         http_send_problem(r, PROBLEM_INTERNAL, "out of memory");

@@ -68,6 +68,10 @@ static int code_of(int sqlite_rc)
         return STORE_EBUSY;
     case SQLITE_CONSTRAINT:
         return STORE_ECONSTRAINT;
+    case SQLITE_FULL:
+        return STORE_EFULL;
+    case SQLITE_IOERR:
+        return STORE_EDISK;
     default:
         return STORE_EIO;
     }

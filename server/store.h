@@ -43,7 +43,9 @@
     X(STORE_EBUSY, -5, "database busy")                                        \
     X(STORE_ENOMEM, -6, "out of memory")                                       \
     X(STORE_EIO, -7, "database error")                                         \
-    X(STORE_ESCHEMA, -8, "schema migration failed")
+    X(STORE_ESCHEMA, -8, "schema migration failed")                            \
+    X(STORE_EFULL, -9, "the disk or the database size limit is full")          \
+    X(STORE_EDISK, -10, "disk I/O error")
 
 enum store_err {
 #define STORE_ERR_ENUM(name, code, text) name = code,
@@ -167,7 +169,8 @@ int store_job_finish(struct store *s, const char *id,
 
 /* Cancels job id: a queued job becomes cancelled, a running one
  * cancelling (its worker learns it from its next heartbeat); a cancelling
- * one is left as it is. STORE_ECONFLICT if the job has finished. */
+ * or cancelled one is left as it is (STORE_OK, out filled), so a cancel is
+ * idempotent. STORE_ECONFLICT if the job succeeded or failed. */
 int store_job_cancel(struct store *s, const char *id, int64_t now_ms,
                      struct job_record *out);
 

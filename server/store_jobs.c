@@ -398,7 +398,10 @@ int store_job_cancel(struct store *s, const char *id, int64_t now_ms,
             return store__tx_end(s, c, STORE_EIO);
         store__bind_text(st, 1, id);
         rc = step_job(s, c, st, out, NULL);
-        if (rc == STORE_OK && out->state != JOB_CANCELLING)
+        /* cancelling or cancelled already: nothing to do, and no error,
+         * so that a retried cancel gets the same answer */
+        if (rc == STORE_OK && out->state != JOB_CANCELLING &&
+            out->state != JOB_CANCELLED)
             rc = STORE_ECONFLICT;
     }
     return store__tx_end(s, c, rc);

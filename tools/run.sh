@@ -1,15 +1,19 @@
 #!/bin/sh
-# `make run`: starts the service on 127.0.0.1:8080 with ./swashgap.db and
-# one local worker per core, says where it is and how to submit the
-# reference case, and stays in the foreground until Ctrl-C (SIGINT),
-# which shuts it down gracefully.
-# Usage: tools/run.sh [BUILD_DIR] [extra `swashgap serve` options]
+# `make run`: starts the service on 127.0.0.1:$PORT (8080) with $DB
+# (./swashgap.db) and one local worker per core, says where it is and how
+# to submit the reference case, and stays in the foreground until Ctrl-C
+# (SIGINT), which shuts it down gracefully. A port that is in use is an
+# error naming it (`make run PORT=8081` picks another).
+# Usage: [PORT=N] [DB=FILE] tools/run.sh [BUILD_DIR] [extra `swashgap
+# serve` options]
 set -eu
 B=${1:-build}
 [ $# -gt 0 ] && shift
+PORT=${PORT:-8080}
+DB=${DB:-./swashgap.db}
 ready=$(mktemp "${TMPDIR:-/tmp}/swashgap-ready-XXXXXX")
 rm -f "$ready"
-"$B/swashgap" serve --listen 127.0.0.1 --port 8080 --db ./swashgap.db \
+"$B/swashgap" serve --listen 127.0.0.1 --port "$PORT" --db "$DB" \
     --ready-file "$ready" "$@" &
 pid=$!
 trap 'kill -INT $pid 2>/dev/null || true' INT TERM
@@ -27,7 +31,7 @@ url=$(cat "$ready")
 rm -f "$ready"
 cat <<MSG
 
-swashgap is listening on $url (database ./swashgap.db; Ctrl-C stops it)
+swashgap is listening on $url (database $DB; Ctrl-C stops it)
 
 the results page: $url/
 

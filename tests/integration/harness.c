@@ -10,6 +10,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -200,15 +204,17 @@ int daemon_children(const struct daemon *d, pid_t *out, int cap)
     return n;
 }
 
-int swashgap_run(const char *const *args, char **out)
+int swashgap_run_err(const char *const *args, char **out, char **err)
 {
     char bin[4096], path[] = "/tmp/swashgap-run-XXXXXX";
+    char epath[] = "/tmp/swashgap-err-XXXXXX";
     const char *argv[32];
-    int k = 0, status, fd = mkstemp(path);
+    int k = 0, status, fd = mkstemp(path), efd = mkstemp(epath);
     pid_t pid;
 
     binary(bin, sizeof(bin));
     ck_assert_int_ge(fd, 0);
+    ck_assert_int_ge(efd, 0);
     argv[k++] = bin;
     while (args && *args && k < 30)
         argv[k++] = *args++;
@@ -216,19 +222,66 @@ int swashgap_run(const char *const *args, char **out)
     pid = fork();
     ck_assert_int_ge(pid, 0);
     if (pid == 0) {
-        int null = open("/dev/null", O_WRONLY);
-
-        if (dup2(fd, 1) < 0 || null < 0 || dup2(null, 2) < 0)
+        if (dup2(fd, 1) < 0 || dup2(efd, 2) < 0)
             _exit(127);
         execv(bin, (char *const *)argv);
         _exit(127);
     }
     ck_assert_int_eq(waitpid(pid, &status, 0), pid);
     close(fd);
+    close(efd);
     if (out)
         *out = slurp(path);
+    if (err)
+        *err = slurp(epath);
     unlink(path);
+    unlink(epath);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+int swashgap_run(const char *const *args, char **out)
+{
+    return swashgap_run_err(args, out, NULL);
+}
+
+int daemon_port(const struct daemon *d)
+{
+    const char *colon = strrchr(d->url, ':');
+
+    return colon ? (int)strtol(colon + 1, NULL, 10) : -1;
+}
+
+long raw_request(const struct daemon *d, const void *req, size_t len, char *out,
+                 size_t cap)
+{
+    struct sockaddr_in sa;
+    struct timeval tv = {10, 0};
+    size_t n = 0;
+    ssize_t got;
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    long status = 0;
+
+    ck_assert_int_ge(fd, 0);
+    memset(&sa, 0, sizeof(sa));
+    sa.sin_family = AF_INET;
+    sa.sin_port = htons((uint16_t)daemon_port(d));
+    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ck_assert_int_eq(connect(fd, (struct sockaddr *)&sa, sizeof(sa)), 0);
+    setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+    /* a server may answer (and close) before it read all of a big body */
+    for (size_t off = 0; off < len;) {
+        got = send(fd, (const char *)req + off, len - off, MSG_NOSIGNAL);
+        if (got <= 0)
+            break;
+        off += (size_t)got;
+    }
+    while (n + 1 < cap && (got = recv(fd, out + n, cap - 1 - n, 0)) > 0)
+        n += (size_t)got;
+    out[n] = '\0';
+    close(fd);
+    if (!strncmp(out, "HTTP/1.1 ", 9))
+        status = strtol(out + 9, NULL, 10);
+    return status;
 }
 
 void api_open(struct api *a, const struct daemon *d, const char *token)

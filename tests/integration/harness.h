@@ -50,6 +50,19 @@ int daemon_children(const struct daemon *d, pid_t *out, int cap);
  * and its stdout (malloc'd, may be NULL). */
 int swashgap_run(const char *const *args, char **out);
 
+/* The same, with its stderr too (malloc'd, may be NULL). */
+int swashgap_run_err(const char *const *args, char **out, char **err);
+
+/* The port of d's URL. */
+int daemon_port(const struct daemon *d);
+
+/* Sends the raw bytes req[0..len) on a new connection to d and reads
+ * the answer until the server closes (or 10 s pass) into out (cap bytes,
+ * NUL-ended). Returns the status of its first line, 0 if there was none.
+ * For what a client library would not send: broken framing. */
+long raw_request(const struct daemon *d, const void *req, size_t len, char *out,
+                 size_t cap);
+
 /* Prints the daemon's log to stderr (for a failing test). */
 void daemon_dump_log(const struct daemon *d);
 

@@ -98,7 +98,7 @@ static int on_events(void *ctx, const char *data, size_t n)
 /* Reads job id's event stream until "done" or timeout_ms. */
 static void read_events(struct fixture *f, const char *id,
                         const char *last_event_id, struct events *e,
-                        long timeout_ms)
+                        long timeout_ms, long status)
 {
     struct client *c = client_create(f->d.url, NULL, NULL);
     struct client_request q = {.method = "GET"};
@@ -119,7 +119,7 @@ static void read_events(struct fixture *f, const char *id,
     q.sink = on_events;
     q.sink_ctx = e;
     client_do(c, &q, &resp);
-    ck_assert_int_eq(resp.status, 200);
+    ck_assert_int_eq(resp.status, status);
     ck_assert_msg(!e->bad[0], "event stream: %s", e->bad);
     client_response_free(&resp);
     client_destroy(c);
@@ -229,16 +229,17 @@ START_TEST(round_trip_submit_watch_and_read)
 
     /* watch a job that runs about a second over server-sent events */
     submit(&f.a, medium, id2, sizeof(id2));
-    read_events(&f, id2, NULL, &ev, 60000);
+    read_events(&f, id2, NULL, &ev, 60000, 200);
     ck_assert_msg(ev.done, "no done event");
     ck_assert_int_ge(ev.n_progress, 1);
     ck_assert_str_eq(wait_state(&f.a, id2, "succeeded", 1), "succeeded");
-    /* resuming after the last event: nothing more, the stream ends */
+    /* resuming after the last event: nothing more, 204 (EventSource
+     * stops retrying) */
     snprintf(ver, sizeof(ver), "%lld", ev.last_id);
-    read_events(&f, id2, ver, &ev, 10000);
+    read_events(&f, id2, ver, &ev, 10000, 204);
     ck_assert_int_eq(ev.done + ev.n_progress, 0);
     /* resuming from an early id: the current state, as "done" */
-    read_events(&f, id2, "1", &ev, 10000);
+    read_events(&f, id2, "1", &ev, 10000, 200);
     ck_assert_int_eq(ev.done, 1);
 
     /* the job with its canonical case; lists with filters and pages */
@@ -625,9 +626,11 @@ static void route_documented(void *ctx, const char *method, const char *tmpl)
     struct route_check *rc = ctx;
     size_t n, k;
     const struct http_route *routes = http_routes(&n);
+    /* every GET route answers HEAD too (http.c) */
+    const char *want = strcmp(method, "HEAD") ? method : "GET";
 
     for (k = 0; k < n; k++)
-        if (!strcmp(routes[k].method, method) && !strcmp(routes[k].path, tmpl))
+        if (!strcmp(routes[k].method, want) && !strcmp(routes[k].path, tmpl))
             return;
     if (!rc->missing++)
         snprintf(rc->first, sizeof(rc->first), "%s %s has no route", method,
@@ -642,10 +645,14 @@ START_TEST(route_table_and_document_agree)
     const struct http_route *routes = http_routes(&n);
 
     ck_assert_ptr_nonnull(doc);
-    for (k = 0; k < n; k++)
+    for (k = 0; k < n; k++) {
         ck_assert_msg(openapi_has(doc, routes[k].method, routes[k].path),
                       "%s %s is not in api/openapi.json", routes[k].method,
                       routes[k].path);
+        if (!strcmp(routes[k].method, "GET"))
+            ck_assert_msg(openapi_has(doc, "HEAD", routes[k].path),
+                          "HEAD %s is not in api/openapi.json", routes[k].path);
+    }
     openapi_each(doc, route_documented, &rc);
     ck_assert_msg(rc.missing == 0, "%s", rc.first);
     openapi_free(doc);
