@@ -356,7 +356,10 @@ START_TEST(cancel_and_release)
     submit(s, "j_q", NULL, 0, 3, &j, &replayed);
     ck_assert_int_eq(store_job_cancel(s, "j_q", 1100, &j), STORE_OK);
     ck_assert_int_eq(j.state, JOB_CANCELLED);
-    ck_assert_int_eq(store_job_cancel(s, "j_q", 1100, &j), STORE_ECONFLICT);
+    /* again: the same answer, nothing changed (a cancel is idempotent) */
+    ck_assert_int_eq(store_job_cancel(s, "j_q", 1200, &j), STORE_OK);
+    ck_assert_int_eq(j.state, JOB_CANCELLED);
+    ck_assert_int_eq(j.finished_ms, 1100);
     ck_assert_int_eq(store_job_cancel(s, "j_nope", 1100, &j), STORE_ENOTFOUND);
 
     submit(s, "j_r", NULL, 0, 3, &j, &replayed);
