@@ -79,7 +79,8 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c tests/integration/test_http.c
+	tests/integration/test_web.c tests/integration/test_http.c \
+	tests/integration/test_admission.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # The results page (docs/web.md): its own files, the plotting libraries'
@@ -99,7 +100,7 @@ BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 	tests/browser/page.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
-MIGRATIONS = migrations/0001_init.sql
+MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 

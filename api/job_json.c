@@ -117,6 +117,7 @@ static void encode_into(cJSON *o, const struct job_record *j,
     } else {
         json_util_add_str_or_null(o, "error", NULL, oom);
     }
+    json_util_add_bool(o, "kept", j->kept, oom);
     add_links(o, j, oom);
     if (case_json)
         json_util_add_raw(o, "case", case_json, oom);

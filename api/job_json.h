@@ -69,6 +69,7 @@ struct job_record {
     int64_t created_ms, started_ms, finished_ms; /* 0: not yet */
     char error_code[32]; /* failed: "solve_failed", "lease_expired" */
     char error_message[512];
+    int kept; /* 1: the retention never purges it */
 };
 
 /* The state's name ("queued"); "unknown" out of range. */

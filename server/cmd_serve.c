@@ -42,12 +42,15 @@
 #define TICK_MS            100
 #define CHECKPOINT_EVERY_S 1.0
 #define MAX_MIGRATIONS     64
+#define PURGE_BATCH        256
 
 struct serve_config {
     const char *listen, *db, *auth, *ready_file, *log_level, *sync;
     int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
     int grace_s, no_request_log;
+    int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
+    int max_db_mb;
 };
 
 /* Everything the daemon holds, so that one function tears it down. */
@@ -91,6 +94,20 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
          "comment on an idle event stream this often (15000)"},
         {"shutdown-grace-s", ARGS_INT, &c->grace_s, 0, 3600,
          "how long workers get to hand jobs back on shutdown (10)"},
+        {"max-queued", ARGS_INT, &c->max_queued, 0, 100000000,
+         "queued jobs past which submissions get 503 (10000; 0: no limit)"},
+        {"submit-rate", ARGS_INT, &c->submit_rate, 0, 1000000,
+         "submissions per second and token, past the burst: 429 (100; 0: "
+         "no limit)"},
+        {"submit-burst", ARGS_INT, &c->submit_burst, 1, 100000000,
+         "submissions a token may make at once (1000)"},
+        {"job-time-limit-s", ARGS_INT, &c->time_limit_s, 0, 100000000,
+         "an attempt running longer fails with time_limit (86400; 0: none)"},
+        {"retention-s", ARGS_INT, &c->retention_s, 0, 2000000000,
+         "finished jobs not kept are purged this long after (2592000 = 30 "
+         "days; 0: never)"},
+        {"max-db-mb", ARGS_INT, &c->max_db_mb, 0, 100000000,
+         "the database's size limit: writes past it get 507 (0: the disk's)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
          "normal (survives crashes) or full (also power loss) (normal)"},
         {"ready-file", ARGS_STR, &c->ready_file, 0, 0,
@@ -116,6 +133,11 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
     c->timeout_s = 60;
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
+    c->max_queued = 10000;
+    c->submit_rate = 100;
+    c->submit_burst = 1000;
+    c->time_limit_s = 86400;
+    c->retention_s = 2592000;
     c->sync = "normal";
     c->log_level = "info";
     return args_parse(argc, argv, opts, "serve [OPTIONS]", pos, 0, &npos);
@@ -193,6 +215,8 @@ static int open_store(const struct serve_config *c, struct store **s)
     so.readers = 6;
     so.sync_full = !strcmp(c->sync, "full");
     so.manual_checkpoint = 1;
+    /* pages of 4 KiB, SQLite's default */
+    so.max_pages = 256L * c->max_db_mb;
     rc = store_open(c->db, &so, s, msg, sizeof(msg));
     if (rc != STORE_OK) {
         log_kv(LOG_ERROR, "startup_failed", "db", c->db, "error",
@@ -205,8 +229,9 @@ static int open_store(const struct serve_config *c, struct store **s)
 static int start(struct daemon *d, const struct serve_config *c, int auth_on,
                  char *url, size_t usz)
 {
-    struct queue_options qo = {c->lease_s * 1000, c->heartbeat_ms,
-                               c->max_attempts};
+    struct queue_options qo = {
+        c->lease_s * 1000, c->heartbeat_ms, c->max_attempts, c->max_queued,
+        c->submit_rate,    c->submit_burst, c->time_limit_s};
     struct http_options ho = {0};
     struct executor_local_options eo = {0};
     char msg[256], wurl[128];
@@ -271,9 +296,37 @@ static int wait_signal(const sigset_t *set, int ms)
     return sig > 0 ? sig : 0;
 }
 
-static void supervise(struct daemon *d, const sigset_t *set)
+/* The retention: purges finished jobs older than retention_s that are
+ * not kept, in batches, then truncates the WAL the deletes grew. */
+static void purge(struct daemon *d, int retention_s)
+{
+    int64_t before = clock_now_ms() - 1000LL * retention_s;
+    int n = 0, total = 0, rc;
+    char count[24];
+
+    do {
+        rc = store_job_purge(d->svc.store, before, PURGE_BATCH, &n);
+        total += n;
+    } while (rc == STORE_OK && n == PURGE_BATCH);
+    if (rc != STORE_OK)
+        log_kv(LOG_WARN, "purge_failed", "error", store_strerror(rc), NULL);
+    if (total == 0)
+        return;
+    snprintf(count, sizeof(count), "%d", total);
+    log_kv(LOG_INFO, "jobs_purged", "count", count, NULL);
+    if (store_checkpoint_truncate(d->svc.store) != STORE_OK)
+        log_msg(LOG_WARN, "checkpoint_failed", "after the purge");
+}
+
+static void supervise(struct daemon *d, const struct serve_config *c,
+                      const sigset_t *set)
 {
     double next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
+    /* a purge every half retention time, at least every minute */
+    double purge_every = c->retention_s / 2.0 < 1    ? 1
+                         : c->retention_s / 2.0 > 60 ? 60
+                                                     : c->retention_s / 2.0;
+    double next_purge = clock_mono_s();
     int sig;
 
     for (;;) {
@@ -289,6 +342,10 @@ static void supervise(struct daemon *d, const sigset_t *set)
             if (store_checkpoint(d->svc.store) != STORE_OK)
                 log_msg(LOG_WARN, "checkpoint_failed", "WAL checkpoint");
             next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
+        }
+        if (c->retention_s > 0 && clock_mono_s() >= next_purge) {
+            purge(d, c->retention_s);
+            next_purge = clock_mono_s() + purge_every;
         }
     }
 }
@@ -386,7 +443,7 @@ int cmd_serve(int argc, char **argv)
     if (rc == 0) {
         log_kv(LOG_INFO, "listening", "url", url, "db", c.db, "auth",
                auth_on ? "on" : "off", NULL);
-        supervise(&d, &set);
+        supervise(&d, &c, &set);
     }
     drain(&d, &c);
     teardown(&d);

@@ -16,8 +16,9 @@
 
 /* The statuses the API answers with; anything else is counted as
  * "other". */
-static const int statuses[] = {200, 201, 202, 204, 304, 400, 401, 403, 404, 405,
-                               406, 409, 412, 413, 415, 422, 428, 500, 503};
+static const int statuses[] = {200, 201, 202, 204, 304, 400, 401, 403,
+                               404, 405, 406, 409, 412, 413, 414, 415,
+                               422, 428, 429, 500, 501, 503, 507};
 #define NSTATUS (int)(sizeof(statuses) / sizeof(statuses[0]))
 
 static const double http_bounds[] = {0.0005, 0.001, 0.0025, 0.005, 0.01,

@@ -3,8 +3,20 @@
  *
  * Invariant: a wake follows the store call that committed the change, so
  * that a woken waiter that reads the store sees it.
+ *
+ * Admission: the count of queued jobs is read from the store every tick
+ * and raised by each submission in between (never lowered by claims
+ * until the next tick), so it may refuse a little early, never late.
+ * Rates are token buckets, one per owner, in a small table under rmu;
+ * when it is full the bucket used least recently is given up (its owner
+ * starts again with a full burst).
  */
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "clock.h"
 #include "digest.h"
@@ -14,11 +26,23 @@
 #include "store.h"
 #include "waitlist.h"
 
+#define QUEUE_BUCKETS 512
+
+struct bucket {
+    char owner[64];
+    double tokens, at_s;
+};
+
 struct queue {
     struct store *store;
     struct metrics *metrics;
     struct waitlist *claims, *events;
     struct queue_options o;
+    atomic_llong queued; /* the store's count at the last tick, plus the
+                            submissions since */
+    pthread_mutex_t rmu; /* buckets */
+    struct bucket buckets[QUEUE_BUCKETS];
+    int n_buckets;
 };
 
 int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
@@ -26,6 +50,7 @@ int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
                  struct queue **out)
 {
     struct queue *q = calloc(1, sizeof(*q));
+    int64_t n = 0;
 
     *out = q;
     if (!q)
@@ -35,12 +60,68 @@ int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
     q->claims = claims;
     q->events = events;
     q->o = *o;
+    pthread_mutex_init(&q->rmu, NULL);
+    if (store_job_queued(s, &n) == 0)
+        atomic_store(&q->queued, n);
     return 0;
 }
 
 void queue_destroy(struct queue *q)
 {
+    if (!q)
+        return;
+    pthread_mutex_destroy(&q->rmu);
     free(q);
+}
+
+/* Takes one token of owner's bucket; 0, or the seconds until one is
+ * there. */
+static int take_token(struct queue *q, const char *owner)
+{
+    double now = clock_mono_s(), oldest = INFINITY;
+    struct bucket *b = NULL;
+    int k, victim = 0, wait_s = 0;
+
+    pthread_mutex_lock(&q->rmu);
+    for (k = 0; k < q->n_buckets && !b; k++) {
+        if (!strcmp(q->buckets[k].owner, owner))
+            b = &q->buckets[k];
+        else if (q->buckets[k].at_s < oldest) {
+            oldest = q->buckets[k].at_s;
+            victim = k;
+        }
+    }
+    if (!b) {
+        b = &q->buckets[q->n_buckets < QUEUE_BUCKETS ? q->n_buckets++ : victim];
+        snprintf(b->owner, sizeof(b->owner), "%s", owner);
+        b->tokens = q->o.rate_burst;
+        b->at_s = now;
+    }
+    b->tokens += (now - b->at_s) * q->o.rate_per_s;
+    if (b->tokens > q->o.rate_burst)
+        b->tokens = q->o.rate_burst;
+    b->at_s = now;
+    if (b->tokens >= 1)
+        b->tokens -= 1;
+    else
+        wait_s = (int)ceil((1 - b->tokens) / q->o.rate_per_s);
+    pthread_mutex_unlock(&q->rmu);
+    return wait_s;
+}
+
+int queue_admit(struct queue *q, const char *owner, int *retry_s)
+{
+    *retry_s = 0;
+    if (q->o.max_queued > 0 && atomic_load(&q->queued) >= q->o.max_queued) {
+        *retry_s = 10;
+        return QUEUE_EFULL;
+    }
+    if (q->o.rate_per_s > 0) {
+        *retry_s = take_token(q, owner ? owner : "");
+        if (*retry_s > 0)
+            return QUEUE_ERATE;
+    }
+    return QUEUE_OK;
 }
 
 const struct queue_options *queue_options(const struct queue *q)
@@ -53,8 +134,10 @@ int queue_submit(struct queue *q, const struct store_job_new *n,
 {
     int rc = store_job_insert(q->store, n, out, replayed);
 
-    if (rc == 0 && !*replayed)
+    if (rc == 0 && !*replayed) {
+        atomic_fetch_add(&q->queued, 1);
         waitlist_wake(q->claims, NULL);
+    }
     return rc;
 }
 
@@ -131,9 +214,17 @@ static void woke_after_expiry(struct queue *q, int n)
     waitlist_wake(q->claims, NULL);
 }
 
+static void log_time_limit(void *ctx, const struct job_record *j)
+{
+    (void)ctx;
+    log_kv(LOG_WARN, "time_limit", "job", j->id, "error", j->error_message,
+           NULL);
+}
+
 int queue_tick(struct queue *q)
 {
-    int n = 0, rc;
+    int n = 0, over = 0, rc;
+    int64_t queued;
     double now = clock_mono_s();
 
     rc = store_job_expire(q->store, clock_now_ms(), NULL, "lease expired",
@@ -142,6 +233,14 @@ int queue_tick(struct queue *q)
         log_kv(LOG_ERROR, "lease_expiry_failed", "error", store_strerror(rc),
                NULL);
     woke_after_expiry(q, n);
+    if (q->o.time_limit_s > 0) {
+        rc = store_job_time_limit(q->store, clock_now_ms(), q->o.time_limit_s,
+                                  log_time_limit, NULL, &over);
+        if (over > 0)
+            waitlist_wake(q->events, NULL);
+    }
+    if (store_job_queued(q->store, &queued) == 0)
+        atomic_store(&q->queued, queued);
     waitlist_expire(q->claims, now);
     waitlist_expire(q->events, now);
     return n;

@@ -25,10 +25,18 @@ struct metrics;
 struct waitlist;
 
 struct queue_options {
-    int lease_ms;     /* how long a claim or heartbeat holds a job */
-    int heartbeat_ms; /* how often workers are told to heartbeat */
-    int max_attempts; /* claims before a job whose leases ran out fails */
+    int lease_ms;      /* how long a claim or heartbeat holds a job */
+    int heartbeat_ms;  /* how often workers are told to heartbeat */
+    int max_attempts;  /* claims before a job whose leases ran out fails */
+    int max_queued;    /* queued jobs past which submissions are refused;
+                          0: no limit */
+    double rate_per_s; /* submissions per second and owner (token), with
+                          a burst of rate_burst; 0: no limit */
+    double rate_burst;
+    int time_limit_s; /* wall-clock limit of one attempt; 0: none */
 };
+
+enum { QUEUE_OK = 0, QUEUE_EFULL = 1, QUEUE_ERATE = 2 };
 
 struct queue;
 
@@ -40,6 +48,14 @@ int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
 void queue_destroy(struct queue *q);
 
 const struct queue_options *queue_options(const struct queue *q);
+
+/* Admission of one submission by owner: QUEUE_OK (a token of owner's
+ * rate is used up), QUEUE_EFULL (max_queued jobs are queued: the count
+ * is refreshed every queue_tick() and raised by every submission since,
+ * so it errs on the side of refusing) or QUEUE_ERATE (owner's rate is
+ * used up). *retry_s gets the seconds after which trying again may
+ * succeed. */
+int queue_admit(struct queue *q, const char *owner, int *retry_s);
 
 /* Inserts a job (store_job_insert()) and wakes a waiting worker. */
 int queue_submit(struct queue *q, const struct store_job_new *n,
@@ -62,8 +78,9 @@ int queue_finish(struct queue *q, const char *id, const struct worker_result *r,
 /* store_job_cancel(). */
 int queue_cancel(struct queue *q, const char *id, struct job_record *out);
 
-/* Ends the leases that ran out, then wakes the parked connections whose
- * deadline passed. Returns the number of leases ended. */
+/* Ends the leases that ran out, fails the attempts past the time limit,
+ * refreshes the count of queued jobs, then wakes the parked connections
+ * whose deadline passed. Returns the number of leases ended. */
 int queue_tick(struct queue *q);
 
 /* A local worker process named worker has died: its lease ends now. */

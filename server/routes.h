@@ -16,6 +16,8 @@ void routes_jobs_submit(struct http_req *r);
 void routes_jobs_list(struct http_req *r);
 void routes_jobs_get(struct http_req *r);
 void routes_jobs_cancel(struct http_req *r);
+void routes_jobs_cancel_many(struct http_req *r);
+void routes_jobs_keep(struct http_req *r);
 void routes_jobs_result(struct http_req *r);
 void routes_jobs_series(struct http_req *r);
 void routes_jobs_fields(struct http_req *r);

@@ -23,6 +23,7 @@
 #include "routes.h"
 #include "service.h"
 #include "store.h"
+#include "waitlist.h"
 
 #define IDEM_KEY_MAX 128
 #define MAX_NAMES    64
@@ -77,7 +78,7 @@ static int idempotency_key(struct http_req *r, const char **key)
 /* The case a submission names: the body itself, or the body with the
  * machine of the design revision it names (*owned then holds it).
  * Returns 0, or -1 with the error sent. */
-static int resolve_case(struct http_req *r, const struct job_submit *sub,
+static int resolve_case(struct http_req *r, struct job_submit *sub,
                         const char *body, size_t len, const char **text,
                         size_t *tlen, char **owned)
 {
@@ -109,6 +110,9 @@ static int resolve_case(struct http_req *r, const struct job_submit *sub,
         http_send_store_error(r, rc, "design");
         return -1;
     }
+    /* "design": "d_..." names the latest revision: the job records
+     * which one that was */
+    sub->design_revision = d.revision;
     rc = job_json_submit_with_machine(body, len, machine, owned);
     free(machine);
     if (rc != API_OK) {
@@ -174,6 +178,31 @@ static void enqueue(struct http_req *r, const struct job_submit *sub,
     http_send_json(r, 202, job_json_encode(&j, NULL), &h);
 }
 
+/* Admission control before any work: -1 with 503 (queue full) or 429
+ * (the token's rate) sent, both with Retry-After. */
+static int admit(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    const struct queue_options *o = queue_options(svc->queue);
+    int wait_s, rc = queue_admit(svc->queue, http_who(r)->id, &wait_s);
+
+    if (rc == QUEUE_OK)
+        return 0;
+    http_set_retry_after(r, wait_s);
+    if (rc == QUEUE_EFULL)
+        http_send_problem(r, PROBLEM_QUEUE_FULL,
+                          "%d jobs are queued, the most this server takes "
+                          "(--max-queued); submit again later",
+                          o->max_queued);
+    else
+        http_send_problem(r, PROBLEM_TOO_MANY,
+                          "%s has used its %.0f submissions per second "
+                          "(burst %.0f, --submit-rate); wait %d s",
+                          http_who(r)->id, o->rate_per_s, o->rate_burst,
+                          wait_s);
+    return -1;
+}
+
 void routes_jobs_submit(struct http_req *r)
 {
     struct service *svc = http_service(r);
@@ -189,6 +218,8 @@ void routes_jobs_submit(struct http_req *r)
                           "the server is shutting down; submit again later");
         return;
     }
+    if (admit(r) < 0)
+        return;
     if (idempotency_key(r, &key) < 0)
         return;
     body = http_body(r, &len);
@@ -350,6 +381,58 @@ void routes_jobs_cancel(struct http_req *r)
      * also for a job cancelled before (a cancel is idempotent) */
     http_send_json(r, j.state == JOB_CANCELLING ? 202 : 200,
                    job_json_encode(&j, NULL), NULL);
+}
+
+void routes_jobs_keep(struct http_req *r)
+{
+    struct job_record j;
+    int rc = store_job_keep(http_service(r)->store, http_param(r, 0), 1, &j);
+
+    if (rc == STORE_ENOTFOUND) {
+        http_send_problem(r, PROBLEM_NOT_FOUND, "no job %s", http_param(r, 0));
+        return;
+    }
+    if (rc != STORE_OK) {
+        http_send_store_error(r, rc, "keep");
+        return;
+    }
+    http_send_json(r, 200, job_json_encode(&j, NULL), NULL);
+}
+
+void routes_jobs_cancel_many(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    const unsigned open = 1u << JOB_QUEUED | 1u << JOB_RUNNING;
+    const char *design = http_query(r, "design");
+    long mask = state_mask(r);
+    int cancelled, cancelling, rc;
+    char body[96];
+
+    if (mask < 0)
+        return;
+    if (!mask && !design) {
+        http_send_problem(r, PROBLEM_BAD_PARAMETER,
+                          "name the jobs to cancel with state= and/or "
+                          "design= (state=queued,running: every unfinished "
+                          "job)");
+        return;
+    }
+    if (mask & ~(long)open) {
+        http_send_problem(r, PROBLEM_BAD_PARAMETER,
+                          "state may only name queued and running: the "
+                          "others have nothing to cancel");
+        return;
+    }
+    rc = store_job_cancel_many(svc->store, mask ? (unsigned)mask : open, design,
+                               clock_now_ms(), &cancelled, &cancelling);
+    if (rc != STORE_OK) {
+        http_send_store_error(r, rc, "cancel");
+        return;
+    }
+    waitlist_wake(svc->events, NULL);
+    snprintf(body, sizeof(body), "{\"cancelled\":%d,\"cancelling\":%d}",
+             cancelled, cancelling);
+    http_send_json(r, 200, strdup(body), NULL);
 }
 
 /* Reads job {id} and checks that it succeeded; sends 404 or 409 and

@@ -35,7 +35,7 @@ void routes_meta_health(struct http_req *r)
 void routes_meta_metrics(struct http_req *r)
 {
     struct service *svc = http_service(r);
-    int64_t jobs[JOB_NSTATES];
+    int64_t jobs[JOB_NSTATES], db, free_b;
     struct buf b;
     int rc = store_job_counts(svc->store, jobs);
 
@@ -44,7 +44,18 @@ void routes_meta_metrics(struct http_req *r)
         return;
     }
     buf_init(&b, METRICS_CAP);
-    if (metrics_render(svc->metrics, jobs, &b) != 0) {
+    if (store_disk(svc->store, &db, &free_b) != STORE_OK)
+        db = free_b = -1;
+    if (metrics_render(svc->metrics, jobs, &b) != 0 ||
+        buf_printf(&b,
+                   "# HELP swashgap_store_bytes The database file and its "
+                   "WAL.\n# TYPE swashgap_store_bytes gauge\n"
+                   "swashgap_store_bytes %lld\n"
+                   "# HELP swashgap_store_free_bytes Free space on the file "
+                   "system of the database (what an unprivileged user may "
+                   "use).\n# TYPE swashgap_store_free_bytes gauge\n"
+                   "swashgap_store_free_bytes %lld\n",
+                   (long long)db, (long long)free_b) != BUF_OK) {
         buf_free(&b);
         http_send_problem(r, PROBLEM_INTERNAL, "cannot render the metrics");
         return;

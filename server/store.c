@@ -20,6 +20,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include "store_int.h"
 
@@ -450,6 +452,12 @@ int store_open(const char *path, const struct store_options *opt,
         rc = set_wal(s);
     if (rc == STORE_OK)
         rc = migrate(s, &o);
+    if (rc == STORE_OK && o.max_pages > 0) {
+        char sql[64];
+
+        snprintf(sql, sizeof(sql), "PRAGMA max_page_count = %ld", o.max_pages);
+        rc = exec(s, &s->writer, sql);
+    }
     for (k = 0; rc == STORE_OK && k < o.readers; k++) {
         rc = conn_open(s, &s->readers[k], path, &o);
         s->n_readers = k + 1;
@@ -520,6 +528,41 @@ int store_checkpoint(struct store *s)
         pthread_mutex_unlock(&s->wmu);
     }
     return rc;
+}
+
+int store_checkpoint_truncate(struct store *s)
+{
+    int rc;
+
+    pthread_mutex_lock(&s->wmu);
+    rc = sqlite3_wal_checkpoint_v2(s->writer.db, NULL,
+                                   SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+    rc = rc == SQLITE_OK || rc == SQLITE_BUSY
+             ? STORE_OK
+             : store__fail(s, &s->writer, rc, "truncating checkpoint");
+    pthread_mutex_unlock(&s->wmu);
+    return rc;
+}
+
+int store_disk(struct store *s, int64_t *db_bytes, int64_t *free_bytes)
+{
+    const char *path = sqlite3_db_filename(s->writer.db, "main");
+    char wal[4096];
+    struct statvfs fs;
+    struct stat st;
+
+    *db_bytes = *free_bytes = 0;
+    if (!path || !*path)
+        return STORE_EIO;
+    if (stat(path, &st) == 0)
+        *db_bytes += st.st_size;
+    snprintf(wal, sizeof(wal), "%s-wal", path);
+    if (stat(wal, &st) == 0)
+        *db_bytes += st.st_size;
+    if (statvfs(path, &fs) != 0)
+        return STORE_EIO;
+    *free_bytes = (int64_t)fs.f_bavail * (int64_t)fs.f_frsize;
+    return STORE_OK;
 }
 
 int store_integrity_check(struct store *s, char *msg, size_t msz)

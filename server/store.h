@@ -69,6 +69,8 @@ struct store_options {
     int sync_full;         /* 1: synchronous=FULL */
     int manual_checkpoint; /* 1: no auto-checkpoint on commit; the
                               owner calls store_checkpoint() */
+    long max_pages;        /* > 0: PRAGMA max_page_count (a size limit;
+                              writes past it fail with STORE_EFULL) */
     const struct store_migration *migrations; /* in version order */
     size_t n_migrations;
 };
@@ -96,6 +98,14 @@ int store_schema_version(struct store *s, int *version);
  * as long as it takes. For the owner's housekeeping, off the request
  * path. */
 int store_checkpoint(struct store *s);
+
+/* A truncating WAL checkpoint: copies the WAL into the database and
+ * empties the file (after a purge), holding writers back meanwhile. */
+int store_checkpoint_truncate(struct store *s);
+
+/* The bytes of the database file and its WAL, and the bytes free for an
+ * unprivileged user on the file system that holds them. */
+int store_disk(struct store *s, int64_t *db_bytes, int64_t *free_bytes);
 
 /* PRAGMA integrity_check: STORE_OK with "ok" in msg, STORE_EIO with the
  * first problem in msg. */
@@ -198,6 +208,37 @@ int store_job_release(struct store *s, const char *worker_glob, int64_t now_ms,
  * time to reach it again before their leases are judged. */
 int store_job_lease_grace(struct store *s, const char *local_glob,
                           int64_t until_ms);
+
+/* Cancels every queued or running job whose state is in state_mask (a
+ * store_job_filter mask; only its queued and running bits count) and,
+ * if design_id is not NULL, that ran on that design: queued ones become
+ * cancelled, running ones cancelling. *cancelled and *cancelling get how
+ * many. One transaction. */
+int store_job_cancel_many(struct store *s, unsigned state_mask,
+                          const char *design_id, int64_t now_ms, int *cancelled,
+                          int *cancelling);
+
+/* Sets whether job id is kept (the retention never purges it); out gets
+ * the job. STORE_ENOTFOUND if there is no such job. */
+int store_job_keep(struct store *s, const char *id, int keep,
+                   struct job_record *out);
+
+/* The number of queued jobs (an index range: cheap while the queue is
+ * bounded). */
+int store_job_queued(struct store *s, int64_t *n);
+
+/* Fails every running job whose current attempt was claimed more than
+ * limit_s ago, with the code "time_limit" and a message naming the
+ * limit; its lease ends, so the worker's next heartbeat is refused and
+ * it stops. fn (may be NULL) sees each job after the change; *n gets how
+ * many. */
+int store_job_time_limit(struct store *s, int64_t now_ms, int limit_s,
+                         store_job_fn fn, void *ctx, int *n);
+
+/* Deletes up to limit finished jobs (succeeded, failed, cancelled) that
+ * finished before before_ms and are not kept, with their results, series
+ * and fields, oldest first, in one transaction; *n gets how many. */
+int store_job_purge(struct store *s, int64_t before_ms, int limit, int *n);
 
 /* ---- results ---- */
 

@@ -21,8 +21,8 @@
     "attempt, max_attempts, worker, lease, lease_until_ms, "                   \
     "progress_fraction, progress_stage, progress_revolution, "                 \
     "progress_angle_deg, progress_ms, created_ms, started_ms, finished_ms, "   \
-    "error_code, error_message"
-#define JOB_NCOLS 23
+    "error_code, error_message, kept"
+#define JOB_NCOLS 24
 
 /* Maps a state column to its bit for store_job_filter.state_mask. */
 #define STATE_BIT                                                              \
@@ -35,7 +35,8 @@
     "d.created_ms, r.created_ms"
 
 /* Clears a job's lease, leaving the rest to the statement. */
-#define NO_LEASE "worker = NULL, lease = NULL, lease_until_ms = NULL"
+#define NO_LEASE                                                               \
+    "worker = NULL, lease = NULL, lease_until_ms = NULL, claimed_ms = NULL"
 
 /* How an expired or abandoned lease ends (store_job_expire). */
 #define EXPIRE_SET                                                             \
@@ -88,7 +89,7 @@
     X(S_JOB_COUNTS, "SELECT state, count(*) FROM jobs GROUP BY state")         \
     X(S_JOB_CLAIM,                                                             \
       "UPDATE jobs SET state = 'running', attempt = attempt + 1, "             \
-      "worker = ?1, lease = ?2, lease_until_ms = ?3, "                         \
+      "worker = ?1, lease = ?2, lease_until_ms = ?3, claimed_ms = ?4, "        \
       "started_ms = coalesce(started_ms, ?4), version = version + 1 "          \
       "WHERE seq = (SELECT seq FROM jobs WHERE state = 'queued' "              \
       "ORDER BY seq LIMIT 1) RETURNING " JOB_COLS ", case_json")               \
@@ -117,6 +118,29 @@
       "ELSE 'cancelling' END, finished_ms = CASE state WHEN 'queued' THEN "    \
       "?2 ELSE NULL END, version = version + 1 "                               \
       "WHERE id = ?1 AND state IN ('queued', 'running') RETURNING " JOB_COLS)  \
+    X(S_JOB_CANCEL_MANY,                                                       \
+      "UPDATE jobs SET state = CASE state WHEN 'queued' THEN 'cancelled' "     \
+      "ELSE 'cancelling' END, finished_ms = CASE state WHEN 'queued' THEN "    \
+      "?2 ELSE NULL END, version = version + 1 "                               \
+      "WHERE state IN ('queued', 'running') AND (" STATE_BIT " & ?1) != 0 "    \
+      "AND (?3 IS NULL OR design_id = ?3) RETURNING state")                    \
+    X(S_JOB_KEEP, "UPDATE jobs SET kept = ?2, version = version + 1 WHERE "    \
+                  "id = ?1 RETURNING " JOB_COLS)                               \
+    X(S_JOB_QUEUED, "SELECT count(*) FROM jobs WHERE state = 'queued'")        \
+    X(S_JOB_TIME_LIMIT,                                                        \
+      "UPDATE jobs SET state = 'failed', error_code = 'time_limit', "          \
+      "error_message = printf('attempt %d ran past the time limit of %d s "    \
+      "(worker %s)', attempt, ?2, worker), finished_ms = ?1, "                 \
+      "version = version + 1, " NO_LEASE " WHERE state = 'running' AND "       \
+      "claimed_ms IS NOT NULL AND claimed_ms < ?1 - 1000 * ?2 "                \
+      "RETURNING " JOB_COLS)                                                   \
+    X(S_PURGE_PICK,                                                            \
+      "SELECT id FROM jobs WHERE finished_ms < ?1 AND kept = 0 AND state IN "  \
+      "('succeeded', 'failed', 'cancelled') ORDER BY finished_ms LIMIT ?2")    \
+    X(S_PURGE_FIELDS, "DELETE FROM fields WHERE job_id = ?1")                  \
+    X(S_PURGE_SERIES, "DELETE FROM series WHERE job_id = ?1")                  \
+    X(S_PURGE_RESULT, "DELETE FROM results WHERE job_id = ?1")                 \
+    X(S_PURGE_JOB, "DELETE FROM jobs WHERE id = ?1")                           \
     X(S_JOB_EXPIRE,                                                            \
       "UPDATE jobs SET " EXPIRE_SET " WHERE state IN ('running', "             \
       "'cancelling') AND lease_until_ms IS NOT NULL AND "                      \

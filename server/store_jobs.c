@@ -44,6 +44,7 @@ static void read_job(sqlite3_stmt *st, struct job_record *j)
     j->finished_ms = sqlite3_column_int64(st, 20);
     store__col_text(st, 21, j->error_code, sizeof(j->error_code));
     store__col_text(st, 22, j->error_message, sizeof(j->error_message));
+    j->kept = sqlite3_column_int(st, 23);
 }
 
 /* Steps a statement that returns at most one job: STORE_OK with out
@@ -664,5 +665,141 @@ int store_field_get(struct store *s, const char *id, const char *gap,
     }
 out:
     store__reader_put(s, c);
+    return rc;
+}
+
+/* ---- admission, limits, retention ---------------------------------------
+ */
+
+int store_job_cancel_many(struct store *s, unsigned state_mask,
+                          const char *design_id, int64_t now_ms, int *cancelled,
+                          int *cancelling)
+{
+    int rc, step;
+    struct conn *c;
+    sqlite3_stmt *st = store__tx_stmt(s, S_JOB_CANCEL_MANY, &c, &rc);
+    char state[16];
+
+    *cancelled = *cancelling = 0;
+    if (!st)
+        return rc;
+    sqlite3_bind_int(st, 1, (int)state_mask);
+    sqlite3_bind_int64(st, 2, now_ms);
+    store__bind_text(st, 3, design_id);
+    for (step = sqlite3_step(st); step == SQLITE_ROW; step = sqlite3_step(st)) {
+        store__col_text(st, 0, state, sizeof(state));
+        if (!strcmp(state, "cancelled"))
+            (*cancelled)++;
+        else
+            (*cancelling)++;
+    }
+    rc =
+        step == SQLITE_DONE ? STORE_OK : store__fail(s, c, step, "cancel many");
+    return store__tx_end(s, c, rc);
+}
+
+int store_job_keep(struct store *s, const char *id, int keep,
+                   struct job_record *out)
+{
+    int rc;
+    struct conn *c;
+    sqlite3_stmt *st = store__tx_stmt(s, S_JOB_KEEP, &c, &rc);
+
+    if (!st)
+        return rc;
+    store__bind_text(st, 1, id);
+    sqlite3_bind_int(st, 2, keep ? 1 : 0);
+    rc = step_job(s, c, st, out, NULL);
+    return store__tx_end(s, c, rc);
+}
+
+int store_job_queued(struct store *s, int64_t *n)
+{
+    struct conn *c = store__reader_get(s);
+    sqlite3_stmt *st = store__stmt(s, c, S_JOB_QUEUED);
+    int rc = STORE_EIO;
+
+    *n = 0;
+    if (st) {
+        rc = sqlite3_step(st);
+        if (rc == SQLITE_ROW)
+            *n = sqlite3_column_int64(st, 0);
+        rc = rc == SQLITE_ROW ? STORE_OK : store__fail(s, c, rc, "queued");
+    }
+    store__reader_put(s, c);
+    return rc;
+}
+
+int store_job_time_limit(struct store *s, int64_t now_ms, int limit_s,
+                         store_job_fn fn, void *ctx, int *n)
+{
+    int rc, step;
+    struct conn *c;
+    sqlite3_stmt *st = store__tx_stmt(s, S_JOB_TIME_LIMIT, &c, &rc);
+    struct job_record j;
+
+    *n = 0;
+    if (!st)
+        return rc;
+    sqlite3_bind_int64(st, 1, now_ms);
+    sqlite3_bind_int(st, 2, limit_s);
+    for (step = sqlite3_step(st); step == SQLITE_ROW; step = sqlite3_step(st)) {
+        read_job(st, &j);
+        if (fn)
+            fn(ctx, &j);
+        (*n)++;
+    }
+    rc = step == SQLITE_DONE ? STORE_OK : store__fail(s, c, step, "time limit");
+    return store__tx_end(s, c, rc);
+}
+
+/* Deletes job id with its result, series and fields. */
+static int purge_one(struct store *s, struct conn *c, const char *id)
+{
+    static const enum stmt_id order[] = {S_PURGE_FIELDS, S_PURGE_SERIES,
+                                         S_PURGE_RESULT, S_PURGE_JOB};
+    size_t k;
+    int rc = STORE_OK;
+
+    for (k = 0; k < sizeof(order) / sizeof(order[0]) && rc == STORE_OK; k++) {
+        sqlite3_stmt *st = store__stmt(s, c, order[k]);
+
+        if (!st)
+            return STORE_EIO;
+        store__bind_text(st, 1, id);
+        rc = store__step_done(s, c, st, "purge");
+        sqlite3_reset(st);
+    }
+    return rc;
+}
+
+int store_job_purge(struct store *s, int64_t before_ms, int limit, int *n)
+{
+    int rc, step, k, count = 0;
+    struct conn *c;
+    sqlite3_stmt *st = store__tx_stmt(s, S_PURGE_PICK, &c, &rc);
+    char(*ids)[JOB_ID_SIZE];
+
+    *n = 0;
+    if (!st)
+        return rc;
+    ids = malloc((size_t)limit * sizeof(*ids));
+    if (!ids)
+        return store__tx_end(s, c, STORE_ENOMEM);
+    sqlite3_bind_int64(st, 1, before_ms);
+    sqlite3_bind_int(st, 2, limit);
+    for (step = sqlite3_step(st); step == SQLITE_ROW && count < limit;
+         step = sqlite3_step(st))
+        store__col_text(st, 0, ids[count++], sizeof(ids[0]));
+    rc = step == SQLITE_DONE || step == SQLITE_ROW
+             ? STORE_OK
+             : store__fail(s, c, step, "purge");
+    sqlite3_reset(st);
+    for (k = 0; k < count && rc == STORE_OK; k++)
+        rc = purge_one(s, c, ids[k]);
+    free(ids);
+    rc = store__tx_end(s, c, rc);
+    if (rc == STORE_OK)
+        *n = count;
     return rc;
 }

@@ -40,6 +40,7 @@ static const struct {
     {"faults", faults_suite},
     {"web", web_suite},
     {"http", http_suite},
+    {"admission", admission_suite},
 };
 
 int main(int argc, char **argv)
