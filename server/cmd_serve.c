@@ -115,7 +115,8 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
         {"log-level", ARGS_STR, &c->log_level, 0, 0,
          "debug, info, warn or error (info)"},
         {"no-request-log", ARGS_FLAG, &c->no_request_log, 0, 0,
-         "no log line per request"},
+         "no log line per request (they are at debug level, and failed "
+         "ones at warn, at most 10 a second)"},
         {NULL, ARGS_STR, NULL, 0, 0, NULL},
     };
 

@@ -16,6 +16,7 @@
 #include <limits.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -35,10 +36,11 @@
 #include "service.h"
 #include "store.h"
 
-#define KIB             ((size_t)1024)
-#define MIB             (1024 * KIB)
-#define HTTP_MAX_PARAMS 4
-#define HTTP_PARAM_SIZE 64
+#define KIB              ((size_t)1024)
+#define MIB              (1024 * KIB)
+#define HTTP_MAX_PARAMS  4
+#define HTTP_PARAM_SIZE  64
+#define LOG_FAILED_PER_S 10 /* warn lines of failed requests a second */
 /* body bytes swallowed past a route's limit, so that the answer can be a
  * 413, before the connection is cut instead */
 #define DISCARD_SLACK (64 * MIB)
@@ -83,6 +85,10 @@ struct http {
     struct service *svc;
     int log_requests;
     atomic_ulong next_id;
+    pthread_mutex_t log_mu; /* the rate of failed-request lines: */
+    long log_second;        /* the second being counted */
+    int log_lines;          /* lines written in it */
+    unsigned long log_held; /* lines held back since the last one */
 };
 
 struct http_req {
@@ -919,6 +925,57 @@ static void peer_text(struct MHD_Connection *c, char *buf, size_t size)
                   (socklen_t)size);
 }
 
+/* Whether one more warn line of a failed request may go out this
+ * second; counts the ones held back into *held (reported with the next
+ * line that goes out). */
+static int log_allowed(struct http *h, unsigned long *held)
+{
+    long now = (long)clock_mono_s();
+    int ok;
+
+    pthread_mutex_lock(&h->log_mu);
+    if (now != h->log_second) {
+        h->log_second = now;
+        h->log_lines = 0;
+    }
+    ok = h->log_lines < LOG_FAILED_PER_S;
+    if (ok) {
+        h->log_lines++;
+        *held = h->log_held;
+        h->log_held = 0;
+    } else {
+        h->log_held++;
+    }
+    pthread_mutex_unlock(&h->log_mu);
+    return ok;
+}
+
+/* The request's log line: at debug level (one line per request wrote
+ * hundreds of MB an hour under load); a failure of the server (5xx) at
+ * warn, at most LOG_FAILED_PER_S of them a second. */
+static void log_request(struct http *h, struct MHD_Connection *c,
+                        const struct http_req *r, double dt,
+                        enum MHD_RequestTerminationCode toe)
+{
+    enum log_level level = r->status >= 500 ? LOG_WARN : LOG_DEBUG;
+    char st[8], ms[24], id[24], peer[64], held[24];
+    unsigned long n_held = 0;
+
+    if (!log_enabled(level) || (level == LOG_WARN && !log_enabled(LOG_DEBUG) &&
+                                !log_allowed(h, &n_held)))
+        return;
+    snprintf(st, sizeof(st), "%d", r->status);
+    snprintf(ms, sizeof(ms), "%.3f", 1e3 * dt);
+    snprintf(id, sizeof(id), "%lu", r->id);
+    snprintf(held, sizeof(held), "%lu", n_held);
+    peer_text(c, peer, sizeof(peer));
+    log_kv(level, "http", "id", id, "method", r->method, "path", r->path,
+           "route", r->route ? r->route->path : "", "status", st, "ms", ms,
+           "peer", peer, "who", r->who.id, "end",
+           toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "ok" : "aborted",
+           n_held ? "held_back" : NULL, held, NULL);
+}
+
 static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
                          enum MHD_RequestTerminationCode toe)
 {
@@ -930,19 +987,8 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         return;
     dt = clock_mono_s() - r->t0;
     metrics_http(h->svc->metrics, r->route_index, r->status, dt);
-    if (h->log_requests && log_enabled(LOG_INFO)) {
-        char st[8], ms[24], id[24], peer[64];
-
-        snprintf(st, sizeof(st), "%d", r->status);
-        snprintf(ms, sizeof(ms), "%.3f", 1e3 * dt);
-        snprintf(id, sizeof(id), "%lu", r->id);
-        peer_text(c, peer, sizeof(peer));
-        log_kv(LOG_INFO, "http", "id", id, "method", r->method, "path", r->path,
-               "route", r->route ? r->route->path : "", "status", st, "ms", ms,
-               "peer", peer, "who", r->who.id, "end",
-               toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "ok" : "aborted",
-               NULL);
-    }
+    if (h->log_requests)
+        log_request(h, c, r, dt, toe);
     if (r->state_free)
         r->state_free(r->state);
     buf_free(&r->body);
@@ -1054,6 +1100,7 @@ int http_start(struct service *svc, const struct http_options *o,
     }
     h->svc = svc;
     h->log_requests = o->log_requests;
+    pthread_mutex_init(&h->log_mu, NULL);
     h->quiesced = MHD_INVALID_SOCKET;
     h->d = MHD_start_daemon(
         flags, (uint16_t)o->port, NULL, NULL, on_request, h,
@@ -1105,5 +1152,6 @@ void http_stop(struct http *h)
     MHD_stop_daemon(h->d);
     if (h->quiesced != MHD_INVALID_SOCKET)
         close(h->quiesced);
+    pthread_mutex_destroy(&h->log_mu);
     free(h);
 }

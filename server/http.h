@@ -52,7 +52,9 @@ struct http_options {
     int max_per_ip;
     int timeout_s;      /* idle connections are closed */
     size_t conn_memory; /* per-connection buffer for headers */
-    int log_requests;   /* one log line per request */
+    int log_requests;   /* a log line per request at debug level, and
+                           per failed one (5xx) at warn, at most 10 a
+                           second */
 };
 
 /* Starts listening. On failure returns -1 with the reason in msg. */

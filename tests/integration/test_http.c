@@ -14,6 +14,7 @@
 
 #include "harness.h"
 #include "openapi_check.h"
+#include "tests/unit/testrepo.h"
 #include "server/http.h"
 #include "tests/unit/suites.h"
 
@@ -539,6 +540,45 @@ START_TEST(fields_vary_on_accept)
 }
 END_TEST
 
+/* Lines of the daemon's log with event=http. */
+static int request_lines(const struct daemon *d)
+{
+    size_t len;
+    char *log = test_read_file(d->log, &len), *p;
+    int n = 0;
+
+    for (p = log; p && (p = strstr(p, " event=http ")) != NULL; p++)
+        n++;
+    free(log);
+    return n;
+}
+
+START_TEST(the_request_log_is_at_debug_level)
+{
+    struct fixture f;
+    struct reply r;
+    int k;
+
+    for (int debug = 0; debug <= 1; debug++) {
+        up(&f, debug ? (const char *const[]){"--workers", "0", "--log-level",
+                                             "debug", NULL}
+                     : no_workers);
+        for (k = 0; k < 300; k++) {
+            api_call(&f.a, "GET", "/v1/health", NULL, NULL, &r);
+            ck_assert_int_eq(r.status, 200);
+            reply_free(&r);
+        }
+        api_close(&f.a);
+        ck_assert_int_eq(daemon_signal(&f.d, SIGTERM, 20), 0);
+        if (debug)
+            ck_assert_int_ge(request_lines(&f.d), 300);
+        else
+            ck_assert_int_eq(request_lines(&f.d), 0);
+        tmpdir_remove(&f.t);
+    }
+}
+END_TEST
+
 Suite *http_suite(void)
 {
     Suite *s = suite_create("http");
@@ -554,6 +594,7 @@ Suite *http_suite(void)
     tcase_add_test(
         tc, page_tokens_are_opaque_bound_to_their_filter_and_sizes_capped);
     tcase_add_test(tc, fields_vary_on_accept);
+    tcase_add_test(tc, the_request_log_is_at_debug_level);
     suite_add_tcase(s, tc);
     return s;
 }
