@@ -53,6 +53,25 @@ static struct cJSON *get_job(struct api *a, const char *id, struct reply *r)
     return r->json;
 }
 
+/* Polls /v1/metrics until it has line (a whole "name value\n" line or
+ * its end) or timeout_s passes; 1 if it came. */
+static int wait_metric(struct api *a, const char *line, double timeout_s)
+{
+    double until = now_s() + timeout_s;
+    struct reply r;
+    int found;
+
+    do {
+        api_call(a, "GET", "/v1/metrics", NULL, NULL, &r);
+        ck_assert_int_eq(r.status, 200);
+        found = strstr(r.raw.body.data, line) != NULL;
+        reply_free(&r);
+        if (!found)
+            usleep(50000);
+    } while (!found && now_s() < until);
+    return found;
+}
+
 START_TEST(killed_worker_job_reruns_and_succeeds_once)
 {
     struct tmpdir t;
@@ -80,14 +99,17 @@ START_TEST(killed_worker_job_reruns_and_succeeds_once)
     api_call(&a, "GET", path, NULL, NULL, &r);
     ck_assert_int_eq(r.status, 200);
     reply_free(&r);
-    api_call(&a, "GET", "/v1/metrics", NULL, NULL, &r);
-    ck_assert_ptr_nonnull(
-        strstr(r.raw.body.data, "swashgap_worker_restarts_total 1"));
-    /* one result uploaded, the killed attempt's never */
-    ck_assert_ptr_nonnull(strstr(r.raw.body.data,
-                                 "route=\"PUT /v1/worker/jobs/{id}/result\","
-                                 "status=\"200\"} 1\n"));
-    reply_free(&r);
+    /* one result uploaded, the killed attempt's never. The metrics count
+     * a request when it has ended, which may be after the job's state
+     * changed (the upload's answer is still on its way): wait for the
+     * count rather than read it once */
+    ck_assert_msg(wait_metric(&a, "swashgap_worker_restarts_total 1\n", 30),
+                  "the killed worker was not counted as restarted");
+    ck_assert_msg(wait_metric(&a,
+                              "route=\"PUT /v1/worker/jobs/{id}/result\","
+                              "status=\"200\"} 1\n",
+                              30),
+                  "not exactly one result upload");
     api_close(&a);
     stop_daemon(&d);
     free(slow);
