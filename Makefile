@@ -63,6 +63,8 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/routes_web.c \
 	server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
+# The Slurm executor (docs/slurm.md) and what it needs.
+SERVER_SRC += server/subproc.c server/executor_slurm.c server/args_file.c
 SERVER_MAIN = server/main.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \

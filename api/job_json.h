@@ -62,7 +62,8 @@ struct job_record {
     int design_revision;
     int attempt; /* claims so far (hand-backs not counted) */
     int max_attempts;
-    char worker[64]; /* holder of the lease; "" when none */
+    char worker[64]; /* holder of the lease, or the worker that ended
+                        the job; "" when none */
     char lease[40];  /* the lease's secret: never encoded here */
     int64_t lease_until_ms;
     struct job_progress progress;

@@ -3,8 +3,9 @@
  *
  * Invariants: a secret is hashed before it is compared and compared only
  * in constant time; a token's id may be looked up in the clear because it
- * is not a secret. The local worker token's id contains '0', which the
- * base32 alphabet of real ids lacks, so it can never name a stored token.
+ * is not a secret. The ids of the daemon's in-memory worker tokens (local
+ * and Slurm workers) contain '0', which the base32 alphabet of real ids
+ * lacks, so they can never name a stored token.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,12 +21,15 @@
 #define ID_CHARS     16
 #define SECRET_CHARS 52
 #define LOCAL_ID     "local00000000000"
+#define SLURM_ID     "slurm00000000000"
 
 struct auth {
     struct store *store;
     int required;
     char local_token[AUTH_TOKEN_SIZE];
     unsigned char local_hash[DIGEST_SIZE];
+    char slurm_token[AUTH_TOKEN_SIZE];
+    unsigned char slurm_hash[DIGEST_SIZE];
 };
 
 static const struct {
@@ -72,6 +76,7 @@ int auth_create(struct store *s, int required, struct auth **out)
     a->store = s;
     a->required = required;
     make_token(LOCAL_ID, a->local_token, a->local_hash);
+    make_token(SLURM_ID, a->slurm_token, a->slurm_hash);
     *out = a;
     return 0;
 }
@@ -87,6 +92,11 @@ void auth_destroy(struct auth *a)
 const char *auth_local_token(const struct auth *a)
 {
     return a->local_token;
+}
+
+const char *auth_slurm_token(const struct auth *a)
+{
+    return a->slurm_token;
 }
 
 int auth_required(const struct auth *a)
@@ -128,6 +138,13 @@ static unsigned token_grants(struct auth *a, const char *token,
         if (!digest_equal(h, a->local_hash, DIGEST_SIZE))
             return 0;
         snprintf(who->id, sizeof(who->id), "local");
+        *rc = AUTH_OK;
+        return AUTH_WORKER;
+    }
+    if (!strcmp(id, SLURM_ID)) {
+        if (!digest_equal(h, a->slurm_hash, DIGEST_SIZE))
+            return 0;
+        snprintf(who->id, sizeof(who->id), "slurm");
         *rc = AUTH_OK;
         return AUTH_WORKER;
     }

@@ -6,8 +6,9 @@
  * stored, only its BLAKE2b-256 hash, which is compared in constant time.
  * Roles grant rights: read (GET), submit (read + write jobs and designs),
  * admin (everything), worker (the /v1/worker routes only). The daemon
- * also makes one token at start-up, held in memory only, that its local
- * workers use; it dies with the daemon.
+ * also makes two tokens of role worker at start-up, held in memory only,
+ * one for its local workers (principal "local") and one for its Slurm
+ * workers (principal "slurm"); they die with the daemon.
  *
  * With auth not required (loopback default), requests without a token
  * are allowed everything but the worker routes, which always need a
@@ -49,6 +50,9 @@ void auth_destroy(struct auth *a);
 
 /* The local worker token (borrowed, lives as long as a). */
 const char *auth_local_token(const struct auth *a);
+
+/* The Slurm workers' token (borrowed, lives as long as a). */
+const char *auth_slurm_token(const struct auth *a);
 
 /* Whether tokens are required. */
 int auth_required(const struct auth *a);

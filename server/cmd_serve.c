@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include "args.h"
+#include "args_file.h"
 #include "auth.h"
 #include "clock.h"
 #include "commands.h"
@@ -42,12 +43,15 @@
 #define TICK_MS            100
 #define CHECKPOINT_EVERY_S 1.0
 #define MAX_MIGRATIONS     64
+#define MAX_OPTIONS        64
 
 struct serve_config {
     const char *listen, *db, *auth, *ready_file, *log_level, *sync;
     int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
     int grace_s, no_request_log;
+    const char *executor, *public_url, *config;
+    struct executor_slurm_options slurm;
 };
 
 /* Everything the daemon holds, so that one function tears it down. */
@@ -59,11 +63,15 @@ struct daemon {
     char *label_text;
 };
 
-static int parse_config(int argc, char **argv, struct serve_config *c)
+/* The options of serve: the table below, then the Slurm executor's. The
+ * strings of c point into argv or into f (--config FILE). */
+static int parse_config(int argc, char **argv, struct serve_config *c,
+                        struct args_file *f)
 {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     char *pos[1];
-    int npos;
+    int npos, n = 0, m;
+    struct args_opt all[MAX_OPTIONS];
     const struct args_opt opts[] = {
         {"listen", ARGS_STR, &c->listen, 0, 0,
          "address to listen on (127.0.0.1)"},
@@ -99,10 +107,25 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
          "debug, info, warn or error (info)"},
         {"no-request-log", ARGS_FLAG, &c->no_request_log, 0, 0,
          "no log line per request"},
-        {NULL, ARGS_STR, NULL, 0, 0, NULL},
+        {"executor", ARGS_STR, &c->executor, 0, 0,
+         "where workers run: local or slurm (local)"},
+        {"public-url", ARGS_STR, &c->public_url, 0, 0,
+         "the URL workers reach this daemon at (where it listens)"},
+        {"config", ARGS_STR, &c->config, 0, 0,
+         "read options from this file: \"name = value\" lines"},
     };
 
     memset(c, 0, sizeof(*c));
+    memset(f, 0, sizeof(*f));
+    for (n = 0; n < (int)(sizeof(opts) / sizeof(opts[0])); n++)
+        all[n] = opts[n];
+    m = executor_slurm_args(&c->slurm, all + n, MAX_OPTIONS - 1 - n);
+    if (m < 0)
+        return 2;
+    n += m;
+    all[n].name = NULL;
+    if (args_file_load(argc, argv, "config", f) != 0)
+        return 2;
     c->listen = "127.0.0.1";
     c->port = 8080;
     c->db = "./swashgap.db";
@@ -118,7 +141,8 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
     c->grace_s = 10;
     c->sync = "normal";
     c->log_level = "info";
-    return args_parse(argc, argv, opts, "serve [OPTIONS]", pos, 0, &npos);
+    c->executor = "local";
+    return args_parse(f->argc, f->argv, all, "serve [OPTIONS]", pos, 0, &npos);
 }
 
 static int parse_level(const char *s, enum log_level *l)
@@ -137,7 +161,33 @@ static int parse_level(const char *s, enum log_level *l)
 
 static int is_loopback(const char *host)
 {
-    return !strncmp(host, "127.", 4) || !strcmp(host, "::1");
+    return !strncmp(host, "127.", 4) || !strcmp(host, "::1") ||
+           !strcmp(host, "localhost");
+}
+
+/* Whether URL (http://HOST[:PORT][/...]) names a loopback host; -1 if
+ * it is not such a URL. */
+static int url_is_loopback(const char *url)
+{
+    char host[256];
+    const char *h = strstr(url, "://");
+    size_t n;
+
+    if (!h || (strncmp(url, "http://", 7) && strncmp(url, "https://", 8)))
+        return -1;
+    h += 3;
+    if (*h == '[') {
+        n = strcspn(++h, "]");
+        if (h[n] != ']')
+            return -1;
+    } else {
+        n = strcspn(h, ":/");
+    }
+    if (n == 0 || n >= sizeof(host))
+        return -1;
+    memcpy(host, h, n);
+    host[n] = '\0';
+    return is_loopback(host);
 }
 
 /* Writes the URL into path through a temporary file and rename, so a
@@ -202,6 +252,32 @@ static int open_store(const struct serve_config *c, struct store **s)
     return 0;
 }
 
+/* The Slurm executor, its workers connecting to url with the daemon's
+ * worker token; the leases of its workers of an earlier daemon end now,
+ * since their token died with it. */
+static struct executor *
+slurm_executor(struct daemon *d, const struct serve_config *c, const char *url)
+{
+    struct executor_slurm_options so = c->slurm;
+    char exe[4096];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+
+    if (queue_recover(d->svc.queue, "slurm-*") != 0)
+        log_msg(LOG_WARN, "recover_failed", "leases of old Slurm workers");
+    exe[n > 0 ? n : 0] = '\0';
+    if (!so.worker_exe)
+        so.worker_exe = exe;
+    so.server_url = url;
+    so.token = auth_slurm_token(d->svc.auth);
+    so.log_level = c->log_level;
+    if (url_is_loopback(url) == 1)
+        log_kv(LOG_WARN, "slurm_loopback_url", "url", url, "note",
+               "only workers on this host can reach it; see --public-url",
+               NULL);
+    return executor_slurm_create(&so, d->svc.queue, d->svc.store,
+                                 d->svc.metrics);
+}
+
 static int start(struct daemon *d, const struct serve_config *c, int auth_on,
                  char *url, size_t usz)
 {
@@ -253,7 +329,10 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
     eo.server_url = wurl;
     eo.token = auth_local_token(d->svc.auth);
     eo.log_level = c->log_level;
-    d->exec = executor_local_create(&eo, d->svc.queue, d->svc.metrics);
+    if (!strcmp(c->executor, "slurm"))
+        d->exec = slurm_executor(d, c, c->public_url ? c->public_url : wurl);
+    else
+        d->exec = executor_local_create(&eo, d->svc.queue, d->svc.metrics);
     if (!d->exec || d->exec->ops->start(d->exec) != 0) {
         log_msg(LOG_ERROR, "startup_failed", "cannot start the workers");
         return -1;
@@ -335,18 +414,32 @@ static void teardown(struct daemon *d)
     free(d->label_text);
 }
 
-int cmd_serve(int argc, char **argv)
+/* Checks what the option table cannot: the executor and the workers'
+ * URL. 0, or 2 after printing the error. */
+static int check_config(const struct serve_config *c)
 {
-    struct serve_config c;
+    if (strcmp(c->executor, "local") && strcmp(c->executor, "slurm")) {
+        fprintf(stderr, "swashgap serve: --executor is local or slurm\n");
+        return 2;
+    }
+    if (c->public_url && url_is_loopback(c->public_url) < 0) {
+        fprintf(stderr,
+                "swashgap serve: --public-url wants http://HOST[:PORT]\n");
+        return 2;
+    }
+    return 0;
+}
+
+/* The daemon, from its checked options. */
+static int serve(const struct serve_config *cp)
+{
+    struct serve_config c = *cp;
     struct daemon d;
     enum log_level level;
     sigset_t set;
     char url[160];
-    int rc, auth_on;
+    int rc, auth_on, public_lo;
 
-    rc = parse_config(argc, argv, &c);
-    if (rc)
-        return rc == 1 ? 0 : EXIT_USAGE;
     if (parse_level(c.log_level, &level) != 0 ||
         (strcmp(c.sync, "normal") && strcmp(c.sync, "full")) ||
         (strcmp(c.auth, "on") && strcmp(c.auth, "off") &&
@@ -354,13 +447,16 @@ int cmd_serve(int argc, char **argv)
         fprintf(stderr, "swashgap serve: bad --log-level, --sync or --auth\n");
         return EXIT_USAGE;
     }
-    auth_on = !strcmp(c.auth, "on") ||
-              (!strcmp(c.auth, "auto") && !is_loopback(c.listen));
-    if (!auth_on && !is_loopback(c.listen)) {
+    /* workers told to come through a non-loopback address come from the
+     * network, as do clients of a non-loopback listener */
+    public_lo = !c.public_url || url_is_loopback(c.public_url) == 1;
+    auth_on = !strcmp(c.auth, "on") || (!strcmp(c.auth, "auto") &&
+                                        (!is_loopback(c.listen) || !public_lo));
+    if (!auth_on && (!is_loopback(c.listen) || !public_lo)) {
         fprintf(stderr,
                 "swashgap serve: a non-loopback address (%s) needs "
                 "--auth on\n",
-                c.listen);
+                !is_loopback(c.listen) ? c.listen : c.public_url);
         return EXIT_USAGE;
     }
     log_setup(level, "serve");
@@ -392,4 +488,20 @@ int cmd_serve(int argc, char **argv)
     teardown(&d);
     log_kv(LOG_INFO, "stopped", NULL);
     return rc == 0 ? 0 : 1;
+}
+
+int cmd_serve(int argc, char **argv)
+{
+    struct serve_config c;
+    struct args_file f;
+    int rc = parse_config(argc, argv, &c, &f);
+
+    if (rc == 0)
+        rc = check_config(&c);
+    if (rc == 0)
+        rc = serve(&c);
+    else
+        rc = rc == 1 ? 0 : EXIT_USAGE;
+    args_file_free(&f);
+    return rc;
 }

@@ -3,7 +3,10 @@
  * process (see worker.h). The token may come from the environment
  * (SWASHGAP_TOKEN), which is how the daemon hands it to its local workers,
  * so that it never shows in a process list. SIGTERM and SIGINT hand the
- * running job back and end the process.
+ * running job back and end the process. --name-from-slurm (how the
+ * daemon's Slurm executor starts it) names the worker after its Slurm
+ * job as squeue shows it: slurm-<job id>, or slurm-<array id>_<task> in
+ * an array.
  */
 #include <signal.h>
 #include <stdio.h>
@@ -25,13 +28,30 @@ static void on_signal(int sig)
     stop_requested = 1;
 }
 
+/* slurm-<job id> or slurm-<array id>_<task> from Slurm's environment;
+ * -1 outside a Slurm job. */
+static int slurm_name(char *buf, size_t size)
+{
+    const char *job = getenv("SLURM_JOB_ID");
+    const char *array = getenv("SLURM_ARRAY_JOB_ID");
+    const char *task = getenv("SLURM_ARRAY_TASK_ID");
+
+    if (!job || !*job)
+        return -1;
+    if (array && *array && task && *task)
+        snprintf(buf, size, "slurm-%s_%s", array, task);
+    else
+        snprintf(buf, size, "slurm-%s", job);
+    return 0;
+}
+
 int cmd_worker(int argc, char **argv)
 {
     struct worker_options o = {0};
     const char *level = "info";
     char name[64], host[48], *pos[1];
     struct sigaction sa;
-    int npos, rc;
+    int npos, rc, from_slurm = 0;
     const struct args_opt opts[] = {
         {"server", ARGS_STR, &o.server, 0, 0,
          "the daemon's URL, e.g. http://127.0.0.1:8080"},
@@ -42,6 +62,10 @@ int cmd_worker(int argc, char **argv)
          "how long one claim waits for a job (20)"},
         {"max-jobs", ARGS_INT, &o.max_jobs, 0, 1000000,
          "end after this many jobs (0: never)"},
+        {"idle-exit-s", ARGS_INT, &o.idle_exit_s, 0, 1000000,
+         "end after this long without a job (0: never)"},
+        {"name-from-slurm", ARGS_FLAG, &from_slurm, 0, 0,
+         "name it slurm-<job id> after its Slurm job"},
         {"log-level", ARGS_STR, &level, 0, 0, "debug, info, warn or error"},
         {NULL, ARGS_STR, NULL, 0, 0, NULL},
     };
@@ -57,6 +81,14 @@ int cmd_worker(int argc, char **argv)
     }
     if (!o.token)
         o.token = getenv("SWASHGAP_TOKEN");
+    if (from_slurm) {
+        if (slurm_name(name, sizeof(name)) != 0) {
+            fprintf(stderr, "swashgap worker: --name-from-slurm outside a "
+                            "Slurm job (no SLURM_JOB_ID)\n");
+            return EXIT_USAGE;
+        }
+        o.name = name;
+    }
     if (!o.name) {
         if (gethostname(host, sizeof(host)) != 0)
             snprintf(host, sizeof(host), "worker");

@@ -40,7 +40,16 @@ struct metrics {
     atomic_uint_fast64_t *requests; /* (n_routes + 1) x (NSTATUS + 1) */
     struct histogram http, solve;
     atomic_int workers_running, worker_restarts;
+    struct slurm_counts {
+        atomic_int shown, pending, running;
+        atomic_uint_fast64_t submitted, submit_failures;
+        atomic_uint_fast64_t ended[METRICS_SLURM_NENDS];
+    } slurm;
 };
+
+static const char *const slurm_end_names[METRICS_SLURM_NENDS] = {
+    "completed",     "failed",    "cancelled", "timeout", "node_fail",
+    "out_of_memory", "preempted", "gone",      "other"};
 
 int metrics_create(int n_routes, const char *const *labels,
                    struct metrics **out)
@@ -103,6 +112,68 @@ void metrics_workers(struct metrics *m, int running, int restarts)
 {
     atomic_store(&m->workers_running, running);
     atomic_store(&m->worker_restarts, restarts);
+}
+
+const char *metrics_slurm_end_name(enum metrics_slurm_end why)
+{
+    return why >= 0 && why < METRICS_SLURM_NENDS ? slurm_end_names[why]
+                                                 : "other";
+}
+
+void metrics_slurm_workers(struct metrics *m, int pending, int running)
+{
+    atomic_store(&m->slurm.pending, pending);
+    atomic_store(&m->slurm.running, running);
+    atomic_store(&m->slurm.shown, 1);
+}
+
+void metrics_slurm_submitted(struct metrics *m, int n)
+{
+    if (n > 0)
+        atomic_fetch_add(&m->slurm.submitted, (uint_fast64_t)n);
+    else
+        atomic_fetch_add(&m->slurm.submit_failures, 1);
+}
+
+void metrics_slurm_ended(struct metrics *m, enum metrics_slurm_end why)
+{
+    if (why < 0 || why >= METRICS_SLURM_NENDS)
+        why = METRICS_SLURM_OTHER;
+    atomic_fetch_add(&m->slurm.ended[why], 1);
+}
+
+static int render_slurm(struct metrics *m, struct buf *b)
+{
+    struct slurm_counts *c = &m->slurm;
+    int k, rc;
+
+    if (!atomic_load(&c->shown))
+        return 0;
+    rc = buf_printf(
+        b,
+        "# HELP swashgap_slurm_workers Slurm workers by state.\n"
+        "# TYPE swashgap_slurm_workers gauge\n"
+        "swashgap_slurm_workers{state=\"pending\"} %d\n"
+        "swashgap_slurm_workers{state=\"running\"} %d\n"
+        "# HELP swashgap_slurm_workers_submitted_total Slurm workers "
+        "submitted.\n# TYPE swashgap_slurm_workers_submitted_total counter\n"
+        "swashgap_slurm_workers_submitted_total %llu\n"
+        "# HELP swashgap_slurm_submit_failures_total sbatch runs that "
+        "failed.\n# TYPE swashgap_slurm_submit_failures_total counter\n"
+        "swashgap_slurm_submit_failures_total %llu\n"
+        "# HELP swashgap_slurm_workers_ended_total Slurm workers whose "
+        "job ended, by cause.\n"
+        "# TYPE swashgap_slurm_workers_ended_total counter\n",
+        atomic_load(&c->pending), atomic_load(&c->running),
+        (unsigned long long)atomic_load(&c->submitted),
+        (unsigned long long)atomic_load(&c->submit_failures));
+    for (k = 0; k < METRICS_SLURM_NENDS && rc == 0; k++)
+        rc = buf_printf(b,
+                        "swashgap_slurm_workers_ended_total{cause=\"%s\"} "
+                        "%llu\n",
+                        slurm_end_names[k],
+                        (unsigned long long)atomic_load(&c->ended[k]));
+    return rc;
 }
 
 static int render_histogram(struct buf *b, const char *name, const char *help,
@@ -184,6 +255,8 @@ int metrics_render(struct metrics *m, const int64_t jobs[JOB_NSTATES],
                         (long long)jobs[JOB_QUEUED],
                         atomic_load(&m->workers_running),
                         atomic_load(&m->worker_restarts));
+    if (rc == 0)
+        rc = render_slurm(m, b);
     if (rc == 0)
         rc = render_requests(m, b);
     if (rc == 0)

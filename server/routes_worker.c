@@ -5,9 +5,11 @@
  * A claim that finds no job waits up to its wait_s for one, parked on the
  * claims waitlist, so idle workers cost neither a thread nor a poll loop;
  * it answers 204 when the wait ends empty. Local workers (the daemon's
- * own token) must be named "local-*" and remote ones must not, because
- * at start-up and when a local process dies the daemon ends the leases
- * of local workers without waiting for them to run out.
+ * own token) must be named "local-*", its Slurm workers (their own
+ * in-memory token) "slurm-*", and other workers neither, because at
+ * start-up and when a worker's process or Slurm job ends the daemon
+ * ends the leases of its own workers without waiting for them to run
+ * out.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,7 +23,33 @@
 #include "store.h"
 #include "waitlist.h"
 
-#define LOCAL_PREFIX "local-"
+/* The daemon's own workers: the principal of their token and the names
+ * they must use. */
+static const struct {
+    const char *principal, *prefix;
+} own[] = {{"local", "local-"}, {"slurm", "slurm-"}};
+#define N_OWN (sizeof(own) / sizeof(own[0]))
+
+/* NULL if a worker of principal who may be named name, else why not. */
+static const char *name_refused(const char *who, const char *name)
+{
+    size_t k;
+
+    for (k = 0; k < N_OWN; k++) {
+        int mine = !strcmp(who, own[k].principal);
+        int named = !strncmp(name, own[k].prefix, strlen(own[k].prefix));
+
+        if (mine && !named)
+            return k == 0 ? "local workers are named local-*"
+                          : "Slurm workers are named slurm-*";
+        if (!mine && named)
+            return k == 0 ? "the names local-* are the daemon's own "
+                            "workers'"
+                          : "the names slurm-* are the daemon's own Slurm "
+                            "workers'";
+    }
+    return NULL;
+}
 
 struct claim_wait {
     struct waitlist_entry wait;
@@ -46,7 +74,8 @@ static struct claim_wait *claim_state(struct http_req *r)
     struct api_errors e;
     const char *body;
     size_t len;
-    int rc, local;
+    const char *refused;
+    int rc;
 
     if (cw)
         return cw;
@@ -62,13 +91,10 @@ static struct claim_wait *claim_state(struct http_req *r)
         send_fields(r, rc, &e);
         return NULL;
     }
-    local = !strcmp(http_who(r)->id, "local");
-    if (local != !strncmp(cw->c.worker, LOCAL_PREFIX, strlen(LOCAL_PREFIX))) {
+    refused = name_refused(http_who(r)->id, cw->c.worker);
+    if (refused) {
         free(cw);
-        http_send_problem(r, PROBLEM_INVALID,
-                          local ? "local workers are named local-*"
-                                : "the names local-* are the daemon's own "
-                                  "workers'");
+        http_send_problem(r, PROBLEM_INVALID, "%s", refused);
         return NULL;
     }
     cw->deadline_s = clock_mono_s() + cw->c.wait_s;

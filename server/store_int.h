@@ -36,6 +36,10 @@
 
 /* Clears a job's lease, leaving the rest to the statement. */
 #define NO_LEASE "worker = NULL, lease = NULL, lease_until_ms = NULL"
+/* Clears the lease of a job its worker ended, which keeps the worker's
+ * name (a Slurm worker's carries its job id): every statement that
+ * looks a lease up by worker also asks for a running job. */
+#define END_LEASE "lease = NULL, lease_until_ms = NULL"
 
 /* How an expired or abandoned lease ends (store_job_expire). */
 #define EXPIRE_SET                                                             \
@@ -105,7 +109,7 @@
       "progress_fraction = CASE WHEN ?3 = 'succeeded' THEN 1.0 "               \
       "ELSE progress_fraction END, progress_ms = CASE WHEN ?3 = 'succeeded' "  \
       "THEN ?4 ELSE progress_ms END, progress_stage = CASE WHEN ?3 = "         \
-      "'succeeded' THEN 'done' ELSE progress_stage END, " NO_LEASE             \
+      "'succeeded' THEN 'done' ELSE progress_stage END, " END_LEASE            \
       " WHERE id = ?1 AND lease = ?2 RETURNING " JOB_COLS)                     \
     X(S_JOB_RELEASE, "UPDATE jobs SET " RELEASE_SET                            \
                      " WHERE id = ?1 AND lease = ?2 RETURNING " JOB_COLS)      \

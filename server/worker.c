@@ -296,10 +296,11 @@ static void run_job(const struct worker_options *o,
 /* One claim on c (which a signal aborts); the job's outcome goes up on
  * up (which it does not). 1 if a job was run, 0 if none came, -2 if the
  * daemon could not be reached, -1 to give up. */
-static int claim_once(const struct worker_options *o, struct client *c,
-                      struct client *up, volatile sig_atomic_t *sig)
+static int claim_once(const struct worker_options *o, int wait_s,
+                      struct client *c, struct client *up,
+                      volatile sig_atomic_t *sig)
 {
-    struct worker_claim cl = {.wait_s = o->wait_s};
+    struct worker_claim cl = {.wait_s = wait_s};
     struct client_request q = {.method = "POST", .path = "/v1/worker/claim"};
     struct client_response resp;
     struct worker_assignment a;
@@ -312,7 +313,7 @@ static int claim_once(const struct worker_options *o, struct client *c,
         return 0;
     q.body = body;
     q.len = strlen(body);
-    q.timeout_ms = 1000L * o->wait_s + CLAIM_SLACK_MS;
+    q.timeout_ms = 1000L * wait_s + CLAIM_SLACK_MS;
     rc = client_do(c, &q, &resp);
     free(body);
     if (rc != 0 || resp.status == 204 || resp.status >= 500) {
@@ -339,8 +340,8 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
 {
     struct client *c = client_create(o->server, o->token, sig);
     struct client *up = client_create(o->server, o->token, NULL);
-    double pause = 0.1;
-    int jobs = 0, rc = 0;
+    double pause = 0.1, busy_s = clock_mono_s(), idle_s;
+    int jobs = 0, rc = 0, wait_s;
 
     if (!c || !up) {
         log_msg(LOG_ERROR, "worker_failed", "out of memory");
@@ -351,7 +352,18 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
     log_kv(LOG_INFO, "worker_started", "server", o->server, "name", o->name,
            NULL);
     while (!*sig && (o->max_jobs <= 0 || jobs < o->max_jobs)) {
-        rc = claim_once(o, c, up, sig);
+        /* a claim waits no longer than the idle time left */
+        wait_s = o->wait_s;
+        if (o->idle_exit_s > 0) {
+            idle_s = clock_mono_s() - busy_s;
+            if (idle_s >= o->idle_exit_s) {
+                log_kv(LOG_INFO, "worker_idle_exit", "name", o->name, NULL);
+                break;
+            }
+            if (o->idle_exit_s - idle_s < wait_s)
+                wait_s = (int)ceil(o->idle_exit_s - idle_s);
+        }
+        rc = claim_once(o, wait_s, c, up, sig);
         if (rc == -1)
             break;
         if (rc == -2) { /* daemon unreachable: back off */
@@ -362,6 +374,8 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
         }
         pause = 0.1;
         jobs += rc;
+        if (rc > 0)
+            busy_s = clock_mono_s();
     }
     log_kv(LOG_INFO, "worker_stopped", "name", o->name, NULL);
     client_destroy(c);

@@ -20,10 +20,13 @@ struct worker_options {
     const char *name;   /* unique among the daemon's workers */
     int wait_s;         /* how long one claim waits for a job */
     int max_jobs;       /* stop after this many; 0: never */
+    int idle_exit_s;    /* stop after this long without a job (the
+                           daemon unreachable counts); 0: never */
 };
 
 /* Runs until *stop becomes nonzero (SIGTERM: the running job is handed
- * back to the queue), max_jobs are done, or the daemon refuses the
+ * back to the queue), max_jobs are done, idle_exit_s passed since the
+ * start or the last job without a job coming, or the daemon refuses the
  * worker's token. Returns the exit code: 0, or 1 if refused. Must run
  * after client_global_init(). */
 int worker_run(const struct worker_options *o, volatile sig_atomic_t *stop);

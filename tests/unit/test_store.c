@@ -201,7 +201,7 @@ START_TEST(job_runs_through_claim_heartbeat_and_result)
     ck_assert_int_eq(store_job_finish(s, "j_one", &r, 4000, &k), STORE_OK);
     ck_assert_int_eq(k.state, JOB_SUCCEEDED);
     ck_assert_int_eq(k.finished_ms, 4000);
-    ck_assert_str_eq(k.worker, "");
+    ck_assert_str_eq(k.worker, "w1"); /* who ran it stays on record */
     /* the same upload again: the lease is gone */
     ck_assert_int_eq(store_job_finish(s, "j_one", &r, 4100, &k),
                      STORE_ECONFLICT);
