@@ -80,7 +80,7 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c
+	tests/integration/test_web.c tests/integration/test_slurm.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # The results page (docs/web.md): its own files, the plotting libraries'

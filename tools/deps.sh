@@ -1,5 +1,7 @@
 #!/bin/sh
-# Installs the Debian packages that swashgap's build, tests and service need.
+# Installs the Debian packages that swashgap's build, tests and service need
+# (munge and Slurm for the one-node cluster of the Slurm executor's tests,
+# tools/slurm_cluster.sh; nothing of theirs starts by itself here).
 # As root it runs apt-get for whatever is missing; otherwise it prints the
 # exact command and fails, so that a build never starts half-equipped.
 # Usage: tools/deps.sh [--check]   (--check: only report, never install)
@@ -7,7 +9,8 @@ set -eu
 
 PKGS="build-essential pkg-config libsundials-dev libsuitesparse-dev \
 libmicrohttpd-dev libcjson-dev libsqlite3-dev sqlite3 libcurl4-openssl-dev \
-libsodium-dev check wrk chromium nodejs npm"
+libsodium-dev check wrk chromium nodejs npm \
+munge slurmctld slurmd slurm-client"
 
 missing=""
 for p in $PKGS; do

@@ -16,10 +16,13 @@
 #                                                  the reason)
 # Clients need SLURM_CONF=DIR/slurm.conf. Slurm's ports are fixed (6817,
 # 6818), so only one such cluster runs on a host at a time: callers hold
-# the lock /tmp/swashgap-slurm.lock (flock) from start to stop.
+# the lock /tmp/swashgap-slurm.lock (flock) from start to stop. Since they
+# do, start first stops a cluster that an earlier caller left running (its
+# folder is recorded in /tmp/swashgap-slurm.current).
 # Exit codes: 0 ok, 1 failed (the daemons' logs are printed), 2 usage,
 # 3 Slurm cannot run here (not installed, not root, ports taken).
 set -eu
+CURRENT=/tmp/swashgap-slurm.current
 
 usage() {
     echo "usage: $0 start DIR [CPUS] | stop DIR | check" >&2
@@ -119,6 +122,9 @@ stop() {
     stop_one "$dir/slurmd.pid"
     stop_one "$dir/slurmctld.pid"
     stop_one "$dir/munge/munged.pid"
+    if [ -f "$CURRENT" ] && [ "$(cat "$CURRENT")" = "$dir" ]; then
+        rm -f "$CURRENT"
+    fi
 }
 
 dump_logs() {
@@ -135,6 +141,10 @@ start() {
     host=$(hostname -s)
     mem=$(awk '/^MemTotal:/ { m = int($2 / 1024) - 512;
         print (m > 256 ? m : 256) }' /proc/meminfo)
+    if [ -s "$CURRENT" ] && [ -d "$(cat "$CURRENT")" ]; then
+        echo "slurm_cluster: stopping the cluster left in $(cat "$CURRENT")" >&2
+        stop "$(cat "$CURRENT")"
+    fi
     check
     mkdir -p "$dir/munge" "$dir/state" "$dir/spool"
     # munged wants every folder on its socket's path searchable by all
@@ -145,6 +155,7 @@ start() {
     chown munge:munge "$dir/munge/munge.key"
     chmod 400 "$dir/munge/munge.key"
     write_conf "$dir" "$host" "$cpus" "$mem"
+    echo "$dir" >"$CURRENT"
     setpriv --reuid=munge --regid=munge --init-groups munged \
         --key-file="$dir/munge/munge.key" \
         --socket="$dir/munge/munge.socket" \

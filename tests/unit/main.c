@@ -39,6 +39,7 @@ static const struct {
     {"api", api_suite},
     {"faults", faults_suite},
     {"web", web_suite},
+    {"slurm", slurm_suite},
 };
 
 int main(int argc, char **argv)

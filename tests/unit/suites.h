@@ -30,5 +30,6 @@ Suite *auth_suite(void);
 Suite *api_suite(void);    /* tests/integration: the real daemon */
 Suite *faults_suite(void); /* tests/integration: kill -9 and friends */
 Suite *web_suite(void);    /* tests/integration: the results page */
+Suite *slurm_suite(void);  /* tests/integration: on a real Slurm */
 
 #endif
