@@ -221,12 +221,14 @@ browser: $(B)/swashgap $(NPM_STAMP)
 unit: all
 	$(Q)$(B)/test_unit
 
-# Benchmarks print figures; they are never pass/fail on speed.
+# Benchmarks print figures; they are never pass/fail on speed. The Slurm
+# one (docs/slurm.md) starts the one-node cluster of the tests.
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
 	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
+	$(Q)sh tools/bench_slurm.sh $(B)
 
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all
