@@ -64,6 +64,8 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/routes_web.c \
 	server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
+# The Slurm executor (docs/slurm.md) and what it needs.
+SERVER_SRC += server/subproc.c server/executor_slurm.c server/args_file.c
 SERVER_MAIN = server/main.c
 UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_reynolds.c tests/unit/test_piston_gap.c \
@@ -79,8 +81,8 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c tests/integration/test_http.c \
-	tests/integration/test_admission.c
+	tests/integration/test_web.c tests/integration/test_slurm.c \
+	tests/integration/test_http.c tests/integration/test_admission.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # The results page (docs/web.md): its own files, the plotting libraries'
@@ -221,12 +223,14 @@ browser: $(B)/swashgap $(NPM_STAMP)
 unit: all
 	$(Q)$(B)/test_unit
 
-# Benchmarks print figures; they are never pass/fail on speed.
+# Benchmarks print figures; they are never pass/fail on speed. The Slurm
+# one (docs/slurm.md) starts the one-node cluster of the tests.
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
 	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
+	$(Q)sh tools/bench_slurm.sh $(B)
 
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all
