@@ -62,7 +62,7 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
 	server/routes_web.c \
-	server/sse.c server/client.c server/worker.c server/executor.c \
+	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 # The Slurm executor (docs/slurm.md) and what it needs.
 SERVER_SRC += server/subproc.c server/executor_slurm.c server/args_file.c
@@ -82,7 +82,8 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
 	tests/integration/test_web.c tests/integration/test_slurm.c \
-	tests/integration/test_http.c tests/integration/test_admission.c
+	tests/integration/test_http.c tests/integration/test_admission.c \
+	tests/integration/test_floods.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
 # The results page (docs/web.md): its own files, the plotting libraries'

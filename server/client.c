@@ -17,6 +17,7 @@ struct client {
     CURL *curl;
     char *base;
     char auth[160];
+    char unix_path[108]; /* "": TCP */
     volatile sig_atomic_t *abort;
     const struct client_request *req;
     struct client_response *resp;
@@ -44,6 +45,14 @@ struct client *client_create(const char *base_url, const char *token,
         snprintf(c->auth, sizeof(c->auth), "Authorization: Bearer %s", token);
     c->abort = abort;
     return c;
+}
+
+int client_set_unix_socket(struct client *c, const char *path)
+{
+    if (path && strlen(path) >= sizeof(c->unix_path))
+        return -1;
+    snprintf(c->unix_path, sizeof(c->unix_path), "%s", path ? path : "");
+    return 0;
 }
 
 void client_destroy(struct client *c)
@@ -120,6 +129,9 @@ static struct curl_slist *set_options(struct client *c,
     }
     curl_easy_reset(e);
     *ok &= curl_easy_setopt(e, CURLOPT_URL, url) == CURLE_OK;
+    if (c->unix_path[0])
+        *ok &= curl_easy_setopt(e, CURLOPT_UNIX_SOCKET_PATH, c->unix_path) ==
+               CURLE_OK;
     *ok &= curl_easy_setopt(e, CURLOPT_NOSIGNAL, 1L) == CURLE_OK;
     *ok &= curl_easy_setopt(e, CURLOPT_CUSTOMREQUEST, q->method) == CURLE_OK;
     *ok &= curl_easy_setopt(e, CURLOPT_HTTPHEADER, h) == CURLE_OK;

@@ -52,6 +52,11 @@ struct client *client_create(const char *base_url, const char *token,
                              volatile sig_atomic_t *abort);
 void client_destroy(struct client *c);
 
+/* Connects to path, a Unix socket, instead of the base URL's host and
+ * port (which still make the Host header); NULL: TCP again. Copied;
+ * 0, or -1 if the path is too long. */
+int client_set_unix_socket(struct client *c, const char *path);
+
 /* Performs one request. Returns 0 when an answer came (any status), or
  * -1 with resp->error set when none did. resp must be freed with
  * client_response_free() in both cases. */

@@ -52,7 +52,8 @@ struct serve_config {
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
     int grace_s, no_request_log;
     int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
-    int max_db_mb;
+    int max_db_mb, header_timeout_s, body_timeout_s;
+    const char *worker_socket;
     const char *executor, *public_url, *config;
     struct executor_slurm_options slurm;
 };
@@ -95,7 +96,7 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
         {"max-connections", ARGS_INT, &c->max_connections, 1, 100000,
          "open connections at most (1024)"},
         {"max-per-ip", ARGS_INT, &c->max_per_ip, 0, 100000,
-         "open connections per client address (512; 0: no limit)"},
+         "open connections per client address (64; 0: no limit)"},
         {"timeout-s", ARGS_INT, &c->timeout_s, 1, 3600,
          "idle connections are closed after this (60)"},
         {"sse-keepalive-ms", ARGS_INT, &c->sse_keepalive_ms, 100, 600000,
@@ -114,6 +115,14 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
         {"retention-s", ARGS_INT, &c->retention_s, 0, 2000000000,
          "finished jobs not kept are purged this long after (2592000 = 30 "
          "days; 0: never)"},
+        {"header-timeout-s", ARGS_INT, &c->header_timeout_s, 1, 3600,
+         "a new connection's request headers must arrive within this, a "
+         "kept-alive one's within --timeout-s of the last answer (20)"},
+        {"body-timeout-s", ARGS_INT, &c->body_timeout_s, 1, 86400,
+         "a request's body must arrive within this of its headers (120)"},
+        {"worker-socket", ARGS_STR, &c->worker_socket, 0, 0,
+         "a Unix socket for the local workers and health checks, a "
+         "reserve no TCP flood can take (DB.sock; none: no socket)"},
         {"max-db-mb", ARGS_INT, &c->max_db_mb, 0, 100000000,
          "the database's size limit: writes past it get 507 (0: the disk's)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
@@ -153,7 +162,9 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
     c->heartbeat_ms = 300;
     c->max_attempts = 3;
     c->max_connections = 1024;
-    c->max_per_ip = 512;
+    c->max_per_ip = 64;
+    c->header_timeout_s = 20;
+    c->body_timeout_s = 120;
     c->timeout_s = 60;
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
@@ -311,7 +322,7 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
         c->submit_rate,    c->submit_burst, c->time_limit_s};
     struct http_options ho = {0};
     struct executor_local_options eo = {0};
-    char msg[256], wurl[128];
+    char msg[256], wurl[128], sock[4096];
     const char *wh;
     int v6 = strchr(c->listen, ':') != NULL;
 
@@ -338,6 +349,14 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
      * the whole pool for every request, so bigger is slower */
     ho.conn_memory = 16 * 1024;
     ho.log_requests = !c->no_request_log;
+    ho.header_timeout_s = c->header_timeout_s;
+    ho.body_timeout_s = c->body_timeout_s;
+    if (!c->worker_socket)
+        snprintf(sock, sizeof(sock), "%s.sock", c->db);
+    else
+        snprintf(sock, sizeof(sock), "%s",
+                 strcmp(c->worker_socket, "none") ? c->worker_socket : "");
+    ho.unix_path = sock[0] ? sock : NULL;
     if (http_start(&d->svc, &ho, &d->http, msg, sizeof(msg)) != 0) {
         log_kv(LOG_ERROR, "startup_failed", "error", msg, NULL);
         return -1;
@@ -355,6 +374,7 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
     eo.server_url = wurl;
     eo.token = auth_local_token(d->svc.auth);
     eo.log_level = c->log_level;
+    eo.socket = http_unix_path(d->http);
     if (!strcmp(c->executor, "slurm"))
         d->exec = slurm_executor(d, c, c->public_url ? c->public_url : wurl);
     else
@@ -407,7 +427,7 @@ static void supervise(struct daemon *d, const struct serve_config *c,
                          : c->retention_s / 2.0 > 60 ? 60
                                                      : c->retention_s / 2.0;
     double next_purge = clock_mono_s();
-    int sig;
+    int sig, cut;
 
     for (;;) {
         sig = wait_signal(set, TICK_MS);
@@ -418,6 +438,14 @@ static void supervise(struct daemon *d, const struct serve_config *c,
         }
         d->exec->ops->poll(d->exec);
         queue_tick(d->svc.queue);
+        cut = http_sweep(d->http);
+        if (cut > 0) {
+            char n[16];
+
+            snprintf(n, sizeof(n), "%d", cut);
+            log_kv(LOG_INFO, "connections_cut", "count", n, "why",
+                   "request not received in time", NULL);
+        }
         if (clock_mono_s() >= next_checkpoint) {
             if (store_checkpoint(d->svc.store) != STORE_OK)
                 log_msg(LOG_WARN, "checkpoint_failed", "WAL checkpoint");

@@ -66,6 +66,9 @@ int cmd_worker(int argc, char **argv)
          "end after this long without a job (0: never)"},
         {"name-from-slurm", ARGS_FLAG, &from_slurm, 0, 0,
          "name it slurm-<job id> after its Slurm job"},
+        {"socket", ARGS_STR, &o.socket, 0, 0,
+         "reach the daemon through this Unix socket (the URL still names "
+         "it)"},
         {"log-level", ARGS_STR, &level, 0, 0, "debug, info, warn or error"},
         {NULL, ARGS_STR, NULL, 0, 0, NULL},
     };

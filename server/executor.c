@@ -45,6 +45,7 @@ struct local {
     struct slot *slots;
     int restarts;
     char url[256], exe[256], level[16]; /* copies of the options' */
+    char socket[108];
     char token_env[128];
     char **envp; /* environ + SWASHGAP_TOKEN */
 };
@@ -60,7 +61,7 @@ static int count_running(const struct local *l)
 
 static void spawn(struct local *l, struct slot *s)
 {
-    char *argv[10];
+    char *argv[12];
     pid_t parent = getpid(), pid;
     sigset_t none;
 
@@ -72,7 +73,9 @@ static void spawn(struct local *l, struct slot *s)
     argv[5] = s->name;
     argv[6] = "--log-level";
     argv[7] = l->level;
-    argv[8] = NULL;
+    argv[8] = l->socket[0] ? "--socket" : NULL;
+    argv[9] = l->socket;
+    argv[10] = NULL;
     sigemptyset(&none);
     pid = fork();
     if (pid == 0) {
@@ -157,12 +160,54 @@ static int reap(struct local *l, int restart)
     return n;
 }
 
+/* The state letter of process pid from /proc/PID/stat ('R', 'S', 'T'
+ * for stopped, ...), or 0 if it cannot be read. */
+static char proc_state(pid_t pid)
+{
+    char path[64], line[512], *close = NULL, state = 0;
+    FILE *f;
+
+    snprintf(path, sizeof(path), "/proc/%ld/stat", (long)pid);
+    f = fopen(path, "r");
+    if (!f)
+        return 0;
+    /* "pid (comm) S ...": comm may hold spaces and ')' */
+    if (fgets(line, sizeof(line), f))
+        close = strrchr(line, ')');
+    if (close && close[1] == ' ')
+        state = close[2];
+    fclose(f);
+    return state;
+}
+
+/* A worker that was stopped (SIGSTOP, or a debugger: 'T', 't') neither
+ * heartbeats nor answers, yet a parked claim of its could be handed a
+ * job: it is killed, so that reap() gives its job back and a successor
+ * starts. */
+static void kill_stopped(struct local *l)
+{
+    int k;
+    char st;
+
+    for (k = 0; k < l->o.workers; k++) {
+        if (l->slots[k].pid <= 0)
+            continue;
+        st = proc_state(l->slots[k].pid);
+        if (st == 'T' || st == 't') {
+            log_kv(LOG_WARN, "worker_stopped", "name", l->slots[k].name,
+                   "action", "killed and replaced", NULL);
+            kill(l->slots[k].pid, SIGKILL);
+        }
+    }
+}
+
 static void local_poll(struct executor *e)
 {
     struct local *l = (struct local *)e;
     double now;
     int k;
 
+    kill_stopped(l);
     reap(l, 1);
     now = clock_mono_s();
     for (k = 0; k < l->o.workers; k++)
@@ -225,6 +270,7 @@ struct executor *executor_local_create(const struct executor_local_options *o,
     l->base.ops = &local_ops;
     l->o = *o;
     snprintf(l->url, sizeof(l->url), "%s", o->server_url);
+    snprintf(l->socket, sizeof(l->socket), "%s", o->socket ? o->socket : "");
     snprintf(l->exe, sizeof(l->exe), "%s", o->exe);
     snprintf(l->level, sizeof(l->level), "%s",
              o->log_level ? o->log_level : "info");

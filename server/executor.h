@@ -51,6 +51,8 @@ struct executor_local_options {
     const char *token;      /* their bearer token (passed in the
                                environment, not on the command line) */
     const char *log_level;  /* passed on as --log-level */
+    const char *socket;     /* NULL, or the daemon's Unix socket: passed
+                               on as --socket */
 };
 
 /* The local executor: o->workers child processes named local-1 ... that

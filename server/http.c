@@ -24,10 +24,13 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include "buf.h"
 #include "clock.h"
+#include "conns.h"
 #include "digest.h"
 #include "http.h"
 #include "log.h"
@@ -81,7 +84,11 @@ static const struct http_route routes[] = {
 
 struct http {
     struct MHD_Daemon *d;
-    MHD_socket quiesced; /* the listen socket after http_quiesce() */
+    MHD_socket quiesced;   /* the listen socket after http_quiesce() */
+    struct MHD_Daemon *ud; /* the local listener (Unix socket), or NULL */
+    MHD_socket uquiesced;
+    char unix_path[108];
+    struct conns *conns; /* deadlines of both listeners' connections */
     struct service *svc;
     int log_requests;
     atomic_ulong next_id;
@@ -108,6 +115,7 @@ struct http_req {
     int status;
     int queued;
     int close_after;   /* answer with Connection: close */
+    int has_body;      /* the headers announce a body */
     int retry_after_s; /* a handler's Retry-After; 0: the kind's own */
     void *state;
     void (*state_free)(void *);
@@ -778,6 +786,7 @@ static int early_checks(struct http_req *r, int long_path, char *detail,
     int has_body, rc = framing_checks(r, &f, detail, dsz);
 
     has_body = f.length > 0 || f.n_encoding > 0;
+    r->has_body = has_body;
     /* a request whose body is not read ends its connection */
     r->close_after = rc >= 0 || has_body;
     if (rc >= 0)
@@ -858,6 +867,7 @@ static struct http_req *begin(struct http *h, struct MHD_Connection *c,
     r->route = r->route_index >= 0 ? &routes[r->route_index] : NULL;
     buf_init(&r->body, r->route ? r->route->body_limit : 0);
     early = early_checks(r, long_path, detail, sizeof(detail), allow);
+    conns_request_started(h->conns, c, early < 0 && r->has_body);
     if (early >= 0)
         send_problem(r, (enum problem_type)early, detail, NULL, 0, allow);
     return r;
@@ -902,6 +912,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *c,
                           r->route->body_limit);
         return MHD_YES;
     }
+    conns_request_ready(r->h->conns, c);
     r->route->handler(r);
     if (!r->queued &&
         !MHD_get_connection_info(c, MHD_CONNECTION_INFO_CONNECTION_SUSPENDED)
@@ -986,6 +997,7 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
     if (!r)
         return;
     dt = clock_mono_s() - r->t0;
+    conns_request_done(h->conns, c);
     metrics_http(h->svc->metrics, r->route_index, r->status, dt);
     if (h->log_requests)
         log_request(h, c, r, dt, toe);
@@ -1050,6 +1062,81 @@ static int listen_tcp(const struct sockaddr *sa, socklen_t len,
     return fd;
 }
 
+/* A listening Unix socket at path, for the local workers and health
+ * checks: a reserve that a flood of TCP connections cannot take. A stale
+ * socket file is replaced; one that a live daemon answers on is an
+ * error. Only the owner may connect (mode 0600). */
+static int listen_unix(const char *path, char *msg, size_t msz)
+{
+    struct sockaddr_un sa;
+    struct stat st;
+    int fd;
+
+    memset(&sa, 0, sizeof(sa));
+    sa.sun_family = AF_UNIX;
+    if (strlen(path) >= sizeof(sa.sun_path)) {
+        snprintf(msg, msz, "the socket path %s is longer than %zu bytes", path,
+                 sizeof(sa.sun_path) - 1);
+        return -1;
+    }
+    memcpy(sa.sun_path, path, strlen(path) + 1);
+    fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) {
+        snprintf(msg, msz, "cannot make a socket: %s", strerror(errno));
+        return -1;
+    }
+    if (lstat(path, &st) == 0 && S_ISSOCK(st.st_mode)) {
+        if (connect(fd, (struct sockaddr *)&sa, sizeof(sa)) == 0) {
+            snprintf(msg, msz, "%s is in use by another daemon", path);
+            close(fd);
+            return -1;
+        }
+        close(fd);
+        unlink(path);
+        fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        if (fd < 0) {
+            snprintf(msg, msz, "cannot make a socket: %s", strerror(errno));
+            return -1;
+        }
+    }
+    if (bind(fd, (struct sockaddr *)&sa, sizeof(sa)) != 0 ||
+        chmod(path, 0600) != 0 || listen(fd, 256) != 0) {
+        snprintf(msg, msz, "cannot listen on %s: %s", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+/* The second daemon, on the Unix socket: the same routes and rights,
+ * one thread, its own connection limit. */
+static int start_unix(struct http *h, const struct http_options *o,
+                      unsigned flags, char *msg, size_t msz)
+{
+    int fd = listen_unix(o->unix_path, msg, msz);
+
+    if (fd < 0)
+        return -1;
+    snprintf(h->unix_path, sizeof(h->unix_path), "%s", o->unix_path);
+    h->ud = MHD_start_daemon(
+        flags & ~(unsigned)MHD_USE_IPv6, 0, NULL, NULL, on_request, h,
+        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, NULL, MHD_OPTION_LISTEN_SOCKET, fd,
+        MHD_OPTION_CONNECTION_LIMIT,
+        (unsigned)(o->unix_max_connections > 0 ? o->unix_max_connections : 64),
+        MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)o->timeout_s,
+        MHD_OPTION_CONNECTION_MEMORY_LIMIT, o->conn_memory,
+        MHD_OPTION_NOTIFY_CONNECTION, conns_notify, h->conns,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, h, MHD_OPTION_END);
+    if (!h->ud) {
+        snprintf(msg, msz, "cannot start the HTTP server on %s", o->unix_path);
+        close(fd);
+        unlink(o->unix_path);
+        h->unix_path[0] = '\0';
+        return -1;
+    }
+    return 0;
+}
+
 int http_start(struct service *svc, const struct http_options *o,
                struct http **out, char *msg, size_t msz)
 {
@@ -1100,6 +1187,16 @@ int http_start(struct service *svc, const struct http_options *o,
     }
     h->svc = svc;
     h->log_requests = o->log_requests;
+    h->uquiesced = MHD_INVALID_SOCKET;
+    h->conns = conns_create(o->header_timeout_s > 0 ? o->header_timeout_s : 20,
+                            o->body_timeout_s > 0 ? o->body_timeout_s : 120,
+                            o->timeout_s > 0 ? o->timeout_s : 60);
+    if (!h->conns) {
+        snprintf(msg, msz, "out of memory");
+        close(fd);
+        free(h);
+        return -1;
+    }
     pthread_mutex_init(&h->log_mu, NULL);
     h->quiesced = MHD_INVALID_SOCKET;
     h->d = MHD_start_daemon(
@@ -1109,13 +1206,18 @@ int http_start(struct service *svc, const struct http_options *o,
         (unsigned)o->max_connections, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
         (unsigned)o->max_per_ip, MHD_OPTION_CONNECTION_TIMEOUT,
         (unsigned)o->timeout_s, MHD_OPTION_CONNECTION_MEMORY_LIMIT,
-        o->conn_memory, MHD_OPTION_NOTIFY_COMPLETED, on_completed, h,
-        MHD_OPTION_END);
+        o->conn_memory, MHD_OPTION_NOTIFY_CONNECTION, conns_notify, h->conns,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, h, MHD_OPTION_END);
     if (!h->d) {
         snprintf(msg, msz, "cannot start the HTTP server on %s port %d",
                  o->host, o->port);
         close(fd);
+        conns_destroy(h->conns);
         free(h);
+        return -1;
+    }
+    if (o->unix_path && start_unix(h, o, flags, msg, msz) != 0) {
+        http_stop(h);
         return -1;
     }
     *out = h;
@@ -1134,15 +1236,32 @@ int http_connections(struct http *h)
 {
     const union MHD_DaemonInfo *i =
         MHD_get_daemon_info(h->d, MHD_DAEMON_INFO_CURRENT_CONNECTIONS);
+    int n = i ? (int)i->num_connections : 0;
 
-    return i ? (int)i->num_connections : 0;
+    if (h->ud) {
+        i = MHD_get_daemon_info(h->ud, MHD_DAEMON_INFO_CURRENT_CONNECTIONS);
+        n += i ? (int)i->num_connections : 0;
+    }
+    return n;
+}
+
+const char *http_unix_path(const struct http *h)
+{
+    return h->unix_path[0] ? h->unix_path : NULL;
+}
+
+int http_sweep(struct http *h)
+{
+    return conns_sweep(h->conns, clock_mono_s());
 }
 
 void http_quiesce(struct http *h)
 {
-    /* the socket is ours to close, but only after MHD_stop_daemon */
+    /* the sockets are ours to close, but only after MHD_stop_daemon */
     if (h->quiesced == MHD_INVALID_SOCKET)
         h->quiesced = MHD_quiesce_daemon(h->d);
+    if (h->ud && h->uquiesced == MHD_INVALID_SOCKET)
+        h->uquiesced = MHD_quiesce_daemon(h->ud);
 }
 
 void http_stop(struct http *h)
@@ -1152,6 +1271,14 @@ void http_stop(struct http *h)
     MHD_stop_daemon(h->d);
     if (h->quiesced != MHD_INVALID_SOCKET)
         close(h->quiesced);
+    if (h->ud) {
+        MHD_stop_daemon(h->ud);
+        if (h->uquiesced != MHD_INVALID_SOCKET)
+            close(h->uquiesced);
+    }
+    if (h->unix_path[0])
+        unlink(h->unix_path);
+    conns_destroy(h->conns);
     pthread_mutex_destroy(&h->log_mu);
     free(h);
 }

@@ -50,11 +50,19 @@ struct http_options {
     int threads;      /* epoll threads; 0: one per core */
     int max_connections;
     int max_per_ip;
-    int timeout_s;      /* idle connections are closed */
-    size_t conn_memory; /* per-connection buffer for headers */
-    int log_requests;   /* a log line per request at debug level, and
-                           per failed one (5xx) at warn, at most 10 a
-                           second */
+    int timeout_s;            /* idle connections are closed */
+    size_t conn_memory;       /* per-connection buffer for headers */
+    int header_timeout_s;     /* a new connection's request headers within
+                                 this (0: 20); a kept-alive one's within
+                                 timeout_s of the last answer */
+    int body_timeout_s;       /* a request's body within this of its headers
+                                 (0: 120) */
+    const char *unix_path;    /* NULL, or a Unix socket to listen on too,
+                                 for local workers and health checks */
+    int unix_max_connections; /* its own limit (0: 64) */
+    int log_requests;         /* a log line per request at debug level, and
+                                 per failed one (5xx) at warn, at most 10 a
+                                 second */
 };
 
 /* Starts listening. On failure returns -1 with the reason in msg. */
@@ -66,6 +74,13 @@ int http_port(const struct http *h);
 
 /* Connections open now (parked ones included). */
 int http_connections(struct http *h);
+
+/* The Unix socket it listens on too, or NULL. */
+const char *http_unix_path(const struct http *h);
+
+/* Ends the connections that did not send their request in time (see
+ * conns.h); returns how many. For the owner's periodic housekeeping. */
+int http_sweep(struct http *h);
 
 /* Stops accepting connections; those open are served on. */
 void http_quiesce(struct http *h);

@@ -31,7 +31,8 @@
 
 #define CLAIM_SLACK_MS    15000 /* beyond wait_s, for a claim's answer */
 #define UPLOAD_TIMEOUT_MS 300000
-#define HARD_STOP_GRACE_S 0.6 /* a solve that ignores its stop flag */
+#define UPLOAD_GIVE_UP_S  3600.0 /* retrying an upload, lease kept */
+#define HARD_STOP_GRACE_S 0.6    /* a solve that ignores its stop flag */
 
 enum stop_reason { STOP_NONE, STOP_CANCEL, STOP_LOST, STOP_SIGNAL };
 
@@ -39,7 +40,8 @@ struct beat {
     pthread_mutex_t mu;
     pthread_cond_t cv;
     struct job_progress p; /* the latest progress, under mu */
-    int done;              /* the solve returned, under mu */
+    int done;              /* the upload is over, under mu */
+    atomic_int solved;     /* the solve returned: nothing to stop */
     atomic_int stop;       /* what the hook returns */
     atomic_int why;        /* enum stop_reason */
     double stop_at_s;
@@ -56,6 +58,19 @@ static void sleep_s(double s)
     ts.tv_nsec = (long)((s - (double)ts.tv_sec) * 1e9);
     while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
         ;
+}
+
+/* A client of the daemon, through its Unix socket if there is one. */
+static struct client *worker_client(const struct worker_options *o,
+                                    volatile sig_atomic_t *abort)
+{
+    struct client *c = client_create(o->server, o->token, abort);
+
+    if (c && o->socket && client_set_unix_socket(c, o->socket) != 0) {
+        client_destroy(c);
+        return NULL;
+    }
+    return c;
 }
 
 static int hook(void *ctx, double fraction, const char *stage)
@@ -185,22 +200,25 @@ static void *beat_main(void *arg)
             heartbeat(b);
             next = now + period;
         }
-        hard_stop_if_stuck(b);
+        if (!atomic_load(&b->solved))
+            hard_stop_if_stuck(b);
         pthread_mutex_lock(&b->mu);
     }
     pthread_mutex_unlock(&b->mu);
     return NULL;
 }
 
-/* PUTs the result body, retrying while the daemon cannot be reached
- * (it may be restarting) for at most the lease time. */
+/* PUTs the result body, retrying while the daemon cannot take it (it
+ * may be restarting, or its disk full: 5xx or no answer) for up to
+ * UPLOAD_GIVE_UP_S, heartbeats keeping the lease meanwhile; stops when
+ * the lease was lost (b's stop reason). */
 static void upload(struct client *c, const struct worker_assignment *a,
-                   const char *body)
+                   const char *body, struct beat *b)
 {
     char path[96];
     struct client_request q = {.method = "PUT", .path = path};
     struct client_response resp;
-    double give_up = clock_mono_s() + (a->lease_s > 0 ? a->lease_s : 30);
+    double give_up = clock_mono_s() + UPLOAD_GIVE_UP_S;
     double pause = 0.2;
 
     snprintf(path, sizeof(path), "/v1/worker/jobs/%s/result", a->job_id);
@@ -221,7 +239,8 @@ static void upload(struct client *c, const struct worker_assignment *a,
         log_kv(LOG_WARN, "upload_failed", "job", a->job_id, "error",
                rc ? resp.error : resp.body.data, NULL);
         client_response_free(&resp);
-        if (clock_mono_s() + pause > give_up)
+        if (clock_mono_s() + pause > give_up ||
+            atomic_load(&b->why) == STOP_LOST)
             return;
         sleep_s(pause);
         pause = pause * 2 > 5 ? 5 : pause * 2;
@@ -269,24 +288,28 @@ static void run_job(const struct worker_options *o,
     b.p.shaft_angle_deg = NAN;
     b.a = a;
     b.sig = sig;
-    b.c = client_create(o->server, o->token, NULL);
+    b.c = worker_client(o, NULL);
     started = b.c && pthread_create(&th, NULL, beat_main, &b) == 0;
     if (!started)
         log_kv(LOG_WARN, "no_heartbeat_thread", "job", a->job_id, NULL);
     log_kv(LOG_INFO, "job_started", "job", a->job_id, NULL);
     rc = run_case(a->case_json, strlen(a->case_json), &hooks, &out, &err);
+    atomic_store(&b.solved, 1);
+    log_kv(LOG_INFO, "job_ended", "job", a->job_id, "code",
+           err.code ? err.code : "ok", "message", err.message, NULL);
+    /* the heartbeats go on while the outcome is uploaded, so that an
+     * upload the daemon cannot take yet (restarting, disk full) keeps
+     * the lease and the result is not thrown away */
+    body = outcome_body(rc, a, &out, &err, atomic_load(&b.why));
+    if (body)
+        upload(main_c, a, body, &b);
+    free(body);
     pthread_mutex_lock(&b.mu);
     b.done = 1;
     pthread_cond_signal(&b.cv);
     pthread_mutex_unlock(&b.mu);
     if (started)
         pthread_join(th, NULL);
-    log_kv(LOG_INFO, "job_ended", "job", a->job_id, "code",
-           err.code ? err.code : "ok", "message", err.message, NULL);
-    body = outcome_body(rc, a, &out, &err, atomic_load(&b.why));
-    if (body)
-        upload(main_c, a, body);
-    free(body);
     run_output_free(&out);
     client_destroy(b.c);
     pthread_cond_destroy(&b.cv);
@@ -338,8 +361,8 @@ static int claim_once(const struct worker_options *o, int wait_s,
 
 int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
 {
-    struct client *c = client_create(o->server, o->token, sig);
-    struct client *up = client_create(o->server, o->token, NULL);
+    struct client *c = worker_client(o, sig);
+    struct client *up = worker_client(o, NULL);
     double pause = 0.1, busy_s = clock_mono_s(), idle_s;
     int jobs = 0, rc = 0, wait_s;
 

@@ -22,6 +22,9 @@ struct worker_options {
     int max_jobs;       /* stop after this many; 0: never */
     int idle_exit_s;    /* stop after this long without a job (the
                            daemon unreachable counts); 0: never */
+    const char *socket; /* NULL, or the daemon's Unix socket, which every
+                           request then goes through (a local worker's
+                           reserve against TCP floods) */
 };
 
 /* Runs until *stop becomes nonzero (SIGTERM: the running job is handed

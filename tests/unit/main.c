@@ -42,6 +42,7 @@ static const struct {
     {"slurm", slurm_suite},
     {"http", http_suite},
     {"admission", admission_suite},
+    {"floods", floods_suite},
 };
 
 int main(int argc, char **argv)

@@ -33,5 +33,6 @@ Suite *web_suite(void);       /* tests/integration: the results page */
 Suite *slurm_suite(void);     /* tests/integration: on a real Slurm */
 Suite *http_suite(void);      /* tests/integration: strict HTTP */
 Suite *admission_suite(void); /* tests/integration: limits, retention */
+Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
 
 #endif
