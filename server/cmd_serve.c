@@ -52,7 +52,7 @@ struct serve_config {
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
     int grace_s, no_request_log;
     int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
-    int max_db_mb, header_timeout_s, body_timeout_s;
+    int max_db_mb, header_timeout_s, body_timeout_s, no_group_commit;
     const char *worker_socket;
     const char *executor, *public_url, *config;
     struct executor_slurm_options slurm;
@@ -123,6 +123,9 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
         {"worker-socket", ARGS_STR, &c->worker_socket, 0, 0,
          "a Unix socket for the local workers and health checks, a "
          "reserve no TCP flood can take (DB.sock; none: no socket)"},
+        {"no-group-commit", ARGS_FLAG, &c->no_group_commit, 0, 0,
+         "one transaction per submission (by default those that arrive "
+         "together share one)"},
         {"max-db-mb", ARGS_INT, &c->max_db_mb, 0, 100000000,
          "the database's size limit: writes past it get 507 (0: the disk's)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
@@ -279,6 +282,7 @@ static int open_store(const struct serve_config *c, struct store **s)
     so.manual_checkpoint = 1;
     /* pages of 4 KiB, SQLite's default */
     so.max_pages = 256L * c->max_db_mb;
+    so.group_commit = !c->no_group_commit;
     rc = store_open(c->db, &so, s, msg, sizeof(msg));
     if (rc != STORE_OK) {
         log_kv(LOG_ERROR, "startup_failed", "db", c->db, "error",

@@ -444,6 +444,9 @@ int store_open(const char *path, const struct store_options *opt,
     pthread_mutex_init(&s->pmu, NULL);
     pthread_mutex_init(&s->emu, NULL);
     pthread_cond_init(&s->pcv, NULL);
+    pthread_mutex_init(&s->gmu, NULL);
+    pthread_cond_init(&s->gcv, NULL);
+    s->group_commit = o.group_commit;
     s->readers = calloc((size_t)o.readers, sizeof(*s->readers));
     if (!s->readers)
         goto out;
@@ -490,6 +493,8 @@ void store_close(struct store *s)
     pthread_mutex_destroy(&s->pmu);
     pthread_mutex_destroy(&s->emu);
     pthread_cond_destroy(&s->pcv);
+    pthread_mutex_destroy(&s->gmu);
+    pthread_cond_destroy(&s->gcv);
     free(s);
 }
 

@@ -71,6 +71,8 @@ struct store_options {
                               owner calls store_checkpoint() */
     long max_pages;        /* > 0: PRAGMA max_page_count (a size limit;
                               writes past it fail with STORE_EFULL) */
+    int group_commit;      /* 1: concurrent store_job_insert() calls share
+                              one transaction (see there) */
     const struct store_migration *migrations; /* in version order */
     size_t n_migrations;
 };
@@ -128,7 +130,11 @@ struct store_job_new {
 
 /* Inserts a queued job, or, if (owner, idem_key) was used before with the
  * same body hash, returns that job with *replayed 1. Returns STORE_OK (out
- * filled), STORE_EMISMATCH (key reused with another body) or an error. */
+ * filled), STORE_EMISMATCH (key reused with another body) or an error.
+ * With group_commit, the insertions that arrive while one transaction is
+ * being written wait and are written together in the next one, each in
+ * its own savepoint (one's failure is its own); every caller returns
+ * once its insertion is committed. */
 int store_job_insert(struct store *s, const struct store_job_new *n,
                      struct job_record *out, int *replayed);
 

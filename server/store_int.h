@@ -76,6 +76,9 @@
     X(S_BEGIN, "BEGIN IMMEDIATE")                                              \
     X(S_COMMIT, "COMMIT")                                                      \
     X(S_ROLLBACK, "ROLLBACK")                                                  \
+    X(S_SAVEPOINT, "SAVEPOINT one_job")                                        \
+    X(S_RELEASE, "RELEASE one_job")                                            \
+    X(S_ROLLBACK_TO, "ROLLBACK TO one_job")                                    \
     X(S_JOB_BY_KEY, "SELECT id, body_hash FROM jobs "                          \
                     "WHERE owner = ?1 AND idem_key = ?2")                      \
     X(S_JOB_INSERT,                                                            \
@@ -222,6 +225,23 @@ struct store {
     pthread_cond_t pcv;
     pthread_mutex_t emu; /* errmsg */
     char errmsg[512];
+    /* group commit of submissions (store_jobs.c): those waiting for the
+     * next transaction, and whether a leader is running one */
+    int group_commit;
+    pthread_mutex_t gmu;
+    pthread_cond_t gcv;
+    struct store__pending *pending;
+    int leader;
+};
+
+/* A submission waiting for its group's transaction (on its caller's
+ * stack). */
+struct store__pending {
+    const struct store_job_new *n;
+    struct job_record *out;
+    int *replayed;
+    int rc, done;
+    struct store__pending *next;
 };
 
 /* Records the failure of what on connection c (may be NULL) and returns

@@ -105,24 +105,23 @@ static int find_replay(struct store *s, struct conn *c,
     return step_job(s, c, st, out, NULL);
 }
 
-int store_job_insert(struct store *s, const struct store_job_new *n,
-                     struct job_record *out, int *replayed)
+/* The insertion of n inside the writer's open transaction. */
+static int insert_one(struct store *s, struct conn *c,
+                      const struct store_job_new *n, struct job_record *out,
+                      int *replayed)
 {
-    int rc;
-    struct conn *c = store__tx_begin(s, &rc);
     sqlite3_stmt *st;
+    int rc;
 
     *replayed = 0;
-    if (!c)
-        return rc;
     if (n->idem_key) {
         rc = find_replay(s, c, n, out, replayed);
         if (rc != STORE_OK || *replayed)
-            return store__tx_end(s, c, rc);
+            return rc;
     }
     st = store__stmt(s, c, S_JOB_INSERT);
     if (!st)
-        return store__tx_end(s, c, STORE_EIO);
+        return STORE_EIO;
     store__bind_text(st, 1, n->id);
     store__bind_text(st, 2, n->name ? n->name : "");
     store__bind_text(st, 3, n->analysis ? n->analysis : "");
@@ -137,8 +136,114 @@ int store_job_insert(struct store *s, const struct store_job_new *n,
     sqlite3_bind_int(st, 10, n->max_attempts);
     sqlite3_bind_int64(st, 11, n->now_ms);
     rc = step_job(s, c, st, out, NULL);
-    if (rc == STORE_ENOTFOUND)
-        rc = STORE_EIO; /* RETURNING always yields the row */
+    return rc == STORE_ENOTFOUND ? STORE_EIO : rc; /* RETURNING yields it */
+}
+
+/* Runs a statement without results (a savepoint's) and resets it. */
+static int run_one(struct store *s, struct conn *c, enum stmt_id id)
+{
+    sqlite3_stmt *st = store__stmt(s, c, id);
+    int rc;
+
+    if (!st)
+        return STORE_EIO;
+    rc = store__step_done(s, c, st, "savepoint");
+    sqlite3_reset(st);
+    return rc;
+}
+
+/* Resets what insert_one() used, for the next one in the same
+ * transaction. */
+static void reset_insert(struct conn *c)
+{
+    static const enum stmt_id used[] = {S_JOB_BY_KEY, S_JOB_GET, S_JOB_INSERT};
+    size_t k;
+
+    for (k = 0; k < sizeof(used) / sizeof(used[0]); k++) {
+        if (c->st[used[k]]) {
+            sqlite3_reset(c->st[used[k]]);
+            sqlite3_clear_bindings(c->st[used[k]]);
+        }
+    }
+}
+
+/* Writes a batch of waiting insertions in one transaction, each in its
+ * savepoint; sets every one's rc. */
+static void write_batch(struct store *s, struct store__pending *batch)
+{
+    struct store__pending *p;
+    int rc, any = 0;
+    struct conn *c = store__tx_begin(s, &rc);
+
+    for (p = batch; p; p = p->next) {
+        if (!c) {
+            p->rc = rc;
+            continue;
+        }
+        p->rc = run_one(s, c, S_SAVEPOINT);
+        if (p->rc == STORE_OK)
+            p->rc = insert_one(s, c, p->n, p->out, p->replayed);
+        reset_insert(c);
+        if (p->rc != STORE_OK)
+            run_one(s, c, S_ROLLBACK_TO);
+        run_one(s, c, S_RELEASE);
+        any |= p->rc == STORE_OK;
+    }
+    if (!c)
+        return;
+    rc = store__tx_end(s, c, any ? STORE_OK : STORE_ECONFLICT);
+    for (p = batch; p && any; p = p->next)
+        if (p->rc == STORE_OK && rc != STORE_OK)
+            p->rc = rc; /* the commit failed: none of it happened */
+}
+
+/* Group commit: the first caller to find no transaction running becomes
+ * the leader and writes what has queued up, batch after batch, until
+ * nothing waits; the others sleep until their insertion is done. */
+static int group_insert(struct store *s, const struct store_job_new *n,
+                        struct job_record *out, int *replayed)
+{
+    struct store__pending me = {n, out, replayed, STORE_OK, 0, NULL};
+    struct store__pending **tail, *batch;
+
+    pthread_mutex_lock(&s->gmu);
+    for (tail = &s->pending; *tail; tail = &(*tail)->next)
+        ;
+    *tail = &me;
+    while (!me.done && s->leader)
+        pthread_cond_wait(&s->gcv, &s->gmu);
+    if (!me.done) {
+        s->leader = 1;
+        while (s->pending) {
+            batch = s->pending;
+            s->pending = NULL;
+            pthread_mutex_unlock(&s->gmu);
+            write_batch(s, batch);
+            pthread_mutex_lock(&s->gmu);
+            for (; batch; batch = batch->next)
+                batch->done = 1;
+            pthread_cond_broadcast(&s->gcv);
+        }
+        s->leader = 0;
+        pthread_cond_broadcast(&s->gcv);
+    }
+    pthread_mutex_unlock(&s->gmu);
+    return me.rc;
+}
+
+int store_job_insert(struct store *s, const struct store_job_new *n,
+                     struct job_record *out, int *replayed)
+{
+    int rc;
+    struct conn *c;
+
+    *replayed = 0;
+    if (s->group_commit)
+        return group_insert(s, n, out, replayed);
+    c = store__tx_begin(s, &rc);
+    if (!c)
+        return rc;
+    rc = insert_one(s, c, n, out, replayed);
     return store__tx_end(s, c, rc);
 }
 

@@ -4,6 +4,7 @@
  * designs with revisions, tokens, and out-of-memory at every allocation.
  */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -76,6 +77,80 @@ static void fill_array(struct run_array *a, const char *gap, const char *q,
     for (k = 0; k < a->n; k++)
         a->data[k] = (float)k * 0.5f + (float)angle;
 }
+
+#define GROUP_THREADS 8
+#define GROUP_EACH    40
+
+struct group_arg {
+    struct store *s;
+    int t, failed, replays;
+};
+
+/* GROUP_EACH insertions, every fifth with the key shared by all
+ * threads (one job; the others replay it) */
+static void *group_main(void *arg)
+{
+    struct group_arg *g = arg;
+    unsigned char hash[STORE_HASH_SIZE];
+    struct store_job_new n = {0};
+    struct job_record j;
+    char id[32];
+    int k, replayed;
+
+    memset(hash, 7, sizeof(hash));
+    for (k = 0; k < GROUP_EACH; k++) {
+        snprintf(id, sizeof(id), "j_%d_%d", g->t, k);
+        n.id = id;
+        n.case_json = CASE_TEXT;
+        n.owner = "anonymous";
+        n.idem_key = k % 5 ? NULL : "shared";
+        n.body_hash = hash;
+        n.max_attempts = 3;
+        n.now_ms = 1000;
+        if (store_job_insert(g->s, &n, &j, &replayed) != STORE_OK ||
+            strcmp(j.id, replayed ? j.id : id))
+            g->failed++;
+        g->replays += replayed;
+    }
+    return NULL;
+}
+
+START_TEST(group_commit_writes_concurrent_insertions_together)
+{
+    struct tmpdir t;
+    struct store_options o = {0};
+    struct store *s = NULL;
+    struct group_arg g[GROUP_THREADS];
+    pthread_t th[GROUP_THREADS];
+    int64_t counts[JOB_NSTATES];
+    char msg[256], path[600];
+    int k, replays = 0;
+
+    tmpdir_make(&t);
+    n_migs = embed_migrations(migs, 8);
+    o.migrations = migs;
+    o.n_migrations = (size_t)n_migs;
+    o.group_commit = 1;
+    tmpdir_path(&t, "store.db", path, sizeof(path));
+    ck_assert_int_eq(store_open(path, &o, &s, msg, sizeof(msg)), STORE_OK);
+    for (k = 0; k < GROUP_THREADS; k++) {
+        g[k] = (struct group_arg){s, k, 0, 0};
+        ck_assert_int_eq(pthread_create(&th[k], NULL, group_main, &g[k]), 0);
+    }
+    for (k = 0; k < GROUP_THREADS; k++) {
+        pthread_join(th[k], NULL);
+        ck_assert_int_eq(g[k].failed, 0);
+        replays += g[k].replays;
+    }
+    /* every keyed insertion but the first replayed the first */
+    ck_assert_int_eq(replays, GROUP_THREADS * GROUP_EACH / 5 - 1);
+    ck_assert_int_eq(store_job_counts(s, counts), STORE_OK);
+    ck_assert_int_eq(counts[JOB_QUEUED],
+                     GROUP_THREADS * GROUP_EACH * 4 / 5 + 1);
+    store_close(s);
+    tmpdir_remove(&t);
+}
+END_TEST
 
 START_TEST(migrates_once_and_reopens)
 {
@@ -561,6 +636,7 @@ Suite *store_suite(void)
     tcase_add_test(tc, cancel_and_release);
     tcase_add_test(tc, designs_keep_every_revision);
     tcase_add_test(tc, tokens_store_and_revoke);
+    tcase_add_test(tc, group_commit_writes_concurrent_insertions_together);
     tcase_set_timeout(fault, 120);
     tcase_add_test(fault, out_of_memory_anywhere_is_an_error_not_a_crash);
     suite_add_tcase(s, tc);
