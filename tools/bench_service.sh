@@ -13,7 +13,13 @@
 #     do not take the cores the HTTP threads are measured on. Each round
 #     also measures latency at the goal rates (10,000 reads/s, 3,000
 #     submissions/s), with every connection paced by tests/bench/paced.lua,
-#     since latency at saturation is only queueing.
+#     since latency at saturation is only queueing. Submissions run on two
+#     daemons, with group commit (the default: concurrent submissions
+#     share a transaction) and without (--no-group-commit), so that the
+#     lever is measured against its baseline in the same rounds. Both
+#     daemons have no admission limits (--max-queued 0 --submit-rate 0):
+#     the benchmark measures what the limits would refuse. Medians and the
+#     range (min-max) over the rounds are reported.
 #  3. The time to read a finished job's result, series and every field,
 #     as JSON and as raw floats.
 # wrk runs on the same machine (loopback) with 32 connections.
@@ -66,7 +72,8 @@ start_service() { # name, extra args...; sets url and last_pid
     name=$1
     shift
     "$B/swashgap" serve --port 0 --db "$dir/$name.db" \
-        --ready-file "$dir/$name.url" "$@" 2>"$dir/$name.log" &
+        --ready-file "$dir/$name.url" --max-queued 0 --submit-rate 0 "$@" \
+        2>"$dir/$name.log" &
     last_pid=$!
     pids="$pids $last_pid"
     n=0
@@ -96,6 +103,11 @@ row() { printf '| %-42s | %3s | %9s | %9s | %9s | %5s |\n' "$@"; }
 
 # the median of the numbers on stdin (a duration keeps its unit)
 median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
+# "min-max" of column $1 of the rounds of what ($2)
+span() {
+    awk -v c="$1" -v w="$2" '$1 == w {print $c}' "$dir/rounds" | sort -g |
+        awk '{ v[NR] = $1 } END { printf "%s-%s", v[1], v[NR] }'
+}
 # wrk prints 1.23ms, 456.00us or 1.02s: in ms
 to_ms() {
     awk '{ v = $1; u = v; gsub(/[0-9.]/, "", u); sub(/[a-z]+$/, "", v);
@@ -134,6 +146,9 @@ etag=$(curl -fsI "$url/v1/jobs/$id" | tr -d '\r' | sed -n 's/^ETag: //Ip')
 start_service submits --workers 0 --no-request-log
 submits_pid=$last_pid
 submits=$url
+start_service nogc --workers 0 --no-request-log --no-group-commit
+nogc_pid=$last_pid
+nogc=$url
 export BENCH_CASE="$case_file"
 row "what (round)" "#" "req/s" "p50" "p99" "!2xx"
 row "---" "---" "---" "---" "---" "---"
@@ -143,19 +158,23 @@ while [ $r -le "$ROUNDS" ]; do
     # the saturating submission run last: it leaves the WAL for the
     # daemon's checkpoints to write, which would be measured as the next
     # run's latency; each run starts after a pause for that reason
-    for what in bare reads notmod reads@10k submits@3k submits; do
+    for what in bare reads notmod reads@10k submits@3k nogc@3k submits \
+        nogc; do
         sleep 2
         case $what in
         bare) set -- "$base" ;;
         reads) set -- "$reads/v1/jobs/$id" ;;
         notmod) set -- -H "If-None-Match: $etag" "$reads/v1/jobs/$id" ;;
         submits) set -- -s "$here/tests/bench/submit.lua" "$submits/v1/jobs" ;;
+        nogc) set -- -s "$here/tests/bench/submit.lua" "$nogc/v1/jobs" ;;
         reads@10k)
             set -- -s "$here/tests/bench/paced.lua" "$reads/v1/jobs/$id"
             export BENCH_DELAY_MS=2.6 BENCH_PACED_CASE=
             ;;
-        submits@3k)
-            set -- -s "$here/tests/bench/paced.lua" "$submits/v1/jobs"
+        submits@3k | nogc@3k)
+            u=$submits
+            [ "$what" = submits@3k ] || u=$nogc
+            set -- -s "$here/tests/bench/paced.lua" "$u/v1/jobs"
             export BENCH_DELAY_MS=8.5 BENCH_PACED_CASE="$case_file"
             ;;
         esac
@@ -168,16 +187,28 @@ while [ $r -le "$ROUNDS" ]; do
     r=$((r + 1))
 done
 echo
-row "median of the rounds" "" "req/s" "p50 ms" "p99 ms" "!2xx"
-row "---" "---" "---" "---" "---" "---"
-for what in bare reads notmod reads@10k submits@3k submits; do
+echo "median of the rounds (min-max)"
+echo
+printf '| %-12s | %-20s | %-18s | %-20s | %5s |\n' what req/s "p50 ms" \
+    "p99 ms" '!2xx'
+printf '| %-12s | %-20s | %-18s | %-20s | %5s |\n' --- --- --- --- ---
+for what in bare reads notmod reads@10k submits@3k nogc@3k submits nogc; do
     rps=$(awk -v w=$what '$1 == w {print $2}' "$dir/rounds" | median)
-    p50=$(awk -v w=$what '$1 == w {print $3}' "$dir/rounds" | median)
-    p99=$(awk -v w=$what '$1 == w {print $4}' "$dir/rounds" | median)
     bad=$(awk -v w=$what '$1 == w {s += $5} END {print s}' "$dir/rounds")
-    row "$what" "" "$rps" "$p50" "$p99" "$bad"
+    printf '| %-12s | %-20s | %-18s | %-20s | %5s |\n' "$what" \
+        "$rps ($(span 2 "$what"))" "$(awk -v w=$what '$1 == w {print $3}' \
+        "$dir/rounds" | median) ($(span 3 "$what"))" \
+        "$(awk -v w=$what '$1 == w {print $4}' "$dir/rounds" | median) \
+($(span 4 "$what"))" "$bad"
     case $what in *@*) ;; *) eval "med_$what=$rps" ;; esac
 done
+# the ratio of status reads to the bare handler, round by round
+ratios=$(awk '$1 == "bare" { b[++nb] = $2 } $1 == "reads" { r[++nr] = $2 }
+    END { for (k = 1; k <= nr; k++) printf "%.0f\n", 100 * r[k] / b[k] }' \
+    "$dir/rounds" | sort -g | awk '{ v[NR] = $1 } END { printf "%s-%s", v[1],
+    v[NR] }')
+echo
+echo "status reads / bare handler, per round: $ratios %"
 queued=$(curl -fs "$submits/v1/metrics" |
     awk '/^swashgap_queue_depth/ {print $2}')
 # shellcheck disable=SC2154
@@ -190,6 +221,7 @@ echo "(bare = one SQLite row and nothing else; notmod = the same read" \
     "all: $queued)"
 stop "$bare_pid"
 stop "$submits_pid"
+stop "$nogc_pid"
 
 echo
 echo "3. Reading a whole result: summary, series and every field, one curl"
