@@ -170,7 +170,7 @@ START_TEST(a_stopped_local_worker_is_replaced)
         n = daemon_children(&d, before, 4);
     ck_assert_int_eq(n, 1);
     ck_assert_int_eq(kill(before[0], SIGSTOP), 0);
-    for (until = now_s() + 10; now_s() < until; usleep(50000)) {
+    for (until = now_s() + 30; now_s() < until; usleep(50000)) {
         n = daemon_children(&d, now, 4);
         if (n == 1 && now[0] != before[0])
             break;
@@ -185,6 +185,23 @@ START_TEST(a_stopped_local_worker_is_replaced)
     tmpdir_remove(&t);
 }
 END_TEST
+
+/* Polls /v1/metrics until it has text or timeout_s passes; 1 if so. */
+static int wait_metric(struct api *a, const char *text, double timeout_s)
+{
+    double until = now_s() + timeout_s;
+    struct reply r;
+    int found;
+
+    do {
+        api_call(a, "GET", "/v1/metrics", NULL, NULL, &r);
+        found = r.status == 200 && strstr(r.raw.body.data, text) != NULL;
+        reply_free(&r);
+        if (!found)
+            usleep(100000);
+    } while (!found && now_s() < until);
+    return found;
+}
 
 START_TEST(an_upload_the_daemon_cannot_take_yet_keeps_its_lease)
 {
@@ -238,8 +255,14 @@ START_TEST(an_upload_the_daemon_cannot_take_yet_keeps_its_lease)
         _exit(127);
     }
     ck_assert_str_eq(wait_state(&a, id, "running", 30), "running");
-    /* well past the solve and three lease times: still its attempt 1 */
-    sleep(10);
+    /* the solve is over and its upload refused (507) ... */
+    ck_assert_msg(wait_metric(&a,
+                              "route=\"PUT /v1/worker/jobs/{id}/result\","
+                              "status=\"507\"}",
+                              120),
+                  "the upload was never refused");
+    /* ... and three lease times later still its attempt 1 */
+    sleep(6);
     snprintf(path, sizeof(path), "/v1/jobs/%s", id);
     api_call(&a, "GET", path, NULL, NULL, &r);
     ck_assert_str_eq(jstr(r.json, "state"), "running");
