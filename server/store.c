@@ -523,15 +523,8 @@ int store_checkpoint(struct store *s)
      * up with the writer, so the WAL is never restarted and grows without
      * end. Past a bound, one checkpoint with the writer held back copies
      * the little that is left and truncates the file. */
-    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES) {
-        pthread_mutex_lock(&s->wmu);
-        rc = sqlite3_wal_checkpoint_v2(s->writer.db, NULL,
-                                       SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
-        rc = rc == SQLITE_OK || rc == SQLITE_BUSY
-                 ? STORE_OK
-                 : store__fail(s, &s->writer, rc, "truncating checkpoint");
-        pthread_mutex_unlock(&s->wmu);
-    }
+    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES)
+        rc = store_checkpoint_truncate(s);
     return rc;
 }
 

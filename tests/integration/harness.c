@@ -470,3 +470,39 @@ char *example_case(int ni, int nj, int fail_fast)
     ck_assert_ptr_nonnull(out);
     return out;
 }
+
+void fixture_up(struct harness_fixture *f, const char *const *args)
+{
+    memset(f, 0, sizeof(*f));
+    tmpdir_make(&f->t);
+    daemon_start(&f->d, &f->t, args);
+    api_open(&f->a, &f->d, NULL);
+}
+
+void fixture_down(struct harness_fixture *f)
+{
+    int rc;
+
+    api_close(&f->a);
+    rc = daemon_signal(&f->d, SIGTERM, 20);
+    if (rc != 0)
+        daemon_dump_log(&f->d);
+    ck_assert_msg(rc == 0, "the daemon ended with %d after SIGTERM", rc);
+    tmpdir_remove(&f->t);
+}
+
+int wait_metric(struct api *a, const char *text, double timeout_s)
+{
+    double until = now_s() + timeout_s;
+    struct reply r;
+    int found;
+
+    do {
+        api_call(a, "GET", "/v1/metrics", NULL, NULL, &r);
+        found = r.status == 200 && strstr(r.raw.body.data, text) != NULL;
+        reply_free(&r);
+        if (!found)
+            usleep(50000);
+    } while (!found && now_s() < until);
+    return found;
+}

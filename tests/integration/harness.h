@@ -119,6 +119,25 @@ char *example_case(int ni, int nj, int fail_fast);
  * malloc'd; fails the test if it cannot be read. */
 char *read_example(const char *rel);
 
+/* A daemon with its own directory and a client of it. */
+struct harness_fixture {
+    struct tmpdir t;
+    struct daemon d;
+    struct api a;
+};
+
+/* Starts f's daemon with args (see daemon_start()) and opens its client;
+ * fixture_down() stops it with SIGTERM (a failing stop fails the test,
+ * with the log) and removes the directory. */
+void fixture_up(struct harness_fixture *f, const char *const *args);
+void fixture_down(struct harness_fixture *f);
+
+/* Polls GET /v1/metrics until its text has text (a whole "name value\n"
+ * line, or any part of it) or timeout_s passes; 1 if it came. For what
+ * the metrics count when a request has ended, which may be after the
+ * change the test waits for. */
+int wait_metric(struct api *a, const char *text, double timeout_s);
+
 /* Seconds on the monotonic clock. */
 double now_s(void);
 

@@ -15,34 +15,8 @@
 #include "harness.h"
 #include "tests/unit/suites.h"
 
-struct fixture {
-    struct tmpdir t;
-    struct daemon d;
-    struct api a;
-};
-
-static void up(struct fixture *f, const char *const *args)
-{
-    memset(f, 0, sizeof(*f));
-    tmpdir_make(&f->t);
-    daemon_start(&f->d, &f->t, args);
-    api_open(&f->a, &f->d, NULL);
-}
-
-static void down(struct fixture *f)
-{
-    int rc;
-
-    api_close(&f->a);
-    rc = daemon_signal(&f->d, SIGTERM, 20);
-    if (rc != 0)
-        daemon_dump_log(&f->d);
-    ck_assert_msg(rc == 0, "the daemon ended with %d after SIGTERM", rc);
-    tmpdir_remove(&f->t);
-}
-
 /* One submission: its status; *retry gets Retry-After (0 if none). */
-static long try_submit(struct fixture *f, const char *body, int *retry,
+static long try_submit(struct harness_fixture *f, const char *body, int *retry,
                        char *type, size_t tsz)
 {
     struct reply r;
@@ -63,14 +37,15 @@ static long try_submit(struct fixture *f, const char *body, int *retry,
 
 START_TEST(a_full_queue_is_503_and_bulk_cancel_empties_it)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), id[64], type[96];
     int k, retry;
     long s = 0;
     double until;
 
-    up(&f, (const char *const[]){"--workers", "0", "--max-queued", "3", NULL});
+    fixture_up(
+        &f, (const char *const[]){"--workers", "0", "--max-queued", "3", NULL});
     for (k = 0; k < 3; k++)
         submit(&f.a, quick, id, sizeof(id));
     ck_assert_int_eq(try_submit(&f, quick, &retry, type, sizeof(type)), 503);
@@ -95,19 +70,19 @@ START_TEST(a_full_queue_is_503_and_bulk_cancel_empties_it)
     }
     ck_assert_int_eq(s, 202);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(a_token_past_its_rate_gets_429_with_retry_after)
 {
-    struct fixture f;
+    struct harness_fixture f;
     char *quick = example_case(0, 0, 0), id[64], type[96];
     int k, retry;
     long s;
 
-    up(&f, (const char *const[]){"--workers", "0", "--submit-rate", "1",
-                                 "--submit-burst", "3", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "0", "--submit-rate", "1",
+                                         "--submit-burst", "3", NULL});
     for (k = 0; k < 3; k++)
         submit(&f.a, quick, id, sizeof(id));
     /* the bucket refills at one a second, so on a slow machine one more
@@ -123,19 +98,19 @@ START_TEST(a_token_past_its_rate_gets_429_with_retry_after)
     sleep((unsigned)retry);
     ck_assert_int_eq(try_submit(&f, quick, &retry, NULL, 0), 202);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(bulk_cancel_by_design_leaves_the_rest)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), *with_design, body[256], did[64];
     char id[64], path[160];
     cJSON *c;
 
-    up(&f, (const char *const[]){"--workers", "0", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
     api_call(&f.a, "POST", "/v1/designs",
              "{\"name\": \"d\", \"machine\": {\"pistons\": 9, \"piston\": "
              "{\"diameter_m\": 0.021, \"clearance_m\": 10e-6, "
@@ -167,19 +142,19 @@ START_TEST(bulk_cancel_by_design_leaves_the_rest)
     reply_free(&r);
     free(quick);
     free(with_design);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(an_attempt_past_the_time_limit_fails_with_the_reason)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *slow = example_case(256, 128, 0), *quick = example_case(0, 0, 0);
     char id[64], id2[64], path[128];
 
-    up(&f, (const char *const[]){"--workers", "1", "--job-time-limit-s", "1",
-                                 NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "1", "--job-time-limit-s",
+                                         "1", NULL});
     submit(&f.a, slow, id, sizeof(id));
     ck_assert_str_eq(wait_state(&f.a, id, "succeeded,failed", 60), "failed");
     snprintf(path, sizeof(path), "/v1/jobs/%s", id);
@@ -195,12 +170,13 @@ START_TEST(an_attempt_past_the_time_limit_fails_with_the_reason)
                      "succeeded");
     free(slow);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 /* The status of GET /v1/jobs/{id}{tail}. */
-static long job_status(struct fixture *f, const char *id, const char *tail)
+static long job_status(struct harness_fixture *f, const char *id,
+                       const char *tail)
 {
     struct reply r;
     char path[160];
@@ -222,14 +198,15 @@ static long file_size(const char *path)
 
 START_TEST(retention_purges_what_is_not_kept_and_truncates_the_wal)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), gone[64], kept[64], path[160];
     char wal[700];
     double until;
     long s = 0, w = -1;
 
-    up(&f, (const char *const[]){"--workers", "1", "--retention-s", "2", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "1", "--retention-s", "2",
+                                         NULL});
     submit(&f.a, quick, gone, sizeof(gone));
     submit(&f.a, quick, kept, sizeof(kept));
     snprintf(path, sizeof(path), "/v1/jobs/%s:keep", kept);
@@ -254,21 +231,21 @@ START_TEST(retention_purges_what_is_not_kept_and_truncates_the_wal)
     }
     ck_assert_msg(w == 0, "the WAL has %ld bytes after the purge", w);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(a_database_that_cannot_grow_is_507_and_reads_go_on)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), first[64] = "", type[96], path[96];
     int k, retry = 0;
     long s = 0;
 
-    up(&f,
-       (const char *const[]){"--workers", "0", "--max-db-mb", "1",
-                             "--max-queued", "0", "--submit-rate", "0", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "0", "--max-db-mb", "1",
+                                         "--max-queued", "0", "--submit-rate",
+                                         "0", NULL});
     for (k = 0; k < 5000; k++) {
         struct reply q;
 
@@ -315,7 +292,7 @@ START_TEST(a_database_that_cannot_grow_is_507_and_reads_go_on)
     ck_assert_int_eq(job_status(&f, first, ""), 200);
     ck_assert_int_eq(try_submit(&f, quick, &retry, NULL, 0), 202);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 

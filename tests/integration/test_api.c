@@ -17,32 +17,6 @@
 #include "server/http.h"
 #include "tests/unit/suites.h"
 
-struct fixture {
-    struct tmpdir t;
-    struct daemon d;
-    struct api a;
-};
-
-static void up(struct fixture *f, const char *const *args)
-{
-    memset(f, 0, sizeof(*f));
-    tmpdir_make(&f->t);
-    daemon_start(&f->d, &f->t, args);
-    api_open(&f->a, &f->d, NULL);
-}
-
-static void down(struct fixture *f)
-{
-    int rc;
-
-    api_close(&f->a);
-    rc = daemon_signal(&f->d, SIGTERM, 20);
-    if (rc != 0)
-        daemon_dump_log(&f->d);
-    ck_assert_msg(rc == 0, "the daemon ended with %d after SIGTERM", rc);
-    tmpdir_remove(&f->t);
-}
-
 /* ---- server-sent events ---- */
 
 struct events {
@@ -96,7 +70,7 @@ static int on_events(void *ctx, const char *data, size_t n)
 }
 
 /* Reads job id's event stream until "done" or timeout_ms. */
-static void read_events(struct fixture *f, const char *id,
+static void read_events(struct harness_fixture *f, const char *id,
                         const char *last_event_id, struct events *e,
                         long timeout_ms, long status)
 {
@@ -127,7 +101,7 @@ static void read_events(struct fixture *f, const char *id,
 
 /* ---- the round trip ---- */
 
-static void check_result(struct fixture *f, const char *id)
+static void check_result(struct harness_fixture *f, const char *id)
 {
     struct reply r, b;
     char path[256], shape[32];
@@ -190,7 +164,7 @@ static void check_result(struct fixture *f, const char *id)
 
 START_TEST(round_trip_submit_watch_and_read)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     struct events ev;
     char *quick = example_case(0, 0, 0), *medium = example_case(192, 96, 0);
@@ -198,7 +172,7 @@ START_TEST(round_trip_submit_watch_and_read)
     const char *inm[2] = {hdr, NULL};
     int saw_304 = 0;
 
-    up(&f, (const char *const[]){"--workers", "2", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "2", NULL});
     submit(&f.a, quick, id, sizeof(id));
 
     /* poll with If-None-Match: 304 until the job changes */
@@ -282,16 +256,16 @@ START_TEST(round_trip_submit_watch_and_read)
     reply_free(&r);
     free(quick);
     free(medium);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 /* ---- bad input ---- */
 
 /* Sends body and checks the status and, if pointer, the first error. */
-static void expect(struct fixture *f, const char *method, const char *path,
-                   const char *ct, const char *body, long status,
-                   const char *pointer)
+static void expect(struct harness_fixture *f, const char *method,
+                   const char *path, const char *ct, const char *body,
+                   long status, const char *pointer)
 {
     struct reply r;
 
@@ -331,7 +305,7 @@ static char *edit_case(const char *path, const char *value_json)
 
 START_TEST(bad_input_gets_the_right_problem)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *big, *wrong_type, *unknown, *range, *impossible, *quick, *other;
     char *failing;
@@ -339,7 +313,7 @@ START_TEST(bad_input_gets_the_right_problem)
     const char *key1[] = {"Idempotency-Key: k-1", NULL};
     size_t n = 1100 * 1024;
 
-    up(&f, (const char *const[]){"--workers", "1", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
     /* malformed JSON: 400 with the position */
     api_call(&f.a, "POST", "/v1/jobs", "{\"analysis\": \"gap\",\n  oops}", NULL,
              &r);
@@ -421,7 +395,7 @@ START_TEST(bad_input_gets_the_right_problem)
     free(impossible);
     free(quick);
     free(other);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
@@ -429,7 +403,7 @@ END_TEST
 
 START_TEST(designs_have_revisions_and_feed_jobs)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char body[1024], path[128], id[64], job[64], etag[32], hdr[64];
     const char *if_match[] = {hdr, NULL};
@@ -440,7 +414,7 @@ START_TEST(designs_have_revisions_and_feed_jobs)
     char *quick = example_case(0, 0, 0), *with_design;
     cJSON *c;
 
-    up(&f, (const char *const[]){"--workers", "1", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
     snprintf(body, sizeof(body), "{\"name\": \"75cc\", \"machine\": %s}",
              machine);
     api_call(&f.a, "POST", "/v1/designs", body, NULL, &r);
@@ -517,13 +491,13 @@ START_TEST(designs_have_revisions_and_feed_jobs)
     reply_free(&r);
     free(quick);
     free(with_design);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 /* ---- auth ---- */
 
-static void make_token(struct fixture *f, const char *role, char *out,
+static void make_token(struct harness_fixture *f, const char *role, char *out,
                        size_t size)
 {
     char *text = NULL;
@@ -537,7 +511,7 @@ static void make_token(struct fixture *f, const char *role, char *out,
     free(text);
 }
 
-static long status_with(struct fixture *f, const char *token,
+static long status_with(struct harness_fixture *f, const char *token,
                         const char *method, const char *path, const char *body)
 {
     struct api a;
@@ -560,7 +534,7 @@ static long status_with(struct fixture *f, const char *token,
 
 START_TEST(tokens_and_roles)
 {
-    struct fixture f;
+    struct harness_fixture f;
     char reader[96], submitter[96], worker[96], *quick = example_case(0, 0, 0);
     char bad[96], id[32], *out = NULL;
     const char *revoke[] = {"token", "revoke", NULL, "--db", NULL, NULL};
@@ -611,7 +585,7 @@ START_TEST(tokens_and_roles)
     /* without auth, a daemon may listen on loopback only */
     ck_assert_int_eq(swashgap_run(open_bind, NULL), 2);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 

@@ -53,25 +53,6 @@ static struct cJSON *get_job(struct api *a, const char *id, struct reply *r)
     return r->json;
 }
 
-/* Polls /v1/metrics until it has line (a whole "name value\n" line or
- * its end) or timeout_s passes; 1 if it came. */
-static int wait_metric(struct api *a, const char *line, double timeout_s)
-{
-    double until = now_s() + timeout_s;
-    struct reply r;
-    int found;
-
-    do {
-        api_call(a, "GET", "/v1/metrics", NULL, NULL, &r);
-        ck_assert_int_eq(r.status, 200);
-        found = strstr(r.raw.body.data, line) != NULL;
-        reply_free(&r);
-        if (!found)
-            usleep(50000);
-    } while (!found && now_s() < until);
-    return found;
-}
-
 START_TEST(killed_worker_job_reruns_and_succeeds_once)
 {
     struct tmpdir t;

@@ -186,23 +186,6 @@ START_TEST(a_stopped_local_worker_is_replaced)
 }
 END_TEST
 
-/* Polls /v1/metrics until it has text or timeout_s passes; 1 if so. */
-static int wait_metric(struct api *a, const char *text, double timeout_s)
-{
-    double until = now_s() + timeout_s;
-    struct reply r;
-    int found;
-
-    do {
-        api_call(a, "GET", "/v1/metrics", NULL, NULL, &r);
-        found = r.status == 200 && strstr(r.raw.body.data, text) != NULL;
-        reply_free(&r);
-        if (!found)
-            usleep(100000);
-    } while (!found && now_s() < until);
-    return found;
-}
-
 START_TEST(an_upload_the_daemon_cannot_take_yet_keeps_its_lease)
 {
     struct tmpdir t;

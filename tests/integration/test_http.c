@@ -18,32 +18,6 @@
 #include "server/http.h"
 #include "tests/unit/suites.h"
 
-struct fixture {
-    struct tmpdir t;
-    struct daemon d;
-    struct api a;
-};
-
-static void up(struct fixture *f, const char *const *args)
-{
-    memset(f, 0, sizeof(*f));
-    tmpdir_make(&f->t);
-    daemon_start(&f->d, &f->t, args);
-    api_open(&f->a, &f->d, NULL);
-}
-
-static void down(struct fixture *f)
-{
-    int rc;
-
-    api_close(&f->a);
-    rc = daemon_signal(&f->d, SIGTERM, 20);
-    if (rc != 0)
-        daemon_dump_log(&f->d);
-    ck_assert_msg(rc == 0, "the daemon ended with %d after SIGTERM", rc);
-    tmpdir_remove(&f->t);
-}
-
 static const char *const no_workers[] = {"--workers", "0", NULL};
 
 /* The body of a raw answer (after the blank line), or "". */
@@ -80,8 +54,8 @@ static int raw_header(const char *answer, const char *name, char *buf,
 }
 
 /* A raw answer must be a problem+json of status whose body validates. */
-static void raw_problem(struct fixture *f, const char *answer, long status,
-                        long want, const char *type)
+static void raw_problem(struct harness_fixture *f, const char *answer,
+                        long status, long want, const char *type)
 {
     char ct[96], msg[256];
 
@@ -96,7 +70,7 @@ static void raw_problem(struct fixture *f, const char *answer, long status,
         ck_assert_ptr_nonnull(strstr(raw_body(answer), type));
 }
 
-static int job_count(struct fixture *f)
+static int job_count(struct harness_fixture *f)
 {
     struct reply r;
     int n;
@@ -110,7 +84,7 @@ static int job_count(struct fixture *f)
 
 START_TEST(a_busy_port_is_an_error_that_names_it)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char port[16], other[700], *err = NULL, *quick = example_case(0, 0, 0);
     char id[64], path[96];
@@ -118,7 +92,7 @@ START_TEST(a_busy_port_is_an_error_that_names_it)
                           other,   "--workers", "0",  NULL};
     int k;
 
-    up(&f, no_workers);
+    fixture_up(&f, no_workers);
     snprintf(port, sizeof(port), "%d", daemon_port(&f.d));
     tmpdir_path(&f.t, "other.db", other, sizeof(other));
     ck_assert_int_eq(swashgap_run_err(args, NULL, &err), 1);
@@ -139,19 +113,19 @@ START_TEST(a_busy_port_is_an_error_that_names_it)
         api_close(&a);
     }
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(a_long_path_is_414_with_nothing_uninitialised)
 {
-    struct fixture f;
+    struct harness_fixture f;
     char req[1024], answer[8192], allow[256];
     const char *body;
     long st;
     size_t k;
 
-    up(&f, no_workers);
+    fixture_up(&f, no_workers);
     for (int len = 250; len <= 300; len += 5) {
         int n = snprintf(req, sizeof(req), "GET /ui/");
 
@@ -172,20 +146,20 @@ START_TEST(a_long_path_is_414_with_nothing_uninitialised)
             ck_assert_msg(body[k] >= 0x20 && body[k] < 0x7f,
                           "byte 0x%02x at %zu", (unsigned char)body[k], k);
     }
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(broken_framing_is_refused_with_a_problem)
 {
-    struct fixture f;
+    struct harness_fixture f;
     static char req[3 * 1024 * 1024], answer[65536];
     char *c = example_case(0, 0, 0), hv[64];
     size_t len = strlen(c), big = 2 * 1024 * 1024;
     long st;
     int n;
 
-    up(&f, no_workers);
+    fixture_up(&f, no_workers);
     /* two Content-Length lines, equal or not */
     for (int extra = 0; extra <= 5; extra += 5) {
         n = snprintf(req, sizeof(req),
@@ -247,7 +221,7 @@ START_TEST(broken_framing_is_refused_with_a_problem)
     ck_assert_int_eq(st, 413);
     ck_assert_int_eq(job_count(&f), 1);
     free(c);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
@@ -288,8 +262,8 @@ static void concrete(const char *tmpl, const char *job, const char *design,
 
 /* api_call for /v1/ paths (checked against the document); the page's
  * files are not in it, so they go unchecked */
-static void call(struct fixture *f, const char *method, const char *path,
-                 struct reply *r)
+static void call(struct harness_fixture *f, const char *method,
+                 const char *path, struct reply *r)
 {
     struct client_request q = {.method = method, .path = path};
 
@@ -307,7 +281,7 @@ static void call(struct fixture *f, const char *method, const char *path,
 
 START_TEST(head_answers_every_get_route_like_get_without_a_body)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply g, h;
     char *quick = example_case(0, 0, 0), id[64], path[256], gl[32], hl[32];
     char design[64];
@@ -315,7 +289,7 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     const struct http_route *routes = http_routes(&n);
     int seen = 0;
 
-    up(&f, (const char *const[]){"--workers", "1", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
     submit(&f.a, quick, id, sizeof(id));
     ck_assert_str_eq(wait_state(&f.a, id, "succeeded,failed", 30), "succeeded");
     api_call(&f.a, "POST", "/v1/designs",
@@ -353,11 +327,11 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     ck_assert_str_eq(path, "GET, HEAD");
     reply_free(&g);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
-static long with_if_match(struct fixture *f, const char *method,
+static long with_if_match(struct harness_fixture *f, const char *method,
                           const char *path, const char *body,
                           const char *if_match)
 {
@@ -375,12 +349,12 @@ static long with_if_match(struct fixture *f, const char *method,
 
 START_TEST(if_match_takes_entity_tags_never_numbers)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char path[96];
     const char *body = "{\"name\": \"d\", \"machine\": {\"pistons\": 9}}";
 
-    up(&f, no_workers);
+    fixture_up(&f, no_workers);
     api_call(&f.a, "POST", "/v1/designs", body, NULL, &r);
     ck_assert_int_eq(r.status, 201);
     snprintf(path, sizeof(path), "/v1/designs/%s", jstr(r.json, "id"));
@@ -405,13 +379,13 @@ START_TEST(if_match_takes_entity_tags_never_numbers)
     ck_assert_double_eq(jnum(r.json, "revision"), 3);
     reply_free(&r);
     ck_assert_int_eq(with_if_match(&f, "DELETE", path, NULL, "\"3\""), 204);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(cancel_is_idempotent_and_finished_jobs_offer_none)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), id[64], path[128], ver[32];
     char hdr[64];
@@ -420,7 +394,7 @@ START_TEST(cancel_is_idempotent_and_finished_jobs_offer_none)
     struct client_request q = {.method = "GET", .headers = last};
     struct client_response resp;
 
-    up(&f, no_workers);
+    fixture_up(&f, no_workers);
     submit(&f.a, quick, id, sizeof(id));
     snprintf(path, sizeof(path), "/v1/jobs/%s:cancel", id);
     for (int k = 0; k < 2; k++) {
@@ -453,18 +427,18 @@ START_TEST(cancel_is_idempotent_and_finished_jobs_offer_none)
     client_response_free(&resp);
     client_destroy(c);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(page_tokens_are_opaque_bound_to_their_filter_and_sizes_capped)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), id[3][64], tok[96], path[256];
     int k;
 
-    up(&f, no_workers);
+    fixture_up(&f, no_workers);
     for (k = 0; k < 3; k++)
         submit(&f.a, quick, id[k], sizeof(id[k]));
     api_call(&f.a, "GET", "/v1/jobs?state=queued&page_size=1", NULL, NULL, &r);
@@ -505,20 +479,20 @@ START_TEST(page_tokens_are_opaque_bound_to_their_filter_and_sizes_capped)
     ck_assert_int_eq(r.status, 200);
     reply_free(&r);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(fields_vary_on_accept)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char *quick = example_case(0, 0, 0), id[64], path[256], v[64], etag[64];
     char hdr[96];
     const char *oct[] = {"Accept: application/octet-stream", NULL};
     const char *inm[] = {hdr, "Accept: application/octet-stream", NULL};
 
-    up(&f, (const char *const[]){"--workers", "1", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
     submit(&f.a, quick, id, sizeof(id));
     ck_assert_str_eq(wait_state(&f.a, id, "succeeded,failed", 30), "succeeded");
     snprintf(path, sizeof(path), "/v1/jobs/%s/fields/piston/pressure", id);
@@ -536,7 +510,7 @@ START_TEST(fields_vary_on_accept)
     ck_assert_ptr_nonnull(reply_header(&r, "Vary", v, sizeof(v)));
     reply_free(&r);
     free(quick);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
@@ -555,14 +529,15 @@ static int request_lines(const struct daemon *d)
 
 START_TEST(the_request_log_is_at_debug_level)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     int k;
 
     for (int debug = 0; debug <= 1; debug++) {
-        up(&f, debug ? (const char *const[]){"--workers", "0", "--log-level",
-                                             "debug", NULL}
-                     : no_workers);
+        fixture_up(&f, debug
+                           ? (const char *const[]){"--workers", "0",
+                                                   "--log-level", "debug", NULL}
+                           : no_workers);
         for (k = 0; k < 300; k++) {
             api_call(&f.a, "GET", "/v1/health", NULL, NULL, &r);
             ck_assert_int_eq(r.status, 200);

@@ -15,32 +15,6 @@
 #include "openapi_check.h"
 #include "tests/unit/suites.h"
 
-struct fixture {
-    struct tmpdir t;
-    struct daemon d;
-    struct api a;
-};
-
-static void up(struct fixture *f, const char *const *args)
-{
-    memset(f, 0, sizeof(f[0]));
-    tmpdir_make(&f->t);
-    daemon_start(&f->d, &f->t, args);
-    api_open(&f->a, &f->d, NULL);
-}
-
-static void down(struct fixture *f)
-{
-    int rc;
-
-    api_close(&f->a);
-    rc = daemon_signal(&f->d, SIGTERM, 20);
-    if (rc != 0)
-        daemon_dump_log(&f->d);
-    ck_assert_msg(rc == 0, "the daemon ended with %d after SIGTERM", rc);
-    tmpdir_remove(&f->t);
-}
-
 /* One request of the page's: like api_call(), which checks only /v1/
  * answers against the document, but every documented path is checked
  * here (the page's are), and any other answer must be a problem. */
@@ -98,13 +72,13 @@ static const char *get_file(struct api *a, const char *path, long status,
 
 START_TEST(page_and_files_are_served)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
     char etag[64], inm[96], cc[64];
     char *example = read_example("api/examples/reference-75cc.json");
     const char *h[2] = {inm, NULL};
 
-    up(&f, (const char *const[]){"--workers", "0", NULL});
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
     snprintf(etag, sizeof(etag), "%s",
              get_file(&f.a, "/", 200, "text/html", NULL, &r));
     ck_assert_msg(strstr(r.raw.body.data, "<main id=\"view\""),
@@ -155,16 +129,17 @@ START_TEST(page_and_files_are_served)
     reply_free(&r);
 
     free(example);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
 START_TEST(page_is_open_while_the_api_wants_a_token)
 {
-    struct fixture f;
+    struct harness_fixture f;
     struct reply r;
 
-    up(&f, (const char *const[]){"--auth", "on", "--workers", "0", NULL});
+    fixture_up(&f,
+               (const char *const[]){"--auth", "on", "--workers", "0", NULL});
     get_file(&f.a, "/", 200, "text/html", NULL, &r);
     reply_free(&r);
     get_file(&f.a, "/ui/api.js", 200, "text/javascript", NULL, &r);
@@ -176,7 +151,7 @@ START_TEST(page_is_open_while_the_api_wants_a_token)
     api_call(&f.a, "GET", "/v1/jobs/j_x/events", NULL, NULL, &r);
     ck_assert_int_eq(r.status, 401);
     reply_free(&r);
-    down(&f);
+    fixture_down(&f);
 }
 END_TEST
 
