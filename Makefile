@@ -46,7 +46,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
 	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
-	solver/cycle.c
+	solver/cycle.c solver/halfspace.c solver/deflection.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_model_cycle.c api/run_summary.c api/run.c \
 	api/run_cycle.c

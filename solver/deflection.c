@@ -1,0 +1,786 @@
+/*
+ * deflection.c: influence matrices of a gap's face, their product with the
+ * film pressure, the finite-element matrix file, and the film solve
+ * coupled to the deflection (see deflection.h for the equations, the
+ * conventions and the file format).
+ *
+ * Storage. A half-space matrix is kept as its block-circulant kernel
+ * kern[(jt nj + js) ni + d]: the coefficient of the target cell (i, jt)
+ * and the source cell (i + d mod ni, js), for every i (the grid is uniform
+ * around and the kernel depends on distances only). It is symmetric in d
+ * (kern[d] = kern[ni - d], mirror images), so its transform around,
+ * khat[(jt nj + js) nh + m], nh = ni/2 + 1, is real, and w = K q is, ring
+ * by ring, the inverse transform of sum_js khat(jt, js, m) qhat(js, m).
+ * The transforms are plain real DFTs with a table of cos and sin (ni is
+ * small: 32..96 at the default grids): exact to round-off, no FFT library,
+ * nothing to tune. A dense matrix K[i n + j] is kept for a finite-element
+ * matrix and, on request, for the half-space.
+ * Invariants: n = ni nj; kern and khat are set together, K alone for a
+ * finite-element matrix; extra loads exist only with a half-space kernel
+ * on a polar grid.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "anderson.h"
+#include "deflection.h"
+#include "errors.h"
+#include "halfspace.h"
+
+enum source { SOURCE_NONE, SOURCE_HALFSPACE, SOURCE_MATRIX };
+
+struct deflection {
+    enum grid_kind kind;
+    int ni, nj, n, nh;
+    double radius_m, dtheta;
+    double *s_face, *s_c; /* nj + 1, nj */
+    enum source source;
+    enum deflection_product product;
+    double E_prime_Pa;
+    double *kern; /* nj nj ni: half-space kernel (m/Pa) */
+    double *khat; /* nj nj nh: its transform around */
+    double *K;    /* n n: dense matrix (m/Pa) */
+    int n_extra;
+    double extra_r[DEFLECTION_MAX_EXTRA][2];
+    double *u_extra;         /* n_extra nj: influence per ring (m/Pa) */
+    double *ct, *st;         /* ni: cos, sin of 2 pi k / ni */
+    double *qc, *qs, *q;     /* nj nh, nj nh, n: product workspace */
+    double *wc, *ws;         /* nh */
+    struct halfspace_rules *rules;
+    char errmsg[256];
+};
+
+static int fail(struct deflection *d, int code, const char *fmt, ...)
+{
+    va_list ap;
+
+    va_start(ap, fmt);
+    vsnprintf(d->errmsg, sizeof(d->errmsg), fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+int deflection_composite_modulus(const struct deflection_body *a,
+                                 const struct deflection_body *b,
+                                 double *E_prime_Pa)
+{
+    const struct deflection_body *body[2] = {a, b};
+    double c = 0.0;
+    int k;
+
+    for (k = 0; k < 2; k++) {
+        if (!body[k])
+            continue;
+        if (!(body[k]->E_Pa > 0.0) || !(body[k]->nu > -1.0) ||
+            !(body[k]->nu <= 0.5))
+            return SOLVER_EINVAL;
+        if (!isinf(body[k]->E_Pa))
+            c += (1.0 - body[k]->nu * body[k]->nu) / body[k]->E_Pa;
+    }
+    if (!(c > 0.0))
+        return SOLVER_EINVAL;
+    *E_prime_Pa = 1.0 / c;
+    return SOLVER_OK;
+}
+
+struct deflection *deflection_create(const struct grid *g)
+{
+    struct deflection *d;
+    int j, k;
+
+    if (!g || g->ni < 3 || g->nj < 1 || !g->s_face ||
+        (g->kind != GRID_UNWRAPPED && g->kind != GRID_POLAR))
+        return NULL;
+    if (g->kind == GRID_UNWRAPPED && !(g->radius_m > 0.0))
+        return NULL;
+    if (g->kind == GRID_POLAR && !(g->s_face[0] >= 0.0))
+        return NULL;
+    for (j = 0; j < g->nj; j++)
+        if (!(g->s_face[j + 1] > g->s_face[j]))
+            return NULL;
+    if ((double)g->ni * g->nj > 1e8)
+        return NULL;
+    d = calloc(1, sizeof(*d));
+    if (!d)
+        return NULL;
+    d->kind = g->kind;
+    d->ni = g->ni;
+    d->nj = g->nj;
+    d->n = g->ni * g->nj;
+    d->nh = g->ni / 2 + 1;
+    d->radius_m = g->kind == GRID_UNWRAPPED ? g->radius_m : 0.0;
+    d->dtheta = 2.0 * M_PI / g->ni;
+    d->s_face = malloc((size_t)(d->nj + 1) * sizeof(double));
+    d->s_c = malloc((size_t)d->nj * sizeof(double));
+    d->ct = malloc((size_t)d->ni * sizeof(double));
+    d->st = malloc((size_t)d->ni * sizeof(double));
+    d->qc = malloc((size_t)d->nj * (size_t)d->nh * sizeof(double));
+    d->qs = malloc((size_t)d->nj * (size_t)d->nh * sizeof(double));
+    d->q = malloc((size_t)d->n * sizeof(double));
+    d->wc = malloc((size_t)d->nh * sizeof(double));
+    d->ws = malloc((size_t)d->nh * sizeof(double));
+    d->rules = malloc(sizeof(*d->rules));
+    if (!d->s_face || !d->s_c || !d->ct || !d->st || !d->qc || !d->qs ||
+        !d->q || !d->wc || !d->ws || !d->rules) {
+        deflection_destroy(d);
+        return NULL;
+    }
+    memcpy(d->s_face, g->s_face, (size_t)(d->nj + 1) * sizeof(double));
+    for (j = 0; j < d->nj; j++)
+        d->s_c[j] = 0.5 * (d->s_face[j] + d->s_face[j + 1]);
+    for (k = 0; k < d->ni; k++) {
+        d->ct[k] = cos(2.0 * M_PI * k / d->ni);
+        d->st[k] = sin(2.0 * M_PI * k / d->ni);
+    }
+    halfspace_rules_init(d->rules);
+    return d;
+}
+
+static void drop_matrix(struct deflection *d)
+{
+    free(d->kern);
+    free(d->khat);
+    free(d->K);
+    free(d->u_extra);
+    d->kern = d->khat = d->K = d->u_extra = NULL;
+    d->n_extra = 0;
+    d->source = SOURCE_NONE;
+}
+
+void deflection_destroy(struct deflection *d)
+{
+    if (!d)
+        return;
+    drop_matrix(d);
+    free(d->s_face);
+    free(d->s_c);
+    free(d->ct);
+    free(d->st);
+    free(d->qc);
+    free(d->qs);
+    free(d->q);
+    free(d->wc);
+    free(d->ws);
+    free(d->rules);
+    free(d);
+}
+
+const char *deflection_errmsg(const struct deflection *d)
+{
+    return d->errmsg;
+}
+
+/* ---- the half-space kernel ------------------------------------------- */
+
+/* Integral of 1/|x - x'| over cell (di, js) seen from the point at angle
+ * theta (rad) and s across; di is the cell's index around, its angle
+ * relative to the point taken at the nearest image on the unwrapped grid. */
+static double cell_integral(const struct deflection *d, double theta,
+                            double s, int i, int js)
+{
+    double th0 = i * d->dtheta - theta, th1 = th0 + d->dtheta;
+
+    if (d->kind == GRID_POLAR)
+        return halfspace_sector(d->rules, s, d->s_face[js], d->s_face[js + 1],
+                                th0, th1);
+    /* the nearest image of the cell's centre around */
+    {
+        double mid = 0.5 * (th0 + th1), R = d->radius_m;
+        double shift = 2.0 * M_PI * floor((mid + M_PI) / (2.0 * M_PI));
+
+        return halfspace_rect(R * (th0 - shift), R * (th1 - shift),
+                              d->s_face[js] - s, d->s_face[js + 1] - s);
+    }
+}
+
+/* The integral over the full annulus r0..r1 seen from radius s. */
+static double annulus_integral(const struct deflection *d, double s, double r0,
+                               double r1)
+{
+    return halfspace_sector(d->rules, s, r0, r1, -M_PI, M_PI);
+}
+
+static void transform_kernel(struct deflection *d)
+{
+    int ni = d->ni, nj = d->nj, nh = d->nh, b, m, k;
+
+    for (b = 0; b < nj * nj; b++) {
+        const double *kr = d->kern + (size_t)b * ni;
+
+        for (m = 0; m < nh; m++) {
+            double s = 0.0;
+            int idx = 0;
+
+            for (k = 0; k < ni; k++) {
+                s += kr[k] * d->ct[idx];
+                idx += m;
+                if (idx >= ni)
+                    idx -= ni;
+            }
+            d->khat[(size_t)b * nh + m] = s;
+        }
+    }
+}
+
+static void expand_dense(struct deflection *d)
+{
+    int ni = d->ni, nj = d->nj, n = d->n, it, jt, is, js;
+
+    for (jt = 0; jt < nj; jt++)
+        for (it = 0; it < ni; it++) {
+            double *row = d->K + (size_t)(jt * ni + it) * n;
+
+            for (js = 0; js < nj; js++) {
+                const double *kr = d->kern + (size_t)(jt * nj + js) * ni;
+
+                for (is = 0; is < ni; is++)
+                    row[js * ni + is] = kr[(is - it + ni) % ni];
+            }
+        }
+}
+
+int deflection_set_halfspace(struct deflection *d, double E_prime_Pa,
+                             enum deflection_product product)
+{
+    int ni = d->ni, nj = d->nj, jt, js, k;
+    double scale;
+
+    d->errmsg[0] = '\0';
+    drop_matrix(d);
+    if (!(E_prime_Pa > 0.0) || isinf(E_prime_Pa))
+        return fail(d, SOLVER_EINVAL,
+                    "composite modulus %g Pa: must be positive and finite",
+                    E_prime_Pa);
+    if (product != DEFLECTION_PRODUCT_DFT &&
+        product != DEFLECTION_PRODUCT_DENSE)
+        return fail(d, SOLVER_EINVAL, "unknown product %d", (int)product);
+    if (product == DEFLECTION_PRODUCT_DENSE &&
+        d->n > DEFLECTION_DENSE_MAX_CELLS)
+        return fail(d, SOLVER_EINVAL,
+                    "dense influence matrix of %d cells: above %d (%.0f MB); "
+                    "use the DFT product",
+                    d->n, DEFLECTION_DENSE_MAX_CELLS,
+                    8.0 * d->n * (double)d->n / 1e6);
+    d->kern = malloc((size_t)nj * nj * ni * sizeof(double));
+    d->khat = malloc((size_t)nj * nj * d->nh * sizeof(double));
+    if (product == DEFLECTION_PRODUCT_DENSE)
+        d->K = malloc((size_t)d->n * d->n * sizeof(double));
+    if (!d->kern || !d->khat || (product == DEFLECTION_PRODUCT_DENSE && !d->K)) {
+        drop_matrix(d);
+        return fail(d, SOLVER_ENOMEM, "influence matrix of %d cells", d->n);
+    }
+    scale = 1.0 / (M_PI * E_prime_Pa);
+    for (jt = 0; jt < nj; jt++) {
+        /* the target is cell (0, jt), its centre at angle dtheta/2 */
+        double th = 0.5 * d->dtheta, s = d->s_c[jt];
+
+        for (js = 0; js < nj; js++) {
+            double *kr = d->kern + (size_t)(jt * nj + js) * ni;
+
+            for (k = 0; k <= ni / 2; k++)
+                kr[k] = scale * cell_integral(d, th, s, k, js);
+            for (k = ni / 2 + 1; k < ni; k++)
+                kr[k] = kr[ni - k]; /* the mirror image, exactly */
+        }
+    }
+    transform_kernel(d);
+    if (product == DEFLECTION_PRODUCT_DENSE)
+        expand_dense(d);
+    d->source = SOURCE_HALFSPACE;
+    d->product = product;
+    d->E_prime_Pa = E_prime_Pa;
+    return SOLVER_OK;
+}
+
+int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m)
+{
+    double *u;
+    int k = d->n_extra, j;
+
+    d->errmsg[0] = '\0';
+    if (d->source != SOURCE_HALFSPACE || d->kind != GRID_POLAR)
+        return fail(d, SOLVER_EINVAL,
+                    "an annulus load needs a half-space matrix on a polar "
+                    "grid");
+    if (!(r0_m >= 0.0) || !(r1_m > r0_m) || isinf(r1_m))
+        return fail(d, SOLVER_EINVAL, "annulus %g..%g m: need 0 <= r0 < r1",
+                    r0_m, r1_m);
+    if (k >= DEFLECTION_MAX_EXTRA)
+        return fail(d, SOLVER_EINVAL, "more than %d extra loads",
+                    DEFLECTION_MAX_EXTRA);
+    u = realloc(d->u_extra, (size_t)(k + 1) * d->nj * sizeof(double));
+    if (!u)
+        return fail(d, SOLVER_ENOMEM, "extra load");
+    d->u_extra = u;
+    for (j = 0; j < d->nj; j++)
+        u[(size_t)k * d->nj + j] =
+            annulus_integral(d, d->s_c[j], r0_m, r1_m) /
+            (M_PI * d->E_prime_Pa);
+    d->extra_r[k][0] = r0_m;
+    d->extra_r[k][1] = r1_m;
+    d->n_extra = k + 1;
+    return k;
+}
+
+/* ---- the file of a finite-element matrix ------------------------------ */
+
+#define HEADER_BYTES 32
+
+static uint32_t get_u32(const unsigned char *b)
+{
+    return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 |
+           (uint32_t)b[3] << 24;
+}
+
+static double get_f64(const unsigned char *b)
+{
+    uint64_t u = 0;
+    double x;
+    int k;
+
+    for (k = 7; k >= 0; k--)
+        u = u << 8 | b[k];
+    memcpy(&x, &u, sizeof(x));
+    return x;
+}
+
+static void put_u32(unsigned char *b, uint32_t u)
+{
+    int k;
+
+    for (k = 0; k < 4; k++)
+        b[k] = (unsigned char)(u >> (8 * k));
+}
+
+static void put_f64(unsigned char *b, double x)
+{
+    uint64_t u;
+    int k;
+
+    memcpy(&u, &x, sizeof(u));
+    for (k = 0; k < 8; k++)
+        b[k] = (unsigned char)(u >> (8 * k));
+}
+
+size_t deflection_matrix_bytes(int ni, int nj)
+{
+    double n = (double)ni * nj;
+    double bytes = HEADER_BYTES + 8.0 * (nj + 1) + 8.0 * n * n;
+
+    if (ni < 1 || nj < 1 || bytes > (double)SIZE_MAX / 2)
+        return 0;
+    return (size_t)bytes;
+}
+
+int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
+{
+    const unsigned char *b = buf;
+    uint32_t kind, ni, nj;
+    double radius, width, *K;
+    size_t want, k, n;
+    int j;
+
+    d->errmsg[0] = '\0';
+    if (!b || len < HEADER_BYTES)
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix: %zu bytes, shorter than its header",
+                    b ? len : 0);
+    if (memcmp(b, DEFLECTION_MAGIC, 8) != 0)
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix: not a %s file (wrong magic)",
+                    DEFLECTION_MAGIC);
+    kind = get_u32(b + 8);
+    ni = get_u32(b + 12);
+    nj = get_u32(b + 16);
+    radius = get_f64(b + 24);
+    if (kind != (uint32_t)d->kind)
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix: grid kind %u, the gap's grid is %d "
+                    "(0 unwrapped, 1 polar)",
+                    (unsigned)kind, (int)d->kind);
+    if (ni != (uint32_t)d->ni || nj != (uint32_t)d->nj)
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix: grid %ux%u, the gap's grid is %dx%d",
+                    (unsigned)ni, (unsigned)nj, d->ni, d->nj);
+    if (d->n > DEFLECTION_DENSE_MAX_CELLS)
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix of %d cells: above %d cells", d->n,
+                    DEFLECTION_DENSE_MAX_CELLS);
+    n = (size_t)d->n;
+    want = deflection_matrix_bytes(d->ni, d->nj);
+    if (len != want)
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix: %zu bytes, a %dx%d grid's file has "
+                    "%zu",
+                    len, d->ni, d->nj, want);
+    if (d->kind == GRID_UNWRAPPED &&
+        !(fabs(radius - d->radius_m) <= 1e-9 * d->radius_m))
+        return fail(d, SOLVER_EINVAL,
+                    "influence matrix: radius %.9g m, the gap's is %.9g m",
+                    radius, d->radius_m);
+    width = d->s_face[d->nj] - d->s_face[0];
+    for (j = 0; j <= d->nj; j++) {
+        double s = get_f64(b + HEADER_BYTES + 8 * (size_t)j);
+
+        if (!(fabs(s - d->s_face[j]) <= 1e-9 * width))
+            return fail(d, SOLVER_EINVAL,
+                        "influence matrix: face %d across at %.9g m, the "
+                        "gap's at %.9g m",
+                        j, s, d->s_face[j]);
+    }
+    K = malloc(n * n * sizeof(double));
+    if (!K)
+        return fail(d, SOLVER_ENOMEM, "influence matrix of %d cells", d->n);
+    b += HEADER_BYTES + 8 * (size_t)(d->nj + 1);
+    for (k = 0; k < n * n; k++) {
+        K[k] = get_f64(b + 8 * k);
+        if (!isfinite(K[k])) {
+            free(K);
+            return fail(d, SOLVER_EINVAL,
+                        "influence matrix: K[%zu][%zu] is not finite", k / n,
+                        k % n);
+        }
+    }
+    for (k = 0; k < n; k++) {
+        if (!(K[k * n + k] > 0.0)) {
+            double v = K[k * n + k];
+
+            free(K);
+            return fail(d, SOLVER_EINVAL,
+                        "influence matrix: K[%zu][%zu] = %g m/Pa is not "
+                        "positive (a pressure must open the film where it "
+                        "acts)",
+                        k, k, v);
+        }
+    }
+    drop_matrix(d);
+    d->K = K;
+    d->source = SOURCE_MATRIX;
+    d->product = DEFLECTION_PRODUCT_DENSE;
+    return SOLVER_OK;
+}
+
+int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap)
+{
+    unsigned char *b = buf;
+    size_t n = (size_t)d->n, i, j;
+    int k;
+
+    if (d->source == SOURCE_NONE || cap < deflection_matrix_bytes(d->ni, d->nj))
+        return SOLVER_EINVAL;
+    memcpy(b, DEFLECTION_MAGIC, 8);
+    put_u32(b + 8, (uint32_t)d->kind);
+    put_u32(b + 12, (uint32_t)d->ni);
+    put_u32(b + 16, (uint32_t)d->nj);
+    put_u32(b + 20, 0);
+    put_f64(b + 24, d->radius_m);
+    for (k = 0; k <= d->nj; k++)
+        put_f64(b + HEADER_BYTES + 8 * (size_t)k, d->s_face[k]);
+    b += HEADER_BYTES + 8 * (size_t)(d->nj + 1);
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++)
+            put_f64(b + 8 * (i * n + j),
+                    deflection_coefficient(d, (int)i, (int)j));
+    return SOLVER_OK;
+}
+
+/* ---- products ---------------------------------------------------------- */
+
+static void product_dense(const struct deflection *d, const double *q,
+                          double *w)
+{
+    size_t n = (size_t)d->n, i, j;
+
+    for (i = 0; i < n; i++) {
+        const double *row = d->K + i * n;
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+
+        for (j = 0; j + 3 < n; j += 4) {
+            s0 += row[j] * q[j];
+            s1 += row[j + 1] * q[j + 1];
+            s2 += row[j + 2] * q[j + 2];
+            s3 += row[j + 3] * q[j + 3];
+        }
+        for (; j < n; j++)
+            s0 += row[j] * q[j];
+        w[i] = (s0 + s1) + (s2 + s3);
+    }
+}
+
+/* w = K q ring by ring: forward real DFT of every ring of q, products
+ * with the kernel's transform summed over the source rings, inverse DFT. */
+static void product_dft(struct deflection *d, const double *q, double *w)
+{
+    int ni = d->ni, nj = d->nj, nh = d->nh, j, m, i, js;
+
+    for (j = 0; j < nj; j++) {
+        const double *qr = q + (size_t)j * ni;
+
+        for (m = 0; m < nh; m++) {
+            double c = 0.0, s = 0.0;
+            int idx = 0;
+
+            for (i = 0; i < ni; i++) {
+                c += qr[i] * d->ct[idx];
+                s += qr[i] * d->st[idx];
+                idx += m;
+                if (idx >= ni)
+                    idx -= ni;
+            }
+            d->qc[j * nh + m] = c;
+            d->qs[j * nh + m] = s;
+        }
+    }
+    for (j = 0; j < nj; j++) {
+        double *wr = w + (size_t)j * ni;
+
+        for (m = 0; m < nh; m++)
+            d->wc[m] = d->ws[m] = 0.0;
+        for (js = 0; js < nj; js++) {
+            const double *kh = d->khat + (size_t)(j * nj + js) * nh;
+            const double *qc = d->qc + js * nh, *qs = d->qs + js * nh;
+
+            for (m = 0; m < nh; m++) {
+                d->wc[m] += kh[m] * qc[m];
+                d->ws[m] += kh[m] * qs[m];
+            }
+        }
+        /* the conjugate half: every m but 0 and ni/2 (ni even) twice */
+        for (m = 1; m < nh; m++) {
+            double f = (2 * m == ni) ? 1.0 : 2.0;
+
+            d->wc[m] *= f;
+            d->ws[m] *= f;
+        }
+        for (i = 0; i < ni; i++) {
+            double s = d->wc[0];
+            int idx = 0;
+
+            for (m = 1; m < nh; m++) {
+                idx += i;
+                if (idx >= ni)
+                    idx -= ni;
+                s += d->wc[m] * d->ct[idx] + d->ws[m] * d->st[idx];
+            }
+            wr[i] = s / ni;
+        }
+    }
+}
+
+int deflection_apply(struct deflection *d, const double *p_Pa,
+                     const double *p_extra_Pa, double p_ref_Pa,
+                     const double *w_add_m, double *w_m)
+{
+    int n = d->n, c, k;
+
+    if (d->source == SOURCE_NONE)
+        return fail(d, SOLVER_EINVAL, "no influence matrix");
+    if (d->n_extra > 0 && !p_extra_Pa)
+        return fail(d, SOLVER_EINVAL, "%d extra loads but no pressure",
+                    d->n_extra);
+    for (c = 0; c < n; c++)
+        d->q[c] = p_Pa[c] - p_ref_Pa;
+    if (d->product == DEFLECTION_PRODUCT_DENSE)
+        product_dense(d, d->q, w_m);
+    else
+        product_dft(d, d->q, w_m);
+    for (k = 0; k < d->n_extra; k++) {
+        const double *u = d->u_extra + (size_t)k * d->nj;
+        double dp = p_extra_Pa[k] - p_ref_Pa;
+
+        for (c = 0; c < n; c++)
+            w_m[c] += dp * u[c / d->ni];
+    }
+    if (w_add_m)
+        for (c = 0; c < n; c++)
+            w_m[c] += w_add_m[c];
+    for (c = 0; c < n; c++)
+        if (!isfinite(w_m[c]))
+            return fail(d, SOLVER_ENUMERIC,
+                        "deflection of cell %d (ring %d) is not finite", c,
+                        c / d->ni);
+    return SOLVER_OK;
+}
+
+double deflection_coefficient(const struct deflection *d, int i, int j)
+{
+    int ni = d->ni;
+
+    if (i < 0 || j < 0 || i >= d->n || j >= d->n)
+        return 0.0;
+    if (d->K)
+        return d->K[(size_t)i * d->n + j];
+    if (!d->kern)
+        return 0.0;
+    return d->kern[(size_t)((i / ni) * d->nj + j / ni) * ni +
+                   (j % ni - i % ni + ni) % ni];
+}
+
+int deflection_point(const struct deflection *d, const double *p_Pa,
+                     const double *p_extra_Pa, double p_ref_Pa,
+                     double theta_rad, double s_m, double *w_m)
+{
+    double sum = 0.0;
+    int i, j, k;
+
+    if (d->source != SOURCE_HALFSPACE)
+        return SOLVER_EINVAL;
+    if (d->n_extra > 0 && !p_extra_Pa)
+        return SOLVER_EINVAL;
+    for (j = 0; j < d->nj; j++)
+        for (i = 0; i < d->ni; i++)
+            sum += (p_Pa[j * d->ni + i] - p_ref_Pa) *
+                   cell_integral(d, theta_rad, s_m, i, j);
+    for (k = 0; k < d->n_extra; k++)
+        sum += (p_extra_Pa[k] - p_ref_Pa) *
+               annulus_integral(d, s_m, d->extra_r[k][0], d->extra_r[k][1]);
+    *w_m = sum / (M_PI * d->E_prime_Pa);
+    return SOLVER_OK;
+}
+
+void deflection_faces(const struct deflection *d, const double *w_m,
+                      double *w_e_m, double *w_n_m)
+{
+    int ni = d->ni, nj = d->nj, i, j;
+
+    for (j = 0; j < nj; j++)
+        for (i = 0; i < ni; i++)
+            w_e_m[j * ni + i] =
+                0.5 * (w_m[j * ni + i] + w_m[j * ni + (i + 1) % ni]);
+    for (j = 0; j <= nj; j++) {
+        /* the two cells the face value is interpolated from */
+        int ja = j == 0 ? 0 : (j == nj ? nj - 2 : j - 1), jb = ja + 1;
+        double t;
+
+        if (nj == 1) {
+            for (i = 0; i < ni; i++)
+                w_n_m[j * ni + i] = w_m[i];
+            continue;
+        }
+        t = (d->s_face[j] - d->s_c[ja]) / (d->s_c[jb] - d->s_c[ja]);
+        for (i = 0; i < ni; i++)
+            w_n_m[j * ni + i] = w_m[ja * ni + i] +
+                                t * (w_m[jb * ni + i] - w_m[ja * ni + i]);
+    }
+}
+
+size_t deflection_bytes(const struct deflection *d)
+{
+    size_t b = 0, nj = (size_t)d->nj;
+
+    if (d->kern)
+        b += nj * nj * (size_t)d->ni * sizeof(double);
+    if (d->khat)
+        b += nj * nj * (size_t)d->nh * sizeof(double);
+    if (d->K)
+        b += (size_t)d->n * (size_t)d->n * sizeof(double);
+    return b;
+}
+
+/* ---- the coupled solve -------------------------------------------------- */
+
+void deflection_coupling_default(struct deflection_coupling *o)
+{
+    o->tol_m = 1e-11;
+    o->max_iter = 60;
+    o->relax = 1.0;
+    o->anderson_depth = 5;
+    o->p_ref_Pa = 0.0;
+}
+
+int deflection_couple(struct deflection *d, const double *h_rigid_m,
+                      const double *w_add_m, deflection_film_fn film,
+                      void *ctx, const struct deflection_coupling *o,
+                      double *w_m, double *p_Pa,
+                      struct deflection_coupling_report *rep)
+{
+    size_t n = (size_t)d->n;
+    double *wt = malloc(n * sizeof(double)), *h = malloc(n * sizeof(double));
+    double *g = malloc(n * sizeof(double)), *gr = malloc(n * sizeof(double));
+    double pe[DEFLECTION_MAX_EXTRA];
+    struct anderson *acc = NULL;
+    char msg[192];
+    int rc = SOLVER_OK, it, k;
+    size_t c;
+
+    d->errmsg[0] = '\0';
+    memset(rep, 0, sizeof(*rep));
+    if (!wt || !h || !g || !gr) {
+        rc = fail(d, SOLVER_ENOMEM, "coupled solve of %d cells", d->n);
+        goto out;
+    }
+    if (d->source == SOURCE_NONE) {
+        rc = fail(d, SOLVER_EINVAL, "coupled solve: no influence matrix");
+        goto out;
+    }
+    if (!(o->tol_m > 0.0) || o->max_iter < 1 || !(o->relax > 0.0) ||
+        !(o->relax <= 1.0) || o->anderson_depth < 0 ||
+        o->anderson_depth > ANDERSON_MAX_DEPTH || !isfinite(o->p_ref_Pa)) {
+        rc = fail(d, SOLVER_EINVAL,
+                  "coupled solve: options tol %g m, %d iterations, relax %g, "
+                  "Anderson depth %d, p_ref %g Pa",
+                  o->tol_m, o->max_iter, o->relax, o->anderson_depth,
+                  o->p_ref_Pa);
+        goto out;
+    }
+    if (o->anderson_depth > 0) {
+        acc = anderson_create(n, o->anderson_depth);
+        if (!acc) {
+            rc = fail(d, SOLVER_ENOMEM, "Anderson history of %d cells", d->n);
+            goto out;
+        }
+    }
+    for (it = 1; it <= o->max_iter; it++) {
+        double change = 0.0, lo = INFINITY, hi = -INFINITY;
+
+        for (c = 0; c < n; c++) {
+            wt[c] = w_m[c] + (w_add_m ? w_add_m[c] : 0.0);
+            h[c] = h_rigid_m[c] + wt[c];
+            lo = fmin(lo, wt[c]);
+            hi = fmax(hi, wt[c]);
+        }
+        rep->iterations = it;
+        rep->w_min_m = lo;
+        rep->w_max_m = hi;
+        for (k = 0; k < DEFLECTION_MAX_EXTRA; k++)
+            pe[k] = o->p_ref_Pa;
+        msg[0] = '\0';
+        rc = film(ctx, h, wt, p_Pa, pe, msg, sizeof(msg));
+        if (rc) {
+            fail(d, rc, "film solve at coupled iteration %d: %s", it,
+                 msg[0] ? msg : solver_strerror(rc));
+            goto out;
+        }
+        rc = deflection_apply(d, p_Pa, pe, o->p_ref_Pa, NULL, g);
+        if (rc)
+            goto out;
+        for (c = 0; c < n; c++)
+            change = fmax(change, fabs(g[c] - w_m[c]));
+        rep->change_m = change;
+        if (change <= o->tol_m)
+            goto out;
+        if (it == o->max_iter)
+            break;
+        for (c = 0; c < n; c++)
+            gr[c] = w_m[c] + o->relax * (g[c] - w_m[c]);
+        if (acc)
+            anderson_step(acc, w_m, gr);
+        else
+            memcpy(w_m, gr, n * sizeof(double));
+    }
+    rc = fail(d, SOLVER_ENOCONV,
+              "film and deflection did not converge in %d film solves: the "
+              "deflection still changes by %.3g m (tolerance %.3g m)",
+              rep->iterations, rep->change_m, o->tol_m);
+out:
+    anderson_destroy(acc);
+    free(wt);
+    free(h);
+    free(g);
+    free(gr);
+    return rc;
+}
