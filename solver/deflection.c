@@ -46,10 +46,10 @@ struct deflection {
     double *K;    /* n n: dense matrix (m/Pa) */
     int n_extra;
     double extra_r[DEFLECTION_MAX_EXTRA][2];
-    double *u_extra;         /* n_extra nj: influence per ring (m/Pa) */
-    double *ct, *st;         /* ni: cos, sin of 2 pi k / ni */
-    double *qc, *qs, *q;     /* nj nh, nj nh, n: product workspace */
-    double *wc, *ws;         /* nh */
+    double *u_extra;     /* n_extra nj: influence per ring (m/Pa) */
+    double *ct, *st;     /* ni: cos, sin of 2 pi k / ni */
+    double *qc, *qs, *q; /* nj nh, nj nh, n: product workspace */
+    double *wc, *ws;     /* nh */
     struct halfspace_rules *rules;
     char errmsg[256];
 };
@@ -179,8 +179,8 @@ const char *deflection_errmsg(const struct deflection *d)
 /* Integral of 1/|x - x'| over cell (di, js) seen from the point at angle
  * theta (rad) and s across; di is the cell's index around, its angle
  * relative to the point taken at the nearest image on the unwrapped grid. */
-static double cell_integral(const struct deflection *d, double theta,
-                            double s, int i, int js)
+static double cell_integral(const struct deflection *d, double theta, double s,
+                            int i, int js)
 {
     double th0 = i * d->dtheta - theta, th1 = th0 + d->dtheta;
 
@@ -269,7 +269,8 @@ int deflection_set_halfspace(struct deflection *d, double E_prime_Pa,
     d->khat = malloc((size_t)nj * nj * d->nh * sizeof(double));
     if (product == DEFLECTION_PRODUCT_DENSE)
         d->K = malloc((size_t)d->n * d->n * sizeof(double));
-    if (!d->kern || !d->khat || (product == DEFLECTION_PRODUCT_DENSE && !d->K)) {
+    if (!d->kern || !d->khat ||
+        (product == DEFLECTION_PRODUCT_DENSE && !d->K)) {
         drop_matrix(d);
         return fail(d, SOLVER_ENOMEM, "influence matrix of %d cells", d->n);
     }
@@ -318,8 +319,7 @@ int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m)
     d->u_extra = u;
     for (j = 0; j < d->nj; j++)
         u[(size_t)k * d->nj + j] =
-            annulus_integral(d, d->s_c[j], r0_m, r1_m) /
-            (M_PI * d->E_prime_Pa);
+            annulus_integral(d, d->s_c[j], r0_m, r1_m) / (M_PI * d->E_prime_Pa);
     d->extra_r[k][0] = r0_m;
     d->extra_r[k][1] = r1_m;
     d->n_extra = k + 1;
@@ -663,8 +663,8 @@ void deflection_faces(const struct deflection *d, const double *w_m,
         }
         t = (d->s_face[j] - d->s_c[ja]) / (d->s_c[jb] - d->s_c[ja]);
         for (i = 0; i < ni; i++)
-            w_n_m[j * ni + i] = w_m[ja * ni + i] +
-                                t * (w_m[jb * ni + i] - w_m[ja * ni + i]);
+            w_n_m[j * ni + i] =
+                w_m[ja * ni + i] + t * (w_m[jb * ni + i] - w_m[ja * ni + i]);
     }
 }
 
@@ -693,10 +693,9 @@ void deflection_coupling_default(struct deflection_coupling *o)
 }
 
 int deflection_couple(struct deflection *d, const double *h_rigid_m,
-                      const double *w_add_m, deflection_film_fn film,
-                      void *ctx, const struct deflection_coupling *o,
-                      double *w_m, double *p_Pa,
-                      struct deflection_coupling_report *rep)
+                      const double *w_add_m, deflection_film_fn film, void *ctx,
+                      const struct deflection_coupling *o, double *w_m,
+                      double *p_Pa, struct deflection_coupling_report *rep)
 {
     size_t n = (size_t)d->n;
     double *wt = malloc(n * sizeof(double)), *h = malloc(n * sizeof(double));

@@ -131,8 +131,7 @@ size_t deflection_matrix_bytes(int ni, int nj);
 /* Writes the handle's matrix (dense, whatever its product) and grid in the
  * file format into buf (cap bytes, at least deflection_matrix_bytes()).
  * Returns 0 or SOLVER_EINVAL (no matrix, cap too small). */
-int deflection_write_matrix(const struct deflection *d, void *buf,
-                            size_t cap);
+int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap);
 
 /* w = K (p - p_ref) + sum_k (p_extra_k - p_ref) u_k + w_add, n values
  * each (p_extra_Pa and w_add_m may be NULL: no extra loads, nothing to
@@ -212,9 +211,8 @@ void deflection_coupling_default(struct deflection_coupling *o);
  * film's code with its message, prefixed by the iteration. The report is
  * filled in every case. */
 int deflection_couple(struct deflection *d, const double *h_rigid_m,
-                      const double *w_add_m, deflection_film_fn film,
-                      void *ctx, const struct deflection_coupling *o,
-                      double *w_m, double *p_Pa,
-                      struct deflection_coupling_report *rep);
+                      const double *w_add_m, deflection_film_fn film, void *ctx,
+                      const struct deflection_coupling *o, double *w_m,
+                      double *p_Pa, struct deflection_coupling_report *rep);
 
 #endif

@@ -32,6 +32,7 @@ static const struct {
     {"kinematics", kinematics_suite},
     {"valve_plate", valve_plate_suite},
     {"chamber", chamber_suite},
+    {"deflection", deflection_suite},
     {"cycle_case", cycle_case_suite},
     {"store", store_suite},
     {"service_json", service_json_suite},

@@ -1,0 +1,1002 @@
+/*
+ * test_deflection.c: the elastic deflection of a gap face (deflection.h,
+ * halfspace.h) against the closed forms of the elastic half-space, its
+ * influence matrix's symmetry and reciprocity, its grid convergence, the
+ * finite-element matrix file, and the film coupled to it: a hydrostatic
+ * pad on a soft face against a fine-grid reference.
+ * Conventions: E' is the composite modulus, 1/E' = (1 - nu^2)/E for one
+ * body on a rigid counterpart, so the issue's (1 - nu^2) p a / E is
+ * p a / E' here.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "solver/deflection.h"
+#include "solver/errors.h"
+#include "solver/film.h"
+#include "suites.h"
+#include "testutil.h"
+
+#define E_PRIME 1e11 /* Pa: a steel face on a rigid counterpart */
+
+/* ---- fixtures ---------------------------------------------------------- */
+
+static void polar_grid(struct grid *g, int ni, int nj, double r0, double r1)
+{
+    double *r = malloc((size_t)(nj + 1) * sizeof(double));
+
+    ck_assert_ptr_nonnull(r);
+    grid_faces_uniform(r, nj, r0, r1);
+    ck_assert_int_eq(grid_init_polar(g, ni, nj, r), 0);
+    free(r);
+}
+
+static struct deflection *halfspace(const struct grid *g,
+                                    enum deflection_product pr)
+{
+    struct deflection *d = deflection_create(g);
+    int rc;
+
+    ck_assert_ptr_nonnull(d);
+    rc = deflection_set_halfspace(d, E_PRIME, pr);
+    ck_assert_msg(rc == 0, "set_halfspace: %s", deflection_errmsg(d));
+    return d;
+}
+
+/* Complete elliptic integrals K(k), E(k) by the arithmetic-geometric mean
+ * (modulus k, 0 <= k < 1): converges quadratically to round-off. */
+static double elliptic(double k, double *K)
+{
+    double a = 1.0, b = sqrt(1.0 - k * k), c, s = 0.5 * k * k, p = 0.5;
+    int it;
+
+    for (it = 0; it < 40; it++) {
+        double an = 0.5 * (a + b);
+
+        c = 0.5 * (a - b);
+        b = sqrt(a * b);
+        a = an;
+        p *= 2.0;
+        s += p * c * c;
+        if (fabs(c) < 1e-17)
+            break;
+    }
+    *K = M_PI / (2.0 * a);
+    return *K * (1.0 - s);
+}
+
+/* Deflection at radius r of a uniform pressure p on the circle of radius
+ * a (Johnson, Contact Mechanics, 3.4): 4 p a E(r/a) / (pi E') inside,
+ * 4 p r (E(a/r) - (1 - a^2/r^2) K(a/r)) / (pi E') outside. */
+static double circle_w(double p, double a, double r)
+{
+    double K, E;
+
+    if (r < a) {
+        E = elliptic(r / a, &K);
+        return 4.0 * p * a * E / (M_PI * E_PRIME);
+    }
+    E = elliptic(a / r, &K);
+    return 4.0 * p * r * (E - (1.0 - a * a / (r * r)) * K) / (M_PI * E_PRIME);
+}
+
+/* Love's deflection at (x, y) of a uniform p on |x'| <= a, |y'| <= b, in
+ * the logarithmic form of Johnson (3.25), not the form the solver uses. */
+static double love_w(double p, double a, double b, double x, double y)
+{
+    double xp = x + a, xm = x - a, yp = y + b, ym = y - b;
+    double rpp = hypot(xp, yp), rpm = hypot(xp, ym);
+    double rmp = hypot(xm, yp), rmm = hypot(xm, ym);
+
+    return p / (M_PI * E_PRIME) *
+           (xp * log((yp + rpp) / (ym + rpm)) +
+            yp * log((xp + rpp) / (xm + rmp)) +
+            xm * log((ym + rmm) / (yp + rmp)) +
+            ym * log((xm + rmm) / (xp + rpm)));
+}
+
+/* ---- the composite modulus -------------------------------------------- */
+
+START_TEST(composite_modulus)
+{
+    /* Steel on steel: 1/E' = 2 (1 - 0.3^2) / 210 GPa = 115.4 GPa; on a
+     * rigid plate E/(1 - nu^2) = 230.8 GPa; steel on bronze (110 GPa,
+     * 0.34). Exact formulas: 1e-15 is round-off. */
+    struct deflection_body steel = {210e9, 0.3}, bronze = {110e9, 0.34};
+    struct deflection_body rigid = {INFINITY, 0.3}, bad;
+    double E;
+
+    ck_assert_int_eq(deflection_composite_modulus(&steel, &steel, &E), 0);
+    ck_assert_rel(E, 210e9 / (2.0 * 0.91), 1e-15);
+    ck_assert_int_eq(deflection_composite_modulus(&steel, NULL, &E), 0);
+    ck_assert_rel(E, 210e9 / 0.91, 1e-15);
+    ck_assert_int_eq(deflection_composite_modulus(&steel, &rigid, &E), 0);
+    ck_assert_rel(E, 210e9 / 0.91, 1e-15);
+    ck_assert_int_eq(deflection_composite_modulus(&steel, &bronze, &E), 0);
+    ck_assert_rel(1.0 / E, 0.91 / 210e9 + (1.0 - 0.34 * 0.34) / 110e9, 1e-15);
+    ck_assert_int_eq(deflection_composite_modulus(&rigid, NULL, &E),
+                     SOLVER_EINVAL);
+    bad = steel;
+    bad.E_Pa = 0.0;
+    ck_assert_int_eq(deflection_composite_modulus(&bad, &steel, &E),
+                     SOLVER_EINVAL);
+    bad = steel;
+    bad.nu = 0.6;
+    ck_assert_int_eq(deflection_composite_modulus(&steel, &bad, &E),
+                     SOLVER_EINVAL);
+    bad.nu = -1.0;
+    ck_assert_int_eq(deflection_composite_modulus(&steel, &bad, &E),
+                     SOLVER_EINVAL);
+}
+END_TEST
+
+/* ---- closed forms -------------------------------------------------------- */
+
+START_TEST(uniform_circle_on_polar_grid)
+{
+    /* A uniform pressure on r < a on a polar grid out to 2a with a face at
+     * r = a: the load is exactly piecewise constant on the cells, so the
+     * cell-centre deflections carry no discretisation error, only that of
+     * the sector quadrature (closed form in r, graded Gauss in the angle,
+     * to round-off): 1e-12 of the centre value leaves 4000 ulps for
+     * summing 384 cells. Centre 2 p a / E' and edge 4 p a / (pi E') at
+     * those points (deflection_point: the centre is a corner of every
+     * inner cell, the edge lies on a face). Both products alike. */
+    double a = 0.01, p = 1e7, w0 = 2.0 * p * a / E_PRIME;
+    int ni = 24, nj = 16, pr, c;
+    struct grid g;
+
+    polar_grid(&g, ni, nj, 0.0, 2.0 * a);
+    for (pr = 0; pr < 2; pr++) {
+        struct deflection *d = halfspace(&g, (enum deflection_product)pr);
+        double *pv = calloc((size_t)g.ni * g.nj, sizeof(double));
+        double *w = malloc((size_t)g.ni * g.nj * sizeof(double)), wp;
+
+        ck_assert_ptr_nonnull(pv);
+        ck_assert_ptr_nonnull(w);
+        for (c = 0; c < ni * nj / 2; c++)
+            pv[c] = p;
+        ck_assert_int_eq(deflection_apply(d, pv, NULL, 0.0, NULL, w), 0);
+        for (c = 0; c < ni * nj; c++)
+            ck_assert_abs(w[c], circle_w(p, a, g.s_c[c / ni]), 1e-12 * w0);
+        ck_assert_int_eq(deflection_point(d, pv, NULL, 0.0, 0.3, 0.0, &wp), 0);
+        ck_assert_rel(wp, w0, 1e-12);
+        ck_assert_int_eq(deflection_point(d, pv, NULL, 0.0, 1.234, a, &wp), 0);
+        ck_assert_rel(wp, 4.0 * p * a / (M_PI * E_PRIME), 1e-12);
+        ck_assert_int_eq(deflection_point(d, pv, NULL, 0.0, 2.0, 1.37 * a, &wp),
+                         0);
+        ck_assert_rel(wp, circle_w(p, a, 1.37 * a), 1e-12);
+        free(pv);
+        free(w);
+        deflection_destroy(d);
+    }
+    grid_free(&g);
+}
+END_TEST
+
+START_TEST(circle_from_pocket_and_land)
+{
+    /* The same circle loaded as a pocket (an extra annulus load 0..0.4a,
+     * outside the grid) and the land cells 0.4a..a of a grid out to 2a
+     * (cells of 0.1a: r = a is a face):
+     * the same closed form, 1e-12 (as above). The pressure is given
+     * above a reference of 1 bar that must bend nothing. */
+    double a = 0.01, p = 1e7, pref = 1e5, w0 = 2.0 * p * a / E_PRIME;
+    int ni = 16, nj = 16, c, k;
+    struct grid g;
+    struct deflection *d;
+    double pv[16 * 16], w[16 * 16], pe, wp;
+
+    polar_grid(&g, ni, nj, 0.4 * a, 2.0 * a);
+    d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+    k = deflection_add_annulus(d, 0.0, 0.4 * a);
+    ck_assert_int_eq(k, 0);
+    for (c = 0; c < ni * nj; c++)
+        pv[c] = pref + (g.s_c[c / ni] < a ? p : 0.0);
+    pe = pref + p;
+    ck_assert_int_eq(deflection_apply(d, pv, &pe, pref, NULL, w), 0);
+    for (c = 0; c < ni * nj; c++)
+        ck_assert_abs(w[c], circle_w(p, a, g.s_c[c / ni]), 1e-12 * w0);
+    ck_assert_int_eq(deflection_point(d, pv, &pe, pref, 0.0, 0.0, &wp), 0);
+    ck_assert_rel(wp, w0, 1e-12);
+    /* extra loads need their pressure; an annulus needs a polar grid */
+    ck_assert_int_eq(deflection_apply(d, pv, NULL, pref, NULL, w),
+                     SOLVER_EINVAL);
+    deflection_destroy(d);
+    grid_free(&g);
+}
+END_TEST
+
+START_TEST(uniform_rectangle_on_cartesian_grid)
+{
+    /* An unwrapped grid (R = 0.1 m, 64 x 20 cells of 9.8 x 2 mm) loaded
+     * on 7 x 9 cells: every cell centre against Love's closed form in
+     * Johnson's logarithmic form (an independent expression of the same
+     * integral) and the exact centre and corner of the rectangle, where
+     * Love gives 4 [a ln((b + r)/a) + b ln((a + r)/b)] p / (pi E') and
+     * half of it. Targets up to 25 cells around from the rectangle, so
+     * that every loaded cell is seen at its nearest image. Closed forms
+     * both: 1e-12 of the centre value. */
+    double R = 0.1, L = 0.04, p = 2e7;
+    int ni = 64, nj = 20, i0 = 20, i1 = 27, j0 = 5, j1 = 14, i, j, pr;
+    double s[21], pv[64 * 20], w[64 * 20];
+    struct grid g;
+
+    grid_faces_uniform(s, nj, 0.0, L);
+    ck_assert_int_eq(grid_init_unwrapped(&g, ni, nj, R, s), 0);
+    for (j = 0; j < nj; j++)
+        for (i = 0; i < ni; i++)
+            pv[j * ni + i] = (i >= i0 && i < i1 && j >= j0 && j < j1) ? p : 0;
+    for (pr = 0; pr < 2; pr++) {
+        struct deflection *d = halfspace(&g, (enum deflection_product)pr);
+        double dx = R * g.dtheta, a = 0.5 * (i1 - i0) * dx;
+        double b = 0.5 * (j1 - j0) * (L / nj), xc = i0 * dx + a, yc = s[j0] + b;
+        double r = hypot(a, b), wc, wk, wp;
+
+        wc = 4.0 * (a * log((b + r) / a) + b * log((a + r) / b)) * p /
+             (M_PI * E_PRIME);
+        ck_assert_int_eq(deflection_apply(d, pv, NULL, 0.0, NULL, w), 0);
+        for (j = 0; j < nj; j++)
+            for (i = 0; i < i1 + 25; i++)
+                ck_assert_abs(
+                    w[j * ni + i],
+                    love_w(p, a, b, (i + 0.5) * dx - xc, g.s_c[j] - yc),
+                    1e-12 * wc);
+        ck_assert_int_eq(deflection_point(d, pv, NULL, 0.0, xc / R, yc, &wp),
+                         0);
+        ck_assert_rel(wp, wc, 1e-12);
+        ck_assert_rel(w[9 * ni + 23], wc, 1e-12); /* the centre cell */
+        wk = 0.5 * wc;
+        ck_assert_int_eq(
+            deflection_point(d, pv, NULL, 0.0, i0 * g.dtheta, s[j0], &wp), 0);
+        ck_assert_rel(wp, wk, 1e-12);
+        ck_assert_int_eq(
+            deflection_point(d, pv, NULL, 0.0, i1 * g.dtheta, s[j1], &wp), 0);
+        ck_assert_rel(wp, wk, 1e-12);
+        deflection_destroy(d);
+    }
+    grid_free(&g);
+}
+END_TEST
+
+/* ---- the matrix ------------------------------------------------------------
+ */
+
+START_TEST(symmetry_and_reciprocity)
+{
+    /* Maxwell-Betti: the deflection at cell i per unit force on cell j
+     * equals that at j per unit force on i, K_ij / A_j = K_ji / A_i, i.e.
+     * K_ij A_i = K_ji A_j (the form K_ij A_j = K_ji A_i holds only for
+     * equal areas). With point values at the centres it is exact where
+     * the grid is uniform (cartesian; one ring of a polar grid): 1e-14.
+     * Between rings of a polar grid the centre (mid-radius, not the
+     * centroid) breaks it at O(dr/r) for neighbours and O((h/dist)^2)
+     * beyond: 1.2e-3 measured on 32x16, bound 2e-3; for pairs three
+     * coarse cells or more apart it must fall by at least 2.5x per
+     * refinement (measured 2.7x and 3.3x towards second order's 4). Every
+     * coefficient of the half-space is positive. */
+    double s[9], far[3] = {0, 0, 0}, all = 0.0, kmin = INFINITY;
+    double asym = 0.0; /* where reciprocity is exact, relative */
+    struct grid g;
+    struct deflection *d;
+    int i, j, l;
+
+    /* Check's assertions write to a pipe each: the loops collect the
+     * extremes and the assertions follow them */
+    grid_faces_uniform(s, 8, 0.0, 0.04);
+    ck_assert_int_eq(grid_init_unwrapped(&g, 12, 8, 0.0105, s), 0);
+    d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+    for (i = 0; i < g.ni * g.nj; i++)
+        for (j = 0; j < g.ni * g.nj; j++) {
+            double kij = deflection_coefficient(d, i, j);
+
+            kmin = fmin(kmin, kij);
+            asym = fmax(asym, fabs(kij - deflection_coefficient(d, j, i)) /
+                                  deflection_coefficient(d, i, i));
+        }
+    deflection_destroy(d);
+    grid_free(&g);
+    for (l = 0; l < 3; l++) {
+        int ni = 16 << l, nj = 8 << l, sc = 1 << l;
+
+        polar_grid(&g, ni, nj, 0.009, 0.013);
+        d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+        for (i = 0; i < ni * nj; i++)
+            for (j = 0; j < ni * nj; j++) {
+                double x = deflection_coefficient(d, i, j) * g.area[i / ni];
+                double y = deflection_coefficient(d, j, i) * g.area[j / ni];
+                double e = fabs(x - y) / (0.5 * (x + y));
+                int di = abs(i % ni - j % ni), dj = abs(i / ni - j / ni);
+
+                kmin = fmin(kmin, x);
+                if (i / ni == j / ni)
+                    asym = fmax(asym, e);
+                di = di > ni / 2 ? ni - di : di;
+                if (l == 1)
+                    all = fmax(all, e);
+                if (di >= 3 * sc || dj >= 3 * sc)
+                    far[l] = fmax(far[l], e);
+            }
+        deflection_destroy(d);
+        grid_free(&g);
+    }
+    ck_assert_double_gt(kmin, 0.0);
+    ck_assert_double_le(asym, 1e-14);
+    ck_assert_double_le(all, 2e-3);
+    ck_assert_double_ge(far[0] / far[1], 2.5);
+    ck_assert_double_ge(far[1] / far[2], 2.5);
+}
+END_TEST
+
+START_TEST(dft_product_is_the_dense_product)
+{
+    /* The block-circulant DFT product and the dense matrix product of the
+     * same kernel, on a pressure with every harmonic around: round-off,
+     * 1e-13 of the largest deflection. Odd and even ni, both grids. */
+    static const int shapes[][3] = {
+        {GRID_POLAR, 32, 16}, {GRID_POLAR, 15, 7}, {GRID_UNWRAPPED, 21, 6}};
+    int k, c;
+
+    for (k = 0; k < 3; k++) {
+        int ni = shapes[k][1], nj = shapes[k][2], n = ni * nj;
+        double s[17], wmax = 0.0;
+        double *p = malloc((size_t)n * sizeof(double));
+        double *w1 = malloc((size_t)n * sizeof(double));
+        double *w2 = malloc((size_t)n * sizeof(double));
+        struct grid g;
+        struct deflection *d1, *d2;
+
+        ck_assert(p && w1 && w2);
+        grid_faces_uniform(s, nj, 0.0315, 0.0475);
+        if (shapes[k][0] == GRID_POLAR)
+            ck_assert_int_eq(grid_init_polar(&g, ni, nj, s), 0);
+        else
+            ck_assert_int_eq(grid_init_unwrapped(&g, ni, nj, 0.0105, s), 0);
+        d1 = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+        d2 = halfspace(&g, DEFLECTION_PRODUCT_DENSE);
+        for (c = 0; c < n; c++)
+            p[c] = 1e7 * (1.0 + sin(0.7 * c) + 0.5 * cos(2.3 * c * c));
+        ck_assert_int_eq(deflection_apply(d1, p, NULL, 1e5, NULL, w1), 0);
+        ck_assert_int_eq(deflection_apply(d2, p, NULL, 1e5, NULL, w2), 0);
+        for (c = 0; c < n; c++)
+            wmax = fmax(wmax, fabs(w2[c]));
+        for (c = 0; c < n; c++)
+            ck_assert_abs(w1[c], w2[c], 1e-13 * wmax);
+        ck_assert_uint_gt(deflection_bytes(d2), deflection_bytes(d1));
+        free(p);
+        free(w1);
+        free(w2);
+        deflection_destroy(d1);
+        deflection_destroy(d2);
+        grid_free(&g);
+    }
+}
+END_TEST
+
+START_TEST(thermal_seam_adds)
+{
+    /* w_add (the seam for a thermal deflection) is added as given: the
+     * product with it minus the product without is w_add to round-off. */
+    struct grid g;
+    struct deflection *d;
+    double p[12 * 4], w1[12 * 4], w2[12 * 4], wa[12 * 4];
+    int c;
+
+    polar_grid(&g, 12, 4, 0.01, 0.02);
+    d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+    for (c = 0; c < 48; c++) {
+        p[c] = 1e7 * (1 + c % 5);
+        wa[c] = 1e-6 * cos(0.3 * c);
+    }
+    ck_assert_int_eq(deflection_apply(d, p, NULL, 0.0, NULL, w1), 0);
+    ck_assert_int_eq(deflection_apply(d, p, NULL, 0.0, wa, w2), 0);
+    for (c = 0; c < 48; c++)
+        ck_assert_abs(w2[c] - w1[c], wa[c], 1e-20);
+    deflection_destroy(d);
+    grid_free(&g);
+}
+END_TEST
+
+START_TEST(faces_interpolate_linear_fields)
+{
+    /* deflection_faces() is linear interpolation (and extrapolation at the
+     * two boundaries): exact for a field linear in s, on a non-uniform
+     * grid; around, the mean of the two cells. 1e-15 relative. */
+    double r[6] = {0.01, 0.011, 0.013, 0.014, 0.017, 0.02};
+    double w[8 * 5], we[8 * 5], wn[8 * 6];
+    struct grid g;
+    struct deflection *d;
+    int i, j;
+
+    ck_assert_int_eq(grid_init_polar(&g, 8, 5, r), 0);
+    d = deflection_create(&g);
+    ck_assert_ptr_nonnull(d);
+    for (j = 0; j < 5; j++)
+        for (i = 0; i < 8; i++)
+            w[j * 8 + i] = 1e-6 * (1.0 + 30.0 * g.s_c[j] + 0.1 * i);
+    deflection_faces(d, w, we, wn);
+    for (j = 0; j <= 5; j++)
+        for (i = 0; i < 8; i++)
+            ck_assert_rel(wn[j * 8 + i], 1e-6 * (1.0 + 30.0 * r[j] + 0.1 * i),
+                          1e-14);
+    ck_assert_rel(we[2 * 8 + 3], 0.5 * (w[2 * 8 + 3] + w[2 * 8 + 4]), 1e-15);
+    ck_assert_rel(we[2 * 8 + 7], 0.5 * (w[2 * 8 + 7] + w[2 * 8]), 1e-15);
+    deflection_destroy(d);
+    grid_free(&g);
+}
+END_TEST
+
+START_TEST(grid_convergence)
+{
+    /* p = p0 (1 - r^2/a^2)^(3/2) on the disc r < a, sampled at the cell
+     * centres: w = 3 pi p0 (8 a^4 - 8 a^2 r^2 + 3 r^4) / (64 a^3 E')
+     * inside (the polynomial solution of Johnson 3.4 for n = 2, checked
+     * against an independent quadrature of the ring kernel). The error of
+     * piecewise-constant cells is second order: max error over the cell
+     * centres, relative to the centre value, 2.6e-3, 6.7e-4, 1.7e-4 on
+     * 8, 16, 32 rings (measured), observed order 1.96 and 1.98; accepted
+     * 1.8..2.2, and the 32-ring error below 2.5e-4. The load is
+     * axisymmetric, so the cells around do not matter (the sectors of a
+     * ring add up to the ring exactly): 8 around. */
+    double a = 0.01, p0 = 1e7, wref = 3.0 * M_PI * p0 * a / (8.0 * E_PRIME);
+    double err[3];
+    int l, c;
+
+    for (l = 0; l < 3; l++) {
+        int ni = 8, nj = 8 << l, n = ni * nj;
+        double *p = malloc((size_t)n * sizeof(double));
+        double *w = malloc((size_t)n * sizeof(double));
+        struct grid g;
+        struct deflection *d;
+
+        ck_assert(p && w);
+        polar_grid(&g, ni, nj, 0.0, a);
+        d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+        for (c = 0; c < n; c++) {
+            double r = g.s_c[c / ni];
+
+            p[c] = p0 * pow(1.0 - r * r / (a * a), 1.5);
+        }
+        ck_assert_int_eq(deflection_apply(d, p, NULL, 0.0, NULL, w), 0);
+        err[l] = 0.0;
+        for (c = 0; c < n; c++) {
+            double r = g.s_c[c / ni];
+            double ex =
+                3.0 * M_PI * p0 *
+                (8.0 * pow(a, 4) - 8.0 * a * a * r * r + 3.0 * pow(r, 4)) /
+                (64.0 * a * a * a * E_PRIME);
+
+            err[l] = fmax(err[l], fabs(w[c] - ex) / wref);
+        }
+        free(p);
+        free(w);
+        deflection_destroy(d);
+        grid_free(&g);
+    }
+    for (l = 1; l < 3; l++) {
+        double order = log2(err[l - 1] / err[l]);
+
+        ck_assert_msg(order >= 1.8 && order <= 2.2,
+                      "observed order %.3f (errors %.3g, %.3g)", order,
+                      err[l - 1], err[l]);
+    }
+    ck_assert_double_le(err[2], 2.5e-4);
+}
+END_TEST
+
+/* ---- the finite-element matrix file ------------------------------------- */
+
+static unsigned char *matrix_file(const struct deflection *d, size_t *len)
+{
+    unsigned char *b;
+
+    *len = deflection_matrix_bytes(16, 6);
+    b = malloc(*len);
+    ck_assert_ptr_nonnull(b);
+    ck_assert_int_eq(deflection_write_matrix(d, b, *len), 0);
+    return b;
+}
+
+/* Loads buf into a handle on g and expects a refusal naming why. */
+static void expect_refused(const struct grid *g, const void *buf, size_t len,
+                           const char *why)
+{
+    struct deflection *d = deflection_create(g);
+
+    ck_assert_ptr_nonnull(d);
+    ck_assert_int_eq(deflection_load_matrix(d, buf, len), SOLVER_EINVAL);
+    ck_assert_msg(strstr(deflection_errmsg(d), why) != NULL,
+                  "message \"%s\" does not say \"%s\"", deflection_errmsg(d),
+                  why);
+    /* nothing loaded: a product is refused */
+    ck_assert_double_eq(deflection_coefficient(d, 0, 0), 0.0);
+    deflection_destroy(d);
+}
+
+START_TEST(fe_matrix_round_trip)
+{
+    /* The half-space matrix written in the file format and loaded back on
+     * the same grid: the same coefficients bit for bit (the format is
+     * little-endian float64), so the same product. */
+    struct grid g;
+    struct deflection *d, *e;
+    unsigned char *b;
+    size_t len;
+    double p[96], w1[96], w2[96];
+    int c;
+
+    polar_grid(&g, 16, 6, 0.0315, 0.0475);
+    d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+    b = matrix_file(d, &len);
+    ck_assert_uint_eq(len, 32 + 8 * 7 + 8 * 96 * 96);
+    ck_assert_int_eq(memcmp(b, "SGDEFL01", 8), 0);
+    e = deflection_create(&g);
+    ck_assert_ptr_nonnull(e);
+    ck_assert_int_eq(deflection_load_matrix(e, b, len), 0);
+    for (c = 0; c < 96 * 96; c++)
+        ck_assert_double_eq(deflection_coefficient(e, c / 96, c % 96),
+                            deflection_coefficient(d, c / 96, c % 96));
+    for (c = 0; c < 96; c++)
+        p[c] = 1e7 + 1e5 * c;
+    ck_assert_int_eq(deflection_apply(d, p, NULL, 0.0, NULL, w1), 0);
+    ck_assert_int_eq(deflection_apply(e, p, NULL, 0.0, NULL, w2), 0);
+    for (c = 0; c < 96; c++)
+        ck_assert_rel(w2[c], w1[c], 1e-14);
+    /* a finite-element matrix has no point values or annulus loads */
+    ck_assert_int_eq(deflection_add_annulus(e, 0.0, 0.03), SOLVER_EINVAL);
+    ck_assert_int_eq(deflection_point(e, p, NULL, 0.0, 0.0, 0.04, w1),
+                     SOLVER_EINVAL);
+    free(b);
+    deflection_destroy(d);
+    deflection_destroy(e);
+    grid_free(&g);
+}
+END_TEST
+
+START_TEST(fe_matrix_on_another_grid_is_refused)
+{
+    /* Each way a file can belong to another grid, or not be one, is
+     * refused with a message that names it. */
+    struct grid g, other;
+    struct deflection *d;
+    unsigned char *b, keep[8];
+    double s[7], nan_ = NAN, neg = -1e-12;
+    size_t len, off;
+
+    polar_grid(&g, 16, 6, 0.0315, 0.0475);
+    d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+    b = matrix_file(d, &len);
+    polar_grid(&other, 16, 7, 0.0315, 0.0475);
+    expect_refused(&other, b, len, "grid 16x6, the gap's grid is 16x7");
+    grid_free(&other);
+    polar_grid(&other, 17, 6, 0.0315, 0.0475);
+    expect_refused(&other, b, len, "grid 16x6, the gap's grid is 17x6");
+    grid_free(&other);
+    grid_faces_uniform(s, 6, 0.0315, 0.0475);
+    s[6] = 0.048;
+    ck_assert_int_eq(grid_init_polar(&other, 16, 6, s), 0);
+    expect_refused(&other, b, len, "face 6 across at 0.0475 m, the gap's at");
+    grid_free(&other);
+    grid_faces_uniform(s, 6, 0.0315, 0.0475);
+    ck_assert_int_eq(grid_init_unwrapped(&other, 16, 6, 0.0105, s), 0);
+    expect_refused(&other, b, len, "grid kind 1");
+    grid_free(&other);
+    expect_refused(&g, b, len - 8, "bytes, a 16x6 grid's file has");
+    expect_refused(&g, b, 20, "shorter than its header");
+    b[0] = 'X';
+    expect_refused(&g, b, len, "wrong magic");
+    b[0] = 'S';
+    off = 32 + 8 * 7 + 8 * (5 * 96 + 7);
+    memcpy(keep, b + off, 8);
+    memcpy(b + off, &nan_, 8); /* this machine is little-endian (x86) */
+    expect_refused(&g, b, len, "K[5][7] is not finite");
+    memcpy(b + off, keep, 8);
+    off = 32 + 8 * 7 + 8 * (3 * 96 + 3);
+    memcpy(b + off, &neg, 8);
+    expect_refused(&g, b, len, "K[3][3] = -1e-12 m/Pa is not positive");
+    free(b);
+    /* an unwrapped grid's file carries its radius */
+    {
+        struct deflection *u;
+        size_t ulen = deflection_matrix_bytes(16, 6);
+        unsigned char *ub = malloc(ulen);
+
+        ck_assert_ptr_nonnull(ub);
+        ck_assert_int_eq(grid_init_unwrapped(&other, 16, 6, 0.0105, s), 0);
+        u = halfspace(&other, DEFLECTION_PRODUCT_DENSE);
+        ck_assert_int_eq(deflection_write_matrix(u, ub, ulen), 0);
+        grid_free(&other);
+        ck_assert_int_eq(grid_init_unwrapped(&other, 16, 6, 0.011, s), 0);
+        expect_refused(&other, ub, ulen, "radius 0.0105 m, the gap's is 0.011");
+        grid_free(&other);
+        deflection_destroy(u);
+        free(ub);
+    }
+    deflection_destroy(d);
+    grid_free(&g);
+}
+END_TEST
+
+START_TEST(bad_matrix_requests_are_refused)
+{
+    /* E' not positive; a dense matrix above the cap; no matrix at all. */
+    struct grid g;
+    struct deflection *d;
+    double p[96 * 48] = {0}, w[96 * 48];
+
+    polar_grid(&g, 96, 48, 0.03, 0.05); /* 4608 cells > 4096 */
+    d = deflection_create(&g);
+    ck_assert_ptr_nonnull(d);
+    ck_assert_int_eq(deflection_apply(d, p, NULL, 0.0, NULL, w), SOLVER_EINVAL);
+    ck_assert_int_eq(deflection_set_halfspace(d, -1.0, DEFLECTION_PRODUCT_DFT),
+                     SOLVER_EINVAL);
+    ck_assert_int_eq(
+        deflection_set_halfspace(d, 1e11, DEFLECTION_PRODUCT_DENSE),
+        SOLVER_EINVAL);
+    ck_assert_ptr_nonnull(strstr(deflection_errmsg(d), "above 4096"));
+    ck_assert_int_eq(deflection_set_halfspace(d, 1e11, DEFLECTION_PRODUCT_DFT),
+                     0);
+    ck_assert_int_eq(deflection_add_annulus(d, 0.02, 0.01), SOLVER_EINVAL);
+    deflection_destroy(d);
+    grid_free(&g);
+}
+END_TEST
+
+/* ---- the coupled solve: a hydrostatic pad on a soft face --------------- */
+
+/* The slipper's pad: pocket 9 mm fed through an orifice from 220 bar, land
+ * to 13 mm, 10 um, constant-viscosity oil, at rest; a bronze face on steel
+ * as two half-spaces, E' = 80.8 GPa (1/E' = 0.91/210 GPa + 0.884/110 GPa),
+ * so that the film opens by a third to a half. */
+#define PAD_RI   0.009
+#define PAD_RO   0.013
+#define PAD_H0   10e-6
+#define PAD_PD   220e5
+#define PAD_E    80.8e9
+#define PAD_G    (M_PI * pow(1e-3, 4) / (128.0 * 0.0167 * 0.02))
+#define PAD_AREA (M_PI * PAD_RI * PAD_RI)
+
+struct pad {
+    struct film *f;
+    struct deflection *d;
+    struct film_options o;
+    double *we, *wn;
+    int solves;
+};
+
+static int pad_film(void *ctx, const double *h, const double *w, double *p,
+                    double *p_extra, char *msg, size_t cap)
+{
+    struct pad *pd = ctx;
+    struct film *f = pd->f;
+    int k, rc;
+
+    deflection_faces(pd->d, w, pd->we, pd->wn);
+    for (k = 0; k < f->n; k++) {
+        f->h[k] = h[k];
+        f->h_e[k] = PAD_H0 + pd->we[k];
+    }
+    for (k = 0; k < f->nf; k++)
+        f->h_n[k] = PAD_H0 + pd->wn[k];
+    rc = film_solve(f, &test_oil_const, &pd->o);
+    pd->solves++;
+    if (rc) {
+        snprintf(msg, cap, "%s", f->errmsg);
+        return rc;
+    }
+    memcpy(p, f->p, (size_t)f->n * sizeof(double));
+    p_extra[0] = f->p_lump;
+    return 0;
+}
+
+static void pad_create(struct pad *pd, int ni, int nj)
+{
+    struct grid g;
+
+    memset(pd, 0, sizeof(*pd));
+    polar_grid(&g, ni, nj, PAD_RI, PAD_RO);
+    pd->d = deflection_create(&g);
+    ck_assert_ptr_nonnull(pd->d);
+    ck_assert_int_eq(
+        deflection_set_halfspace(pd->d, PAD_E, DEFLECTION_PRODUCT_DFT), 0);
+    ck_assert_int_eq(deflection_add_annulus(pd->d, 0.0, PAD_RI), 0);
+    pd->f = film_create(&g, 0, 1);
+    ck_assert_ptr_nonnull(pd->f);
+    pd->we = malloc((size_t)pd->f->n * sizeof(double));
+    pd->wn = malloc((size_t)pd->f->nf * sizeof(double));
+    ck_assert(pd->we && pd->wn);
+    pd->f->lump.G_m3_Pas = PAD_G;
+    pd->f->lump.p_src_Pa = PAD_PD;
+    pd->f->lump.T_src_C = 52.0;
+    pd->f->lump.area_m2 = PAD_AREA;
+    pd->f->p_north = 0.0;
+    pd->f->T_north = 52.0;
+    pd->f->p_south = 0.0;
+    pd->f->T_south = 52.0;
+    film_reset_state(pd->f, &test_oil_const, 0.0, 52.0);
+    film_options_default(&pd->o);
+    pd->o.cavitation = FILM_CAV_NONE;
+    pd->o.want_unit = 0;
+}
+
+static void pad_destroy(struct pad *pd)
+{
+    film_destroy(pd->f);
+    deflection_destroy(pd->d);
+    free(pd->we);
+    free(pd->wn);
+}
+
+/* The reference: the axisymmetric pad solved without the film solver.
+ * Radial flow through the land, Q = pi (p_s - 0) / (6 mu J), J = int dr /
+ * (r h^3) (midpoint rule on nr rings), the pocket p_s from the orifice
+ * G (p_D - p_s) = Q, and p(r) = p_s int_r^Ro dr/(r h^3) / J; the
+ * deflection from the same module on nr rings (4 around: the load is
+ * axisymmetric), iterated (relaxed by 1/2) to 1e-14 m. Returns p_s, Q, the
+ * load and the deflection at the land's inner and outer cell centres
+ * (interpolated to the coarse grid's centres by the caller). */
+struct pad_ref {
+    double p_s, Q, W, *r, *w;
+    int nr;
+};
+
+static void pad_reference(struct pad_ref *ref, int nr)
+{
+    struct grid g;
+    struct deflection *d;
+    double *w, *wn, *p, *cum, mu = test_oil_const.mu0_Pa_s, pe = 0.0;
+    int n = 4 * nr, it, j, c;
+
+    polar_grid(&g, 4, nr, PAD_RI, PAD_RO);
+    d = deflection_create(&g);
+    ck_assert_ptr_nonnull(d);
+    ck_assert_int_eq(deflection_set_halfspace(d, PAD_E, DEFLECTION_PRODUCT_DFT),
+                     0);
+    ck_assert_int_eq(deflection_add_annulus(d, 0.0, PAD_RI), 0);
+    w = calloc((size_t)n, sizeof(double));
+    wn = malloc((size_t)n * sizeof(double));
+    p = malloc((size_t)n * sizeof(double));
+    cum = malloc((size_t)(nr + 1) * sizeof(double));
+    ck_assert(w && wn && p && cum);
+    for (it = 0; it < 400; it++) {
+        double J, change = 0.0;
+
+        /* cum[j] = int from face j out to Ro of dr / (r h^3) */
+        cum[nr] = 0.0;
+        for (j = nr - 1; j >= 0; j--) {
+            double h = PAD_H0 + w[j * 4];
+
+            cum[j] = cum[j + 1] +
+                     (g.s_face[j + 1] - g.s_face[j]) / (g.s_c[j] * h * h * h);
+        }
+        J = cum[0];
+        pe = PAD_G * PAD_PD / (PAD_G + M_PI / (6.0 * mu * J));
+        for (j = 0; j < nr; j++) {
+            double h = PAD_H0 + w[j * 4];
+            double mid = cum[j + 1] + 0.5 * (g.s_face[j + 1] - g.s_face[j]) /
+                                          (g.s_c[j] * h * h * h);
+
+            for (c = 0; c < 4; c++)
+                p[j * 4 + c] = pe * mid / J;
+        }
+        ck_assert_int_eq(deflection_apply(d, p, &pe, 0.0, NULL, wn), 0);
+        for (c = 0; c < n; c++) {
+            change = fmax(change, fabs(wn[c] - w[c]));
+            w[c] += 0.5 * (wn[c] - w[c]);
+        }
+        if (change < 1e-14)
+            break;
+    }
+    ck_assert_int_lt(it, 400);
+    ref->p_s = pe;
+    ref->Q = M_PI * pe / (6.0 * mu * cum[0]);
+    ref->W = pe * PAD_AREA;
+    for (c = 0; c < n; c++)
+        ref->W += p[c] * g.area[c / 4];
+    ref->nr = nr;
+    ref->r = malloc((size_t)nr * sizeof(double));
+    ref->w = malloc((size_t)nr * sizeof(double));
+    ck_assert(ref->r && ref->w);
+    for (j = 0; j < nr; j++) {
+        ref->r[j] = g.s_c[j];
+        ref->w[j] = w[j * 4];
+    }
+    free(w);
+    free(wn);
+    free(p);
+    free(cum);
+    deflection_destroy(d);
+    grid_free(&g);
+}
+
+/* The reference deflection at radius r (linear between its rings). */
+static double pad_ref_w(const struct pad_ref *ref, double r)
+{
+    int j = 0;
+
+    while (j < ref->nr - 2 && ref->r[j + 1] < r)
+        j++;
+    return ref->w[j] + (r - ref->r[j]) / (ref->r[j + 1] - ref->r[j]) *
+                           (ref->w[j + 1] - ref->w[j]);
+}
+
+/* Errors of the coupled solve on ni x nj against the reference: pocket
+ * pressure, leakage, load (relative) and deflection (relative to its
+ * largest value); the iterations and Q over the rigid pad's Q. */
+struct pad_errors {
+    double p_s, Q, W, w, Q_gain;
+    int iterations;
+};
+
+static void pad_coupled(const struct pad_ref *ref, int ni, int nj,
+                        const struct deflection_coupling *o,
+                        struct pad_errors *e)
+{
+    struct pad pd;
+    struct deflection_coupling_report rep;
+    double *hr, *w, *p, W, Q_rigid, pe = 0.0, wmax = 0.0;
+    char msg[64];
+    int n, c, rc;
+
+    pad_create(&pd, ni, nj);
+    n = pd.f->n;
+    hr = malloc((size_t)n * sizeof(double));
+    w = calloc((size_t)n, sizeof(double));
+    p = malloc((size_t)n * sizeof(double));
+    ck_assert(hr && w && p);
+    for (c = 0; c < n; c++)
+        hr[c] = PAD_H0;
+    ck_assert_int_eq(pad_film(&pd, hr, w, p, &pe, msg, sizeof(msg)), 0);
+    Q_rigid = pd.f->q_north_m3_s;
+    rc = deflection_couple(pd.d, hr, NULL, pad_film, &pd, o, w, p, &rep);
+    ck_assert_msg(rc == 0, "couple: %s", deflection_errmsg(pd.d));
+    ck_assert_double_le(rep.change_m, o->tol_m);
+    ck_assert_int_eq(rep.iterations, pd.solves - 1);
+    W = pd.f->p_lump * PAD_AREA;
+    for (c = 0; c < n; c++)
+        W += p[c] * pd.f->g.area[c / ni];
+    e->p_s = fabs(pd.f->p_lump / ref->p_s - 1.0);
+    e->Q = fabs(pd.f->q_north_m3_s / ref->Q - 1.0);
+    e->W = fabs(W / ref->W - 1.0);
+    e->Q_gain = pd.f->q_north_m3_s / Q_rigid;
+    e->iterations = rep.iterations;
+    e->w = 0.0;
+    for (c = 0; c < n; c++)
+        wmax = fmax(wmax, w[c]);
+    for (c = 0; c < n; c++)
+        e->w =
+            fmax(e->w, fabs(w[c] - pad_ref_w(ref, pd.f->g.s_c[c / ni])) / wmax);
+    ck_assert_double_eq(rep.w_max_m, wmax);
+    free(hr);
+    free(w);
+    free(p);
+    pad_destroy(&pd);
+}
+
+START_TEST(soft_pad_against_fine_reference)
+{
+    /* The coupled solve through the film solver (finite volumes, the
+     * pocket a lumped node) on 16x8 and on the slipper's default grid
+     * 32x16, against the axisymmetric reference on 512 rings (its own
+     * quadrature and deflection errors ~ (1/512)^2: below 1e-5). The
+     * deflection opens the film by 3.0 to 4.7 um and the pad leaks 2.7
+     * times what it leaks rigid (must be > 2: the test tells a coupled
+     * solve from none). Measured on 32x16: p_s 3e-8, Q 1.0e-5, load
+     * 4.9e-5, deflection 1.7e-4 of its largest; bounds 1e-6, 1e-4, 2e-4,
+     * 5e-4. Both parts are second order, so the deflection's and the
+     * load's error fall by at least 3 from 16x8 to 32x16. Anderson
+     * (depth 5) converges to 1e-11 m in at most 8 film solves (4
+     * measured); the plain fixed point relaxed by 1/2 reaches the same
+     * state in more (21 measured), equal within what the tolerance
+     * allows: 1e-11 m of a 10 um film moves Q by 3e-6 (h^3) and the
+     * deflection by 2e-6 of its largest; bounds 1e-5. */
+    struct pad_ref ref;
+    struct deflection_coupling o;
+    struct pad_errors coarse, fine, plain;
+
+    pad_reference(&ref, 512);
+    deflection_coupling_default(&o);
+    pad_coupled(&ref, 16, 8, &o, &coarse);
+    pad_coupled(&ref, 32, 16, &o, &fine);
+    ck_assert_double_gt(fine.Q_gain, 2.0);
+    ck_assert_double_le(fine.p_s, 1e-6);
+    ck_assert_double_le(fine.Q, 1e-4);
+    ck_assert_double_le(fine.W, 2e-4);
+    ck_assert_double_le(fine.w, 5e-4);
+    ck_assert_double_ge(coarse.w / fine.w, 3.0);
+    ck_assert_double_ge(coarse.W / fine.W, 3.0);
+    ck_assert_int_le(fine.iterations, 8);
+    o.anderson_depth = 0;
+    o.relax = 0.5;
+    o.max_iter = 200;
+    pad_coupled(&ref, 32, 16, &o, &plain);
+    ck_assert_int_gt(plain.iterations, fine.iterations);
+    ck_assert_abs(plain.Q, fine.Q, 1e-5);
+    ck_assert_abs(plain.w, fine.w, 1e-5);
+    free(ref.r);
+    free(ref.w);
+}
+END_TEST
+
+/* A film that fails on its second solve, as a collapsing film would. */
+static int failing_film(void *ctx, const double *h, const double *w, double *p,
+                        double *p_extra, char *msg, size_t cap)
+{
+    struct pad *pd = ctx;
+    int rc = pad_film(ctx, h, w, p, p_extra, msg, cap);
+
+    if (rc == 0 && pd->solves == 2) {
+        snprintf(msg, cap, "film height -1e-07 m at cell 3");
+        return SOLVER_ECOLLAPSE;
+    }
+    return rc;
+}
+
+START_TEST(coupled_solve_reports_failures)
+{
+    /* Not converged in the iterations allowed: SOLVER_ENOCONV with the
+     * count and the change; the film's failure: its code and message,
+     * with the iteration; bad options: SOLVER_EINVAL. The report is
+     * filled in each case. */
+    struct pad pd;
+    struct deflection_coupling o;
+    struct deflection_coupling_report rep;
+    double hr[16 * 8], w[16 * 8] = {0}, p[16 * 8];
+    int c;
+
+    pad_create(&pd, 16, 8);
+    for (c = 0; c < 16 * 8; c++)
+        hr[c] = PAD_H0;
+    deflection_coupling_default(&o);
+    o.max_iter = 2;
+    ck_assert_int_eq(
+        deflection_couple(pd.d, hr, NULL, pad_film, &pd, &o, w, p, &rep),
+        SOLVER_ENOCONV);
+    ck_assert_int_eq(rep.iterations, 2);
+    ck_assert_double_gt(rep.change_m, o.tol_m);
+    ck_assert_ptr_nonnull(
+        strstr(deflection_errmsg(pd.d), "did not converge in 2 film solves"));
+    deflection_coupling_default(&o);
+    memset(w, 0, sizeof(w));
+    pd.solves = 0;
+    ck_assert_int_eq(
+        deflection_couple(pd.d, hr, NULL, failing_film, &pd, &o, w, p, &rep),
+        SOLVER_ECOLLAPSE);
+    ck_assert_int_eq(rep.iterations, 2);
+    ck_assert_str_eq(deflection_errmsg(pd.d),
+                     "film solve at coupled iteration 2: film height -1e-07 "
+                     "m at cell 3");
+    o.relax = 1.5;
+    ck_assert_int_eq(
+        deflection_couple(pd.d, hr, NULL, pad_film, &pd, &o, w, p, &rep),
+        SOLVER_EINVAL);
+    pad_destroy(&pd);
+}
+END_TEST
+
+Suite *deflection_suite(void)
+{
+    Suite *s = suite_create("deflection");
+    TCase *tc = tcase_create("deflection");
+
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, composite_modulus);
+    tcase_add_test(tc, uniform_circle_on_polar_grid);
+    tcase_add_test(tc, circle_from_pocket_and_land);
+    tcase_add_test(tc, uniform_rectangle_on_cartesian_grid);
+    tcase_add_test(tc, symmetry_and_reciprocity);
+    tcase_add_test(tc, dft_product_is_the_dense_product);
+    tcase_add_test(tc, thermal_seam_adds);
+    tcase_add_test(tc, faces_interpolate_linear_fields);
+    tcase_add_test(tc, grid_convergence);
+    tcase_add_test(tc, fe_matrix_round_trip);
+    tcase_add_test(tc, fe_matrix_on_another_grid_is_refused);
+    tcase_add_test(tc, bad_matrix_requests_are_refused);
+    tcase_add_test(tc, soft_pad_against_fine_reference);
+    tcase_add_test(tc, coupled_solve_reports_failures);
+    suite_add_tcase(s, tc);
+    return s;
+}
