@@ -81,7 +81,8 @@ UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
 	tests/integration/test_web.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
-	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
+	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
+	tests/bench/bench_deflection.c
 # The results page (docs/web.md): its own files, the plotting libraries'
 # dist files (copied from node_modules, which npm ci fills as
 # package-lock.json pins), and the example cases its form starts from.
@@ -122,7 +123,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 .PHONY: all deps test unit browser bench grid-study asan check-style run \
 	clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bench_cycle $(B)/bare_httpd
+	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -180,7 +181,8 @@ $(B)/gen/embed.o: $(B)/gen/embed.c
 	@echo "  CC      $<"
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-missing-prototypes -c -o $@ $<
 
-$(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
+$(B)/bench_solver $(B)/grid_study $(B)/bench_deflection: $(B)/%: \
+		$(B)/tests/bench/%.o \
 		$(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
@@ -224,6 +226,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)$(B)/bench_deflection
 	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
 
