@@ -47,7 +47,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
 	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
-	solver/cycle.c
+	solver/cycle.c solver/halfspace.c solver/deflection.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_model_cycle.c api/run_summary.c api/run.c \
 	api/run_cycle.c
@@ -73,7 +73,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
-	tests/unit/test_chamber.c tests/unit/test_cycle.c
+	tests/unit/test_chamber.c tests/unit/test_cycle.c \
+	tests/unit/test_deflection.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
@@ -85,7 +86,8 @@ UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_http.c tests/integration/test_admission.c \
 	tests/integration/test_floods.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
-	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
+	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
+	tests/bench/bench_deflection.c
 # The results page (docs/web.md): its own files, the plotting libraries'
 # dist files (copied from node_modules, which npm ci fills as
 # package-lock.json pins), and the example cases its form starts from.
@@ -126,7 +128,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 .PHONY: all deps test unit browser bench grid-study asan check-style run \
 	clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bench_cycle $(B)/bare_httpd
+	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -184,7 +186,8 @@ $(B)/gen/embed.o: $(B)/gen/embed.c
 	@echo "  CC      $<"
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-missing-prototypes -c -o $@ $<
 
-$(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
+$(B)/bench_solver $(B)/grid_study $(B)/bench_deflection: $(B)/%: \
+		$(B)/tests/bench/%.o \
 		$(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
@@ -229,6 +232,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)$(B)/bench_deflection
 	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
 	$(Q)sh tools/bench_slurm.sh $(B)
