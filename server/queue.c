@@ -27,6 +27,12 @@
 #include "waitlist.h"
 
 #define QUEUE_BUCKETS 512
+#define QUEUE_GONE    64 /* workers whose death is remembered */
+
+struct gone {
+    char worker[64];
+    double at_s;
+};
 
 struct bucket {
     char owner[64];
@@ -43,6 +49,7 @@ struct queue {
     pthread_mutex_t rmu; /* buckets */
     struct bucket buckets[QUEUE_BUCKETS];
     int n_buckets;
+    struct gone gone[QUEUE_GONE]; /* under rmu; the oldest is replaced */
 };
 
 int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
@@ -246,10 +253,42 @@ int queue_tick(struct queue *q)
     return n;
 }
 
+/* Remembers that worker died now. */
+static void note_gone(struct queue *q, const char *worker)
+{
+    int k, slot = 0;
+
+    pthread_mutex_lock(&q->rmu);
+    for (k = 0; k < QUEUE_GONE; k++) {
+        if (!strcmp(q->gone[k].worker, worker)) {
+            slot = k;
+            break;
+        }
+        if (q->gone[k].at_s < q->gone[slot].at_s)
+            slot = k;
+    }
+    snprintf(q->gone[slot].worker, sizeof(q->gone[slot].worker), "%s", worker);
+    q->gone[slot].at_s = clock_mono_s();
+    pthread_mutex_unlock(&q->rmu);
+}
+
+int queue_claim_stale(struct queue *q, const char *worker, double since_s)
+{
+    int k, stale = 0;
+
+    pthread_mutex_lock(&q->rmu);
+    for (k = 0; k < QUEUE_GONE && !stale; k++)
+        stale =
+            q->gone[k].at_s >= since_s && !strcmp(q->gone[k].worker, worker);
+    pthread_mutex_unlock(&q->rmu);
+    return stale;
+}
+
 int queue_worker_gone(struct queue *q, const char *worker)
 {
     int n = 0, rc;
 
+    note_gone(q, worker);
     rc = store_job_expire(q->store, clock_now_ms(), worker,
                           "worker process died", log_expired, NULL, &n);
     woke_after_expiry(q, n);

@@ -83,8 +83,16 @@ int queue_cancel(struct queue *q, const char *id, struct job_record *out);
  * whose deadline passed. Returns the number of leases ended. */
 int queue_tick(struct queue *q);
 
-/* A local worker process named worker has died: its lease ends now. */
+/* A local worker process named worker has died: its lease ends now, and
+ * the claims it left parked are stale (queue_claim_stale()). */
 int queue_worker_gone(struct queue *q, const char *worker);
+
+/* Whether a claim by worker that began at since_s (monotonic) was left
+ * by a process that died after it began: its connection may not be
+ * noticed as closed while parked, and a job handed to it would wait for
+ * its lease to run out. The successor of a local worker has its name,
+ * but its claims begin after the death. */
+int queue_claim_stale(struct queue *q, const char *worker, double since_s);
 
 /* At shutdown, after the local workers ended: leases they still hold
  * (a claim answered as they stopped) go back to the queue uncounted. */

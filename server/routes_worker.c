@@ -54,7 +54,7 @@ static const char *name_refused(const char *who, const char *name)
 struct claim_wait {
     struct waitlist_entry wait;
     struct worker_claim c;
-    double deadline_s;
+    double started_s, deadline_s;
 };
 
 static void send_fields(struct http_req *r, int rc, const struct api_errors *e)
@@ -97,7 +97,8 @@ static struct claim_wait *claim_state(struct http_req *r)
         http_send_problem(r, PROBLEM_INVALID, "%s", refused);
         return NULL;
     }
-    cw->deadline_s = clock_mono_s() + cw->c.wait_s;
+    cw->started_s = clock_mono_s();
+    cw->deadline_s = cw->started_s + cw->c.wait_s;
     cw->wait.conn = http_connection(r);
     http_set_state(r, cw, free);
     return cw;
@@ -118,6 +119,9 @@ void routes_worker_claim(struct http_req *r)
     for (;;) {
         seq = waitlist_seq(svc->claims);
         if (atomic_load(&svc->draining))
+            break;
+        /* its worker died while it was parked: nobody would run the job */
+        if (queue_claim_stale(svc->queue, cw->c.worker, cw->started_s))
             break;
         rc = queue_claim(svc->queue, cw->c.worker, &j, &case_json);
         if (rc == STORE_OK) {

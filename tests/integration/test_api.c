@@ -248,9 +248,10 @@ START_TEST(round_trip_submit_watch_and_read)
     ck_assert_ptr_nonnull(strstr(r.raw.body.data,
                                  "swashgap_http_requests_total{route=\"POST "
                                  "/v1/jobs\",status=\"202\"} 2"));
-    ck_assert_ptr_nonnull(
-        strstr(r.raw.body.data, "swashgap_solve_duration_seconds_count 2"));
     reply_free(&r);
+    /* counted after the commit that the state came from: waited for */
+    ck_assert(
+        wait_metric(&f.a, "swashgap_solve_duration_seconds_count 2\n", 30));
     api_call(&f.a, "GET", "/v1/openapi.json", NULL, NULL, &r);
     ck_assert_str_eq(jstr(r.json, "openapi"), "3.1.0");
     reply_free(&r);
