@@ -377,7 +377,7 @@ static void decide(struct slurm *s)
     int have = alive(s, 0), room = s->o.max_workers - alive(s, 1);
 
     if (room <= 0 || clock_mono_s() < s->retry_at_s ||
-        store_job_counts(s->store, counts) != STORE_OK)
+        store_job_counts_active(s->store, counts) != STORE_OK)
         return;
     want = counts[JOB_QUEUED] + counts[JOB_RUNNING] + counts[JOB_CANCELLING];
     if (want <= have)

@@ -140,6 +140,11 @@ int store_job_list(struct store *s, const struct store_job_filter *f,
 /* Counts jobs by state. */
 int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES]);
 
+/* The same for the queued, running and cancelling jobs only (the others
+ * are 0), read through the state index in time proportional to them:
+ * cheap enough for the executor's every tick. */
+int store_job_counts_active(struct store *s, int64_t counts[JOB_NSTATES]);
+
 /* Leases the oldest queued job to worker until now + lease_ms under the
  * secret lease (its attempt is counted). STORE_ENOTFOUND if none is
  * queued. *case_json gets the case, malloc'd. */

@@ -90,6 +90,9 @@
                   "AND (?3 IS NULL OR design_id = ?3) "                        \
                   "ORDER BY seq DESC LIMIT ?4")                                \
     X(S_JOB_COUNTS, "SELECT state, count(*) FROM jobs GROUP BY state")         \
+    X(S_JOB_COUNTS_ACTIVE,                                                     \
+      "SELECT state, count(*) FROM jobs WHERE state IN ('queued', "            \
+      "'running', 'cancelling') GROUP BY state")                               \
     X(S_JOB_CLAIM,                                                             \
       "UPDATE jobs SET state = 'running', attempt = attempt + 1, "             \
       "worker = ?1, lease = ?2, lease_until_ms = ?3, "                         \

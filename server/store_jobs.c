@@ -184,10 +184,12 @@ out:
     return rc;
 }
 
-int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES])
+/* counts[state] from a statement that answers (state, count) rows. */
+static int count_states(struct store *s, enum stmt_id stmt,
+                        int64_t counts[JOB_NSTATES])
 {
     struct conn *c = store__reader_get(s);
-    sqlite3_stmt *st = store__stmt(s, c, S_JOB_COUNTS);
+    sqlite3_stmt *st = store__stmt(s, c, stmt);
     enum job_state state;
     char name[16];
     int rc = STORE_EIO;
@@ -204,6 +206,16 @@ int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES])
 out:
     store__reader_put(s, c);
     return rc;
+}
+
+int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES])
+{
+    return count_states(s, S_JOB_COUNTS, counts);
+}
+
+int store_job_counts_active(struct store *s, int64_t counts[JOB_NSTATES])
+{
+    return count_states(s, S_JOB_COUNTS_ACTIVE, counts);
 }
 
 int store_job_claim(struct store *s, const char *worker, const char *lease,

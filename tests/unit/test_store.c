@@ -317,10 +317,15 @@ START_TEST(expired_leases_requeue_then_fail)
     snprintf(r.lease, sizeof(r.lease), "L1");
     r.outcome = WORKER_FAILED;
     ck_assert_int_eq(store_job_finish(s, "j_x", &r, 1300, &j), STORE_ECONFLICT);
+    ck_assert_int_eq(store_job_counts_active(s, counts), STORE_OK);
+    ck_assert_int_eq(counts[JOB_QUEUED], 1);
     ck_assert_int_eq(store_job_claim(s, "w2", "L2", 100, 1300, &j, &text),
                      STORE_OK);
     free(text);
     ck_assert_int_eq(j.attempt, 2);
+    ck_assert_int_eq(store_job_counts_active(s, counts), STORE_OK);
+    ck_assert_int_eq(counts[JOB_QUEUED], 0);
+    ck_assert_int_eq(counts[JOB_RUNNING], 1);
     /* the second worker dies: its process is gone, no wait for the lease */
     ck_assert_int_eq(
         store_job_expire(s, 1310, "w2", "worker process died", NULL, NULL, &n),
@@ -336,6 +341,10 @@ START_TEST(expired_leases_requeue_then_fail)
     ck_assert_int_eq(store_job_counts(s, counts), STORE_OK);
     ck_assert_int_eq(counts[JOB_FAILED], 1);
     ck_assert_int_eq(counts[JOB_QUEUED], 0);
+    /* finished jobs are not counted there */
+    ck_assert_int_eq(store_job_counts_active(s, counts), STORE_OK);
+    ck_assert_int_eq(counts[JOB_FAILED], 0);
+    ck_assert_int_eq(counts[JOB_RUNNING], 0);
     store_close(s);
     tmpdir_remove(&t);
 }
