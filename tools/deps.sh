@@ -9,7 +9,7 @@ set -eu
 
 PKGS="build-essential pkg-config libsundials-dev libsuitesparse-dev \
 libmicrohttpd-dev libcjson-dev libsqlite3-dev sqlite3 libcurl4-openssl-dev \
-libsodium-dev check wrk chromium nodejs npm \
+libsodium-dev check wrk chromium nodejs npm curl \
 munge slurmctld slurmd slurm-client"
 
 missing=""

@@ -643,8 +643,22 @@ START_TEST(serve_reads_options_from_a_config_file)
     snprintf(arg, sizeof(arg), "--config=%s", bad);
     ck_assert_int_eq(swashgap_run(bad_args, NULL), 2);
     ck_assert_int_eq(swashgap_run(bad_url, NULL), 2);
-    /* workers told to come from the network: auth may not be off */
+    /* workers told to come from the network: auth may not be off, and
+     * is on by default */
     ck_assert_int_eq(swashgap_run(open_url, NULL), 2);
+    daemon_start(&d, &t,
+                 (const char *const[]){"--public-url", "http://192.0.2.7:8080",
+                                       "--workers", "0", NULL});
+    api_open(&a, &d, NULL);
+    {
+        struct reply r;
+
+        api_call(&a, "GET", "/v1/jobs", NULL, NULL, &r);
+        ck_assert_int_eq(r.status, 401);
+        reply_free(&r);
+    }
+    api_close(&a);
+    ck_assert_int_eq(daemon_signal(&d, SIGTERM, 20), 0);
     tmpdir_remove(&t);
 }
 END_TEST
