@@ -9,8 +9,15 @@
 #     daemon, from the first submission to the last result (the jobs'
 #     created_at and finished_at), with 1 and 2 Slurm workers (submitted
 #     by the daemon when the batch arrives, so their start is in the
-#     figure) and, as the baseline, 1 and 2 local workers (already
-#     waiting). Interleaved over $ROUNDS rounds; the range over them.
+#     figure) and, as the baseline, 1 and 2 local workers already waiting.
+#     Slurm runs each job in a session of its own, which the kernel's
+#     autogroup scheduler gives its own share of the CPUs; the daemon's
+#     own local workers share the daemon's session, so on a machine that
+#     others load they get less CPU than Slurm's. The baseline is
+#     therefore `swashgap worker` processes this script starts, each in
+#     its own session (setsid), beside a daemon with --workers 0. The
+#     mean solve time of each batch shows what share the workers got.
+#     Interleaved over $ROUNDS rounds; the range over them.
 #  2. A worker's start: one gap job submitted to an idle daemon, from its
 #     created_at to its started_at (the claim): on Slurm (the executor
 #     submits, slurmctld schedules, slurmd starts the batch script, the
@@ -35,7 +42,9 @@ fi
 dir=$(mktemp -d "${TMPDIR:-/tmp}/swashgap-bench-slurm-XXXXXX")
 chmod 755 "$dir"
 pid=""
+workers=""
 cleanup() {
+    for wp in $workers; do kill "$wp" 2>/dev/null || true; done
     [ -z "$pid" ] || { kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null; } ||
         true
     sh "$here/tools/slurm_cluster.sh" stop "$dir/cluster" 9>&- || true
@@ -61,9 +70,12 @@ console.log(JSON.stringify(smallCycle((c) => {
 })));" >"$dir/cycle.json"
 gap="$here/api/examples/gap-piston.json"
 
-# Starts a daemon with a fresh database and the given options; sets url.
+# Starts a daemon with a fresh database holding a worker token (in
+# $token) and the given options; sets url.
 start_daemon() {
     rm -f "$dir/db" "$dir/db-wal" "$dir/db-shm" "$dir/ready"
+    token=$("$B/swashgap" token create --role worker --name bench \
+        --db "$dir/db" 2>/dev/null)
     "$B/swashgap" serve --port 0 --db "$dir/db" --ready-file "$dir/ready" \
         --no-request-log "$@" >>"$dir/daemon.log" 2>&1 9>&- &
     pid=$!
@@ -81,9 +93,21 @@ start_daemon() {
 }
 
 stop_daemon() {
+    for wp in $workers; do kill "$wp" 2>/dev/null || true; done
+    for wp in $workers; do wait "$wp" 2>/dev/null || true; done
+    workers=""
     kill "$pid"
     wait "$pid" || true
     pid=""
+}
+
+# Starts a local worker in a session of its own (the daemon's token).
+local_worker() { # name, more options
+    name=$1
+    shift
+    SWASHGAP_TOKEN=$token setsid "$B/swashgap" worker --server "$url" \
+        --name "$name" "$@" 2>>"$dir/worker.log" 9>&- &
+    workers="$workers $!"
 }
 
 submit() { # case file; prints the job id
@@ -120,8 +144,12 @@ batch() {
         sort | head -n 1)
     last=$(echo "$list" | grep -o '"finished_at":"[^"]*"' | cut -d'"' -f4 |
         sort | tail -n 1)
+    solve=$(curl -sf "$url/v1/metrics" | awk '
+        $1 == "swashgap_solve_duration_seconds_sum" { s = $2 }
+        $1 == "swashgap_solve_duration_seconds_count" { n = $2 }
+        END { printf "%.2f", s / n }')
     awk -v a="$(epoch "$first")" -v b="$(epoch "$last")" -v n="$JOBS" \
-        'BEGIN { printf "%.1f\n", 60 * n / (b - a) }'
+        -v s="$solve" 'BEGIN { printf "%.1f %s\n", 60 * n / (b - a), s }'
 }
 
 # The job's time from creation to claim, ms, once it has succeeded.
@@ -160,7 +188,12 @@ echo "== Slurm: $JOBS short cycles, jobs/min (one node, $(nproc) cores) =="
 r=1
 while [ "$r" -le "$ROUNDS" ]; do
     for w in 1 2; do
-        start_daemon --workers "$w"
+        start_daemon --workers 0
+        k=1
+        while [ $k -le "$w" ]; do
+            local_worker "bench-$k"
+            k=$((k + 1))
+        done
         echo "local$w $(batch)" >>"$dir/tp"
         stop_daemon
         no_slurm_job
@@ -169,12 +202,14 @@ while [ "$r" -le "$ROUNDS" ]; do
         echo "slurm$w $(batch)" >>"$dir/tp"
         stop_daemon
     done
-    echo "round $r: $(awk -v r="$r" '{ a[NR] = $0 } END {
+    echo "round $r (jobs/min, mean solve s): $(awk '{ a[NR] = $0 } END {
         for (k = NR - 3; k <= NR; k++) printf "%s  ", a[k] }' "$dir/tp")"
     r=$((r + 1))
 done
 for k in local1 slurm1 local2 slurm2; do
-    printf '%-8s %s\n' "$k" "$(awk -v k="$k" '$1 == k { print $2 }' \
+    printf '%-8s jobs/min %s\n' "$k" "$(awk -v k="$k" '$1 == k { print $2 }' \
+        "$dir/tp" | range)"
+    printf '%-8s solve s  %s\n' "$k" "$(awk -v k="$k" '$1 == k { print $3 }' \
         "$dir/tp" | range)"
 done
 for w in 1 2; do
@@ -185,8 +220,6 @@ for w in 1 2; do
 done
 
 echo "== a worker's start: submission to claim, ms =="
-token=$("$B/swashgap" token create --role worker --name bench \
-    --db "$dir/db.local" 2>/dev/null)
 : >"$dir/st"
 k=1
 while [ "$k" -le "$STARTS" ]; do
@@ -196,18 +229,9 @@ while [ "$k" -le "$STARTS" ]; do
     echo "slurm $(start_ms "$id")" >>"$dir/st"
     stop_daemon
     no_slurm_job
-    # the local one: the daemon's database holds the worker token
-    rm -f "$dir/db" "$dir/db-wal" "$dir/db-shm"
-    "$B/swashgap" serve --port 0 --db "$dir/db.local" \
-        --ready-file "$dir/ready.local" --workers 0 --no-request-log \
-        >>"$dir/daemon.log" 2>&1 9>&- &
-    pid=$!
-    until [ -s "$dir/ready.local" ]; do sleep 0.01; done
-    url=$(cat "$dir/ready.local")
-    rm -f "$dir/ready.local"
+    start_daemon --workers 0
     id=$(submit "$gap")
-    SWASHGAP_TOKEN=$token "$B/swashgap" worker --server "$url" \
-        --name "bench-$k" --max-jobs 1 2>>"$dir/worker.log" 9>&-
+    local_worker "start-$k" --max-jobs 1
     echo "local $(start_ms "$id")" >>"$dir/st"
     stop_daemon
     k=$((k + 1))
