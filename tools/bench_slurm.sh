@@ -16,7 +16,10 @@
 #     others load they get less CPU than Slurm's. The baseline is
 #     therefore `swashgap worker` processes this script starts, each in
 #     its own session (setsid), beside a daemon with --workers 0. The
-#     mean solve time of each batch shows what share the workers got.
+#     mean solve time of each batch shows what share the workers got;
+#     "busy" (jobs x mean solve / (workers x batch time)) is the fraction
+#     of the workers' time spent solving, which that share does not move:
+#     what the rest costs (a Slurm worker's start, claims, uploads).
 #     Interleaved over $ROUNDS rounds; the range over them.
 #  2. A worker's start: one gap job submitted to an idle daemon, from its
 #     created_at to its started_at (the claim): on Slurm (the executor
@@ -210,6 +213,9 @@ for k in local1 slurm1 local2 slurm2; do
     printf '%-8s jobs/min %s\n' "$k" "$(awk -v k="$k" '$1 == k { print $2 }' \
         "$dir/tp" | range)"
     printf '%-8s solve s  %s\n' "$k" "$(awk -v k="$k" '$1 == k { print $3 }' \
+        "$dir/tp" | range)"
+    printf '%-8s busy     %s\n' "$k" "$(awk -v k="$k" '$1 == k {
+        w = substr(k, length(k)); printf "%.3f\n", $2 * $3 / (60 * w) }' \
         "$dir/tp" | range)"
 done
 for w in 1 2; do
