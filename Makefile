@@ -9,6 +9,7 @@
 #   make asan       build and run the unit tests with ASan + UBSan
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
+#                   (PORT=N and DB=FILE choose another port and database)
 #   make clean
 # V=1 shows the commands; WERROR=1 turns warnings into errors (CI sets it).
 
@@ -46,7 +47,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
 	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
-	solver/cycle.c
+	solver/cycle.c solver/halfspace.c solver/deflection.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_model_cycle.c api/run_summary.c api/run.c \
 	api/run_cycle.c
@@ -61,7 +62,7 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
 	server/routes_web.c \
-	server/sse.c server/client.c server/worker.c server/executor.c \
+	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 # The Slurm executor (docs/slurm.md) and what it needs.
 SERVER_SRC += server/subproc.c server/executor_slurm.c server/args_file.c
@@ -72,7 +73,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_cavitation.c tests/unit/test_thermal.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
-	tests/unit/test_chamber.c tests/unit/test_cycle.c
+	tests/unit/test_chamber.c tests/unit/test_cycle.c \
+	tests/unit/test_deflection.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
@@ -81,9 +83,12 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c tests/integration/test_slurm.c
+	tests/integration/test_web.c tests/integration/test_slurm.c \
+	tests/integration/test_http.c tests/integration/test_admission.c \
+	tests/integration/test_floods.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
-	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
+	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
+	tests/bench/bench_deflection.c
 # The results page (docs/web.md): its own files, the plotting libraries'
 # dist files (copied from node_modules, which npm ci fills as
 # package-lock.json pins), and the example cases its form starts from.
@@ -101,7 +106,7 @@ BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 	tests/browser/page.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
-MIGRATIONS = migrations/0001_init.sql
+MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 
@@ -124,7 +129,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 .PHONY: all deps test unit browser bench grid-study asan check-style run \
 	clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bench_cycle $(B)/bare_httpd
+	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -182,7 +187,8 @@ $(B)/gen/embed.o: $(B)/gen/embed.c
 	@echo "  CC      $<"
 	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -Wno-missing-prototypes -c -o $@ $<
 
-$(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
+$(B)/bench_solver $(B)/grid_study $(B)/bench_deflection: $(B)/%: \
+		$(B)/tests/bench/%.o \
 		$(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
@@ -227,6 +233,7 @@ unit: all
 bench: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(B)/bench_solver
+	$(Q)$(B)/bench_deflection
 	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
 	$(Q)sh tools/bench_slurm.sh $(B)
@@ -255,10 +262,12 @@ check-style:
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 
 # Builds what is missing (installing packages first) and starts the
-# service on 127.0.0.1:8080 with ./swashgap.db and its local workers.
+# service on 127.0.0.1:$(PORT) with $(DB) and its local workers.
+PORT ?= 8080
+DB ?= ./swashgap.db
 run: deps
 	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
-	$(Q)sh tools/run.sh $(B)
+	$(Q)PORT=$(PORT) DB=$(DB) sh tools/run.sh $(B)
 
 clean:
 	rm -rf build build-asan web/vendor

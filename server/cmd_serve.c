@@ -44,12 +44,16 @@
 #define CHECKPOINT_EVERY_S 1.0
 #define MAX_MIGRATIONS     64
 #define MAX_OPTIONS        64
+#define PURGE_BATCH        256
 
 struct serve_config {
     const char *listen, *db, *auth, *ready_file, *log_level, *sync;
     int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
     int grace_s, no_request_log;
+    int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
+    int max_db_mb, header_timeout_s, body_timeout_s;
+    const char *worker_socket;
     const char *executor, *public_url, *config;
     struct executor_slurm_options slurm;
 };
@@ -92,13 +96,35 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
         {"max-connections", ARGS_INT, &c->max_connections, 1, 100000,
          "open connections at most (1024)"},
         {"max-per-ip", ARGS_INT, &c->max_per_ip, 0, 100000,
-         "open connections per client address (512; 0: no limit)"},
+         "open connections per client address (64; 0: no limit)"},
         {"timeout-s", ARGS_INT, &c->timeout_s, 1, 3600,
          "idle connections are closed after this (60)"},
         {"sse-keepalive-ms", ARGS_INT, &c->sse_keepalive_ms, 100, 600000,
          "comment on an idle event stream this often (15000)"},
         {"shutdown-grace-s", ARGS_INT, &c->grace_s, 0, 3600,
          "how long workers get to hand jobs back on shutdown (10)"},
+        {"max-queued", ARGS_INT, &c->max_queued, 0, 100000000,
+         "queued jobs past which submissions get 503 (10000; 0: no limit)"},
+        {"submit-rate", ARGS_INT, &c->submit_rate, 0, 1000000,
+         "submissions per second and token, past the burst: 429 (100; 0: "
+         "no limit)"},
+        {"submit-burst", ARGS_INT, &c->submit_burst, 1, 100000000,
+         "submissions a token may make at once (1000)"},
+        {"job-time-limit-s", ARGS_INT, &c->time_limit_s, 0, 100000000,
+         "an attempt running longer fails with time_limit (86400; 0: none)"},
+        {"retention-s", ARGS_INT, &c->retention_s, 0, 2000000000,
+         "finished jobs not kept are purged this long after (2592000 = 30 "
+         "days; 0: never)"},
+        {"header-timeout-s", ARGS_INT, &c->header_timeout_s, 1, 3600,
+         "a new connection's request headers must arrive within this, a "
+         "kept-alive one's within --timeout-s of the last answer (20)"},
+        {"body-timeout-s", ARGS_INT, &c->body_timeout_s, 1, 86400,
+         "a request's body must arrive within this of its headers (120)"},
+        {"worker-socket", ARGS_STR, &c->worker_socket, 0, 0,
+         "a Unix socket for the local workers and health checks, a "
+         "reserve no TCP flood can take (DB.sock; none: no socket)"},
+        {"max-db-mb", ARGS_INT, &c->max_db_mb, 0, 100000000,
+         "the database's size limit: writes past it get 507 (0: the disk's)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
          "normal (survives crashes) or full (also power loss) (normal)"},
         {"ready-file", ARGS_STR, &c->ready_file, 0, 0,
@@ -106,7 +132,8 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
         {"log-level", ARGS_STR, &c->log_level, 0, 0,
          "debug, info, warn or error (info)"},
         {"no-request-log", ARGS_FLAG, &c->no_request_log, 0, 0,
-         "no log line per request"},
+         "no log line per request (they are at debug level, and failed "
+         "ones at warn, at most 10 a second)"},
         {"executor", ARGS_STR, &c->executor, 0, 0,
          "where workers run: local or slurm (local)"},
         {"public-url", ARGS_STR, &c->public_url, 0, 0,
@@ -135,10 +162,17 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
     c->heartbeat_ms = 300;
     c->max_attempts = 3;
     c->max_connections = 1024;
-    c->max_per_ip = 512;
+    c->max_per_ip = 64;
+    c->header_timeout_s = 20;
+    c->body_timeout_s = 120;
     c->timeout_s = 60;
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
+    c->max_queued = 10000;
+    c->submit_rate = 100;
+    c->submit_burst = 1000;
+    c->time_limit_s = 86400;
+    c->retention_s = 2592000;
     c->sync = "normal";
     c->log_level = "info";
     c->executor = "local";
@@ -243,6 +277,8 @@ static int open_store(const struct serve_config *c, struct store **s)
     so.readers = 6;
     so.sync_full = !strcmp(c->sync, "full");
     so.manual_checkpoint = 1;
+    /* pages of 4 KiB, SQLite's default */
+    so.max_pages = 256L * c->max_db_mb;
     rc = store_open(c->db, &so, s, msg, sizeof(msg));
     if (rc != STORE_OK) {
         log_kv(LOG_ERROR, "startup_failed", "db", c->db, "error",
@@ -281,11 +317,12 @@ slurm_executor(struct daemon *d, const struct serve_config *c, const char *url)
 static int start(struct daemon *d, const struct serve_config *c, int auth_on,
                  char *url, size_t usz)
 {
-    struct queue_options qo = {c->lease_s * 1000, c->heartbeat_ms,
-                               c->max_attempts};
+    struct queue_options qo = {
+        c->lease_s * 1000, c->heartbeat_ms, c->max_attempts, c->max_queued,
+        c->submit_rate,    c->submit_burst, c->time_limit_s};
     struct http_options ho = {0};
     struct executor_local_options eo = {0};
-    char msg[256], wurl[128];
+    char msg[256], wurl[128], sock[4096];
     const char *wh;
     int v6 = strchr(c->listen, ':') != NULL;
 
@@ -312,6 +349,14 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
      * the whole pool for every request, so bigger is slower */
     ho.conn_memory = 16 * 1024;
     ho.log_requests = !c->no_request_log;
+    ho.header_timeout_s = c->header_timeout_s;
+    ho.body_timeout_s = c->body_timeout_s;
+    if (!c->worker_socket)
+        snprintf(sock, sizeof(sock), "%s.sock", c->db);
+    else
+        snprintf(sock, sizeof(sock), "%s",
+                 strcmp(c->worker_socket, "none") ? c->worker_socket : "");
+    ho.unix_path = sock[0] ? sock : NULL;
     if (http_start(&d->svc, &ho, &d->http, msg, sizeof(msg)) != 0) {
         log_kv(LOG_ERROR, "startup_failed", "error", msg, NULL);
         return -1;
@@ -329,6 +374,7 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
     eo.server_url = wurl;
     eo.token = auth_local_token(d->svc.auth);
     eo.log_level = c->log_level;
+    eo.socket = http_unix_path(d->http);
     if (!strcmp(c->executor, "slurm"))
         d->exec = slurm_executor(d, c, c->public_url ? c->public_url : wurl);
     else
@@ -350,10 +396,38 @@ static int wait_signal(const sigset_t *set, int ms)
     return sig > 0 ? sig : 0;
 }
 
-static void supervise(struct daemon *d, const sigset_t *set)
+/* The retention: purges finished jobs older than retention_s that are
+ * not kept, in batches, then truncates the WAL the deletes grew. */
+static void purge(struct daemon *d, int retention_s)
+{
+    int64_t before = clock_now_ms() - 1000LL * retention_s;
+    int n = 0, total = 0, rc;
+    char count[24];
+
+    do {
+        rc = store_job_purge(d->svc.store, before, PURGE_BATCH, &n);
+        total += n;
+    } while (rc == STORE_OK && n == PURGE_BATCH);
+    if (rc != STORE_OK)
+        log_kv(LOG_WARN, "purge_failed", "error", store_strerror(rc), NULL);
+    if (total == 0)
+        return;
+    snprintf(count, sizeof(count), "%d", total);
+    log_kv(LOG_INFO, "jobs_purged", "count", count, NULL);
+    if (store_checkpoint_truncate(d->svc.store) != STORE_OK)
+        log_msg(LOG_WARN, "checkpoint_failed", "after the purge");
+}
+
+static void supervise(struct daemon *d, const struct serve_config *c,
+                      const sigset_t *set)
 {
     double next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
-    int sig;
+    /* a purge every half retention time, at least every minute */
+    double purge_every = c->retention_s / 2.0 < 1    ? 1
+                         : c->retention_s / 2.0 > 60 ? 60
+                                                     : c->retention_s / 2.0;
+    double next_purge = clock_mono_s();
+    int sig, cut;
 
     for (;;) {
         sig = wait_signal(set, TICK_MS);
@@ -364,10 +438,22 @@ static void supervise(struct daemon *d, const sigset_t *set)
         }
         d->exec->ops->poll(d->exec);
         queue_tick(d->svc.queue);
+        cut = http_sweep(d->http);
+        if (cut > 0) {
+            char n[16];
+
+            snprintf(n, sizeof(n), "%d", cut);
+            log_kv(LOG_INFO, "connections_cut", "count", n, "why",
+                   "request not received in time", NULL);
+        }
         if (clock_mono_s() >= next_checkpoint) {
             if (store_checkpoint(d->svc.store) != STORE_OK)
                 log_msg(LOG_WARN, "checkpoint_failed", "WAL checkpoint");
             next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
+        }
+        if (c->retention_s > 0 && clock_mono_s() >= next_purge) {
+            purge(d, c->retention_s);
+            next_purge = clock_mono_s() + purge_every;
         }
     }
 }
@@ -482,7 +568,7 @@ static int serve(const struct serve_config *cp)
     if (rc == 0) {
         log_kv(LOG_INFO, "listening", "url", url, "db", c.db, "auth",
                auth_on ? "on" : "off", NULL);
-        supervise(&d, &set);
+        supervise(&d, &c, &set);
     }
     drain(&d, &c);
     teardown(&d);
