@@ -50,6 +50,7 @@ struct queue {
     struct bucket buckets[QUEUE_BUCKETS];
     int n_buckets;
     struct gone gone[QUEUE_GONE]; /* under rmu; the oldest is replaced */
+    double next_limit_s;          /* the next time-limit check (tick) */
 };
 
 int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
@@ -240,13 +241,16 @@ int queue_tick(struct queue *q)
         log_kv(LOG_ERROR, "lease_expiry_failed", "error", store_strerror(rc),
                NULL);
     woke_after_expiry(q, n);
-    if (q->o.time_limit_s > 0) {
+    /* the time limit in whole seconds: a check a second is enough */
+    if (q->o.time_limit_s > 0 && now >= q->next_limit_s) {
+        q->next_limit_s = now + 1.0;
         rc = store_job_time_limit(q->store, clock_now_ms(), q->o.time_limit_s,
                                   log_time_limit, NULL, &over);
         if (over > 0)
             waitlist_wake(q->events, NULL);
     }
-    if (store_job_queued(q->store, &queued) == 0)
+    /* counting the queue costs a scan of it: only for the limit */
+    if (q->o.max_queued > 0 && store_job_queued(q->store, &queued) == 0)
         atomic_store(&q->queued, queued);
     waitlist_expire(q->claims, now);
     waitlist_expire(q->events, now);
