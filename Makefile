@@ -6,7 +6,11 @@
 #   make browser    the browser tests alone (Chromium on the real daemon)
 #   make bench      benchmarks (not tests: they print figures, never fail
 #                   on speed)
+#   make bench-cost the cost estimate against measured solve times
 #   make asan       build and run the unit tests with ASan + UBSan
+#   make fuzz       the libFuzzer targets of tests/fuzz/ (clang, ASan +
+#                   UBSan), FUZZ_SECONDS each (60); make test runs each
+#                   for FUZZ_TEST_SECONDS (5)
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
 #   make clean
@@ -48,8 +52,8 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
 	solver/cycle.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
-	api/case.c api/case_model_cycle.c api/run_summary.c api/run.c \
-	api/run_cycle.c
+	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
+	api/run.c api/run_cycle.c
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c
 # Everything of server/ but main.c goes into an archive, so that the test
@@ -74,13 +78,19 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
-	tests/unit/test_service_json.c tests/unit/test_auth.c
+	tests/unit/test_service_json.c tests/unit/test_auth.c \
+	tests/unit/test_input.c
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
 	tests/integration/test_web.c
+# The fuzz targets (tools/fuzz.sh) and the dictionary they share.
+FUZZ_TARGETS = case submission design worker
+FUZZ_SRC = $(FUZZ_TARGETS:%=tests/fuzz/fuzz_%.c) tests/fuzz/fuzz.c \
+	tests/fuzz/dict.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
-	tests/bench/bench_cycle.c tests/bench/bare_httpd.c
+	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
+	tests/bench/bench_cost.c
 # The results page (docs/web.md): its own files, the plotting libraries'
 # dist files (copied from node_modules, which npm ci fills as
 # package-lock.json pins), and the example cases its form starts from.
@@ -108,20 +118,21 @@ SERVER_OBJ = $(SERVER_SRC:%.c=$(B)/%.o) $(B)/gen/embed.o
 SERVER_MAIN_OBJ = $(SERVER_MAIN:%.c=$(B)/%.o)
 UNIT_OBJ = $(UNIT_SRC:%.c=$(B)/%.o)
 BENCH_OBJ = $(BENCH_SRC:%.c=$(B)/%.o)
+FUZZ_OBJ = $(FUZZ_SRC:%.c=$(B)/%.o)
 ALL_OBJ = $(SOLVER_OBJ) $(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) \
-	$(UNIT_OBJ) $(BENCH_OBJ)
+	$(UNIT_OBJ) $(BENCH_OBJ) $(FUZZ_OBJ)
 
 # api/ and server/ objects see cJSON, libmicrohttpd, SQLite, curl, sodium.
-$(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) $(UNIT_OBJ) $(BENCH_OBJ): \
-	CPPFLAGS += $(call pc_cflags,$(PKGS_SERVER) check)
+$(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) $(UNIT_OBJ) $(BENCH_OBJ) \
+		$(FUZZ_OBJ): CPPFLAGS += $(call pc_cflags,$(PKGS_SERVER) check)
 SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit browser bench grid-study asan check-style run \
-	clean
+.PHONY: all deps test unit browser bench bench-cost grid-study asan fuzz \
+	fuzz-build check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bench_cycle $(B)/bare_httpd
+	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_cost
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -184,7 +195,8 @@ $(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
 
-$(B)/bench_cycle: $(B)/tests/bench/bench_cycle.o $(API_OBJ) $(B)/libswashgap.a
+$(B)/bench_cycle $(B)/bench_cost: $(B)/%: $(B)/tests/bench/%.o $(API_OBJ) \
+		$(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
 		$(call pc_libs,libcjson) $(SOLVER_LIBS)
@@ -207,6 +219,7 @@ $(B)/%.o: %.c
 test: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(MAKE) --no-print-directory browser
+	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_TEST_SECONDS)
 	$(Q)$(B)/test_unit
 
 # Screenshots and the measured page-open times land in $(B)/browser/.
@@ -226,6 +239,11 @@ bench: deps
 	$(Q)$(B)/bench_cycle
 	$(Q)sh tools/bench_service.sh $(B)
 
+# The calibration of the cost estimate (docs/case-format.md, "Cost"):
+# measured against estimated solve times, about 10 minutes.
+bench-cost: all
+	$(Q)$(B)/bench_cost
+
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all
 	$(Q)$(B)/grid_study
@@ -235,6 +253,31 @@ asan:
 		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
 	$(Q)ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
 		CK_FORK=no build-asan/test_unit
+
+# libFuzzer needs clang; the targets and everything they call are built
+# with coverage, ASan and UBSan (no recovery: any finding stops the run)
+# in build-fuzz/. tools/fuzz.sh runs them.
+FUZZ_SECONDS ?= 60
+FUZZ_TEST_SECONDS ?= 5
+FUZZ_SAN = -fsanitize=address,undefined -fno-sanitize-recover=all \
+	-fno-omit-frame-pointer
+fuzz:
+	$(Q)$(MAKE) --no-print-directory B=build-fuzz CC=clang OPT=-O1 \
+		SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)" fuzz-build
+	$(Q)sh tools/fuzz.sh build-fuzz $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+fuzz-build: $(FUZZ_TARGETS:%=$(B)/fuzz_%) $(B)/fuzz-dict
+
+$(B)/fuzz_%: $(B)/tests/fuzz/fuzz_%.o $(B)/tests/fuzz/fuzz.o \
+		$(B)/libswashgap_api.a $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -fsanitize=fuzzer -o $@ $^ \
+		$(call pc_libs,libcjson) $(SOLVER_LIBS)
+
+$(B)/fuzz-dict: $(B)/tests/fuzz/dict.o $(B)/libswashgap_api.a \
+		$(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(call pc_libs,libcjson) $(SOLVER_LIBS)
 
 STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
 	tests/*/*.[ch])
@@ -256,6 +299,6 @@ run: deps
 	$(Q)sh tools/run.sh $(B)
 
 clean:
-	rm -rf build build-asan web/vendor
+	rm -rf build build-asan build-fuzz web/vendor
 
 -include $(ALL_OBJ:.o=.d)

@@ -37,10 +37,26 @@ struct api_errors {
     struct api_field_error e[API_MAX_FIELD_ERRORS];
 };
 
-/* Parses and validates the case in json[0..len). On success returns API_OK
- * and *canonical (malloc'd, NUL-terminated JSON; the caller frees it). On
+/* What a case may cost to be accepted: a bound on its estimated seconds
+ * of solving (api/case_cost.h; docs/case-format.md, "Cost"). The default
+ * accepts every example and test case; the server and `swashgap solve`
+ * set it from --max-case-seconds. */
+#define CASE_DEFAULT_MAX_SECONDS 3600
+struct case_limits {
+    double max_seconds; /* 0 or less: no bound */
+};
+
+/* Parses and validates the case in json[0..len), and refuses one whose
+ * estimated cost exceeds lim (NULL: CASE_DEFAULT_MAX_SECONDS) with errors
+ * that name the fields to reduce. On success returns API_OK and
+ * *canonical (malloc'd, NUL-terminated JSON; the caller frees it). On
  * failure returns API_EINVALID with err filled, or API_ENOMEM; *canonical
  * is then NULL. */
+int case_validate_limited(const char *json, size_t len,
+                          const struct case_limits *lim, char **canonical,
+                          struct api_errors *err);
+
+/* case_validate_limited() with the default limits. */
 int case_validate(const char *json, size_t len, char **canonical,
                   struct api_errors *err);
 

@@ -4,8 +4,13 @@
  * Each rule is written as "report if the condition is broken", with every
  * value it reads known to be valid first (isfinite for numbers, not
  * SPEC_BAD_INT for integers), so that a field that already failed its own
- * check does not drag others into errors. Messages say what the value must
- * be and name the other field involved by its path.
+ * check does not drag others into errors. More than that, a rule runs only
+ * if every section it reads (machine/piston, operating, numerics/grid...)
+ * passed its own checks: a section of the wrong type holds no values at
+ * all, and one field's error can make its siblings meaningless. Messages
+ * say what the value must be and name the other field involved by its
+ * path; every number they show is finite (a value near the limits of a
+ * double must not print as inf or feed an integer conversion).
  *
  * Film planes: the slipper and the block faces are planes through three
  * heights h1..h3 at radius R, at 90, 210 and 330 degrees. With those
@@ -15,11 +20,77 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "case_check.h"
 #include "spec.h"
 
 #define NUM_CHARS 32
+
+/* The sections of a case, as bits: which ones had errors of their own. */
+enum section {
+    SEC_MACHINE = 1 << 0, /* its own fields: pistons, pitch radius, angle */
+    SEC_PISTON = 1 << 1,
+    SEC_SLIPPER = 1 << 2,
+    SEC_BLOCK = 1 << 3,
+    SEC_VALVE_PLATE = 1 << 4,
+    SEC_CONTACT = 1 << 5,
+    SEC_OPERATING = 1 << 6,
+    SEC_FLUID = 1 << 7,
+    SEC_STATE = 1 << 8,
+    SEC_NUMERICS = 1 << 9, /* its own fields */
+    SEC_GRID = 1 << 10,
+    SEC_ALL = (1 << 11) - 1
+};
+
+static const struct {
+    const char *pointer;
+    unsigned whole; /* the section, when the pointer names it exactly */
+    unsigned part;  /* when the pointer lies under it */
+} sections[] = {
+    {"/machine/piston", SEC_PISTON, SEC_PISTON},
+    {"/machine/slipper", SEC_SLIPPER, SEC_SLIPPER},
+    {"/machine/block", SEC_BLOCK, SEC_BLOCK},
+    {"/machine/valve_plate", SEC_VALVE_PLATE, SEC_VALVE_PLATE},
+    {"/machine/contact", SEC_CONTACT, SEC_CONTACT},
+    {"/machine",
+     SEC_MACHINE | SEC_PISTON | SEC_SLIPPER | SEC_BLOCK | SEC_VALVE_PLATE |
+         SEC_CONTACT,
+     SEC_MACHINE},
+    {"/operating", SEC_OPERATING, SEC_OPERATING},
+    {"/fluid", SEC_FLUID, SEC_FLUID},
+    {"/state", SEC_STATE, SEC_STATE},
+    {"/numerics/grid", SEC_GRID, SEC_GRID},
+    {"/numerics", SEC_NUMERICS | SEC_GRID, SEC_NUMERICS},
+};
+
+/* The sections that errors e[0..n) fall in; all of them if some errors
+ * were not kept. */
+static unsigned failed_sections(const struct api_errors *err)
+{
+    unsigned failed = err->truncated ? SEC_ALL : 0;
+    size_t k, j;
+
+    for (k = 0; k < (size_t)err->n; k++) {
+        const char *p = err->e[k].pointer;
+
+        for (j = 0; j < sizeof(sections) / sizeof(sections[0]); j++) {
+            size_t n = strlen(sections[j].pointer);
+
+            if (strncmp(p, sections[j].pointer, n))
+                continue;
+            if (p[n] == '\0') {
+                failed |= sections[j].whole;
+                break;
+            }
+            if (p[n] == '/') {
+                failed |= sections[j].part;
+                break;
+            }
+        }
+    }
+    return failed;
+}
 
 static int ok(double x)
 {
@@ -245,20 +316,21 @@ static void check_eccentricity(const struct case_model *m, const double *e,
 }
 
 /* Lowest height over a face of radius r_face of the plane through h[3]
- * at radius r_pts (see the head of this file). */
+ * at radius r_pts (see the head of this file), as a - (r_face / r_pts)
+ * 2/3 |sum h_k (cos, sin)|, so that radii near the smallest doubles do
+ * not overflow: -HUGE_VAL when the tilt over that ratio does. */
 static double plane_min(const double h[3], double r_pts, double r_face)
 {
-    static const double deg[3] = {90.0, 210.0, 330.0};
-    double b = 0.0, c = 0.0;
-    int k;
+    /* sum h_k (cos, sin)(90, 210, 330 deg), exactly zero when the heights
+     * are equal */
+    double b = 0.5 * sqrt(3.0) * (h[2] - h[1]);
+    double c = h[0] - 0.5 * (h[1] + h[2]), tilt, lo;
 
-    for (k = 0; k < 3; k++) {
-        b += h[k] * cos(deg[k] * M_PI / 180.0);
-        c += h[k] * sin(deg[k] * M_PI / 180.0);
-    }
-    b *= 2.0 / (3.0 * r_pts);
-    c *= 2.0 / (3.0 * r_pts);
-    return (h[0] + h[1] + h[2]) / 3.0 - r_face * hypot(b, c);
+    tilt = 2.0 / 3.0 * hypot(b, c);
+    lo = (h[0] + h[1] + h[2]) / 3.0;
+    if (tilt > 0.0)
+        lo -= r_face / r_pts * tilt;
+    return isfinite(lo) ? lo : -HUGE_VAL;
 }
 
 static void check_plane(const double h[3], double r_pts, double r_face,
@@ -272,10 +344,17 @@ static void check_plane(const double h[3], double r_pts, double r_face,
     lo = plane_min(h, r_pts, r_face);
     if (lo > 0.0)
         return;
-    spec_error(err, "/state/film_m",
-               "the %s would touch: the plane through these heights falls "
-               "to %s m at radius %s m",
-               what, fmt(a, lo), fmt(b, r_face));
+    if (lo > -HUGE_VAL)
+        spec_error(err, "/state/film_m",
+                   "the %s would touch: the plane through these heights "
+                   "falls to %s m at radius %s m",
+                   what, fmt(a, lo), fmt(b, r_face));
+    else
+        spec_error(err, "/state/film_m",
+                   "the %s would touch: the plane through these heights, "
+                   "tilted over so small a radius, falls far below zero at "
+                   "radius %s m",
+                   what, fmt(b, r_face));
 }
 
 static void check_count(int n, int z, const char *pointer,
@@ -305,9 +384,14 @@ static void check_block_state(const struct case_model *m,
                     "block face and the valve plate", err);
 }
 
-static void check_state(const struct case_model *m, struct api_errors *err)
+static void check_state(const struct case_model *m, unsigned failed,
+                        struct api_errors *err)
 {
-    if (m->analysis != CASE_GAP || !m->has_state)
+    static const unsigned part[3] = {SEC_PISTON, SEC_SLIPPER,
+                                     SEC_BLOCK | SEC_MACHINE};
+
+    if (m->analysis != CASE_GAP || !m->has_state || !ok_int(m->interface) ||
+        (failed & (SEC_STATE | part[m->interface])))
         return;
     switch (m->interface) {
     case CASE_PISTON:
@@ -339,7 +423,8 @@ static void check_cells(const int g[2], const char *pointer,
                (long)g[0] * (long)g[1], CASE_MAX_CELLS);
 }
 
-static void check_grids(const struct case_model *m, struct api_errors *err)
+static void check_grids(const struct case_model *m, unsigned failed,
+                        struct api_errors *err)
 {
     const struct case_grid *g = &m->numerics.grid;
     const struct case_block *b = &m->machine.block;
@@ -348,23 +433,37 @@ static void check_grids(const struct case_model *m, struct api_errors *err)
      * one for the vent groove before a bearing land */
     int bearing = b->has_bearing_land_m;
     int min_nj = bearing ? 2 * 4 + 1 : 2 * 3;
-    char a[NUM_CHARS];
+    char a[NUM_CHARS], c[NUM_CHARS];
 
+    if (failed & SEC_GRID)
+        return;
     check_cells(g->piston, "/numerics/grid/piston", err);
     check_cells(g->slipper, "/numerics/grid/slipper", err);
     check_cells(g->block, "/numerics/grid/block", err);
-    if (m->machine.has_block && ok_int(g->block[1]) && g->block[1] < min_nj)
+    if (!m->machine.has_block || (failed & SEC_BLOCK))
+        return;
+    if (ok_int(g->block[1]) && g->block[1] < min_nj)
         spec_error(err, "/numerics/grid/block/1",
                    "must be at least %d for this block: two cells across "
                    "each sealing land%s and the kidneys%s",
                    min_nj, bearing ? ", the bearing land" : "",
                    bearing ? ", one for the vent groove" : "");
-    if (m->machine.has_block && m->machine.has_valve_plate && ok(kidney) &&
-        ok_int(g->block[0]) && kidney * g->block[0] < 360.0)
+    /* 360 / kidney may pass any int (a kidney of 1e-300 deg): shown as a
+     * double, never converted */
+    if (!m->machine.has_valve_plate || (failed & SEC_VALVE_PLATE) ||
+        !ok(kidney) || !ok_int(g->block[0]) || !(kidney * g->block[0] < 360.0))
+        return;
+    if (360.0 / kidney < 1e9)
         spec_error(err, "/numerics/grid/block/0",
-                   "must be at least %d: a kidney (%s deg, "
+                   "must be at least %s: a kidney (%s deg, "
                    "machine/valve_plate/kidney_angle_deg) must span a cell",
-                   (int)ceil(360.0 / kidney), fmt(a, kidney));
+                   fmt(c, ceil(360.0 / kidney)), fmt(a, kidney));
+    else
+        spec_error(err, "/numerics/grid/block/0",
+                   "can be no grid: a kidney of %s deg "
+                   "(machine/valve_plate/kidney_angle_deg) would need more "
+                   "than 1e9 cells around to span one",
+                   fmt(a, kidney));
 }
 
 static void check_operating(const struct case_operating *o,
@@ -402,7 +501,7 @@ static double bridge_deg(const double from[2], const double to[2])
 
 /* Pistons, slippers and kidneys on the pitch circle; the stroke in the
  * piston. */
-static void check_cycle_machine(const struct case_model *m,
+static void check_cycle_machine(const struct case_model *m, unsigned failed,
                                 struct api_errors *err)
 {
     const struct case_machine *mc = &m->machine;
@@ -412,7 +511,13 @@ static void check_cycle_machine(const struct case_model *m,
     double kidney = mc->valve_plate.kidney_angle_deg, chord;
     char a[NUM_CHARS], b[NUM_CHARS];
     int z = mc->pistons;
+    int piston = mc->has_piston && !(failed & SEC_PISTON);
+    int slipper = mc->has_slipper && !(failed & SEC_SLIPPER);
+    int block = mc->has_block && !(failed & SEC_BLOCK);
+    int plate = mc->has_valve_plate && !(failed & SEC_VALVE_PLATE);
 
+    if (failed & SEC_MACHINE)
+        return;
     if (mc->has_swash_angle_deg && ok(beta) && !(beta > 0.0))
         spec_error(err, "/machine/swash_angle_deg",
                    "must be > 0 deg for a cycle (got %s): the stroke is "
@@ -422,20 +527,20 @@ static void check_cycle_machine(const struct case_model *m,
     if (!mc->has_pitch_radius_m || !ok(R) || !ok_int(z))
         return;
     chord = 2.0 * R * sin(M_PI / z); /* between neighbouring bores */
-    if (mc->has_piston && ok(p->diameter_m) && !(p->diameter_m < chord))
+    if (piston && ok(p->diameter_m) && !(p->diameter_m < chord))
         spec_error(err, "/machine/piston/diameter_m",
                    "must be below %s m, the distance of two neighbouring "
                    "bores on machine/pitch_radius_m: the bores would "
                    "overlap",
                    fmt(a, chord));
-    if (mc->has_slipper && ok(mc->slipper.outer_radius_m) &&
+    if (slipper && ok(mc->slipper.outer_radius_m) &&
         !(2.0 * mc->slipper.outer_radius_m < chord))
         spec_error(err, "/machine/slipper/outer_radius_m",
                    "must be below %s m, half the distance of two "
                    "neighbouring pistons: their slippers would overlap at "
                    "the outer dead centre",
                    fmt(a, 0.5 * chord));
-    if (mc->has_piston && p->has_length_m && ok(p->length_m) &&
+    if (piston && p->has_length_m && ok(p->length_m) &&
         ok(p->bushing_length_m) && ok(beta) && beta > 0.0) {
         double need_m = p->bushing_length_m + 2.0 * R * tan(rad(beta));
 
@@ -448,14 +553,14 @@ static void check_cycle_machine(const struct case_model *m,
                        "bushing",
                        fmt(a, need_m));
     }
-    if (mc->has_block && ok(r[1]) && ok(r[2]) && !(r[1] < R && R < r[2]))
+    if (block && ok(r[1]) && ok(r[2]) && !(r[1] < R && R < r[2]))
         spec_error(err, "/machine/pitch_radius_m",
                    "must lie between the kidney radii R2 = %s m and R3 = "
                    "%s m (machine/block/sealing_land_m): each kidney opens "
                    "its bore to the valve plate",
                    fmt(a, r[1]), fmt(b, r[2]));
-    if (mc->has_block && mc->has_valve_plate && mc->has_piston && ok(r[1]) &&
-        ok(r[2]) && ok(kidney) && ok(p->diameter_m)) {
+    if (block && plate && piston && ok(r[1]) && ok(r[2]) && ok(kidney) &&
+        ok(p->diameter_m)) {
         double A_k = 0.5 * rad(kidney) * (r[2] * r[2] - r[1] * r[1]);
         double A_K = 0.25 * M_PI * p->diameter_m * p->diameter_m;
 
@@ -546,6 +651,14 @@ static void check_cycle_operating(const struct case_operating *o,
                    fmt(a, o->p_case_Pa));
 }
 
+/* The revolutions of the block's speed-up before the ones that count
+ * (solver/cycle.c): it ends when a revolution repeats the one before,
+ * which the first cannot, or at max_revolutions / 2 at the latest. */
+static int speedup_revolutions(int max_revolutions)
+{
+    return max_revolutions / 2 <= 1 ? 1 : 2;
+}
+
 /* 1 if x is within round-off of a positive integer. */
 static int integral(double x)
 {
@@ -572,7 +685,7 @@ static void check_initial_film(double h, double floor_m, const char *pointer,
 
 /* Steps that divide the revolution, fields on steps, and the work and
  * output of the run within their caps. */
-static void check_cycle_numerics(const struct case_model *m,
+static void check_cycle_numerics(const struct case_model *m, int bad_piston,
                                  struct api_errors *err)
 {
     const struct case_numerics *n = &m->numerics;
@@ -581,9 +694,23 @@ static void check_cycle_numerics(const struct case_model *m,
     int z = m->machine.pistons, revs = n->max_revolutions;
     char a[NUM_CHARS], b[NUM_CHARS], c[NUM_CHARS];
 
-    if (ok_int(n->revolutions) && ok_int(revs) && revs < n->revolutions)
+    if (ok_int(n->revolutions) && ok_int(revs) &&
+        revs < n->revolutions + speedup_revolutions(revs))
         spec_error(err, "/numerics/max_revolutions",
-                   "must be at least revolutions (%d)", n->revolutions);
+                   "must be at least revolutions + %d (%d): the block's "
+                   "speed-up takes the first %s, and revolutions counts only "
+                   "those after it (docs/case-format.md)",
+                   speedup_revolutions(revs),
+                   n->revolutions + speedup_revolutions(revs),
+                   speedup_revolutions(revs) == 1 ? "revolution"
+                                                  : "two revolutions at least");
+    if (ok(step) && !isfinite(360.0 / step)) {
+        spec_error(err, "/numerics/step_deg",
+                   "must divide 360 deg into whole steps (got %s deg, far "
+                   "too small)",
+                   fmt(a, step));
+        return;
+    }
     if (ok(step) && !integral(360.0 / step)) {
         spec_error(err, "/numerics/step_deg",
                    "must divide 360 deg into whole steps (got %s deg, "
@@ -591,10 +718,12 @@ static void check_cycle_numerics(const struct case_model *m,
                    fmt(a, step), fmt(b, step), fmt(c, 360.0 / step));
         return;
     }
-    if (ok(step) && ok(every) && every > 0.0 && !integral(every / step))
+    if (ok(step) && ok(every) && every > 0.0 && !integral(every / step)) {
         spec_error(err, "/numerics/fields_every_deg",
                    "must be 0 or a multiple of step_deg (%s deg)",
                    fmt(a, step));
+        every = NAN; /* a multiple of no step: its count means nothing */
+    }
     if (ok(step) && ok_int(revs) && ok_int(z) && ok_int(n->parts)) {
         long bodies = n->parts == CASE_FULL ? 2L * z + 1 : 3;
         double work = revs * nearbyint(360.0 / step) * (double)bodies;
@@ -622,40 +751,49 @@ static void check_cycle_numerics(const struct case_model *m,
                        "/numerics/initial_slipper_film_m", "slippers", err);
     check_initial_film(n->initial_block_film_m, n->min_film_m,
                        "/numerics/initial_block_film_m", "block", err);
-    check_eccentricity(m, n->initial_eccentricity_m,
-                       "/numerics/initial_eccentricity_m", err);
+    if (!bad_piston)
+        check_eccentricity(m, n->initial_eccentricity_m,
+                           "/numerics/initial_eccentricity_m", err);
 }
 
-static void check_cycle(const struct case_model *m, struct api_errors *err)
+static void check_cycle(const struct case_model *m, unsigned failed,
+                        struct api_errors *err)
 {
-    check_cycle_machine(m, err);
-    if (m->machine.has_valve_plate && m->has_operating)
+    unsigned ports = SEC_VALVE_PLATE | SEC_OPERATING;
+    unsigned numerics = SEC_NUMERICS | SEC_GRID | SEC_MACHINE;
+
+    check_cycle_machine(m, failed, err);
+    if (m->machine.has_valve_plate && m->has_operating && !(failed & ports))
         check_cycle_ports(m, err);
-    if (m->has_operating)
+    if (m->has_operating && !(failed & SEC_OPERATING))
         check_cycle_operating(&m->operating, err);
-    check_cycle_numerics(m, err);
+    /* the initial eccentricities are checked against the piston's
+     * clearance: a broken piston section skips that one rule */
+    if (!(failed & numerics))
+        check_cycle_numerics(m, (failed & SEC_PISTON) != 0, err);
 }
 
 void case_check(const struct case_model *m, struct api_errors *err)
 {
     const struct case_machine *mc = &m->machine;
+    unsigned failed = failed_sections(err);
 
     if (m->analysis == CASE_GAP)
         check_gap_needs(m, err);
     else if (m->analysis == CASE_CYCLE)
         check_cycle_needs(m, err);
-    if (mc->has_piston)
+    if (mc->has_piston && !(failed & SEC_PISTON))
         check_piston(&mc->piston, err);
-    if (mc->has_slipper)
+    if (mc->has_slipper && !(failed & SEC_SLIPPER))
         check_slipper(&mc->slipper, err);
-    if (mc->has_block)
+    if (mc->has_block && !(failed & SEC_BLOCK))
         check_block(&mc->block, err);
-    if (mc->has_valve_plate)
+    if (mc->has_valve_plate && !(failed & (SEC_VALVE_PLATE | SEC_MACHINE)))
         check_valve_plate(m, err);
-    check_state(m, err);
-    check_grids(m, err);
-    if (m->has_operating)
+    check_state(m, failed, err);
+    check_grids(m, failed, err);
+    if (m->has_operating && !(failed & SEC_OPERATING))
         check_operating(&m->operating, err);
     if (m->analysis == CASE_CYCLE)
-        check_cycle(m, err);
+        check_cycle(m, failed, err);
 }

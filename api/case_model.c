@@ -464,9 +464,9 @@ int case_model_parse(const char *json, size_t len, struct case_model *m,
     int rc = API_OK;
 
     memset(m, 0, sizeof(*m));
-    root = json_util_parse(json, len, err);
-    if (!root)
-        return err->syntax ? API_EINVALID : API_ENOMEM;
+    rc = json_util_parse(json, len, &root, err);
+    if (rc != API_OK)
+        return rc;
     if (!cJSON_IsObject(root)) {
         spec_error(err, "", "a case must be a JSON object (got %s)",
                    cJSON_IsArray(root) ? "an array" : "a single value");

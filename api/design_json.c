@@ -22,14 +22,15 @@ int design_json_parse(const char *body, size_t len, struct design_input *in,
     int rc = API_EINVALID;
 
     memset(in, 0, sizeof(*in));
-    root = json_util_parse(body, len, err);
-    if (!root)
-        return err->syntax ? API_EINVALID : API_ENOMEM;
+    rc = json_util_parse(body, len, &root, err);
+    if (rc != API_OK)
+        return rc;
+    rc = API_EINVALID;
     if (!cJSON_IsObject(root)) {
         spec_error(err, "", "a design must be a JSON object");
         goto out;
     }
-    json_util_only_keys(root, keys, "", err);
+    json_util_check_keys(root, keys, "", err);
     if (json_util_get_str(root, "name", in->name, sizeof(in->name), "/name",
                           err) == 0)
         spec_error(err, "/name", "is required");

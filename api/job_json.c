@@ -162,7 +162,7 @@ static void parse_design(const cJSON *d, struct job_submit *s,
                    "must be a design id or {\"id\", \"revision\"}");
         return;
     }
-    json_util_only_keys(d, keys, "/design", err);
+    json_util_check_keys(d, keys, "/design", err);
     if (json_util_get_str(d, "id", s->design_id, sizeof(s->design_id),
                           "/design/id", err) == 0)
         spec_error(err, "/design/id", "is required");
@@ -180,18 +180,23 @@ int job_json_submit_parse(const char *body, size_t len, struct job_submit *s,
                           struct api_errors *err)
 {
     cJSON *root;
-    const cJSON *d;
+    const cJSON *d, *m;
+    int rc;
 
     memset(s, 0, sizeof(*s));
-    root = json_util_parse(body, len, err);
-    if (!root)
-        return err->syntax ? API_EINVALID : API_ENOMEM;
+    rc = json_util_parse(body, len, &root, err);
+    if (rc != API_OK)
+        return rc;
     if (!cJSON_IsObject(root)) {
         spec_error(err, "", "a case must be a JSON object");
         cJSON_Delete(root);
         return API_EINVALID;
     }
     d = cJSON_GetObjectItemCaseSensitive(root, "design");
+    /* the rest is the case's, whose own parse reports its duplicates */
+    for (m = d ? d->next : NULL; m; m = m->next)
+        if (m->string && !strcmp(m->string, "design"))
+            spec_error(err, "/design", "appears more than once");
     if (d) {
         s->has_design = 1;
         parse_design(d, s, err);
@@ -210,9 +215,12 @@ int job_json_submit_with_machine(const char *body, size_t len,
     int rc = API_ENOMEM;
 
     *case_json = NULL;
-    root = json_util_parse(body, len, NULL);
+    rc = json_util_parse(body, len, &root, NULL);
+    if (rc != API_OK)
+        goto out;
+    rc = API_ENOMEM;
     m = cJSON_Parse(machine_json);
-    if (!root || !m)
+    if (!m)
         goto out;
     rc = API_EINVALID;
     if (!cJSON_IsObject(root) || !cJSON_IsObject(m))
@@ -234,12 +242,13 @@ out:
 int job_json_case_info(const char *case_json, size_t len, char *name,
                        size_t name_size, char *analysis, size_t an_size)
 {
-    cJSON *root = json_util_parse(case_json, len, NULL);
+    cJSON *root;
     const cJSON *v;
+    int rc = json_util_parse(case_json, len, &root, NULL);
 
     name[0] = analysis[0] = '\0';
-    if (!root)
-        return API_ENOMEM;
+    if (rc != API_OK)
+        return rc;
     if (!cJSON_IsObject(root)) {
         cJSON_Delete(root);
         return API_EINVALID;

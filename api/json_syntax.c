@@ -7,6 +7,7 @@
  * strings; the position is the first byte that cannot continue a valid
  * text.
  */
+#include <stdio.h>
 #include <string.h>
 
 #include "json_syntax.h"
@@ -409,4 +410,268 @@ int json_syntax_check(const char *text, size_t len, struct json_syntax_error *e)
         }
     }
     return -1;
+}
+
+/* ---- strings that hold U+0000 ---------------------------------------------
+ *
+ * A second walk, over text known to be valid: no state machine is needed,
+ * only which container is open (for the pointer), and whether the next
+ * string of an object is a member name. Each open container keeps the
+ * length of its own pointer; a member or an element appends its token.
+ */
+
+struct nul_frame {
+    unsigned short base; /* length of the container's pointer */
+    unsigned char is_object, bad_key;
+    int index; /* arrays: of the current element */
+};
+
+struct nul_walk {
+    const unsigned char *s;
+    size_t n, i;
+    char ptr[JSON_SYNTAX_POINTER_MAX];
+    size_t len;
+    struct nul_frame frame[JSON_SYNTAX_MAX_DEPTH];
+    int depth, want_key, found;
+    json_syntax_nul_fn fn;
+    void *ctx;
+};
+
+/* Appends bytes to the pointer, cut at its cap. */
+static void ptr_add(struct nul_walk *w, const char *b, size_t n)
+{
+    if (w->len + n >= sizeof(w->ptr))
+        n = w->len < sizeof(w->ptr) - 1 ? sizeof(w->ptr) - 1 - w->len : 0;
+    memcpy(w->ptr + w->len, b, n);
+    w->len += n;
+    w->ptr[w->len] = '\0';
+}
+
+/* One decoded byte of a member name, escaped for a pointer token. */
+static void ptr_add_key_byte(struct nul_walk *w, unsigned char c)
+{
+    if (c == '~')
+        ptr_add(w, "~0", 2);
+    else if (c == '/')
+        ptr_add(w, "~1", 2);
+    else
+        ptr_add(w, (const char *)&c, 1);
+}
+
+static void utf8_put(unsigned cp, unsigned char out[4], size_t *n)
+{
+    if (cp < 0x80) {
+        out[0] = (unsigned char)cp;
+        *n = 1;
+    } else if (cp < 0x800) {
+        out[0] = (unsigned char)(0xC0 | (cp >> 6));
+        out[1] = (unsigned char)(0x80 | (cp & 0x3F));
+        *n = 2;
+    } else if (cp < 0x10000) {
+        out[0] = (unsigned char)(0xE0 | (cp >> 12));
+        out[1] = (unsigned char)(0x80 | ((cp >> 6) & 0x3F));
+        out[2] = (unsigned char)(0x80 | (cp & 0x3F));
+        *n = 3;
+    } else {
+        out[0] = (unsigned char)(0xF0 | (cp >> 18));
+        out[1] = (unsigned char)(0x80 | ((cp >> 12) & 0x3F));
+        out[2] = (unsigned char)(0x80 | ((cp >> 6) & 0x3F));
+        out[3] = (unsigned char)(0x80 | (cp & 0x3F));
+        *n = 4;
+    }
+}
+
+/* Decodes the escape at the backslash w->s[w->i] into *cp; returns its
+ * length in the text. The text is valid, so every escape is complete. */
+static size_t decode_escape(const struct nul_walk *w, unsigned *cp)
+{
+    static const char from[] = "\"\\/bfnrt", to[] = "\"\\/\b\f\n\r\t";
+    const char *p;
+    struct scan sc;
+    unsigned hi, lo;
+
+    if (w->s[w->i + 1] != 'u') {
+        p = strchr(from, w->s[w->i + 1]);
+        *cp = (unsigned char)to[p - from];
+        return 2;
+    }
+    memset(&sc, 0, sizeof(sc));
+    sc.s = w->s;
+    sc.n = w->n;
+    sc.i = w->i;
+    (void)hex4(&sc, 2, &hi);
+    if (hi < 0xD800 || hi > 0xDBFF) {
+        *cp = hi;
+        return 6;
+    }
+    (void)hex4(&sc, 8, &lo);
+    *cp = 0x10000 + ((hi - 0xD800) << 10) + (lo - 0xDC00);
+    return 12;
+}
+
+/* At the opening quote of a string: skips it and says whether it holds
+ * U+0000. A member name (key_out not NULL) is appended to the pointer as
+ * a token and copied into key_out (key_size bytes, cut there), U+0000 as
+ * "\\u0000". */
+static int nul_string(struct nul_walk *w, char *key_out, size_t key_size)
+{
+    size_t k = 0, used, j;
+    int nul = 0;
+
+    w->i++;
+    while (w->i < w->n && w->s[w->i] != '"') {
+        unsigned char b[4] = {w->s[w->i]};
+        size_t nb = 1;
+        unsigned cp;
+
+        used = 1;
+        if (b[0] == '\\') {
+            used = decode_escape(w, &cp);
+            nul |= cp == 0;
+            utf8_put(cp, b, &nb);
+        }
+        w->i += used;
+        if (!key_out)
+            continue;
+        if (nb == 1 && b[0] == 0) {
+            if (k + 7 < key_size) {
+                memcpy(key_out + k, "\\u0000", 6);
+                k += 6;
+            }
+        } else if (k + nb < key_size) {
+            memcpy(key_out + k, b, nb);
+            k += nb;
+        }
+        for (j = 0; j < nb; j++)
+            ptr_add_key_byte(w, b[j]);
+    }
+    w->i++;
+    if (key_out)
+        key_out[k] = '\0';
+    return nul;
+}
+
+static int under_bad_key(const struct nul_walk *w)
+{
+    int d;
+
+    for (d = 0; d < w->depth; d++)
+        if (w->frame[d].bad_key)
+            return 1;
+    return 0;
+}
+
+static void nul_report(struct nul_walk *w, int in_key, const char *key)
+{
+    w->found++;
+    if (w->fn)
+        w->fn(w->ctx, w->ptr, in_key, key);
+}
+
+/* Sets the pointer to the current element of the array on top. */
+static void nul_element(struct nul_walk *w)
+{
+    struct nul_frame *f;
+    char tok[16];
+    int n;
+
+    if (w->depth == 0 || w->frame[w->depth - 1].is_object)
+        return;
+    f = &w->frame[w->depth - 1];
+    w->len = f->base;
+    n = snprintf(tok, sizeof(tok), "/%d", f->index);
+    ptr_add(w, tok, (size_t)n);
+}
+
+/* At a member name of the object on top. */
+static void nul_member(struct nul_walk *w)
+{
+    struct nul_frame *f = &w->frame[w->depth - 1];
+    char key[JSON_SYNTAX_POINTER_MAX];
+
+    w->len = f->base;
+    w->ptr[w->len] = '\0';
+    f->bad_key = 0;
+    w->want_key = 0;
+    ptr_add(w, "/", 1);
+    if (!nul_string(w, key, sizeof(key)) || under_bad_key(w))
+        return;
+    /* the report names the object, not the member */
+    w->len = f->base;
+    w->ptr[w->len] = '\0';
+    nul_report(w, 1, key);
+    f->bad_key = 1;
+}
+
+/* Whether text[0..len) holds the six bytes \u0000 anywhere. */
+static int has_nul_escape(const char *text, size_t len)
+{
+    const char *p = text, *end;
+
+    if (len < 6)
+        return 0;
+    end = text + len - 5;
+    while (p < end) {
+        p = memchr(p, '\\', (size_t)(end - p));
+        if (!p)
+            return 0;
+        if (!memcmp(p, "\\u0000", 6))
+            return 1;
+        p++;
+    }
+    return 0;
+}
+
+static void nul_walk_text(struct nul_walk *w)
+{
+    while (w->i < w->n) {
+        unsigned char c = w->s[w->i];
+        struct nul_frame *top = w->depth ? &w->frame[w->depth - 1] : NULL;
+
+        if (c == '"' && top && top->is_object && w->want_key) {
+            nul_member(w);
+        } else if (c == '"') {
+            nul_element(w);
+            if (nul_string(w, NULL, 0) && !under_bad_key(w))
+                nul_report(w, 0, NULL);
+        } else if (c == '{' || c == '[') {
+            nul_element(w);
+            w->frame[w->depth].base = (unsigned short)w->len;
+            w->frame[w->depth].is_object = c == '{';
+            w->frame[w->depth].bad_key = 0;
+            w->frame[w->depth].index = 0;
+            w->depth++;
+            w->want_key = c == '{';
+            w->i++;
+        } else if (c == '}' || c == ']') {
+            w->depth--;
+            w->len = w->frame[w->depth].base;
+            w->ptr[w->len] = '\0';
+            w->i++;
+        } else {
+            if (c == ',' && top && top->is_object) {
+                w->want_key = 1;
+                top->bad_key = 0;
+            } else if (c == ',' && top) {
+                top->index++;
+            }
+            w->i++;
+        }
+    }
+}
+
+int json_syntax_find_nul(const char *text, size_t len, json_syntax_nul_fn found,
+                         void *ctx)
+{
+    struct nul_walk w;
+
+    if (!text || !has_nul_escape(text, len))
+        return 0;
+    memset(&w, 0, sizeof(w));
+    w.s = (const unsigned char *)text;
+    w.n = len;
+    w.fn = found;
+    w.ctx = ctx;
+    nul_walk_text(&w);
+    return w.found;
 }

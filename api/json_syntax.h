@@ -30,4 +30,23 @@ struct json_syntax_error {
 int json_syntax_check(const char *text, size_t len,
                       struct json_syntax_error *e);
 
+/* Called for a string that holds U+0000. pointer is the JSON pointer
+ * (RFC 6901) of the string value, or, when in_key is 1, of the object
+ * whose member name it is; key is then that name with each U+0000 shown
+ * as "\u0000" (else NULL). Both are borrowed for the call; a pointer
+ * longer than JSON_SYNTAX_POINTER_MAX - 1 bytes is cut there. */
+#define JSON_SYNTAX_POINTER_MAX 512
+typedef void (*json_syntax_nul_fn)(void *ctx, const char *pointer, int in_key,
+                                   const char *key);
+
+/* Finds the strings of text[0..len), which must have passed
+ * json_syntax_check(), that hold U+0000 (a \u0000 escape: C strings end
+ * there, so cJSON would cut the string short). Reports each through
+ * found, in document order, but none under a member whose name holds
+ * U+0000 (its own report covers them). Returns how many it reported.
+ * Costs one memchr-like scan when the text holds no "\u0000" at all.
+ * Thread-safe; found may be NULL to count only. */
+int json_syntax_find_nul(const char *text, size_t len, json_syntax_nul_fn found,
+                         void *ctx);
+
 #endif

@@ -13,26 +13,48 @@
 #include "json_util.h"
 #include "spec.h"
 
-cJSON *json_util_parse(const char *text, size_t len, struct api_errors *err)
+static void on_nul(void *ctx, const char *pointer, int in_key, const char *key)
+{
+    struct api_errors *err = ctx;
+
+    if (in_key)
+        spec_error(err, pointer,
+                   "holds the key \"%.120s\" with the character U+0000: no "
+                   "key may contain it",
+                   key);
+    else
+        spec_error(err, pointer, "must not contain the character U+0000");
+}
+
+int json_util_parse(const char *text, size_t len, cJSON **root,
+                    struct api_errors *err)
 {
     struct json_syntax_error se;
-    cJSON *root;
+    struct api_errors scratch;
 
-    if (err)
-        memset(err, 0, sizeof(*err));
+    *root = NULL;
+    if (!err)
+        err = &scratch;
+    memset(err, 0, sizeof(*err));
     if (json_syntax_check(text, len, &se)) {
-        if (err) {
-            err->syntax = 1;
-            err->offset = se.offset;
-            err->line = se.line;
-            err->column = se.column;
-            snprintf(err->detail, sizeof(err->detail), "%s", se.reason);
-        }
-        return NULL;
+        err->syntax = 1;
+        err->offset = se.offset;
+        err->line = se.line;
+        err->column = se.column;
+        snprintf(err->detail, sizeof(err->detail), "%s", se.reason);
+        return API_EINVALID;
+    }
+    if (json_syntax_find_nul(text, len, on_nul, err) > 0)
+        return API_EINVALID;
+    /* cJSON skips a byte order mark only in a text longer than four
+     * bytes: skip it here, so that "\xEF\xBB\xBF" "2" parses too */
+    if (len >= 3 && !memcmp(text, "\xEF\xBB\xBF", 3)) {
+        text += 3;
+        len -= 3;
     }
     /* valid JSON (json_syntax.h): NULL from cJSON means out of memory */
-    root = cJSON_ParseWithLengthOpts(text, len, NULL, 0);
-    return root;
+    *root = cJSON_ParseWithLengthOpts(text, len, NULL, 0);
+    return *root ? API_OK : API_ENOMEM;
 }
 
 /* Days since 1970-01-01 to a proleptic Gregorian date (the well-known
@@ -198,22 +220,28 @@ static void pointer_join(char *buf, size_t size, const char *prefix,
     buf[n < size ? n : size - 1] = '\0';
 }
 
-void json_util_only_keys(const cJSON *o, const char *const *names,
-                         const char *prefix, struct api_errors *err)
+void json_util_check_keys(const cJSON *o, const char *const *names,
+                          const char *prefix, struct api_errors *err)
 {
+    unsigned char seen[JSON_UTIL_MAX_KEYS] = {0};
     const cJSON *m;
     char ptr[160];
 
     cJSON_ArrayForEach(m, o)
     {
-        const char *const *n;
+        const char *key = m->string ? m->string : "";
+        int k;
 
-        for (n = names; *n; n++)
-            if (m->string && !strcmp(m->string, *n))
+        for (k = 0; names[k] && k < JSON_UTIL_MAX_KEYS; k++)
+            if (!strcmp(key, names[k]))
                 break;
-        if (*n)
+        if (k < JSON_UTIL_MAX_KEYS && names[k] && !seen[k]) {
+            seen[k] = 1;
             continue;
-        pointer_join(ptr, sizeof(ptr), prefix, m->string ? m->string : "");
-        spec_error(err, ptr, "unknown key");
+        }
+        pointer_join(ptr, sizeof(ptr), prefix, key);
+        spec_error(err, ptr,
+                   k < JSON_UTIL_MAX_KEYS && names[k] ? "appears more than once"
+                                                      : "unknown key");
     }
 }

@@ -15,12 +15,18 @@
 
 #include "case.h"
 
-/* Parses text[0..len) as one JSON value with nothing after it, checked
- * first by json_syntax_check() for the reason of an error. On a syntax
- * error returns NULL with err->syntax, offset, line, column and detail
- * set; on out-of-memory returns NULL with err->syntax 0. err may be NULL.
- * Field errors are added with spec_error() (spec.h). */
-cJSON *json_util_parse(const char *text, size_t len, struct api_errors *err);
+#define JSON_UTIL_MAX_KEYS 32
+
+/* Parses text[0..len) as one JSON value with nothing after it into
+ * *root (the caller deletes it), checked first by json_syntax_check() for
+ * the reason of an error. Refused too: a string or a member name that
+ * holds U+0000, which a C string would cut short (an error at its
+ * pointer, or at its object's for a name). Returns API_OK; API_EINVALID
+ * with err->syntax, offset, line, column and detail set (not JSON) or
+ * with field errors; or API_ENOMEM. *root is NULL unless API_OK. err may
+ * be NULL. Field errors are added with spec_error() (spec.h). */
+int json_util_parse(const char *text, size_t len, cJSON **root,
+                    struct api_errors *err);
 
 /* Writes ms (milliseconds since the epoch) as "2024-05-01T12:00:00.123Z"
  * into buf (at least 32 bytes). */
@@ -61,9 +67,11 @@ char *json_util_encode_list(const char *key, const void *items, size_t n,
 int json_util_get_str(const cJSON *o, const char *k, char *buf, size_t size,
                       const char *pointer, struct api_errors *err);
 
-/* Checks that every member name of o is one of the NULL-ended names;
- * appends "unknown key" errors under prefix (e.g. "" or "/design"). */
-void json_util_only_keys(const cJSON *o, const char *const *names,
-                         const char *prefix, struct api_errors *err);
+/* Checks that every member name of o is one of the NULL-ended names (at
+ * most JSON_UTIL_MAX_KEYS of them; later ones are never matched) and
+ * appears once; appends "unknown key" and "appears more than once"
+ * errors under prefix (e.g. "" or "/design"). */
+void json_util_check_keys(const cJSON *o, const char *const *names,
+                          const char *prefix, struct api_errors *err);
 
 #endif

@@ -277,6 +277,23 @@ static void mark_bad(const struct spec_field *f, void *base)
     }
 }
 
+/* Marks every field of an object that failed as a whole (not an object)
+ * as failed, nested objects too, so that no check reads zeros as if they
+ * had been given. */
+static void mark_bad_object(const struct spec_object *o, void *base)
+{
+    int k;
+
+    for (k = 0; k < o->n; k++) {
+        const struct spec_field *f = &o->fields[k];
+
+        if (f->type == SPEC_OBJECT && f->object)
+            mark_bad_object(f->object, at(base, f->offset));
+        else
+            mark_bad(f, base);
+    }
+}
+
 static void parse_array(struct parser *p, const struct spec_field *f,
                         const cJSON *v, void *base)
 {
@@ -421,6 +438,7 @@ static void parse_value(struct parser *p, const struct spec_field *f,
         }
         if (!cJSON_IsObject(v)) {
             perr(p, "must be an object (got %s)", kind(v));
+            mark_bad_object(use->object, at(base, use->offset));
             break;
         }
         parse_members(p, use->object, v, at(base, use->offset));

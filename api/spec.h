@@ -11,9 +11,10 @@
  * Each error names its field by its JSON pointer (RFC 6901, ~0 and ~1
  * escaped); errors come in document order (missing keys after the members
  * of their object), at most API_MAX_FIELD_ERRORS of them. A value that
- * fails is stored as NaN (numbers) or SPEC_BAD_INT (integers, enums), so
- * that later cross-field checks, written as "report if the condition
- * holds", stay silent about it.
+ * fails is stored as NaN (numbers) or SPEC_BAD_INT (integers, enums), and
+ * so is every field of an object that is not an object, so that later
+ * cross-field checks, written as "report if the condition holds", stay
+ * silent about it.
  *
  * Writing rules: fields in table order; every field with a default is
  * written; an optional field only if present; a nullable one as null when

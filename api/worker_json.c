@@ -44,21 +44,18 @@ static cJSON *parse_object(const char *body, size_t len,
                            const char *const *keys, struct api_errors *err,
                            int *rc)
 {
-    cJSON *root = json_util_parse(body, len, err);
+    cJSON *root;
 
-    *rc = API_ENOMEM;
-    if (!root) {
-        if (err->syntax)
-            *rc = API_EINVALID;
+    *rc = json_util_parse(body, len, &root, err);
+    if (*rc != API_OK)
         return NULL;
-    }
     *rc = API_EINVALID;
     if (!cJSON_IsObject(root)) {
         spec_error(err, "", "must be a JSON object");
         cJSON_Delete(root);
         return NULL;
     }
-    json_util_only_keys(root, keys, "", err);
+    json_util_check_keys(root, keys, "", err);
     *rc = API_OK;
     return root;
 }
@@ -176,7 +173,7 @@ static void parse_progress(const cJSON *pr, struct job_progress *p,
         spec_error(err, "/progress", "must be an object");
         return;
     }
-    json_util_only_keys(pr, keys, "/progress", err);
+    json_util_check_keys(pr, keys, "/progress", err);
     v = cJSON_GetObjectItemCaseSensitive(pr, "fraction");
     if (!cJSON_IsNumber(v) || !(v->valuedouble >= 0.0) || v->valuedouble > 1.0)
         spec_error(err, "/progress/fraction", "must be a number in [0, 1]");
@@ -230,10 +227,14 @@ char *worker_json_beat_reply_encode(const struct job_record *j)
 
 int worker_json_beat_reply_parse(const char *text, size_t len, int *cancel)
 {
-    cJSON *root = json_util_parse(text, len, NULL);
-    const cJSON *c = cJSON_GetObjectItemCaseSensitive(root, "cancel");
-    int rc = API_EINVALID;
+    cJSON *root;
+    const cJSON *c;
+    int rc = json_util_parse(text, len, &root, NULL);
 
+    if (rc != API_OK)
+        return API_EINVALID;
+    rc = API_EINVALID;
+    c = cJSON_GetObjectItemCaseSensitive(root, "cancel");
     if (cJSON_IsBool(c)) {
         *cancel = cJSON_IsTrue(c);
         rc = API_OK;
@@ -334,6 +335,7 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
     const cJSON *data = cJSON_GetObjectItemCaseSensitive(o, "data");
     const cJSON *ang;
     char p[200];
+    double d0, d1;
     long s0, s1;
     int n0 = err->n;
     unsigned char *bytes;
@@ -344,7 +346,7 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
         spec_error(err, pointer, "must be an object");
         return API_EINVALID;
     }
-    json_util_only_keys(o, field ? field_keys : series_keys, pointer, err);
+    json_util_check_keys(o, field ? field_keys : series_keys, pointer, err);
     snprintf(p, sizeof(p), "%s/%s", pointer, field ? "quantity" : "name");
     if (field) {
         char pg[200];
@@ -370,10 +372,13 @@ static int parse_array(const cJSON *o, int field, struct run_array *a,
         spec_error(err, p, "must be [rows, columns]");
         return API_EINVALID;
     }
-    s0 = (long)shape->child->valuedouble;
-    s1 = (long)shape->child->next->valuedouble;
-    if (s0 < 1 || s1 < 1 || (double)s0 != shape->child->valuedouble ||
-        (double)s1 != shape->child->next->valuedouble ||
+    /* range first: a double outside long's range (1e300, inf) must not
+     * reach the conversion */
+    d0 = shape->child->valuedouble;
+    d1 = shape->child->next->valuedouble;
+    s0 = d0 >= 1 && d0 <= WORKER_MAX_VALUES ? (long)d0 : 0;
+    s1 = d1 >= 1 && d1 <= WORKER_MAX_VALUES ? (long)d1 : 0;
+    if (s0 < 1 || s1 < 1 || (double)s0 != d0 || (double)s1 != d1 ||
         s0 > WORKER_MAX_VALUES / s1) {
         spec_error(err, p,
                    "must be positive integers, at most %ld "
@@ -495,7 +500,11 @@ int worker_json_result_parse(const char *body, size_t len,
         if (rc == API_OK)
             rc = parse_arrays(root, "fields", 1, &r->fields, &r->n_fields, err);
     } else if (r->outcome == WORKER_FAILED) {
+        static const char *const error_keys[] = {"code", "message", NULL};
+
         e = cJSON_GetObjectItemCaseSensitive(root, "error");
+        if (cJSON_IsObject(e))
+            json_util_check_keys(e, error_keys, "/error", err);
         if (!cJSON_IsObject(e) ||
             json_util_get_str(e, "code", r->error_code, sizeof(r->error_code),
                               "/error/code", err) < 1)

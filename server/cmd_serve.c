@@ -24,6 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "api/case.h"
 #include "args.h"
 #include "auth.h"
 #include "clock.h"
@@ -47,7 +48,7 @@ struct serve_config {
     const char *listen, *db, *auth, *ready_file, *log_level, *sync;
     int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
-    int grace_s, no_request_log;
+    int grace_s, no_request_log, max_case_seconds;
 };
 
 /* Everything the daemon holds, so that one function tears it down. */
@@ -91,6 +92,8 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
          "comment on an idle event stream this often (15000)"},
         {"shutdown-grace-s", ARGS_INT, &c->grace_s, 0, 3600,
          "how long workers get to hand jobs back on shutdown (10)"},
+        {"max-case-seconds", ARGS_INT, &c->max_case_seconds, 0, 1000000000,
+         "refuse a case estimated to solve longer (3600; 0: no bound)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
          "normal (survives crashes) or full (also power loss) (normal)"},
         {"ready-file", ARGS_STR, &c->ready_file, 0, 0,
@@ -116,6 +119,7 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
     c->timeout_s = 60;
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
+    c->max_case_seconds = CASE_DEFAULT_MAX_SECONDS;
     c->sync = "normal";
     c->log_level = "info";
     return args_parse(argc, argv, opts, "serve [OPTIONS]", pos, 0, &npos);
@@ -224,6 +228,7 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
         return -1;
     }
     d->svc.sse_keepalive_ms = c->sse_keepalive_ms;
+    d->svc.max_case_seconds = c->max_case_seconds;
     if (queue_recover(d->svc.queue, "local-*") != 0)
         log_msg(LOG_WARN, "recover_failed", "leases of old local workers");
     ho.host = c->listen;

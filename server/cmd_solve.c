@@ -41,13 +41,18 @@ static int stop_hook(void *ctx, double fraction, const char *stage)
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: swashgap solve CASE.json [--out FILE] [--no-fields]\n\n"
+            "usage: swashgap solve CASE.json [--out FILE] [--no-fields]\n"
+            "                      [--max-case-seconds N]\n\n"
             "Validates the case (docs/case-format.md), runs it and prints "
             "the result\nas one JSON document: the summary and, unless "
             "--no-fields, every field.\nCASE.json may be '-' for standard "
             "input (at most 8 MiB).\n\n"
             "  --out FILE    write the result to FILE instead of stdout\n"
             "  --no-fields   leave the series and fields out\n"
+            "  --max-case-seconds N\n"
+            "                refuse a case estimated to solve longer than N "
+            "s\n                (3600; 0: no bound; docs/case-format.md, "
+            "Cost)\n"
             "  -h, --help    this text\n\n"
             "exit status: 0 ok, 1 failure, 2 bad case or usage, 3 the solve "
             "failed\n");
@@ -164,11 +169,13 @@ out:
 }
 
 static int parse_args(int argc, char **argv, const char **path,
-                      const char **out_path, int *fields)
+                      const char **out_path, int *fields, double *max_s)
 {
+    char *end;
     int a;
 
     *path = NULL;
+    *max_s = CASE_DEFAULT_MAX_SECONDS;
     *out_path = NULL;
     *fields = 1;
     for (a = 1; a < argc; a++) {
@@ -179,6 +186,13 @@ static int parse_args(int argc, char **argv, const char **path,
             *fields = 0;
         } else if (!strcmp(argv[a], "--out") && a + 1 < argc) {
             *out_path = argv[++a];
+        } else if (!strcmp(argv[a], "--max-case-seconds") && a + 1 < argc) {
+            *max_s = strtod(argv[++a], &end);
+            if (end == argv[a] || *end || !(*max_s >= 0 && *max_s <= 1e9)) {
+                fprintf(stderr, "swashgap solve: --max-case-seconds wants a "
+                                "number of seconds in [0, 1e9]\n");
+                return EXIT_USAGE;
+            }
         } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
             fprintf(stderr, "swashgap solve: unknown option '%s'\n", argv[a]);
             return EXIT_USAGE;
@@ -240,19 +254,20 @@ static int solve(const char *path, const char *canonical, const char *out_path,
 int cmd_solve(int argc, char **argv)
 {
     const char *path, *out_path;
+    struct case_limits limits;
     struct api_errors errs;
     struct sigaction sa;
     char *buf = NULL, *canonical = NULL;
     size_t len = 0;
     int fields, rc;
 
-    rc = parse_args(argc, argv, &path, &out_path, &fields);
+    rc = parse_args(argc, argv, &path, &out_path, &fields, &limits.max_seconds);
     if (rc)
         return rc < 0 ? 0 : rc;
     rc = read_case(path, &buf, &len);
     if (rc)
         return rc;
-    rc = case_validate(buf, len, &canonical, &errs);
+    rc = case_validate_limited(buf, len, &limits, &canonical, &errs);
     if (rc == API_EINVALID) {
         print_errors(path, &errs);
         rc = EXIT_USAGE;

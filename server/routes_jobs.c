@@ -178,6 +178,7 @@ void routes_jobs_submit(struct http_req *r)
 {
     struct service *svc = http_service(r);
     struct job_submit sub;
+    struct case_limits limits;
     struct api_errors err;
     const char *key, *body, *text;
     char *owned = NULL, *canonical = NULL;
@@ -200,7 +201,8 @@ void routes_jobs_submit(struct http_req *r)
     if (resolve_case(r, &sub, body, len, &text, &tlen, &owned) < 0)
         return;
     memset(&err, 0, sizeof(err));
-    rc = case_validate(text, tlen, &canonical, &err);
+    limits.max_seconds = svc->max_case_seconds;
+    rc = case_validate_limited(text, tlen, &limits, &canonical, &err);
     free(owned);
     if (rc != API_OK) {
         send_invalid(r, rc, &err, "the case is not valid");

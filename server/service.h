@@ -24,6 +24,8 @@ struct service {
     struct waitlist *claims; /* parked POST /v1/worker/claim */
     struct waitlist *events; /* parked GET /v1/jobs/{id}/events */
     int sse_keepalive_ms;    /* comment line on an idle event stream */
+    double max_case_seconds; /* refuse cases estimated to cost more
+                                (case_validate_limited()); 0: no bound */
     atomic_int draining;     /* 1 once shutdown began: no new jobs */
 };
 

@@ -36,6 +36,7 @@ static const struct {
     {"store", store_suite},
     {"service_json", service_json_suite},
     {"auth", auth_suite},
+    {"input", input_suite},
     {"api", api_suite},
     {"faults", faults_suite},
     {"web", web_suite},

@@ -27,6 +27,7 @@ Suite *cycle_case_suite(void);
 Suite *store_suite(void);
 Suite *service_json_suite(void);
 Suite *auth_suite(void);
+Suite *input_suite(void);
 Suite *api_suite(void);    /* tests/integration: the real daemon */
 Suite *faults_suite(void); /* tests/integration: kill -9 and friends */
 Suite *web_suite(void);    /* tests/integration: the results page */

@@ -636,9 +636,20 @@ START_TEST(cycle_cross_field_checks)
                        "/numerics/step_deg", "0.7", NULL);
     expect_cycle_error("/numerics/fields_every_deg", "multiple of step_deg",
                        "/numerics/fields_every_deg", "5.25", NULL);
-    expect_cycle_error("/numerics/max_revolutions", "at least revolutions (5)",
-                       "/numerics/revolutions", "5",
-                       "/numerics/max_revolutions", "4", NULL);
+    expect_cycle_error("/numerics/max_revolutions",
+                       "at least revolutions + 2 (7)", "/numerics/revolutions",
+                       "5", "/numerics/max_revolutions", "4", NULL);
+    /* equal to revolutions, or one more: the speed-up revolutions do not
+     * count, so the run could never settle (issue 9) */
+    expect_cycle_error("/numerics/max_revolutions",
+                       "at least revolutions + 2 (7)", "/numerics/revolutions",
+                       "5", "/numerics/max_revolutions", "5", NULL);
+    expect_cycle_error("/numerics/max_revolutions",
+                       "at least revolutions + 2 (7)", "/numerics/revolutions",
+                       "5", "/numerics/max_revolutions", "6", NULL);
+    expect_cycle_error("/numerics/max_revolutions",
+                       "at least revolutions + 1 (3)", "/numerics/revolutions",
+                       "2", "/numerics/max_revolutions", "2", NULL);
     /* 1000 revolutions of 3600 steps with 19 bodies */
     expect_cycle_error("/numerics/max_revolutions", "body steps: at most",
                        "/numerics/max_revolutions", "1000",

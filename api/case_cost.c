@@ -1,0 +1,169 @@
+/*
+ * case_cost.c: the estimate of a case's solve time (see case_cost.h).
+ *
+ * The constants come from build/bench_cost (tests/bench/bench_cost.c),
+ * which runs gap and cycle cases over a range of grids, steps and options
+ * and prints measured against estimated time; docs/case-format.md keeps
+ * the last calibration. They describe one core of the 2-core machine the
+ * project is built on; a faster machine only makes the bound generous.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "case_cost.h"
+#include "spec.h"
+
+/* t(n) = (COST_T0_S + COST_A_S * n^COST_P) * COST_PART[interface] */
+#define COST_T0_S 2.0e-4
+#define COST_A_S  3.6e-9
+#define COST_P    1.7
+static const double cost_part[3] = {1.0, 1.0, 1.0};
+
+/* solves of one gap analysis: an isothermal one, and a thermal one per
+ * coupled iteration (Reynolds refactored with the new viscosity, and the
+ * energy equation) */
+#define COST_ISOTHERMAL 2.0
+#define COST_COUPLED    1.5
+
+/* a cycle: solves of each body a step (piston, slipper, block), and the
+ * factor of the energy equation on them */
+static const double cost_step_solves[3] = {4.0, 2.5, 3.0};
+#define COST_THERMAL 1.5
+
+double case_cost_solve_s(int interface, long cells)
+{
+    double part = interface >= 0 && interface < 3 ? cost_part[interface] : 1;
+
+    return (COST_T0_S + COST_A_S * pow((double)cells, COST_P)) * part;
+}
+
+static long cells_of(const int g[2])
+{
+    return g[0] > 0 && g[1] > 0 ? (long)g[0] * g[1] : 0;
+}
+
+double case_cost_estimate(const struct case_model *m, struct case_cost *c)
+{
+    const struct case_numerics *n = &m->numerics;
+    const int *grid[3] = {n->grid.piston, n->grid.slipper, n->grid.block};
+    int k, z = m->machine.pistons;
+
+    memset(c, 0, sizeof(*c));
+    for (k = 0; k < 3; k++) {
+        c->cells[k] = cells_of(grid[k]);
+        c->solve_s[k] = case_cost_solve_s(k, c->cells[k]);
+    }
+    if (m->analysis == CASE_GAP) {
+        k = m->interface;
+        if (k < 0 || k > 2)
+            return 0.0;
+        c->solves[k] =
+            n->thermal ? COST_COUPLED * n->max_iterations : COST_ISOTHERMAL;
+        c->seconds = c->solves[k] * c->solve_s[k];
+        return c->seconds;
+    }
+    c->steps = (double)n->max_revolutions * nearbyint(360.0 / n->step_deg);
+    c->bodies[0] = c->bodies[1] = n->parts == CASE_FULL ? z : 1;
+    c->bodies[2] = 1;
+    for (k = 0; k < 3; k++) {
+        c->solves[k] = c->steps * c->bodies[k] * cost_step_solves[k];
+        c->seconds += c->solves[k] * c->solve_s[k];
+    }
+    if (n->thermal)
+        c->seconds *= COST_THERMAL;
+    return c->seconds;
+}
+
+/* "3.6e+04 s (10 hours)" */
+static void duration(char *buf, size_t size, double s)
+{
+    static const struct {
+        double s;
+        const char *unit;
+    } units[] = {{365.25 * 86400, "years"},
+                 {86400, "days"},
+                 {3600, "hours"},
+                 {60, "minutes"}};
+    char num[32];
+    size_t k;
+
+    spec_format_number(num, sizeof(num), s);
+    for (k = 0; k < sizeof(units) / sizeof(units[0]); k++) {
+        if (s >= 2 * units[k].s) {
+            snprintf(buf, size, "%s s (%.0f %s)", num, s / units[k].s,
+                     units[k].unit);
+            return;
+        }
+    }
+    snprintf(buf, size, "%s s", num);
+}
+
+static const char *const gap_name[3] = {"piston", "slipper", "block"};
+
+/* The gap whose grid costs the cycle most. */
+static int dearest(const struct case_cost *c)
+{
+    int k, best = 0;
+
+    for (k = 1; k < 3; k++)
+        if (c->solves[k] * c->solve_s[k] > c->solves[best] * c->solve_s[best])
+            best = k;
+    return best;
+}
+
+int case_cost_check(const struct case_model *m, double max_s,
+                    struct api_errors *err)
+{
+    const struct case_numerics *n = &m->numerics;
+    struct case_cost c;
+    char est[64], bound[64], ptr[48];
+    int k;
+
+    if (!(max_s > 0) || case_cost_estimate(m, &c) <= max_s)
+        return 0;
+    duration(est, sizeof(est), c.seconds);
+    duration(bound, sizeof(bound), max_s);
+    if (m->analysis == CASE_GAP) {
+        k = m->interface;
+        snprintf(ptr, sizeof(ptr), "/numerics/grid/%s", gap_name[k]);
+        if (n->thermal) {
+            spec_error(err, "/numerics/max_iterations",
+                       "the %s gap is estimated at %s of solving over up to "
+                       "%d coupled iterations, above the bound of %s "
+                       "(--max-case-seconds): reduce this or the grid",
+                       gap_name[k], est, n->max_iterations, bound);
+            spec_error(err, ptr,
+                       "%ld cells: a coarser grid makes each iteration "
+                       "cheaper",
+                       c.cells[k]);
+        } else {
+            spec_error(err, ptr,
+                       "the %s gap is estimated at %s of solving on %ld "
+                       "cells, above the bound of %s (--max-case-seconds): "
+                       "coarsen it",
+                       gap_name[k], est, c.cells[k], bound);
+        }
+        return -1;
+    }
+    spec_error(err, "/numerics/max_revolutions",
+               "the cycle is estimated at %s of solving over up to %d "
+               "revolutions, above the bound of %s (--max-case-seconds): "
+               "reduce this, the steps or the grids",
+               est, n->max_revolutions, bound);
+    spec_error(err, "/numerics/step_deg",
+               "makes %.0f steps a revolution: a larger step makes fewer",
+               nearbyint(360.0 / n->step_deg));
+    k = dearest(&c);
+    snprintf(ptr, sizeof(ptr), "/numerics/grid/%s", gap_name[k]);
+    spec_error(err, ptr,
+               "%ld cells, the grid that costs the most: a coarser one makes "
+               "each step cheaper",
+               c.cells[k]);
+    if (n->parts == CASE_FULL)
+        spec_error(err, "/numerics/parts",
+                   "\"full\" solves all %d pistons and slippers; \"symmetric\" "
+                   "solves one of each",
+                   m->machine.pistons);
+    return -1;
+}

@@ -1,0 +1,36 @@
+/*
+ * fuzz.h: what the libFuzzer targets of tests/fuzz/ share: the checks
+ * that go beyond the sanitizers (a valid case validates again to itself;
+ * every error names its field and says something; no message carries a
+ * number that only a broken computation makes), each a crash through
+ * fuzz_fail() so that libFuzzer keeps the input.
+ *
+ * The targets run with ASan and UBSan (make fuzz); every finding becomes
+ * a unit test in tests/unit/ and a file in tests/fuzz/corpus/.
+ */
+#ifndef SWASHGAP_FUZZ_H
+#define SWASHGAP_FUZZ_H
+
+#include <stddef.h>
+
+#include "api/case.h"
+
+/* Prints the reason and aborts. */
+void fuzz_fail(const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2), noreturn))
+#endif
+    ;
+
+/* Checks the errors of a refused input: each pointer empty or starting
+ * with '/', each detail non-empty and, outside its quoted parts (the
+ * user's text), free of "nan", "inf" and "2147483648". */
+void fuzz_check_errors(const struct api_errors *e);
+
+/* Validates text[0..len) as a case. A valid one must validate again from
+ * its canonical form to the same canonical form, and its solver view
+ * must build; a refused one must have sane errors (fuzz_check_errors).
+ * Returns the code of case_validate(). */
+int fuzz_case(const char *text, size_t len);
+
+#endif
