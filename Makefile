@@ -11,6 +11,8 @@
 #   make fuzz       the libFuzzer targets of tests/fuzz/ (clang, ASan +
 #                   UBSan), FUZZ_SECONDS each (60); make test runs each
 #                   for FUZZ_TEST_SECONDS (5)
+#   make openapi    regenerate api/openapi.json's schemas from the tables
+#   make lint-openapi  Redocly's linter on api/openapi.json
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
 #   make clean
@@ -55,7 +57,8 @@ API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
 	api/run.c api/run_cycle.c
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
-	api/worker_json.c api/result_json.c api/base64.c api/floats.c
+	api/worker_json.c api/result_json.c api/base64.c api/floats.c \
+	api/openapi_gen.c
 # Everything of server/ but main.c goes into an archive, so that the test
 # runner links only the modules its tests use.
 SERVER_SRC = server/cmd_solve.c
@@ -79,15 +82,17 @@ UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 	tests/unit/test_service_json.c tests/unit/test_auth.c \
-	tests/unit/test_input.c
+	tests/unit/test_input.c tests/unit/test_openapi.c
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c
+	tests/integration/test_web.c tests/integration/test_hostile.c
 # The fuzz targets (tools/fuzz.sh) and the dictionary they share.
 FUZZ_TARGETS = case submission design worker
 FUZZ_SRC = $(FUZZ_TARGETS:%=tests/fuzz/fuzz_%.c) tests/fuzz/fuzz.c \
 	tests/fuzz/dict.c
+# The generator of api/openapi.json's schemas (make openapi).
+TOOL_SRC = tools/openapi.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
 	tests/bench/bench_cost.c
@@ -119,20 +124,21 @@ SERVER_MAIN_OBJ = $(SERVER_MAIN:%.c=$(B)/%.o)
 UNIT_OBJ = $(UNIT_SRC:%.c=$(B)/%.o)
 BENCH_OBJ = $(BENCH_SRC:%.c=$(B)/%.o)
 FUZZ_OBJ = $(FUZZ_SRC:%.c=$(B)/%.o)
+TOOL_OBJ = $(TOOL_SRC:%.c=$(B)/%.o)
 ALL_OBJ = $(SOLVER_OBJ) $(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) \
-	$(UNIT_OBJ) $(BENCH_OBJ) $(FUZZ_OBJ)
+	$(UNIT_OBJ) $(BENCH_OBJ) $(FUZZ_OBJ) $(TOOL_OBJ)
 
 # api/ and server/ objects see cJSON, libmicrohttpd, SQLite, curl, sodium.
 $(API_OBJ) $(SERVER_OBJ) $(SERVER_MAIN_OBJ) $(UNIT_OBJ) $(BENCH_OBJ) \
-		$(FUZZ_OBJ): CPPFLAGS += $(call pc_cflags,$(PKGS_SERVER) check)
+		$(FUZZ_OBJ) $(TOOL_OBJ): CPPFLAGS += $(call pc_cflags,$(PKGS_SERVER) check)
 SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
 .PHONY: all deps test unit browser bench bench-cost grid-study asan fuzz \
-	fuzz-build check-style run clean
+	fuzz-build openapi lint-openapi check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
-	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_cost
+	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_cost $(B)/openapi
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -194,6 +200,28 @@ $(B)/bench_solver $(B)/grid_study: $(B)/%: $(B)/tests/bench/%.o \
 		$(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(B)/libswashgap.a $(SOLVER_LIBS)
+
+# api/openapi.json's generated schemas, rewritten in place.
+openapi: $(B)/openapi
+	$(Q)$(B)/openapi api/openapi.json
+
+# The document through a real OpenAPI linter (Redocly CLI, pinned in
+# tools/openapi-lint/package-lock.json and installed there, not with the
+# page's libraries): errors fail, warnings are printed.
+LINT_STAMP = tools/openapi-lint/node_modules/.swashgap-installed
+$(LINT_STAMP): tools/openapi-lint/package.json \
+		tools/openapi-lint/package-lock.json
+	@echo "  NPM     ci (tools/openapi-lint)"
+	$(Q)cd tools/openapi-lint && npm ci --no-audit --no-fund --loglevel=error
+	$(Q)touch $@
+lint-openapi: $(LINT_STAMP)
+	$(Q)tools/openapi-lint/node_modules/.bin/redocly lint --format=summary \
+		api/openapi.json
+
+$(B)/openapi: $(B)/tools/openapi.o $(API_OBJ) $(B)/libswashgap.a
+	@echo "  LINK    $@"
+	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
+		$(call pc_libs,libcjson) $(SOLVER_LIBS)
 
 $(B)/bench_cycle $(B)/bench_cost: $(B)/%: $(B)/tests/bench/%.o $(API_OBJ) \
 		$(B)/libswashgap.a
@@ -280,7 +308,7 @@ $(B)/fuzz-dict: $(B)/tests/fuzz/dict.o $(B)/libswashgap_api.a \
 	$(Q)$(CC) $(LDFLAGS) -o $@ $^ $(call pc_libs,libcjson) $(SOLVER_LIBS)
 
 STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
-	tests/*/*.[ch])
+	tests/*/*.[ch] tools/*.c)
 # A banned call is the name followed by '(': the words themselves may stand
 # in prose ("the film gets ..."); snprintf and fgets do not match \b.
 BANNED = \b(sprintf|strcpy|strcat|strtok|atoi|gets)[[:space:]]*\(

@@ -41,7 +41,7 @@ struct api_errors {
  * of solving (api/case_cost.h; docs/case-format.md, "Cost"). The default
  * accepts every example and test case; the server and `swashgap solve`
  * set it from --max-case-seconds. */
-#define CASE_DEFAULT_MAX_SECONDS 3600
+#define CASE_DEFAULT_MAX_SECONDS 14400
 struct case_limits {
     double max_seconds; /* 0 or less: no bound */
 };

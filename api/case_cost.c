@@ -14,28 +14,40 @@
 #include "case_cost.h"
 #include "spec.h"
 
-/* t(n) = (COST_T0_S + COST_A_S * n^COST_P) * COST_PART[interface] */
-#define COST_T0_S 2.0e-4
-#define COST_A_S  3.6e-9
-#define COST_P    1.7
-static const double cost_part[3] = {1.0, 1.0, 1.0};
+/* One factorisation and solve of a gap on n cells, as a gap solve does
+ * it: t(n) = COST_T0_S + COST_A_S n^COST_P (the sparse LU of a 2-D grid
+ * grows faster than n; the fixed part is the assembly and the integrals
+ * of a small grid). The same for the three gaps, within 20 %. */
+#define COST_T0_S 1.0e-3
+#define COST_A_S  5.6e-9
+#define COST_P    1.75
 
-/* solves of one gap analysis: an isothermal one, and a thermal one per
- * coupled iteration (Reynolds refactored with the new viscosity, and the
- * energy equation) */
-#define COST_ISOTHERMAL 2.0
-#define COST_COUPLED    1.5
+/* A gap analysis: the isothermal solve factorises about
+ * COST_FACT * (n / 2048)^COST_FACT_P times (the cavitation's active set
+ * takes more iterations on a finer grid), at least COST_FACT_MIN; each
+ * coupled iteration of a thermal one costs COST_COUPLED times the LU
+ * part (Reynolds refactored with the new viscosity, and the energy
+ * equation). */
+#define COST_FACT     4.0
+#define COST_FACT_P   0.3
+#define COST_FACT_MIN 3.0
+#define COST_COUPLED  5.0
 
-/* a cycle: solves of each body a step (piston, slipper, block), and the
- * factor of the energy equation on them */
-static const double cost_step_solves[3] = {4.0, 2.5, 3.0};
-#define COST_THERMAL 1.5
+/* A cycle: gap solves of each body a step (piston, slipper, block), warm
+ * started from the step before; with the energy equation each costs
+ * COST_THERMAL times the LU part. */
+static const double cost_step_solves[3] = {4.5, 2.5, 4.0};
+#define COST_THERMAL 3.5
+
+static double lu_s(long cells)
+{
+    return COST_A_S * pow((double)cells, COST_P);
+}
 
 double case_cost_solve_s(int interface, long cells)
 {
-    double part = interface >= 0 && interface < 3 ? cost_part[interface] : 1;
-
-    return (COST_T0_S + COST_A_S * pow((double)cells, COST_P)) * part;
+    (void)interface;
+    return COST_T0_S + lu_s(cells);
 }
 
 static long cells_of(const int g[2])
@@ -58,20 +70,27 @@ double case_cost_estimate(const struct case_model *m, struct case_cost *c)
         k = m->interface;
         if (k < 0 || k > 2)
             return 0.0;
-        c->solves[k] =
-            n->thermal ? COST_COUPLED * n->max_iterations : COST_ISOTHERMAL;
-        c->seconds = c->solves[k] * c->solve_s[k];
+        if (n->thermal) {
+            c->solves[k] = n->max_iterations;
+            c->seconds = n->max_iterations *
+                         (COST_T0_S + COST_COUPLED * lu_s(c->cells[k]));
+        } else {
+            c->solves[k] =
+                fmax(COST_FACT_MIN,
+                     COST_FACT * pow(c->cells[k] / 2048.0, COST_FACT_P));
+            c->seconds = c->solves[k] * c->solve_s[k];
+        }
         return c->seconds;
     }
     c->steps = (double)n->max_revolutions * nearbyint(360.0 / n->step_deg);
     c->bodies[0] = c->bodies[1] = n->parts == CASE_FULL ? z : 1;
     c->bodies[2] = 1;
     for (k = 0; k < 3; k++) {
+        if (n->thermal)
+            c->solve_s[k] = COST_T0_S + COST_THERMAL * lu_s(c->cells[k]);
         c->solves[k] = c->steps * c->bodies[k] * cost_step_solves[k];
         c->seconds += c->solves[k] * c->solve_s[k];
     }
-    if (n->thermal)
-        c->seconds *= COST_THERMAL;
     return c->seconds;
 }
 

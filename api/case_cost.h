@@ -7,18 +7,19 @@
  * measured on (docs/case-format.md, "Cost", says how: build/bench_cost),
  * and it is a bound of what the case may take rather than a forecast:
  * a cycle is counted over max_revolutions, a thermal gap over
- * max_iterations coupled iterations. Its parts:
- *   one gap solve on n cells:   t(n) = T0 + A n^P seconds (sparse LU of a
- *                               2-D grid grows faster than n), times the
- *                               interface's factor (the slipper's orifice
- *                               and the block's lands cost more a cell);
- *   a gap analysis:             (thermal ? max_iterations * COUPLED
- *                               : ISOTHERMAL) solves;
+ * max_iterations coupled iterations. Its parts (case_cost.c has the
+ * constants):
+ *   one gap solve on n cells:   t(n) = T0 + A n^P seconds, the LU part
+ *                               A n^P growing faster than n;
+ *   a gap analysis:             isothermal, F(n) = 4 (n / 2048)^0.3 (at
+ *                               least 3) solves; thermal, max_iterations
+ *                               coupled iterations of T0 + 5 A n^P each;
  *   a cycle:                    max_revolutions * 360 / step_deg steps,
  *                               each body (piston and slipper 0, or all z
  *                               of each with parts "full", and the block)
- *                               solved STEP_SOLVES times a step, times
- *                               THERMAL with the energy equation.
+ *                               solved 4.5, 2.5 and 4 times a step, at
+ *                               T0 + A n^P a solve, T0 + 3.5 A n^P with
+ *                               the energy equation.
  * Thread-safe, no allocation.
  */
 #ifndef SWASHGAP_CASE_COST_H
@@ -27,19 +28,20 @@
 #include "case_model.h"
 
 struct case_cost {
-    double seconds;   /* the estimate */
-    double solves[3]; /* gap solves, by interface (enum case_interface) */
-    double solve_s[3];
-    long cells[3]; /* of each grid */
-    double steps;  /* a cycle: max_revolutions * steps a revolution */
-    int bodies[3]; /* a cycle: bodies solved a step, by interface */
+    double seconds;    /* the estimate */
+    double solves[3];  /* gap solves (a thermal gap: coupled iterations), by
+                          interface (enum case_interface) */
+    double solve_s[3]; /* seconds of one of them */
+    long cells[3];     /* of each grid */
+    double steps;      /* a cycle: max_revolutions * steps a revolution */
+    int bodies[3];     /* a cycle: bodies solved a step, by interface */
 };
 
 /* Estimates the cost of m, which case_model_parse() accepted, into *c.
  * Returns c->seconds. */
 double case_cost_estimate(const struct case_model *m, struct case_cost *c);
 
-/* One gap solve of interface on n cells, seconds. */
+/* One isothermal gap solve of interface on n cells, seconds. */
 double case_cost_solve_s(int interface, long cells);
 
 /* Checks m against max_s (> 0; 0 or less: no bound): returns 0, or adds

@@ -10,6 +10,8 @@
  */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
+#include <string.h>
 
 #include "case_model.h"
 #include "run_summary.h"
@@ -212,18 +214,31 @@ static void gap_result(struct writer *w, cJSON *res,
     numbers(w, res, summary_keys, NKEYS(summary_keys), g->s);
 }
 
+/* What a gap solve cost, in the order cost() writes it; the counts are
+ * integers. */
+static const struct {
+    const char *key;
+    int integer;
+} gap_cost_keys[] = {
+    {"coupled_iterations", 1}, {"active_set_iterations", 1},
+    {"factorizations", 1},     {"cavitated_cells", 1},
+    {"mu_change", 0},          {"rcond", 0},
+    {"wall_time_s", 0},
+};
+
 static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
 {
     const struct film_report *r = &g->s->rep;
+    const double v[NKEYS(gap_cost_keys)] = {
+        r->iterations,     r->active_set_iterations,
+        r->factorizations, r->cavitated_cells,
+        r->mu_change,      r->rcond,
+        g->wall_time_s};
     cJSON *c = object(w, obj, "cost");
+    size_t k;
 
-    number(w, c, "coupled_iterations", r->iterations);
-    number(w, c, "active_set_iterations", r->active_set_iterations);
-    number(w, c, "factorizations", r->factorizations);
-    number(w, c, "cavitated_cells", r->cavitated_cells);
-    number(w, c, "mu_change", r->mu_change);
-    number(w, c, "rcond", r->rcond);
-    number(w, c, "wall_time_s", g->wall_time_s);
+    for (k = 0; k < NKEYS(gap_cost_keys); k++)
+        number(w, c, gap_cost_keys[k].key, v[k]);
 }
 
 /* The grid of one gap, as all[name]. */
@@ -396,4 +411,330 @@ cJSON *run_summary_cycle(const struct run_summary_cycle *c)
         return NULL;
     }
     return root;
+}
+
+/* ---- the schemas of the summaries -------------------------------------- */
+
+/* The unit a key's suffix names (run_summary.h: keys carry their unit),
+ * or NULL. Longer suffixes first: "_Pa_s" before "_s". */
+static const char *unit_of(const char *key)
+{
+    static const char *const suffix[][2] = {
+        {"_m3_s", "m3/s"}, {"_l_min", "l/min"}, {"_Pa_s", "Pa s"},
+        {"_m_s", "m/s"},   {"_Nm", "N m"},      {"_m2", "m2"},
+        {"_Pa", "Pa"},     {"_N", "N"},         {"_W", "W"},
+        {"_C", "degC"},    {"_m", "m"},         {"_s", "s"},
+        {"_deg", "deg"},
+    };
+    size_t n = strlen(key), k;
+
+    for (k = 0; k < sizeof(suffix) / sizeof(suffix[0]); k++) {
+        size_t m = strlen(suffix[k][0]);
+
+        if (n > m && !strcmp(key + n - m, suffix[k][0]))
+            return suffix[k][1];
+    }
+    return NULL;
+}
+
+struct schema {
+    cJSON *all; /* components/schemas */
+    int nomem;
+};
+
+static cJSON *s_obj(struct schema *s, cJSON *parent, const char *key)
+{
+    cJSON *o = cJSON_CreateObject();
+
+    if (!o || (parent && !cJSON_AddItemToObject(parent, key, o))) {
+        cJSON_Delete(o);
+        s->nomem = 1;
+        return NULL;
+    }
+    return o;
+}
+
+static void s_str(struct schema *s, cJSON *o, const char *key, const char *v)
+{
+    if (o && !cJSON_AddStringToObject(o, key, v))
+        s->nomem = 1;
+}
+
+/* {"type": type, "description": "unit: ..."} as property key of props. */
+static void s_scalar(struct schema *s, cJSON *props, const char *key,
+                     const char *type)
+{
+    cJSON *p = s_obj(s, props, key);
+    const char *u = unit_of(key);
+    char d[48];
+
+    s_str(s, p, "type", type);
+    if (u) {
+        snprintf(d, sizeof(d), "unit: %s", u);
+        s_str(s, p, "description", d);
+    }
+}
+
+static void s_ref(struct schema *s, cJSON *props, const char *key,
+                  const char *name)
+{
+    char buf[96];
+
+    snprintf(buf, sizeof(buf), "#/components/schemas/%s", name);
+    s_str(s, s_obj(s, props, key), "$ref", buf);
+}
+
+static void s_enum(struct schema *s, cJSON *props, const char *key,
+                   const char *const *names, int n)
+{
+    cJSON *p = s_obj(s, props, key), *e;
+
+    s_str(s, p, "type", "string");
+    e = p ? cJSON_CreateStringArray(names, n) : NULL;
+    if (!e || !cJSON_AddItemToObject(p, "enum", e)) {
+        cJSON_Delete(e);
+        s->nomem = 1;
+    }
+}
+
+/* An object schema named name (NULL: returned, not registered) with
+ * additionalProperties false; its properties are filled by the caller,
+ * and every one of them is required unless listed in optional. */
+static cJSON *s_object(struct schema *s, const char *name,
+                       const char *description, cJSON **props)
+{
+    cJSON *o = s_obj(s, name ? s->all : NULL, name);
+
+    s_str(s, o, "type", "object");
+    if (description)
+        s_str(s, o, "description", description);
+    *props = s_obj(s, o, "properties");
+    return o;
+}
+
+static void s_close(struct schema *s, cJSON *o, const char *const *optional)
+{
+    cJSON *props = cJSON_GetObjectItemCaseSensitive(o, "properties");
+    cJSON *req, *p;
+    const char *const *k;
+
+    if (!o || !props)
+        return;
+    req = cJSON_AddArrayToObject(o, "required");
+    if (!req)
+        s->nomem = 1;
+    for (p = props->child; p && req; p = p->next) {
+        for (k = optional; k && *k; k++)
+            if (!strcmp(*k, p->string))
+                break;
+        if (k && *k)
+            continue;
+        if (!cJSON_AddItemToArray(req, cJSON_CreateString(p->string)))
+            s->nomem = 1;
+    }
+    if (!cJSON_AddFalseToObject(o, "additionalProperties"))
+        s->nomem = 1;
+}
+
+static void s_numbers(struct schema *s, cJSON *props,
+                      const struct number_key *k, size_t n)
+{
+    size_t i;
+
+    for (i = 0; i < n; i++)
+        s_scalar(s, props, k[i].key, "number");
+}
+
+/* An array of numbers (of arrays of numbers with depth 2). */
+static void s_array(struct schema *s, cJSON *props, const char *key,
+                    const char *items, int depth)
+{
+    cJSON *a = s_obj(s, props, key), *it;
+
+    s_str(s, a, "type", "array");
+    it = s_obj(s, a, "items");
+    if (depth == 2) {
+        s_str(s, it, "type", "array");
+        it = s_obj(s, it, "items");
+    }
+    s_str(s, it, "type", items);
+}
+
+static const char *const gap_names[3] = {"piston", "slipper", "block"};
+static const char *const gap_optional[4] = {"piston", "slipper", "block", NULL};
+
+static void s_grid(struct schema *s)
+{
+    static const char *const kinds[] = {"polar", "unwrapped"};
+    static const char *const optional[] = {"radius_m", NULL};
+    cJSON *props, *o = s_object(s, "GapGrid",
+                                "a gap's grid: ni cells around, nj across; "
+                                "s_face_m the nj + 1 face positions across "
+                                "(z for the piston, r for slipper and "
+                                "block), radius_m the unwrapped grid's",
+                                &props);
+
+    s_enum(s, props, "kind", kinds, 2);
+    s_scalar(s, props, "ni", "integer");
+    s_scalar(s, props, "nj", "integer");
+    s_scalar(s, props, "radius_m", "number");
+    s_array(s, props, "s_face_m", "number", 1);
+    s_close(s, o, optional);
+}
+
+static void s_gap_result(struct schema *s, int interface)
+{
+    static const struct number_key *const keys[3] = {piston_keys, slipper_keys,
+                                                     block_keys};
+    static const size_t n[3] = {NKEYS(piston_keys), NKEYS(slipper_keys),
+                                NKEYS(block_keys)};
+    static const char *const names[3] = {"GapResultPiston", "GapResultSlipper",
+                                         "GapResultBlock"};
+    cJSON *props, *o = s_object(s, names[interface], NULL, &props);
+
+    s_numbers(s, props, keys[interface], n[interface]);
+    if (interface == CASE_BLOCK)
+        s_array(s, props, "Q_bore_m3_s", "number", 1);
+    s_ref(s, props, "jacobian", "GapJacobian");
+    s_scalar(s, props, "leakage_m3_s", "number");
+    s_scalar(s, props, "leakage_l_min", "number");
+    s_numbers(s, props, summary_keys, NKEYS(summary_keys));
+    s_close(s, o, NULL);
+}
+
+static void s_gap(struct schema *s)
+{
+    static const char *const analysis[] = {"gap"};
+    static const char *const optional[] = {"energy_balance", NULL};
+    cJSON *props, *o, *res, *one, *grid, *gp;
+    size_t k;
+    int i;
+
+    o = s_object(s, "GapJacobian",
+                 "d(forces, moments)/d(squeeze velocities): values[row]"
+                 "[column], with the rows, columns and each row's unit",
+                 &props);
+    s_array(s, props, "rows", "string", 1);
+    s_array(s, props, "columns", "string", 1);
+    s_array(s, props, "units", "string", 1);
+    s_array(s, props, "values", "number", 2);
+    s_close(s, o, NULL);
+    for (i = 0; i < 3; i++)
+        s_gap_result(s, i);
+    o = s_object(s, "GapMassBalance", NULL, &props);
+    s_numbers(s, props, mass_keys, NKEYS(mass_keys));
+    s_close(s, o, NULL);
+    o = s_object(s, "GapEnergyBalance", NULL, &props);
+    s_numbers(s, props, energy_keys, NKEYS(energy_keys));
+    s_close(s, o, NULL);
+    o = s_object(s, "GapCost", NULL, &props);
+    for (k = 0; k < NKEYS(gap_cost_keys); k++)
+        s_scalar(s, props, gap_cost_keys[k].key,
+                 gap_cost_keys[k].integer ? "integer" : "number");
+    s_close(s, o, NULL);
+    s_grid(s);
+    o = s_object(s, "GapSummary",
+                 "the summary of a gap analysis (docs/case-format.md, "
+                 "results of a gap analysis); energy_balance only when "
+                 "thermal",
+                 &props);
+    s_str(s, s_obj(s, props, "name"), "type", "string");
+    s_enum(s, props, "analysis", analysis, 1);
+    s_enum(s, props, "interface", gap_names, 3);
+    res = s_obj(s, props, "result");
+    one = res ? cJSON_AddArrayToObject(res, "oneOf") : NULL;
+    for (i = 0; i < 3 && one; i++) {
+        char buf[96];
+        cJSON *r = cJSON_CreateObject();
+
+        snprintf(buf, sizeof(buf), "#/components/schemas/%s",
+                 i == 0   ? "GapResultPiston"
+                 : i == 1 ? "GapResultSlipper"
+                          : "GapResultBlock");
+        if (!r || !cJSON_AddStringToObject(r, "$ref", buf) ||
+            !cJSON_AddItemToArray(one, r)) {
+            cJSON_Delete(r);
+            s->nomem = 1;
+        }
+    }
+    s_ref(s, props, "mass_balance", "GapMassBalance");
+    s_ref(s, props, "energy_balance", "GapEnergyBalance");
+    s_ref(s, props, "cost", "GapCost");
+    grid = s_object(s, NULL, "the gap's grid, under its interface's name", &gp);
+    for (i = 0; i < 3; i++)
+        s_ref(s, gp, gap_names[i], "GapGrid");
+    s_close(s, grid, gap_optional); /* one of the three */
+    if (grid && props && !cJSON_AddItemToObject(props, "grid", grid)) {
+        cJSON_Delete(grid);
+        s->nomem = 1;
+    }
+    s_close(s, o, optional);
+}
+
+/* {"piston": n, "slipper": n, "block": n[, "chamber": n]} */
+static void s_parts(struct schema *s, const char *name, int n, const char *type,
+                    const char *description)
+{
+    cJSON *props, *o = s_object(s, name, description, &props);
+    int k;
+
+    for (k = 0; k < n; k++)
+        s_str(s, s_obj(s, props, part_names[k]), "type", type);
+    s_close(s, o, NULL);
+}
+
+static void s_cycle(struct schema *s)
+{
+    static const char *const analysis[] = {"cycle"};
+    static const char *const counts[] = {"ode_steps", "ode_rhs",
+                                         "chamber_steps", "steps",
+                                         "steps_per_revolution"};
+    cJSON *props, *o, *grid, *gp;
+    size_t k;
+
+    o = s_object(s, "CycleResult",
+                 "means over the last revolution of all the machine's "
+                 "parts, the flows also in l/min; revolutions: those run",
+                 &props);
+    s_numbers(s, props, cycle_keys, NKEYS(cycle_keys));
+    for (k = 0; k < NKEYS(cycle_l_min_keys); k++)
+        s_scalar(s, props, cycle_l_min_keys[k].key, "number");
+    s_scalar(s, props, "revolutions", "integer");
+    s_close(s, o, NULL);
+    s_parts(s, "CycleCountsByPart", 3, "integer", NULL);
+    s_parts(s, "CycleSecondsByPart", 4, "number", "unit: s");
+    o = s_object(s, "CycleCost", NULL, &props);
+    s_ref(s, props, "gap_solves", "CycleCountsByPart");
+    s_ref(s, props, "newton_iterations", "CycleCountsByPart");
+    for (k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
+        s_scalar(s, props, counts[k], "integer");
+    s_ref(s, props, "wall_time_s", "CycleSecondsByPart");
+    s_scalar(s, props, "wall_total_s", "number");
+    s_close(s, o, NULL);
+    o = s_object(s, "CycleSummary",
+                 "the summary of a cycle analysis (docs/case-format.md, "
+                 "results of a cycle analysis)",
+                 &props);
+    s_str(s, s_obj(s, props, "name"), "type", "string");
+    s_enum(s, props, "analysis", analysis, 1);
+    s_ref(s, props, "result", "CycleResult");
+    s_ref(s, props, "cost", "CycleCost");
+    grid = s_object(s, NULL, NULL, &gp);
+    for (k = 0; k < 3; k++)
+        s_ref(s, gp, gap_names[k], "GapGrid");
+    s_close(s, grid, NULL);
+    if (grid && props && !cJSON_AddItemToObject(props, "grid", grid)) {
+        cJSON_Delete(grid);
+        s->nomem = 1;
+    }
+    s_close(s, o, NULL);
+}
+
+int run_summary_schemas(cJSON *schemas)
+{
+    struct schema s = {schemas, 0};
+
+    s_gap(&s);
+    s_cycle(&s);
+    return s.nomem ? API_ENOMEM : 0;
 }

@@ -42,6 +42,13 @@ struct run_summary_cycle {
  * deletes it) or NULL if out of memory. */
 cJSON *run_summary_cycle(const struct run_summary_cycle *c);
 
+/* Adds to schemas (components/schemas of the OpenAPI document) the
+ * schemas of both summaries, from the tables that write them: GapSummary
+ * and CycleSummary, and the parts they refer to (GapResultPiston, ...,
+ * GapGrid, CycleCost, ...). Every number carries the unit its key names
+ * in its description. Returns 0 or API_ENOMEM. */
+int run_summary_schemas(cJSON *schemas);
+
 /* 1 if every number the summary of s reports is finite; else 0 with the
  * first key that is not in *key. */
 int run_summary_cycle_finite(const struct cycle_summary *s, const char **key);

@@ -93,7 +93,7 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
         {"shutdown-grace-s", ARGS_INT, &c->grace_s, 0, 3600,
          "how long workers get to hand jobs back on shutdown (10)"},
         {"max-case-seconds", ARGS_INT, &c->max_case_seconds, 0, 1000000000,
-         "refuse a case estimated to solve longer (3600; 0: no bound)"},
+         "refuse a case estimated to solve longer (14400; 0: no bound)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
          "normal (survives crashes) or full (also power loss) (normal)"},
         {"ready-file", ARGS_STR, &c->ready_file, 0, 0,

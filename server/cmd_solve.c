@@ -51,7 +51,7 @@ static void usage(FILE *out)
             "  --no-fields   leave the series and fields out\n"
             "  --max-case-seconds N\n"
             "                refuse a case estimated to solve longer than N "
-            "s\n                (3600; 0: no bound; docs/case-format.md, "
+            "s\n                (14400; 0: no bound; docs/case-format.md, "
             "Cost)\n"
             "  -h, --help    this text\n\n"
             "exit status: 0 ok, 1 failure, 2 bad case or usage, 3 the solve "

@@ -1,5 +1,6 @@
 #!/bin/sh
-# Installs the Debian packages that swashgap's build, tests and service need.
+# Installs the Debian packages that swashgap's build, tests and service need
+# (clang and libclang-rt-14-dev: libFuzzer, for make fuzz and make test).
 # As root it runs apt-get for whatever is missing; otherwise it prints the
 # exact command and fails, so that a build never starts half-equipped.
 # Usage: tools/deps.sh [--check]   (--check: only report, never install)
@@ -7,7 +8,7 @@ set -eu
 
 PKGS="build-essential pkg-config libsundials-dev libsuitesparse-dev \
 libmicrohttpd-dev libcjson-dev libsqlite3-dev sqlite3 libcurl4-openssl-dev \
-libsodium-dev check wrk chromium nodejs npm"
+libsodium-dev check wrk chromium nodejs npm clang libclang-rt-14-dev"
 
 missing=""
 for p in $PKGS; do

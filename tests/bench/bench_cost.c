@@ -14,12 +14,16 @@
  * coarse steps on grids up to 4 times finer, isothermal and thermal,
  * symmetric and full. A ratio measured / estimated near 1 means the
  * constants of case_cost.c describe this machine; the docs keep the
- * last run (docs/case-format.md, "Cost").
+ * last run (docs/case-format.md, "Cost"). The time measured is the
+ * process's CPU time around run_case() (one thread), which other work on
+ * a shared machine disturbs far less than the wall clock; the wall time
+ * is printed beside it.
  *   build/bench_cost [quick]   (quick: the small grids only)
  * Single-threaded: one core's figures.
  */
 #include <math.h>
 #include <stdio.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -58,6 +62,15 @@ static double num(const cJSON *o, const char *a, const char *b)
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
+static double cpu_s(void)
+{
+    struct timespec ts;
+
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts))
+        return 0.0;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 struct total {
     double log_sum;
     int n;
@@ -73,18 +86,21 @@ static void row(const char *label, const char *text, struct total *t)
     struct run_output out;
     struct run_error err;
     cJSON *sum;
-    double est, wall, used, ratio;
+    double est, wall, used, ratio, cpu;
+    char what[96];
     int rc;
 
     if (case_model_parse(text, strlen(text), &m, &e) != API_OK) {
-        printf("%-40s invalid: %s: %s\n", label, e.n ? e.e[0].pointer : "",
+        printf("%-32s invalid: %s: %s\n", label, e.n ? e.e[0].pointer : "",
                e.n ? e.e[0].detail : e.detail);
         return;
     }
     est = case_cost_estimate(&m, &c);
+    cpu = cpu_s();
     rc = run_case(text, strlen(text), NULL, &out, &err);
+    cpu = cpu_s() - cpu;
     if (rc != API_OK) {
-        printf("%-40s failed: %s\n", label, err.message);
+        printf("%-32s failed: %s\n", label, err.message);
         return;
     }
     sum = cJSON_Parse(out.summary_json);
@@ -93,13 +109,24 @@ static void row(const char *label, const char *text, struct total *t)
         used = m.numerics.thermal ? num(sum, "cost", "coupled_iterations") /
                                         m.numerics.max_iterations
                                   : 1.0;
+        snprintf(what, sizeof(what), "%.0f it, %.0f fact",
+                 num(sum, "cost", "coupled_iterations"),
+                 num(sum, "cost", "factorizations"));
     } else {
         wall = num(sum, "cost", "wall_total_s");
+        const cJSON *g = cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(sum, "cost"), "gap_solves");
+        double steps = num(sum, "cost", "steps");
+
         used = num(sum, "result", "revolutions") / m.numerics.max_revolutions;
+        snprintf(
+            what, sizeof(what), "%.0f rev, %.2f/%.2f/%.2f a step",
+            num(sum, "result", "revolutions"), num(g, "piston", NULL) / steps,
+            num(g, "slipper", NULL) / steps, num(g, "block", NULL) / steps);
     }
-    ratio = wall / (est * used);
-    printf("%-40s %9.3g %9.3g %9.3g %6.2f\n", label, est, est * used, wall,
-           ratio);
+    ratio = cpu / (est * used);
+    printf("%-32s %9.3g %9.3g %9.3g %9.3g %6.2f  %s\n", label, est, est * used,
+           cpu, wall, ratio, what);
     fflush(stdout);
     t->log_sum += log(ratio);
     t->n++;
@@ -127,10 +154,9 @@ static void gaps(int quick, struct total *t)
     static const char *const file[3] = {"gap-piston.json", "gap-slipper.json",
                                         "gap-block.json"};
     static const char *const name[3] = {"piston", "slipper", "block"};
-    static const char *const grids[] = {"[32, 16]",   "[64, 32]",
-                                        "[128, 64]",  "[256, 128]",
-                                        "[512, 256]", "[1024, 256]"};
-    int k, g, thermal, n = quick ? 3 : 6;
+    static const char *const grids[] = {"[32, 16]", "[64, 32]", "[128, 64]",
+                                        "[256, 128]", "[512, 256]"};
+    int k, g, thermal, n;
 
     for (k = 0; k < 3; k++) {
         char *base = read_example(file[k]);
@@ -138,6 +164,9 @@ static void gaps(int quick, struct total *t)
         if (!base)
             continue;
         for (thermal = 0; thermal < 2; thermal++) {
+            /* the largest grid takes a minute a solve: once, isothermal,
+             * for the piston */
+            n = quick ? 3 : k == 0 && !thermal ? 5 : 4;
             for (g = k == 2 ? 1 : 0; g < n; g++) {
                 cJSON *c = cJSON_Parse(base);
                 char path[64], label[80], *text;
@@ -211,8 +240,8 @@ int main(int argc, char **argv)
     int quick = argc > 1 && !strcmp(argv[1], "quick");
     struct total t = {0};
 
-    printf("%-40s %9s %9s %9s %6s\n", "case", "bound s", "est. s", "wall s",
-           "ratio");
+    printf("%-32s %9s %9s %9s %9s %6s\n", "case", "bound s", "est. s", "cpu s",
+           "wall s", "ratio");
     gaps(quick, &t);
     cycles(quick, &t);
     if (t.n)

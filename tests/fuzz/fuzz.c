@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/case_cost.h"
 #include "api/case_model.h"
 #include "fuzz.h"
 
@@ -39,25 +40,34 @@ static int has_word(const char *s, const char *word)
     return 0;
 }
 
-/* detail without its quoted parts (the user's own text, a key or a
- * value, may hold any word). */
-static void unquoted(char *out, size_t size, const char *detail)
+/* Whether word occurs in text[0..len) (the user may have written it). */
+static int in_input(const char *text, size_t len, const char *word)
 {
-    size_t n = 0;
-    int quoted = 0;
+    size_t n = strlen(word), k;
 
-    for (; *detail && n + 1 < size; detail++) {
-        if (*detail == '"')
-            quoted = !quoted;
-        else if (!quoted)
-            out[n++] = *detail;
-    }
-    out[n] = '\0';
+    for (k = 0; k + n <= len; k++)
+        if (!memcmp(text + k, word, n))
+            return 1;
+    return 0;
 }
 
-void fuzz_check_errors(const struct api_errors *e)
+/* A word of broken arithmetic in the detail that the input does not
+ * hold, or NULL. */
+static const char *broken(const char *d, const char *text, size_t len)
 {
-    char d[sizeof(e->e[0].detail)];
+    static const char *const words[] = {"nan", "inf"};
+    size_t k;
+
+    for (k = 0; k < 2; k++)
+        if (has_word(d, words[k]) && !in_input(text, len, words[k]))
+            return words[k];
+    if (strstr(d, "2147483648") && !in_input(text, len, "2147483648"))
+        return "2147483648";
+    return NULL;
+}
+
+void fuzz_check_errors(const struct api_errors *e, const char *text, size_t len)
+{
     int k;
 
     if (e->syntax) {
@@ -72,8 +82,7 @@ void fuzz_check_errors(const struct api_errors *e)
             fuzz_fail("error %d: pointer \"%s\" is not a JSON pointer", k, p);
         if (!e->e[k].detail[0])
             fuzz_fail("error %d at \"%s\" says nothing", k, p);
-        unquoted(d, sizeof(d), e->e[k].detail);
-        if (has_word(d, "nan") || has_word(d, "inf") || strstr(d, "2147483648"))
+        if (broken(e->e[k].detail, text, len))
             fuzz_fail("error %d at \"%s\" shows a broken number: %s", k, p,
                       e->e[k].detail);
     }
@@ -120,11 +129,13 @@ int fuzz_case(const char *text, size_t len)
 {
     struct api_errors e, e2;
     struct case_model m;
+    struct case_cost c;
+    double cost;
     char *canonical = NULL, *again = NULL;
     int rc = case_validate(text, len, &canonical, &e), rc2;
 
     if (rc == API_EINVALID) {
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, text, len);
         return rc;
     }
     if (rc != API_OK)
@@ -139,6 +150,9 @@ int fuzz_case(const char *text, size_t len)
     if (case_model_parse(canonical, strlen(canonical), &m, &e2) != API_OK)
         fuzz_fail("case_model_parse refuses the canonical case");
     solver_view(&m);
+    cost = case_cost_estimate(&m, &c);
+    if (!(cost >= 0 && cost <= CASE_DEFAULT_MAX_SECONDS))
+        fuzz_fail("a case estimated at %g s was accepted", cost);
     free(canonical);
     free(again);
     return rc;

@@ -22,14 +22,17 @@ void fuzz_fail(const char *fmt, ...)
 #endif
     ;
 
-/* Checks the errors of a refused input: each pointer empty or starting
- * with '/', each detail non-empty and, outside its quoted parts (the
- * user's text), free of "nan", "inf" and "2147483648". */
-void fuzz_check_errors(const struct api_errors *e);
+/* Checks the errors of the refused input text[0..len): each pointer
+ * empty or starting with '/', each detail non-empty and free of the words
+ * "nan" and "inf" and of "2147483648" unless the input holds them (the
+ * user's own keys and values are quoted in messages). */
+void fuzz_check_errors(const struct api_errors *e, const char *text,
+                       size_t len);
 
 /* Validates text[0..len) as a case. A valid one must validate again from
- * its canonical form to the same canonical form, and its solver view
- * must build; a refused one must have sane errors (fuzz_check_errors).
+ * its canonical form to the same canonical form, its solver view must
+ * build and its estimated cost lie within the default bound; a refused
+ * one must have sane errors (fuzz_check_errors).
  * Returns the code of case_validate(). */
 int fuzz_case(const char *text, size_t len);
 

@@ -21,7 +21,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int rc = design_json_parse((const char *)data, size, &in, &e);
 
     if (rc == API_EINVALID) {
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, (const char *)data, size);
         design_json_input_free(&in);
         return 0;
     }
@@ -35,7 +35,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     rc = case_validate(probe, strlen(probe), &canonical, &e);
     if (rc == API_EINVALID) {
         design_json_machine_errors(&e);
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, (const char *)data, size);
     } else if (rc != API_OK) {
         fuzz_fail("case_validate returned %d", rc);
     }

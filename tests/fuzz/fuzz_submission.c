@@ -28,7 +28,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int rc = job_json_submit_parse(body, size, &s, &e);
 
     if (rc == API_EINVALID) {
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, body, size);
         return 0;
     }
     if (rc != API_OK)

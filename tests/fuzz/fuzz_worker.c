@@ -23,7 +23,7 @@ static void claim(const char *t, size_t n)
     int rc = worker_json_claim_parse(t, n, &c, &e);
 
     if (rc == API_EINVALID) {
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, t, n);
         return;
     }
     if (rc != API_OK)
@@ -54,7 +54,7 @@ static void beat(const char *t, size_t n)
 
     (void)worker_json_beat_reply_parse(t, n, &cancel);
     if (rc == API_EINVALID) {
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, t, n);
         return;
     }
     if (rc != API_OK)
@@ -76,7 +76,7 @@ static void result(const char *t, size_t n)
     int rc = worker_json_result_parse(t, n, &r, &e);
 
     if (rc == API_EINVALID)
-        fuzz_check_errors(&e);
+        fuzz_check_errors(&e, t, n);
     else if (rc != API_OK)
         fuzz_fail("worker_json_result_parse returned %d", rc);
     for (k = 0; rc == API_OK && k < r.n_fields; k++)

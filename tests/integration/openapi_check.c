@@ -134,11 +134,15 @@ static int check_bounds(const cJSON *s, const cJSON *v, const char *at,
 {
     const cJSON *lo = cJSON_GetObjectItemCaseSensitive(s, "minimum");
     const cJSON *hi = cJSON_GetObjectItemCaseSensitive(s, "maximum");
+    const cJSON *xlo = cJSON_GetObjectItemCaseSensitive(s, "exclusiveMinimum");
+    const cJSON *xhi = cJSON_GetObjectItemCaseSensitive(s, "exclusiveMaximum");
     const cJSON *ln = cJSON_GetObjectItemCaseSensitive(s, "minLength");
     const cJSON *lx = cJSON_GetObjectItemCaseSensitive(s, "maxLength");
 
     if (cJSON_IsNumber(v) && ((lo && v->valuedouble < lo->valuedouble) ||
-                              (hi && v->valuedouble > hi->valuedouble))) {
+                              (hi && v->valuedouble > hi->valuedouble) ||
+                              (xlo && !(v->valuedouble > xlo->valuedouble)) ||
+                              (xhi && !(v->valuedouble < xhi->valuedouble)))) {
         say(msg, msz, "%s: %g out of range", at, v->valuedouble);
         return -1;
     }
@@ -190,6 +194,7 @@ static int check_array(const struct openapi *o, const cJSON *s, const cJSON *v,
                        const char *at, char *msg, size_t msz)
 {
     const cJSON *items = cJSON_GetObjectItemCaseSensitive(s, "items");
+    const cJSON *prefix = cJSON_GetObjectItemCaseSensitive(s, "prefixItems");
     const cJSON *mn = cJSON_GetObjectItemCaseSensitive(s, "minItems");
     const cJSON *mx = cJSON_GetObjectItemCaseSensitive(s, "maxItems");
     const cJSON *e;
@@ -205,8 +210,14 @@ static int check_array(const struct openapi *o, const cJSON *s, const cJSON *v,
     }
     cJSON_ArrayForEach(e, v)
     {
+        /* JSON Schema 2020-12: prefixItems for the first elements, items
+         * for the rest */
+        const cJSON *each = k < cJSON_GetArraySize(prefix)
+                                ? cJSON_GetArrayItem(prefix, k)
+                                : items;
+
         snprintf(sub, sizeof(sub), "%s/%d", at, k++);
-        if (items && validate(o, items, e, sub, msg, msz))
+        if (each && validate(o, each, e, sub, msg, msz))
             return -1;
     }
     return 0;

@@ -4,8 +4,9 @@
  * documented, with the status, the media type, and a body that validates
  * against the documented schema. The schema check covers what the
  * document uses: $ref, type (with "integer" and "null"), enum, required,
- * properties, additionalProperties false, items, minItems, maxItems,
- * minimum, maximum, minLength, maxLength, oneOf, anyOf.
+ * properties, additionalProperties false, items, prefixItems, minItems,
+ * maxItems, minimum, maximum, exclusiveMinimum, exclusiveMaximum,
+ * minLength, maxLength, oneOf, anyOf.
  */
 #ifndef SWASHGAP_OPENAPI_CHECK_H
 #define SWASHGAP_OPENAPI_CHECK_H

@@ -37,9 +37,11 @@ static const struct {
     {"service_json", service_json_suite},
     {"auth", auth_suite},
     {"input", input_suite},
+    {"openapi", openapi_suite},
     {"api", api_suite},
     {"faults", faults_suite},
     {"web", web_suite},
+    {"hostile", hostile_suite},
 };
 
 int main(int argc, char **argv)

@@ -28,8 +28,10 @@ Suite *store_suite(void);
 Suite *service_json_suite(void);
 Suite *auth_suite(void);
 Suite *input_suite(void);
-Suite *api_suite(void);    /* tests/integration: the real daemon */
-Suite *faults_suite(void); /* tests/integration: kill -9 and friends */
-Suite *web_suite(void);    /* tests/integration: the results page */
+Suite *openapi_suite(void);
+Suite *api_suite(void);     /* tests/integration: the real daemon */
+Suite *faults_suite(void);  /* tests/integration: kill -9 and friends */
+Suite *web_suite(void);     /* tests/integration: the results page */
+Suite *hostile_suite(void); /* tests/integration: issue 9's input */
 
 #endif

@@ -811,60 +811,6 @@ START_TEST(not_an_object)
 }
 END_TEST
 
-/* ---- documentation ------------------------------------------------------- */
-
-static void check_documented(const struct spec_object *o, const char *doc,
-                             const char *where)
-{
-    int k;
-
-    ck_assert_int_le(o->n, SPEC_MAX_FIELDS);
-    for (k = 0; k < o->n; k++) {
-        const struct spec_field *f = &o->fields[k];
-        char quoted[80];
-
-        snprintf(quoted, sizeof(quoted), "`%s`", f->key);
-        ck_assert_msg(strstr(doc, quoted),
-                      "%s/%s is not in "
-                      "docs/case-format.md",
-                      where, f->key);
-        if (f->object)
-            check_documented(f->object, doc, f->key);
-    }
-}
-
-START_TEST(every_key_is_documented)
-{
-    char path[4096], *doc;
-    struct case_model m;
-    struct api_errors e;
-    static const char *states[] = {test_case_piston, test_case_slipper,
-                                   test_case_block};
-    size_t k;
-
-    ck_assert_int_eq(test_repo_path(path, sizeof(path), "docs/case-format.md"),
-                     0);
-    doc = test_read_file(path, NULL);
-    ck_assert_msg(doc != NULL, "cannot read %s", path);
-    check_documented(case_model_spec(), doc, "");
-    /* the state's spec depends on the interface: parse each to reach it */
-    for (k = 0; k < 3; k++) {
-        const struct spec_field *state = NULL;
-        const char *why = NULL;
-        int j;
-
-        ck_assert_int_eq(case_model_parse(states[k], strlen(states[k]), &m, &e),
-                         API_OK);
-        for (j = 0; j < case_model_spec()->n; j++)
-            if (case_model_spec()->fields[j].choose)
-                state = case_model_spec()->fields[j].choose(&m, &why);
-        ck_assert_ptr_nonnull(state);
-        check_documented(state->object, doc, "state");
-    }
-    free(doc);
-}
-END_TEST
-
 /* ---- out of memory ------------------------------------------------------- */
 
 /* Validates text failing each allocation in turn: every failure is
@@ -930,7 +876,6 @@ Suite *case_suite(void)
     tcase_add_test(tc, errors_in_document_order);
     tcase_add_test(tc, errors_are_capped);
     tcase_add_test(tc, not_an_object);
-    tcase_add_test(tc, every_key_is_documented);
     tcase_add_test(tc, cycle_field_ranges);
     tcase_add_test(tc, cycle_needs_its_fields);
     tcase_add_test(tc, cycle_cross_field_checks);

@@ -11,10 +11,12 @@
 #include <string.h>
 
 #include "api/case.h"
+#include "api/case_model.h"
 #include "api/design_json.h"
 #include "api/job_json.h"
 #include "api/json_syntax.h"
 #include "api/worker_json.h"
+#include "solver/cycle.h"
 #include "suites.h"
 #include "testcase.h"
 #include "testrepo.h"
@@ -78,42 +80,30 @@ START_TEST(nul_is_found_with_its_pointer)
 }
 END_TEST
 
-/* text with its first from replaced by to (malloc'd); cJSON would cut a
- * value with U+0000 short, so test_case_edit() cannot make these. */
-static char *replaced(const char *text, const char *from, const char *to)
-{
-    const char *at = strstr(text, from);
-    size_t n = strlen(text) - strlen(from) + strlen(to) + 1;
-    char *out = malloc(n);
-
-    ck_assert_ptr_nonnull(at);
-    ck_assert_ptr_nonnull(out);
-    snprintf(out, n, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
-    return out;
-}
-
 START_TEST(nul_in_a_case_is_refused_with_its_pointer)
 {
     char *t;
 
-    t = replaced(test_case_piston, "\"gap\"", "\"gap\\u0000evil\"");
+    t = test_text_replace(test_case_piston, "\"gap\"", "\"gap\\u0000evil\"");
     test_expect_error(t, "/analysis", "U+0000");
     free(t);
-    t = replaced(test_case_piston, "\"analysis\"",
-                 "\"numerics\": {\"cavitation\": \"guembel\\u0000junk\"}, "
-                 "\"analysis\"");
+    t = test_text_replace(
+        test_case_piston, "\"analysis\"",
+        "\"numerics\": {\"cavitation\": \"guembel\\u0000junk\"}, "
+        "\"analysis\"");
     test_expect_error(t, "/numerics/cavitation", "U+0000");
     free(t);
-    t = replaced(test_case_piston, "\"analysis\"",
-                 "\"name\": \"a\\u0000b\", \"analysis\"");
+    t = test_text_replace(test_case_piston, "\"analysis\"",
+                          "\"name\": \"a\\u0000b\", \"analysis\"");
     test_expect_error(t, "/name", "U+0000");
     free(t);
-    t = replaced(test_case_piston, "\"interface\"", "\"interface\\u0000x\"");
+    t = test_text_replace(test_case_piston, "\"interface\"",
+                          "\"interface\\u0000x\"");
     test_expect_error(t, "", "interface\\u0000x");
     free(t);
     /* the text \u0000 (an escaped backslash) is an ordinary name */
-    t = replaced(test_case_piston, "\"analysis\"",
-                 "\"name\": \"\\\\u0000\", \"analysis\"");
+    t = test_text_replace(test_case_piston, "\"analysis\"",
+                          "\"name\": \"\\\\u0000\", \"analysis\"");
     free(test_expect_valid(t));
     free(t);
 }
@@ -324,10 +314,61 @@ START_TEST(tiny_valid_values_give_finite_messages)
 }
 END_TEST
 
+/* issue 9: max_revolutions equal to revolutions can never settle, since
+ * the block's speed-up revolutions do not count. The driver itself, with
+ * any periodicity accepted (tolerance 1): revolutions + 1 fails as not
+ * settled, revolutions + 2 settles, as the validator's rule says. */
+START_TEST(the_speedup_revolutions_do_not_count)
+{
+    char path[4096], *ref, *t;
+    struct case_model m;
+    struct cycle_machine mc;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result res;
+    struct api_errors e;
+    struct fluid fl;
+    char msg[512];
+    int max;
+
+    ck_assert_int_eq(
+        test_repo_path(path, sizeof(path), "api/examples/reference-75cc.json"),
+        0);
+    ref = test_read_file(path, NULL);
+    ck_assert_ptr_nonnull(ref);
+    t = test_case_edit(ref, "/numerics/grid",
+                       "{\"piston\": [16, 8], \"slipper\": [16, 6], "
+                       "\"block\": [48, 12]}",
+                       "/numerics/step_deg", "10", "/numerics/thermal", "false",
+                       "/numerics/fields_every_deg", "0", NULL);
+    ck_assert_int_eq(case_model_parse(t, strlen(t), &m, &e), API_OK);
+    case_model_cycle(&m, &mc, &op, &nu);
+    case_model_fluid(&m, &fl);
+    nu.periodic_tol = 1.0;
+    nu.revolutions_min = 3;
+    for (max = 4; max <= 5; max++) {
+        nu.revolutions_max = max;
+        memset(&res, 0, sizeof(res));
+        ck_assert_int_eq(cycle_run(&mc, &op, &fl, &nu, NULL, NULL, &res, msg,
+                                   sizeof(msg)) == 0,
+                         max == 5);
+        if (max == 4)
+            ck_assert_msg(strstr(msg, "did not settle in 4"), "%s", msg);
+        else
+            ck_assert_int_eq(res.sum.revolutions, 5);
+        cycle_result_free(&res);
+    }
+    free(t);
+    free(ref);
+}
+END_TEST
+
 Suite *input_suite(void)
 {
     Suite *s = suite_create("input");
     TCase *tc = tcase_create("input");
+
+    tcase_set_timeout(tc, 60);
 
     tcase_add_test(tc, nul_is_found_with_its_pointer);
     tcase_add_test(tc, nul_in_a_case_is_refused_with_its_pointer);
@@ -337,6 +378,7 @@ Suite *input_suite(void)
     tcase_add_test(tc, a_result_shape_beyond_long_is_refused);
     tcase_add_test(tc, a_section_of_the_wrong_type_feeds_no_cross_field_check);
     tcase_add_test(tc, tiny_valid_values_give_finite_messages);
+    tcase_add_test(tc, the_speedup_revolutions_do_not_count);
     suite_add_tcase(s, tc);
     return s;
 }

@@ -120,6 +120,19 @@ void test_assert_error(const struct api_errors *e, const char *pointer,
                  pointer, text, all, e->syntax ? "\n  (a syntax error)" : "");
 }
 
+char *test_text_replace(const char *text, const char *from, const char *to)
+{
+    const char *at = strstr(text, from);
+    size_t n = strlen(text) - strlen(from) + strlen(to) + 1;
+    char *out;
+
+    ck_assert_msg(at != NULL, "\"%s\" is not in the text", from);
+    out = malloc(n);
+    ck_assert_ptr_nonnull(out);
+    snprintf(out, n, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
+    return out;
+}
+
 void test_expect_error(const char *json, const char *pointer, const char *text)
 {
     struct api_errors e;

@@ -25,6 +25,12 @@ extern const char TEST_DELETE[];
  * compact JSON (free() it); aborts the test if a pointer does not fit. */
 char *test_case_edit(const char *json, ...);
 
+/* text with its first from replaced by to (malloc'd; free() it); aborts
+ * the test if text does not hold from. Unlike test_case_edit() it keeps
+ * the text as it is, escapes included: cJSON would cut a value that
+ * holds \u0000 short. */
+char *test_text_replace(const char *text, const char *from, const char *to);
+
 /* Validates json, expects API_EINVALID, no canonical text, and an error at
  * pointer whose detail contains text. */
 void test_expect_error(const char *json, const char *pointer, const char *text);
