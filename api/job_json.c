@@ -72,8 +72,10 @@ static void add_links(cJSON *o, const struct job_record *j, int *oom)
     json_util_add_str(l, "self", buf, oom);
     snprintf(buf, sizeof(buf), "/v1/jobs/%s/events", j->id);
     json_util_add_str(l, "events", buf, oom);
-    snprintf(buf, sizeof(buf), "/v1/jobs/%s:cancel", j->id);
-    json_util_add_str(l, "cancel", buf, oom);
+    if (!job_json_state_terminal(j->state)) {
+        snprintf(buf, sizeof(buf), "/v1/jobs/%s:cancel", j->id);
+        json_util_add_str(l, "cancel", buf, oom);
+    }
     if (j->state == JOB_SUCCEEDED) {
         snprintf(buf, sizeof(buf), "/v1/jobs/%s/result", j->id);
         json_util_add_str(l, "result", buf, oom);
@@ -115,6 +117,7 @@ static void encode_into(cJSON *o, const struct job_record *j,
     } else {
         json_util_add_str_or_null(o, "error", NULL, oom);
     }
+    json_util_add_bool(o, "kept", j->kept, oom);
     add_links(o, j, oom);
     if (case_json)
         json_util_add_raw(o, "case", case_json, oom);

@@ -62,13 +62,15 @@ struct job_record {
     int design_revision;
     int attempt; /* claims so far (hand-backs not counted) */
     int max_attempts;
-    char worker[64]; /* holder of the lease; "" when none */
+    char worker[64]; /* holder of the lease, or the worker that ended
+                        the job; "" when none */
     char lease[40];  /* the lease's secret: never encoded here */
     int64_t lease_until_ms;
     struct job_progress progress;
     int64_t created_ms, started_ms, finished_ms; /* 0: not yet */
     char error_code[32]; /* failed: "solve_failed", "lease_expired" */
     char error_message[512];
+    int kept; /* 1: the retention never purges it */
 };
 
 /* The state's name ("queued"); "unknown" out of range. */

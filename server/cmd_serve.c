@@ -26,6 +26,7 @@
 
 #include "api/case.h"
 #include "args.h"
+#include "args_file.h"
 #include "auth.h"
 #include "clock.h"
 #include "commands.h"
@@ -43,12 +44,19 @@
 #define TICK_MS            100
 #define CHECKPOINT_EVERY_S 1.0
 #define MAX_MIGRATIONS     64
+#define MAX_OPTIONS        64
+#define PURGE_BATCH        256
 
 struct serve_config {
     const char *listen, *db, *auth, *ready_file, *log_level, *sync;
     int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
     int grace_s, no_request_log, max_case_seconds;
+    int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
+    int max_db_mb, header_timeout_s, body_timeout_s;
+    const char *worker_socket;
+    const char *executor, *public_url, *config;
+    struct executor_slurm_options slurm;
 };
 
 /* Everything the daemon holds, so that one function tears it down. */
@@ -60,11 +68,15 @@ struct daemon {
     char *label_text;
 };
 
-static int parse_config(int argc, char **argv, struct serve_config *c)
+/* The options of serve: the table below, then the Slurm executor's. The
+ * strings of c point into argv or into f (--config FILE). */
+static int parse_config(int argc, char **argv, struct serve_config *c,
+                        struct args_file *f)
 {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     char *pos[1];
-    int npos;
+    int npos, n = 0, m;
+    struct args_opt all[MAX_OPTIONS];
     const struct args_opt opts[] = {
         {"listen", ARGS_STR, &c->listen, 0, 0,
          "address to listen on (127.0.0.1)"},
@@ -85,7 +97,7 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
         {"max-connections", ARGS_INT, &c->max_connections, 1, 100000,
          "open connections at most (1024)"},
         {"max-per-ip", ARGS_INT, &c->max_per_ip, 0, 100000,
-         "open connections per client address (512; 0: no limit)"},
+         "open connections per client address (64; 0: no limit)"},
         {"timeout-s", ARGS_INT, &c->timeout_s, 1, 3600,
          "idle connections are closed after this (60)"},
         {"sse-keepalive-ms", ARGS_INT, &c->sse_keepalive_ms, 100, 600000,
@@ -94,6 +106,28 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
          "how long workers get to hand jobs back on shutdown (10)"},
         {"max-case-seconds", ARGS_INT, &c->max_case_seconds, 0, 1000000000,
          "refuse a case estimated to solve longer (14400; 0: no bound)"},
+        {"max-queued", ARGS_INT, &c->max_queued, 0, 100000000,
+         "queued jobs past which submissions get 503 (10000; 0: no limit)"},
+        {"submit-rate", ARGS_INT, &c->submit_rate, 0, 1000000,
+         "submissions per second and token, past the burst: 429 (100; 0: "
+         "no limit)"},
+        {"submit-burst", ARGS_INT, &c->submit_burst, 1, 100000000,
+         "submissions a token may make at once (1000)"},
+        {"job-time-limit-s", ARGS_INT, &c->time_limit_s, 0, 100000000,
+         "an attempt running longer fails with time_limit (86400; 0: none)"},
+        {"retention-s", ARGS_INT, &c->retention_s, 0, 2000000000,
+         "finished jobs not kept are purged this long after (2592000 = 30 "
+         "days; 0: never)"},
+        {"header-timeout-s", ARGS_INT, &c->header_timeout_s, 1, 3600,
+         "a new connection's request headers must arrive within this, a "
+         "kept-alive one's within --timeout-s of the last answer (20)"},
+        {"body-timeout-s", ARGS_INT, &c->body_timeout_s, 1, 86400,
+         "a request's body must arrive within this of its headers (120)"},
+        {"worker-socket", ARGS_STR, &c->worker_socket, 0, 0,
+         "a Unix socket for the local workers and health checks, a "
+         "reserve no TCP flood can take (DB.sock; none: no socket)"},
+        {"max-db-mb", ARGS_INT, &c->max_db_mb, 0, 100000000,
+         "the database's size limit: writes past it get 507 (0: the disk's)"},
         {"sync", ARGS_STR, &c->sync, 0, 0,
          "normal (survives crashes) or full (also power loss) (normal)"},
         {"ready-file", ARGS_STR, &c->ready_file, 0, 0,
@@ -101,11 +135,27 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
         {"log-level", ARGS_STR, &c->log_level, 0, 0,
          "debug, info, warn or error (info)"},
         {"no-request-log", ARGS_FLAG, &c->no_request_log, 0, 0,
-         "no log line per request"},
-        {NULL, ARGS_STR, NULL, 0, 0, NULL},
+         "no log line per request (they are at debug level, and failed "
+         "ones at warn, at most 10 a second)"},
+        {"executor", ARGS_STR, &c->executor, 0, 0,
+         "where workers run: local or slurm (local)"},
+        {"public-url", ARGS_STR, &c->public_url, 0, 0,
+         "the URL workers reach this daemon at (where it listens)"},
+        {"config", ARGS_STR, &c->config, 0, 0,
+         "read options from this file: \"name = value\" lines"},
     };
 
     memset(c, 0, sizeof(*c));
+    memset(f, 0, sizeof(*f));
+    for (n = 0; n < (int)(sizeof(opts) / sizeof(opts[0])); n++)
+        all[n] = opts[n];
+    m = executor_slurm_args(&c->slurm, all + n, MAX_OPTIONS - 1 - n);
+    if (m < 0)
+        return 2;
+    n += m;
+    all[n].name = NULL;
+    if (args_file_load(argc, argv, "config", f) != 0)
+        return 2;
     c->listen = "127.0.0.1";
     c->port = 8080;
     c->db = "./swashgap.db";
@@ -115,14 +165,22 @@ static int parse_config(int argc, char **argv, struct serve_config *c)
     c->heartbeat_ms = 300;
     c->max_attempts = 3;
     c->max_connections = 1024;
-    c->max_per_ip = 512;
+    c->max_per_ip = 64;
+    c->header_timeout_s = 20;
+    c->body_timeout_s = 120;
     c->timeout_s = 60;
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
     c->max_case_seconds = CASE_DEFAULT_MAX_SECONDS;
+    c->max_queued = 10000;
+    c->submit_rate = 100;
+    c->submit_burst = 1000;
+    c->time_limit_s = 86400;
+    c->retention_s = 2592000;
     c->sync = "normal";
     c->log_level = "info";
-    return args_parse(argc, argv, opts, "serve [OPTIONS]", pos, 0, &npos);
+    c->executor = "local";
+    return args_parse(f->argc, f->argv, all, "serve [OPTIONS]", pos, 0, &npos);
 }
 
 static int parse_level(const char *s, enum log_level *l)
@@ -141,7 +199,33 @@ static int parse_level(const char *s, enum log_level *l)
 
 static int is_loopback(const char *host)
 {
-    return !strncmp(host, "127.", 4) || !strcmp(host, "::1");
+    return !strncmp(host, "127.", 4) || !strcmp(host, "::1") ||
+           !strcmp(host, "localhost");
+}
+
+/* Whether URL (http://HOST[:PORT][/...]) names a loopback host; -1 if
+ * it is not such a URL. */
+static int url_is_loopback(const char *url)
+{
+    char host[256];
+    const char *h = strstr(url, "://");
+    size_t n;
+
+    if (!h || (strncmp(url, "http://", 7) && strncmp(url, "https://", 8)))
+        return -1;
+    h += 3;
+    if (*h == '[') {
+        n = strcspn(++h, "]");
+        if (h[n] != ']')
+            return -1;
+    } else {
+        n = strcspn(h, ":/");
+    }
+    if (n == 0 || n >= sizeof(host))
+        return -1;
+    memcpy(host, h, n);
+    host[n] = '\0';
+    return is_loopback(host);
 }
 
 /* Writes the URL into path through a temporary file and rename, so a
@@ -197,6 +281,8 @@ static int open_store(const struct serve_config *c, struct store **s)
     so.readers = 6;
     so.sync_full = !strcmp(c->sync, "full");
     so.manual_checkpoint = 1;
+    /* pages of 4 KiB, SQLite's default */
+    so.max_pages = 256L * c->max_db_mb;
     rc = store_open(c->db, &so, s, msg, sizeof(msg));
     if (rc != STORE_OK) {
         log_kv(LOG_ERROR, "startup_failed", "db", c->db, "error",
@@ -206,14 +292,41 @@ static int open_store(const struct serve_config *c, struct store **s)
     return 0;
 }
 
+/* The Slurm executor, its workers connecting to url with the daemon's
+ * worker token; the leases of its workers of an earlier daemon end now,
+ * since their token died with it. */
+static struct executor *
+slurm_executor(struct daemon *d, const struct serve_config *c, const char *url)
+{
+    struct executor_slurm_options so = c->slurm;
+    char exe[4096];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+
+    if (queue_recover(d->svc.queue, "slurm-*") != 0)
+        log_msg(LOG_WARN, "recover_failed", "leases of old Slurm workers");
+    exe[n > 0 ? n : 0] = '\0';
+    if (!so.worker_exe)
+        so.worker_exe = exe;
+    so.server_url = url;
+    so.token = auth_slurm_token(d->svc.auth);
+    so.log_level = c->log_level;
+    if (url_is_loopback(url) == 1)
+        log_kv(LOG_WARN, "slurm_loopback_url", "url", url, "note",
+               "only workers on this host can reach it; see --public-url",
+               NULL);
+    return executor_slurm_create(&so, d->svc.queue, d->svc.store,
+                                 d->svc.metrics);
+}
+
 static int start(struct daemon *d, const struct serve_config *c, int auth_on,
                  char *url, size_t usz)
 {
-    struct queue_options qo = {c->lease_s * 1000, c->heartbeat_ms,
-                               c->max_attempts};
+    struct queue_options qo = {
+        c->lease_s * 1000, c->heartbeat_ms, c->max_attempts, c->max_queued,
+        c->submit_rate,    c->submit_burst, c->time_limit_s};
     struct http_options ho = {0};
     struct executor_local_options eo = {0};
-    char msg[256], wurl[128];
+    char msg[256], wurl[128], sock[4096];
     const char *wh;
     int v6 = strchr(c->listen, ':') != NULL;
 
@@ -241,6 +354,14 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
      * the whole pool for every request, so bigger is slower */
     ho.conn_memory = 16 * 1024;
     ho.log_requests = !c->no_request_log;
+    ho.header_timeout_s = c->header_timeout_s;
+    ho.body_timeout_s = c->body_timeout_s;
+    if (!c->worker_socket)
+        snprintf(sock, sizeof(sock), "%s.sock", c->db);
+    else
+        snprintf(sock, sizeof(sock), "%s",
+                 strcmp(c->worker_socket, "none") ? c->worker_socket : "");
+    ho.unix_path = sock[0] ? sock : NULL;
     if (http_start(&d->svc, &ho, &d->http, msg, sizeof(msg)) != 0) {
         log_kv(LOG_ERROR, "startup_failed", "error", msg, NULL);
         return -1;
@@ -258,7 +379,11 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
     eo.server_url = wurl;
     eo.token = auth_local_token(d->svc.auth);
     eo.log_level = c->log_level;
-    d->exec = executor_local_create(&eo, d->svc.queue, d->svc.metrics);
+    eo.socket = http_unix_path(d->http);
+    if (!strcmp(c->executor, "slurm"))
+        d->exec = slurm_executor(d, c, c->public_url ? c->public_url : wurl);
+    else
+        d->exec = executor_local_create(&eo, d->svc.queue, d->svc.metrics);
     if (!d->exec || d->exec->ops->start(d->exec) != 0) {
         log_msg(LOG_ERROR, "startup_failed", "cannot start the workers");
         return -1;
@@ -276,10 +401,38 @@ static int wait_signal(const sigset_t *set, int ms)
     return sig > 0 ? sig : 0;
 }
 
-static void supervise(struct daemon *d, const sigset_t *set)
+/* The retention: purges finished jobs older than retention_s that are
+ * not kept, in batches, then truncates the WAL the deletes grew. */
+static void purge(struct daemon *d, int retention_s)
+{
+    int64_t before = clock_now_ms() - 1000LL * retention_s;
+    int n = 0, total = 0, rc;
+    char count[24];
+
+    do {
+        rc = store_job_purge(d->svc.store, before, PURGE_BATCH, &n);
+        total += n;
+    } while (rc == STORE_OK && n == PURGE_BATCH);
+    if (rc != STORE_OK)
+        log_kv(LOG_WARN, "purge_failed", "error", store_strerror(rc), NULL);
+    if (total == 0)
+        return;
+    snprintf(count, sizeof(count), "%d", total);
+    log_kv(LOG_INFO, "jobs_purged", "count", count, NULL);
+    if (store_checkpoint_truncate(d->svc.store) != STORE_OK)
+        log_msg(LOG_WARN, "checkpoint_failed", "after the purge");
+}
+
+static void supervise(struct daemon *d, const struct serve_config *c,
+                      const sigset_t *set)
 {
     double next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
-    int sig;
+    /* a purge every half retention time, at least every minute */
+    double purge_every = c->retention_s / 2.0 < 1    ? 1
+                         : c->retention_s / 2.0 > 60 ? 60
+                                                     : c->retention_s / 2.0;
+    double next_purge = clock_mono_s();
+    int sig, cut;
 
     for (;;) {
         sig = wait_signal(set, TICK_MS);
@@ -290,10 +443,22 @@ static void supervise(struct daemon *d, const sigset_t *set)
         }
         d->exec->ops->poll(d->exec);
         queue_tick(d->svc.queue);
+        cut = http_sweep(d->http);
+        if (cut > 0) {
+            char n[16];
+
+            snprintf(n, sizeof(n), "%d", cut);
+            log_kv(LOG_INFO, "connections_cut", "count", n, "why",
+                   "request not received in time", NULL);
+        }
         if (clock_mono_s() >= next_checkpoint) {
             if (store_checkpoint(d->svc.store) != STORE_OK)
                 log_msg(LOG_WARN, "checkpoint_failed", "WAL checkpoint");
             next_checkpoint = clock_mono_s() + CHECKPOINT_EVERY_S;
+        }
+        if (c->retention_s > 0 && clock_mono_s() >= next_purge) {
+            purge(d, c->retention_s);
+            next_purge = clock_mono_s() + purge_every;
         }
     }
 }
@@ -340,18 +505,32 @@ static void teardown(struct daemon *d)
     free(d->label_text);
 }
 
-int cmd_serve(int argc, char **argv)
+/* Checks what the option table cannot: the executor and the workers'
+ * URL. 0, or 2 after printing the error. */
+static int check_config(const struct serve_config *c)
 {
-    struct serve_config c;
+    if (strcmp(c->executor, "local") && strcmp(c->executor, "slurm")) {
+        fprintf(stderr, "swashgap serve: --executor is local or slurm\n");
+        return 2;
+    }
+    if (c->public_url && url_is_loopback(c->public_url) < 0) {
+        fprintf(stderr,
+                "swashgap serve: --public-url wants http://HOST[:PORT]\n");
+        return 2;
+    }
+    return 0;
+}
+
+/* The daemon, from its checked options. */
+static int serve(const struct serve_config *cp)
+{
+    struct serve_config c = *cp;
     struct daemon d;
     enum log_level level;
     sigset_t set;
     char url[160];
-    int rc, auth_on;
+    int rc, auth_on, public_lo;
 
-    rc = parse_config(argc, argv, &c);
-    if (rc)
-        return rc == 1 ? 0 : EXIT_USAGE;
     if (parse_level(c.log_level, &level) != 0 ||
         (strcmp(c.sync, "normal") && strcmp(c.sync, "full")) ||
         (strcmp(c.auth, "on") && strcmp(c.auth, "off") &&
@@ -359,13 +538,16 @@ int cmd_serve(int argc, char **argv)
         fprintf(stderr, "swashgap serve: bad --log-level, --sync or --auth\n");
         return EXIT_USAGE;
     }
-    auth_on = !strcmp(c.auth, "on") ||
-              (!strcmp(c.auth, "auto") && !is_loopback(c.listen));
-    if (!auth_on && !is_loopback(c.listen)) {
+    /* workers told to come through a non-loopback address come from the
+     * network, as do clients of a non-loopback listener */
+    public_lo = !c.public_url || url_is_loopback(c.public_url) == 1;
+    auth_on = !strcmp(c.auth, "on") || (!strcmp(c.auth, "auto") &&
+                                        (!is_loopback(c.listen) || !public_lo));
+    if (!auth_on && (!is_loopback(c.listen) || !public_lo)) {
         fprintf(stderr,
                 "swashgap serve: a non-loopback address (%s) needs "
                 "--auth on\n",
-                c.listen);
+                !is_loopback(c.listen) ? c.listen : c.public_url);
         return EXIT_USAGE;
     }
     log_setup(level, "serve");
@@ -391,10 +573,26 @@ int cmd_serve(int argc, char **argv)
     if (rc == 0) {
         log_kv(LOG_INFO, "listening", "url", url, "db", c.db, "auth",
                auth_on ? "on" : "off", NULL);
-        supervise(&d, &set);
+        supervise(&d, &c, &set);
     }
     drain(&d, &c);
     teardown(&d);
     log_kv(LOG_INFO, "stopped", NULL);
     return rc == 0 ? 0 : 1;
+}
+
+int cmd_serve(int argc, char **argv)
+{
+    struct serve_config c;
+    struct args_file f;
+    int rc = parse_config(argc, argv, &c, &f);
+
+    if (rc == 0)
+        rc = check_config(&c);
+    if (rc == 0)
+        rc = serve(&c);
+    else
+        rc = rc == 1 ? 0 : EXIT_USAGE;
+    args_file_free(&f);
+    return rc;
 }

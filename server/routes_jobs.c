@@ -23,6 +23,7 @@
 #include "routes.h"
 #include "service.h"
 #include "store.h"
+#include "waitlist.h"
 
 #define IDEM_KEY_MAX 128
 #define MAX_NAMES    64
@@ -77,7 +78,7 @@ static int idempotency_key(struct http_req *r, const char **key)
 /* The case a submission names: the body itself, or the body with the
  * machine of the design revision it names (*owned then holds it).
  * Returns 0, or -1 with the error sent. */
-static int resolve_case(struct http_req *r, const struct job_submit *sub,
+static int resolve_case(struct http_req *r, struct job_submit *sub,
                         const char *body, size_t len, const char **text,
                         size_t *tlen, char **owned)
 {
@@ -109,6 +110,9 @@ static int resolve_case(struct http_req *r, const struct job_submit *sub,
         http_send_store_error(r, rc, "design");
         return -1;
     }
+    /* "design": "d_..." names the latest revision: the job records
+     * which one that was */
+    sub->design_revision = d.revision;
     rc = job_json_submit_with_machine(body, len, machine, owned);
     free(machine);
     if (rc != API_OK) {
@@ -174,6 +178,31 @@ static void enqueue(struct http_req *r, const struct job_submit *sub,
     http_send_json(r, 202, job_json_encode(&j, NULL), &h);
 }
 
+/* Admission control before any work: -1 with 503 (queue full) or 429
+ * (the token's rate) sent, both with Retry-After. */
+static int admit(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    const struct queue_options *o = queue_options(svc->queue);
+    int wait_s, rc = queue_admit(svc->queue, http_who(r)->id, &wait_s);
+
+    if (rc == QUEUE_OK)
+        return 0;
+    http_set_retry_after(r, wait_s);
+    if (rc == QUEUE_EFULL)
+        http_send_problem(r, PROBLEM_QUEUE_FULL,
+                          "%d jobs are queued, the most this server takes "
+                          "(--max-queued); submit again later",
+                          o->max_queued);
+    else
+        http_send_problem(r, PROBLEM_TOO_MANY,
+                          "%s has used its %.0f submissions per second "
+                          "(burst %.0f, --submit-rate); wait %d s",
+                          http_who(r)->id, o->rate_per_s, o->rate_burst,
+                          wait_s);
+    return -1;
+}
+
 void routes_jobs_submit(struct http_req *r)
 {
     struct service *svc = http_service(r);
@@ -190,6 +219,8 @@ void routes_jobs_submit(struct http_req *r)
                           "the server is shutting down; submit again later");
         return;
     }
+    if (admit(r) < 0)
+        return;
     if (idempotency_key(r, &key) < 0)
         return;
     body = http_body(r, &len);
@@ -248,18 +279,21 @@ void routes_jobs_list(struct http_req *r)
     struct service *svc = http_service(r);
     struct store_job_filter f = {0};
     struct job_record *jobs;
-    char token[32];
+    char token[HTTP_TOKEN_SIZE], what[160];
     long mask;
     long long before;
     int size, n, rc;
 
-    if (http_query_page(r, 50, 200, &size, &before) < 0)
-        return;
     mask = state_mask(r);
     if (mask < 0)
         return;
     f.state_mask = (unsigned)mask;
     f.design_id = http_query(r, "design");
+    /* a token is bound to the filter it was made for */
+    snprintf(what, sizeof(what), "jobs|state=%ld|design=%.100s", mask,
+             f.design_id ? f.design_id : "");
+    if (http_query_page(r, what, 50, 200, &size, &before) < 0)
+        return;
     f.before_seq = before;
     f.limit = size + 1; /* one more tells whether a next page exists */
     jobs = malloc((size_t)f.limit * sizeof(*jobs));
@@ -276,7 +310,7 @@ void routes_jobs_list(struct http_req *r)
     token[0] = '\0';
     if (n > size) {
         n = size;
-        http_page_token(jobs[n - 1].seq, token, sizeof(token));
+        http_page_token(what, jobs[n - 1].seq, token, sizeof(token));
     }
     http_send_json(
         r, 200, job_json_encode_list(jobs, (size_t)n, token[0] ? token : NULL),
@@ -345,9 +379,62 @@ void routes_jobs_cancel(struct http_req *r)
         http_send_store_error(r, rc, "cancel");
         return;
     }
-    /* 202 while the worker has yet to stop; 200 once it is cancelled */
+    /* 202 while the worker has yet to stop; 200 once it is cancelled,
+     * also for a job cancelled before (a cancel is idempotent) */
     http_send_json(r, j.state == JOB_CANCELLING ? 202 : 200,
                    job_json_encode(&j, NULL), NULL);
+}
+
+void routes_jobs_keep(struct http_req *r)
+{
+    struct job_record j;
+    int rc = store_job_keep(http_service(r)->store, http_param(r, 0), 1, &j);
+
+    if (rc == STORE_ENOTFOUND) {
+        http_send_problem(r, PROBLEM_NOT_FOUND, "no job %s", http_param(r, 0));
+        return;
+    }
+    if (rc != STORE_OK) {
+        http_send_store_error(r, rc, "keep");
+        return;
+    }
+    http_send_json(r, 200, job_json_encode(&j, NULL), NULL);
+}
+
+void routes_jobs_cancel_many(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    const unsigned open = 1u << JOB_QUEUED | 1u << JOB_RUNNING;
+    const char *design = http_query(r, "design");
+    long mask = state_mask(r);
+    int cancelled, cancelling, rc;
+    char body[96];
+
+    if (mask < 0)
+        return;
+    if (!mask && !design) {
+        http_send_problem(r, PROBLEM_BAD_PARAMETER,
+                          "name the jobs to cancel with state= and/or "
+                          "design= (state=queued,running: every unfinished "
+                          "job)");
+        return;
+    }
+    if (mask & ~(long)open) {
+        http_send_problem(r, PROBLEM_BAD_PARAMETER,
+                          "state may only name queued and running: the "
+                          "others have nothing to cancel");
+        return;
+    }
+    rc = store_job_cancel_many(svc->store, mask ? (unsigned)mask : open, design,
+                               clock_now_ms(), &cancelled, &cancelling);
+    if (rc != STORE_OK) {
+        http_send_store_error(r, rc, "cancel");
+        return;
+    }
+    waitlist_wake(svc->events, NULL);
+    snprintf(body, sizeof(body), "{\"cancelled\":%d,\"cancelling\":%d}",
+             cancelled, cancelling);
+    http_send_json(r, 200, strdup(body), NULL);
 }
 
 /* Reads job {id} and checks that it succeeded; sends 404 or 409 and
@@ -357,6 +444,8 @@ void routes_jobs_cancel(struct http_req *r)
 static int finished_job(struct http_req *r, struct job_record *j,
                         const char *suffix, char *etag, size_t esz)
 {
+    struct http_headers h = {0};
+
     if (load_job(r, j, NULL) < 0)
         return -1;
     if (j->state != JOB_SUCCEEDED) {
@@ -367,16 +456,29 @@ static int finished_job(struct http_req *r, struct job_record *j,
     }
     snprintf(etag, esz, "\"r%lld%s\"", (long long)j->version, suffix);
     if (http_etag_matches(r, etag)) {
-        http_send_not_modified(r, etag);
+        /* a field (suffix b or j) has two representations at its URL */
+        h.etag = etag;
+        if (suffix[0]) {
+            h.name[0] = "Vary";
+            h.value[0] = "Accept";
+        }
+        http_send(r, 304, NULL, NULL, 0, &h);
         return 1;
     }
     return 0;
 }
 
-static void send_result_json(struct http_req *r, char *json, const char *etag)
+/* A result's JSON; vary: the URL also serves another representation,
+ * chosen by Accept, so caches must key on it. */
+static void send_result_json(struct http_req *r, char *json, const char *etag,
+                             int vary)
 {
     struct http_headers h = {.etag = etag, .cache_control = "max-age=86400"};
 
+    if (vary) {
+        h.name[0] = "Vary";
+        h.value[0] = "Accept";
+    }
     http_send_json(r, 200, json, &h);
 }
 
@@ -400,8 +502,8 @@ void routes_jobs_result(struct http_req *r)
         http_send_store_error(r, rc, "result");
     else
         send_result_json(
-            r, result_json_summary(j.id, summary, series, ns, fields, nf),
-            etag);
+            r, result_json_summary(j.id, summary, series, ns, fields, nf), etag,
+            0);
     free(summary);
     worker_json_arrays_free(series, ns);
     worker_json_arrays_free(fields, nf);
@@ -460,7 +562,7 @@ void routes_jobs_series(struct http_req *r)
             return;
         }
     }
-    send_result_json(r, result_json_series(j.id, a, n), etag);
+    send_result_json(r, result_json_series(j.id, a, n), etag, 0);
     worker_json_arrays_free(a, n);
 }
 
@@ -480,7 +582,7 @@ void routes_jobs_fields(struct http_req *r)
         http_send_store_error(r, rc, "fields");
         return;
     }
-    send_result_json(r, result_json_field_list(j.id, a, n), etag);
+    send_result_json(r, result_json_field_list(j.id, a, n), etag, 0);
     worker_json_arrays_free(a, n);
 }
 
@@ -528,6 +630,8 @@ static void send_octets(struct http_req *r, const struct run_array *a,
     h.value[2] = angle;
     h.name[3] = "X-Format";
     h.value[3] = "float32-le, row-major";
+    h.name[4] = "Vary";
+    h.value[4] = "Accept";
     http_send(r, 200, "application/octet-stream", le, 4 * a->n, &h);
 }
 
@@ -568,6 +672,6 @@ void routes_jobs_field(struct http_req *r)
     if (octets)
         send_octets(r, &a, etag);
     else
-        send_result_json(r, result_json_field(j.id, &a), etag);
+        send_result_json(r, result_json_field(j.id, &a), etag, 1);
     free(a.data);
 }

@@ -32,6 +32,7 @@ static const struct {
     {"kinematics", kinematics_suite},
     {"valve_plate", valve_plate_suite},
     {"chamber", chamber_suite},
+    {"deflection", deflection_suite},
     {"cycle_case", cycle_case_suite},
     {"store", store_suite},
     {"service_json", service_json_suite},
@@ -42,6 +43,10 @@ static const struct {
     {"faults", faults_suite},
     {"web", web_suite},
     {"hostile", hostile_suite},
+    {"slurm", slurm_suite},
+    {"http", http_suite},
+    {"admission", admission_suite},
+    {"floods", floods_suite},
 };
 
 int main(int argc, char **argv)

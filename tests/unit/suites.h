@@ -23,15 +23,20 @@ Suite *cli_suite(void);
 Suite *kinematics_suite(void);
 Suite *valve_plate_suite(void);
 Suite *chamber_suite(void);
+Suite *deflection_suite(void);
 Suite *cycle_case_suite(void);
 Suite *store_suite(void);
 Suite *service_json_suite(void);
 Suite *auth_suite(void);
 Suite *input_suite(void);
 Suite *openapi_suite(void);
-Suite *api_suite(void);     /* tests/integration: the real daemon */
-Suite *faults_suite(void);  /* tests/integration: kill -9 and friends */
-Suite *web_suite(void);     /* tests/integration: the results page */
-Suite *hostile_suite(void); /* tests/integration: issue 9's input */
+Suite *api_suite(void);       /* tests/integration: the real daemon */
+Suite *faults_suite(void);    /* tests/integration: kill -9 and friends */
+Suite *web_suite(void);       /* tests/integration: the results page */
+Suite *slurm_suite(void);     /* tests/integration: on a real Slurm */
+Suite *http_suite(void);      /* tests/integration: strict HTTP */
+Suite *admission_suite(void); /* tests/integration: limits, retention */
+Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
+Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
 
 #endif

@@ -201,7 +201,7 @@ START_TEST(job_runs_through_claim_heartbeat_and_result)
     ck_assert_int_eq(store_job_finish(s, "j_one", &r, 4000, &k), STORE_OK);
     ck_assert_int_eq(k.state, JOB_SUCCEEDED);
     ck_assert_int_eq(k.finished_ms, 4000);
-    ck_assert_str_eq(k.worker, "");
+    ck_assert_str_eq(k.worker, "w1"); /* who ran it stays on record */
     /* the same upload again: the lease is gone */
     ck_assert_int_eq(store_job_finish(s, "j_one", &r, 4100, &k),
                      STORE_ECONFLICT);
@@ -356,7 +356,10 @@ START_TEST(cancel_and_release)
     submit(s, "j_q", NULL, 0, 3, &j, &replayed);
     ck_assert_int_eq(store_job_cancel(s, "j_q", 1100, &j), STORE_OK);
     ck_assert_int_eq(j.state, JOB_CANCELLED);
-    ck_assert_int_eq(store_job_cancel(s, "j_q", 1100, &j), STORE_ECONFLICT);
+    /* again: the same answer, nothing changed (a cancel is idempotent) */
+    ck_assert_int_eq(store_job_cancel(s, "j_q", 1200, &j), STORE_OK);
+    ck_assert_int_eq(j.state, JOB_CANCELLED);
+    ck_assert_int_eq(j.finished_ms, 1100);
     ck_assert_int_eq(store_job_cancel(s, "j_nope", 1100, &j), STORE_ENOTFOUND);
 
     submit(s, "j_r", NULL, 0, 3, &j, &replayed);
