@@ -10,7 +10,7 @@ set -eu
 
 PKGS="build-essential pkg-config libsundials-dev libsuitesparse-dev \
 libmicrohttpd-dev libcjson-dev libsqlite3-dev sqlite3 libcurl4-openssl-dev \
-libsodium-dev check wrk chromium nodejs npm clang libclang-rt-14-dev \
+libsodium-dev check wrk chromium nodejs npm curl clang libclang-rt-14-dev \
 munge slurmctld slurmd slurm-client"
 
 missing=""
