@@ -30,8 +30,9 @@
  * cells and their distance around (the grids are uniform around), so K is
  * block-circulant: it is stored as nj x nj x ni coefficients and
  * w = K p is computed by a real discrete Fourier transform around
- * (DEFLECTION_PRODUCT_DFT: memory 8 nj^2 (ni/2 + 1) bytes, about
- * 2 nj ni^2 + nj^2 ni multiply-adds), or expanded to the dense n x n
+ * (DEFLECTION_PRODUCT_DFT: the kernel and its transform, 8 nj^2
+ * (ni + ni/2 + 1) bytes; about 2 nj ni^2 + nj^2 ni multiply-adds), or
+ * expanded to the dense n x n
  * matrix (DEFLECTION_PRODUCT_DENSE: 8 n^2 bytes, n^2 multiply-adds; the
  * only product of a finite-element matrix). Dense is refused above
  * DEFLECTION_DENSE_MAX_CELLS (4096 cells: 134 MB).
@@ -150,7 +151,7 @@ double deflection_coefficient(const struct deflection *d, int i, int j);
  * pressure p (uniform on each cell) and the extra loads: what
  * deflection_apply() gives at the cell centres, anywhere (O(n) sector
  * integrals: for tests and results, not inside iterations). Returns 0 or
- * SOLVER_EINVAL (no half-space matrix). */
+ * SOLVER_EINVAL (no half-space matrix; extra loads but p_extra NULL). */
 int deflection_point(const struct deflection *d, const double *p_Pa,
                      const double *p_extra_Pa, double p_ref_Pa,
                      double theta_rad, double s_m, double *w_m);
