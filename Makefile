@@ -9,6 +9,7 @@
 #   make asan       build and run the unit tests with ASan + UBSan
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
+#                   (PORT=N and DB=FILE choose another port and database)
 #   make clean
 # V=1 shows the commands; WERROR=1 turns warnings into errors (CI sets it).
 
@@ -61,7 +62,7 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
 	server/routes_web.c \
-	server/sse.c server/client.c server/worker.c server/executor.c \
+	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 # The Slurm executor (docs/slurm.md) and what it needs.
 SERVER_SRC += server/subproc.c server/executor_slurm.c server/args_file.c
@@ -81,7 +82,9 @@ UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 # Integration tests: the real daemon on a loopback port, in the same runner.
 UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
-	tests/integration/test_web.c tests/integration/test_slurm.c
+	tests/integration/test_web.c tests/integration/test_slurm.c \
+	tests/integration/test_http.c tests/integration/test_admission.c \
+	tests/integration/test_floods.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
 	tests/bench/bench_deflection.c
@@ -102,7 +105,7 @@ BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 	tests/browser/page.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
-MIGRATIONS = migrations/0001_init.sql
+MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 
@@ -258,10 +261,12 @@ check-style:
 		|| (echo "banned function used (see STYLE.md)"; exit 1)
 
 # Builds what is missing (installing packages first) and starts the
-# service on 127.0.0.1:8080 with ./swashgap.db and its local workers.
+# service on 127.0.0.1:$(PORT) with $(DB) and its local workers.
+PORT ?= 8080
+DB ?= ./swashgap.db
 run: deps
 	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
-	$(Q)sh tools/run.sh $(B)
+	$(Q)PORT=$(PORT) DB=$(DB) sh tools/run.sh $(B)
 
 clean:
 	rm -rf build build-asan web/vendor

@@ -41,6 +41,9 @@ static const struct {
     {"faults", faults_suite},
     {"web", web_suite},
     {"slurm", slurm_suite},
+    {"http", http_suite},
+    {"admission", admission_suite},
+    {"floods", floods_suite},
 };
 
 int main(int argc, char **argv)
