@@ -2,21 +2,16 @@
  * executor.h: where workers come from.
  *
  * The daemon never runs a solve itself; an executor makes sure worker
- * processes exist that claim jobs over HTTP. The interface is small on
- * purpose, so that the local executor (processes the daemon forks and
- * supervises) can be joined by a Slurm one, which would, from poll(),
- * submit `sbatch --array=1-N` jobs running `swashgap worker --server URL`
- * with a worker token when the queue is deeper than the workers it
- * already has, and scancel them on stop(). Both report dead workers to
- * the queue through queue_worker_gone() (local) or simply let their
- * leases run out (remote).
+ * processes exist that claim jobs over HTTP. Two exist: the local one
+ * (processes the daemon forks and supervises, executor.c) and the Slurm
+ * one (executor_slurm.c, docs/slurm.md), which from poll() submits
+ * workers as Slurm jobs (`sbatch`, an array when it needs several) when
+ * the jobs outnumber its workers, follows them with squeue and cancels
+ * them on stop(); its workers end themselves when they find no job for a
+ * while, so an idle service holds no allocation. Both end the lease of a
+ * worker whose process or Slurm job ended through queue_worker_gone().
  *
  * Every call comes from the daemon's main thread.
- *
- * The Slurm executor (executor_slurm.c, docs/slurm.md) submits workers as
- * Slurm jobs when the queue needs them, learns their states from squeue
- * and cancels them on stop(); its workers end themselves when they find
- * no job for a while, so an idle service holds no allocation.
  */
 #ifndef SWASHGAP_EXECUTOR_H
 #define SWASHGAP_EXECUTOR_H
