@@ -444,6 +444,9 @@ int store_open(const char *path, const struct store_options *opt,
     pthread_mutex_init(&s->pmu, NULL);
     pthread_mutex_init(&s->emu, NULL);
     pthread_cond_init(&s->pcv, NULL);
+    pthread_mutex_init(&s->gmu, NULL);
+    pthread_cond_init(&s->gcv, NULL);
+    s->group_commit = o.group_commit;
     s->readers = calloc((size_t)o.readers, sizeof(*s->readers));
     if (!s->readers)
         goto out;
@@ -490,6 +493,8 @@ void store_close(struct store *s)
     pthread_mutex_destroy(&s->pmu);
     pthread_mutex_destroy(&s->emu);
     pthread_cond_destroy(&s->pcv);
+    pthread_mutex_destroy(&s->gmu);
+    pthread_cond_destroy(&s->gcv);
     free(s);
 }
 
@@ -518,15 +523,8 @@ int store_checkpoint(struct store *s)
      * up with the writer, so the WAL is never restarted and grows without
      * end. Past a bound, one checkpoint with the writer held back copies
      * the little that is left and truncates the file. */
-    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES) {
-        pthread_mutex_lock(&s->wmu);
-        rc = sqlite3_wal_checkpoint_v2(s->writer.db, NULL,
-                                       SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
-        rc = rc == SQLITE_OK || rc == SQLITE_BUSY
-                 ? STORE_OK
-                 : store__fail(s, &s->writer, rc, "truncating checkpoint");
-        pthread_mutex_unlock(&s->wmu);
-    }
+    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES)
+        rc = store_checkpoint_truncate(s);
     return rc;
 }
 

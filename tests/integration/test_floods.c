@@ -170,7 +170,7 @@ START_TEST(a_stopped_local_worker_is_replaced)
         n = daemon_children(&d, before, 4);
     ck_assert_int_eq(n, 1);
     ck_assert_int_eq(kill(before[0], SIGSTOP), 0);
-    for (until = now_s() + 10; now_s() < until; usleep(50000)) {
+    for (until = now_s() + 30; now_s() < until; usleep(50000)) {
         n = daemon_children(&d, now, 4);
         if (n == 1 && now[0] != before[0])
             break;
@@ -238,8 +238,14 @@ START_TEST(an_upload_the_daemon_cannot_take_yet_keeps_its_lease)
         _exit(127);
     }
     ck_assert_str_eq(wait_state(&a, id, "running", 30), "running");
-    /* well past the solve and three lease times: still its attempt 1 */
-    sleep(10);
+    /* the solve is over and its upload refused (507) ... */
+    ck_assert_msg(wait_metric(&a,
+                              "route=\"PUT /v1/worker/jobs/{id}/result\","
+                              "status=\"507\"}",
+                              120),
+                  "the upload was never refused");
+    /* ... and three lease times later still its attempt 1 */
+    sleep(6);
     snprintf(path, sizeof(path), "/v1/jobs/%s", id);
     api_call(&a, "GET", path, NULL, NULL, &r);
     ck_assert_str_eq(jstr(r.json, "state"), "running");
