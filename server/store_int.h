@@ -76,6 +76,9 @@
     X(S_BEGIN, "BEGIN IMMEDIATE")                                              \
     X(S_COMMIT, "COMMIT")                                                      \
     X(S_ROLLBACK, "ROLLBACK")                                                  \
+    X(S_SAVEPOINT, "SAVEPOINT one_job")                                        \
+    X(S_RELEASE, "RELEASE one_job")                                            \
+    X(S_ROLLBACK_TO, "ROLLBACK TO one_job")                                    \
     X(S_JOB_BY_KEY, "SELECT id, body_hash FROM jobs "                          \
                     "WHERE owner = ?1 AND idem_key = ?2")                      \
     X(S_JOB_INSERT,                                                            \
@@ -91,6 +94,9 @@
                   "AND (?3 IS NULL OR design_id = ?3) "                        \
                   "ORDER BY seq DESC LIMIT ?4")                                \
     X(S_JOB_COUNTS, "SELECT state, count(*) FROM jobs GROUP BY state")         \
+    X(S_JOB_COUNTS_ACTIVE,                                                     \
+      "SELECT state, count(*) FROM jobs WHERE state IN ('queued', "            \
+      "'running', 'cancelling') GROUP BY state")                               \
     X(S_JOB_CLAIM,                                                             \
       "UPDATE jobs SET state = 'running', attempt = attempt + 1, "             \
       "worker = ?1, lease = ?2, lease_until_ms = ?3, claimed_ms = ?4, "        \
@@ -222,6 +228,23 @@ struct store {
     pthread_cond_t pcv;
     pthread_mutex_t emu; /* errmsg */
     char errmsg[512];
+    /* group commit of submissions (store_jobs.c): those waiting for the
+     * next transaction, and whether a leader is running one */
+    int group_commit;
+    pthread_mutex_t gmu;
+    pthread_cond_t gcv;
+    struct store__pending *pending;
+    int leader;
+};
+
+/* A submission waiting for its group's transaction (on its caller's
+ * stack). */
+struct store__pending {
+    const struct store_job_new *n;
+    struct job_record *out;
+    int *replayed;
+    int rc, done;
+    struct store__pending *next;
 };
 
 /* Records the failure of what on connection c (may be NULL) and returns
