@@ -20,6 +20,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
 
 #include "store_int.h"
 
@@ -68,6 +70,10 @@ static int code_of(int sqlite_rc)
         return STORE_EBUSY;
     case SQLITE_CONSTRAINT:
         return STORE_ECONSTRAINT;
+    case SQLITE_FULL:
+        return STORE_EFULL;
+    case SQLITE_IOERR:
+        return STORE_EDISK;
     default:
         return STORE_EIO;
     }
@@ -438,6 +444,9 @@ int store_open(const char *path, const struct store_options *opt,
     pthread_mutex_init(&s->pmu, NULL);
     pthread_mutex_init(&s->emu, NULL);
     pthread_cond_init(&s->pcv, NULL);
+    pthread_mutex_init(&s->gmu, NULL);
+    pthread_cond_init(&s->gcv, NULL);
+    s->group_commit = o.group_commit;
     s->readers = calloc((size_t)o.readers, sizeof(*s->readers));
     if (!s->readers)
         goto out;
@@ -446,6 +455,12 @@ int store_open(const char *path, const struct store_options *opt,
         rc = set_wal(s);
     if (rc == STORE_OK)
         rc = migrate(s, &o);
+    if (rc == STORE_OK && o.max_pages > 0) {
+        char sql[64];
+
+        snprintf(sql, sizeof(sql), "PRAGMA max_page_count = %ld", o.max_pages);
+        rc = exec(s, &s->writer, sql);
+    }
     for (k = 0; rc == STORE_OK && k < o.readers; k++) {
         rc = conn_open(s, &s->readers[k], path, &o);
         s->n_readers = k + 1;
@@ -478,6 +493,8 @@ void store_close(struct store *s)
     pthread_mutex_destroy(&s->pmu);
     pthread_mutex_destroy(&s->emu);
     pthread_cond_destroy(&s->pcv);
+    pthread_mutex_destroy(&s->gmu);
+    pthread_cond_destroy(&s->gcv);
     free(s);
 }
 
@@ -506,16 +523,44 @@ int store_checkpoint(struct store *s)
      * up with the writer, so the WAL is never restarted and grows without
      * end. Past a bound, one checkpoint with the writer held back copies
      * the little that is left and truncates the file. */
-    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES) {
-        pthread_mutex_lock(&s->wmu);
-        rc = sqlite3_wal_checkpoint_v2(s->writer.db, NULL,
-                                       SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
-        rc = rc == SQLITE_OK || rc == SQLITE_BUSY
-                 ? STORE_OK
-                 : store__fail(s, &s->writer, rc, "truncating checkpoint");
-        pthread_mutex_unlock(&s->wmu);
-    }
+    if (rc == STORE_OK && n_log > STORE_WAL_MAX_FRAMES)
+        rc = store_checkpoint_truncate(s);
     return rc;
+}
+
+int store_checkpoint_truncate(struct store *s)
+{
+    int rc;
+
+    pthread_mutex_lock(&s->wmu);
+    rc = sqlite3_wal_checkpoint_v2(s->writer.db, NULL,
+                                   SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+    rc = rc == SQLITE_OK || rc == SQLITE_BUSY
+             ? STORE_OK
+             : store__fail(s, &s->writer, rc, "truncating checkpoint");
+    pthread_mutex_unlock(&s->wmu);
+    return rc;
+}
+
+int store_disk(struct store *s, int64_t *db_bytes, int64_t *free_bytes)
+{
+    const char *path = sqlite3_db_filename(s->writer.db, "main");
+    char wal[4096];
+    struct statvfs fs;
+    struct stat st;
+
+    *db_bytes = *free_bytes = 0;
+    if (!path || !*path)
+        return STORE_EIO;
+    if (stat(path, &st) == 0)
+        *db_bytes += st.st_size;
+    snprintf(wal, sizeof(wal), "%s-wal", path);
+    if (stat(wal, &st) == 0)
+        *db_bytes += st.st_size;
+    if (statvfs(path, &fs) != 0)
+        return STORE_EIO;
+    *free_bytes = (int64_t)fs.f_bavail * (int64_t)fs.f_frsize;
+    return STORE_OK;
 }
 
 int store_integrity_check(struct store *s, char *msg, size_t msz)

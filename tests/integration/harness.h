@@ -50,6 +50,19 @@ int daemon_children(const struct daemon *d, pid_t *out, int cap);
  * and its stdout (malloc'd, may be NULL). */
 int swashgap_run(const char *const *args, char **out);
 
+/* The same, with its stderr too (malloc'd, may be NULL). */
+int swashgap_run_err(const char *const *args, char **out, char **err);
+
+/* The port of d's URL. */
+int daemon_port(const struct daemon *d);
+
+/* Sends the raw bytes req[0..len) on a new connection to d and reads
+ * the answer until the server closes (or 10 s pass) into out (cap bytes,
+ * NUL-ended). Returns the status of its first line, 0 if there was none.
+ * For what a client library would not send: broken framing. */
+long raw_request(const struct daemon *d, const void *req, size_t len, char *out,
+                 size_t cap);
+
 /* Prints the daemon's log to stderr (for a failing test). */
 void daemon_dump_log(const struct daemon *d);
 
@@ -105,6 +118,25 @@ char *example_case(int ni, int nj, int fail_fast);
 /* A file of the source tree (e.g. "api/examples/reference-75cc.json"),
  * malloc'd; fails the test if it cannot be read. */
 char *read_example(const char *rel);
+
+/* A daemon with its own directory and a client of it. */
+struct harness_fixture {
+    struct tmpdir t;
+    struct daemon d;
+    struct api a;
+};
+
+/* Starts f's daemon with args (see daemon_start()) and opens its client;
+ * fixture_down() stops it with SIGTERM (a failing stop fails the test,
+ * with the log) and removes the directory. */
+void fixture_up(struct harness_fixture *f, const char *const *args);
+void fixture_down(struct harness_fixture *f);
+
+/* Polls GET /v1/metrics until its text has text (a whole "name value\n"
+ * line, or any part of it) or timeout_s passes; 1 if it came. For what
+ * the metrics count when a request has ended, which may be after the
+ * change the test waits for. */
+int wait_metric(struct api *a, const char *text, double timeout_s);
 
 /* Seconds on the monotonic clock. */
 double now_s(void);
