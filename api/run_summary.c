@@ -727,6 +727,7 @@ static void s_parts(struct schema *s, const char *name, int n, const char *type,
 
 static void s_cycle(struct schema *s)
 {
+    static const char *const protocol_names[] = {"settled", "paper"};
     static const char *const analysis[] = {"cycle"};
     static const char *const counts[] = {"ode_steps", "ode_rhs",
                                          "chamber_steps", "steps",
@@ -753,6 +754,27 @@ static void s_cycle(struct schema *s)
     s_ref(s, props, "wall_time_s", "CycleSecondsByPart");
     s_scalar(s, props, "wall_total_s", "number");
     s_close(s, o, NULL);
+    o = s_object(s, "CyclePlaneParts",
+                 "per part with a mean film: the slipper and the block",
+                 &props);
+    for (k = 1; k < 3; k++)
+        s_scalar(s, props, part_names[k], "number");
+    s_close(s, o, NULL);
+    o = s_object(s, "CycleSettling",
+                 "how the run ended its revolutions (numerics.protocol) and "
+                 "whether its last revolution passed the settled criterion: "
+                 "periodic to periodic_tolerance, each mean film drifting "
+                 "less than drift_tolerance and creeping with a squeeze "
+                 "below squeeze_tolerance of its load (docs/cycle.md)",
+                 &props);
+    s_enum(s, props, "protocol", protocol_names, 2);
+    s_scalar(s, props, "settled", "boolean");
+    s_scalar(s, props, "periodic_tolerance", "number");
+    s_ref(s, props, "drift", "CyclePlaneParts");
+    s_scalar(s, props, "drift_tolerance", "number");
+    s_ref(s, props, "squeeze", "CyclePlaneParts");
+    s_scalar(s, props, "squeeze_tolerance", "number");
+    s_close(s, o, NULL);
     o = s_object(s, "CycleSummary",
                  "the summary of a cycle analysis (docs/case-format.md, "
                  "results of a cycle analysis)",
@@ -760,6 +782,7 @@ static void s_cycle(struct schema *s)
     s_str(s, s_obj(s, props, "name"), "type", "string");
     s_enum(s, props, "analysis", analysis, 1);
     s_ref(s, props, "result", "CycleResult");
+    s_ref(s, props, "settling", "CycleSettling");
     s_ref(s, props, "cost", "CycleCost");
     grid = s_object(s, NULL, NULL, &gp);
     for (k = 0; k < 3; k++)

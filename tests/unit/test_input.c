@@ -317,7 +317,8 @@ END_TEST
 /* issue 9: max_revolutions equal to revolutions can never settle, since
  * the block's speed-up revolutions do not count. The driver itself, with
  * any periodicity accepted (tolerance 1): revolutions + 1 fails as not
- * settled, revolutions + 2 settles, as the validator's rule says. */
+ * settled, revolutions + 2 settles, as the validator's rule says (the
+ * settled protocol, its tests all passed by any motion). */
 START_TEST(the_speedup_revolutions_do_not_count)
 {
     char path[4096], *ref, *t;
@@ -344,7 +345,8 @@ START_TEST(the_speedup_revolutions_do_not_count)
     ck_assert_int_eq(case_model_parse(t, strlen(t), &m, &e), API_OK);
     case_model_cycle(&m, &mc, &op, &nu);
     case_model_fluid(&m, &fl);
-    nu.periodic_tol = 1.0;
+    nu.protocol = CYCLE_PROTOCOL_SETTLED;
+    nu.periodic_tol = nu.drift_tol = nu.squeeze_tol = 1.0;
     nu.revolutions_min = 3;
     for (max = 4; max <= 5; max++) {
         nu.revolutions_max = max;
