@@ -272,6 +272,10 @@ static int cv_code(int flag)
     return SOLVER_ENOCONV;
 }
 
+/* printf-like: the format is checked at every call */
+static int fail(struct chamber *c, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 static int fail(struct chamber *c, int code, const char *fmt, ...)
 {
     va_list ap;

@@ -54,6 +54,10 @@ struct deflection {
     char errmsg[256];
 };
 
+/* printf-like: the format is checked at every call */
+static int fail(struct deflection *d, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 static int fail(struct deflection *d, int code, const char *fmt, ...)
 {
     va_list ap;
