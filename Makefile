@@ -53,6 +53,7 @@ API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/run_cycle.c
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c
+API_SRC += api/study_json.c api/design_diff.c
 # Everything of server/ but main.c goes into an archive, so that the test
 # runner links only the modules its tests use.
 SERVER_SRC = server/cmd_solve.c
@@ -61,7 +62,8 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store_tokens.c server/embed.c server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
-	server/routes_web.c \
+	server/routes_web.c server/routes_studies.c server/store_studies.c \
+	server/routes_design_views.c \
 	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 # The Slurm executor (docs/slurm.md) and what it needs.
@@ -106,7 +108,8 @@ BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 	tests/browser/page.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
-MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql
+MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql \
+	migrations/0003_studies.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 

@@ -98,9 +98,14 @@ static void encode_into(cJSON *o, const struct design_record *d,
     json_util_add_str(o, "description", d->description, oom);
     json_util_add_time_or_null(o, "created_at", d->created_ms, oom);
     json_util_add_time_or_null(o, "updated_at", d->updated_ms, oom);
+    json_util_add_str(o, "owner", d->owner, oom);
     l = json_util_add_obj(o, "links", oom);
     snprintf(buf, sizeof(buf), "/v1/designs/%s", d->id);
     json_util_add_str(l, "self", buf, oom);
+    snprintf(buf, sizeof(buf), "/v1/designs/%s/jobs", d->id);
+    json_util_add_str(l, "jobs", buf, oom);
+    snprintf(buf, sizeof(buf), "/v1/designs/%s/studies", d->id);
+    json_util_add_str(l, "studies", buf, oom);
     if (machine_json)
         json_util_add_raw(o, "machine", machine_json, oom);
 }

@@ -19,6 +19,7 @@
 
 #define DESIGN_NAME_SIZE        128
 #define DESIGN_DESCRIPTION_SIZE 1024
+#define DESIGN_OWNER_SIZE       32
 
 struct design_record {
     char id[JOB_ID_SIZE];
@@ -27,15 +28,18 @@ struct design_record {
     int latest_revision;
     char name[DESIGN_NAME_SIZE];
     char description[DESIGN_DESCRIPTION_SIZE];
-    int64_t created_ms; /* of the design */
-    int64_t updated_ms; /* of this revision */
+    int64_t created_ms;            /* of the design */
+    int64_t updated_ms;            /* of this revision */
+    char owner[DESIGN_OWNER_SIZE]; /* who created it; "" before owners */
 };
 
 /* A create or update request: {"name", "description"?, "machine"}. */
 struct design_input {
     char name[DESIGN_NAME_SIZE];
     char description[DESIGN_DESCRIPTION_SIZE];
-    char *machine_json; /* malloc'd, compact JSON object */
+    char *machine_json;            /* malloc'd, compact JSON object */
+    char owner[DESIGN_OWNER_SIZE]; /* who creates it: set by the server,
+                                      never read from the body */
 };
 
 /* Reads a create/update body. Checks the envelope only (name, optional
@@ -68,5 +72,15 @@ char *design_json_encode(const struct design_record *d,
 /* {"designs": [...], "next_page_token": ...}, without machines. */
 char *design_json_encode_list(const struct design_record *d, size_t n,
                               const char *next_page_token);
+
+/* What changed from revision a (machine_a) to revision b (machine_b) of
+ * a design: {"design", "from", "to", "changes": [{"pointer", "from",
+ * "to"}]}, a change per field by its JSON pointer ("/name",
+ * "/machine/piston/clearance_m"; an added field's "from" and a removed
+ * one's "to" are null; arrays of one length element by element, else
+ * whole), in the order of a's fields, then b's new ones. Returns
+ * malloc'd JSON or NULL if out of memory. */
+char *design_json_diff(const struct design_record *a, const char *machine_a,
+                       const struct design_record *b, const char *machine_b);
 
 #endif

@@ -118,6 +118,14 @@ static void encode_into(cJSON *o, const struct job_record *j,
         json_util_add_str_or_null(o, "error", NULL, oom);
     }
     json_util_add_bool(o, "kept", j->kept, oom);
+    json_util_add_str(o, "owner", j->owner, oom);
+    if (j->study_id[0]) {
+        d = json_util_add_obj(o, "study", oom);
+        json_util_add_str(d, "id", j->study_id, oom);
+        json_util_add_num(d, "point", j->study_point, oom);
+    } else {
+        json_util_add_str_or_null(o, "study", NULL, oom);
+    }
     add_links(o, j, oom);
     if (case_json)
         json_util_add_raw(o, "case", case_json, oom);

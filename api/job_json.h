@@ -70,7 +70,11 @@ struct job_record {
     int64_t created_ms, started_ms, finished_ms; /* 0: not yet */
     char error_code[32]; /* failed: "solve_failed", "lease_expired" */
     char error_message[512];
-    int kept; /* 1: the retention never purges it */
+    int kept;                   /* 1: the retention never purges it */
+    char owner[32];             /* who submitted it: a token id, or
+                                   "anonymous" */
+    char study_id[JOB_ID_SIZE]; /* "": not a point of a study */
+    int study_point;            /* its index in the study */
 };
 
 /* The state's name ("queued"); "unknown" out of range. */

@@ -153,7 +153,8 @@ static unsigned token_grants(struct auth *a, const char *token,
         *rc = src == STORE_ENOTFOUND ? AUTH_EINVALID : AUTH_EIO;
         return 0;
     }
-    if (t.revoked_ms || !digest_equal(h, t.hash, DIGEST_SIZE))
+    if (t.revoked_ms || !digest_equal(h, t.hash, DIGEST_SIZE) ||
+        (t.expires_ms && clock_now_ms() >= t.expires_ms))
         return 0;
     snprintf(who->id, sizeof(who->id), "%s", t.id);
     *rc = AUTH_OK;
@@ -199,6 +200,13 @@ int auth_check(struct auth *a, const char *authorization, unsigned need,
 int auth_token_create(struct store *s, const char *role, const char *name,
                       char *token, char *id)
 {
+    return auth_token_create_expiring(s, role, name, 0, token, id);
+}
+
+int auth_token_create_expiring(struct store *s, const char *role,
+                               const char *name, int64_t expires_ms,
+                               char *token, char *id)
+{
     struct store_token t;
 
     if (!auth_role_grants(role))
@@ -208,6 +216,7 @@ int auth_token_create(struct store *s, const char *role, const char *name,
     snprintf(t.role, sizeof(t.role), "%s", role);
     snprintf(t.name, sizeof(t.name), "%s", name ? name : "");
     t.created_ms = clock_now_ms();
+    t.expires_ms = expires_ms;
     make_token(t.id, token, t.hash);
     snprintf(id, AUTH_ID_SIZE, "%s", t.id);
     return store_token_insert(s, &t);

@@ -18,6 +18,7 @@
 #define SWASHGAP_AUTH_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 struct store;
 
@@ -28,7 +29,7 @@ struct store;
 
 #define AUTH_OK         0
 #define AUTH_EMISSING   (-1) /* no bearer token: 401 */
-#define AUTH_EINVALID   (-2) /* unknown, revoked or malformed token: 401 */
+#define AUTH_EINVALID   (-2) /* unknown, revoked, expired or malformed: 401 */
 #define AUTH_EFORBIDDEN (-3) /* valid, but its role lacks the right: 403 */
 #define AUTH_EIO        (-4) /* the store failed */
 
@@ -72,5 +73,11 @@ unsigned auth_role_grants(const char *role);
  * STORE_ECONSTRAINT for an unknown role, or another STORE_E* code. */
 int auth_token_create(struct store *s, const char *role, const char *name,
                       char *token, char *id);
+
+/* The same, for a token that is refused (401) from expires_ms (ms since
+ * the epoch; 0: never) on. */
+int auth_token_create_expiring(struct store *s, const char *role,
+                               const char *name, int64_t expires_ms,
+                               char *token, char *id);
 
 #endif

@@ -53,6 +53,7 @@ struct serve_config {
     int grace_s, no_request_log;
     int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
     int max_db_mb, header_timeout_s, body_timeout_s, no_group_commit;
+    int max_study_points;
     const char *worker_socket;
     const char *executor, *public_url, *config;
     struct executor_slurm_options slurm;
@@ -105,6 +106,8 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
          "how long workers get to hand jobs back on shutdown (10)"},
         {"max-queued", ARGS_INT, &c->max_queued, 0, 100000000,
          "queued jobs past which submissions get 503 (10000; 0: no limit)"},
+        {"max-study-points", ARGS_INT, &c->max_study_points, 1, 1000000,
+         "points a study may have (1000)"},
         {"submit-rate", ARGS_INT, &c->submit_rate, 0, 1000000,
          "submissions per second and token, past the burst: 429 (100; 0: "
          "no limit)"},
@@ -172,6 +175,7 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
     c->max_queued = 10000;
+    c->max_study_points = 1000;
     c->submit_rate = 100;
     c->submit_burst = 1000;
     c->time_limit_s = 86400;
@@ -341,6 +345,7 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
         return -1;
     }
     d->svc.sse_keepalive_ms = c->sse_keepalive_ms;
+    d->svc.max_study_points = c->max_study_points;
     if (queue_recover(d->svc.queue, "local-*") != 0)
         log_msg(LOG_WARN, "recover_failed", "leases of old local workers");
     ho.host = c->listen;

@@ -47,8 +47,16 @@ static int list(struct store *s)
         time_t sec = (time_t)(t[k].created_ms / 1000);
 
         strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", gmtime(&sec));
-        printf("%s  %-7s %s  %s%s\n", t[k].id, t[k].role, when, t[k].name,
+        printf("%s  %-7s %s  %s%s", t[k].id, t[k].role, when, t[k].name,
                t[k].revoked_ms ? "  (revoked)" : "");
+        if (t[k].expires_ms) {
+            sec = (time_t)(t[k].expires_ms / 1000);
+            strftime(when, sizeof(when), "%Y-%m-%dT%H:%M:%SZ", gmtime(&sec));
+            printf("  (%s %s)",
+                   t[k].expires_ms <= clock_now_ms() ? "expired" : "expires",
+                   when);
+        }
+        printf("\n");
     }
     return 0;
 }
@@ -58,11 +66,13 @@ int cmd_token(int argc, char **argv)
     const char *db = "./swashgap.db", *role = NULL, *name = "";
     char *pos[2], token[AUTH_TOKEN_SIZE], id[AUTH_ID_SIZE];
     struct store *s = NULL;
-    int npos, rc;
+    int npos, rc, expires_s = 0;
     const struct args_opt opts[] = {
         {"db", ARGS_STR, &db, 0, 0, "database file (./swashgap.db)"},
         {"role", ARGS_STR, &role, 0, 0, "create: read, submit, admin, worker"},
         {"name", ARGS_STR, &name, 0, 0, "create: a label for the token"},
+        {"expires-in-s", ARGS_INT, &expires_s, 1, 2000000000,
+         "create: the token expires this many seconds from now (never)"},
         {NULL, ARGS_STR, NULL, 0, 0, NULL},
     };
 
@@ -76,7 +86,8 @@ int cmd_token(int argc, char **argv)
         (!strcmp(pos[0], "create") && (!role || !auth_role_grants(role))) ||
         (!strcmp(pos[0], "revoke") && npos != 2)) {
         fprintf(stderr, "usage: swashgap token create --role "
-                        "read|submit|admin|worker [--name N] [--db FILE]\n"
+                        "read|submit|admin|worker [--name N]\n"
+                        "              [--expires-in-s S] [--db FILE]\n"
                         "       swashgap token list [--db FILE]\n"
                         "       swashgap token revoke ID [--db FILE]\n");
         return EXIT_USAGE;
@@ -92,7 +103,9 @@ int cmd_token(int argc, char **argv)
                     store_strerror(rc));
         rc = rc == STORE_OK ? 0 : 1;
     } else {
-        rc = auth_token_create(s, role, name, token, id);
+        rc = auth_token_create_expiring(
+            s, role, name, expires_s ? clock_now_ms() + 1000LL * expires_s : 0,
+            token, id);
         if (rc == STORE_OK) {
             printf("%s\n", token);
             fprintf(stderr, "token %s (%s) created; it is shown only now\n", id,

@@ -118,8 +118,14 @@ static int take_token(struct queue *q, const char *owner)
 
 int queue_admit(struct queue *q, const char *owner, int *retry_s)
 {
+    return queue_admit_n(q, owner, 1, retry_s);
+}
+
+int queue_admit_n(struct queue *q, const char *owner, long long n, int *retry_s)
+{
     *retry_s = 0;
-    if (q->o.max_queued > 0 && atomic_load(&q->queued) >= q->o.max_queued) {
+    if (q->o.max_queued > 0 &&
+        atomic_load(&q->queued) + n > (long long)q->o.max_queued) {
         *retry_s = 10;
         return QUEUE_EFULL;
     }
@@ -148,6 +154,39 @@ int queue_submit(struct queue *q, const struct store_job_new *n,
     return rc;
 }
 
+/* Wakes the event streams of job j, and of its study if it has one. */
+static void wake_job(struct queue *q, const struct job_record *j)
+{
+    waitlist_wake(q->events, j->id);
+    if (j->study_id[0])
+        waitlist_wake(q->events, j->study_id);
+}
+
+int queue_submit_study(struct queue *q, const struct store_study_new *n,
+                       struct study_record *out, int *replayed)
+{
+    int rc = store_study_insert(q->store, n, out, replayed);
+
+    if (rc == 0 && !*replayed) {
+        atomic_fetch_add(&q->queued, n->n_points);
+        waitlist_wake(q->claims, NULL);
+    }
+    return rc;
+}
+
+int queue_cancel_study(struct queue *q, const char *id,
+                       struct study_record *out, int *cancelled,
+                       int *cancelling)
+{
+    int rc = store_study_cancel(q->store, id, clock_now_ms(), out, cancelled,
+                                cancelling);
+
+    /* every point's stream, and the study's */
+    if (rc == 0)
+        waitlist_wake(q->events, NULL);
+    return rc;
+}
+
 int queue_claim(struct queue *q, const char *worker, struct job_record *out,
                 char **case_json)
 {
@@ -158,7 +197,7 @@ int queue_claim(struct queue *q, const char *worker, struct job_record *out,
     rc = store_job_claim(q->store, worker, lease, q->o.lease_ms, clock_now_ms(),
                          out, case_json);
     if (rc == 0) {
-        waitlist_wake(q->events, out->id);
+        wake_job(q, out);
         log_kv(LOG_INFO, "job_claimed", "job", out->id, "worker", worker, NULL);
     }
     return rc;
@@ -173,7 +212,7 @@ int queue_heartbeat(struct queue *q, const char *id, const char *lease,
 
     /* the store stamps the progress with now only when it changed */
     if (rc == 0 && out->progress.updated_ms == now)
-        waitlist_wake(q->events, id);
+        wake_job(q, out);
     return rc;
 }
 
@@ -184,7 +223,7 @@ int queue_finish(struct queue *q, const char *id, const struct worker_result *r,
 
     if (rc != 0)
         return rc;
-    waitlist_wake(q->events, id);
+    wake_job(q, out);
     if (out->state == JOB_QUEUED)
         waitlist_wake(q->claims, NULL);
     if ((out->state == JOB_SUCCEEDED || out->state == JOB_FAILED) &&
@@ -201,7 +240,7 @@ int queue_cancel(struct queue *q, const char *id, struct job_record *out)
     int rc = store_job_cancel(q->store, id, clock_now_ms(), out);
 
     if (rc == 0)
-        waitlist_wake(q->events, id);
+        wake_job(q, out);
     return rc;
 }
 

@@ -2,10 +2,10 @@
  * queue.h: the job queue: lease policy on top of the store, and the
  * wake-ups of everyone waiting on a job.
  *
- * A worker claims the oldest queued job with a lease of lease_ms and
- * must heartbeat before it runs out; a heartbeat answers whether the job
- * was cancelled. A lease that runs out (queue_tick()) or whose local
- * worker process died (queue_worker_gone()) sends its job back to the
+ * A worker claims a queued job (fairly: store_job_claim()) with a lease
+ * of lease_ms and must heartbeat before it runs out; a heartbeat answers
+ * whether the job was cancelled. A lease that runs out (queue_tick()) or whose
+ * local worker process died (queue_worker_gone()) sends its job back to the
  * queue, and after max_attempts claims fails it with the reason. The
  * daemon is the only writer of the database; workers reach the queue
  * through HTTP. Every change wakes the parked claims (a job was queued)
@@ -21,6 +21,8 @@
 
 struct store;
 struct store_job_new;
+struct store_study_new;
+struct study_record;
 struct metrics;
 struct waitlist;
 
@@ -56,6 +58,21 @@ const struct queue_options *queue_options(const struct queue *q);
  * used up). *retry_s gets the seconds after which trying again may
  * succeed. */
 int queue_admit(struct queue *q, const char *owner, int *retry_s);
+
+/* queue_admit() for a submission that queues n jobs at once (a study):
+ * the queue must have room for all n. */
+int queue_admit_n(struct queue *q, const char *owner, long long n,
+                  int *retry_s);
+
+/* Inserts a study and its points (store_study_insert()) and wakes the
+ * waiting workers. */
+int queue_submit_study(struct queue *q, const struct store_study_new *n,
+                       struct study_record *out, int *replayed);
+
+/* store_study_cancel(), waking the event streams of its points. */
+int queue_cancel_study(struct queue *q, const char *id,
+                       struct study_record *out, int *cancelled,
+                       int *cancelling);
 
 /* Inserts a job (store_job_insert()) and wakes a waiting worker. */
 int queue_submit(struct queue *q, const struct store_job_new *n,

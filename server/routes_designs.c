@@ -94,6 +94,7 @@ void routes_designs_create(struct http_req *r)
         return;
     }
     digest_time_id(id, sizeof(id), "d_", clock_now_ms(), 11);
+    snprintf(in.owner, sizeof(in.owner), "%s", http_who(r)->id);
     rc = store_design_create(svc->store, id, &in, clock_now_ms(), &d);
     if (rc == STORE_OK)
         send_design(r, 201, &d, in.machine_json);
@@ -126,22 +127,26 @@ void routes_designs_get(struct http_req *r)
     free(machine);
 }
 
-/* The revision the request's If-Match lets it change: the latest
+/* The revision the request's If-Match lets it change (owned: only its
+ * owner or an admin may, as for a delete): the latest
  * revision of the design if If-Match is "*" or names its ETag (strong
  * comparison, RFC 9110 13.1.1), 0 if there is no If-Match and it is not
  * required; -1 with the error sent (404, 412 for any other If-Match, a
  * malformed one included, 428 if required and absent). */
-static int if_match(struct http_req *r, int required)
+static int if_match(struct http_req *r, int required, int owned)
 {
     struct service *svc = http_service(r);
     struct design_record d;
-    char etag[24];
+    char etag[24], what[64];
     int rc = store_design_get(svc->store, http_param(r, 0), 0, &d, NULL), pre;
 
     if (rc != STORE_OK) {
         http_send_store_error(r, rc, "no such design");
         return -1;
     }
+    snprintf(what, sizeof(what), "design %s", d.id);
+    if (owned && routes__may_change(r, d.owner, what) < 0)
+        return -1;
     design_etag(d.revision, etag, sizeof(etag));
     pre = http_if_match(r, etag);
     if (pre == HTTP_PRE_NONE && required) {
@@ -167,7 +172,7 @@ void routes_designs_update(struct http_req *r)
     struct design_record d;
     int expected, rc;
 
-    expected = if_match(r, 1);
+    expected = if_match(r, 1, 0);
     if (expected < 0)
         return;
     if (read_input(r, &in) < 0) {
@@ -190,7 +195,7 @@ void routes_designs_update(struct http_req *r)
 void routes_designs_delete(struct http_req *r)
 {
     struct service *svc = http_service(r);
-    int expected = if_match(r, 0), rc;
+    int expected = if_match(r, 0, 1), rc;
 
     if (expected < 0)
         return;
@@ -210,22 +215,24 @@ void routes_designs_list(struct http_req *r)
 {
     struct service *svc = http_service(r);
     struct design_record *d;
-    char token[HTTP_TOKEN_SIZE];
+    const char *owner = routes__owner_filter(r);
+    char token[HTTP_TOKEN_SIZE], what[64];
     long long before;
     int size, n, rc;
 
-    if (http_query_page(r, "designs", 50, 200, &size, &before) < 0)
+    snprintf(what, sizeof(what), "designs|owner=%.40s", owner ? owner : "");
+    if (http_query_page(r, what, 50, 200, &size, &before) < 0)
         return;
     d = malloc((size_t)(size + 1) * sizeof(*d));
     if (!d) {
         http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
         return;
     }
-    rc = store_design_list(svc->store, before, size + 1, d, &n);
+    rc = store_design_list_owner(svc->store, owner, before, size + 1, d, &n);
     token[0] = '\0';
     if (rc == STORE_OK && n > size) {
         n = size;
-        http_page_token("designs", d[n - 1].seq, token, sizeof(token));
+        http_page_token(what, d[n - 1].seq, token, sizeof(token));
     }
     if (rc == STORE_OK)
         http_send_json(

@@ -35,9 +35,8 @@ static void job_etag(const struct job_record *j, int with_case, char *buf,
              with_case ? "c" : "");
 }
 
-/* Sends a case or submission error: syntax as 400, fields as 422. */
-static void send_invalid(struct http_req *r, int rc, const struct api_errors *e,
-                         const char *what)
+void routes__send_invalid(struct http_req *r, int rc,
+                          const struct api_errors *e, const char *what)
 {
     if (rc == API_ENOMEM)
         http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
@@ -47,9 +46,7 @@ static void send_invalid(struct http_req *r, int rc, const struct api_errors *e,
         http_send_problem_errors(r, PROBLEM_INVALID, what, e, 0);
 }
 
-/* The Idempotency-Key header: NULL if absent, or -1 (400 sent) if it is
- * not 1..128 visible ASCII characters. */
-static int idempotency_key(struct http_req *r, const char **key)
+int routes__idempotency_key(struct http_req *r, const char **key)
 {
     const char *k = http_header(r, "Idempotency-Key");
     size_t n, i;
@@ -75,12 +72,9 @@ static int idempotency_key(struct http_req *r, const char **key)
     return 0;
 }
 
-/* The case a submission names: the body itself, or the body with the
- * machine of the design revision it names (*owned then holds it).
- * Returns 0, or -1 with the error sent. */
-static int resolve_case(struct http_req *r, struct job_submit *sub,
-                        const char *body, size_t len, const char **text,
-                        size_t *tlen, char **owned)
+int routes__resolve_case(struct http_req *r, const char *prefix,
+                         struct job_submit *sub, const char *body, size_t len,
+                         const char **text, size_t *tlen, char **owned)
 {
     struct service *svc = http_service(r);
     struct design_record d;
@@ -99,7 +93,7 @@ static int resolve_case(struct http_req *r, struct job_submit *sub,
 
         memset(&e, 0, sizeof(e));
         e.n = 1;
-        snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "/design");
+        snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "%s/design", prefix);
         snprintf(e.e[0].detail, sizeof(e.e[0].detail), "no design %s%s%.0d",
                  sub->design_id, sub->design_revision ? " with revision " : "",
                  sub->design_revision);
@@ -178,22 +172,21 @@ static void enqueue(struct http_req *r, const struct job_submit *sub,
     http_send_json(r, 202, job_json_encode(&j, NULL), &h);
 }
 
-/* Admission control before any work: -1 with 503 (queue full) or 429
- * (the token's rate) sent, both with Retry-After. */
-static int admit(struct http_req *r)
+int routes__admit(struct http_req *r, long long n)
 {
     struct service *svc = http_service(r);
     const struct queue_options *o = queue_options(svc->queue);
-    int wait_s, rc = queue_admit(svc->queue, http_who(r)->id, &wait_s);
+    int wait_s, rc = queue_admit_n(svc->queue, http_who(r)->id, n, &wait_s);
 
     if (rc == QUEUE_OK)
         return 0;
     http_set_retry_after(r, wait_s);
     if (rc == QUEUE_EFULL)
         http_send_problem(r, PROBLEM_QUEUE_FULL,
-                          "%d jobs are queued, the most this server takes "
-                          "(--max-queued); submit again later",
-                          o->max_queued);
+                          "the queue has no room for %lld more jobs: it "
+                          "takes %d at most (--max-queued); submit again "
+                          "later",
+                          n, o->max_queued);
     else
         http_send_problem(r, PROBLEM_TOO_MANY,
                           "%s has used its %.0f submissions per second "
@@ -201,6 +194,26 @@ static int admit(struct http_req *r)
                           http_who(r)->id, o->rate_per_s, o->rate_burst,
                           wait_s);
     return -1;
+}
+
+int routes__may_change(struct http_req *r, const char *owner, const char *what)
+{
+    const struct auth_principal *w = http_who(r);
+
+    if ((w->grants & AUTH_ADMIN) || !strcmp(w->id, owner))
+        return 0;
+    http_send_problem(r, PROBLEM_FORBIDDEN,
+                      "%s belongs to %s: only its owner's token or an "
+                      "admin's may change it",
+                      what, owner[0] ? owner : "nobody (made before owners)");
+    return -1;
+}
+
+const char *routes__owner_filter(struct http_req *r)
+{
+    const char *o = http_query(r, "owner");
+
+    return o && !strcmp(o, "me") ? http_who(r)->id : o;
 }
 
 void routes_jobs_submit(struct http_req *r)
@@ -218,23 +231,23 @@ void routes_jobs_submit(struct http_req *r)
                           "the server is shutting down; submit again later");
         return;
     }
-    if (admit(r) < 0)
+    if (routes__admit(r, 1) < 0)
         return;
-    if (idempotency_key(r, &key) < 0)
+    if (routes__idempotency_key(r, &key) < 0)
         return;
     body = http_body(r, &len);
     rc = job_json_submit_parse(body, len, &sub, &err);
     if (rc != API_OK) {
-        send_invalid(r, rc, &err, "the submission is not valid");
+        routes__send_invalid(r, rc, &err, "the submission is not valid");
         return;
     }
-    if (resolve_case(r, &sub, body, len, &text, &tlen, &owned) < 0)
+    if (routes__resolve_case(r, "", &sub, body, len, &text, &tlen, &owned) < 0)
         return;
     memset(&err, 0, sizeof(err));
     rc = case_validate(text, tlen, &canonical, &err);
     free(owned);
     if (rc != API_OK) {
-        send_invalid(r, rc, &err, "the case is not valid");
+        routes__send_invalid(r, rc, &err, "the case is not valid");
         return;
     }
     enqueue(r, &sub, canonical, key, body, len);
@@ -274,10 +287,15 @@ static long state_mask(struct http_req *r)
 
 void routes_jobs_list(struct http_req *r)
 {
+    routes__jobs_list(r, http_query(r, "design"));
+}
+
+void routes__jobs_list(struct http_req *r, const char *design)
+{
     struct service *svc = http_service(r);
     struct store_job_filter f = {0};
     struct job_record *jobs;
-    char token[HTTP_TOKEN_SIZE], what[160];
+    char token[HTTP_TOKEN_SIZE], what[200];
     long mask;
     long long before;
     int size, n, rc;
@@ -286,10 +304,14 @@ void routes_jobs_list(struct http_req *r)
     if (mask < 0)
         return;
     f.state_mask = (unsigned)mask;
-    f.design_id = http_query(r, "design");
+    f.design_id = design;
+    f.study_id = http_query(r, "study");
+    f.owner = routes__owner_filter(r);
     /* a token is bound to the filter it was made for */
-    snprintf(what, sizeof(what), "jobs|state=%ld|design=%.100s", mask,
-             f.design_id ? f.design_id : "");
+    snprintf(what, sizeof(what),
+             "jobs|state=%ld|design=%.40s|study=%.40s|owner=%.40s", mask,
+             f.design_id ? f.design_id : "", f.study_id ? f.study_id : "",
+             f.owner ? f.owner : "");
     if (http_query_page(r, what, 50, 200, &size, &before) < 0)
         return;
     f.before_seq = before;
@@ -361,7 +383,15 @@ void routes_jobs_get(struct http_req *r)
 void routes_jobs_cancel(struct http_req *r)
 {
     struct job_record j;
-    int rc = queue_cancel(http_service(r)->queue, http_param(r, 0), &j);
+    char what[64];
+    int rc;
+
+    if (load_job(r, &j, NULL) < 0)
+        return;
+    snprintf(what, sizeof(what), "job %s", j.id);
+    if (routes__may_change(r, j.owner, what) < 0)
+        return;
+    rc = queue_cancel(http_service(r)->queue, http_param(r, 0), &j);
 
     if (rc == STORE_ECONFLICT) {
         http_send_problem(r, PROBLEM_CONFLICT,

@@ -24,6 +24,7 @@ struct service {
     struct waitlist *claims; /* parked POST /v1/worker/claim */
     struct waitlist *events; /* parked GET /v1/jobs/{id}/events */
     int sse_keepalive_ms;    /* comment line on an idle event stream */
+    int max_study_points;    /* points a study may have */
     atomic_int draining;     /* 1 once shutdown began: no new jobs */
 };
 

@@ -1,12 +1,14 @@
 /*
- * sse.c: GET /v1/jobs/{id}/events, a job's progress as server-sent
- * events (text/event-stream).
+ * sse.c: GET /v1/jobs/{id}/events and GET /v1/studies/{id}/events, the
+ * progress of a job or a study as server-sent events (text/event-stream).
  *
- * Each event is the job as GET /v1/jobs/{id} shows it; its id is the
- * job's version, so a client that reconnects with Last-Event-ID gets what
- * it missed, coalesced into the job's current state (progress is a state,
- * not a log). While the job runs the events are named "progress"; the one
- * that shows a finished job is named "done" and ends the stream. An idle
+ * Each event is the job (study) as GET /v1/jobs/{id} (/v1/studies/{id})
+ * shows it; its id is the version, so a client that reconnects with
+ * Last-Event-ID gets what it missed, coalesced into the current state
+ * (progress is a state, not a log). While it runs the events are named
+ * "progress"; the one that shows it finished is named "done" and ends
+ * the stream. A study's stream is woken by every change of its points
+ * (queue.c wakes the study's id with the point's). An idle
  * stream sends a comment line every keep-alive interval, which also lets
  * the daemon notice a client that went away.
  *
@@ -20,6 +22,7 @@
 #include <string.h>
 
 #include "api/job_json.h"
+#include "api/study_json.h"
 #include "buf.h"
 #include "clock.h"
 #include "log.h"
@@ -31,8 +34,21 @@
 #define SSE_BUF_CAP  (256 * 1024)
 #define SSE_RETRY_MS 2000
 
+/* What a stream shows: the current version, whether it has finished,
+ * and (json not NULL) its encoding, malloc'd. */
+struct sse_item {
+    long long version;
+    int terminal;
+};
+
+/* Reads the item id: STORE_OK or a STORE_E* code; *json (if json is not
+ * NULL) gets its encoding (NULL if out of memory). */
+typedef int (*sse_load_fn)(struct service *svc, const char *id,
+                           struct sse_item *it, char **json);
+
 struct sse_stream {
     struct service *svc;
+    sse_load_fn load;
     char id[JOB_ID_SIZE];
     long long last_version; /* id of the last event sent */
     struct waitlist_entry wait;
@@ -42,17 +58,48 @@ struct sse_stream {
     int started, ended;
 };
 
-/* Queues the event for job j; -1 if out of room. */
-static int add_event(struct sse_stream *s, const struct job_record *j)
+static int load_job(struct service *svc, const char *id, struct sse_item *it,
+                    char **json)
 {
-    char *data = job_json_encode(j, NULL);
+    struct job_record j;
+    int rc = store_job_get(svc->store, id, &j, NULL);
+
+    if (rc != STORE_OK)
+        return rc;
+    it->version = j.version;
+    it->terminal = job_json_state_terminal(j.state);
+    if (json)
+        *json = job_json_encode(&j, NULL);
+    return STORE_OK;
+}
+
+static int load_study(struct service *svc, const char *id, struct sse_item *it,
+                      char **json)
+{
+    struct study_record st;
+    int rc = store_study_get(svc->store, id, &st, NULL);
+
+    if (rc != STORE_OK)
+        return rc;
+    it->version = st.version;
+    it->terminal = job_json_state_terminal(study_json_state(&st));
+    if (json)
+        *json = study_json_encode(&st, NULL);
+    study_json_records_free(&st, 1);
+    return STORE_OK;
+}
+
+/* Queues the event of item it with its encoding data (taken); -1 if out
+ * of room. */
+static int add_event(struct sse_stream *s, const struct sse_item *it,
+                     char *data)
+{
     int rc;
 
     if (!data)
         return -1;
-    rc = buf_printf(
-        &s->out, "id: %lld\nevent: %s\ndata: %s\n\n", (long long)j->version,
-        job_json_state_terminal(j->state) ? "done" : "progress", data);
+    rc = buf_printf(&s->out, "id: %lld\nevent: %s\ndata: %s\n\n", it->version,
+                    it->terminal ? "done" : "progress", data);
     free(data);
     return rc == BUF_OK ? 0 : -1;
 }
@@ -62,7 +109,8 @@ static int add_event(struct sse_stream *s, const struct job_record *j)
 static int refill(struct sse_stream *s)
 {
     struct service *svc = s->svc;
-    struct job_record j;
+    struct sse_item it;
+    char *json = NULL;
     double now, keep = 1e-3 * svc->sse_keepalive_ms;
     uint64_t seq;
     int rc;
@@ -75,15 +123,19 @@ static int refill(struct sse_stream *s)
     }
     for (;;) {
         seq = waitlist_seq(svc->events);
-        rc = store_job_get(svc->store, s->id, &j, NULL);
-        if (rc != STORE_OK)
+        rc = s->load(svc, s->id, &it, &json);
+        if (rc != STORE_OK) {
+            free(json);
             return -1;
-        if (j.version > s->last_version) {
-            s->last_version = j.version;
-            s->ended = job_json_state_terminal(j.state);
-            return add_event(s, &j) == 0 ? 1 : -1;
         }
-        if (job_json_state_terminal(j.state) || atomic_load(&svc->draining))
+        if (it.version > s->last_version) {
+            s->last_version = it.version;
+            s->ended = it.terminal;
+            return add_event(s, &it, json) == 0 ? 1 : -1;
+        }
+        free(json);
+        json = NULL;
+        if (it.terminal || atomic_load(&svc->draining))
             return 0;
         now = clock_mono_s();
         if (now - s->last_write_s >= keep)
@@ -130,27 +182,29 @@ static void sse_free(void *cls)
     free(s);
 }
 
-void sse_events(struct http_req *r)
+/* The stream of item {id} of kind what ("job", "study"). */
+static void serve(struct http_req *r, sse_load_fn load, const char *what)
 {
     struct service *svc = http_service(r);
     const char *last = http_header(r, "Last-Event-ID");
     struct sse_stream *s;
-    struct job_record j;
-    int rc = store_job_get(svc->store, http_param(r, 0), &j, NULL);
+    struct sse_item j;
+    int rc = load(svc, http_param(r, 0), &j, NULL);
     char *end;
 
     if (rc == STORE_ENOTFOUND) {
-        http_send_problem(r, PROBLEM_NOT_FOUND, "no job %s", http_param(r, 0));
+        http_send_problem(r, PROBLEM_NOT_FOUND, "no %s %s", what,
+                          http_param(r, 0));
         return;
     }
     if (rc != STORE_OK) {
-        http_send_store_error(r, rc, "job");
+        http_send_store_error(r, rc, what);
         return;
     }
     /* a reconnect (EventSource after the "done" event ended the stream)
      * to a finished job it has seen the last of: 204 tells it to stop
      * retrying (WHATWG HTML, server-sent events) */
-    if (last && job_json_state_terminal(j.state)) {
+    if (last && j.terminal) {
         long long v = strtoll(last, &end, 10);
 
         if (end != last && !*end && v >= j.version) {
@@ -172,8 +226,9 @@ void sse_events(struct http_req *r)
         return;
     }
     s->svc = svc;
-    snprintf(s->id, sizeof(s->id), "%s", j.id);
-    snprintf(s->wait.key, sizeof(s->wait.key), "%s", j.id);
+    s->load = load;
+    snprintf(s->id, sizeof(s->id), "%s", http_param(r, 0));
+    snprintf(s->wait.key, sizeof(s->wait.key), "%s", http_param(r, 0));
     s->wait.conn = http_connection(r);
     s->last_write_s = clock_mono_s();
     buf_init(&s->out, SSE_BUF_CAP);
@@ -185,4 +240,14 @@ void sse_events(struct http_req *r)
             s->last_version = v;
     }
     http_send_stream(r, "text/event-stream", sse_read, s, sse_free);
+}
+
+void sse_events(struct http_req *r)
+{
+    serve(r, load_job, "job");
+}
+
+void sse_study_events(struct http_req *r)
+{
+    serve(r, load_study, "study");
 }

@@ -32,6 +32,7 @@
 #include "api/design_json.h"
 #include "api/job_json.h"
 #include "api/run.h"
+#include "api/study_json.h"
 #include "api/worker_json.h"
 
 #define STORE_ERRORS(X)                                                        \
@@ -146,6 +147,8 @@ int store_job_get(struct store *s, const char *id, struct job_record *out,
 struct store_job_filter {
     unsigned state_mask;   /* bit (1 << state); 0: every state */
     const char *design_id; /* NULL: any */
+    const char *study_id;  /* NULL: any */
+    const char *owner;     /* NULL: anyone's */
     int64_t before_seq;    /* 0: from the newest */
     int limit;             /* 1..1000 */
 };
@@ -163,9 +166,11 @@ int store_job_counts(struct store *s, int64_t counts[JOB_NSTATES]);
  * cheap enough for the executor's every tick. */
 int store_job_counts_active(struct store *s, int64_t counts[JOB_NSTATES]);
 
-/* Leases the oldest queued job to worker until now + lease_ms under the
- * secret lease (its attempt is counted). STORE_ENOTFOUND if none is
- * queued. *case_json gets the case, malloc'd. */
+/* Leases a queued job to worker until now + lease_ms under the secret
+ * lease (its attempt is counted): fairly, the oldest job of the lane
+ * served longest ago, a lane being a study or one owner's single jobs
+ * (migrations/0003_studies.sql). STORE_ENOTFOUND if none is queued.
+ * *case_json gets the case, malloc'd. */
 int store_job_claim(struct store *s, const char *worker, const char *lease,
                     int64_t lease_ms, int64_t now_ms, struct job_record *out,
                     char **case_json);
@@ -305,6 +310,67 @@ int store_design_delete(struct store *s, const char *id, int expected,
 int store_design_list(struct store *s, int64_t before_seq, int limit,
                       struct design_record *out, int *n);
 
+/* The same, of owner's designs only (NULL: anyone's). */
+int store_design_list_owner(struct store *s, const char *owner,
+                            int64_t before_seq, int limit,
+                            struct design_record *out, int *n);
+
+/* ---- studies (store_studies.c) ---- */
+
+struct store_study_new {
+    const char *id, *name, *owner;
+    enum study_mode mode;
+    const char *base_json, *axes_json; /* canonical */
+    const char *design_id;             /* NULL: inline machine */
+    int design_revision;
+    const char *idem_key;           /* NULL: no Idempotency-Key */
+    const unsigned char *body_hash; /* STORE_HASH_SIZE bytes, with idem_key */
+    int n_points;
+    char *const *cases;                 /* n_points canonical cases */
+    const char (*job_ids)[JOB_ID_SIZE]; /* n_points fresh job ids */
+    int max_attempts;
+    int64_t now_ms;
+};
+
+/* Inserts the study and its points, queued, in one transaction; or, if
+ * (owner, idem_key) was used before with the same body hash, reads that
+ * study with *replayed 1 (STORE_EMISMATCH with another body). out gets
+ * the study (free its axes with study_json_records_free()). */
+int store_study_insert(struct store *s, const struct store_study_new *n,
+                       struct study_record *out, int *replayed);
+
+/* Reads study id with its counts; *base_json (if not NULL) gets its
+ * canonical base, malloc'd. STORE_ENOTFOUND if there is none. */
+int store_study_get(struct store *s, const char *id, struct study_record *out,
+                    char **base_json);
+
+struct store_study_filter {
+    const char *owner;     /* NULL: anyone's */
+    const char *design_id; /* NULL: any */
+    int64_t before_seq;    /* 0: from the newest */
+    int limit;             /* 1..1000 */
+};
+
+/* Up to f->limit studies with their counts, newest first. */
+int store_study_list(struct store *s, const struct store_study_filter *f,
+                     struct study_record *out, int *n);
+
+/* Cancels the points of study id that have not finished (as
+ * store_job_cancel() does) and marks the study cancelled; *cancelled and
+ * *cancelling get how many points became so. STORE_ECONFLICT if every
+ * point had finished and the study was not cancelled before (a cancel is
+ * idempotent); out gets the study after the change. */
+int store_study_cancel(struct store *s, const char *id, int64_t now_ms,
+                       struct study_record *out, int *cancelled,
+                       int *cancelling);
+
+/* Called for every point of a study, in point order; the row's texts
+ * live until it returns. Nonzero stops. */
+typedef int (*store_point_fn)(void *ctx, const struct study_point_row *r);
+
+int store_study_points(struct store *s, const char *id, store_point_fn fn,
+                       void *ctx);
+
 /* ---- tokens ---- */
 
 struct store_token {
@@ -313,6 +379,7 @@ struct store_token {
     char name[64];
     unsigned char hash[STORE_HASH_SIZE];
     int64_t created_ms, revoked_ms; /* revoked_ms 0: valid */
+    int64_t expires_ms;             /* 0: never */
 };
 
 int store_token_insert(struct store *s, const struct store_token *t);

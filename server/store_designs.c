@@ -23,6 +23,7 @@ static void read_design(sqlite3_stmt *st, struct design_record *d)
     store__col_text(st, 5, d->description, sizeof(d->description));
     d->created_ms = sqlite3_column_int64(st, 6);
     d->updated_ms = sqlite3_column_int64(st, 7);
+    store__col_text(st, 8, d->owner, sizeof(d->owner));
 }
 
 static int insert_revision(struct store *s, struct conn *c, const char *id,
@@ -67,7 +68,7 @@ static int design_read(struct store *s, struct conn *c, const char *id,
     if (rc == STORE_OK) {
         read_design(st, out);
         if (machine_json) {
-            *machine_json = store__col_dup(st, 8);
+            *machine_json = store__col_dup(st, DESIGN_NCOLS);
             if (!*machine_json)
                 rc = STORE_ENOMEM;
         }
@@ -88,6 +89,7 @@ int store_design_create(struct store *s, const char *id,
         return rc;
     store__bind_text(st, 1, id);
     sqlite3_bind_int64(st, 2, now_ms);
+    store__bind_text(st, 3, in->owner);
     rc = store__step_done(s, c, st, "design");
     sqlite3_reset(st);
     if (rc == STORE_OK)
@@ -184,6 +186,13 @@ int store_design_delete(struct store *s, const char *id, int expected,
 int store_design_list(struct store *s, int64_t before_seq, int limit,
                       struct design_record *out, int *n)
 {
+    return store_design_list_owner(s, NULL, before_seq, limit, out, n);
+}
+
+int store_design_list_owner(struct store *s, const char *owner,
+                            int64_t before_seq, int limit,
+                            struct design_record *out, int *n)
+{
     struct conn *c = store__reader_get(s);
     sqlite3_stmt *st = store__stmt(s, c, S_DESIGN_LIST);
     int rc = STORE_EIO;
@@ -193,6 +202,7 @@ int store_design_list(struct store *s, int64_t before_seq, int limit,
         goto out;
     sqlite3_bind_int64(st, 1, before_seq > 0 ? before_seq : INT64_MAX);
     sqlite3_bind_int(st, 2, limit);
+    store__bind_text(st, 3, owner);
     for (rc = sqlite3_step(st); rc == SQLITE_ROW && *n < limit;
          rc = sqlite3_step(st))
         read_design(st, &out[(*n)++]);

@@ -15,14 +15,15 @@
 #include <sqlite3.h>
 
 #include "store.h"
+#include "store_sql_studies.h"
 
 #define JOB_COLS                                                               \
     "id, seq, state, version, name, analysis, design_id, design_revision, "    \
     "attempt, max_attempts, worker, lease, lease_until_ms, "                   \
     "progress_fraction, progress_stage, progress_revolution, "                 \
     "progress_angle_deg, progress_ms, created_ms, started_ms, finished_ms, "   \
-    "error_code, error_message, kept"
-#define JOB_NCOLS 24
+    "error_code, error_message, kept, owner, study_id, study_point"
+#define JOB_NCOLS 27
 
 /* Maps a state column to its bit for store_job_filter.state_mask. */
 #define STATE_BIT                                                              \
@@ -32,7 +33,8 @@
 
 #define DESIGN_COLS                                                            \
     "d.id, d.seq, r.revision, d.revision, r.name, r.description, "             \
-    "d.created_ms, r.created_ms"
+    "d.created_ms, r.created_ms, d.owner"
+#define DESIGN_NCOLS 9
 
 /* Clears a job's lease, leaving the rest to the statement. */
 #define NO_LEASE                                                               \
@@ -72,6 +74,13 @@
     "(progress_fraction IS NOT ?4 OR progress_stage IS NOT ?5 OR "             \
     "progress_revolution IS NOT ?6 OR progress_angle_deg IS NOT ?7)"
 
+/* Fair claiming (migrations/0003_studies.sql): the oldest queued job of
+ * the lane served longest ago; NULL if the lanes hold no queued job. */
+#define FAIR_PICK                                                              \
+    "(SELECT s FROM (SELECT l.served AS sv, (SELECT min(seq) FROM jobs q "     \
+    "WHERE q.lane = l.lane AND q.state = 'queued') AS s FROM lanes l) "        \
+    "WHERE s IS NOT NULL ORDER BY sv, s LIMIT 1)"
+
 #define STMTS(X)                                                               \
     X(S_BEGIN, "BEGIN IMMEDIATE")                                              \
     X(S_COMMIT, "COMMIT")                                                      \
@@ -92,6 +101,8 @@
     X(S_JOB_LIST, "SELECT " JOB_COLS " FROM jobs WHERE seq < ?1 "              \
                   "AND (?2 = 0 OR (" STATE_BIT " & ?2) != 0) "                 \
                   "AND (?3 IS NULL OR design_id = ?3) "                        \
+                  "AND (?5 IS NULL OR study_id = ?5) "                         \
+                  "AND (?6 IS NULL OR owner = ?6) "                            \
                   "ORDER BY seq DESC LIMIT ?4")                                \
     X(S_JOB_COUNTS, "SELECT state, count(*) FROM jobs GROUP BY state")         \
     X(S_JOB_COUNTS_ACTIVE,                                                     \
@@ -101,8 +112,9 @@
       "UPDATE jobs SET state = 'running', attempt = attempt + 1, "             \
       "worker = ?1, lease = ?2, lease_until_ms = ?3, claimed_ms = ?4, "        \
       "started_ms = coalesce(started_ms, ?4), version = version + 1 "          \
-      "WHERE seq = (SELECT seq FROM jobs WHERE state = 'queued' "              \
-      "ORDER BY seq LIMIT 1) RETURNING " JOB_COLS ", case_json")               \
+      "WHERE seq = coalesce(" FAIR_PICK ", (SELECT seq FROM jobs WHERE "       \
+      "state = 'queued' ORDER BY seq LIMIT 1)) RETURNING " JOB_COLS            \
+      ", case_json")                                                           \
     X(S_JOB_BEAT,                                                              \
       "UPDATE jobs SET lease_until_ms = ?3, "                                  \
       "version = version + " PROGRESS_CHANGED ", "                             \
@@ -177,7 +189,7 @@
       "?4 IS NULL THEN angle_deg ELSE abs(angle_deg - ?4) END, angle_deg "     \
       "LIMIT 1")                                                               \
     X(S_DESIGN_INSERT, "INSERT INTO designs (id, revision, created_ms, "       \
-                       "updated_ms) VALUES (?1, 1, ?2, ?2)")                   \
+                       "updated_ms, owner) VALUES (?1, 1, ?2, ?2, ?3)")        \
     X(S_REVISION_INSERT,                                                       \
       "INSERT INTO design_revisions (design_id, revision, name, "              \
       "description, machine, created_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")     \
@@ -194,15 +206,19 @@
     X(S_DESIGN_LIST,                                                           \
       "SELECT " DESIGN_COLS " FROM designs d JOIN design_revisions r ON "      \
       "r.design_id = d.id AND r.revision = d.revision WHERE "                  \
-      "d.deleted_ms IS NULL AND d.seq < ?1 ORDER BY d.seq DESC LIMIT ?2")      \
-    X(S_TOKEN_INSERT, "INSERT INTO tokens (id, hash, role, name, created_ms) " \
-                      "VALUES (?1, ?2, ?3, ?4, ?5)")                           \
+      "d.deleted_ms IS NULL AND d.seq < ?1 AND (?3 IS NULL OR d.owner = ?3) "  \
+      "ORDER BY d.seq DESC LIMIT ?2")                                          \
+    X(S_TOKEN_INSERT, "INSERT INTO tokens (id, hash, role, name, created_ms, " \
+                      "expires_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6)")           \
     X(S_TOKEN_GET, "SELECT id, role, name, hash, created_ms, "                 \
-                   "coalesce(revoked_ms, 0) FROM tokens WHERE id = ?1")        \
+                   "coalesce(revoked_ms, 0), coalesce(expires_ms, 0) FROM "    \
+                   "tokens WHERE id = ?1")                                     \
     X(S_TOKEN_LIST, "SELECT id, role, name, hash, created_ms, "                \
-                    "coalesce(revoked_ms, 0) FROM tokens ORDER BY created_ms") \
+                    "coalesce(revoked_ms, 0), coalesce(expires_ms, 0) FROM "   \
+                    "tokens ORDER BY created_ms")                              \
     X(S_TOKEN_REVOKE, "UPDATE tokens SET revoked_ms = ?2 WHERE id = ?1 AND "   \
-                      "revoked_ms IS NULL")
+                      "revoked_ms IS NULL")                                    \
+    STUDY_STMTS(X)
 
 enum stmt_id {
 #define STMT_ENUM(name, sql) name,

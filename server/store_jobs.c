@@ -45,6 +45,9 @@ static void read_job(sqlite3_stmt *st, struct job_record *j)
     store__col_text(st, 21, j->error_code, sizeof(j->error_code));
     store__col_text(st, 22, j->error_message, sizeof(j->error_message));
     j->kept = sqlite3_column_int(st, 23);
+    store__col_text(st, 24, j->owner, sizeof(j->owner));
+    store__col_text(st, 25, j->study_id, sizeof(j->study_id));
+    j->study_point = sqlite3_column_int(st, 26);
 }
 
 /* Steps a statement that returns at most one job: STORE_OK with out
@@ -279,6 +282,8 @@ int store_job_list(struct store *s, const struct store_job_filter *f,
     sqlite3_bind_int(st, 2, (int)f->state_mask);
     store__bind_text(st, 3, f->design_id);
     sqlite3_bind_int(st, 4, f->limit);
+    store__bind_text(st, 5, f->study_id);
+    store__bind_text(st, 6, f->owner);
     for (rc = sqlite3_step(st); rc == SQLITE_ROW && *n < f->limit;
          rc = sqlite3_step(st))
         read_job(st, &out[(*n)++]);

@@ -21,6 +21,7 @@ static void read_token(sqlite3_stmt *st, struct store_token *t, int with_hash)
         memcpy(t->hash, sqlite3_column_blob(st, 3), STORE_HASH_SIZE);
     t->created_ms = sqlite3_column_int64(st, 4);
     t->revoked_ms = sqlite3_column_int64(st, 5);
+    t->expires_ms = sqlite3_column_int64(st, 6);
 }
 
 int store_token_insert(struct store *s, const struct store_token *t)
@@ -36,6 +37,8 @@ int store_token_insert(struct store *s, const struct store_token *t)
     store__bind_text(st, 3, t->role);
     store__bind_text(st, 4, t->name);
     sqlite3_bind_int64(st, 5, t->created_ms);
+    if (t->expires_ms > 0)
+        sqlite3_bind_int64(st, 6, t->expires_ms);
     rc = store__step_done(s, c, st, "token");
     return store__tx_end(s, c, rc);
 }
