@@ -564,7 +564,8 @@ static char *point_case(const struct axes *a, const cJSON *base, const int *idx)
 }
 
 int study_json_points(const struct study_input *in, const char *base,
-                      char ***cases, struct api_errors *err)
+                      const struct case_limits *lim, char ***cases,
+                      struct api_errors *err)
 {
     char(*seen)[2 * STUDY_POINTER_SIZE + 240] = NULL;
     struct api_errors pe;
@@ -597,7 +598,7 @@ int study_json_points(const struct study_input *in, const char *base,
         if (!text)
             goto out;
         memset(&pe, 0, sizeof(pe));
-        rc = case_validate(text, strlen(text), &out[p], &pe);
+        rc = case_validate_limited(text, strlen(text), lim, &out[p], &pe);
         free(text);
         if (rc == API_ENOMEM)
             goto out;

@@ -57,7 +57,8 @@ int study_json_parse(const char *body, size_t len, long long max_points,
 
 void study_json_input_free(struct study_input *in);
 
-/* Makes every point of in from base (a canonical case) and validates it.
+/* Makes every point of in from base (a canonical case) and validates it
+ * (case_validate_limited() with lim, which may be NULL).
  * On API_OK *cases is a malloc'd array of in->n_points malloc'd canonical
  * cases (free with study_json_cases_free()). API_EINVALID with err: an
  * error of a point's case names the axis (/axes/K/values/I, or
@@ -66,7 +67,8 @@ void study_json_input_free(struct study_input *in);
  * axis whose pointer cannot be set in the base is an error at
  * /axes/K/pointer. API_ENOMEM. */
 int study_json_points(const struct study_input *in, const char *base,
-                      char ***cases, struct api_errors *err);
+                      const struct case_limits *lim, char ***cases,
+                      struct api_errors *err);
 
 void study_json_cases_free(char **cases, long long n);
 

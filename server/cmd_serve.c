@@ -24,6 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "api/case.h"
 #include "args.h"
 #include "args_file.h"
 #include "auth.h"
@@ -50,7 +51,7 @@ struct serve_config {
     const char *listen, *db, *auth, *ready_file, *log_level, *sync;
     int port, workers, lease_s, heartbeat_ms, max_attempts, threads;
     int max_connections, max_per_ip, timeout_s, sse_keepalive_ms;
-    int grace_s, no_request_log;
+    int grace_s, no_request_log, max_case_seconds;
     int max_queued, submit_rate, submit_burst, time_limit_s, retention_s;
     int max_db_mb, header_timeout_s, body_timeout_s, no_group_commit;
     int max_study_points;
@@ -104,6 +105,8 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
          "comment on an idle event stream this often (15000)"},
         {"shutdown-grace-s", ARGS_INT, &c->grace_s, 0, 3600,
          "how long workers get to hand jobs back on shutdown (10)"},
+        {"max-case-seconds", ARGS_INT, &c->max_case_seconds, 0, 1000000000,
+         "refuse a case estimated to solve longer (14400; 0: no bound)"},
         {"max-queued", ARGS_INT, &c->max_queued, 0, 100000000,
          "queued jobs past which submissions get 503 (10000; 0: no limit)"},
         {"max-study-points", ARGS_INT, &c->max_study_points, 1, 1000000,
@@ -174,6 +177,7 @@ static int parse_config(int argc, char **argv, struct serve_config *c,
     c->timeout_s = 60;
     c->sse_keepalive_ms = 15000;
     c->grace_s = 10;
+    c->max_case_seconds = CASE_DEFAULT_MAX_SECONDS;
     c->max_queued = 10000;
     c->max_study_points = 1000;
     c->submit_rate = 100;
@@ -346,6 +350,7 @@ static int start(struct daemon *d, const struct serve_config *c, int auth_on,
     }
     d->svc.sse_keepalive_ms = c->sse_keepalive_ms;
     d->svc.max_study_points = c->max_study_points;
+    d->svc.max_case_seconds = c->max_case_seconds;
     if (queue_recover(d->svc.queue, "local-*") != 0)
         log_msg(LOG_WARN, "recover_failed", "leases of old local workers");
     ho.host = c->listen;

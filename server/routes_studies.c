@@ -34,7 +34,7 @@ static void study_etag(const struct study_record *s, const char *suffix,
 /* The canonical base of in: the design it names resolved, validated.
  * Returns it malloc'd, or NULL with the error sent. */
 static char *base_case(struct http_req *r, const struct study_input *in,
-                       struct job_submit *sub)
+                       const struct case_limits *lim, struct job_submit *sub)
 {
     struct api_errors err;
     const char *text;
@@ -51,7 +51,7 @@ static char *base_case(struct http_req *r, const struct study_input *in,
                              &owned) < 0)
         return NULL;
     memset(&err, 0, sizeof(err));
-    rc = case_validate(text, tlen, &canonical, &err);
+    rc = case_validate_limited(text, tlen, lim, &canonical, &err);
     free(owned);
     if (rc != API_OK) {
         study_json_prefix_errors(&err, "/base");
@@ -132,6 +132,7 @@ void routes_studies_submit(struct http_req *r)
     struct study_input in;
     struct job_submit sub;
     struct api_errors err;
+    struct case_limits limits = {svc->max_case_seconds};
     const char *key, *body;
     char *base = NULL, **cases = NULL;
     size_t len;
@@ -152,10 +153,10 @@ void routes_studies_submit(struct http_req *r)
     }
     if (routes__admit(r, in.n_points) < 0)
         goto out;
-    base = base_case(r, &in, &sub);
+    base = base_case(r, &in, &limits, &sub);
     if (!base)
         goto out;
-    rc = study_json_points(&in, base, &cases, &err);
+    rc = study_json_points(&in, base, &limits, &cases, &err);
     if (rc != API_OK) {
         routes__send_invalid(r, rc, &err, "a point of the study is not valid");
         goto out;
