@@ -158,7 +158,7 @@ static cJSON *range_values(const cJSON *r, const char *pre, long long cap,
                    "\"scale\"?}");
         return NULL;
     }
-    json_util_only_keys(r, keys, pre, err);
+    json_util_check_keys(r, keys, pre, err);
     snprintf(p, sizeof(p), "%s/from", pre);
     if (!cJSON_IsNumber(from))
         spec_error(err, p, "is required: a number");
@@ -221,7 +221,7 @@ static void parse_axis(const cJSON *a, int k, long long cap, cJSON *axes,
         spec_error(err, pre, "must be {\"pointer\", \"values\" or \"range\"}");
         return;
     }
-    json_util_only_keys(a, keys, pre, err);
+    json_util_check_keys(a, keys, pre, err);
     snprintf(p, sizeof(p), "%s/pointer", pre);
     if (!cJSON_IsString(ptr) || !pointer_ok(ptr->valuestring) ||
         strlen(ptr->valuestring) >= STUDY_POINTER_SIZE)
@@ -326,16 +326,17 @@ int study_json_parse(const char *body, size_t len, long long max_points,
     static const char *const keys[] = {"name", "base", "axes", "mode", NULL};
     const cJSON *base, *mode;
     cJSON *root;
+    int rc;
 
     memset(in, 0, sizeof(*in));
-    root = json_util_parse(body, len, err);
-    if (!root)
-        return err->syntax ? API_EINVALID : API_ENOMEM;
+    rc = json_util_parse(body, len, &root, err);
+    if (rc != API_OK)
+        return rc;
     if (!cJSON_IsObject(root)) {
         spec_error(err, "", "a study must be a JSON object");
         goto out;
     }
-    json_util_only_keys(root, keys, "", err);
+    json_util_check_keys(root, keys, "", err);
     if (json_util_get_str(root, "name", in->name, sizeof(in->name), "/name",
                           err) == 0)
         spec_error(err, "/name", "is required");

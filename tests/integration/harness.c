@@ -506,3 +506,17 @@ int wait_metric(struct api *a, const char *text, double timeout_s)
     } while (!found && now_s() < until);
     return found;
 }
+
+void token_create(const struct daemon *d, const char *role, char *out,
+                  size_t size)
+{
+    char *text = NULL;
+    const char *args[] = {"token", "create", "--role", role,
+                          "--db",  d->db,    NULL};
+
+    ck_assert_int_eq(swashgap_run(args, &text), 0);
+    ck_assert_ptr_nonnull(text);
+    text[strcspn(text, "\n")] = '\0';
+    snprintf(out, size, "%s", text);
+    free(text);
+}

@@ -53,6 +53,11 @@ int swashgap_run(const char *const *args, char **out);
 /* The same, with its stderr too (malloc'd, may be NULL). */
 int swashgap_run_err(const char *const *args, char **out, char **err);
 
+/* Creates a token of role in d's database (d->db must be set; the daemon
+ * need not run) and writes it into out. Fails the test if it cannot. */
+void token_create(const struct daemon *d, const char *role, char *out,
+                  size_t size);
+
 /* The port of d's URL. */
 int daemon_port(const struct daemon *d);
 

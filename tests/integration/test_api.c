@@ -498,20 +498,6 @@ END_TEST
 
 /* ---- auth ---- */
 
-static void make_token(struct harness_fixture *f, const char *role, char *out,
-                       size_t size)
-{
-    char *text = NULL;
-    const char *args[] = {"token", "create", "--role", role,
-                          "--db",  f->d.db,  NULL};
-
-    ck_assert_int_eq(swashgap_run(args, &text), 0);
-    ck_assert_ptr_nonnull(text);
-    text[strcspn(text, "\n")] = '\0';
-    snprintf(out, size, "%s", text);
-    free(text);
-}
-
 static long status_with(struct harness_fixture *f, const char *token,
                         const char *method, const char *path, const char *body)
 {
@@ -546,9 +532,9 @@ START_TEST(tokens_and_roles)
     memset(&f, 0, sizeof(f));
     tmpdir_make(&f.t);
     tmpdir_path(&f.t, "svc.db", f.d.db, sizeof(f.d.db));
-    make_token(&f, "read", reader, sizeof(reader));
-    make_token(&f, "submit", submitter, sizeof(submitter));
-    make_token(&f, "worker", worker, sizeof(worker));
+    token_create(&f.d, "read", reader, sizeof(reader));
+    token_create(&f.d, "submit", submitter, sizeof(submitter));
+    token_create(&f.d, "worker", worker, sizeof(worker));
     daemon_start(&f.d, &f.t,
                  (const char *const[]){"--auth", "on", "--workers", "1", NULL});
     api_open(&f.a, &f.d, submitter);

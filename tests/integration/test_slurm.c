@@ -532,20 +532,6 @@ END_TEST
 
 /* ---- without Slurm ------------------------------------------------------- */
 
-static void make_token(const struct daemon *d, const char *role, char *out,
-                       size_t size)
-{
-    char *text = NULL;
-    const char *args[] = {"token", "create", "--role", role,
-                          "--db",  d->db,    NULL};
-
-    ck_assert_int_eq(swashgap_run(args, &text), 0);
-    ck_assert_ptr_nonnull(text);
-    text[strcspn(text, "\n")] = '\0';
-    snprintf(out, size, "%s", text);
-    free(text);
-}
-
 START_TEST(worker_ends_itself_when_idle)
 {
     struct tmpdir t;
@@ -564,7 +550,7 @@ START_TEST(worker_ends_itself_when_idle)
 
     tmpdir_make(&t);
     tmpdir_path(&t, "svc.db", d.db, sizeof(d.db));
-    make_token(&d, "worker", token, sizeof(token));
+    token_create(&d, "worker", token, sizeof(token));
     daemon_start(&d, &t, (const char *const[]){"--workers", "0", NULL});
     ck_assert_int_eq(test_build_dir(bin, sizeof(bin)), 0);
     strncat(bin, "/swashgap", sizeof(bin) - strlen(bin) - 1);

@@ -48,6 +48,7 @@ static const struct {
     {"http", http_suite},
     {"admission", admission_suite},
     {"floods", floods_suite},
+    {"studies", studies_suite},
 };
 
 int main(int argc, char **argv)

@@ -38,6 +38,7 @@ Suite *slurm_suite(void);     /* tests/integration: on a real Slurm */
 Suite *http_suite(void);      /* tests/integration: strict HTTP */
 Suite *admission_suite(void); /* tests/integration: limits, retention */
 Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
+Suite *studies_suite(void);   /* tests/integration: studies, owners */
 Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
 
 #endif
