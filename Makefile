@@ -112,14 +112,16 @@ WEB_FILES = web/index.html web/app.css web/main.js web/api.js \
 	web/events.js web/units.js web/inspect.js web/jobs_view.js \
 	web/submit_view.js web/case_form.js web/job_view.js web/summary.js \
 	web/series_plots.js web/fields_view.js web/heatmap.js \
-	web/compare_view.js web/downloads.js
+	web/compare_view.js web/downloads.js web/studies_view.js \
+	web/study_view.js web/designs_view.js web/trust.js web/partial_view.js
 VENDOR_FILES = web/vendor/uPlot.esm.js web/vendor/uPlot.min.css \
 	web/vendor/d3-color.min.js web/vendor/d3-interpolate.min.js \
-	web/vendor/d3-scale-chromatic.min.js
+	web/vendor/d3-scale-chromatic.min.js web/vendor/d3-array.min.js \
+	web/vendor/d3-contour.min.js
 EXAMPLES = api/examples/reference-75cc.json api/examples/gap-piston.json \
 	api/examples/gap-slipper.json api/examples/gap-block.json
 BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
-	tests/browser/page.test.mjs
+	tests/browser/page.test.mjs tests/browser/studies.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
 MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql \
@@ -197,6 +199,8 @@ VENDOR_PKG_uPlot.min.css = uplot
 VENDOR_PKG_d3-color.min.js = d3-color
 VENDOR_PKG_d3-interpolate.min.js = d3-interpolate
 VENDOR_PKG_d3-scale-chromatic.min.js = d3-scale-chromatic
+VENDOR_PKG_d3-array.min.js = d3-array
+VENDOR_PKG_d3-contour.min.js = d3-contour
 
 $(B)/gen/embed.c: tools/embed.sh $(EMBED_FILES)
 	@mkdir -p $(@D)

@@ -120,22 +120,42 @@ char *result_json_summary(const char *job_id, const char *summary_json,
     return json_util_finish(root, oom);
 }
 
+/* Adds "series" with every array's values to root. */
+static void add_series(cJSON *root, const struct run_array *a, size_t n,
+                       int *oom)
+{
+    cJSON *arr = json_util_add_arr(root, "series", oom), *o;
+    size_t k;
+
+    for (k = 0; k < n && !*oom; k++) {
+        o = push_obj(arr, oom);
+        json_util_add_str(o, "name", a[k].quantity, oom);
+        json_util_add_str(o, "unit", a[k].unit, oom);
+        json_util_add_num(o, "n", (double)a[k].n, oom);
+        add_values(o, &a[k], oom);
+    }
+}
+
+char *result_json_partial(const char *job_id, const char *summary_json,
+                          const struct run_array *a, size_t n)
+{
+    cJSON *root = cJSON_CreateObject();
+    int oom = root == NULL;
+
+    json_util_add_str(root, "job_id", job_id, &oom);
+    json_util_add_raw(root, "summary", summary_json, &oom);
+    add_series(root, a, n, &oom);
+    return json_util_finish(root, oom);
+}
+
 char *result_json_series(const char *job_id, const struct run_array *a,
                          size_t n)
 {
-    cJSON *root = cJSON_CreateObject(), *arr, *o;
+    cJSON *root = cJSON_CreateObject();
     int oom = root == NULL;
-    size_t k;
 
     json_util_add_str(root, "job_id", job_id, &oom);
-    arr = json_util_add_arr(root, "series", &oom);
-    for (k = 0; k < n && !oom; k++) {
-        o = push_obj(arr, &oom);
-        json_util_add_str(o, "name", a[k].quantity, &oom);
-        json_util_add_str(o, "unit", a[k].unit, &oom);
-        json_util_add_num(o, "n", (double)a[k].n, &oom);
-        add_values(o, &a[k], &oom);
-    }
+    add_series(root, a, n, &oom);
     return json_util_finish(root, oom);
 }
 

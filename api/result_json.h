@@ -8,6 +8,9 @@
  *                              "values": [...]}]}
  *   GET /v1/jobs/{id}/fields  {"job_id", "fields": [{"gap", "quantity",
  *                              "unit", "angle_deg", "shape", "href"}]}
+ *   GET /v1/jobs/{id}/partial {"job_id", "summary": {"partial": true,
+ *                              ...}, "series": [as /series]}: what a failed
+ *                              cycle computed up to its failure
  *   GET .../fields/{gap}/{quantity}
  *                             {"job_id", "gap", "quantity", "unit",
  *                              "angle_deg", "shape": [nj, ni], "values"}
@@ -31,6 +34,10 @@ char *result_json_summary(const char *job_id, const char *summary_json,
 
 char *result_json_series(const char *job_id, const struct run_array *a,
                          size_t n);
+
+/* A failed job's partial result: its summary and series with values. */
+char *result_json_partial(const char *job_id, const char *summary_json,
+                          const struct run_array *a, size_t n);
 
 char *result_json_field_list(const char *job_id, const struct run_array *a,
                              size_t n);

@@ -305,7 +305,7 @@ int run_case(const char *json, size_t len, const struct run_hooks *h,
     if (rc == API_OK && h && h->progress)
         h->progress(h->ctx, 1.0, "done");
 out:
-    if (rc)
+    if (rc && !(rc == API_ESOLVE && out->partial))
         run_output_free(out);
     free(ae);
     free(m);

@@ -40,7 +40,11 @@ struct run_array {
 };
 
 struct run_output {
-    char *summary_json; /* JSON object: results, balances, cost, grids */
+    int partial;        /* 1: what a failed cycle computed up to its
+                           failure (run_case() returned API_ESOLVE) */
+    char *summary_json; /* JSON object: results, balances, cost, grids;
+                           partial: {"partial": true, "revolutions_run",
+                           "error", ...} */
     struct run_array *series;
     size_t n_series;
     struct run_array *fields;
@@ -55,7 +59,10 @@ struct run_error {
 
 /* Runs the canonical case json[0..len). Returns API_OK with out filled
  * (free it with run_output_free()), or API_EINVALID, API_ESOLVE,
- * API_ESTOPPED, API_ENOMEM with err filled and out empty. */
+ * API_ESTOPPED, API_ENOMEM with err filled and out empty; except that a
+ * cycle that fails (API_ESOLVE) keeps what it computed: out->partial is
+ * then 1, with a summary that says so and the series of every step of
+ * every revolution it ran, in order (free it too). */
 int run_case(const char *json, size_t len, const struct run_hooks *h,
              struct run_output *out, struct run_error *err);
 

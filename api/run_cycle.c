@@ -9,9 +9,14 @@
  * the revolution before, from the third on), and a stop request ends the
  * run with API_ESTOPPED. Failures: the driver's message (it names the
  * part, the revolution, the shaft angle and the reason) with the code's
- * name, as API_ESOLVE "solve_failed"; no numbers at all. A result with a
- * number that is not finite is a failure too: the output never carries
- * what the solver did not converge to.
+ * name, as API_ESOLVE "solve_failed". Such a failure keeps what the run
+ * computed up to it, marked partial (run.h): the series of every step of
+ * every revolution, gathered from the progress reports (the driver hands
+ * each step's values to them), and a summary that names the revolutions
+ * run and the error; nothing else, so that no mean is taken over a
+ * motion that did not settle. A result with a number that is not finite
+ * is a failure too: the output never carries what the solver did not
+ * converge to.
  * Grids: the summary gives each gap's grid like the gap analysis does. A
  * cycle keeps its gaps to itself, so the three gaps are built here on the
  * same geometry and grids, before the run (a geometry a gap refuses
@@ -66,10 +71,56 @@ struct gaps {
     struct block_gap *block;
 };
 
+/* Every step the driver reported: its values, and the revolution and
+ * angle as one number (revolution - 1 + angle / 360). */
+struct history {
+    size_t n, cap;
+    float *v[CS_COUNT + 1];
+    int revolutions;
+    int nomem;
+};
+
 struct hook {
     struct run *r;
     int stopped; /* the run hook asked to stop */
+    struct history h;
 };
+
+static void history_add(struct history *h, const struct cycle_progress *p)
+{
+    int q;
+
+    if (h->nomem || !p->values)
+        return;
+    if (h->n == h->cap) {
+        size_t cap = h->cap ? 2 * h->cap : 1024;
+
+        for (q = 0; q <= CS_COUNT; q++) {
+            float *g = realloc(h->v[q], cap * sizeof(float));
+
+            if (!g) {
+                h->nomem = 1;
+                return;
+            }
+            h->v[q] = g;
+        }
+        h->cap = cap;
+    }
+    for (q = 0; q < CS_COUNT; q++)
+        h->v[q][h->n] = (float)p->values[q];
+    h->v[CS_COUNT][h->n] = (float)(p->revolution - 1 + p->phi_deg / 360.0);
+    h->n++;
+    h->revolutions = p->revolution;
+}
+
+static void history_free(struct history *h)
+{
+    int q;
+
+    for (q = 0; q <= CS_COUNT; q++)
+        free(h->v[q]);
+    memset(h, 0, sizeof(*h));
+}
 
 static int on_progress(void *ctx, const struct cycle_progress *p)
 {
@@ -84,6 +135,7 @@ static int on_progress(void *ctx, const struct cycle_progress *p)
     else
         snprintf(stage, sizeof(stage), "revolution %d, %.6g deg", p->revolution,
                  p->phi_deg);
+    history_add(&k->h, p);
     if (run__progress(k->r, f, stage) == API_OK)
         return 0;
     k->stopped = 1;
@@ -269,6 +321,59 @@ static int collect(struct run *r, const struct cycle_result *res,
     return check_finite(r);
 }
 
+/* What a failed run computed, as its partial output (run.h); a
+ * failure to build it leaves the output empty, the error as it was. */
+static void keep_partial(struct run *r, struct hook *k)
+{
+    struct run_output *o = r->out;
+    cJSON *s = cJSON_CreateObject(), *e;
+    size_t q;
+
+    if (!s || k->h.nomem || k->h.n == 0) {
+        cJSON_Delete(s);
+        return;
+    }
+    e = cJSON_CreateObject();
+    if (!cJSON_AddStringToObject(s, "name", r->m->name) ||
+        !cJSON_AddStringToObject(s, "analysis", "cycle") ||
+        !cJSON_AddTrueToObject(s, "partial") ||
+        !cJSON_AddNumberToObject(s, "revolutions_run", k->h.revolutions) ||
+        !cJSON_AddNumberToObject(s, "steps", (double)k->h.n) || !e ||
+        !cJSON_AddStringToObject(e, "code", r->err->code) ||
+        !cJSON_AddStringToObject(e, "message", r->err->message) ||
+        !cJSON_AddItemToObject(s, "error", e)) {
+        if (e && !cJSON_GetObjectItemCaseSensitive(s, "error"))
+            cJSON_Delete(e);
+        cJSON_Delete(s);
+        return;
+    }
+    o->summary_json = cJSON_PrintUnformatted(s);
+    cJSON_Delete(s);
+    o->series = calloc(CS_COUNT + 1, sizeof(*o->series));
+    if (!o->summary_json || !o->series) {
+        run_output_free(o);
+        return;
+    }
+    o->n_series = CS_COUNT + 1;
+    for (q = 0; q <= CS_COUNT; q++) {
+        struct run_array *a = &o->series[q];
+
+        snprintf(a->gap, sizeof(a->gap), "%s",
+                 q < CS_COUNT && series_gap[q] ? series_gap[q] : "");
+        snprintf(a->quantity, sizeof(a->quantity), "%s",
+                 q < CS_COUNT ? cycle_series_name((int)q) : "revolutions");
+        snprintf(a->unit, sizeof(a->unit), "%s",
+                 q < CS_COUNT ? cycle_series_unit((int)q) : "1");
+        a->rank = 1;
+        a->shape[0] = (int)k->h.n;
+        a->shape[1] = 1;
+        a->n = k->h.n;
+        a->data = k->h.v[q];
+        k->h.v[q] = NULL;
+    }
+    o->partial = 1;
+}
+
 int run__cycle(struct run *r)
 {
     struct cycle_machine mc;
@@ -276,11 +381,13 @@ int run__cycle(struct run *r)
     struct cycle_numerics nu;
     struct cycle_result res;
     struct gaps g = {NULL, NULL, NULL};
-    struct hook k = {r, 0};
+    struct hook k;
     char msg[sizeof(r->err->message)];
     int rc, code;
 
     memset(&res, 0, sizeof(res));
+    memset(&k, 0, sizeof(k));
+    k.r = r;
     case_model_cycle(r->m, &mc, &op, &nu);
     rc = gaps_create(r, &mc, &nu, &g);
     if (rc)
@@ -292,7 +399,10 @@ int run__cycle(struct run *r)
     code = cycle_run(&mc, &op, &r->fl, &nu, on_progress, &k, &res, msg,
                      sizeof(msg));
     rc = code ? failed(r, &k, code, msg) : collect(r, &res, &g);
+    if (rc == API_ESOLVE && code)
+        keep_partial(r, &k);
 out:
+    history_free(&k.h);
     cycle_result_free(&res);
     gaps_destroy(&g);
     return rc;

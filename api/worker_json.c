@@ -316,6 +316,13 @@ char *worker_json_result_encode(const char *lease, enum worker_outcome oc,
         for (k = 0; k < o->n_fields && !oom; k++)
             add_array(list, &o->fields[k], 1, &oom);
     } else if (oc == WORKER_FAILED) {
+        /* what a failed cycle computed up to its failure (run.h) */
+        if (o && o->partial && o->summary_json) {
+            json_util_add_raw(root, "summary", o->summary_json, &oom);
+            list = json_util_add_arr(root, "series", &oom);
+            for (k = 0; k < o->n_series && !oom; k++)
+                add_array(list, &o->series[k], 0, &oom);
+        }
         err = json_util_add_obj(root, "error", &oom);
         json_util_add_str(err, "code", e && e->code ? e->code : "failed", &oom);
         json_util_add_str(err, "message", e ? e->message : "", &oom);
@@ -511,6 +518,17 @@ int worker_json_result_parse(const char *body, size_t len,
             spec_error(err, "/error", "needs a code");
         json_util_get_str(e, "message", r->error_message,
                           sizeof(r->error_message), "/error/message", err);
+        /* a failed cycle's partial result: kept with the failure */
+        sum = cJSON_GetObjectItemCaseSensitive(root, "summary");
+        if (sum && !cJSON_IsObject(sum))
+            spec_error(err, "/summary", "must be an object");
+        else if (sum) {
+            r->summary_json = cJSON_PrintUnformatted(sum);
+            rc = r->summary_json ? API_OK : API_ENOMEM;
+            if (rc == API_OK)
+                rc = parse_arrays(root, "series", 0, &r->series, &r->n_series,
+                                  err);
+        }
     }
 out:
     cJSON_Delete(root);

@@ -101,8 +101,9 @@ int worker_json_stage_parse(const char *stage, int *revolution,
 struct worker_result {
     char lease[WORKER_LEASE_SIZE];
     enum worker_outcome outcome;
-    char *summary_json;       /* succeeded: compact JSON object */
-    struct run_array *series; /* succeeded: rank 1 */
+    char *summary_json;       /* succeeded (or failed: a cycle's partial
+                                 result, may be NULL): JSON object */
+    struct run_array *series; /* succeeded, failed with a summary: rank 1 */
     size_t n_series;
     struct run_array *fields; /* succeeded: rank 2 */
     size_t n_fields;
@@ -111,7 +112,8 @@ struct worker_result {
 };
 
 /* The upload of one outcome. o is used for WORKER_SUCCEEDED, e for
- * WORKER_FAILED (either may be NULL otherwise). Returns malloc'd JSON or
+ * WORKER_FAILED, with o too if it is a failed cycle's partial output
+ * (either may be NULL otherwise). Returns malloc'd JSON or
  * NULL if out of memory. */
 char *worker_json_result_encode(const char *lease, enum worker_outcome oc,
                                 const struct run_output *o,

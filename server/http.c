@@ -58,6 +58,7 @@ static const struct http_route routes[] = {
     {"POST", "/v1/jobs/{id}:keep", routes_jobs_keep, 0, AUTH_SUBMIT},
     {"GET", "/v1/jobs/{id}/result", routes_jobs_result, 0, AUTH_READ},
     {"GET", "/v1/jobs/{id}/series", routes_jobs_series, 0, AUTH_READ},
+    {"GET", "/v1/jobs/{id}/partial", routes_jobs_partial, 0, AUTH_READ},
     {"GET", "/v1/jobs/{id}/fields", routes_jobs_fields, 0, AUTH_READ},
     {"GET", "/v1/jobs/{id}/fields/{gap}/{quantity}", routes_jobs_field, 0,
      AUTH_READ},

@@ -25,6 +25,7 @@ void routes_jobs_result(struct http_req *r);
 void routes_jobs_series(struct http_req *r);
 void routes_jobs_fields(struct http_req *r);
 void routes_jobs_field(struct http_req *r);
+void routes_jobs_partial(struct http_req *r);
 
 void sse_events(struct http_req *r);
 void sse_study_events(struct http_req *r);

@@ -705,3 +705,44 @@ void routes_jobs_field(struct http_req *r)
         send_result_json(r, result_json_field(j.id, &a), etag, 1);
     free(a.data);
 }
+
+void routes_jobs_partial(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    struct job_record j;
+    struct run_array *a = NULL;
+    size_t n = 0;
+    char *summary = NULL, etag[32];
+    int rc;
+
+    if (load_job(r, &j, NULL) < 0)
+        return;
+    if (j.state != JOB_FAILED) {
+        http_send_problem(r, PROBLEM_NOT_FINISHED,
+                          "job %s is %s: only a failed job has a partial "
+                          "result",
+                          j.id, job_json_state_name(j.state));
+        return;
+    }
+    snprintf(etag, sizeof(etag), "\"p%lld\"", (long long)j.version);
+    if (http_etag_matches(r, etag)) {
+        http_send_not_modified(r, etag);
+        return;
+    }
+    rc = store_result_get(svc->store, j.id, &summary);
+    if (rc == STORE_ENOTFOUND) {
+        http_send_problem(r, PROBLEM_NOT_FOUND,
+                          "job %s failed without a partial result (only a "
+                          "cycle keeps what it computed)",
+                          j.id);
+        return;
+    }
+    if (rc == STORE_OK)
+        rc = store_series_get(svc->store, j.id, NULL, 0, 0, &a, &n);
+    if (rc != STORE_OK)
+        http_send_store_error(r, rc, "partial result");
+    else
+        send_result_json(r, result_json_partial(j.id, summary, a, n), etag, 0);
+    free(summary);
+    worker_json_arrays_free(a, n);
+}

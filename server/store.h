@@ -188,8 +188,10 @@ int store_job_heartbeat(struct store *s, const char *id, const char *lease,
  * transaction), failed (with r's error), cancelled, or released (back to
  * the queue, the attempt not counted; cancelled if a cancel was pending).
  * STORE_ENOTFOUND, STORE_ECONFLICT (lease lost) or STORE_ECONSTRAINT (the
- * result's arrays repeat a name). out gets the job after the change; a
- * job that ended (not released) keeps the worker's name. */
+ * result's arrays repeat a name). A failed outcome that carries a
+ * summary (a cycle's partial result) is stored with its series as a
+ * result is. out gets the job after the change; a job that ended (not
+ * released) keeps the worker's name. */
 int store_job_finish(struct store *s, const char *id,
                      const struct worker_result *r, int64_t now_ms,
                      struct job_record *out);

@@ -497,8 +497,10 @@ int store_job_finish(struct store *s, const char *id,
     sqlite3_reset(st);
     if (rc == STORE_ENOTFOUND)
         rc = lease_miss(s, c, id, out);
-    else if (rc == STORE_OK && r->outcome == WORKER_SUCCEEDED)
-        rc = insert_result(s, c, id, r, now_ms);
+    else if (rc == STORE_OK &&
+             (r->outcome == WORKER_SUCCEEDED ||
+              (r->outcome == WORKER_FAILED && r->summary_json)))
+        rc = insert_result(s, c, id, r, now_ms); /* failed: partial */
     return store__tx_end(s, c, rc);
 }
 

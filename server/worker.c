@@ -265,7 +265,8 @@ static char *outcome_body(int rc, const struct worker_assignment *a,
             NULL, NULL);
     if (!e.code)
         e.code = rc == API_ENOMEM ? "no_memory" : "solve_failed";
-    return worker_json_result_encode(a->lease, WORKER_FAILED, NULL, &e);
+    return worker_json_result_encode(a->lease, WORKER_FAILED,
+                                     out->partial ? out : NULL, &e);
 }
 
 static void run_job(const struct worker_options *o,

@@ -1123,7 +1123,7 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
               char *msg, size_t msz)
 {
     struct cyc c;
-    double t = 0.0, t_start = now(), *y;
+    double t = 0.0, t_start = now(), *y, step_values[CS_COUNT];
     long steps = 0, nrhs = 0, csteps = 0, dummy;
     int rc, q, i, what = CS_PHI;
 
@@ -1212,6 +1212,9 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
                 snprintf(msg, msz, "out of memory recording the results");
                 goto out;
             }
+            for (q = 0; q < CS_COUNT; q++)
+                step_values[q] = c.ser[0][q][c.k];
+            pg.values = step_values;
             pg.revolution = c.rev;
             pg.phi_deg = 360.0 * (c.k + 1) / c.n;
             pg.fraction = progress_fraction(&c, (c.k + 1.0) / c.n);

@@ -100,12 +100,14 @@ struct cycle_numerics {
 
 /* What a cycle reports while it runs; returning nonzero stops it. */
 struct cycle_progress {
-    int revolution;  /* 1.. */
-    double phi_deg;  /* within the revolution */
-    double fraction; /* done of the revolutions expected: those left
-                        estimated from the residual's decay between
-                        revolutions; never decreases, < 1 until the end */
-    double residual; /* periodicity of the last revolution */
+    int revolution;       /* 1.. */
+    double phi_deg;       /* within the revolution */
+    double fraction;      /* done of the revolutions expected: those left
+                             estimated from the residual's decay between
+                             revolutions; never decreases, < 1 until the end */
+    double residual;      /* periodicity of the last revolution */
+    const double *values; /* the step just recorded: CS_COUNT values, by
+                             enum cycle_series (borrowed, for the call) */
 };
 
 typedef int (*cycle_progress_fn)(void *ctx, const struct cycle_progress *p);

@@ -1,13 +1,72 @@
-// compare_view.js: two or more jobs side by side: their summaries in one
-// table with each job's difference from the first, and their series over
-// shaft angle overlaid in the same plots (one colour per job, one dash per
-// series). Gap jobs have no series: they are compared by their summaries.
+// compare_view.js: two or more jobs side by side: first what differs in
+// their inputs (the canonical cases, field by field, by JSON pointer),
+// then their summaries in one table with each job's difference from the
+// first (efficiencies in percentage points), and their series over shaft
+// angle overlaid in the same plots (one colour per job, one dash per
+// series), each gap's leakage on its own axis. Gap jobs have no series:
+// they are compared by their summaries.
 
 import { getJson, jobPath } from './api.js';
 import { markReady } from './inspect.js';
 import { COLOURS, drawSeriesPlots } from './series_plots.js';
 import { renderCompareTable } from './summary.js';
-import { esc } from './units.js';
+import { esc, fmt } from './units.js';
+
+function escPointer(k) {
+    return String(k).replace(/~/g, '~0').replace(/\//g, '~1');
+}
+
+// The leaves of value v by JSON pointer (arrays of numbers are one leaf:
+// a grid, an eccentricity), into out.
+function leaves(v, p, out) {
+    if (v && typeof v === 'object' && !(Array.isArray(v)
+        && v.every((x) => typeof x !== 'object'))) {
+        for (const [k, x] of Object.entries(v))
+            leaves(x, `${p}/${escPointer(k)}`, out);
+    } else {
+        out.set(p, v);
+    }
+    return out;
+}
+
+// The fields in which the cases differ: [{pointer, values: [per case]}],
+// in the first case's order, then the others' new ones.
+export function caseDiff(cases) {
+    const flat = cases.map((c) => leaves(c || {}, '', new Map()));
+    const pointers = [];
+    const seen = new Set();
+    for (const f of flat)
+        for (const p of f.keys())
+            if (!seen.has(p)) {
+                seen.add(p);
+                pointers.push(p);
+            }
+    return pointers.filter((p) => p !== '/name').map((p) => ({
+        pointer: p, values: flat.map((f) => f.get(p)) }))
+        .filter((d) => d.values.some((v) => JSON.stringify(v)
+            !== JSON.stringify(d.values[0])));
+}
+
+function cell(v) {
+    if (v === undefined)
+        return '<span class="hint">absent</span>';
+    return typeof v === 'number' ? fmt(v, 6) : `<code>${
+        esc(JSON.stringify(v))}</code>`;
+}
+
+function inputTable(jobs, diff) {
+    if (!diff.length)
+        return '<p class="hint" id="inputs-same">The cases are the same but '
+            + 'for their names.</p>';
+    return `<div class="table-wrap"><table class="compare" id="compare-inputs">
+<caption>Inputs that differ (canonical cases)</caption><thead><tr>
+<th scope="col">Field (JSON pointer)</th>${jobs.map((j) => `<th scope="col">${
+        esc(j.name)}<div class="id">${esc(j.id)}</div></th>`).join('')}</tr>
+</thead><tbody>${diff.map((d) => `<tr data-pointer="${esc(d.pointer)}"><th
+  scope="row"><code>${esc(d.pointer)}</code></th>${d.values.map((v, i) =>
+        `<td data-job="${i}">${cell(v)}</td>`).join('')}</tr>`).join('')}
+</tbody></table></div>`;
+}
 
 export async function compareView(root, [list], ctx) {
     const ids = Array.from(new Set(list.split(',').filter(Boolean)));
@@ -15,7 +74,10 @@ export async function compareView(root, [list], ctx) {
 <div class="view-head"><h1>Compare ${ids.length} jobs</h1>
   <a href="#/" class="button secondary">All jobs</a></div>
 <ul class="compare-jobs" id="compare-jobs"></ul>
-<section><h2>Summaries</h2><div id="compare-summary"></div></section>
+<section><h2>What differs in the inputs</h2><div id="compare-inputs-box">
+  </div></section>
+<section><h2>What differs in the results</h2><div id="compare-summary"></div>
+  </section>
 <section id="compare-series" hidden><h2>Over shaft angle, overlaid</h2>
   <div class="plots" id="plots"></div></section>`;
     if (ids.length < 2) {
@@ -40,6 +102,8 @@ export async function compareView(root, [list], ctx) {
         return `<li>${tag}<a href="#/jobs/${esc(job.id)}">${esc(job.name)}</a>
   <code>${esc(job.id)}</code> ${esc(job.analysis)}</li>`;
     }).join('');
+    root.querySelector('#compare-inputs-box').innerHTML = inputTable(
+        loaded.map((l) => l.job), caseDiff(loaded.map((l) => l.job.case)));
     renderCompareTable(root.querySelector('#compare-summary'),
                        loaded.map((l) => l.job),
                        loaded.map((l) => l.result.summary));
@@ -50,7 +114,8 @@ export async function compareView(root, [list], ctx) {
     let cleanup = () => {};
     if (runs.length >= 1) {
         root.querySelector('#compare-series').hidden = false;
-        cleanup = drawSeriesPlots(root.querySelector('#plots'), runs);
+        cleanup = drawSeriesPlots(root.querySelector('#plots'), runs,
+                                  { splitLeakage: true });
     }
     markReady('compare');
     return cleanup;

@@ -1,5 +1,6 @@
-// events.js: a job's server-sent events (GET /v1/jobs/{id}/events), read
-// with fetch() rather than EventSource.
+// events.js: the server-sent events of a job (GET /v1/jobs/{id}/events)
+// or a study (GET /v1/studies/{id}/events), read with fetch() rather than
+// EventSource.
 //
 // Why: the daemon authenticates /events like every other route, by the
 // Authorization header alone, and EventSource cannot send headers. A
@@ -7,8 +8,8 @@
 // reconnects, as EventSource would: the daemon then sends the job's state
 // if it changed meanwhile (progress is a state, not a log).
 //
-// Each event's data is the job as GET /v1/jobs/{id} shows it; "done" is
-// the last one and ends the stream.
+// Each event's data is the job (study) as GET shows it; "done" is the
+// last one and ends the stream.
 
 import { authHeaders, ApiError } from './api.js';
 
@@ -55,7 +56,13 @@ export function parseChunk(state, text, onEvent) {
 // Follows job id until it finishes or signal aborts: onJob(job, done) for
 // every event. Reconnects after the server's retry delay when the stream
 // breaks; an HTTP error (404, 401, ...) ends it through onError.
-export async function followJob(id, onJob, { signal, onError } = {}) {
+export function followJob(id, onJob, opts = {}) {
+    return followStream(`/v1/jobs/${encodeURIComponent(id)}/events`, onJob,
+                        opts);
+}
+
+// The same for the event stream at path (a job's or a study's).
+export async function followStream(path, onJob, { signal, onError } = {}) {
     const state = { buf: '', data: [], event: '', id: '', retry: 2000 };
     let lastId = '';
     while (!signal?.aborted) {
@@ -63,9 +70,8 @@ export async function followJob(id, onJob, { signal, onError } = {}) {
             const headers = authHeaders({ Accept: 'text/event-stream' });
             if (lastId)
                 headers['Last-Event-ID'] = lastId;
-            const resp = await fetch(
-                `/v1/jobs/${encodeURIComponent(id)}/events`,
-                { headers, signal, cache: 'no-store' });
+            const resp = await fetch(path,
+                                     { headers, signal, cache: 'no-store' });
             if (!resp.ok) {
                 let problem = { status: resp.status, detail: resp.statusText };
                 try {

@@ -23,6 +23,8 @@ function snapshot(id) {
     const p = plots.get(id);
     if (!p)
         return null;
+    if (p.snapshot)
+        return structuredClone(p.snapshot());
     if (p.kind === 'uplot') {
         // uPlot.join marks "no point at this x" as undefined: null here
         const plain = (a) => Array.from(a, (v) => (v === undefined ? null : v));

@@ -1,6 +1,9 @@
 // job_view.js: one job: its state and live progress while it runs; once
-// it has succeeded its summary, the plots over shaft angle (cycle), the
-// fields as heat maps, and the downloads. A failed job shows its reason.
+// it has succeeded its summary, the warnings on how far to trust it
+// (trust.js), the plots over shaft angle (cycle), the fields as heat maps,
+// and the downloads. A failed job shows its reason, what a failed cycle
+// computed up to its failure (partial_view.js), and "resubmit with
+// changes", which opens the form on its case.
 //
 // Opening a job is timed: the mark "swashgap:job-ready" is set when
 // everything is drawn (docs/web.md has the figure), and its startTime is
@@ -11,6 +14,9 @@ import { downloadResult, downloadSeries } from './downloads.js';
 import { followJob } from './events.js';
 import { drawFields } from './fields_view.js';
 import { markReady } from './inspect.js';
+import { drawPartial } from './partial_view.js';
+import { openInForm } from './submit_view.js';
+import { trustWarnings } from './trust.js';
 import { fractionOf, isActive, stageOf } from './jobs_view.js';
 import { drawSeriesPlots } from './series_plots.js';
 import { renderSummary } from './summary.js';
@@ -42,6 +48,8 @@ export async function jobView(root, [id], ctx) {
 <p class="meta" id="job-meta"></p>
 <div class="actions" id="job-actions">
   <button type="button" id="job-cancel" hidden>Cancel</button>
+  <button type="button" id="job-resubmit" hidden>Resubmit with
+    changes</button>
   <button type="button" id="download-result" hidden>Download result (JSON)</button>
   <button type="button" id="download-series" hidden>Download series (CSV)</button>
   <a href="#/" class="button secondary">All jobs</a>
@@ -52,6 +60,10 @@ export async function jobView(root, [id], ctx) {
   <span id="job-stage" role="status"></span>
 </section>
 <section id="job-error" class="problem" hidden></section>
+<section id="job-partial" hidden><h2>Up to the failure</h2>
+  <div id="partial"></div></section>
+<section id="job-trust" class="trust" hidden aria-label="How far to trust
+  this result"><ul></ul></section>
 <section id="job-result" hidden>
   <h2>Summary</h2>
   <div id="summary"></div>
@@ -75,6 +87,8 @@ export async function jobView(root, [id], ctx) {
             esc(j.analysis)} · submitted ${esc(fmtTime(j.created_at))} · run
   time ${esc(runTime(j))} · attempt ${j.attempt} of ${j.max_attempts}`;
         $('#job-cancel').hidden = !isActive(j) || j.state === 'cancelling';
+        $('#job-resubmit').hidden = !(j.state === 'failed'
+            || j.state === 'cancelled') || !job.case;
         $('#job-progress-box').hidden = !isActive(j);
         const bar = $('#job-progress');
         bar.value = fractionOf(j);
@@ -101,6 +115,12 @@ export async function jobView(root, [id], ctx) {
         }
         e.target.disabled = false;
     });
+    $('#job-resubmit').addEventListener('click', () => {
+        const c = structuredClone(job.case);
+        // a point of a study or a design's job is resubmitted as the case
+        // it ran, with its machine written out
+        openInForm(c);
+    });
     $('#download-result').addEventListener('click', () =>
         downloadResult(id).catch((e) => ctx.banner(`download: ${e.message}`)));
     $('#download-series').addEventListener('click', () =>
@@ -118,6 +138,11 @@ export async function jobView(root, [id], ctx) {
         $('#download-result').hidden = false;
         $('#download-series').hidden = !cycle;
         renderSummary($('#summary'), result.summary);
+        const warn = trustWarnings(job, result.summary, series
+            ? new Map(series.series.map((s) => [s.name, s.values])) : null);
+        $('#job-trust').hidden = !warn.length;
+        $('#job-trust ul').innerHTML = warn.map((w) => `<li data-kind="${
+            esc(w.kind)}">${esc(w.text)}</li>`).join('');
         if (series && series.series.length) {
             $('#series-section').hidden = false;
             cleanups.push(drawSeriesPlots($('#plots'), [{
@@ -153,6 +178,12 @@ export async function jobView(root, [id], ctx) {
                 markReady(`${id}:${j.state}`);
         }, { signal: ctx.signal,
              onError: (e) => ctx.banner(`events: ${e.message}`) });
+    } else if (job.state === 'failed' && job.analysis === 'cycle') {
+        const done = await drawPartial($('#partial'), id, ctx.signal);
+        $('#job-partial').hidden = !done;
+        if (done)
+            cleanups.push(done);
+        markReady(`${id}:${job.state}`);
     } else {
         markReady(`${id}:${job.state}`);
     }

@@ -6,6 +6,10 @@
 //   #/new              submit a case (submit_view.js)
 //   #/jobs/ID          one job (job_view.js)
 //   #/compare/ID,ID,…  two or more jobs side by side (compare_view.js)
+//   #/studies          the studies (studies_view.js)
+//   #/studies/ID       one study: progress, plots or map (study_view.js)
+//   #/designs          the design database (designs_view.js)
+//   #/designs/ID       one design: revisions, diff, jobs, studies
 //
 // A view is a function (root, params, ctx) that draws into root and may
 // return a cleanup; ctx.signal aborts when the view is left, which ends
@@ -17,6 +21,9 @@ import { jobsView } from './jobs_view.js';
 import { submitView } from './submit_view.js';
 import { jobView } from './job_view.js';
 import { compareView } from './compare_view.js';
+import { studiesView } from './studies_view.js';
+import { studyView } from './study_view.js';
+import { designsView, designView } from './designs_view.js';
 
 const ROUTES = [
     [/^#?\/?$/, jobsView],
@@ -24,6 +31,10 @@ const ROUTES = [
     [/^#\/new$/, submitView],
     [/^#\/jobs\/([A-Za-z0-9_.-]+)$/, jobView],
     [/^#\/compare\/([A-Za-z0-9_.,-]+)$/, compareView],
+    [/^#\/studies\/?$/, studiesView],
+    [/^#\/studies\/([A-Za-z0-9_.-]+)$/, studyView],
+    [/^#\/designs\/?$/, designsView],
+    [/^#\/designs\/([A-Za-z0-9_.-]+)$/, designView],
 ];
 
 let current = null; // {abort, cleanup}

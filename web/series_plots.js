@@ -117,16 +117,29 @@ function byName(list) {
     return m;
 }
 
+// The plots to draw: PLOTS, with the leakage of each gap on its own axis
+// if split (a comparison: the block's leakage is a hundredth of the
+// slippers', and would be a flat line beside it).
+function specsOf(split) {
+    if (!split)
+        return PLOTS;
+    return PLOTS.flatMap((p) => (p.id !== 'leakage' ? [p]
+        : p.series.filter(([, , show]) => show !== false).map(([n, l]) => ({
+            ...p, id: `leakage-${n}`, title: `Leakage, ${l}`,
+            series: [[n, l]] }))));
+}
+
 // runs: [{job, series: [{name, values}], clearance_m, tag}] (one for a
 // job view, several to compare; tag, "A", "B"…, names a run in the
-// legends, so that they stay short). Draws every plot that has data into parent;
-// returns the uPlot objects (for resizing and cleanup).
-export function drawSeriesPlots(parent, runs) {
+// legends, so that they stay short). Draws every plot that has data into
+// parent (opts.splitLeakage: one plot per gap's leakage); returns a
+// cleanup.
+export function drawSeriesPlots(parent, runs, opts = {}) {
     runs.forEach((r, k) => { r.tag = r.tag || String.fromCharCode(65 + k); });
     const plots = [];
     const many = runs.length > 1;
     const maps = runs.map((r) => byName(r.series));
-    for (const spec of PLOTS) {
+    for (const spec of specsOf(opts.splitLeakage)) {
         const d = display(spec.si);
         const ylabel = `${spec.what} (${d.unit})`;
         if (spec.xy) {

@@ -16,6 +16,15 @@ import { markReady } from './inspect.js';
 import { esc } from './units.js';
 
 const REFERENCE = '/ui/examples/reference-75cc.json';
+const DRAFT_KEY = 'swashgap.draft';
+
+// Opens the form on case c (an object): "run this design", "resubmit
+// with changes". The case waits in sessionStorage for the form to take
+// it, so that a reload of the form does not lose it either.
+export function openInForm(c) {
+    sessionStorage.setItem(DRAFT_KEY, JSON.stringify(c, null, 1));
+    location.hash = '#/new';
+}
 const EXAMPLES = [
     ['reference-75cc.json', 'the reference pump (cycle, about a minute)'],
     ['gap-piston.json', 'piston gap (one solve)'],
@@ -234,6 +243,12 @@ export async function submitView(root, _params, ctx) {
             button.disabled = false;
         }
     });
+    const draft = sessionStorage.getItem(DRAFT_KEY);
+    if (draft) {
+        sessionStorage.removeItem(DRAFT_KEY);
+        root.querySelector('#src-json').checked = true;
+        textarea.value = draft;
+    }
     showMode();
     markReady('new');
 }

@@ -178,7 +178,10 @@ export function renderSummary(el, summary) {
 }
 
 // Several summaries side by side: one column per job, then per job after
-// the first its difference from the first, absolute and relative.
+// the first its difference from the first, absolute and relative; a
+// quantity shown in % (an efficiency, the ripple) differs in percentage
+// points, with no relative figure, which would read as a percent of a
+// percent.
 export function renderCompareTable(el, jobs, summaries) {
     const rows = [];
     const seen = new Set();
@@ -203,7 +206,9 @@ export function renderCompareTable(el, jobs, summaries) {
                     d = '<td>–</td>';
                 else {
                     const diff = x.v - base.v;
-                    const rel = base.v !== 0 ? ` (${diff >= 0 ? '+' : ''}${
+                    const pp = row.si === '%';
+                    const rel = pp ? ' pp' : base.v !== 0 ? ` (${
+                        diff >= 0 ? '+' : ''}${
                         fmt(100 * diff / Math.abs(base.v), 3)} %)` : '';
                     d = `<td class="diff" data-path="${esc(row.path)}" data-job="${
                         i}" data-diff="${diff}">${diff >= 0 ? '+' : ''}${

@@ -227,7 +227,7 @@ END_TEST
 
 /* A path of the route's template with real values. */
 static void concrete(const char *tmpl, const char *job, const char *design,
-                     char *out, size_t n)
+                     const char *study, char *out, size_t n)
 {
     static const struct {
         const char *from, *to;
@@ -236,6 +236,7 @@ static void concrete(const char *tmpl, const char *job, const char *design,
         {"/ui/examples/{file}", "/ui/examples/gap-piston.json"},
         {"/ui/{file}", "/ui/main.js"},
         {"{gap}/{quantity}", "piston/pressure"},
+        {"/diff", "/diff?from=1"},
     };
     char buf[256];
     const char *p;
@@ -255,7 +256,10 @@ static void concrete(const char *tmpl, const char *job, const char *design,
     p = strstr(buf, "{id}");
     if (p)
         snprintf(out, n, "%.*s%s%s", (int)(p - buf), buf,
-                 strstr(buf, "/designs/") ? design : job, p + 4);
+                 strstr(buf, "/designs/")   ? design
+                 : strstr(buf, "/studies/") ? study
+                                            : job,
+                 p + 4);
     else
         snprintf(out, n, "%s", buf);
 }
@@ -284,7 +288,7 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     struct harness_fixture f;
     struct reply g, h;
     char *quick = example_case(0, 0, 0), id[64], path[256], gl[32], hl[32];
-    char design[64];
+    char design[64], study[64], body[4096];
     size_t n, k;
     const struct http_route *routes = http_routes(&n);
     int seen = 0;
@@ -297,15 +301,37 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     ck_assert_int_eq(g.status, 201);
     snprintf(design, sizeof(design), "%s", jstr(g.json, "id"));
     reply_free(&g);
+    snprintf(body, sizeof(body),
+             "{\"name\": \"s\", \"base\": %s, \"axes\": [{\"pointer\": "
+             "\"/state/spin_rpm\", \"values\": [1000]}]}",
+             quick);
+    api_call(&f.a, "POST", "/v1/studies", body, NULL, &g);
+    ck_assert_int_eq(g.status, 202);
+    snprintf(study, sizeof(study), "%s", jstr(g.json, "id"));
+    reply_free(&g);
+    /* finished, so that its event stream ends */
+    snprintf(path, sizeof(path), "/v1/studies/%s", study);
+    for (k = 0; k < 1500; k++) {
+        int done;
+
+        api_call(&f.a, "GET", path, NULL, NULL, &g);
+        done = !strcmp(jstr(g.json, "state"), "succeeded");
+        reply_free(&g);
+        if (done)
+            break;
+        usleep(20000);
+    }
     for (k = 0; k < n; k++) {
         if (strcmp(routes[k].method, "GET"))
             continue;
-        concrete(routes[k].path, id, design, path, sizeof(path));
+        concrete(routes[k].path, id, design, study, path, sizeof(path));
         call(&f, "GET", path, &g);
         call(&f, "HEAD", path, &h);
         ck_assert_msg(h.status == g.status, "HEAD %s: %ld, GET %ld", path,
                       h.status, g.status);
-        ck_assert_msg(g.status == 200, "GET %s: %ld", path, g.status);
+        /* a succeeded job has no partial result: 409 to both */
+        ck_assert_msg(g.status == (strstr(path, "/partial") ? 409 : 200),
+                      "GET %s: %ld", path, g.status);
         ck_assert_str_eq(h.content_type, g.content_type);
         ck_assert_uint_eq(h.raw.body.len, 0);
         /* the metrics count the GET itself, so they grow */
