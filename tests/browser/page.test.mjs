@@ -344,8 +344,13 @@ test('two jobs compared: series overlaid, summaries side by side with '
     assert.match(page.url(), new RegExp(`#/compare/${a},${b}$`));
     const seriesOf = new Map([[a, await api.get(`/v1/jobs/${a}/series`)],
                               [b, await api.get(`/v1/jobs/${b}/series`)]]);
-    for (const p of PLOT_IDS) {
+    // compared, each gap's leakage has its own plot
+    const compared = PLOT_IDS.filter((p) => p !== 'leakage').concat(
+        ['Q_SK_m3_s', 'Q_SG_m3_s', 'Q_SB_m3_s', 'Q_Se_m3_s']
+            .map((q) => `leakage-${q}`));
+    for (const p of compared) {
         const snap = await page.evaluate((x) => window.swashgap.plot(x), p);
+        assert.ok(snap, `${p} is drawn`);
         const shown = new Set(snap.sources.filter((s) => s?.job)
             .map((s) => s.job));
         assert.deepEqual(shown, new Set([a, b]), `${p} overlays both jobs`);
