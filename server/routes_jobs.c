@@ -455,8 +455,11 @@ void routes_jobs_cancel_many(struct http_req *r)
                           "others have nothing to cancel");
         return;
     }
-    rc = store_job_cancel_many(svc->store, mask ? (unsigned)mask : open, design,
-                               clock_now_ms(), &cancelled, &cancelling);
+    /* only an admin may cancel other people's jobs (routes__may_change) */
+    rc = store_job_cancel_many_owner(
+        svc->store, mask ? (unsigned)mask : open, design,
+        http_who(r)->grants & AUTH_ADMIN ? NULL : http_who(r)->id,
+        clock_now_ms(), &cancelled, &cancelling);
     if (rc != STORE_OK) {
         http_send_store_error(r, rc, "cancel");
         return;

@@ -237,6 +237,12 @@ int store_job_cancel_many(struct store *s, unsigned state_mask,
                           const char *design_id, int64_t now_ms, int *cancelled,
                           int *cancelling);
 
+/* The same, of owner's jobs only (NULL: anyone's). */
+int store_job_cancel_many_owner(struct store *s, unsigned state_mask,
+                                const char *design_id, const char *owner,
+                                int64_t now_ms, int *cancelled,
+                                int *cancelling);
+
 /* Sets whether job id is kept (the retention never purges it); out gets
  * the job. STORE_ENOTFOUND if there is no such job. */
 int store_job_keep(struct store *s, const char *id, int keep,

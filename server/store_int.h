@@ -145,7 +145,8 @@
       "ELSE 'cancelling' END, finished_ms = CASE state WHEN 'queued' THEN "    \
       "?2 ELSE NULL END, version = version + 1 "                               \
       "WHERE state IN ('queued', 'running') AND (" STATE_BIT " & ?1) != 0 "    \
-      "AND (?3 IS NULL OR design_id = ?3) RETURNING state")                    \
+      "AND (?3 IS NULL OR design_id = ?3) AND (?4 IS NULL OR owner = ?4) "     \
+      "RETURNING state")                                                       \
     X(S_JOB_KEEP, "UPDATE jobs SET kept = ?2, version = version + 1 WHERE "    \
                   "id = ?1 RETURNING " JOB_COLS)                               \
     X(S_JOB_QUEUED, "SELECT count(*) FROM jobs WHERE state = 'queued'")        \

@@ -799,6 +799,14 @@ int store_job_cancel_many(struct store *s, unsigned state_mask,
                           const char *design_id, int64_t now_ms, int *cancelled,
                           int *cancelling)
 {
+    return store_job_cancel_many_owner(s, state_mask, design_id, NULL, now_ms,
+                                       cancelled, cancelling);
+}
+
+int store_job_cancel_many_owner(struct store *s, unsigned state_mask,
+                                const char *design_id, const char *owner,
+                                int64_t now_ms, int *cancelled, int *cancelling)
+{
     int rc, step;
     struct conn *c;
     sqlite3_stmt *st = store__tx_stmt(s, S_JOB_CANCEL_MANY, &c, &rc);
@@ -810,6 +818,7 @@ int store_job_cancel_many(struct store *s, unsigned state_mask,
     sqlite3_bind_int(st, 1, (int)state_mask);
     sqlite3_bind_int64(st, 2, now_ms);
     store__bind_text(st, 3, design_id);
+    store__bind_text(st, 4, owner);
     for (step = sqlite3_step(st); step == SQLITE_ROW; step = sqlite3_step(st)) {
         store__col_text(st, 0, state, sizeof(state));
         if (!strcmp(state, "cancelled"))

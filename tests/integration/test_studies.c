@@ -452,11 +452,25 @@ START_TEST(owners_cancel_and_delete_what_they_made)
     ck_assert_int_eq(status_as(&f, b, "DELETE", path, NULL), 403);
     ck_assert_int_eq(status_as(&f, admin, "DELETE", path, NULL), 204);
 
+    /* a bulk cancel by bob cancels only bob's jobs */
+    submit(&alice, slow, jid, sizeof(jid));
+    {
+        struct api bob;
+
+        api_open(&bob, &f.d, b);
+        api_call(&bob, "POST", "/v1/jobs:cancel?state=queued", NULL, NULL, &r);
+        ck_assert_int_eq(r.status, 200);
+        ck_assert_int_eq((int)jnum(r.json, "cancelled"), 0);
+        reply_free(&r);
+        api_close(&bob);
+    }
+    ck_assert_str_eq(wait_state(&alice, jid, "queued", 1), "queued");
+
     /* lists by owner */
     snprintf(path, sizeof(path), "/v1/jobs?owner=%s", aid);
     api_call(&f.a, "GET", path, NULL, NULL, &r);
     ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetObjectItem(r.json, "jobs")),
-                     3);
+                     4);
     reply_free(&r);
     api_call(&f.a, "GET", "/v1/jobs?owner=me", NULL, NULL, &r);
     ck_assert_int_eq(cJSON_GetArraySize(cJSON_GetObjectItem(r.json, "jobs")),

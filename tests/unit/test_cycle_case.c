@@ -363,8 +363,15 @@ START_TEST(short_run_returns_every_series_or_a_clear_error)
                           strstr(err.message, "revolution") &&
                           strstr(err.message, "(SOLVER_E"),
                       "message: %s", err.message);
-        ck_assert_ptr_null(out.summary_json);
-        ck_assert_ptr_null(out.series);
+        /* what it computed up to the failure, and nothing else: every
+         * step of every revolution it ran, no means, no fields */
+        ck_assert_int_eq(out.partial, 1);
+        ck_assert_ptr_nonnull(strstr(out.summary_json, "\"partial\":true"));
+        ck_assert_int_eq((int)out.n_series, CS_COUNT + 1);
+        ck_assert_str_eq(out.series[CS_COUNT].quantity, "revolutions");
+        ck_assert_int_ge((int)out.series[0].n, 1);
+        ck_assert_int_eq((int)out.series[CS_COUNT].n, (int)out.series[0].n);
+        ck_assert_int_eq(l.cycle_reports, (int)out.series[0].n);
         ck_assert_ptr_null(out.fields);
     }
     run_output_free(&out);
