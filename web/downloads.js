@@ -7,7 +7,8 @@
 
 import { getJson, jobPath, request } from './api.js';
 
-function save(name, type, text) {
+// Hands text to the browser as a download named name.
+export function save(name, type, text) {
     const url = URL.createObjectURL(new Blob([text], { type }));
     const a = document.createElement('a');
     a.href = url;

@@ -14,6 +14,7 @@
 // the numbers they hold, for the browser tests.
 
 import { getJson, request } from './api.js';
+import { save } from './downloads.js';
 import { markReady, register } from './inspect.js';
 import { COLOURS } from './series_plots.js';
 import { axesText, cancelStudy, countsText, followStudy, studyPath }
@@ -304,15 +305,7 @@ ${show.map((k) => `<td>${p.figures && numeric(p.figures[k])
 async function downloadCsv(id) {
     const resp = await request('GET', studyPath(id, '/results'), {
         headers: { Accept: 'text/csv' } });
-    const url = URL.createObjectURL(new Blob([await resp.text()],
-                                             { type: 'text/csv' }));
-    const a = document.createElement('a');
-    a.href = url;
-    a.download = `${id}-results.csv`;
-    document.body.appendChild(a);
-    a.click();
-    a.remove();
-    setTimeout(() => URL.revokeObjectURL(url), 10000);
+    save(`${id}-results.csv`, 'text/csv', await resp.text());
 }
 
 export async function studyView(root, [id], ctx) {

@@ -520,3 +520,22 @@ void token_create(const struct daemon *d, const char *role, char *out,
     snprintf(out, size, "%s", text);
     free(text);
 }
+
+long api_status(const struct daemon *d, const char *token, const char *method,
+                const char *path, const char *body)
+{
+    struct api a;
+    struct reply r;
+    char v[64];
+    long s;
+
+    api_open(&a, d, token);
+    api_call(&a, method, path, body, NULL, &r);
+    s = r.status;
+    if (s == 401)
+        ck_assert_ptr_nonnull(
+            reply_header(&r, "WWW-Authenticate", v, sizeof(v)));
+    reply_free(&r);
+    api_close(&a);
+    return s;
+}

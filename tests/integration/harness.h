@@ -58,6 +58,11 @@ int swashgap_run_err(const char *const *args, char **out, char **err);
 void token_create(const struct daemon *d, const char *role, char *out,
                   size_t size);
 
+/* The status of one request to d with token (may be NULL) on a client of
+ * its own; a 401 must carry WWW-Authenticate. */
+long api_status(const struct daemon *d, const char *token, const char *method,
+                const char *path, const char *body);
+
 /* The port of d's URL. */
 int daemon_port(const struct daemon *d);
 

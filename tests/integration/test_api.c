@@ -498,27 +498,6 @@ END_TEST
 
 /* ---- auth ---- */
 
-static long status_with(struct harness_fixture *f, const char *token,
-                        const char *method, const char *path, const char *body)
-{
-    struct api a;
-    struct reply r;
-    long s;
-
-    api_open(&a, &f->d, token);
-    api_call(&a, method, path, body, NULL, &r);
-    s = r.status;
-    if (s == 401) {
-        char v[64];
-
-        ck_assert_ptr_nonnull(
-            reply_header(&r, "WWW-Authenticate", v, sizeof(v)));
-    }
-    reply_free(&r);
-    api_close(&a);
-    return s;
-}
-
 START_TEST(tokens_and_roles)
 {
     struct harness_fixture f;
@@ -539,27 +518,27 @@ START_TEST(tokens_and_roles)
                  (const char *const[]){"--auth", "on", "--workers", "1", NULL});
     api_open(&f.a, &f.d, submitter);
 
-    ck_assert_int_eq(status_with(&f, NULL, "GET", "/v1/jobs", NULL), 401);
-    ck_assert_int_eq(status_with(&f, NULL, "GET", "/v1/health", NULL), 200);
+    ck_assert_int_eq(api_status(&f.d, NULL, "GET", "/v1/jobs", NULL), 401);
+    ck_assert_int_eq(api_status(&f.d, NULL, "GET", "/v1/health", NULL), 200);
     snprintf(bad, sizeof(bad), "%s", reader);
     bad[strlen(bad) - 1] = bad[strlen(bad) - 1] == 'a' ? 'b' : 'a';
-    ck_assert_int_eq(status_with(&f, bad, "GET", "/v1/jobs", NULL), 401);
-    ck_assert_int_eq(status_with(&f, "garbage", "GET", "/v1/jobs", NULL), 401);
-    ck_assert_int_eq(status_with(&f, reader, "GET", "/v1/jobs", NULL), 200);
-    ck_assert_int_eq(status_with(&f, reader, "POST", "/v1/jobs", quick), 403);
-    ck_assert_int_eq(status_with(&f, submitter, "POST", "/v1/jobs", quick),
+    ck_assert_int_eq(api_status(&f.d, bad, "GET", "/v1/jobs", NULL), 401);
+    ck_assert_int_eq(api_status(&f.d, "garbage", "GET", "/v1/jobs", NULL), 401);
+    ck_assert_int_eq(api_status(&f.d, reader, "GET", "/v1/jobs", NULL), 200);
+    ck_assert_int_eq(api_status(&f.d, reader, "POST", "/v1/jobs", quick), 403);
+    ck_assert_int_eq(api_status(&f.d, submitter, "POST", "/v1/jobs", quick),
                      202);
-    ck_assert_int_eq(status_with(&f, submitter, "POST", "/v1/worker/claim",
-                                 "{\"worker\": \"w\"}"),
+    ck_assert_int_eq(api_status(&f.d, submitter, "POST", "/v1/worker/claim",
+                                "{\"worker\": \"w\"}"),
                      403);
-    ck_assert_int_eq(status_with(&f, worker, "GET", "/v1/jobs", NULL), 403);
+    ck_assert_int_eq(api_status(&f.d, worker, "GET", "/v1/jobs", NULL), 403);
     /* a remote worker may not pose as one of the daemon's own */
-    ck_assert_int_eq(status_with(&f, worker, "POST", "/v1/worker/claim",
-                                 "{\"worker\": \"local-9\"}"),
+    ck_assert_int_eq(api_status(&f.d, worker, "POST", "/v1/worker/claim",
+                                "{\"worker\": \"local-9\"}"),
                      422);
-    ck_assert_int_eq(status_with(&f, worker, "POST",
-                                 "/v1/worker/jobs/j_x/heartbeat",
-                                 "{\"lease\": \"l_x\"}"),
+    ck_assert_int_eq(api_status(&f.d, worker, "POST",
+                                "/v1/worker/jobs/j_x/heartbeat",
+                                "{\"lease\": \"l_x\"}"),
                      404);
     /* a revoked token is refused from the next request on; its id is
      * what stands between "swg_" and the next '_' */
@@ -568,7 +547,7 @@ START_TEST(tokens_and_roles)
     revoke[4] = f.d.db;
     ck_assert_int_eq(swashgap_run(revoke, &out), 0);
     free(out);
-    ck_assert_int_eq(status_with(&f, reader, "GET", "/v1/jobs", NULL), 401);
+    ck_assert_int_eq(api_status(&f.d, reader, "GET", "/v1/jobs", NULL), 401);
     /* without auth, a daemon may listen on loopback only */
     ck_assert_int_eq(swashgap_run(open_bind, NULL), 2);
     free(quick);

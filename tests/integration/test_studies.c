@@ -383,21 +383,6 @@ START_TEST(csv_results_equal_the_json_ones)
 END_TEST
 
 /* The status of one request with token. */
-static long status_as(struct harness_fixture *f, const char *token,
-                      const char *method, const char *path, const char *body)
-{
-    struct api a;
-    struct reply r;
-    long s;
-
-    api_open(&a, &f->d, token);
-    api_call(&a, method, path, body, NULL, &r);
-    s = r.status;
-    reply_free(&r);
-    api_close(&a);
-    return s;
-}
-
 START_TEST(owners_cancel_and_delete_what_they_made)
 {
     struct harness_fixture f;
@@ -442,15 +427,15 @@ START_TEST(owners_cancel_and_delete_what_they_made)
 
     /* bob may read them, not cancel or delete them */
     snprintf(path, sizeof(path), "/v1/studies/%s:cancel", sid);
-    ck_assert_int_eq(status_as(&f, b, "POST", path, NULL), 403);
-    ck_assert_int_eq(status_as(&f, a, "POST", path, NULL), 200);
+    ck_assert_int_eq(api_status(&f.d, b, "POST", path, NULL), 403);
+    ck_assert_int_eq(api_status(&f.d, a, "POST", path, NULL), 200);
     snprintf(path, sizeof(path), "/v1/jobs/%s:cancel", jid);
-    ck_assert_int_eq(status_as(&f, b, "POST", path, NULL), 403);
-    ck_assert_int_eq(status_as(&f, admin, "POST", path, NULL), 200);
+    ck_assert_int_eq(api_status(&f.d, b, "POST", path, NULL), 403);
+    ck_assert_int_eq(api_status(&f.d, admin, "POST", path, NULL), 200);
     snprintf(path, sizeof(path), "/v1/designs/%s", did);
-    ck_assert_int_eq(status_as(&f, b, "GET", path, NULL), 200);
-    ck_assert_int_eq(status_as(&f, b, "DELETE", path, NULL), 403);
-    ck_assert_int_eq(status_as(&f, admin, "DELETE", path, NULL), 204);
+    ck_assert_int_eq(api_status(&f.d, b, "GET", path, NULL), 200);
+    ck_assert_int_eq(api_status(&f.d, b, "DELETE", path, NULL), 403);
+    ck_assert_int_eq(api_status(&f.d, admin, "DELETE", path, NULL), 204);
 
     /* a bulk cancel by bob cancels only bob's jobs */
     submit(&alice, slow, jid, sizeof(jid));
@@ -482,9 +467,9 @@ START_TEST(owners_cancel_and_delete_what_they_made)
     reply_free(&r);
 
     /* a token past its expiry is refused */
-    ck_assert_int_eq(status_as(&f, expiring, "GET", "/v1/jobs", NULL), 200);
+    ck_assert_int_eq(api_status(&f.d, expiring, "GET", "/v1/jobs", NULL), 200);
     usleep(1100000);
-    ck_assert_int_eq(status_as(&f, expiring, "GET", "/v1/jobs", NULL), 401);
+    ck_assert_int_eq(api_status(&f.d, expiring, "GET", "/v1/jobs", NULL), 401);
     free(expiring);
     api_close(&alice);
     free(body);
