@@ -113,7 +113,8 @@ WEB_FILES = web/index.html web/app.css web/main.js web/api.js \
 	web/submit_view.js web/case_form.js web/job_view.js web/summary.js \
 	web/series_plots.js web/fields_view.js web/heatmap.js \
 	web/compare_view.js web/downloads.js web/studies_view.js \
-	web/study_view.js web/designs_view.js web/trust.js web/partial_view.js
+	web/study_view.js web/designs_view.js web/trust.js web/partial_view.js \
+	web/case_diff.js
 VENDOR_FILES = web/vendor/uPlot.esm.js web/vendor/uPlot.min.css \
 	web/vendor/d3-color.min.js web/vendor/d3-interpolate.min.js \
 	web/vendor/d3-scale-chromatic.min.js web/vendor/d3-array.min.js \

@@ -1,7 +1,9 @@
 // modules.test.mjs: the page's pure parts, in node without a browser: the
 // form's unit conversions (what is typed becomes exactly the SI number),
 // JSON pointers, the event-stream parser (events split anywhere, comments,
-// retry), the CSV of the downloads and number formatting.
+// retry), the CSV of the downloads, number formatting, the trust signals
+// of a summary (with and without the cycle's "settling") and the compare
+// view's input differences.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -10,6 +12,8 @@ import { SECTIONS, fromInput, toInput, getAt, setAt, inputId }
 import { parseChunk } from '../../web/events.js';
 import { seriesCsv } from '../../web/downloads.js';
 import { fmt, unitOfKey, display } from '../../web/units.js';
+import { trustWarnings } from '../../web/trust.js';
+import { caseDiff } from '../../web/case_diff.js';
 
 const field = (p) => SECTIONS.flatMap((s) => s.fields).find((f) => f.p === p);
 
@@ -75,4 +79,38 @@ test('units and numbers as an engineer reads them', () => {
     assert.equal(fmt(-27.795), '−27.8');
     assert.equal(fmt(1.6e-4), '1.6×10⁻⁴');
     assert.equal(fmt(0), '0');
+});
+
+test('trust signals: balances past 1 %, the contact floor, not settled', () => {
+    const job = { case: { numerics: { min_film_m: 1e-7 } } };
+    const gap = (imb, hmin) => ({ analysis: 'gap', interface: 'piston',
+        result: { h_min_m: hmin }, mass_balance: { in_m3_s: 1e-6,
+            out_m3_s: 1e-6 + imb, imbalance_m3_s: -imb } });
+    const kinds = (w) => w.map((x) => x.kind);
+    assert.deepEqual(kinds(trustWarnings(job, gap(0.9e-8, 5e-6))), []);
+    assert.deepEqual(kinds(trustWarnings(job, gap(1.2e-8, 5e-6))), ['mass']);
+    assert.deepEqual(kinds(trustWarnings(job, gap(0, 1.005e-7))), ['floor']);
+    const cycle = (settling) => ({ analysis: 'cycle', result: { eta_t: 0.8,
+        ...(settling ? { settling } : {}) } });
+    // before the solver reported settling: no warning, not a wrong one
+    assert.deepEqual(kinds(trustWarnings(job, cycle(null))), []);
+    assert.deepEqual(kinds(trustWarnings(job, cycle({ settled: true }))), []);
+    const w = trustWarnings(job, cycle({ protocol: 'paper', settled: false,
+                                         drift: [0.01, -0.03], squeeze: 2 }));
+    assert.deepEqual(kinds(w), ['settling']);
+    assert.match(w[0].text, /protocol paper.*drift 0\.03.*squeeze 2/);
+    const films = new Map([['h_min_block_m', [3e-6, 1e-7, 2e-6]]]);
+    assert.deepEqual(kinds(trustWarnings(job, cycle(null), films)), ['floor']);
+});
+
+test('the inputs of compared cases differ by JSON pointer', () => {
+    const a = { name: 'a', machine: { piston: { clearance_m: 1e-5 } },
+                numerics: { grid: { piston: [16, 8] } } };
+    const b = { name: 'b', machine: { piston: { clearance_m: 1.2e-5 },
+                                      'x/y': 1 },
+                numerics: { grid: { piston: [16, 8] } } };
+    assert.deepEqual(caseDiff([a, b]), [
+        { pointer: '/machine/piston/clearance_m', values: [1e-5, 1.2e-5] },
+        { pointer: '/machine/x~1y', values: [undefined, 1] }]);
+    assert.deepEqual(caseDiff([a, a]), []);
 });
