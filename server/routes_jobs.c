@@ -35,9 +35,8 @@ static void job_etag(const struct job_record *j, int with_case, char *buf,
              with_case ? "c" : "");
 }
 
-/* Sends a case or submission error: syntax as 400, fields as 422. */
-static void send_invalid(struct http_req *r, int rc, const struct api_errors *e,
-                         const char *what)
+void routes__send_invalid(struct http_req *r, int rc,
+                          const struct api_errors *e, const char *what)
 {
     if (rc == API_ENOMEM)
         http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
@@ -47,9 +46,7 @@ static void send_invalid(struct http_req *r, int rc, const struct api_errors *e,
         http_send_problem_errors(r, PROBLEM_INVALID, what, e, 0);
 }
 
-/* The Idempotency-Key header: NULL if absent, or -1 (400 sent) if it is
- * not 1..128 visible ASCII characters. */
-static int idempotency_key(struct http_req *r, const char **key)
+int routes__idempotency_key(struct http_req *r, const char **key)
 {
     const char *k = http_header(r, "Idempotency-Key");
     size_t n, i;
@@ -75,12 +72,9 @@ static int idempotency_key(struct http_req *r, const char **key)
     return 0;
 }
 
-/* The case a submission names: the body itself, or the body with the
- * machine of the design revision it names (*owned then holds it).
- * Returns 0, or -1 with the error sent. */
-static int resolve_case(struct http_req *r, struct job_submit *sub,
-                        const char *body, size_t len, const char **text,
-                        size_t *tlen, char **owned)
+int routes__resolve_case(struct http_req *r, const char *prefix,
+                         struct job_submit *sub, const char *body, size_t len,
+                         const char **text, size_t *tlen, char **owned)
 {
     struct service *svc = http_service(r);
     struct design_record d;
@@ -99,7 +93,7 @@ static int resolve_case(struct http_req *r, struct job_submit *sub,
 
         memset(&e, 0, sizeof(e));
         e.n = 1;
-        snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "/design");
+        snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "%s/design", prefix);
         snprintf(e.e[0].detail, sizeof(e.e[0].detail), "no design %s%s%.0d",
                  sub->design_id, sub->design_revision ? " with revision " : "",
                  sub->design_revision);
@@ -178,22 +172,21 @@ static void enqueue(struct http_req *r, const struct job_submit *sub,
     http_send_json(r, 202, job_json_encode(&j, NULL), &h);
 }
 
-/* Admission control before any work: -1 with 503 (queue full) or 429
- * (the token's rate) sent, both with Retry-After. */
-static int admit(struct http_req *r)
+int routes__admit(struct http_req *r, long long n)
 {
     struct service *svc = http_service(r);
     const struct queue_options *o = queue_options(svc->queue);
-    int wait_s, rc = queue_admit(svc->queue, http_who(r)->id, &wait_s);
+    int wait_s, rc = queue_admit_n(svc->queue, http_who(r)->id, n, &wait_s);
 
     if (rc == QUEUE_OK)
         return 0;
     http_set_retry_after(r, wait_s);
     if (rc == QUEUE_EFULL)
         http_send_problem(r, PROBLEM_QUEUE_FULL,
-                          "%d jobs are queued, the most this server takes "
-                          "(--max-queued); submit again later",
-                          o->max_queued);
+                          "the queue has no room for %lld more jobs: it "
+                          "takes %d at most (--max-queued); submit again "
+                          "later",
+                          n, o->max_queued);
     else
         http_send_problem(r, PROBLEM_TOO_MANY,
                           "%s has used its %.0f submissions per second "
@@ -201,6 +194,26 @@ static int admit(struct http_req *r)
                           http_who(r)->id, o->rate_per_s, o->rate_burst,
                           wait_s);
     return -1;
+}
+
+int routes__may_change(struct http_req *r, const char *owner, const char *what)
+{
+    const struct auth_principal *w = http_who(r);
+
+    if ((w->grants & AUTH_ADMIN) || !strcmp(w->id, owner))
+        return 0;
+    http_send_problem(r, PROBLEM_FORBIDDEN,
+                      "%s belongs to %s: only its owner's token or an "
+                      "admin's may change it",
+                      what, owner[0] ? owner : "nobody (made before owners)");
+    return -1;
+}
+
+const char *routes__owner_filter(struct http_req *r)
+{
+    const char *o = http_query(r, "owner");
+
+    return o && !strcmp(o, "me") ? http_who(r)->id : o;
 }
 
 void routes_jobs_submit(struct http_req *r)
@@ -219,24 +232,24 @@ void routes_jobs_submit(struct http_req *r)
                           "the server is shutting down; submit again later");
         return;
     }
-    if (admit(r) < 0)
+    if (routes__admit(r, 1) < 0)
         return;
-    if (idempotency_key(r, &key) < 0)
+    if (routes__idempotency_key(r, &key) < 0)
         return;
     body = http_body(r, &len);
     rc = job_json_submit_parse(body, len, &sub, &err);
     if (rc != API_OK) {
-        send_invalid(r, rc, &err, "the submission is not valid");
+        routes__send_invalid(r, rc, &err, "the submission is not valid");
         return;
     }
-    if (resolve_case(r, &sub, body, len, &text, &tlen, &owned) < 0)
+    if (routes__resolve_case(r, "", &sub, body, len, &text, &tlen, &owned) < 0)
         return;
     memset(&err, 0, sizeof(err));
     limits.max_seconds = svc->max_case_seconds;
     rc = case_validate_limited(text, tlen, &limits, &canonical, &err);
     free(owned);
     if (rc != API_OK) {
-        send_invalid(r, rc, &err, "the case is not valid");
+        routes__send_invalid(r, rc, &err, "the case is not valid");
         return;
     }
     enqueue(r, &sub, canonical, key, body, len);
@@ -276,10 +289,15 @@ static long state_mask(struct http_req *r)
 
 void routes_jobs_list(struct http_req *r)
 {
+    routes__jobs_list(r, http_query(r, "design"));
+}
+
+void routes__jobs_list(struct http_req *r, const char *design)
+{
     struct service *svc = http_service(r);
     struct store_job_filter f = {0};
     struct job_record *jobs;
-    char token[HTTP_TOKEN_SIZE], what[160];
+    char token[HTTP_TOKEN_SIZE], what[200];
     long mask;
     long long before;
     int size, n, rc;
@@ -288,10 +306,14 @@ void routes_jobs_list(struct http_req *r)
     if (mask < 0)
         return;
     f.state_mask = (unsigned)mask;
-    f.design_id = http_query(r, "design");
+    f.design_id = design;
+    f.study_id = http_query(r, "study");
+    f.owner = routes__owner_filter(r);
     /* a token is bound to the filter it was made for */
-    snprintf(what, sizeof(what), "jobs|state=%ld|design=%.100s", mask,
-             f.design_id ? f.design_id : "");
+    snprintf(what, sizeof(what),
+             "jobs|state=%ld|design=%.40s|study=%.40s|owner=%.40s", mask,
+             f.design_id ? f.design_id : "", f.study_id ? f.study_id : "",
+             f.owner ? f.owner : "");
     if (http_query_page(r, what, 50, 200, &size, &before) < 0)
         return;
     f.before_seq = before;
@@ -363,7 +385,15 @@ void routes_jobs_get(struct http_req *r)
 void routes_jobs_cancel(struct http_req *r)
 {
     struct job_record j;
-    int rc = queue_cancel(http_service(r)->queue, http_param(r, 0), &j);
+    char what[64];
+    int rc;
+
+    if (load_job(r, &j, NULL) < 0)
+        return;
+    snprintf(what, sizeof(what), "job %s", j.id);
+    if (routes__may_change(r, j.owner, what) < 0)
+        return;
+    rc = queue_cancel(http_service(r)->queue, http_param(r, 0), &j);
 
     if (rc == STORE_ECONFLICT) {
         http_send_problem(r, PROBLEM_CONFLICT,
@@ -425,8 +455,11 @@ void routes_jobs_cancel_many(struct http_req *r)
                           "others have nothing to cancel");
         return;
     }
-    rc = store_job_cancel_many(svc->store, mask ? (unsigned)mask : open, design,
-                               clock_now_ms(), &cancelled, &cancelling);
+    /* only an admin may cancel other people's jobs (routes__may_change) */
+    rc = store_job_cancel_many_owner(
+        svc->store, mask ? (unsigned)mask : open, design,
+        http_who(r)->grants & AUTH_ADMIN ? NULL : http_who(r)->id,
+        clock_now_ms(), &cancelled, &cancelling);
     if (rc != STORE_OK) {
         http_send_store_error(r, rc, "cancel");
         return;
@@ -674,4 +707,45 @@ void routes_jobs_field(struct http_req *r)
     else
         send_result_json(r, result_json_field(j.id, &a), etag, 1);
     free(a.data);
+}
+
+void routes_jobs_partial(struct http_req *r)
+{
+    struct service *svc = http_service(r);
+    struct job_record j;
+    struct run_array *a = NULL;
+    size_t n = 0;
+    char *summary = NULL, etag[32];
+    int rc;
+
+    if (load_job(r, &j, NULL) < 0)
+        return;
+    if (j.state != JOB_FAILED) {
+        http_send_problem(r, PROBLEM_NOT_FINISHED,
+                          "job %s is %s: only a failed job has a partial "
+                          "result",
+                          j.id, job_json_state_name(j.state));
+        return;
+    }
+    snprintf(etag, sizeof(etag), "\"p%lld\"", (long long)j.version);
+    if (http_etag_matches(r, etag)) {
+        http_send_not_modified(r, etag);
+        return;
+    }
+    rc = store_result_get(svc->store, j.id, &summary);
+    if (rc == STORE_ENOTFOUND) {
+        http_send_problem(r, PROBLEM_NOT_FOUND,
+                          "job %s failed without a partial result (only a "
+                          "cycle keeps what it computed)",
+                          j.id);
+        return;
+    }
+    if (rc == STORE_OK)
+        rc = store_series_get(svc->store, j.id, NULL, 0, 0, &a, &n);
+    if (rc != STORE_OK)
+        http_send_store_error(r, rc, "partial result");
+    else
+        send_result_json(r, result_json_partial(j.id, summary, a, n), etag, 0);
+    free(summary);
+    worker_json_arrays_free(a, n);
 }

@@ -738,8 +738,8 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
               char *msg, size_t msz)
 {
     struct cyc c;
-    double t = 0.0, t_start = now();
-    int rc;
+    double t = 0.0, t_start = now(), step_values[CS_COUNT];
+    int rc, q;
 
     memset(res, 0, sizeof(*res));
     memset(&c, 0, sizeof(c));
@@ -759,6 +759,9 @@ int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
             rc = step(&c, &t, msg, msz);
             if (rc)
                 goto out;
+            for (q = 0; q < CS_COUNT; q++)
+                step_values[q] = c.rec.ser[0][q][c.k];
+            pg.values = step_values;
             pg.revolution = c.rev;
             pg.phi_deg = 360.0 * (c.k + 1) / c.n;
             pg.fraction = cycle__settle_progress(&c, (c.k + 1.0) / c.n);

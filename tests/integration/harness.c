@@ -506,3 +506,36 @@ int wait_metric(struct api *a, const char *text, double timeout_s)
     } while (!found && now_s() < until);
     return found;
 }
+
+void token_create(const struct daemon *d, const char *role, char *out,
+                  size_t size)
+{
+    char *text = NULL;
+    const char *args[] = {"token", "create", "--role", role,
+                          "--db",  d->db,    NULL};
+
+    ck_assert_int_eq(swashgap_run(args, &text), 0);
+    ck_assert_ptr_nonnull(text);
+    text[strcspn(text, "\n")] = '\0';
+    snprintf(out, size, "%s", text);
+    free(text);
+}
+
+long api_status(const struct daemon *d, const char *token, const char *method,
+                const char *path, const char *body)
+{
+    struct api a;
+    struct reply r;
+    char v[64];
+    long s;
+
+    api_open(&a, d, token);
+    api_call(&a, method, path, body, NULL, &r);
+    s = r.status;
+    if (s == 401)
+        ck_assert_ptr_nonnull(
+            reply_header(&r, "WWW-Authenticate", v, sizeof(v)));
+    reply_free(&r);
+    api_close(&a);
+    return s;
+}
