@@ -212,11 +212,14 @@ test('a job page warns of a mass balance off by more than 1 %', async () => {
 
 test('a failed cycle shows what it computed, and resubmits with changes',
      async () => {
-    // three revolutions cannot settle to 1e-9: it fails as not settled
+    // three revolutions of the settled protocol cannot settle to 1e-9: it
+    // fails as not settled (the reference case runs the paper's protocol,
+    // which stops after its revolutions)
     const id = await api.submit(smallCycle((c) => {
         c.name = 'cannot settle';
         Object.assign(c.numerics, { revolutions: 2, max_revolutions: 3,
-                                    periodic_tolerance: 1e-9 });
+                                    periodic_tolerance: 1e-9,
+                                    protocol: 'settled' });
     }));
     const job = await api.waitFor(id, ['failed', 'succeeded']);
     assert.equal(job.state, 'failed');
