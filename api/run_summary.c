@@ -369,7 +369,7 @@ static void cycle_cost(struct writer *w, cJSON *obj,
 {
     const struct cycle_summary *s = c->sum;
     cJSON *o = object(w, obj, "cost");
-    double solves[3], newton[3];
+    double solves[3], newton[3], fact[3], ksol[3], kit[3], kfb[3];
     int k;
 
     if (!o)
@@ -377,9 +377,17 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     for (k = 0; k < 3; k++) {
         solves[k] = (double)s->gap_solves[k];
         newton[k] = (double)s->newton_iterations[k];
+        fact[k] = (double)s->factorizations[k];
+        ksol[k] = (double)s->krylov_solves[k];
+        kit[k] = (double)s->krylov_iterations[k];
+        kfb[k] = (double)s->krylov_fallbacks[k];
     }
     per_part(w, o, "gap_solves", solves, 3);
     per_part(w, o, "newton_iterations", newton, 3);
+    per_part(w, o, "factorizations", fact, 3);
+    per_part(w, o, "krylov_solves", ksol, 3);
+    per_part(w, o, "krylov_iterations", kit, 3);
+    per_part(w, o, "krylov_fallbacks", kfb, 3);
     number(w, o, "ode_steps", (double)s->ode_steps);
     number(w, o, "ode_rhs", (double)s->ode_rhs);
     number(w, o, "chamber_steps", (double)s->chamber_steps);
@@ -749,6 +757,10 @@ static void s_cycle(struct schema *s)
     o = s_object(s, "CycleCost", NULL, &props);
     s_ref(s, props, "gap_solves", "CycleCountsByPart");
     s_ref(s, props, "newton_iterations", "CycleCountsByPart");
+    s_ref(s, props, "factorizations", "CycleCountsByPart");
+    s_ref(s, props, "krylov_solves", "CycleCountsByPart");
+    s_ref(s, props, "krylov_iterations", "CycleCountsByPart");
+    s_ref(s, props, "krylov_fallbacks", "CycleCountsByPart");
     for (k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
         s_scalar(s, props, counts[k], "integer");
     s_ref(s, props, "wall_time_s", "CycleSecondsByPart");

@@ -23,6 +23,7 @@
 
 #include "cycle_int.h"
 #include "errors.h"
+#include "sparse.h"
 
 #define TWO_PI (2.0 * M_PI)
 
@@ -730,6 +731,17 @@ static void report_cost(struct cyc *c, struct cycle_summary *s)
     }
     for (q = 0; q < 4; q++)
         s->wall_s[q] = c->cost.wall[q];
+    for (q = 0; q < c->nbody; q++) {
+        struct sparse_stats st;
+        int kind = c->body[q]->kind;
+
+        memset(&st, 0, sizeof(st));
+        film_linear_stats(body_film(c->body[q]), &st);
+        s->factorizations[kind] += st.factorizations;
+        s->krylov_solves[kind] += st.krylov_solves;
+        s->krylov_iterations[kind] += st.krylov_iterations;
+        s->krylov_fallbacks[kind] += st.krylov_fallbacks;
+    }
 }
 
 int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,

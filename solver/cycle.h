@@ -213,6 +213,11 @@ struct cycle_summary {
     int revolutions, steps;
     /* cost */
     long gap_solves[3], newton_iterations[3], ode_steps, ode_rhs;
+    /* the films' linear systems, per kind: numeric factorisations,
+     * right-hand sides solved by GMRES on an older LU, their iterations,
+     * and the GMRES that fell back to a factorisation (sparse.h) */
+    long factorizations[3], krylov_solves[3], krylov_iterations[3];
+    long krylov_fallbacks[3];
     long chamber_steps;
     double wall_s[4]; /* piston, slipper, block, chamber */
     double wall_total_s;

@@ -203,14 +203,21 @@ void energy_balance(struct film *f, const struct fluid *fl,
         eb->dissipated_W - eb->convected_W - eb->walls_W - eb->defect_W;
 }
 
+const struct sparse_stats *energy_stats(const struct energy *e)
+{
+    return &e->s->st;
+}
+
 int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
                  const struct film_options *o)
 {
-    int c, rc;
+    int c, rc, nf;
 
     assemble(e, f, fl, o);
+    e->s->krylov = o->krylov;
+    nf = e->s->factorizations;
     rc = sparse_factor(e->s, f->errmsg, sizeof(f->errmsg));
-    f->rep.factorizations++;
+    f->rep.factorizations += e->s->factorizations - nf;
     if (rc)
         return rc;
     if (sparse_solve(e->s, e->b, 1)) {

@@ -33,6 +33,9 @@ void energy_destroy(struct energy *e);
 int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
                  const struct film_options *o);
 
+/* The linear system's counters (sparse.h), borrowed. */
+const struct sparse_stats *energy_stats(const struct energy *e);
+
 /* Fills f->rep.energy from the current fields without solving: the
  * balance of an isothermal solve has no temperature to carry heat away, so
  * only the dissipation is meaningful there. */

@@ -21,6 +21,7 @@
 #include "errors.h"
 #include "film.h"
 #include "reynolds.h"
+#include "sparse.h"
 
 void film_options_default(struct film_options *o)
 {
@@ -157,6 +158,22 @@ void film_destroy(struct film *f)
     anderson_destroy(f->accel);
     grid_free(&f->g);
     free(f);
+}
+
+void film_linear_stats(const struct film *f, struct sparse_stats *out)
+{
+    const struct sparse_stats *st[2];
+    int k;
+
+    st[0] = reynolds_stats(f->reynolds);
+    st[1] = energy_stats(f->energy);
+    for (k = 0; k < 2; k++) {
+        out->factorizations += st[k]->factorizations;
+        out->reuses += st[k]->reuses;
+        out->krylov_solves += st[k]->krylov_solves;
+        out->krylov_iterations += st[k]->krylov_iterations;
+        out->krylov_fallbacks += st[k]->krylov_fallbacks;
+    }
 }
 
 void film_reset_state(struct film *f, const struct fluid *fl, double p_Pa,

@@ -69,6 +69,8 @@ struct film_options {
     int warm_start;                /* start from the film's last temperature,
                                       viscosity and cavitation state instead of
                                       the inflow state */
+    int krylov; /* solve a changed matrix by GMRES on the last LU
+                   (sparse.h) where that is cheaper than factorising */
 };
 
 /* Global mass balance of one solve (m^3/s): what flows in through the
@@ -184,6 +186,12 @@ struct film *film_create(struct grid *g_take, int n_dof, int south_lumped);
 
 /* Frees the film; accepts NULL. */
 void film_destroy(struct film *f);
+
+struct sparse_stats;
+
+/* What the film's linear systems (Reynolds and energy) have done since it
+ * was created, summed into out (sparse.h; out is added to, not cleared). */
+void film_linear_stats(const struct film *f, struct sparse_stats *out);
 
 /* Sets every cell to temperature T_C and viscosity mu(p = p_C, T_C): the
  * state a coupled iteration starts from. */

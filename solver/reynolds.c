@@ -47,6 +47,10 @@ struct reynolds {
     double a, qcav, qsouth, qnorth, qreg[FILM_MAX_REGIONS], qL0;
     double *muT;  /* n: mu0 exp(-k_T (T - T0)) */
     double *qeff; /* n: q after cavitation, for the flows */
+    /* lumped: the column of the node in the inverse (A^-1 e_L) and the
+     * change of the node's diagonal from its linearisation at qL0 to that
+     * at the solution, for the unit responses (Sherman-Morrison) */
+    double *zL, dL;
 };
 
 struct reynolds *reynolds_create(const struct film *f)
@@ -73,8 +77,9 @@ struct reynolds *reynolds_create(const struct film *f)
     r->peff = malloc((size_t)r->n * sizeof(double));
     r->muT = malloc((size_t)r->n * sizeof(double));
     r->qeff = malloc((size_t)r->n * sizeof(double));
-    if (!r->muT || !r->qeff || !r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn ||
-        !r->Gn2 || !r->c2n || !r->b || !r->b_saved || !r->peff) {
+    r->zL = malloc((size_t)r->nu * sizeof(double));
+    if (!r->muT || !r->qeff || !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn ||
+        !r->Cn || !r->Gn2 || !r->c2n || !r->b || !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
     }
@@ -97,6 +102,7 @@ void reynolds_destroy(struct reynolds *r)
     free(r->peff);
     free(r->muT);
     free(r->qeff);
+    free(r->zL);
     free(r);
 }
 
@@ -401,8 +407,8 @@ static void row_cavitated(struct reynolds *r, const struct film *f, int c,
 
 /* Row of the lumped south node: what the source feeds equals what leaves
  * into the film plus the squeeze of the recess. The source flow
- * G (p_src - p(q_L)) is not linear in q_L: it is linearised at qL0 and
- * the solve repeated until q_L settles. */
+ * G (p_src - p(q_L)) is not linear in q_L: it is linearised at qL0, and
+ * settle_lump() corrects the solution to the true flow. */
 static void row_lump(struct reynolds *r, const struct film *f,
                      const unsigned char *st, int jfo, double *b)
 {
@@ -827,11 +833,12 @@ static void set_reduced(struct reynolds *r, const struct film *f,
  * into x. */
 static int factor_and_solve(struct reynolds *r, struct film *f, double *x)
 {
-    int rc;
+    int rc, nf;
 
     memcpy(r->b_saved, r->b, (size_t)r->nu * sizeof(double));
+    nf = r->s->factorizations;
     rc = sparse_factor(r->s, f->errmsg, sizeof(f->errmsg));
-    f->rep.factorizations++;
+    f->rep.factorizations += r->s->factorizations - nf;
     if (rc)
         return rc;
     if (sparse_solve(r->s, x, 1)) {
@@ -840,6 +847,67 @@ static int factor_and_solve(struct reynolds *r, struct film *f, double *x)
         return SOLVER_ESINGULAR;
     }
     return check_finite(f, x, r->nu);
+}
+
+/* The lumped node's true source flow on the solution x of the system
+ * linearised at qL0. That system is A x = b; the true one adds
+ * t(q_L) = G (p0 + d0 (q_L - qL0) - p(q_L)) to the node's row (p0, d0:
+ * p and dp/dq at qL0), so its solution is x + t z with z = A^-1 e_L and
+ * q_L the root of F(q) = q - x_L - z_L t(q): a scalar equation, solved by
+ * Newton without another factorisation. F is increasing (F' = (S + G
+ * p'(q)) / (S + G d0), S >= 0 the film's conductance seen from the node)
+ * and convex (p is convex in q), and F(x_L) >= 0 (t <= 0), so Newton from
+ * x_L falls monotonically onto the root. x is corrected in place and qL0
+ * moved to the root. Returns 0, 1 when the root was not reached to
+ * round-off (a step of 1e-15 q) in 50 steps (the caller solves again from the
+ * point reached), or a SOLVER_E code: an x_L beyond the reduced pressure's
+ * bound 1/a or a non-finite step is SOLVER_ENUMERIC, as the matrix linearised
+ * there would be. */
+static int settle_lump(struct reynolds *r, struct film *f, double *x)
+{
+    double G = f->lump.G_m3_Pas, d0 = dp_dq(r->a, r->qL0);
+    double p0 = p_of(r->a, r->qL0), zl, q = x[r->n], t = 0.0, d;
+    int c, it, rc, done = 0;
+
+    memset(r->zL, 0, (size_t)r->nu * sizeof(double));
+    r->zL[r->n] = 1.0;
+    if (sparse_solve(r->s, r->zL, 1)) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "KLU solve of the lumped node's column failed (status %d)",
+                 r->s->common.status);
+        return SOLVER_ESINGULAR;
+    }
+    rc = check_finite(f, r->zL, r->nu);
+    if (rc)
+        return rc;
+    zl = r->zL[r->n];
+    for (it = 0; it < 50 && !done; it++) {
+        double F, dF, dq;
+
+        t = G *
+            (p0 + d0 * (q - r->qL0) - fluid_pressure_from_reduced(r->a, q, &d));
+        F = q - x[r->n] - zl * t;
+        dF = 1.0 - zl * G * (d0 - d);
+        if (!isfinite(F) || !(dF > 0.0) || !isfinite(dF)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "the lumped node's pressure has no finite value "
+                     "(reduced pressure %.6g, F %.3g, F' %.3g)",
+                     q, F, dF);
+            return SOLVER_ENUMERIC;
+        }
+        dq = -F / dF;
+        q += dq;
+        done = fabs(dq) <= 1e-15 * (fabs(q) + 1.0);
+    }
+    t = G * (p0 + d0 * (q - r->qL0) - fluid_pressure_from_reduced(r->a, q, &d));
+    for (c = 0; c < r->nu; c++)
+        x[c] += t * r->zL[c];
+    rc = check_finite(f, x, r->nu);
+    if (rc)
+        return rc;
+    r->dL = G * (d - d0);
+    r->qL0 = q;
+    return done ? 0 : 1;
 }
 
 /* Pressures from the solution x. */
@@ -894,6 +962,14 @@ static int unit_responses(struct reynolds *r, struct film *f, const double *x,
                  "KLU solve of the unit responses failed (status %d)",
                  r->s->common.status);
         return SOLVER_ESINGULAR;
+    }
+    /* the node's row linearised at the solution, not at qL0 */
+    for (k = 0; r->dL != 0.0 && k < r->n_dof; k++) {
+        double *xk = r->b + (size_t)nu * (size_t)(k + 1);
+        double w = r->dL * xk[r->n] / (1.0 + r->dL * r->zL[r->n]);
+
+        for (c = 0; c < nu; c++)
+            xk[c] -= w * r->zL[c];
     }
     rc = check_finite(f, r->b + nu, nu * r->n_dof);
     if (rc)
@@ -974,20 +1050,22 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
             st[c] = 0;
     set_reduced(r, f, fl, o);
     face_coefficients(r, f);
+    r->s->krylov = o->krylov;
     for (it = 0; it < o->max_active_set; it++) {
         assemble(r, f, st, o);
         rc = factor_and_solve(r, f, x);
         if (rc)
             return rc;
         f->rep.active_set_iterations++;
-        changes = active ? update_active_set(r, f, st, x, cav) : 0;
         lump_moved = 0;
+        r->dL = 0.0;
         if (r->lumped && r->a != 0.0) {
-            double qL = x[r->n];
-
-            lump_moved = fabs(qL - r->qL0) > 1e-10 * (fabs(qL) + 1.0);
-            r->qL0 = qL;
+            rc = settle_lump(r, f, x);
+            if (rc < 0)
+                return rc;
+            lump_moved = rc;
         }
+        changes = active ? update_active_set(r, f, st, x, cav) : 0;
         if (changes == 0 && !lump_moved)
             break;
     }
@@ -1019,6 +1097,11 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
     }
     dissipation_and_shear(r, f);
     return SOLVER_OK;
+}
+
+const struct sparse_stats *reynolds_stats(const struct reynolds *r)
+{
+    return &r->s->st;
 }
 
 int reynolds_bench_refactor_solve(struct reynolds *r)

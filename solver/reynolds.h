@@ -53,6 +53,9 @@ void reynolds_destroy(struct reynolds *r);
 int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
                    const struct film_options *o);
 
+/* The linear system's counters (sparse.h), borrowed. */
+const struct sparse_stats *reynolds_stats(const struct reynolds *r);
+
 /* Benchmark hooks: the time of the linear algebra alone. After one
  * reynolds_solve(), reynolds_bench_refactor_solve() repeats exactly one
  * klu_refactor and one klu_solve of the matrix and right-hand side that

@@ -2,6 +2,7 @@
  * sparse.c: pattern, slot maps and KLU calls of a film's linear systems
  * (see sparse.h).
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -53,7 +54,10 @@ static int build_pattern(struct sparse *s)
     s->nnz = k;
     s->Ai = malloc((size_t)k * sizeof(int));
     s->Ax = calloc((size_t)k, sizeof(double));
-    if (!s->Ai || !s->Ax) {
+    s->Ax_num = calloc((size_t)k, sizeof(double));
+    s->work = malloc((size_t)(SPARSE_KRYLOV_MAXIT + 3) * (size_t)s->nu *
+                     sizeof(double));
+    if (!s->Ai || !s->Ax || !s->Ax_num || !s->work) {
         free(e);
         return SOLVER_ENOMEM;
     }
@@ -119,6 +123,8 @@ void sparse_destroy(struct sparse *s)
     free(s->Ap);
     free(s->Ai);
     free(s->Ax);
+    free(s->Ax_num);
+    free(s->work);
     free(s->pos_d);
     for (d = 0; d < GRID_NDIR; d++)
         free(s->pos[d]);
@@ -127,19 +133,27 @@ void sparse_destroy(struct sparse *s)
     free(s);
 }
 
-int sparse_factor(struct sparse *s, char *msg, size_t msz)
+int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz)
 {
+    size_t bytes = (size_t)s->nnz * sizeof(double);
+
+    s->pending = 0;
+    s->stale = 0;
+    s->last_it = -1;
     if (s->num) {
         if (klu_refactor(s->Ap, s->Ai, s->Ax, s->sym, s->num, &s->common) &&
             klu_rcond(s->sym, s->num, &s->common) && s->common.rcond > 1e-12) {
             s->factorizations++;
+            s->st.factorizations++;
             s->rcond = s->common.rcond;
+            memcpy(s->Ax_num, s->Ax, bytes);
             return SOLVER_OK;
         }
         klu_free_numeric(&s->num, &s->common);
     }
     s->num = klu_factor(s->Ap, s->Ai, s->Ax, s->sym, &s->common);
     s->factorizations++;
+    s->st.factorizations++;
     s->full_factorizations++;
     if (!s->num || !klu_rcond(s->sym, s->num, &s->common) ||
         s->common.rcond < 1e-15) {
@@ -150,12 +164,197 @@ int sparse_factor(struct sparse *s, char *msg, size_t msz)
         return SOLVER_ESINGULAR;
     }
     s->rcond = s->common.rcond;
+    memcpy(s->Ax_num, s->Ax, bytes);
     return SOLVER_OK;
+}
+
+int sparse_factor(struct sparse *s, char *msg, size_t msz)
+{
+    if (s->num &&
+        memcmp(s->Ax, s->Ax_num, (size_t)s->nnz * sizeof(double)) == 0) {
+        s->pending = 0;
+        s->st.reuses++;
+        return SOLVER_OK;
+    }
+    if (s->num && s->krylov && !s->stale) {
+        s->pending = 1;
+        s->last_it = -1;
+        return SOLVER_OK;
+    }
+    return sparse_factor_fresh(s, msg, msz);
+}
+
+/* y = A x for the values in Ax (column by column). */
+static void matvec(const struct sparse *s, const double *x, double *y)
+{
+    int j, p;
+
+    memset(y, 0, (size_t)s->nu * sizeof(double));
+    for (j = 0; j < s->nu; j++) {
+        double xj = x[j];
+
+        if (xj == 0.0)
+            continue;
+        for (p = s->Ap[j]; p < s->Ap[j + 1]; p++)
+            y[s->Ai[p]] += s->Ax[p] * xj;
+    }
+}
+
+static double dot(int n, const double *a, const double *b)
+{
+    double d = 0.0;
+    int i;
+
+    for (i = 0; i < n; i++)
+        d += a[i] * b[i];
+    return d;
+}
+
+/* GMRES for A x = b, left-preconditioned by the LU in num (M^-1 A x =
+ * M^-1 b), from x = 0, to SPARSE_KRYLOV_TOL of |M^-1 b|: with M near A,
+ * the preconditioned residual measures the error of x itself, row scale
+ * aside (a film's rows differ by orders of magnitude, so the plain
+ * residual would not). b is overwritten with x. Returns the iterations
+ * taken, or -1 when it did not converge within SPARSE_KRYLOV_MAXIT (b is
+ * then garbage). */
+static int gmres(struct sparse *s, double *b)
+{
+    enum { M = SPARSE_KRYLOV_MAXIT };
+    int nu = s->nu, k, i, it = -1;
+    double *V = s->work, *z = V + (size_t)(M + 1) * (size_t)nu;
+    double H[M + 1][M], cs[M], sn[M], g[M + 1], beta;
+
+    memcpy(V, b, (size_t)nu * sizeof(double));
+    if (!klu_solve(s->sym, s->num, nu, 1, V, &s->common))
+        return -1;
+    beta = sqrt(dot(nu, V, V));
+    if (beta == 0.0) {
+        memset(b, 0, (size_t)nu * sizeof(double));
+        return 0;
+    }
+    if (!isfinite(beta))
+        return -1;
+    for (i = 0; i < nu; i++)
+        V[i] /= beta;
+    memset(g, 0, sizeof(g));
+    g[0] = beta;
+    for (k = 0; k < M; k++) {
+        double *w = V + (size_t)(k + 1) * (size_t)nu, hn, den;
+
+        matvec(s, V + (size_t)k * (size_t)nu, w);
+        if (!klu_solve(s->sym, s->num, nu, 1, w, &s->common))
+            return -1;
+        for (i = 0; i <= k; i++) {
+            const double *vi = V + (size_t)i * (size_t)nu;
+            double h = dot(nu, w, vi);
+            int q;
+
+            H[i][k] = h;
+            for (q = 0; q < nu; q++)
+                w[q] -= h * vi[q];
+        }
+        hn = sqrt(dot(nu, w, w));
+        if (!isfinite(hn))
+            return -1;
+        H[k + 1][k] = hn;
+        if (hn > 0.0)
+            for (i = 0; i < nu; i++)
+                w[i] /= hn;
+        for (i = 0; i < k; i++) {
+            double t = cs[i] * H[i][k] + sn[i] * H[i + 1][k];
+
+            H[i + 1][k] = -sn[i] * H[i][k] + cs[i] * H[i + 1][k];
+            H[i][k] = t;
+        }
+        den = hypot(H[k][k], H[k + 1][k]);
+        if (!(den > 0.0))
+            return -1;
+        cs[k] = H[k][k] / den;
+        sn[k] = H[k + 1][k] / den;
+        H[k][k] = den;
+        H[k + 1][k] = 0.0;
+        g[k + 1] = -sn[k] * g[k];
+        g[k] = cs[k] * g[k];
+        if (fabs(g[k + 1]) <= SPARSE_KRYLOV_TOL * beta || hn == 0.0) {
+            it = k + 1;
+            break;
+        }
+    }
+    if (it < 0)
+        return -1;
+    /* H y = g, x = V y */
+    for (i = it - 1; i >= 0; i--) {
+        int q;
+
+        for (q = i + 1; q < it; q++)
+            g[i] -= H[i][q] * g[q];
+        g[i] /= H[i][i];
+    }
+    memset(z, 0, (size_t)nu * sizeof(double));
+    for (i = 0; i < it; i++) {
+        const double *vi = V + (size_t)i * (size_t)nu;
+        int q;
+
+        for (q = 0; q < nu; q++)
+            z[q] += g[i] * vi[q];
+    }
+    for (i = 0; i < nu; i++)
+        if (!isfinite(z[i]))
+            return -1;
+    memcpy(b, z, (size_t)nu * sizeof(double));
+    return it;
+}
+
+/* The right-hand sides of a pending matrix: GMRES each, unless the last
+ * one's iterations say a factorisation is cheaper for those left. A
+ * GMRES that fails is the fallback: the matrix is factorised and what is
+ * left solved directly. Returns 0, or how many right-hand sides are left
+ * for a direct solve after a factorisation (-1 if that failed). */
+static int solve_pending(struct sparse *s, double *b, int nrhs)
+{
+    double *copy = s->work + (size_t)(SPARSE_KRYLOV_MAXIT + 2) * s->nu;
+    size_t sz = (size_t)s->nu * sizeof(double);
+    char msg[128];
+    int r;
+
+    for (r = 0; r < nrhs; r++) {
+        double *br = b + (size_t)r * (size_t)s->nu;
+        int left = nrhs - r, it;
+
+        if (s->last_it >= 0 &&
+            left * 1.5 * (s->last_it + 1) > SPARSE_FACTOR_COST + left)
+            return sparse_factor_fresh(s, msg, sizeof(msg)) ? -1 : r;
+        memcpy(copy, br, sz);
+        it = gmres(s, br);
+        if (it < 0) {
+            memcpy(br, copy, sz);
+            s->st.krylov_fallbacks++;
+            return sparse_factor_fresh(s, msg, sizeof(msg)) ? -1 : r;
+        }
+        s->st.krylov_solves++;
+        s->st.krylov_iterations += it;
+        s->last_it = it;
+        if (it > SPARSE_KRYLOV_REFRESH)
+            s->stale = 1;
+    }
+    return nrhs;
 }
 
 int sparse_solve(struct sparse *s, double *b, int nrhs)
 {
-    if (!s->num || !klu_solve(s->sym, s->num, s->nu, nrhs, b, &s->common))
+    int done = 0;
+
+    if (!s->num)
+        return SOLVER_ESINGULAR;
+    if (s->pending) {
+        done = solve_pending(s, b, nrhs);
+        if (done < 0)
+            return SOLVER_ESINGULAR;
+        if (done == nrhs)
+            return SOLVER_OK;
+    }
+    if (!klu_solve(s->sym, s->num, s->nu, nrhs - done,
+                   b + (size_t)done * (size_t)s->nu, &s->common))
         return SOLVER_ESINGULAR;
     return SOLVER_OK;
 }

@@ -7,6 +7,25 @@
  * never changes, so it is built and analysed (klu_analyze: BTF + AMD)
  * once; each solve writes new values into Ax through the slot maps,
  * refactors on the pivot order of the last full factorisation and solves.
+ * A matrix whose values are those of the last factorisation, bit for bit
+ * (the same film solved again at other squeeze velocities: they enter
+ * the right-hand side alone), keeps that factorisation.
+ *
+ * With krylov set, a changed matrix need not be factorised either: from
+ * one solve to the next a film's matrix changes little (a few cells that
+ * cavitate, the lumped node's linearisation, the viscosity of the next
+ * coupled iteration, the next step's film heights), so the last LU is a
+ * preconditioner under which GMRES (left-preconditioned, modified
+ * Gram-Schmidt, no restart) converges in a few iterations: exactly in
+ * k + 1 for a change of rank k. A solve that does not converge to
+ * SPARSE_KRYLOV_TOL within SPARSE_KRYLOV_MAXIT falls back to a fresh
+ * factorisation of the current matrix. The LU is renewed when it stops
+ * paying: the next changed matrix is factorised once a GMRES on the old
+ * LU took more than SPARSE_KRYLOV_REFRESH iterations, and several
+ * right-hand sides on one matrix are solved by a factorisation when the
+ * GMRES of its first took so many iterations that theirs would cost more
+ * (an iteration about 1.5 LU solves, a factorisation about
+ * SPARSE_FACTOR_COST: measured on the cycle's 512- and 864-cell films).
  * Unknown k < n is cell k; unknown n, if lumped, is the node.
  */
 #ifndef SWASHGAP_SPARSE_H
@@ -16,11 +35,35 @@
 
 #include "grid.h"
 
+/* GMRES on the last LU: relative residual, iterations per solve before
+ * the fallback, iterations past which the LU is renewed; the cost of a
+ * factorisation in LU solves. */
+#define SPARSE_KRYLOV_TOL     1e-10
+#define SPARSE_KRYLOV_MAXIT   12
+#define SPARSE_KRYLOV_REFRESH 5
+#define SPARSE_FACTOR_COST    15.0
+
+/* What a handle has done, cumulative. */
+struct sparse_stats {
+    long factorizations; /* numeric: refactor or full */
+    long reuses;         /* matrices equal to the last factorised one */
+    long krylov_solves;  /* right-hand sides solved by GMRES */
+    long krylov_iterations;
+    long krylov_fallbacks; /* GMRES that did not converge: factorised */
+};
+
 struct sparse {
     const struct grid *g; /* borrowed: the film's grid */
     int n, ni, nj, nu, nnz, lumped;
     int *Ap, *Ai;
     double *Ax;
+    double *Ax_num; /* the values the factorisation in num is of */
+    int krylov;     /* a changed matrix may be solved on the last LU */
+    int pending;    /* Ax is not what num factorises: solve by GMRES */
+    int last_it;    /* iterations of the last GMRES (-1: none yet on Ax) */
+    int stale;      /* the last LU stopped paying: factorise the next */
+    double *work;   /* GMRES: MAXIT + 1 basis vectors, z, a copy of b */
+    struct sparse_stats st;
     int *pos[GRID_NDIR]; /* n: slot of (c, neighbour in dir); -1 none */
     int *pos_d;          /* n: slot of (c, c) */
     int *pos_cL;         /* ni: slot of (c, node), ring-0 cells */
@@ -42,14 +85,23 @@ struct sparse *sparse_create(const struct grid *g, int lumped);
 /* Frees everything; accepts NULL. */
 void sparse_destroy(struct sparse *s);
 
-/* Numeric factorisation of the values in Ax: klu_refactor on the previous
- * pivot order when that succeeds with rcond > 1e-12, otherwise a full
- * klu_factor with pivoting. Returns 0 or SOLVER_ESINGULAR, with the KLU
- * status and rcond written into msg (size msz). */
+/* Makes the values in Ax the system's: nothing when they are those of
+ * the last factorisation (a reuse); with krylov and a last LU still
+ * within its budget, nothing either (the solves go through GMRES);
+ * otherwise klu_refactor on the previous pivot order when that succeeds
+ * with rcond > 1e-12, else a full klu_factor with pivoting. Returns 0 or
+ * SOLVER_ESINGULAR, with the KLU status and rcond written into msg (size
+ * msz). */
 int sparse_factor(struct sparse *s, char *msg, size_t msz);
 
+/* Factorises Ax now (as sparse_factor does without krylov): the
+ * fallback, callable on its own. */
+int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz);
+
 /* Solves in place for nrhs right-hand sides stored one after another in
- * b (nu each). Returns 0 or SOLVER_ESINGULAR. */
+ * b (nu each): by KLU, or by GMRES on the last LU (falling back to a fresh
+ * factorisation, see above). Returns 0, SOLVER_ESINGULAR, or
+ * SOLVER_ENOMEM (GMRES's workspace). */
 int sparse_solve(struct sparse *s, double *b, int nrhs);
 
 /* Exactly one klu_refactor and one klu_solve, for the benchmark that

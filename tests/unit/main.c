@@ -18,6 +18,7 @@ static const struct {
     {"fluid", fluid_suite},
     {"grid", grid_suite},
     {"reynolds", reynolds_suite},
+    {"sparse", sparse_suite},
     {"piston_gap", piston_gap_suite},
     {"slipper_gap", slipper_gap_suite},
     {"block_gap", block_gap_suite},

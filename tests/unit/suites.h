@@ -17,6 +17,7 @@ Suite *thermal_suite(void);
 Suite *convergence_suite(void);
 Suite *motion_suite(void);
 Suite *cycle_suite(void);
+Suite *sparse_suite(void);
 Suite *cycle_loads_suite(void);
 Suite *case_suite(void);
 Suite *run_suite(void);

@@ -149,6 +149,52 @@ START_TEST(squeeze_jacobian_is_exact)
 }
 END_TEST
 
+START_TEST(piezoviscous_jacobian_matches_differences)
+{
+    /* With a piezoviscous oil the pocket's orifice flow is not linear in
+     * the reduced pressure (reynolds.c settles it on the solution): the
+     * Jacobian is the derivative there, which central differences of the
+     * force in each dh_k match to their truncation: 1e-6 of the largest
+     * entry of the column (the pocket's linearisation at its first
+     * guess instead is 4e-4 off). */
+    struct slipper_state st = parallel(10e-6, 200e5);
+    struct slipper_result r0, rp, rm;
+    struct slipper_gap *g = slipper_gap_create(&ref_slipper, 32, 12);
+    struct film_options o;
+    int k, m;
+
+    ck_assert_ptr_nonnull(g);
+    film_options_default(&o);
+    o.cavitation = FILM_CAV_NONE;
+    st.h_m[1] = 14e-6;
+    st.u_m_s[0] = 10.0;
+    st.omega_rad_s = 20.0;
+    st.dh_m_s[0] = -1e-4;
+    ck_assert_int_eq(slipper_gap_solve(g, &st, &test_oil_hlp32, &o, &r0), 0);
+    for (k = 0; k < 3; k++) {
+        struct slipper_state s1 = st;
+        double d = 1e-6, got[3], big = 0.0;
+
+        s1.dh_m_s[k] = st.dh_m_s[k] + d;
+        ck_assert_int_eq(slipper_gap_solve(g, &s1, &test_oil_hlp32, &o, &rp),
+                         0);
+        s1.dh_m_s[k] = st.dh_m_s[k] - d;
+        ck_assert_int_eq(slipper_gap_solve(g, &s1, &test_oil_hlp32, &o, &rm),
+                         0);
+        got[0] = rp.F_z_N - rm.F_z_N;
+        got[1] = rp.M_x_Nm - rm.M_x_Nm;
+        got[2] = rp.M_y_Nm - rm.M_y_Nm;
+        for (m = 0; m < 3; m++)
+            big = fmax(big, fabs(r0.jac[m][k]) * (m ? 1.0 / 0.013 : 1.0));
+        for (m = 0; m < 3; m++) {
+            ck_assert_abs(got[m] / (2.0 * d), r0.jac[m][k],
+                          1e-6 * big * (m ? 0.013 : 1.0));
+        }
+    }
+    slipper_gap_destroy(g);
+}
+END_TEST
+
 START_TEST(energy_of_mechanics_balances)
 {
     /* Dissipation = shear power of the moving plate + pressure work of
@@ -223,6 +269,7 @@ Suite *slipper_gap_suite(void)
     tcase_add_test(tc, spinning_annulus_torque);
     tcase_add_test(tc, sliding_friction_of_parallel_land);
     tcase_add_test(tc, squeeze_jacobian_is_exact);
+    tcase_add_test(tc, piezoviscous_jacobian_matches_differences);
     tcase_add_test(tc, energy_of_mechanics_balances);
     suite_add_tcase(s, tc);
     return s;

@@ -1,0 +1,195 @@
+/*
+ * test_sparse.c: a film's linear system (solver/sparse.h) solved on an
+ * older LU: GMRES converges in k + 1 iterations for a change of rank k and
+ * in a few for a small change of every value, a matrix that changed too
+ * much falls back to a fresh factorisation, an unchanged one keeps its
+ * own; every answer is checked by its residual against the matrix it was
+ * for.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "solver/errors.h"
+#include "solver/grid.h"
+#include "solver/sparse.h"
+#include "suites.h"
+
+/* A 24 x 8 polar grid's five-point matrix, diagonally dominant (the
+ * missing neighbours of the edge rings count on the diagonal, as a
+ * Dirichlet boundary's do), each value scaled by 1 + amp w with w a
+ * fixed pseudo-random number in [-1, 1]. */
+static void fill(struct sparse *s, double amp, unsigned seed)
+{
+    double w;
+    int c, d;
+
+    memset(s->Ax, 0, (size_t)s->nnz * sizeof(double));
+    for (c = 0; c < s->n; c++) {
+        for (d = 0; d < GRID_NDIR; d++) {
+            seed = seed * 1103515245u + 12345u;
+            w = (double)(seed >> 8 & 0xffff) / 32767.5 - 1.0;
+
+            s->Ax[s->pos_d[c]] += 1.0 + amp * w;
+            if (s->pos[d][c] >= 0)
+                s->Ax[s->pos[d][c]] -= 1.0 - amp * w;
+        }
+        s->Ax[s->pos_d[c]] += 0.01;
+    }
+}
+
+/* |A x - b| / |b| for the values in Ax. */
+static double residual(const struct sparse *s, const double *x, const double *b)
+{
+    double *r = calloc((size_t)s->nu, sizeof(double)), rr = 0.0, bb = 0.0;
+    int j, p;
+
+    ck_assert_ptr_nonnull(r);
+    for (j = 0; j < s->nu; j++)
+        for (p = s->Ap[j]; p < s->Ap[j + 1]; p++)
+            r[s->Ai[p]] += s->Ax[p] * x[j];
+    for (j = 0; j < s->nu; j++) {
+        rr += (r[j] - b[j]) * (r[j] - b[j]);
+        bb += b[j] * b[j];
+    }
+    free(r);
+    return sqrt(rr / bb);
+}
+
+/* Solves nrhs right-hand sides b_k(c) = 1 + c % (k + 2) and checks each
+ * residual. */
+static void solve_checked(struct sparse *s, int nrhs)
+{
+    size_t nu = (size_t)s->nu;
+    double *b = malloc(nu * (size_t)nrhs * sizeof(double));
+    double *x = malloc(nu * (size_t)nrhs * sizeof(double));
+    int k, c;
+
+    ck_assert(b && x);
+    for (k = 0; k < nrhs; k++)
+        for (c = 0; c < s->nu; c++)
+            b[(size_t)k * nu + c] = 1.0 + c % (k + 2);
+    memcpy(x, b, nu * (size_t)nrhs * sizeof(double));
+    ck_assert_int_eq(sparse_solve(s, x, nrhs), SOLVER_OK);
+    for (k = 0; k < nrhs; k++)
+        ck_assert_double_lt(residual(s, x + (size_t)k * nu, b + (size_t)k * nu),
+                            1e-9);
+    free(b);
+    free(x);
+}
+
+struct fixture {
+    struct grid g;
+    struct sparse *s;
+};
+
+static void setup(struct fixture *f)
+{
+    double r[9];
+    char msg[128];
+
+    grid_faces_uniform(r, 8, 0.009, 0.013);
+    ck_assert_int_eq(grid_init_polar(&f->g, 24, 8, r), 0);
+    f->s = sparse_create(&f->g, 0);
+    ck_assert_ptr_nonnull(f->s);
+    f->s->krylov = 1;
+    fill(f->s, 0.0, 1);
+    ck_assert_int_eq(sparse_factor(f->s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f->s->st.factorizations, 1);
+    solve_checked(f->s, 1);
+}
+
+static void teardown(struct fixture *f)
+{
+    sparse_destroy(f->s);
+    grid_free(&f->g);
+}
+
+START_TEST(small_change_is_solved_on_the_old_lu)
+{
+    struct fixture f;
+    char msg[128];
+
+    setup(&f);
+    /* one diagonal value changed (rank 1): two iterations */
+    f.s->Ax[f.s->pos_d[37]] *= 3.0;
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    solve_checked(f.s, 1);
+    ck_assert_int_eq(f.s->st.factorizations, 1);
+    ck_assert_int_eq(f.s->st.krylov_solves, 1);
+    ck_assert_int_eq(f.s->st.krylov_iterations, 2);
+    /* every value 1 % off: still no factorisation, a few iterations; as
+     * they are more than SPARSE_KRYLOV_REFRESH, the next changed matrix
+     * gets a fresh LU */
+    fill(f.s, 0.01, 7);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    solve_checked(f.s, 1);
+    ck_assert_int_eq(f.s->st.factorizations, 1);
+    ck_assert_int_eq(f.s->st.krylov_solves, 2);
+    ck_assert_int_le(f.s->st.krylov_iterations, 2 + 8);
+    ck_assert_int_eq(f.s->st.krylov_fallbacks, 0);
+    fill(f.s, 0.01, 9);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.factorizations,
+                     f.s->st.krylov_iterations > 2 + SPARSE_KRYLOV_REFRESH ? 2
+                                                                           : 1);
+    solve_checked(f.s, 1);
+    teardown(&f);
+}
+END_TEST
+
+START_TEST(changed_too_much_falls_back_to_a_factorisation)
+{
+    struct fixture f;
+    char msg[128];
+
+    setup(&f);
+    /* every value up to 90 % off: GMRES does not converge within its
+     * iterations; the solve factorises and is exact all the same */
+    fill(f.s, 0.9, 11);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.factorizations, 1);
+    solve_checked(f.s, 3);
+    ck_assert_int_eq(f.s->st.krylov_fallbacks, 1);
+    ck_assert_int_eq(f.s->st.krylov_solves, 0);
+    ck_assert_int_eq(f.s->st.factorizations, 2);
+    /* the fresh LU is of this matrix: the next solve needs no GMRES */
+    solve_checked(f.s, 1);
+    ck_assert_int_eq(f.s->st.krylov_solves, 0);
+    teardown(&f);
+}
+END_TEST
+
+START_TEST(unchanged_matrix_keeps_its_lu)
+{
+    struct fixture f;
+    char msg[128];
+
+    setup(&f);
+    f.s->krylov = 0;
+    fill(f.s, 0.0, 1);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.reuses, 1);
+    ck_assert_int_eq(f.s->st.factorizations, 1);
+    solve_checked(f.s, 2);
+    /* without krylov a changed matrix is factorised at once */
+    fill(f.s, 0.01, 7);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.factorizations, 2);
+    solve_checked(f.s, 1);
+    ck_assert_int_eq(f.s->st.krylov_solves, 0);
+    teardown(&f);
+}
+END_TEST
+
+Suite *sparse_suite(void)
+{
+    Suite *s = suite_create("sparse");
+    TCase *tc = tcase_create("krylov");
+
+    tcase_add_test(tc, small_change_is_solved_on_the_old_lu);
+    tcase_add_test(tc, changed_too_much_falls_back_to_a_factorisation);
+    tcase_add_test(tc, unchanged_matrix_keeps_its_lu);
+    suite_add_tcase(s, tc);
+    return s;
+}
