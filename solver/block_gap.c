@@ -28,6 +28,7 @@
 
 #include "block_gap.h"
 #include "errors.h"
+#include "gap_elastic.h"
 
 enum { REGION_VENT = 1, REGION_HP = 2, REGION_LP = 3, REGION_BORE = 4 };
 
@@ -39,6 +40,7 @@ struct block_gap {
                            kind of cell changes (see set_edges) */
     int j_kid0, j_kid1; /* radial cells of the kidney zone [j0, j1) */
     int j_vent;         /* the vent groove's ring, or -1 */
+    struct gap_elastic *el; /* elastic faces, NULL: rigid */
     int solved;
     char errmsg[256];
 };
@@ -174,10 +176,35 @@ void block_gap_destroy(struct block_gap *g)
 {
     if (!g)
         return;
+    gap_elastic_destroy(g->el);
     film_destroy(g->f);
     free(g->h_geom);
     free(g->edge_w);
     free(g);
+}
+
+int block_gap_set_elastic(struct block_gap *g,
+                          const struct gap_elastic_options *o)
+{
+    struct gap_elastic *el = NULL;
+    int rc = SOLVER_OK;
+
+    g->errmsg[0] = '\0';
+    if (o) {
+        rc = gap_elastic_create(&el, g->f, g->h_geom, o, 0.0, g->errmsg,
+                                sizeof(g->errmsg));
+        if (rc)
+            return rc;
+    }
+    gap_elastic_destroy(g->el);
+    g->el = el;
+    g->solved = 0;
+    return rc;
+}
+
+const double *block_gap_deflection(const struct block_gap *g)
+{
+    return g->el ? g->el->w : NULL;
 }
 
 const struct film *block_gap_film(const struct block_gap *g)
@@ -299,8 +326,20 @@ static void set_edges(struct block_gap *g, double phi)
     }
 }
 
-static void set_film(struct block_gap *g, const struct block_state *st,
-                     double h_floor)
+/* Which faces the pressure of a cell of the given region loads: the film
+ * both; a port only the block's web over it (the plate has its port
+ * there); a kidney only the plate (the block has its opening there). */
+static int loaded_faces(int region)
+{
+    if (region == REGION_HP || region == REGION_LP)
+        return GAP_ELASTIC_PART;
+    if (region >= REGION_BORE)
+        return GAP_ELASTIC_COUNTER;
+    return GAP_ELASTIC_PART | GAP_ELASTIC_COUNTER;
+}
+
+/* The film's inputs at the state, its heights before the contact floor. */
+static void set_film(struct block_gap *g, const struct block_state *st)
 {
     struct film *f = g->f;
     const struct grid *gr = &f->g;
@@ -317,10 +356,9 @@ static void set_film(struct block_gap *g, const struct block_state *st,
             double h = gap_plane_height(st->h_m, R, r * cs, r * sn);
 
             g->h_geom[c] = h;
-            f->h[c] = fmax(h, h_floor);
-            f->h_e[c] = fmax(gap_plane_height(st->h_m, R, r * gr->cos_e[i],
-                                              r * gr->sin_e[i]),
-                             h_floor);
+            f->h[c] = h;
+            f->h_e[c] = gap_plane_height(st->h_m, R, r * gr->cos_e[i],
+                                         r * gr->sin_e[i]);
             f->u_e[c] = 0.5 * w * r;
             f->du_i[c] = w * r;
             f->du_j[c] = 0.0;
@@ -331,6 +369,8 @@ static void set_film(struct block_gap *g, const struct block_state *st,
                     g, grid_theta_c(gr, i) * 180.0 / M_PI, st->phi_deg);
             else
                 f->region[c] = 0;
+            if (g->el)
+                gap_elastic_set_share(g->el, c, loaded_faces(f->region[c]));
             f->dhdt[c] = 0.0;
             for (k = 0; k < 3; k++)
                 f->dhdt[c] +=
@@ -343,9 +383,8 @@ static void set_film(struct block_gap *g, const struct block_state *st,
         for (i = 0; i < ni; i++) {
             int fi = j * ni + i;
 
-            f->h_n[fi] = fmax(gap_plane_height(st->h_m, R, r * gr->cos_c[i],
-                                               r * gr->sin_c[i]),
-                              h_floor);
+            f->h_n[fi] = gap_plane_height(st->h_m, R, r * gr->cos_c[i],
+                                          r * gr->sin_c[i]);
             f->u_n[fi] = 0.0;
         }
     }
@@ -447,13 +486,24 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
 
     memset(res, 0, sizeof(*res));
     g->errmsg[0] = '\0';
-    set_film(g, st, o->h_floor_m);
+    set_film(g, st);
     if (!o->warm_start || !g->solved)
         film_reset_state(f, fl, st->p_case_Pa, st->T_case_C);
-    rc = film_solve(f, fl, o);
+    if (g->el) {
+        rc = gap_elastic_solve(g->el, fl, o, st->p_case_Pa, g->errmsg,
+                               sizeof(g->errmsg));
+    } else {
+        gap_floor_heights(f, o->h_floor_m);
+        rc = film_solve(f, fl, o);
+        if (rc)
+            snprintf(g->errmsg, sizeof(g->errmsg), "%s", f->errmsg);
+    }
     if (rc) {
+        char why[sizeof(g->errmsg)];
+
+        memcpy(why, g->errmsg, sizeof(why));
         snprintf(g->errmsg, sizeof(g->errmsg), "block gap at %.2f deg: %.200s",
-                 st->phi_deg, f->errmsg);
+                 st->phi_deg, why);
         g->solved = 0;
         return rc;
     }
@@ -501,5 +551,11 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     for (k = 0; k < g->geo.pistons; k++)
         res->Q_bore_m3_s[k] = -f->q_region_m3_s[REGION_BORE + k];
     gap_summarize(f, g->h_geom, o, fric, &res->s);
+    if (g->el) {
+        res->s.deflection_iterations = g->el->rep.iterations;
+        res->s.deflection_change_m = g->el->rep.change_m;
+        res->s.w_min_m = g->el->rep.w_min_m;
+        res->s.w_max_m = g->el->rep.w_max_m;
+    }
     return SOLVER_OK;
 }

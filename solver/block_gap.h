@@ -73,6 +73,25 @@ struct block_gap *block_gap_create(const struct block_geometry *geo, int ni,
                                    int nj);
 void block_gap_destroy(struct block_gap *g);
 
+struct gap_elastic_options;
+
+/* Makes the block's running face and the valve plate elastic
+ * (gap_elastic.h): o->part is the block, o->counter the valve plate. A
+ * film cell's pressure loads both faces, a port's only the block's web
+ * over it, a kidney's only the plate (the block has its opening there);
+ * a finite-element matrix (o->matrix) is the engineer's model of both
+ * under every cell's pressure. The influence matrix is built or loaded
+ * here, once. o NULL makes the faces rigid again. Returns 0,
+ * SOLVER_EINVAL with the reason in block_gap_errmsg() (a matrix file
+ * that is not this grid's: which field and both values) or
+ * SOLVER_ENOMEM; on failure the faces stay as they were. */
+int block_gap_set_elastic(struct block_gap *g,
+                          const struct gap_elastic_options *o);
+
+/* The deflection w (m, n values at the cell centres, in the film's h)
+ * of the last solve; NULL for rigid faces. */
+const double *block_gap_deflection(const struct block_gap *g);
+
 /* As piston_gap_solve(). */
 int block_gap_solve(struct block_gap *g, const struct block_state *st,
                     const struct fluid *fl, const struct film_options *o,

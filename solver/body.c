@@ -31,6 +31,9 @@ struct body_ops {
     const struct film *(*film)(const void *gap);
     struct film *(*film_mut)(void *gap);
     const char *(*errmsg)(const void *gap);
+    /* elastic faces (gap_elastic.h); NULL: the kind has none */
+    int (*set_elastic)(void *gap, const struct gap_elastic_options *o);
+    const double *(*deflection)(const void *gap);
 };
 
 /* The length across the film grid: the bushing of a piston, the land of a
@@ -131,6 +134,16 @@ static double slipper_length(const void *gap)
     return grid_length(slipper_gap_film(gap));
 }
 
+static int slipper_set_elastic(void *gap, const struct gap_elastic_options *o)
+{
+    return slipper_gap_set_elastic(gap, o);
+}
+
+static const double *slipper_deflection(const void *gap)
+{
+    return slipper_gap_deflection(gap);
+}
+
 /* ---- block --------------------------------------------------------------- */
 
 static void *block_create(const union body_geometry *geo, int ni, int nj)
@@ -177,6 +190,16 @@ static double block_length(const void *gap)
     return grid_length(block_gap_film(gap));
 }
 
+static int block_set_elastic(void *gap, const struct gap_elastic_options *o)
+{
+    return block_gap_set_elastic(gap, o);
+}
+
+static const double *block_deflection(const void *gap)
+{
+    return block_gap_deflection(gap);
+}
+
 /* ---- the table ----------------------------------------------------------- */
 
 #define PR(m) offsetof(struct piston_result, m)
@@ -199,7 +222,9 @@ static const struct body_ops ops[BODY_KINDS] = {
                      piston_integrate,
                      piston_film,
                      piston_film_mut,
-                     piston_errmsg},
+                     piston_errmsg,
+                     NULL,
+                     NULL},
     [BODY_SLIPPER] = {"slipper",
                       3,
                       offsetof(struct slipper_state, h_m),
@@ -215,7 +240,9 @@ static const struct body_ops ops[BODY_KINDS] = {
                       slipper_integrate,
                       slipper_film,
                       slipper_film_mut,
-                      slipper_errmsg},
+                      slipper_errmsg,
+                      slipper_set_elastic,
+                      slipper_deflection},
     [BODY_BLOCK] = {"block",
                     3,
                     offsetof(struct block_state, h_m),
@@ -231,7 +258,9 @@ static const struct body_ops ops[BODY_KINDS] = {
                     block_integrate,
                     block_film,
                     block_film_mut,
-                    block_errmsg},
+                    block_errmsg,
+                    block_set_elastic,
+                    block_deflection},
 };
 
 const char *body_kind_name(int kind)
@@ -354,4 +383,17 @@ const struct gap_summary *body_summary(const struct body *b)
 const char *body_errmsg(const struct body *b)
 {
     return b->ops->errmsg(b->gap);
+}
+
+int body_set_elastic(struct body *b, const struct gap_elastic_options *o)
+{
+    if (!b->ops->set_elastic)
+        return o ? SOLVER_EINVAL : SOLVER_OK;
+    b->solved = 0;
+    return b->ops->set_elastic(b->gap, o);
+}
+
+const double *body_deflection(const struct body *b)
+{
+    return b->ops->deflection ? b->ops->deflection(b->gap) : NULL;
 }

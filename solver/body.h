@@ -115,4 +115,19 @@ const struct gap_summary *body_summary(const struct body *b);
 /* The gap's reason for its last failure ("" after a success). */
 const char *body_errmsg(const struct body *b);
 
+struct gap_elastic_options;
+
+/* Makes the faces of the body's gap elastic (gap_elastic.h; the slipper's
+ * and the block's: see slipper_gap_set_elastic(), block_gap_set_elastic())
+ * or, o NULL, rigid. The film's unit squeeze responses, and so the
+ * Jacobian of body_force(), are then those at the fixed deflection of
+ * the last solve (motion.h says what that does to the balance). Returns
+ * 0, SOLVER_EINVAL (a piston: its bore and piston stay rigid; or the
+ * gap's reason in body_errmsg()) or SOLVER_ENOMEM. */
+int body_set_elastic(struct body *b, const struct gap_elastic_options *o);
+
+/* The deflection of the faces in the film of the last solve (n values at
+ * the cell centres, m); NULL for rigid faces. */
+const double *body_deflection(const struct body *b);
+
 #endif

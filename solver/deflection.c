@@ -50,6 +50,7 @@ struct deflection {
     double *ct, *st;     /* ni: cos, sin of 2 pi k / ni */
     double *qc, *qs, *q; /* nj nh, nj nh, n: product workspace */
     double *wc, *ws;     /* nh */
+    int floating;        /* remove the best-fitting plane (polar) */
     struct halfspace_rules *rules;
     char errmsg[256];
 };
@@ -575,6 +576,52 @@ static void product_dft(struct deflection *d, const double *q, double *w)
     }
 }
 
+int deflection_set_floating(struct deflection *d, int on)
+{
+    d->errmsg[0] = '\0';
+    if (on && d->kind != GRID_POLAR)
+        return fail(d, SOLVER_EINVAL,
+                    "a floating reference needs a polar grid (a plane face)");
+    d->floating = on != 0;
+    return SOLVER_OK;
+}
+
+/* Subtracts from w the plane a + b x + c y that fits it best over the
+ * face, weighted by the cells' areas. Around a uniform polar grid the
+ * sums of cos, sin and cos sin vanish and those of cos^2 and sin^2 are
+ * ni/2 (ni >= 3), so the normal equations are diagonal. */
+static void remove_plane(const struct deflection *d, double *w)
+{
+    double sA = 0.0, sAr2 = 0.0, a = 0.0, b = 0.0, c = 0.0;
+    int ni = d->ni, i, j;
+
+    for (j = 0; j < d->nj; j++) {
+        double A = 0.5 * d->dtheta *
+                   (d->s_face[j + 1] * d->s_face[j + 1] -
+                    d->s_face[j] * d->s_face[j]),
+               r = d->s_c[j];
+
+        for (i = 0; i < ni; i++) {
+            double th = (i + 0.5) * d->dtheta, v = w[j * ni + i] * A;
+
+            a += v;
+            b += v * r * cos(th);
+            c += v * r * sin(th);
+        }
+        sA += A * ni;
+        sAr2 += A * r * r * 0.5 * ni;
+    }
+    a /= sA;
+    b /= sAr2;
+    c /= sAr2;
+    for (j = 0; j < d->nj; j++)
+        for (i = 0; i < ni; i++) {
+            double th = (i + 0.5) * d->dtheta, r = d->s_c[j];
+
+            w[j * ni + i] -= a + b * r * cos(th) + c * r * sin(th);
+        }
+}
+
 int deflection_apply(struct deflection *d, const double *p_Pa,
                      const double *p_extra_Pa, double p_ref_Pa,
                      const double *w_add_m, double *w_m)
@@ -599,6 +646,8 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
         for (c = 0; c < n; c++)
             w_m[c] += dp * u[c / d->ni];
     }
+    if (d->floating)
+        remove_plane(d, w_m);
     if (w_add_m)
         for (c = 0; c < n; c++)
             w_m[c] += w_add_m[c];

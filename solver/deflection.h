@@ -134,6 +134,18 @@ size_t deflection_matrix_bytes(int ni, int nj);
  * Returns 0 or SOLVER_EINVAL (no matrix, cap too small). */
 int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap);
 
+/* A floating reference (on != 0): deflection_apply() and the coupled
+ * solve return the deflection less the plane a + b x + c y that fits it
+ * best over the face (least squares weighted by the cells' areas, the
+ * cells' centres at mid-radius), so that it has no mean and no tilt. The
+ * position of a part that floats on the film (a slipper, the block)
+ * absorbs any plane added to its face, so the film h = h_rigid + w is the
+ * same for any choice of that plane; this choice keeps the part's
+ * position the mean plane of its film. w_add is added after it, as given;
+ * deflection_point() and deflection_coefficient() stay those of K alone.
+ * Returns 0 or SOLVER_EINVAL (not a polar grid). */
+int deflection_set_floating(struct deflection *d, int on);
+
 /* w = K (p - p_ref) + sum_k (p_extra_k - p_ref) u_k + w_add, n values
  * each (p_extra_Pa and w_add_m may be NULL: no extra loads, nothing to
  * add). w must not alias p. Returns 0, SOLVER_EINVAL (no matrix; extra

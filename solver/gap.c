@@ -30,6 +30,18 @@ void gap_plane_unit(double R, double x, double y, double dhk[3])
         dhk[k] = (1.0 + 2.0 * (plane_cos[k] * x + plane_sin[k] * y) / R) / 3.0;
 }
 
+void gap_floor_heights(struct film *f, double h_floor_m)
+{
+    int c;
+
+    for (c = 0; c < f->n; c++) {
+        f->h[c] = fmax(f->h[c], h_floor_m);
+        f->h_e[c] = fmax(f->h_e[c], h_floor_m);
+    }
+    for (c = 0; c < f->nf; c++)
+        f->h_n[c] = fmax(f->h_n[c], h_floor_m);
+}
+
 double gap_contact_pressure(const double *h_geom, int c,
                             const struct film_options *o)
 {

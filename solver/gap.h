@@ -25,6 +25,12 @@ struct gap_summary {
                                  isothermal) */
     double mu_min_Pa_s, mu_max_Pa_s;
     struct film_report rep; /* iterations, balances */
+    /* the elastic faces (gap_elastic.h), zero for rigid ones: film
+     * solves of the coupled solve, its last change max |K p - w| (m),
+     * the deflection's range (m) */
+    int deflection_iterations;
+    double deflection_change_m;
+    double w_min_m, w_max_m;
 };
 
 /* Fills s from f after a film_solve(). h_geom (n values) is the film
@@ -36,6 +42,11 @@ struct gap_summary {
 void gap_summarize(const struct film *f, const double *h_geom,
                    const struct film_options *o, double friction_power_W,
                    struct gap_summary *s);
+
+/* Holds the film's heights at the centres and at every face at h_floor_m
+ * at least (the contact floor, paper sec. 5); a gap writes them before
+ * the floor and calls this, or gap_elastic_solve(), before film_solve(). */
+void gap_floor_heights(struct film *f, double h_floor_m);
 
 /* Contact pressure of cell c (Pa): where the parts overlap below the
  * floor, the overlap times o->contact_stiffness_Pa_m (paper sec. 5: the

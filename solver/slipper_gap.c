@@ -18,12 +18,14 @@
 #include <string.h>
 
 #include "errors.h"
+#include "gap_elastic.h"
 #include "slipper_gap.h"
 
 struct slipper_gap {
     struct slipper_geometry geo;
     struct film *f;
     double *h_geom;
+    struct gap_elastic *el; /* elastic faces, NULL: rigid */
     int solved;
     char errmsg[256];
 };
@@ -78,9 +80,35 @@ void slipper_gap_destroy(struct slipper_gap *g)
 {
     if (!g)
         return;
+    gap_elastic_destroy(g->el);
     film_destroy(g->f);
     free(g->h_geom);
     free(g);
+}
+
+int slipper_gap_set_elastic(struct slipper_gap *g,
+                            const struct gap_elastic_options *o)
+{
+    struct gap_elastic *el = NULL;
+    int rc = SOLVER_OK;
+
+    g->errmsg[0] = '\0';
+    if (o) {
+        rc = gap_elastic_create(&el, g->f, g->h_geom, o,
+                                g->geo.pocket_radius_m, g->errmsg,
+                                sizeof(g->errmsg));
+        if (rc)
+            return rc;
+    }
+    gap_elastic_destroy(g->el);
+    g->el = el;
+    g->solved = 0;
+    return rc;
+}
+
+const double *slipper_gap_deflection(const struct slipper_gap *g)
+{
+    return g->el ? g->el->w : NULL;
 }
 
 const struct film *slipper_gap_film(const struct slipper_gap *g)
@@ -124,8 +152,9 @@ static void rel_velocity(const struct slipper_state *st, double x, double y,
     *duy = st->u_m_s[1] + st->omega_rad_s * x;
 }
 
+/* The film's inputs at the state, its heights before the contact floor. */
 static void set_film(struct slipper_gap *g, const struct slipper_state *st,
-                     const struct fluid *fl, double h_floor)
+                     const struct fluid *fl)
 {
     struct film *f = g->f;
     const struct grid *gr = &f->g;
@@ -144,9 +173,8 @@ static void set_film(struct slipper_gap *g, const struct slipper_state *st,
             double h = gap_plane_height(st->h_m, Ro, r * cs, r * sn);
 
             g->h_geom[c] = h;
-            f->h[c] = fmax(h, h_floor);
-            f->h_e[c] =
-                fmax(gap_plane_height(st->h_m, Ro, r * ce, r * se), h_floor);
+            f->h[c] = h;
+            f->h_e[c] = gap_plane_height(st->h_m, Ro, r * ce, r * se);
             rel_velocity(st, r * cs, r * sn, &dux, &duy);
             f->du_i[c] = -dux * sn + duy * cs;
             f->du_j[c] = dux * cs + duy * sn;
@@ -170,8 +198,7 @@ static void set_film(struct slipper_gap *g, const struct slipper_state *st,
             int fi = j * ni + i;
             double cs = gr->cos_c[i], sn = gr->sin_c[i], dux, duy;
 
-            f->h_n[fi] =
-                fmax(gap_plane_height(st->h_m, Ro, r * cs, r * sn), h_floor);
+            f->h_n[fi] = gap_plane_height(st->h_m, Ro, r * cs, r * sn);
             rel_velocity(st, r * cs, r * sn, &dux, &duy);
             f->u_n[fi] = -0.5 * sinc * (dux * cs + duy * sn);
         }
@@ -198,14 +225,24 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
 
     memset(res, 0, sizeof(*res));
     g->errmsg[0] = '\0';
-    set_film(g, st, fl, o->h_floor_m);
+    set_film(g, st, fl);
     if (!o->warm_start || !g->solved)
         film_reset_state(f, fl, 0.5 * (st->p_chamber_Pa + st->p_case_Pa),
                          st->T_chamber_C);
-    rc = film_solve(f, fl, o);
+    if (g->el) {
+        rc = gap_elastic_solve(g->el, fl, o, st->p_case_Pa, g->errmsg,
+                               sizeof(g->errmsg));
+    } else {
+        gap_floor_heights(f, o->h_floor_m);
+        rc = film_solve(f, fl, o);
+        if (rc)
+            snprintf(g->errmsg, sizeof(g->errmsg), "%s", f->errmsg);
+    }
     if (rc) {
-        snprintf(g->errmsg, sizeof(g->errmsg), "slipper gap: %.230s",
-                 f->errmsg);
+        char why[sizeof(g->errmsg)];
+
+        memcpy(why, g->errmsg, sizeof(why));
+        snprintf(g->errmsg, sizeof(g->errmsg), "slipper gap: %.230s", why);
         g->solved = 0;
         return rc;
     }
@@ -247,5 +284,11 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
     res->Q_orifice_m3_s = f->q_lump_src_m3_s;
     res->Q_case_m3_s = f->q_north_m3_s;
     gap_summarize(f, g->h_geom, o, fric, &res->s);
+    if (g->el) {
+        res->s.deflection_iterations = g->el->rep.iterations;
+        res->s.deflection_change_m = g->el->rep.change_m;
+        res->s.w_min_m = g->el->rep.w_min_m;
+        res->s.w_max_m = g->el->rep.w_max_m;
+    }
     return SOLVER_OK;
 }

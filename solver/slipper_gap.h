@@ -63,6 +63,23 @@ struct slipper_gap *slipper_gap_create(const struct slipper_geometry *geo,
                                        int ni, int nj);
 void slipper_gap_destroy(struct slipper_gap *g);
 
+struct gap_elastic_options;
+
+/* Makes the slipper face and the swash plate elastic (gap_elastic.h):
+ * o->part is the slipper, o->counter the plate; the land's film pressure
+ * loads both, and so does the pocket's, as a uniform load on the disc
+ * r < R_i (an extra load of the half-space; a finite-element matrix is
+ * refused: it has no column for it). The influence matrix is built here,
+ * once. o NULL makes the faces rigid again. Returns 0, SOLVER_EINVAL
+ * with the reason in slipper_gap_errmsg() or SOLVER_ENOMEM; on failure
+ * the faces stay as they were. */
+int slipper_gap_set_elastic(struct slipper_gap *g,
+                            const struct gap_elastic_options *o);
+
+/* The deflection w (m, n values at the cell centres, in the film's h)
+ * of the last solve; NULL for rigid faces. */
+const double *slipper_gap_deflection(const struct slipper_gap *g);
+
 /* As piston_gap_solve(). */
 int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
                       const struct fluid *fl, const struct film_options *o,

@@ -1,0 +1,106 @@
+/*
+ * gap_elastic.h: the elastic deformation of the faces of a plane gap (the
+ * slipper on the swash plate, the cylinder block on the valve plate): one
+ * deflection handle (deflection.h) on the gap's own film grid, built once,
+ * and the gap's film solve coupled to it (elastohydrodynamics, issue 13).
+ *
+ * The film is h = h_rigid + w at the cell centres and h_rigid + w
+ * interpolated to the faces (deflection_faces()), each held at the
+ * contact floor; w = K (s (p - p_case)) [+ the slipper's pocket as an
+ * annulus load], solved by deflection_couple() to its tolerance, warm
+ * started from the gap's last converged w. s is the share of the film
+ * pressure that loads a face pair, per cell, from which faces exist
+ * there (the gap decides, see gap_elastic_set_share()): with both faces
+ * half-spaces of compliance c = (1 - nu^2)/E,
+ *   w = K_1 (p on face 1) + K_2 (p on face 2),  K_k = c_k / pi int 1/r,
+ * and K built with the composite modulus 1/E' = c_1 + c_2, so a cell that
+ * loads only face k has s = c_k / (c_1 + c_2) and a film cell s = 1. A
+ * finite-element matrix is the engineer's model of both parts under the
+ * pressure of every cell: its shares are all 1.
+ * The squeeze term of the film is that of the rigid motion: the faces are
+ * quasi-static (dw/dt is not in the Reynolds equation), so the unit
+ * squeeze responses of the last film solve are those at fixed w.
+ * Who owns what: the handle owns its deflection and its arrays; the film
+ * and the gap's h_geom are the gap's, borrowed for the handle's life.
+ * Not thread-safe on one handle; handles never share anything.
+ */
+#ifndef SWASHGAP_GAP_ELASTIC_H
+#define SWASHGAP_GAP_ELASTIC_H
+
+#include <stddef.h>
+
+#include "deflection.h"
+#include "film.h"
+
+/* Which faces a cell's pressure loads (gap_elastic_set_share()). */
+#define GAP_ELASTIC_PART    1 /* the floating part: slipper, block */
+#define GAP_ELASTIC_COUNTER 2 /* the swash plate, the valve plate */
+
+struct gap_elastic_options {
+    struct deflection_body part;    /* slipper or block face */
+    struct deflection_body counter; /* swash plate or valve plate */
+    const void *matrix;             /* a finite-element matrix file
+                                       (deflection.h), borrowed for the
+                                       call; NULL: the half-space */
+    size_t matrix_bytes;
+    struct deflection_coupling coupling; /* p_ref is set at each solve */
+};
+
+/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, and
+ * deflection_coupling_default(). */
+void gap_elastic_options_default(struct gap_elastic_options *o);
+
+struct gap_elastic {
+    struct deflection *d;
+    struct film *f;  /* borrowed: the gap's film */
+    double *h_geom;  /* borrowed: the gap's n heights before the floor */
+    double c_part, c_counter; /* compliances (1 - nu^2)/E (1/Pa) */
+    int matrix;               /* a finite-element matrix */
+    int pocket;               /* the pocket's extra load, -1: none */
+    struct deflection_coupling co;
+    double *h_rigid, *h_e_rigid, *h_n_rigid; /* n, n, nf: the rigid film */
+    double *w;      /* n: the deflection of the last solve (m) */
+    double *w_good; /* n: that of the last converged solve */
+    int have_good;
+    double *share;     /* n: the load's share of each cell's pressure */
+    double *p_load;    /* n: the pressure that loads the faces */
+    double *w_e, *w_n; /* n, nf: w at the faces */
+    /* the solve in progress, for the film callback */
+    const struct fluid *fl;
+    const struct film_options *fo;
+    struct deflection_coupling_report rep; /* of the last solve */
+};
+
+/* Creates the handle on the film f (borrowed) of a gap whose heights
+ * before the floor are h_geom (n, borrowed), builds the half-space matrix
+ * of the two bodies (or loads o->matrix) and, if pocket_radius_m > 0,
+ * the pocket's annulus 0..pocket_radius_m as an extra load (half-space
+ * only). Every share starts at 1. Returns 0 with *out, SOLVER_EINVAL (a
+ * modulus or ratio out of range, two rigid bodies, a matrix that is not
+ * the grid's, a matrix with a pocket) with the reason in msg, or
+ * SOLVER_ENOMEM. */
+int gap_elastic_create(struct gap_elastic **out, struct film *f,
+                       double *h_geom, const struct gap_elastic_options *o,
+                       double pocket_radius_m, char *msg, size_t cap);
+
+/* Frees the handle; accepts NULL. */
+void gap_elastic_destroy(struct gap_elastic *e);
+
+/* Sets the share of cell c's pressure in the load from the faces that
+ * exist there (GAP_ELASTIC_PART | GAP_ELASTIC_COUNTER; 0: none). A
+ * finite-element matrix keeps 1 everywhere. */
+void gap_elastic_set_share(struct gap_elastic *e, int c, int faces);
+
+/* Solves the film coupled to the deflection: the film's h, h_e and h_n
+ * hold the rigid heights before the floor on entry (the gap's set_film);
+ * on success the film holds the solve at h_rigid + w (floored at
+ * fo->h_floor_m), h_geom = h_rigid + w at the centres, e->w the
+ * deflection and e->rep what the coupling did. p_ref_Pa is the pressure
+ * all round the parts (the case's). Returns 0 or the coupled solve's code
+ * with its reason in msg; after a failure w is back at the last converged
+ * one. */
+int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
+                      const struct film_options *fo, double p_ref_Pa,
+                      char *msg, size_t cap);
+
+#endif
