@@ -36,10 +36,10 @@ struct block_gap {
     struct block_geometry geo;
     struct film *f;
     double *h_geom;
-    double *edge_w;     /* n: true edge of a face around where the
-                           kind of cell changes (see set_edges) */
-    int j_kid0, j_kid1; /* radial cells of the kidney zone [j0, j1) */
-    int j_vent;         /* the vent groove's ring, or -1 */
+    double *edge_w;         /* n: true edge of a face around where the
+                               kind of cell changes (see set_edges) */
+    int j_kid0, j_kid1;     /* radial cells of the kidney zone [j0, j1) */
+    int j_vent;             /* the vent groove's ring, or -1 */
     struct gap_elastic *el; /* elastic faces, NULL: rigid */
     int solved;
     char errmsg[256];

@@ -75,8 +75,8 @@ static int build_halfspace(struct gap_elastic *e,
     return rc;
 }
 
-int gap_elastic_create(struct gap_elastic **out, struct film *f,
-                       double *h_geom, const struct gap_elastic_options *o,
+int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
+                       const struct gap_elastic_options *o,
                        double pocket_radius_m, char *msg, size_t cap)
 {
     struct gap_elastic *e = calloc(1, sizeof(*e));
@@ -185,8 +185,8 @@ static int film_cb(void *ctx, const double *h, const double *w, double *p,
 }
 
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
-                      const struct film_options *fo, double p_ref_Pa,
-                      char *msg, size_t cap)
+                      const struct film_options *fo, double p_ref_Pa, char *msg,
+                      size_t cap)
 {
     struct film *f = e->f;
     size_t n = (size_t)f->n;

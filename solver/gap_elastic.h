@@ -52,8 +52,8 @@ void gap_elastic_options_default(struct gap_elastic_options *o);
 
 struct gap_elastic {
     struct deflection *d;
-    struct film *f;  /* borrowed: the gap's film */
-    double *h_geom;  /* borrowed: the gap's n heights before the floor */
+    struct film *f; /* borrowed: the gap's film */
+    double *h_geom; /* borrowed: the gap's n heights before the floor */
     double c_part, c_counter; /* compliances (1 - nu^2)/E (1/Pa) */
     int matrix;               /* a finite-element matrix */
     int pocket;               /* the pocket's extra load, -1: none */
@@ -79,8 +79,8 @@ struct gap_elastic {
  * modulus or ratio out of range, two rigid bodies, a matrix that is not
  * the grid's, a matrix with a pocket) with the reason in msg, or
  * SOLVER_ENOMEM. */
-int gap_elastic_create(struct gap_elastic **out, struct film *f,
-                       double *h_geom, const struct gap_elastic_options *o,
+int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
+                       const struct gap_elastic_options *o,
                        double pocket_radius_m, char *msg, size_t cap);
 
 /* Frees the handle; accepts NULL. */
@@ -100,7 +100,7 @@ void gap_elastic_set_share(struct gap_elastic *e, int c, int faces);
  * with its reason in msg; after a failure w is back at the last converged
  * one. */
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
-                      const struct film_options *fo, double p_ref_Pa,
-                      char *msg, size_t cap);
+                      const struct film_options *fo, double p_ref_Pa, char *msg,
+                      size_t cap);
 
 #endif

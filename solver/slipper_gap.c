@@ -94,9 +94,8 @@ int slipper_gap_set_elastic(struct slipper_gap *g,
 
     g->errmsg[0] = '\0';
     if (o) {
-        rc = gap_elastic_create(&el, g->f, g->h_geom, o,
-                                g->geo.pocket_radius_m, g->errmsg,
-                                sizeof(g->errmsg));
+        rc = gap_elastic_create(&el, g->f, g->h_geom, o, g->geo.pocket_radius_m,
+                                g->errmsg, sizeof(g->errmsg));
         if (rc)
             return rc;
     }

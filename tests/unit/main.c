@@ -34,6 +34,7 @@ static const struct {
     {"valve_plate", valve_plate_suite},
     {"chamber", chamber_suite},
     {"deflection", deflection_suite},
+    {"gap_elastic", gap_elastic_suite},
     {"cycle_case", cycle_case_suite},
     {"store", store_suite},
     {"service_json", service_json_suite},

@@ -25,6 +25,7 @@ Suite *kinematics_suite(void);
 Suite *valve_plate_suite(void);
 Suite *chamber_suite(void);
 Suite *deflection_suite(void);
+Suite *gap_elastic_suite(void);
 Suite *cycle_case_suite(void);
 Suite *store_suite(void);
 Suite *service_json_suite(void);

@@ -1,0 +1,298 @@
+/*
+ * test_gap_elastic.c: the slipper and block gaps with elastic faces
+ * (gap_elastic.h): the coupled solve of the slipper's hydrostatic pad on a
+ * soft face against a fine-grid reference, the block's coupled solve and
+ * the shares of its load, the report of the coupling on the result, that
+ * rigid faces give what they gave before, and the errors.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "solver/block_gap.h"
+#include "solver/errors.h"
+#include "solver/gap_elastic.h"
+#include "solver/slipper_gap.h"
+#include "suites.h"
+#include "testutil.h"
+
+/* The slipper's pad of test_slipper_gap.c, 10 um, at rest, fed from
+ * 220 bar: a bronze slipper (110 GPa, 0.34) on a steel plate. */
+static const struct slipper_geometry pad = {.pocket_radius_m = 0.009,
+                                            .outer_radius_m = 0.013,
+                                            .orifice_diameter_m = 1.0e-3,
+                                            .orifice_length_m = 0.08};
+
+static struct slipper_state pad_state(double h)
+{
+    struct slipper_state st = {0};
+
+    st.h_m[0] = st.h_m[1] = st.h_m[2] = h;
+    st.p_chamber_Pa = 220e5;
+    st.T_chamber_C = st.T_case_C = 52.0;
+    return st;
+}
+
+static void bronze_on_steel(struct gap_elastic_options *eo)
+{
+    gap_elastic_options_default(eo);
+    eo->part.E_Pa = 110e9;
+    eo->part.nu = 0.34;
+}
+
+static void pad_options(struct film_options *o)
+{
+    film_options_default(o);
+    o->cavitation = FILM_CAV_NONE;
+}
+
+/* The pad on ni x nj, elastic (eo) or rigid (eo NULL). */
+static void pad_solve(int ni, int nj, const struct gap_elastic_options *eo,
+                      struct slipper_result *r, double *w_range)
+{
+    struct slipper_gap *g = slipper_gap_create(&pad, ni, nj);
+    struct slipper_state st = pad_state(10e-6);
+    struct film_options o;
+    int rc;
+
+    ck_assert_ptr_nonnull(g);
+    pad_options(&o);
+    rc = slipper_gap_set_elastic(g, eo);
+    ck_assert_msg(rc == 0, "set_elastic: %s", slipper_gap_errmsg(g));
+    rc = slipper_gap_solve(g, &st, &test_oil_const, &o, r);
+    ck_assert_msg(rc == 0, "solve: %s", slipper_gap_errmsg(g));
+    if (w_range) {
+        const double *w = slipper_gap_deflection(g);
+        int c;
+
+        ck_assert_ptr_nonnull(w);
+        w_range[0] = INFINITY;
+        w_range[1] = -INFINITY;
+        for (c = 0; c < ni * nj; c++) {
+            w_range[0] = fmin(w_range[0], w[c]);
+            w_range[1] = fmax(w_range[1], w[c]);
+        }
+    }
+    slipper_gap_destroy(g);
+}
+
+START_TEST(slipper_soft_pad_against_fine_grid)
+{
+    /* The coupled pad on 16x8 and on the default 32x16 against the same
+     * solve on 64x64. The faces bend the land open at the pocket
+     * (+0.94 um) and shut at the rim (-0.83 um; the floating reference
+     * takes out the mean plane: w has no mean): against the rigid pad the
+     * load rises by 3.4 % and the leakage by 1.7 % (bounds 2 % and 1 %:
+     * the test tells a coupled solve from none). Measured errors against
+     * 64x64 on 16x8 and 32x16: load 3.7e-4 and 7.3e-5, leakage 5.4e-5 and
+     * 1.6e-5 (bounds on 32x16 5e-4, 1e-4); the largest deflection 0.855,
+     * 0.907, 0.944 um (its peak is at the pocket's edge, approached by
+     * the first cell's centre: first order; bound 6 %). The report on
+     * the result is the coupling's: converged (change <= 1e-11 m) in 4
+     * film solves (bound 2..15), the deflection's range that of the
+     * field. */
+    struct gap_elastic_options eo;
+    struct slipper_result rigid, coarse, mid, fine;
+    double wc[2], wm[2], wf[2], eQ[2], eW[2];
+
+    bronze_on_steel(&eo);
+    pad_solve(32, 16, NULL, &rigid, NULL);
+    ck_assert_int_eq(rigid.s.deflection_iterations, 0);
+    pad_solve(16, 8, &eo, &coarse, wc);
+    pad_solve(32, 16, &eo, &mid, wm);
+    pad_solve(64, 64, &eo, &fine, wf);
+    ck_assert_double_lt(wf[0], 0.0);
+    ck_assert_double_gt(wf[1], 0.5e-6);
+    ck_assert_double_gt(mid.Q_case_m3_s / rigid.Q_case_m3_s - 1.0, 0.01);
+    ck_assert_double_gt(mid.F_z_N / rigid.F_z_N - 1.0, 0.02);
+    eQ[0] = fabs(coarse.Q_case_m3_s / fine.Q_case_m3_s - 1.0);
+    eQ[1] = fabs(mid.Q_case_m3_s / fine.Q_case_m3_s - 1.0);
+    eW[0] = fabs(coarse.F_z_N / fine.F_z_N - 1.0);
+    eW[1] = fabs(mid.F_z_N / fine.F_z_N - 1.0);
+    ck_assert_double_le(eQ[1], 1e-4);
+    ck_assert_double_le(eW[1], 5e-4);
+    ck_assert_double_le(eQ[1], eQ[0]);
+    ck_assert_double_le(eW[1], eW[0]);
+    ck_assert_double_le(fabs(wm[1] - wf[1]), 0.06 * wf[1]);
+    ck_assert_double_gt(wm[1], wc[1]);
+    ck_assert_int_ge(mid.s.deflection_iterations, 2);
+    ck_assert_int_le(mid.s.deflection_iterations, 15);
+    ck_assert_double_le(mid.s.deflection_change_m, 1e-11);
+    ck_assert_double_eq(mid.s.w_min_m, wm[0]);
+    ck_assert_double_eq(mid.s.w_max_m, wm[1]);
+}
+END_TEST
+
+START_TEST(rigid_faces_are_unchanged)
+{
+    /* A gap never made elastic and one made elastic and rigid again give
+     * the same result to the bit, with no deflection. */
+    struct slipper_gap *a = slipper_gap_create(&pad, 32, 16);
+    struct slipper_gap *b = slipper_gap_create(&pad, 32, 16);
+    struct slipper_state st = pad_state(10e-6);
+    struct gap_elastic_options eo;
+    struct slipper_result ra, rb;
+    struct film_options o;
+
+    ck_assert(a && b);
+    pad_options(&o);
+    bronze_on_steel(&eo);
+    ck_assert_int_eq(slipper_gap_set_elastic(b, &eo), 0);
+    ck_assert_ptr_nonnull(slipper_gap_deflection(b));
+    ck_assert_int_eq(slipper_gap_set_elastic(b, NULL), 0);
+    ck_assert_ptr_null(slipper_gap_deflection(b));
+    ck_assert_int_eq(slipper_gap_solve(a, &st, &test_oil_const, &o, &ra), 0);
+    ck_assert_int_eq(slipper_gap_solve(b, &st, &test_oil_const, &o, &rb), 0);
+    ck_assert_double_eq(ra.F_z_N, rb.F_z_N);
+    ck_assert_double_eq(ra.Q_case_m3_s, rb.Q_case_m3_s);
+    ck_assert_double_eq(ra.p_pocket_Pa, rb.p_pocket_Pa);
+    ck_assert_int_eq(rb.s.deflection_iterations, 0);
+    slipper_gap_destroy(a);
+    slipper_gap_destroy(b);
+}
+END_TEST
+
+/* ---- the block ----------------------------------------------------------- */
+
+static const double R[6] = {0.0315, 0.0350, 0.0440, 0.0475, 0.050, 0.056};
+
+static struct block_geometry block_geometry(void)
+{
+    struct block_geometry g = {0};
+    int k;
+
+    g.pistons = 9;
+    for (k = 0; k < 4; k++)
+        g.r_seal_m[k] = R[k];
+    g.r_bearing_m[0] = R[4];
+    g.r_bearing_m[1] = R[5];
+    g.kidney_angle_deg = 26.0;
+    g.hp_port_deg[0] = 15.0;
+    g.hp_port_deg[1] = 165.0;
+    g.lp_port_deg[0] = 195.0;
+    g.lp_port_deg[1] = 345.0;
+    return g;
+}
+
+/* A pump's state: bores over the high-pressure port at 250 bar, the
+ * others at 20 bar; the block at 5 um, tilted by 1 um; turning. (At 3 um
+ * the steel half-spaces bend by +-1.6 um, half the film, and the
+ * coupling does not converge: the film closes on the floor.) */
+static struct block_state block_state(void)
+{
+    struct block_state st = {0};
+    int k;
+
+    st.h_m[0] = 5e-6;
+    st.h_m[1] = 4.5e-6;
+    st.h_m[2] = 5.5e-6;
+    st.omega_rad_s = 157.0;
+    st.p_high_Pa = 250e5;
+    st.p_low_Pa = 20e5;
+    st.p_case_Pa = 1e5;
+    for (k = 0; k < 9; k++) {
+        double a = fmod(40.0 * k, 360.0);
+
+        st.p_bore_Pa[k] = a > 15.0 && a < 165.0 ? 250e5 : 20e5;
+        st.T_bore_C[k] = 52.0;
+    }
+    st.T_high_C = st.T_low_C = st.T_case_C = 52.0;
+    return st;
+}
+
+START_TEST(block_coupled_solve)
+{
+    /* Steel block on a steel plate at a pump's state: the coupled solve
+     * converges (10 film solves measured), the faces bend by -1.6 to
+     * +1.5 um (the high-pressure side open, the low-pressure side shut),
+     * the leakage rises by 39 % and the load by 8 % (bounds 20 %, 3 %),
+     * the report says what the coupling did. A
+     * coupling allowed one film solve fails with ENOCONV naming the gap,
+     * the count and the change. */
+    struct block_geometry geo = block_geometry();
+    struct block_state st = block_state();
+    struct block_gap *g = block_gap_create(&geo, 96, 36);
+    struct gap_elastic_options eo;
+    struct block_result rr, re;
+    struct film_options o;
+    const struct film *f;
+    const double *w;
+    double w_hp = 0.0, w_lp = 0.0;
+    int rc, c;
+
+    ck_assert_ptr_nonnull(g);
+    film_options_default(&o);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &rr), 0);
+    gap_elastic_options_default(&eo);
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    rc = block_gap_solve(g, &st, &test_oil_const, &o, &re);
+    ck_assert_msg(rc == 0, "solve: %s", block_gap_errmsg(g));
+    f = block_gap_film(g);
+    w = block_gap_deflection(g);
+    ck_assert_ptr_nonnull(w);
+    for (c = 0; c < f->n; c++) {
+        double th = grid_theta_c(&f->g, c % f->g.ni) * 180.0 / M_PI;
+
+        ck_assert(isfinite(w[c]));
+        if (th > 30.0 && th < 150.0)
+            w_hp += w[c];
+        else if (th > 210.0 && th < 330.0)
+            w_lp += w[c];
+    }
+    ck_assert_double_gt(w_hp, w_lp);
+    ck_assert_double_gt(re.s.w_max_m - re.s.w_min_m, 2e-6);
+    ck_assert_double_gt(re.Q_case_m3_s / rr.Q_case_m3_s - 1.0, 0.2);
+    ck_assert_double_gt(re.F_z_N / rr.F_z_N - 1.0, 0.03);
+    ck_assert_int_ge(re.s.deflection_iterations, 2);
+    ck_assert_double_le(re.s.deflection_change_m, 1e-11);
+    eo.coupling.max_iter = 1;
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    rc = block_gap_solve(g, &st, &test_oil_const, &o, &re);
+    ck_assert_int_eq(rc, SOLVER_ENOCONV);
+    ck_assert_ptr_nonnull(strstr(block_gap_errmsg(g), "block gap at"));
+    ck_assert_ptr_nonnull(
+        strstr(block_gap_errmsg(g), "did not converge in 1 film solves"));
+    block_gap_destroy(g);
+}
+END_TEST
+
+START_TEST(bad_faces_are_refused)
+{
+    /* Two rigid parts, a ratio out of range: EINVAL naming the moduli and
+     * ratios, and the faces stay as they were; a finite-element matrix for
+     * the slipper: refused, it has no column for the pocket. */
+    struct slipper_gap *g = slipper_gap_create(&pad, 16, 8);
+    struct gap_elastic_options eo;
+    unsigned char buf[64] = {0};
+
+    ck_assert_ptr_nonnull(g);
+    gap_elastic_options_default(&eo);
+    eo.part.E_Pa = eo.counter.E_Pa = INFINITY;
+    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), SOLVER_EINVAL);
+    ck_assert_ptr_nonnull(strstr(slipper_gap_errmsg(g), "not both"));
+    ck_assert_ptr_null(slipper_gap_deflection(g));
+    gap_elastic_options_default(&eo);
+    eo.counter.nu = 0.7;
+    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), SOLVER_EINVAL);
+    ck_assert_ptr_nonnull(strstr(slipper_gap_errmsg(g), "0.7"));
+    gap_elastic_options_default(&eo);
+    eo.matrix = buf;
+    eo.matrix_bytes = sizeof(buf);
+    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), SOLVER_EINVAL);
+    ck_assert_ptr_nonnull(strstr(slipper_gap_errmsg(g), "pocket"));
+    slipper_gap_destroy(g);
+}
+END_TEST
+
+Suite *gap_elastic_suite(void)
+{
+    Suite *s = suite_create("gap_elastic");
+    TCase *tc = tcase_create("core");
+
+    tcase_set_timeout(tc, 120);
+    tcase_add_test(tc, slipper_soft_pad_against_fine_grid);
+    tcase_add_test(tc, rigid_faces_are_unchanged);
+    tcase_add_test(tc, block_coupled_solve);
+    tcase_add_test(tc, bad_faces_are_refused);
+    suite_add_tcase(s, tc);
+    return s;
+}
