@@ -756,6 +756,20 @@ static void check_cycle_numerics(const struct case_model *m, int bad_piston,
                            "/numerics/initial_eccentricity_m", err);
 }
 
+/* The contact stiffness young_modulus_Pa / layer_m (case_model_cycle.c)
+ * must be a number: a layer of 1e-310 m makes it overflow. */
+static void check_contact(const struct case_contact *c, struct api_errors *err)
+{
+    char a[NUM_CHARS];
+
+    if (ok(c->young_modulus_Pa) && ok(c->layer_m) &&
+        !isfinite(c->young_modulus_Pa / c->layer_m))
+        spec_error(err, "/machine/contact/layer_m",
+                   "is too thin: the contact stiffness young_modulus_Pa / "
+                   "layer_m (%s Pa / this) is beyond a double",
+                   fmt(a, c->young_modulus_Pa));
+}
+
 static void check_cycle(const struct case_model *m, unsigned failed,
                         struct api_errors *err)
 {
@@ -763,6 +777,8 @@ static void check_cycle(const struct case_model *m, unsigned failed,
     unsigned numerics = SEC_NUMERICS | SEC_GRID | SEC_MACHINE;
 
     check_cycle_machine(m, failed, err);
+    if (!(failed & SEC_CONTACT))
+        check_contact(&m->machine.contact, err);
     if (m->machine.has_valve_plate && m->has_operating && !(failed & ports))
         check_cycle_ports(m, err);
     if (m->has_operating && !(failed & SEC_OPERATING))

@@ -11,7 +11,40 @@
 
 #include "api/case.h"
 #include "api/openapi_gen.h"
-#include "tests/unit/testrepo.h"
+
+/* The whole file (malloc'd, NUL-terminated) and its length, or NULL. */
+static char *read_all(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf = NULL, *grown;
+    size_t cap = 0, n = 0, got;
+
+    if (!f)
+        return NULL;
+    do {
+        if (n + 1 >= cap) {
+            cap = cap ? 2 * cap : 1 << 16;
+            grown = realloc(buf, cap);
+            if (!grown) {
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            buf = grown;
+        }
+        got = fread(buf + n, 1, cap - n - 1, f);
+        n += got;
+    } while (got > 0);
+    if (ferror(f)) {
+        free(buf);
+        buf = NULL;
+    } else {
+        buf[n] = '\0';
+        *len = n;
+    }
+    fclose(f);
+    return buf;
+}
 
 int main(int argc, char **argv)
 {
@@ -26,7 +59,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: openapi [--check] FILE\n");
         return 2;
     }
-    text = test_read_file(path, &len);
+    text = read_all(path, &len);
     if (!text) {
         fprintf(stderr, "openapi: cannot read %s\n", path);
         return 2;

@@ -1,6 +1,7 @@
 /*
  * fuzz.c: the checks shared by the fuzz targets (see fuzz.h).
  */
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -110,6 +111,10 @@ static void solver_view(const struct case_model *m)
         case_model_grid(m, k, &ni, &nj);
     if (m->analysis == CASE_CYCLE) {
         case_model_cycle(m, &mc, &op, &nu);
+        if (!isfinite(mc.contact_stiffness_Pa_m) ||
+            !isfinite(nu.film.contact_stiffness_Pa_m))
+            fuzz_fail("a valid cycle has a contact stiffness of %g",
+                      mc.contact_stiffness_Pa_m);
         return;
     }
     switch (m->interface) {

@@ -305,6 +305,11 @@ START_TEST(tiny_valid_values_give_finite_messages)
     refuse(t, &e);
     test_assert_error(&e, "/numerics/step_deg", "far too small");
     free(t);
+    /* the contact stiffness young_modulus_Pa / layer_m overflowed */
+    t = test_case_edit(ref, "/machine/contact", "{\"layer_m\": 1e-310}", NULL);
+    refuse(t, &e);
+    test_assert_error(&e, "/machine/contact/layer_m", "too thin");
+    free(t);
     t = test_case_edit(ref, "/numerics/fields_every_deg", "1e-300", NULL);
     refuse(t, &e);
     test_assert_error(&e, "/numerics/fields_every_deg", "multiple of step");
