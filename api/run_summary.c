@@ -550,8 +550,14 @@ static void s_array(struct schema *s, cJSON *props, const char *key,
                     const char *items, int depth)
 {
     cJSON *a = s_obj(s, props, key), *it;
+    const char *u = unit_of(key);
+    char d[48];
 
     s_str(s, a, "type", "array");
+    if (u) {
+        snprintf(d, sizeof(d), "unit: %s", u);
+        s_str(s, a, "description", d);
+    }
     it = s_obj(s, a, "items");
     if (depth == 2) {
         s_str(s, it, "type", "array");
