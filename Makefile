@@ -280,7 +280,7 @@ bench: deps
 	$(Q)sh tools/bench_slurm.sh $(B)
 
 # The calibration of the cost estimate (docs/case-format.md, "Cost"):
-# measured against estimated solve times, about 10 minutes.
+# measured against estimated solve times, about 20 minutes.
 bench-cost: all
 	$(Q)$(B)/bench_cost
 

@@ -34,10 +34,16 @@
 #define COST_COUPLED  5.0
 
 /* A cycle: gap solves of each body a step (piston, slipper, block), warm
- * started from the step before; with the energy equation each costs
- * COST_THERMAL times the LU part. */
+ * started from the step before, times 1 + step_deg / COST_STEP_DEG (a
+ * longer step takes more Newton iterations); each solve's LU part times
+ * max(1, (n / COST_CYCLE_N0)^COST_CYCLE_P) (the active set takes more
+ * iterations on a finer grid), and COST_THERMAL times more with the
+ * energy equation. */
 static const double cost_step_solves[3] = {4.5, 2.5, 4.0};
-#define COST_THERMAL 3.5
+#define COST_STEP_DEG 10.0
+#define COST_CYCLE_N0 1024.0
+#define COST_CYCLE_P  0.5
+#define COST_THERMAL  3.5
 
 static double lu_s(long cells)
 {
@@ -86,9 +92,12 @@ double case_cost_estimate(const struct case_model *m, struct case_cost *c)
     c->bodies[0] = c->bodies[1] = n->parts == CASE_FULL ? z : 1;
     c->bodies[2] = 1;
     for (k = 0; k < 3; k++) {
-        if (n->thermal)
-            c->solve_s[k] = COST_T0_S + COST_THERMAL * lu_s(c->cells[k]);
-        c->solves[k] = c->steps * c->bodies[k] * cost_step_solves[k];
+        double lu = lu_s(c->cells[k]) *
+                    fmax(1.0, pow(c->cells[k] / COST_CYCLE_N0, COST_CYCLE_P));
+
+        c->solve_s[k] = COST_T0_S + (n->thermal ? COST_THERMAL : 1.0) * lu;
+        c->solves[k] = c->steps * c->bodies[k] * cost_step_solves[k] *
+                       (1.0 + n->step_deg / COST_STEP_DEG);
         c->seconds += c->solves[k] * c->solve_s[k];
     }
     return c->seconds;

@@ -17,9 +17,10 @@
  *   a cycle:                    max_revolutions * 360 / step_deg steps,
  *                               each body (piston and slipper 0, or all z
  *                               of each with parts "full", and the block)
- *                               solved 4.5, 2.5 and 4 times a step, at
- *                               T0 + A n^P a solve, T0 + 3.5 A n^P with
- *                               the energy equation.
+ *                               solved (4.5, 2.5, 4) (1 + step_deg / 10)
+ *                               times a step, at T0 + f A n^P a solve,
+ *                               f = max(1, sqrt(n / 1024)), 3.5 times f
+ *                               with the energy equation.
  * Thread-safe, no allocation.
  */
 #ifndef SWASHGAP_CASE_COST_H

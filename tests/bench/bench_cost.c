@@ -11,7 +11,7 @@
  * coupled iterations / max_iterations. The cases: the three example gaps
  * on grids from their defaults to the largest allowed, isothermal and
  * thermal; the reference cycle (api/examples/reference-75cc.json) with
- * coarse steps on grids up to 4 times finer, isothermal and thermal,
+ * coarse steps on grids up to 16 times finer, isothermal and thermal,
  * symmetric and full. A ratio measured / estimated near 1 means the
  * constants of case_cost.c describe this machine; the docs keep the
  * last run (docs/case-format.md, "Cost"). The time measured is the
@@ -202,10 +202,10 @@ static void cycles(int quick, struct total *t)
          "[64, 32], \"block\": [96, 36]}",
          "2", "true", S},
         {"cycle 5 deg full", NULL, "5", "true", "\"full\""},
-        {"cycle 5 deg grids x16",
+        {"cycle 10 deg grids x16",
          "{\"piston\": [128, 64], \"slipper\": "
          "[128, 64], \"block\": [192, 72]}",
-         "5", "false", S},
+         "10", "false", S},
     };
     char *base = read_example("reference-75cc.json");
     size_t k, n = quick ? 2 : sizeof(runs) / sizeof(runs[0]);
