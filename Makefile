@@ -288,9 +288,12 @@ bench-cost: all
 grid-study: all
 	$(Q)$(B)/grid_study
 
+# float-cast-overflow is not in GCC's "undefined": a double out of an
+# int's range (issue 9's (int)ceil(360 / 0)) must stop the run too.
 asan:
 	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \
-		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
+		SAN="-fsanitize=address,undefined,float-cast-overflow \
+		-fno-omit-frame-pointer" all
 	$(Q)ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
 		CK_FORK=no build-asan/test_unit
 

@@ -464,7 +464,7 @@ START_TEST(case_format_md_gives_every_table_row)
         if (cells[0][0] != '`' || t.n == 0)
             continue;
         {
-            char key[64], where[160];
+            char key[64], where[320];
             const struct spec_field *f = NULL;
             int c;
 
