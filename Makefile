@@ -7,6 +7,7 @@
 #   make bench      benchmarks (not tests: they print figures, never fail
 #                   on speed)
 #   make bench-cost the cost estimate against measured solve times
+#   make sensitivity  the reference pump over its estimated parameters
 #   make asan       build and run the unit tests with ASan + UBSan
 #   make fuzz       the libFuzzer targets of tests/fuzz/ (clang, ASan +
 #                   UBSan), FUZZ_SECONDS each (60); make test runs each
@@ -52,14 +53,17 @@ endif
 SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/reynolds.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
-	solver/motion.c solver/kinematics.c solver/valve_plate.c solver/chamber.c \
-	solver/cycle.c solver/halfspace.c solver/deflection.c
+	solver/body.c solver/motion.c solver/kinematics.c solver/valve_plate.c \
+	solver/chamber.c solver/cycle.c solver/cycle_loads.c \
+	solver/cycle_record.c solver/cycle_settle.c solver/halfspace.c \
+	solver/deflection.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
 	api/run.c api/run_cycle.c
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c \
 	api/openapi_gen.c
+API_SRC += api/study_json.c api/design_diff.c
 # Everything of server/ but main.c goes into an archive, so that the test
 # runner links only the modules its tests use.
 SERVER_SRC = server/cmd_solve.c
@@ -68,7 +72,8 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store_tokens.c server/embed.c server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
-	server/routes_web.c \
+	server/routes_web.c server/routes_studies.c server/store_studies.c \
+	server/routes_design_views.c \
 	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
 # The Slurm executor (docs/slurm.md) and what it needs.
@@ -81,7 +86,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
 	tests/unit/test_chamber.c tests/unit/test_cycle.c \
-	tests/unit/test_deflection.c
+	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
@@ -93,7 +98,7 @@ UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
 	tests/integration/test_web.c tests/integration/test_slurm.c \
 	tests/integration/test_http.c tests/integration/test_admission.c \
-	tests/integration/test_floods.c tests/integration/test_hostile.c
+	tests/integration/test_floods.c tests/integration/test_studies.c tests/integration/test_hostile.c
 # The fuzz targets (tools/fuzz.sh) and the dictionary they share.
 FUZZ_TARGETS = case submission design worker
 FUZZ_SRC = $(FUZZ_TARGETS:%=tests/fuzz/fuzz_%.c) tests/fuzz/fuzz.c \
@@ -110,17 +115,21 @@ WEB_FILES = web/index.html web/app.css web/main.js web/api.js \
 	web/events.js web/units.js web/inspect.js web/jobs_view.js \
 	web/submit_view.js web/case_form.js web/job_view.js web/summary.js \
 	web/series_plots.js web/fields_view.js web/heatmap.js \
-	web/compare_view.js web/downloads.js
+	web/compare_view.js web/downloads.js web/studies_view.js \
+	web/study_view.js web/designs_view.js web/trust.js web/partial_view.js \
+	web/case_diff.js
 VENDOR_FILES = web/vendor/uPlot.esm.js web/vendor/uPlot.min.css \
 	web/vendor/d3-color.min.js web/vendor/d3-interpolate.min.js \
-	web/vendor/d3-scale-chromatic.min.js
+	web/vendor/d3-scale-chromatic.min.js web/vendor/d3-array.min.js \
+	web/vendor/d3-contour.min.js
 EXAMPLES = api/examples/reference-75cc.json api/examples/gap-piston.json \
 	api/examples/gap-slipper.json api/examples/gap-block.json
 BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
-	tests/browser/page.test.mjs
+	tests/browser/page.test.mjs tests/browser/studies.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
-MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql
+MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql \
+	migrations/0003_studies.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 
@@ -142,8 +151,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit browser bench bench-cost grid-study asan fuzz \
-	fuzz-build openapi lint-openapi check-style run clean
+.PHONY: all deps test unit browser bench bench-cost grid-study sensitivity \
+	asan fuzz fuzz-build openapi lint-openapi check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection $(B)/bench_cost \
 	$(B)/openapi
@@ -194,6 +203,8 @@ VENDOR_PKG_uPlot.min.css = uplot
 VENDOR_PKG_d3-color.min.js = d3-color
 VENDOR_PKG_d3-interpolate.min.js = d3-interpolate
 VENDOR_PKG_d3-scale-chromatic.min.js = d3-scale-chromatic
+VENDOR_PKG_d3-array.min.js = d3-array
+VENDOR_PKG_d3-contour.min.js = d3-contour
 
 $(B)/gen/embed.c: tools/embed.sh $(EMBED_FILES)
 	@mkdir -p $(@D)
@@ -287,6 +298,12 @@ bench-cost: all
 # The grid-convergence study behind the default grids (about 2 minutes).
 grid-study: all
 	$(Q)$(B)/grid_study
+
+# The reference pump at both ends of each estimated parameter's range
+# (docs/validation.md): about 35 cycle runs, an hour on two cores.
+sensitivity: deps
+	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
+	$(Q)sh tools/sensitivity.sh $(B) 2
 
 # float-cast-overflow is not in GCC's "undefined": a double out of an
 # int's range (issue 9's (int)ceil(360 / 0)) must stop the run too.

@@ -9,9 +9,14 @@
  * the revolution before, from the third on), and a stop request ends the
  * run with API_ESTOPPED. Failures: the driver's message (it names the
  * part, the revolution, the shaft angle and the reason) with the code's
- * name, as API_ESOLVE "solve_failed"; no numbers at all. A result with a
- * number that is not finite is a failure too: the output never carries
- * what the solver did not converge to.
+ * name, as API_ESOLVE "solve_failed". Such a failure keeps what the run
+ * computed up to it, marked partial (run.h): the series of every step of
+ * every revolution, gathered from the progress reports (the driver hands
+ * each step's values to them), and a summary that names the revolutions
+ * run and the error; nothing else, so that no mean is taken over a
+ * motion that did not settle. A result with a number that is not finite
+ * is a failure too: the output never carries what the solver did not
+ * converge to.
  * Grids: the summary gives each gap's grid like the gap analysis does. A
  * cycle keeps its gaps to itself, so the three gaps are built here on the
  * same geometry and grids, before the run (a geometry a gap refuses
@@ -30,6 +35,7 @@
 #include "case_model.h"
 #include "run_int.h"
 #include "run_summary.h"
+#include "solver/body.h"
 #include "solver/cycle.h"
 #include "solver/errors.h"
 
@@ -40,19 +46,19 @@ static const char *const gap_names[3] = {"piston", "slipper", "block"};
 
 /* The gap a series belongs to ("": the whole machine). */
 static const char *const series_gap[CS_COUNT] = {
-    [CS_Q_SK] = "piston",     [CS_Q_SK_ALL] = "piston",
-    [CS_E1] = "piston",       [CS_E2] = "piston",
-    [CS_E3] = "piston",       [CS_E4] = "piston",
-    [CS_F_TKX] = "piston",    [CS_F_TKY] = "piston",
-    [CS_M_SK] = "piston",     [CS_H_MIN_K] = "piston",
-    [CS_Q_SG] = "slipper",    [CS_Q_SG_ALL] = "slipper",
-    [CS_HG1] = "slipper",     [CS_HG2] = "slipper",
-    [CS_HG3] = "slipper",     [CS_F_TG] = "slipper",
-    [CS_M_SG] = "slipper",    [CS_F_N] = "slipper",
-    [CS_H_MIN_G] = "slipper", [CS_Q_SB] = "block",
-    [CS_HB1] = "block",       [CS_HB2] = "block",
-    [CS_HB3] = "block",       [CS_M_SB] = "block",
-    [CS_H_MIN_B] = "block",
+    [CS_Q_SK] = "piston",   [CS_Q_SK_ALL] = "piston",
+    [CS_E1] = "piston",     [CS_E2] = "piston",
+    [CS_E3] = "piston",     [CS_E4] = "piston",
+    [CS_F_TKX] = "piston",  [CS_F_TKY] = "piston",
+    [CS_M_SK] = "piston",   [CS_H_MIN_K] = "piston",
+    [CS_Q_SG] = "slipper",  [CS_Q_SG_ALL] = "slipper",
+    [CS_HG1] = "slipper",   [CS_HG2] = "slipper",
+    [CS_HG3] = "slipper",   [CS_F_TG] = "slipper",
+    [CS_M_SG] = "slipper",  [CS_F_N] = "slipper",
+    [CS_F_RET] = "slipper", [CS_H_MIN_G] = "slipper",
+    [CS_Q_SB] = "block",    [CS_HB1] = "block",
+    [CS_HB2] = "block",     [CS_HB3] = "block",
+    [CS_M_SB] = "block",    [CS_H_MIN_B] = "block",
 };
 
 static const char *gap_name(int gap)
@@ -60,16 +66,61 @@ static const char *gap_name(int gap)
     return gap >= 0 && gap < 3 ? gap_names[gap] : "";
 }
 
+/* The three gaps of the cycle, for their grids. */
 struct gaps {
-    struct piston_gap *piston;
-    struct slipper_gap *slipper;
-    struct block_gap *block;
+    struct body *body[BODY_KINDS];
+};
+
+/* Every step the driver reported: its values, and the revolution and
+ * angle as one number (revolution - 1 + angle / 360). */
+struct history {
+    size_t n, cap;
+    float *v[CS_COUNT + 1];
+    int revolutions;
+    int nomem;
 };
 
 struct hook {
     struct run *r;
     int stopped; /* the run hook asked to stop */
+    struct history h;
 };
+
+static void history_add(struct history *h, const struct cycle_progress *p)
+{
+    int q;
+
+    if (h->nomem || !p->values)
+        return;
+    if (h->n == h->cap) {
+        size_t cap = h->cap ? 2 * h->cap : 1024;
+
+        for (q = 0; q <= CS_COUNT; q++) {
+            float *g = realloc(h->v[q], cap * sizeof(float));
+
+            if (!g) {
+                h->nomem = 1;
+                return;
+            }
+            h->v[q] = g;
+        }
+        h->cap = cap;
+    }
+    for (q = 0; q < CS_COUNT; q++)
+        h->v[q][h->n] = (float)p->values[q];
+    h->v[CS_COUNT][h->n] = (float)(p->revolution - 1 + p->phi_deg / 360.0);
+    h->n++;
+    h->revolutions = p->revolution;
+}
+
+static void history_free(struct history *h)
+{
+    int q;
+
+    for (q = 0; q <= CS_COUNT; q++)
+        free(h->v[q]);
+    memset(h, 0, sizeof(*h));
+}
 
 static int on_progress(void *ctx, const struct cycle_progress *p)
 {
@@ -84,6 +135,7 @@ static int on_progress(void *ctx, const struct cycle_progress *p)
     else
         snprintf(stage, sizeof(stage), "revolution %d, %.6g deg", p->revolution,
                  p->phi_deg);
+    history_add(&k->h, p);
     if (run__progress(k->r, f, stage) == API_OK)
         return 0;
     k->stopped = 1;
@@ -92,29 +144,33 @@ static int on_progress(void *ctx, const struct cycle_progress *p)
 
 static void gaps_destroy(struct gaps *g)
 {
-    piston_gap_destroy(g->piston);
-    slipper_gap_destroy(g->slipper);
-    block_gap_destroy(g->block);
+    int k;
+
+    for (k = 0; k < BODY_KINDS; k++)
+        body_destroy(g->body[k]);
 }
 
 /* The three gaps of the cycle, for their grids. */
 static int gaps_create(struct run *r, const struct cycle_machine *mc,
                        const struct cycle_numerics *nu, struct gaps *g)
 {
-    g->piston =
-        piston_gap_create(&mc->piston, nu->grid_piston[0], nu->grid_piston[1]);
-    g->slipper = slipper_gap_create(&mc->slipper, nu->grid_slipper[0],
-                                    nu->grid_slipper[1]);
-    g->block =
-        block_gap_create(&mc->block, nu->grid_block[0], nu->grid_block[1]);
-    if (g->piston && g->slipper && g->block)
-        return API_OK;
-    /* a validated case has a geometry every gap accepts */
-    return run__fail(r->err, API_ENOMEM, "no_memory",
-                     "out of memory creating the %s gap",
-                     !g->piston    ? "piston"
-                     : !g->slipper ? "slipper"
-                                   : "block");
+    const int *grid[BODY_KINDS] = {nu->grid_piston, nu->grid_slipper,
+                                   nu->grid_block};
+    union body_geometry geo[BODY_KINDS];
+    int k;
+
+    geo[BODY_PISTON].piston = mc->piston;
+    geo[BODY_SLIPPER].slipper = mc->slipper;
+    geo[BODY_BLOCK].block = mc->block;
+    for (k = 0; k < BODY_KINDS; k++) {
+        g->body[k] = body_create(k, &geo[k], grid[k][0], grid[k][1]);
+        /* a validated case has a geometry every gap accepts */
+        if (!g->body[k])
+            return run__fail(r->err, API_ENOMEM, "no_memory",
+                             "out of memory creating the %s gap",
+                             body_kind_name(k));
+    }
+    return API_OK;
 }
 
 static int failed(struct run *r, const struct hook *k, int code,
@@ -241,12 +297,12 @@ static int copy_fields(struct run *r, const struct cycle_result *res)
 
 /* Summary, series and fields of a successful run. */
 static int collect(struct run *r, const struct cycle_result *res,
-                   const struct gaps *g)
+                   const struct cycle_numerics *nu, const struct gaps *g)
 {
     struct run_summary_cycle c;
     const char *key = NULL;
     cJSON *summary;
-    int rc;
+    int rc, k;
 
     if (!run_summary_cycle_finite(&res->sum, &key))
         return run__fail(r->err, API_ESOLVE, "solve_failed",
@@ -256,9 +312,9 @@ static int collect(struct run *r, const struct cycle_result *res,
         return rc;
     c.name = r->m->name;
     c.sum = &res->sum;
-    c.grids[0] = &piston_gap_film(g->piston)->g;
-    c.grids[1] = &slipper_gap_film(g->slipper)->g;
-    c.grids[2] = &block_gap_film(g->block)->g;
+    c.nu = nu;
+    for (k = 0; k < BODY_KINDS; k++)
+        c.grids[k] = &body_film(g->body[k])->g;
     c.steps_per_revolution = res->n;
     summary = run_summary_cycle(&c);
     if (summary)
@@ -269,18 +325,73 @@ static int collect(struct run *r, const struct cycle_result *res,
     return check_finite(r);
 }
 
+/* What a failed run computed, as its partial output (run.h); a
+ * failure to build it leaves the output empty, the error as it was. */
+static void keep_partial(struct run *r, struct hook *k)
+{
+    struct run_output *o = r->out;
+    cJSON *s = cJSON_CreateObject(), *e;
+    size_t q;
+
+    if (!s || k->h.nomem || k->h.n == 0) {
+        cJSON_Delete(s);
+        return;
+    }
+    e = cJSON_CreateObject();
+    if (!cJSON_AddStringToObject(s, "name", r->m->name) ||
+        !cJSON_AddStringToObject(s, "analysis", "cycle") ||
+        !cJSON_AddTrueToObject(s, "partial") ||
+        !cJSON_AddNumberToObject(s, "revolutions_run", k->h.revolutions) ||
+        !cJSON_AddNumberToObject(s, "steps", (double)k->h.n) || !e ||
+        !cJSON_AddStringToObject(e, "code", r->err->code) ||
+        !cJSON_AddStringToObject(e, "message", r->err->message) ||
+        !cJSON_AddItemToObject(s, "error", e)) {
+        if (e && !cJSON_GetObjectItemCaseSensitive(s, "error"))
+            cJSON_Delete(e);
+        cJSON_Delete(s);
+        return;
+    }
+    o->summary_json = cJSON_PrintUnformatted(s);
+    cJSON_Delete(s);
+    o->series = calloc(CS_COUNT + 1, sizeof(*o->series));
+    if (!o->summary_json || !o->series) {
+        run_output_free(o);
+        return;
+    }
+    o->n_series = CS_COUNT + 1;
+    for (q = 0; q <= CS_COUNT; q++) {
+        struct run_array *a = &o->series[q];
+
+        snprintf(a->gap, sizeof(a->gap), "%s",
+                 q < CS_COUNT && series_gap[q] ? series_gap[q] : "");
+        snprintf(a->quantity, sizeof(a->quantity), "%s",
+                 q < CS_COUNT ? cycle_series_name((int)q) : "revolutions");
+        snprintf(a->unit, sizeof(a->unit), "%s",
+                 q < CS_COUNT ? cycle_series_unit((int)q) : "1");
+        a->rank = 1;
+        a->shape[0] = (int)k->h.n;
+        a->shape[1] = 1;
+        a->n = k->h.n;
+        a->data = k->h.v[q];
+        k->h.v[q] = NULL;
+    }
+    o->partial = 1;
+}
+
 int run__cycle(struct run *r)
 {
     struct cycle_machine mc;
     struct cycle_operating op;
     struct cycle_numerics nu;
     struct cycle_result res;
-    struct gaps g = {NULL, NULL, NULL};
-    struct hook k = {r, 0};
+    struct gaps g = {{NULL, NULL, NULL}};
+    struct hook k;
     char msg[sizeof(r->err->message)];
     int rc, code;
 
     memset(&res, 0, sizeof(res));
+    memset(&k, 0, sizeof(k));
+    k.r = r;
     case_model_cycle(r->m, &mc, &op, &nu);
     rc = gaps_create(r, &mc, &nu, &g);
     if (rc)
@@ -291,8 +402,11 @@ int run__cycle(struct run *r)
     msg[0] = '\0';
     code = cycle_run(&mc, &op, &r->fl, &nu, on_progress, &k, &res, msg,
                      sizeof(msg));
-    rc = code ? failed(r, &k, code, msg) : collect(r, &res, &g);
+    rc = code ? failed(r, &k, code, msg) : collect(r, &res, &nu, &g);
+    if (rc == API_ESOLVE && code)
+        keep_partial(r, &k);
 out:
+    history_free(&k.h);
     cycle_result_free(&res);
     gaps_destroy(&g);
     return rc;

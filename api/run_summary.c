@@ -343,6 +343,12 @@ int run_summary_cycle_finite(const struct cycle_summary *s, const char **key)
             return 0;
         }
     }
+    for (i = 1; i < 3; i++) {
+        if (!isfinite(s->drift[i]) || !isfinite(s->squeeze[i])) {
+            *key = !isfinite(s->drift[i]) ? "drift" : "squeeze";
+            return 0;
+        }
+    }
     return 1;
 }
 
@@ -383,6 +389,40 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     number(w, o, "wall_total_s", s->wall_total_s);
 }
 
+/* {"slipper": v[1], "block": v[2]}: the parts with a mean film. */
+static void plane_parts(struct writer *w, cJSON *obj, const char *key,
+                        const double *v)
+{
+    cJSON *o = object(w, obj, key);
+    int k;
+
+    for (k = 1; k < 3 && o; k++)
+        number(w, o, part_names[k], v[k]);
+}
+
+/* How the run ended its revolutions, and the settled criterion's figures
+ * for the last one (cycle_settle.c): the slipper's and the block's, the
+ * parts with a mean film to creep in. */
+static void settling(struct writer *w, cJSON *obj,
+                     const struct run_summary_cycle *c)
+{
+    cJSON *o = object(w, obj, "settling");
+
+    if (!o)
+        return;
+    put(w, o, "protocol",
+        checked(w, cJSON_CreateString(c->nu->protocol == CYCLE_PROTOCOL_PAPER
+                                          ? "paper"
+                                          : "settled")));
+    put(w, o, "settled",
+        checked(w, cJSON_CreateBool(cycle_settled(c->sum, c->nu))));
+    number(w, o, "periodic_tolerance", c->nu->periodic_tol);
+    plane_parts(w, o, "drift", c->sum->drift);
+    number(w, o, "drift_tolerance", c->nu->drift_tol);
+    plane_parts(w, o, "squeeze", c->sum->squeeze);
+    number(w, o, "squeeze_tolerance", c->nu->squeeze_tol);
+}
+
 cJSON *run_summary_cycle(const struct run_summary_cycle *c)
 {
     struct writer w = {0};
@@ -401,6 +441,8 @@ cJSON *run_summary_cycle(const struct run_summary_cycle *c)
                                            cycle_l_min_keys[i].offset));
         number(&w, o, "revolutions", c->sum->revolutions);
     }
+    if (!w.nomem)
+        settling(&w, root, c);
     if (!w.nomem)
         cycle_cost(&w, root, c);
     o = w.nomem ? NULL : object(&w, root, "grid");
@@ -691,6 +733,7 @@ static void s_parts(struct schema *s, const char *name, int n, const char *type,
 
 static void s_cycle(struct schema *s)
 {
+    static const char *const protocol_names[] = {"settled", "paper"};
     static const char *const analysis[] = {"cycle"};
     static const char *const counts[] = {"ode_steps", "ode_rhs",
                                          "chamber_steps", "steps",
@@ -717,6 +760,27 @@ static void s_cycle(struct schema *s)
     s_ref(s, props, "wall_time_s", "CycleSecondsByPart");
     s_scalar(s, props, "wall_total_s", "number");
     s_close(s, o, NULL);
+    o = s_object(s, "CyclePlaneParts",
+                 "per part with a mean film: the slipper and the block",
+                 &props);
+    for (k = 1; k < 3; k++)
+        s_scalar(s, props, part_names[k], "number");
+    s_close(s, o, NULL);
+    o = s_object(s, "CycleSettling",
+                 "how the run ended its revolutions (numerics.protocol) and "
+                 "whether its last revolution passed the settled criterion: "
+                 "periodic to periodic_tolerance, each mean film drifting "
+                 "less than drift_tolerance and creeping with a squeeze "
+                 "below squeeze_tolerance of its load (docs/cycle.md)",
+                 &props);
+    s_enum(s, props, "protocol", protocol_names, 2);
+    s_scalar(s, props, "settled", "boolean");
+    s_scalar(s, props, "periodic_tolerance", "number");
+    s_ref(s, props, "drift", "CyclePlaneParts");
+    s_scalar(s, props, "drift_tolerance", "number");
+    s_ref(s, props, "squeeze", "CyclePlaneParts");
+    s_scalar(s, props, "squeeze_tolerance", "number");
+    s_close(s, o, NULL);
     o = s_object(s, "CycleSummary",
                  "the summary of a cycle analysis (docs/case-format.md, "
                  "results of a cycle analysis)",
@@ -724,6 +788,7 @@ static void s_cycle(struct schema *s)
     s_str(s, s_obj(s, props, "name"), "type", "string");
     s_enum(s, props, "analysis", analysis, 1);
     s_ref(s, props, "result", "CycleResult");
+    s_ref(s, props, "settling", "CycleSettling");
     s_ref(s, props, "cost", "CycleCost");
     grid = s_object(s, NULL, NULL, &gp);
     for (k = 0; k < 3; k++)

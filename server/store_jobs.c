@@ -45,6 +45,9 @@ static void read_job(sqlite3_stmt *st, struct job_record *j)
     store__col_text(st, 21, j->error_code, sizeof(j->error_code));
     store__col_text(st, 22, j->error_message, sizeof(j->error_message));
     j->kept = sqlite3_column_int(st, 23);
+    store__col_text(st, 24, j->owner, sizeof(j->owner));
+    store__col_text(st, 25, j->study_id, sizeof(j->study_id));
+    j->study_point = sqlite3_column_int(st, 26);
 }
 
 /* Steps a statement that returns at most one job: STORE_OK with out
@@ -279,6 +282,8 @@ int store_job_list(struct store *s, const struct store_job_filter *f,
     sqlite3_bind_int(st, 2, (int)f->state_mask);
     store__bind_text(st, 3, f->design_id);
     sqlite3_bind_int(st, 4, f->limit);
+    store__bind_text(st, 5, f->study_id);
+    store__bind_text(st, 6, f->owner);
     for (rc = sqlite3_step(st); rc == SQLITE_ROW && *n < f->limit;
          rc = sqlite3_step(st))
         read_job(st, &out[(*n)++]);
@@ -492,8 +497,10 @@ int store_job_finish(struct store *s, const char *id,
     sqlite3_reset(st);
     if (rc == STORE_ENOTFOUND)
         rc = lease_miss(s, c, id, out);
-    else if (rc == STORE_OK && r->outcome == WORKER_SUCCEEDED)
-        rc = insert_result(s, c, id, r, now_ms);
+    else if (rc == STORE_OK &&
+             (r->outcome == WORKER_SUCCEEDED ||
+              (r->outcome == WORKER_FAILED && r->summary_json)))
+        rc = insert_result(s, c, id, r, now_ms); /* failed: partial */
     return store__tx_end(s, c, rc);
 }
 
@@ -792,6 +799,14 @@ int store_job_cancel_many(struct store *s, unsigned state_mask,
                           const char *design_id, int64_t now_ms, int *cancelled,
                           int *cancelling)
 {
+    return store_job_cancel_many_owner(s, state_mask, design_id, NULL, now_ms,
+                                       cancelled, cancelling);
+}
+
+int store_job_cancel_many_owner(struct store *s, unsigned state_mask,
+                                const char *design_id, const char *owner,
+                                int64_t now_ms, int *cancelled, int *cancelling)
+{
     int rc, step;
     struct conn *c;
     sqlite3_stmt *st = store__tx_stmt(s, S_JOB_CANCEL_MANY, &c, &rc);
@@ -803,6 +818,7 @@ int store_job_cancel_many(struct store *s, unsigned state_mask,
     sqlite3_bind_int(st, 1, (int)state_mask);
     sqlite3_bind_int64(st, 2, now_ms);
     store__bind_text(st, 3, design_id);
+    store__bind_text(st, 4, owner);
     for (step = sqlite3_step(st); step == SQLITE_ROW; step = sqlite3_step(st)) {
         store__col_text(st, 0, state, sizeof(state));
         if (!strcmp(state, "cancelled"))

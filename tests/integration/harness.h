@@ -53,6 +53,16 @@ int swashgap_run(const char *const *args, char **out);
 /* The same, with its stderr too (malloc'd, may be NULL). */
 int swashgap_run_err(const char *const *args, char **out, char **err);
 
+/* Creates a token of role in d's database (d->db must be set; the daemon
+ * need not run) and writes it into out. Fails the test if it cannot. */
+void token_create(const struct daemon *d, const char *role, char *out,
+                  size_t size);
+
+/* The status of one request to d with token (may be NULL) on a client of
+ * its own; a 401 must carry WWW-Authenticate. */
+long api_status(const struct daemon *d, const char *token, const char *method,
+                const char *path, const char *body);
+
 /* The port of d's URL. */
 int daemon_port(const struct daemon *d);
 

@@ -26,6 +26,7 @@ static const struct {
     {"convergence", convergence_suite},
     {"motion", motion_suite},
     {"cycle", cycle_suite},
+    {"cycle_loads", cycle_loads_suite},
     {"case", case_suite},
     {"run", run_suite},
     {"cli", cli_suite},
@@ -48,6 +49,7 @@ static const struct {
     {"http", http_suite},
     {"admission", admission_suite},
     {"floods", floods_suite},
+    {"studies", studies_suite},
 };
 
 int main(int argc, char **argv)

@@ -17,6 +17,7 @@ Suite *thermal_suite(void);
 Suite *convergence_suite(void);
 Suite *motion_suite(void);
 Suite *cycle_suite(void);
+Suite *cycle_loads_suite(void);
 Suite *case_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);
@@ -38,6 +39,7 @@ Suite *slurm_suite(void);     /* tests/integration: on a real Slurm */
 Suite *http_suite(void);      /* tests/integration: strict HTTP */
 Suite *admission_suite(void); /* tests/integration: limits, retention */
 Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
+Suite *studies_suite(void);   /* tests/integration: studies, owners */
 Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
 
 #endif
