@@ -292,7 +292,7 @@ bench: deps
 	$(Q)sh tools/bench_slurm.sh $(B)
 
 # The calibration of the cost estimate (docs/case-format.md, "Cost"):
-# measured against estimated solve times, about 10 minutes.
+# measured against estimated solve times, about 20 minutes.
 bench-cost: all
 	$(Q)$(B)/bench_cost
 
@@ -306,9 +306,12 @@ sensitivity: deps
 	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
 	$(Q)sh tools/sensitivity.sh $(B) 2
 
+# float-cast-overflow is not in GCC's "undefined": a double out of an
+# int's range (issue 9's (int)ceil(360 / 0)) must stop the run too.
 asan:
 	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \
-		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
+		SAN="-fsanitize=address,undefined,float-cast-overflow \
+		-fno-omit-frame-pointer" all
 	$(Q)ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
 		CK_FORK=no build-asan/test_unit
 
