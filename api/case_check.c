@@ -144,6 +144,10 @@ static void check_gap_needs(const struct case_model *m, struct api_errors *err)
         }
     }
     need(err, m->has_state, "/state", "for a gap analysis");
+    if (m->interface == CASE_PISTON && mc->deformation.enabled)
+        spec_error(err, "/machine/deformation/enabled",
+                   "is for the slipper and block gaps: the piston gap's "
+                   "faces stay rigid");
 }
 
 static void check_cycle_needs(const struct case_model *m,
@@ -737,9 +741,14 @@ static void check_cycle_numerics(const struct case_model *m, int bad_piston,
                        fmt(b, work), CASE_MAX_BODY_STEPS);
     }
     if (ok(every) && every > 0.0) {
-        double values = floor(360.0 / every + 1e-9) * 5.0 *
-                        (double)(grid_cells(g->piston) +
-                                 grid_cells(g->slipper) + grid_cells(g->block));
+        /* five quantities a cell; the deflection of elastic faces on the
+         * slipper's and the block's */
+        double values =
+            floor(360.0 / every + 1e-9) *
+            (5.0 * (double)(grid_cells(g->piston) + grid_cells(g->slipper) +
+                            grid_cells(g->block)) +
+             (m->machine.deformation.enabled ? 1.0 : 0.0) *
+                 (double)(grid_cells(g->slipper) + grid_cells(g->block)));
 
         if (values > (double)CASE_MAX_FIELD_VALUES)
             spec_error(err, "/numerics/fields_every_deg",

@@ -43,6 +43,10 @@
  * with 100 N (docs/case-format.md) */
 #define RETAINER_STIFFNESS_N_M 1e8
 #define CONTACT_LAYER_M        1e-3
+#define BRONZE_E_PA            1.1e11
+#define BRONZE_NU              0.34
+#define STEEL_E_PA             2.1e11
+#define STEEL_NU               0.3
 
 /* The pistons of a case must fit the chamber model and the block gap. */
 _Static_assert(CASE_MAX_PISTONS <= CHAMBER_MAX, "pistons beyond chamber.h");
@@ -150,11 +154,29 @@ static const struct spec_field contact_rows[] = {
 };
 #undef S
 
+/* Defaults: the slipper and the block's running face bronze, the swash
+ * plate and the valve plate steel (the contact model's "steel on
+ * bronze"). */
+#define S struct case_deformation
+static const struct spec_field deformation_rows[] = {
+    BOOL(enabled, 0),
+    NUM(slipper_young_modulus_Pa, "Pa", 0, 1e13, GT, BRONZE_E_PA),
+    NUM(slipper_poisson_ratio, "", -1, 0.5, GT, BRONZE_NU),
+    NUM(swash_plate_young_modulus_Pa, "Pa", 0, 1e13, GT, STEEL_E_PA),
+    NUM(swash_plate_poisson_ratio, "", -1, 0.5, GT, STEEL_NU),
+    NUM(block_young_modulus_Pa, "Pa", 0, 1e13, GT, BRONZE_E_PA),
+    NUM(block_poisson_ratio, "", -1, 0.5, GT, BRONZE_NU),
+    NUM(valve_plate_young_modulus_Pa, "Pa", 0, 1e13, GT, STEEL_E_PA),
+    NUM(valve_plate_poisson_ratio, "", -1, 0.5, GT, STEEL_NU),
+};
+#undef S
+
 static const struct spec_object piston_spec = SPEC(piston_rows);
 static const struct spec_object slipper_spec = SPEC(slipper_rows);
 static const struct spec_object block_spec = SPEC(block_rows);
 static const struct spec_object valve_plate_spec = SPEC(valve_plate_rows);
 static const struct spec_object contact_spec = SPEC(contact_rows);
+static const struct spec_object deformation_spec = SPEC(deformation_rows);
 
 #define S struct case_machine
 static const struct spec_field machine_rows[] = {
@@ -166,6 +188,7 @@ static const struct spec_field machine_rows[] = {
     OBJ_OPT(block, block_spec),
     OBJ_OPT(valve_plate, valve_plate_spec),
     OBJ(contact, contact_spec),
+    OBJ(deformation, deformation_spec),
 };
 #undef S
 
@@ -638,6 +661,28 @@ void case_model_block(const struct case_model *m, struct block_geometry *g,
     s->T_high_C = c->T_high_C;
     s->T_low_C = c->T_low_C;
     s->T_case_C = c->T_case_C;
+}
+
+int case_model_elastic(const struct case_model *m, int interface,
+                       struct gap_elastic_options *o)
+{
+    const struct case_deformation *d = &m->machine.deformation;
+
+    if (!d->enabled || (interface != CASE_SLIPPER && interface != CASE_BLOCK))
+        return 0;
+    gap_elastic_options_default(o);
+    if (interface == CASE_SLIPPER) {
+        o->part.E_Pa = d->slipper_young_modulus_Pa;
+        o->part.nu = d->slipper_poisson_ratio;
+        o->counter.E_Pa = d->swash_plate_young_modulus_Pa;
+        o->counter.nu = d->swash_plate_poisson_ratio;
+    } else {
+        o->part.E_Pa = d->block_young_modulus_Pa;
+        o->part.nu = d->block_poisson_ratio;
+        o->counter.E_Pa = d->valve_plate_young_modulus_Pa;
+        o->counter.nu = d->valve_plate_poisson_ratio;
+    }
+    return 1;
 }
 
 void case_model_grid(const struct case_model *m, int interface, int *ni,

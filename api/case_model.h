@@ -22,6 +22,7 @@
 #include "solver/cycle.h"
 #include "solver/film.h"
 #include "solver/fluid.h"
+#include "solver/gap_elastic.h"
 #include "solver/piston_gap.h"
 #include "solver/slipper_gap.h"
 
@@ -85,6 +86,17 @@ struct case_contact {
     double young_modulus_Pa, layer_m;
 };
 
+/* The elastic deformation of the slipper and block gaps' faces (issue 13,
+ * solver/gap_elastic.h): off unless enabled; each part's Young's modulus
+ * and Poisson ratio, two half-spaces per gap. */
+struct case_deformation {
+    int enabled;
+    double slipper_young_modulus_Pa, slipper_poisson_ratio;
+    double swash_plate_young_modulus_Pa, swash_plate_poisson_ratio;
+    double block_young_modulus_Pa, block_poisson_ratio;
+    double valve_plate_young_modulus_Pa, valve_plate_poisson_ratio;
+};
+
 struct case_machine {
     int pistons;
     double pitch_radius_m, swash_angle_deg; /* optional (cycle) */
@@ -93,6 +105,7 @@ struct case_machine {
     struct case_block block;
     struct case_valve_plate valve_plate;
     struct case_contact contact;
+    struct case_deformation deformation;
     int has_pitch_radius_m, has_swash_angle_deg;
     int has_piston, has_slipper, has_block, has_valve_plate;
 };
@@ -227,6 +240,13 @@ void case_model_slipper(const struct case_model *m, struct slipper_geometry *g,
                         struct slipper_state *s);
 void case_model_block(const struct case_model *m, struct block_geometry *g,
                       struct block_state *s);
+
+/* The elastic faces of the slipper's (interface CASE_SLIPPER) or the
+ * block's gap (CASE_BLOCK) into o (gap_elastic_options_default() with the
+ * case's moduli and ratios): returns 1 if machine/deformation is enabled
+ * for that gap, else 0 (o then untouched). */
+int case_model_elastic(const struct case_model *m, int interface,
+                       struct gap_elastic_options *o);
 
 /* The grid of one interface: *ni cells around, *nj across. */
 void case_model_grid(const struct case_model *m, int interface, int *ni,

@@ -30,9 +30,9 @@
 #include "solver/errors.h"
 
 const char *const run__quantity[RUN_N_QUANTITIES] = {
-    "pressure", "film", "temperature", "viscosity", "theta"};
-const char *const run__unit[RUN_N_QUANTITIES] = {"Pa", "m", "degC", "Pa s",
-                                                 "1"};
+    "pressure", "film", "temperature", "viscosity", "theta", "deflection"};
+const char *const run__unit[RUN_N_QUANTITIES] = {"Pa",   "m", "degC",
+                                                 "Pa s", "1", "m"};
 
 int run__fail(struct run_error *e, int rc, const char *code, const char *fmt,
               ...)
@@ -82,17 +82,20 @@ int run__field_array(struct run_array *a, const char *gap, int q,
     return a->data ? API_OK : API_ENOMEM;
 }
 
-static int copy_fields(struct run *r, const char *gap, const struct film *f)
+/* The film's fields and, for elastic faces, the deflection w. */
+static int copy_fields(struct run *r, const char *gap, const struct film *f,
+                       const double *w)
 {
-    const double *src[RUN_N_QUANTITIES] = {f->p, f->h, f->T, f->mu, f->theta};
+    const double *src[RUN_N_QUANTITIES] = {f->p,  f->h,     f->T,
+                                           f->mu, f->theta, w};
     size_t c;
-    int q;
+    int q, n = w ? RUN_N_QUANTITIES : RUN_N_QUANTITIES - 1;
 
-    r->out->fields = calloc(RUN_N_QUANTITIES, sizeof(struct run_array));
+    r->out->fields = calloc((size_t)n, sizeof(struct run_array));
     if (!r->out->fields)
         return API_ENOMEM;
-    r->out->n_fields = RUN_N_QUANTITIES;
-    for (q = 0; q < RUN_N_QUANTITIES; q++) {
+    r->out->n_fields = (size_t)n;
+    for (q = 0; q < n; q++) {
         struct run_array *a = &r->out->fields[q];
 
         if (run__field_array(a, gap, q, 0.0, f->g.ni, f->g.nj))
@@ -107,7 +110,8 @@ static int copy_fields(struct run *r, const char *gap, const struct film *f)
 
 /* Everything after a successful solve, while the gap (and its film) lives. */
 static int finish(struct run *r, int interface, const void *res,
-                  const struct gap_summary *s, const struct film *f)
+                  const struct gap_summary *s, const struct film *f,
+                  const double *w)
 {
     struct run_summary_gap g;
     cJSON *summary;
@@ -124,13 +128,14 @@ static int finish(struct run *r, int interface, const void *res,
     g.film = f;
     g.pistons = r->m->machine.pistons;
     g.thermal = r->m->numerics.thermal;
+    g.elastic = w != NULL;
     summary = run_summary_gap(&g);
     if (summary)
         r->out->summary_json = cJSON_PrintUnformatted(summary);
     cJSON_Delete(summary);
     if (!r->out->summary_json)
         return API_ENOMEM;
-    return copy_fields(r, case_model_interface_name(interface), f);
+    return copy_fields(r, case_model_interface_name(interface), f, w);
 }
 
 static int solve_failed(struct run *r, const char *gap, int code,
@@ -165,6 +170,7 @@ static int run_gap(struct run *r)
     const char *name = case_model_interface_name(itf);
     union body_geometry geo;
     union body_state st;
+    struct gap_elastic_options eo;
     enum body_kind kind;
     struct body *b;
     char stage[40];
@@ -188,6 +194,14 @@ static int run_gap(struct run *r)
     if (!b)
         return not_created(r, name, ni, nj);
     b->st = st;
+    if (case_model_elastic(r->m, itf, &eo)) {
+        rc = body_set_elastic(b, &eo);
+        if (rc) {
+            rc = solve_failed(r, name, rc, body_errmsg(b));
+            body_destroy(b);
+            return rc;
+        }
+    }
     snprintf(stage, sizeof(stage), "%s gap: solving", name);
     rc = run__progress(r, 0.1, stage);
     if (rc == API_OK) {
@@ -195,7 +209,8 @@ static int run_gap(struct run *r)
         if (rc)
             rc = solve_failed(r, name, rc, body_errmsg(b));
         else
-            rc = finish(r, itf, &b->res, body_summary(b), body_film(b));
+            rc = finish(r, itf, &b->res, body_summary(b), body_film(b),
+                        body_deflection(b));
     }
     body_destroy(b);
     return rc;

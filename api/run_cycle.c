@@ -274,18 +274,21 @@ static int copy_fields(struct run *r, const struct cycle_result *res)
 
     if (res->n_fields == 0)
         return API_OK;
+    /* each field's quantities; the deflection only where a gap has it */
     o->fields = calloc(res->n_fields * RUN_N_QUANTITIES, sizeof(*o->fields));
     if (!o->fields)
         return API_ENOMEM;
-    o->n_fields = res->n_fields * RUN_N_QUANTITIES;
     for (f = 0; f < res->n_fields; f++) {
         const struct cycle_field *d = &res->fields[f];
-        const float *src[RUN_N_QUANTITIES] = {d->p, d->h, d->T, d->mu,
-                                              d->theta};
+        const float *src[RUN_N_QUANTITIES] = {d->p,  d->h,     d->T,
+                                              d->mu, d->theta, d->w};
 
         for (q = 0; q < RUN_N_QUANTITIES; q++) {
-            struct run_array *a = &o->fields[f * RUN_N_QUANTITIES + q];
+            struct run_array *a = &o->fields[o->n_fields];
 
+            if (!src[q])
+                continue;
+            o->n_fields++;
             if (run__field_array(a, gap_name(d->gap), q,
                                  exact_angle(r, d->phi_deg), d->ni, d->nj))
                 return API_ENOMEM;
@@ -316,6 +319,7 @@ static int collect(struct run *r, const struct cycle_result *res,
     for (k = 0; k < BODY_KINDS; k++)
         c.grids[k] = &body_film(g->body[k])->g;
     c.steps_per_revolution = res->n;
+    c.elastic = r->m->machine.deformation.enabled;
     summary = run_summary_cycle(&c);
     if (summary)
         r->out->summary_json = cJSON_PrintUnformatted(summary);

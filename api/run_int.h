@@ -13,8 +13,9 @@
 #include "case_model.h"
 #include "run.h"
 
-/* The quantities of a field, in this order in every output. */
-#define RUN_N_QUANTITIES 5
+/* The quantities of a field, in this order in every output; the last,
+ * the faces' deflection, only for elastic faces (machine/deformation). */
+#define RUN_N_QUANTITIES 6
 extern const char *const run__quantity[RUN_N_QUANTITIES]; /* "pressure".. */
 extern const char *const run__unit[RUN_N_QUANTITIES];     /* "Pa".. */
 

@@ -86,6 +86,16 @@ static const struct number_key summary_keys[] = {
     NK(struct gap_summary, mu_max_Pa_s),
 };
 
+/* Elastic faces only: the deflection's range (in result) and what the
+ * coupled solve did (in cost). */
+static const struct number_key deflection_keys[] = {
+    NK(struct gap_summary, w_min_m),
+    NK(struct gap_summary, w_max_m),
+};
+static const char *const deflection_optional[] = {"w_min_m", "w_max_m", NULL};
+static const char *const deflection_cost_optional[] = {
+    "deflection_iterations", "deflection_change_m", NULL};
+
 static const struct number_key mass_keys[] = {
     NK(struct film_mass_balance, in_m3_s),
     NK(struct film_mass_balance, out_m3_s),
@@ -212,6 +222,8 @@ static void gap_result(struct writer *w, cJSON *res,
         break;
     }
     numbers(w, res, summary_keys, NKEYS(summary_keys), g->s);
+    if (g->elastic)
+        numbers(w, res, deflection_keys, NKEYS(deflection_keys), g->s);
 }
 
 /* What a gap solve cost, in the order cost() writes it; the counts are
@@ -239,6 +251,10 @@ static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
 
     for (k = 0; k < NKEYS(gap_cost_keys); k++)
         number(w, c, gap_cost_keys[k].key, v[k]);
+    if (g->elastic) {
+        number(w, c, deflection_cost_optional[0], g->s->deflection_iterations);
+        number(w, c, deflection_cost_optional[1], g->s->deflection_change_m);
+    }
 }
 
 /* The grid of one gap, as all[name]. */
@@ -380,6 +396,11 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     }
     per_part(w, o, "gap_solves", solves, 3);
     per_part(w, o, "newton_iterations", newton, 3);
+    if (c->elastic) {
+        for (k = 0; k < 3; k++)
+            solves[k] = (double)s->deflection_solves[k];
+        per_part(w, o, "deflection_solves", solves, 3);
+    }
     number(w, o, "ode_steps", (double)s->ode_steps);
     number(w, o, "ode_rhs", (double)s->ode_rhs);
     number(w, o, "chamber_steps", (double)s->chamber_steps);
@@ -647,7 +668,9 @@ static void s_gap_result(struct schema *s, int interface)
     s_scalar(s, props, "leakage_m3_s", "number");
     s_scalar(s, props, "leakage_l_min", "number");
     s_numbers(s, props, summary_keys, NKEYS(summary_keys));
-    s_close(s, o, NULL);
+    if (interface != CASE_PISTON)
+        s_numbers(s, props, deflection_keys, NKEYS(deflection_keys));
+    s_close(s, o, interface != CASE_PISTON ? deflection_optional : NULL);
 }
 
 static void s_gap(struct schema *s)
@@ -675,11 +698,17 @@ static void s_gap(struct schema *s)
     o = s_object(s, "GapEnergyBalance", NULL, &props);
     s_numbers(s, props, energy_keys, NKEYS(energy_keys));
     s_close(s, o, NULL);
-    o = s_object(s, "GapCost", NULL, &props);
+    o = s_object(s, "GapCost",
+                 "deflection_iterations (film solves of the coupled solve) "
+                 "and deflection_change_m (its last change max |K p - w|) "
+                 "only with machine.deformation enabled",
+                 &props);
     for (k = 0; k < NKEYS(gap_cost_keys); k++)
         s_scalar(s, props, gap_cost_keys[k].key,
                  gap_cost_keys[k].integer ? "integer" : "number");
-    s_close(s, o, NULL);
+    s_scalar(s, props, deflection_cost_optional[0], "integer");
+    s_scalar(s, props, deflection_cost_optional[1], "number");
+    s_close(s, o, deflection_cost_optional);
     s_grid(s);
     o = s_object(s, "GapSummary",
                  "the summary of a gap analysis (docs/case-format.md, "
@@ -733,6 +762,8 @@ static void s_parts(struct schema *s, const char *name, int n, const char *type,
 
 static void s_cycle(struct schema *s)
 {
+    static const char *const cycle_cost_optional[] = {"deflection_solves",
+                                                      NULL};
     static const char *const protocol_names[] = {"settled", "paper"};
     static const char *const analysis[] = {"cycle"};
     static const char *const counts[] = {"ode_steps", "ode_rhs",
@@ -752,14 +783,18 @@ static void s_cycle(struct schema *s)
     s_close(s, o, NULL);
     s_parts(s, "CycleCountsByPart", 3, "integer", NULL);
     s_parts(s, "CycleSecondsByPart", 4, "number", "unit: s");
-    o = s_object(s, "CycleCost", NULL, &props);
+    o = s_object(s, "CycleCost",
+                 "deflection_solves (the film solves of the coupled "
+                 "solves, per part) only with machine.deformation enabled",
+                 &props);
     s_ref(s, props, "gap_solves", "CycleCountsByPart");
     s_ref(s, props, "newton_iterations", "CycleCountsByPart");
+    s_ref(s, props, "deflection_solves", "CycleCountsByPart");
     for (k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
         s_scalar(s, props, counts[k], "integer");
     s_ref(s, props, "wall_time_s", "CycleSecondsByPart");
     s_scalar(s, props, "wall_total_s", "number");
-    s_close(s, o, NULL);
+    s_close(s, o, cycle_cost_optional);
     o = s_object(s, "CyclePlaneParts",
                  "per part with a mean film: the slipper and the block",
                  &props);

@@ -22,6 +22,8 @@ struct run_summary_gap {
     const struct film *film; /* its grid (borrowed) */
     int pistons;             /* the block's bores */
     int thermal;             /* the energy balance is reported */
+    int elastic;             /* elastic faces: the deflection's range in
+                                result, its coupling in cost */
     double wall_time_s;
 };
 
@@ -35,6 +37,7 @@ struct run_summary_cycle {
     const struct cycle_numerics *nu; /* what it ran with (borrowed) */
     const struct grid *grids[3];     /* piston, slipper, block (borrowed) */
     int steps_per_revolution;
+    int elastic; /* elastic faces: the coupled film solves in cost */
 };
 
 /* Builds the summary object of a cycle: result (every number of struct

@@ -333,6 +333,7 @@ int body_solve(struct body *b, const struct fluid *fl,
     if (rc == SOLVER_OK) {
         b->res = r;
         b->solved = 1;
+        b->film_solves += body_summary(b)->deflection_iterations;
     }
     return rc;
 }

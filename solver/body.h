@@ -65,6 +65,8 @@ struct body {
     union body_state st;
     union body_result res; /* of the last successful solve */
     int solved;            /* res holds a solve */
+    long film_solves;      /* film solves of the successful coupled
+                              solves (elastic faces; 0 for rigid) */
 };
 
 /* "piston", "slipper" or "block" ("" for anything else). */

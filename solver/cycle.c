@@ -499,6 +499,18 @@ static int create_bodies(struct cyc *c, char *msg, size_t msz)
                                      : "block");
             return SOLVER_ENOMEM;
         }
+        if (m->elastic && k >= c->np) {
+            int rc =
+                body_set_elastic(c->body[k], k < 2 * c->np ? &m->slipper_elastic
+                                                           : &m->block_elastic);
+
+            if (rc) {
+                snprintf(msg, msz, "%s gap: %s",
+                         body_kind_name(c->body[k]->kind),
+                         body_errmsg(c->body[k]));
+                return rc;
+            }
+        }
         c->off[k] = off;
         off += c->body[k]->n_dof;
     }
@@ -727,7 +739,10 @@ static void report_cost(struct cyc *c, struct cycle_summary *s)
     for (q = 0; q < 3; q++) {
         s->gap_solves[q] = c->cost.solves[q];
         s->newton_iterations[q] = c->cost.newton[q];
+        s->deflection_solves[q] = 0;
     }
+    for (q = 0; q < c->nbody; q++)
+        s->deflection_solves[c->body[q]->kind] += c->body[q]->film_solves;
     for (q = 0; q < 4; q++)
         s->wall_s[q] = c->cost.wall[q];
 }

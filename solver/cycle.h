@@ -40,6 +40,7 @@
 #include "block_gap.h"
 #include "chamber.h"
 #include "film.h"
+#include "gap_elastic.h"
 #include "piston_gap.h"
 #include "slipper_gap.h"
 
@@ -79,6 +80,11 @@ struct cycle_machine {
     double V_dead_m3;              /* chamber volume at inner dead centre */
     double V_hp_m3;                /* high-pressure port and line */
     double contact_stiffness_Pa_m; /* contact pressure per overlap */
+    /* elastic faces (gap_elastic.h, issue 13) when elastic != 0: the
+     * slipper on the swash plate and the block on the valve plate; the
+     * pistons and bores stay rigid */
+    int elastic;
+    struct gap_elastic_options slipper_elastic, block_elastic;
 };
 
 struct cycle_operating {
@@ -186,6 +192,7 @@ struct cycle_field {
     double phi_deg;
     int ni, nj;
     float *p, *h, *T, *mu, *theta; /* ni * nj each */
+    float *w; /* the faces' deflection (m), NULL for rigid faces */
 };
 
 struct cycle_summary {
@@ -213,6 +220,8 @@ struct cycle_summary {
     int revolutions, steps;
     /* cost */
     long gap_solves[3], newton_iterations[3], ode_steps, ode_rhs;
+    long deflection_solves[3]; /* film solves of the coupled solves
+                                  (elastic faces), all zero for rigid */
     long chamber_steps;
     double wall_s[4]; /* piston, slipper, block, chamber */
     double wall_total_s;

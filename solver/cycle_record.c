@@ -42,6 +42,7 @@ static void free_fields(struct cycle_field *f, size_t n)
         free(f[k].T);
         free(f[k].mu);
         free(f[k].theta);
+        free(f[k].w);
     }
 }
 
@@ -113,10 +114,12 @@ static double sum_shifted(const struct cyc *c, const double *v, double phi)
     return s;
 }
 
-static int keep_field(struct cyc *c, int gap, const struct film *f,
+static int keep_field(struct cyc *c, int gap, const struct body *b,
                       double phi_deg)
 {
     struct cycle_record *rc = &c->rec;
+    const struct film *f = body_film(b);
+    const double *w = body_deflection(b);
     struct cycle_field *fd;
     size_t n = (size_t)f->n, k;
 
@@ -140,9 +143,12 @@ static int keep_field(struct cyc *c, int gap, const struct film *f,
     fd->T = malloc(n * sizeof(float));
     fd->mu = malloc(n * sizeof(float));
     fd->theta = malloc(n * sizeof(float));
+    fd->w = w ? malloc(n * sizeof(float)) : NULL;
     rc->n_fields++;
-    if (!fd->p || !fd->h || !fd->T || !fd->mu || !fd->theta)
+    if (!fd->p || !fd->h || !fd->T || !fd->mu || !fd->theta || (w && !fd->w))
         return SOLVER_ENOMEM;
+    for (k = 0; w && k < n; k++)
+        fd->w[k] = (float)w[k];
     for (k = 0; k < n; k++) {
         fd->p[k] = (float)f->p[k];
         fd->h[k] = (float)f->h[k];
@@ -259,7 +265,7 @@ int cycle__record_step(struct cyc *c, double t, const double *y)
             int g;
 
             for (g = 0; g < BODY_KINDS; g++) {
-                rc = keep_field(c, g, body_film(c->body[ib[g]]), deg);
+                rc = keep_field(c, g, c->body[ib[g]], deg);
                 if (rc)
                     return rc;
             }

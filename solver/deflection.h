@@ -71,6 +71,9 @@
 #define DEFLECTION_DENSE_MAX_CELLS 4096
 #define DEFLECTION_MAX_EXTRA       4
 #define DEFLECTION_MAGIC           "SGDEFL01"
+/* Safeguards of the coupled solve (deflection_couple()). */
+#define DEFLECTION_RELAX_MIN      (1.0 / 64.0)
+#define DEFLECTION_MAX_BACKTRACKS 6
 
 /* One body's elasticity: Young's modulus (Pa; INFINITY for a rigid body)
  * and Poisson's ratio (-1 < nu <= 0.5). */
@@ -202,6 +205,7 @@ struct deflection_coupling {
 
 struct deflection_coupling_report {
     int iterations;          /* film solves */
+    double relax;            /* the relaxation it ended with */
     double change_m;         /* max |K p - w| of the last one */
     double w_min_m, w_max_m; /* the deflection w + w_add returned */
 };
@@ -213,7 +217,12 @@ void deflection_coupling_default(struct deflection_coupling *o);
 /* Iterates w = K (p(h_rigid + w + w_add) - p_ref) + ... (the extra
  * loads) to a fixed point: each iteration solves the film once (film()),
  * applies K to its pressure and steps w by relaxation, accelerated by
- * Anderson mixing (anderson.h) on the relaxed map. w_m (n) holds the
+ * Anderson mixing (anderson.h) on the relaxed map. Safeguards: a change
+ * that grows in two iterations running halves the relaxation (down to
+ * DEFLECTION_RELAX_MIN) and restarts Anderson's history; a film that
+ * fails at a trial deflection (after one that it solved) sends w halfway
+ * back to that one, with the same, up to DEFLECTION_MAX_BACKTRACKS times
+ * (each retry counts as an iteration). w_m (n) holds the
  * starting deflection on entry (zeros, or the last state's) and, on
  * return, the deflection the film was last solved with; p_Pa (n) that
  * solve's pressure, consistent with it; K p differs from w_m by at most

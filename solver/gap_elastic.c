@@ -23,6 +23,8 @@ void gap_elastic_options_default(struct gap_elastic_options *o)
     o->part.E_Pa = o->counter.E_Pa = 2.1e11;
     o->part.nu = o->counter.nu = 0.3;
     deflection_coupling_default(&o->coupling);
+    o->coupling.tol_m = GAP_ELASTIC_TOL_M;
+    o->coupling.max_iter = GAP_ELASTIC_MAX_ITER;
 }
 
 static double compliance(const struct deflection_body *b)
@@ -92,6 +94,7 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     e->h_geom = h_geom;
     e->pocket = -1;
     e->co = o->coupling;
+    e->relax0 = o->coupling.relax;
     e->d = deflection_create(&f->g);
     e->h_rigid = malloc(n * sizeof(double));
     e->h_e_rigid = malloc(n * sizeof(double));
@@ -203,9 +206,13 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     if (rc) {
         snprintf(msg, cap, "%s", deflection_errmsg(e->d));
         memcpy(e->w, e->w_good, n * sizeof(double));
+        e->co.relax = e->relax0;
         return rc;
     }
     memcpy(e->w_good, e->w, n * sizeof(double));
     e->have_good = 1;
+    /* the next solve starts from the relaxation this one needed, twice
+     * as bold: a cycle's states follow each other closely */
+    e->co.relax = fmin(e->relax0, 2.0 * e->rep.relax);
     return SOLVER_OK;
 }

@@ -46,18 +46,28 @@ struct gap_elastic_options {
     struct deflection_coupling coupling; /* p_ref is set at each solve */
 };
 
+/* The coupling's tolerance in a gap: 1e-9 m, 1e-3 of a 1 um film (the
+ * block's), where a film solve's own tolerance moves the pressure by
+ * 1e-4..1e-6; the solves allowed: the safeguarded fixed point of a block
+ * at 3 um on bronze needs about 65. */
+#define GAP_ELASTIC_TOL_M    1e-9
+#define GAP_ELASTIC_MAX_ITER 200
+
 /* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, and
- * deflection_coupling_default(). */
+ * deflection_coupling_default() with GAP_ELASTIC_TOL_M and
+ * GAP_ELASTIC_MAX_ITER. Each solve starts at twice the relaxation the
+ * last one ended with (at most the options'). */
 void gap_elastic_options_default(struct gap_elastic_options *o);
 
 struct gap_elastic {
     struct deflection *d;
     struct film *f; /* borrowed: the gap's film */
     double *h_geom; /* borrowed: the gap's n heights before the floor */
-    double c_part, c_counter; /* compliances (1 - nu^2)/E (1/Pa) */
-    int matrix;               /* a finite-element matrix */
-    int pocket;               /* the pocket's extra load, -1: none */
-    struct deflection_coupling co;
+    double c_part, c_counter;      /* compliances (1 - nu^2)/E (1/Pa) */
+    int matrix;                    /* a finite-element matrix */
+    int pocket;                    /* the pocket's extra load, -1: none */
+    struct deflection_coupling co; /* relax: where the next solve starts */
+    double relax0;                 /* the options' relaxation */
     double *h_rigid, *h_e_rigid, *h_n_rigid; /* n, n, nf: the rigid film */
     double *w;      /* n: the deflection of the last solve (m) */
     double *w_good; /* n: that of the last converged solve */

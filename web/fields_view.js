@@ -1,7 +1,7 @@
-// fields_view.js: a job's fields (pressure, film height, temperature) as
-// heat maps (heatmap.js), with a shaft-angle slider over the angles the
-// job kept and a choice of gap: the piston gap unwrapped, the slipper and
-// the block gaps as rings.
+// fields_view.js: a job's fields (pressure, film height, temperature and,
+// for elastic faces, their deflection) as heat maps (heatmap.js), with a
+// shaft-angle slider over the angles the job kept and a choice of gap: the
+// piston gap unwrapped, the slipper and the block gaps as rings.
 //
 // Fields are fetched as float32 (octet-stream: a quarter of the JSON and
 // no parsing) and kept, so going back on the slider costs nothing; a
@@ -17,6 +17,9 @@ const QUANTITIES = [
     ['pressure', 'pressure', 'Pa', 'interpolateViridis'],
     ['film', 'film height', 'm', 'interpolateCividis'],
     ['temperature', 'temperature', 'degC', 'interpolateInferno'],
+    // only with machine.deformation on: the faces' deflection w (m), the
+    // film h = h_rigid + w; a figure without its field stays hidden
+    ['deflection', 'face deflection', 'm', 'interpolatePlasma'],
 ];
 const GAP_NAMES = { piston: 'piston / cylinder',
                     slipper: 'slipper / swash plate',

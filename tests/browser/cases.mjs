@@ -27,3 +27,12 @@ export function pistonGap(ni, nj) {
     c.numerics.grid = { piston: [ni, nj] };
     return c;
 }
+
+// The slipper gap of api/examples/gap-slipper.json with its faces elastic
+// (machine.deformation on): the job has a deflection field.
+export function elasticSlipperGap() {
+    const c = readCase('api/examples/gap-slipper.json');
+    c.name = 'slipper gap, elastic faces';
+    c.machine.deformation = { enabled: true };
+    return c;
+}

@@ -15,7 +15,7 @@ import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { startDaemon, client, readCase } from './daemon.mjs';
-import { smallCycle, pistonGap } from './cases.mjs';
+import { smallCycle, pistonGap, elasticSlipperGap } from './cases.mjs';
 import { launch, measureOpen, open, ready, shot, OUT, PHONE }
     from './browser.mjs';
 import { checkSeriesPlot, checkHeatmap, checkLabels, close } from './checks.mjs';
@@ -395,6 +395,27 @@ test('a phone: one column, nothing wider than the screen', async () => {
     assert.ok(await wide() <= 1, 'form fits');
     await shot(page, 'form-phone');
     assert.deepEqual(page.problems, []);
+    await page.context().close();
+});
+
+test('elastic faces: the deflection is a heat map with the others, and '
+     + 'holds the API field', async () => {
+    const id = await api.submit(elasticSlipperGap());
+    await api.waitFor(id, ['succeeded']);
+    const page = await open(browser, daemon.url);
+    await page.goto(`${daemon.url}/#/jobs/${id}`);
+    await ready(page, id);
+    const { result, snaps } = await checkJobPlots(page, id, false);
+    assert.equal(snaps.pressure.layout, 'polar');
+    const snap = await page.evaluate(() =>
+        window.swashgap.plot('field-deflection'));
+    assert.ok(snap, 'heat map of the deflection');
+    const field = await api.get(`/v1/jobs/${id}/fields/slipper/deflection`
+                                + `?angle_deg=${snap.angle_deg}`);
+    checkHeatmap(snap, field, result.summary.grid.slipper);
+    checkLabels('field-deflection', snap);
+    assert.ok(await page.isVisible('#heatmap-deflection'));
+    await shot(page, 'job-gap-elastic-slipper-1280');
     await page.context().close();
 });
 

@@ -472,6 +472,51 @@ START_TEST(gentle_run_returns_every_series)
 }
 END_TEST
 
+START_TEST(deformed_gentle_run)
+{
+    /* The gentle run with machine.deformation on (its initial block film
+     * 5 um; the block's face and the valve plate ten times as stiff as
+     * steel: on the half-spaces of bronze on steel this coarse block
+     * lifts off its film in the second revolution, docs/validation.md):
+     * the slipper's and the block's fields gain the deflection, the cost
+     * counts the coupled film solves of those two parts and none of the
+     * pistons'. */
+    char *g = gentle_case();
+    char *json = test_case_edit(g, "/machine/deformation",
+                                "{\"enabled\": true, "
+                                "\"block_young_modulus_Pa\": 2.1e12, "
+                                "\"valve_plate_young_modulus_Pa\": 2.1e12}",
+                                "/numerics/initial_block_film_m", "5e-6", NULL);
+    struct log l = {0, 0, 0, 0, 0, 0.0, ""};
+    struct run_output out;
+    struct run_error err;
+    int rc = run_logged(json, &l, &out, &err);
+    cJSON *s, *cost;
+    size_t k, w = 0;
+
+    ck_assert_msg(rc == API_OK, "rc %d: %s: %s", rc, err.code, err.message);
+    /* 90, 180, 270, 360 deg: 5 piston, 6 slipper, 6 block quantities */
+    ck_assert_uint_eq(out.n_fields, 4 * 17);
+    for (k = 0; k < out.n_fields; k++)
+        if (!strcmp(out.fields[k].quantity, "deflection")) {
+            ck_assert_str_ne(out.fields[k].gap, "piston");
+            w++;
+        }
+    ck_assert_uint_eq(w, 8);
+    s = cJSON_Parse(out.summary_json);
+    cost = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(s, "cost"), "deflection_solves");
+    ck_assert_ptr_nonnull(cost);
+    ck_assert_double_eq(num(cost, "piston"), 0.0);
+    ck_assert_double_gt(num(cost, "slipper"), 0.0);
+    ck_assert_double_gt(num(cost, "block"), 0.0);
+    cJSON_Delete(s);
+    run_output_free(&out);
+    free(json);
+    free(g);
+}
+END_TEST
+
 START_TEST(stop_through_the_hook)
 {
     char *json = gentle_case();
@@ -511,6 +556,7 @@ Suite *cycle_case_suite(void)
     suite_add_tcase(s, conv);
     tcase_add_test(run, short_run_returns_every_series_or_a_clear_error);
     tcase_add_test(run, gentle_run_returns_every_series);
+    tcase_add_test(run, deformed_gentle_run);
     tcase_add_test(run, stop_through_the_hook);
     tcase_set_timeout(run, 600);
     suite_add_tcase(s, run);

@@ -921,14 +921,15 @@ START_TEST(soft_pad_against_fine_reference)
 }
 END_TEST
 
-/* A film that fails on its second solve, as a collapsing film would. */
+/* A film that fails from its second solve on, as a collapsing film
+ * would. */
 static int failing_film(void *ctx, const double *h, const double *w, double *p,
                         double *p_extra, char *msg, size_t cap)
 {
     struct pad *pd = ctx;
     int rc = pad_film(ctx, h, w, p, p_extra, msg, cap);
 
-    if (rc == 0 && pd->solves == 2) {
+    if (rc == 0 && pd->solves >= 2) {
         snprintf(msg, cap, "film height -1e-07 m at cell 3");
         return SOLVER_ECOLLAPSE;
     }
@@ -938,9 +939,10 @@ static int failing_film(void *ctx, const double *h, const double *w, double *p,
 START_TEST(coupled_solve_reports_failures)
 {
     /* Not converged in the iterations allowed: SOLVER_ENOCONV with the
-     * count and the change; the film's failure: its code and message,
-     * with the iteration; bad options: SOLVER_EINVAL. The report is
-     * filled in each case. */
+     * count and the change; the film's failure: after the backtracks
+     * towards the last deflection it solved (each an iteration), its
+     * code and message, with the iteration; bad options: SOLVER_EINVAL.
+     * The report is filled in each case. */
     struct pad pd;
     struct deflection_coupling o;
     struct deflection_coupling_report rep;
@@ -965,9 +967,11 @@ START_TEST(coupled_solve_reports_failures)
     ck_assert_int_eq(
         deflection_couple(pd.d, hr, NULL, failing_film, &pd, &o, w, p, &rep),
         SOLVER_ECOLLAPSE);
-    ck_assert_int_eq(rep.iterations, 2);
+    ck_assert_int_eq(rep.iterations, 2 + DEFLECTION_MAX_BACKTRACKS);
+    ck_assert_int_eq(pd.solves, 2 + DEFLECTION_MAX_BACKTRACKS);
+    ck_assert_double_lt(rep.relax, 1.0);
     ck_assert_str_eq(deflection_errmsg(pd.d),
-                     "film solve at coupled iteration 2: film height -1e-07 "
+                     "film solve at coupled iteration 8: film height -1e-07 "
                      "m at cell 3");
     o.relax = 1.5;
     ck_assert_int_eq(

@@ -32,11 +32,14 @@ static struct slipper_state pad_state(double h)
     return st;
 }
 
+/* Coupled to 1e-11 m (1e-6 of the film, below the grid errors tested),
+ * not the gaps' 1e-9 m. */
 static void bronze_on_steel(struct gap_elastic_options *eo)
 {
     gap_elastic_options_default(eo);
     eo->part.E_Pa = 110e9;
     eo->part.nu = 0.34;
+    eo->coupling.tol_m = 1e-11;
 }
 
 static void pad_options(struct film_options *o)
@@ -202,7 +205,7 @@ static struct block_state block_state(void)
 START_TEST(block_coupled_solve)
 {
     /* Steel block on a steel plate at a pump's state: the coupled solve
-     * converges (10 film solves measured), the faces bend by -1.6 to
+     * converges (to 1e-9 m in about 10 film solves), the faces bend by -1.6 to
      * +1.5 um (the high-pressure side open, the low-pressure side shut),
      * the leakage rises by 39 % and the load by 8 % (bounds 20 %, 3 %),
      * the report says what the coupling did. A
@@ -243,7 +246,7 @@ START_TEST(block_coupled_solve)
     ck_assert_double_gt(re.Q_case_m3_s / rr.Q_case_m3_s - 1.0, 0.2);
     ck_assert_double_gt(re.F_z_N / rr.F_z_N - 1.0, 0.03);
     ck_assert_int_ge(re.s.deflection_iterations, 2);
-    ck_assert_double_le(re.s.deflection_change_m, 1e-11);
+    ck_assert_double_le(re.s.deflection_change_m, GAP_ELASTIC_TOL_M);
     eo.coupling.max_iter = 1;
     ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
     rc = block_gap_solve(g, &st, &test_oil_const, &o, &re);

@@ -499,9 +499,9 @@ START_TEST(case_format_md_gives_every_table_row)
     for (k = 0; o && k < o->n; k++)
         ck_assert_msg(seen[k], "%s %s: `%s` has no row", h2, h3,
                       o->fields[k].key);
-    /* the document, machine and its five parts, operating, fluid, three
+    /* the document, machine and its six parts, operating, fluid, three
      * states, numerics and its grid */
-    ck_assert_int_eq(sections, 14);
+    ck_assert_int_eq(sections, 15);
     ck_assert_int_gt(rows, 90);
     free(doc);
 }

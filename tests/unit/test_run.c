@@ -19,6 +19,7 @@
 #include "api/run_summary.h"
 #include "solver/block_gap.h"
 #include "solver/piston_gap.h"
+#include "solver/gap_elastic.h"
 #include "solver/slipper_gap.h"
 #include "suites.h"
 #include "testcase.h"
@@ -173,6 +174,67 @@ START_TEST(slipper_and_block_report_their_own)
     ck_assert_int_eq(field(&out, "viscosity")->shape[1], BLOCK_GAP_DEFAULT_NI);
     cJSON_Delete(s);
     run_output_free(&out);
+}
+END_TEST
+
+/* Whether the output has a field of the quantity. */
+static int has_field(const struct run_output *o, const char *quantity)
+{
+    size_t k;
+
+    for (k = 0; k < o->n_fields; k++)
+        if (!strcmp(o->fields[k].quantity, quantity))
+            return 1;
+    return 0;
+}
+
+START_TEST(deformation_adds_the_deflection)
+{
+    /* machine.deformation off (the default): five fields and no
+     * deflection anywhere, as before; on: the slipper's faces bend (a
+     * deflection field with both signs, its range in the result), the
+     * coupling's film solves and last change in the cost, and the load
+     * moves. A piston gap with it on is refused, naming the field. */
+    struct run_output rigid, soft;
+    struct run_error err;
+    char *json = test_case_edit(test_case_slipper, "/machine/deformation",
+                                "{\"enabled\": true}", NULL);
+    cJSON *s0 = run_ok(test_case_slipper, &rigid), *s1 = run_ok(json, &soft);
+    const cJSON *cost = obj(s1, "cost"), *res = obj(s1, "result");
+    const struct run_array *w;
+    double lo, hi;
+
+    ck_assert_uint_eq(rigid.n_fields, 5);
+    ck_assert(!has_field(&rigid, "deflection"));
+    ck_assert_ptr_null(cJSON_GetObjectItemCaseSensitive(
+        obj(s0, "cost"), "deflection_iterations"));
+    ck_assert_ptr_null(
+        cJSON_GetObjectItemCaseSensitive(obj(s0, "result"), "w_min_m"));
+    ck_assert_uint_eq(soft.n_fields, 6);
+    w = field(&soft, "deflection");
+    ck_assert_str_eq(w->unit, "m");
+    min_max(w, &lo, &hi);
+    ck_assert_double_lt(lo, -1e-8);
+    ck_assert_double_gt(hi, 1e-8);
+    ck_assert_rel(num(res, "w_min_m"), lo, 1e-6);
+    ck_assert_rel(num(res, "w_max_m"), hi, 1e-6);
+    ck_assert_double_ge(num(cost, "deflection_iterations"), 2);
+    ck_assert_double_le(num(cost, "deflection_change_m"), GAP_ELASTIC_TOL_M);
+    ck_assert_double_gt(
+        fabs(num(res, "F_z_N") / num(obj(s0, "result"), "F_z_N") - 1.0), 1e-3);
+    cJSON_Delete(s0);
+    cJSON_Delete(s1);
+    run_output_free(&rigid);
+    run_output_free(&soft);
+    free(json);
+    json = test_case_edit(test_case_piston, "/machine/deformation",
+                          "{\"enabled\": true}", NULL);
+    ck_assert_int_eq(run_case(json, strlen(json), NULL, &rigid, &err),
+                     API_EINVALID);
+    ck_assert_msg(strstr(err.message, "/machine/deformation/enabled: is for "
+                                      "the slipper and block gaps"),
+                  "message: %s", err.message);
+    free(json);
 }
 END_TEST
 
@@ -552,6 +614,7 @@ Suite *run_suite(void)
     tcase_add_test(tc, piston_summary_agrees_with_fields);
     tcase_add_test(tc, thermal_reports_energy_balance);
     tcase_add_test(tc, slipper_and_block_report_their_own);
+    tcase_add_test(tc, deformation_adds_the_deflection);
     tcase_add_test(tc, solver_failure_has_reason_and_no_numbers);
     tcase_add_test(tc, invalid_cases_are_refused);
     tcase_add_test(tc, progress_ends_at_one_and_stop_is_honoured);
