@@ -5,6 +5,7 @@
  * assignment, the heartbeat's reply). A message a parser accepts must
  * encode back to a message it accepts again with the same content.
  */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -45,6 +46,14 @@ static void assignment(const char *t, size_t n)
     free(a.case_json);
 }
 
+/* cJSON prints a number with 15 digits when that reads back within one
+ * unit in the last place (its compare_double), so a round trip is exact
+ * to that, not to the bit. */
+static int same_number(double a, double b)
+{
+    return fabs(a - b) <= fmax(fabs(a), fabs(b)) * 2 * DBL_EPSILON;
+}
+
 static void beat(const char *t, size_t n)
 {
     struct job_progress p, p2;
@@ -61,7 +70,7 @@ static void beat(const char *t, size_t n)
         fuzz_fail("worker_json_beat_parse returned %d", rc);
     back = worker_json_beat_encode(lease, &p);
     if (!back || worker_json_beat_parse(back, strlen(back), lease2, &p2, &e) ||
-        strcmp(lease, lease2) || p.fraction != p2.fraction ||
+        strcmp(lease, lease2) || !same_number(p.fraction, p2.fraction) ||
         strcmp(p.stage, p2.stage) || p.revolution != p2.revolution)
         fuzz_fail("a heartbeat does not round-trip: %s",
                   back ? back : "(null)");
