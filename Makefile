@@ -56,7 +56,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/body.c solver/motion.c solver/kinematics.c solver/valve_plate.c \
 	solver/chamber.c solver/cycle.c solver/cycle_loads.c \
 	solver/cycle_record.c solver/cycle_settle.c solver/halfspace.c \
-	solver/deflection.c
+	solver/deflection.c solver/gap_elastic.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
 	api/run.c api/run_cycle.c
@@ -86,7 +86,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
 	tests/unit/test_chamber.c tests/unit/test_cycle.c \
-	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c
+	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c \
+	tests/unit/test_gap_elastic.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
@@ -291,7 +292,7 @@ bench: deps
 	$(Q)sh tools/bench_slurm.sh $(B)
 
 # The calibration of the cost estimate (docs/case-format.md, "Cost"):
-# measured against estimated solve times, about 10 minutes.
+# measured against estimated solve times, about 20 minutes.
 bench-cost: all
 	$(Q)$(B)/bench_cost
 
@@ -305,9 +306,12 @@ sensitivity: deps
 	$(Q)$(MAKE) --no-print-directory $(B)/swashgap
 	$(Q)sh tools/sensitivity.sh $(B) 2
 
+# float-cast-overflow is not in GCC's "undefined": a double out of an
+# int's range (issue 9's (int)ceil(360 / 0)) must stop the run too.
 asan:
 	$(Q)$(MAKE) --no-print-directory B=build-asan OPT=-O1 \
-		SAN="-fsanitize=address,undefined -fno-omit-frame-pointer" all
+		SAN="-fsanitize=address,undefined,float-cast-overflow \
+		-fno-omit-frame-pointer" all
 	$(Q)ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1 \
 		CK_FORK=no build-asan/test_unit
 
