@@ -71,6 +71,9 @@
 #define DEFLECTION_DENSE_MAX_CELLS 4096
 #define DEFLECTION_MAX_EXTRA       4
 #define DEFLECTION_MAGIC           "SGDEFL01"
+/* Safeguards of the coupled solve (deflection_couple()). */
+#define DEFLECTION_RELAX_MIN      (1.0 / 64.0)
+#define DEFLECTION_MAX_BACKTRACKS 6
 
 /* One body's elasticity: Young's modulus (Pa; INFINITY for a rigid body)
  * and Poisson's ratio (-1 < nu <= 0.5). */
@@ -134,6 +137,18 @@ size_t deflection_matrix_bytes(int ni, int nj);
  * Returns 0 or SOLVER_EINVAL (no matrix, cap too small). */
 int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap);
 
+/* A floating reference (on != 0): deflection_apply() and the coupled
+ * solve return the deflection less the plane a + b x + c y that fits it
+ * best over the face (least squares weighted by the cells' areas, the
+ * cells' centres at mid-radius), so that it has no mean and no tilt. The
+ * position of a part that floats on the film (a slipper, the block)
+ * absorbs any plane added to its face, so the film h = h_rigid + w is the
+ * same for any choice of that plane; this choice keeps the part's
+ * position the mean plane of its film. w_add is added after it, as given;
+ * deflection_point() and deflection_coefficient() stay those of K alone.
+ * Returns 0 or SOLVER_EINVAL (not a polar grid). */
+int deflection_set_floating(struct deflection *d, int on);
+
 /* w = K (p - p_ref) + sum_k (p_extra_k - p_ref) u_k + w_add, n values
  * each (p_extra_Pa and w_add_m may be NULL: no extra loads, nothing to
  * add). w must not alias p. Returns 0, SOLVER_EINVAL (no matrix; extra
@@ -190,6 +205,7 @@ struct deflection_coupling {
 
 struct deflection_coupling_report {
     int iterations;          /* film solves */
+    double relax;            /* the relaxation it ended with */
     double change_m;         /* max |K p - w| of the last one */
     double w_min_m, w_max_m; /* the deflection w + w_add returned */
 };
@@ -201,7 +217,12 @@ void deflection_coupling_default(struct deflection_coupling *o);
 /* Iterates w = K (p(h_rigid + w + w_add) - p_ref) + ... (the extra
  * loads) to a fixed point: each iteration solves the film once (film()),
  * applies K to its pressure and steps w by relaxation, accelerated by
- * Anderson mixing (anderson.h) on the relaxed map. w_m (n) holds the
+ * Anderson mixing (anderson.h) on the relaxed map. Safeguards: a change
+ * that grows in two iterations running halves the relaxation (down to
+ * DEFLECTION_RELAX_MIN) and restarts Anderson's history; a film that
+ * fails at a trial deflection (after one that it solved) sends w halfway
+ * back to that one, with the same, up to DEFLECTION_MAX_BACKTRACKS times
+ * (each retry counts as an iteration). w_m (n) holds the
  * starting deflection on entry (zeros, or the last state's) and, on
  * return, the deflection the film was last solved with; p_Pa (n) that
  * solve's pressure, consistent with it; K p differs from w_m by at most
