@@ -6,6 +6,7 @@
 #   make browser    the browser tests alone (Chromium on the real daemon)
 #   make bench      benchmarks (not tests: they print figures, never fail
 #                   on speed)
+#   make bench-cycle  the cycle against the commit before issue 10 alone
 #   make bench-cost the cost estimate against measured solve times
 #   make sensitivity  the reference pump over its estimated parameters
 #   make asan       build and run the unit tests with ASan + UBSan
@@ -153,7 +154,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit browser bench bench-cost grid-study sensitivity \
+.PHONY: all deps test unit browser bench bench-cost bench-cycle grid-study sensitivity \
 	asan fuzz fuzz-build openapi lint-openapi check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection $(B)/bench_cost \
@@ -289,8 +290,12 @@ bench: deps
 	$(Q)$(B)/bench_solver
 	$(Q)$(B)/bench_deflection
 	$(Q)$(B)/bench_cycle
+	$(Q)sh tools/bench_cycle.sh $(B)
 	$(Q)sh tools/bench_service.sh $(B)
 	$(Q)sh tools/bench_slurm.sh $(B)
+
+bench-cycle: all
+	$(Q)sh tools/bench_cycle.sh $(B)
 
 # The calibration of the cost estimate (docs/case-format.md, "Cost"):
 # measured against estimated solve times, about 20 minutes.

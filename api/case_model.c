@@ -94,8 +94,9 @@ static const char *const cavitation_names[] = {"none", "half_sommerfeld",
 static const char *const walls_names[] = {"adiabatic", "isothermal", NULL};
 static const char *const mode_names[] = {"pump", "motor", NULL};
 static const char *const parts_names[] = {"symmetric", "full", NULL};
-/* In the order of enum cycle_protocol. */
+/* In the order of enum cycle_protocol and enum cycle_stepping. */
 static const char *const protocol_names[] = {"settled", "paper", NULL};
+static const char *const stepping_names[] = {"fast", "careful", NULL};
 
 /* ---- machine ------------------------------------------------------------- */
 
@@ -348,6 +349,7 @@ static const struct spec_field numerics_rows[] = {
     NUM(drift_tolerance, "", 0, 1, GT, 1e-3),
     NUM(squeeze_tolerance, "", 0, 1, GT, 0.01),
     ENUM(parts, parts_names, 0, CASE_SYMMETRIC),
+    ENUM(stepping, stepping_names, 0, CYCLE_STEPPING_FAST),
     NUM(fields_every_deg, "deg", 0, 360, 0, 10),
     NUM(position_tolerance, "", 0, 1, GT, 0.01),
     NUM(newton_tolerance, "", 1e-14, 0.1, 0, 1e-6),

@@ -181,7 +181,8 @@ struct case_numerics {
     double step_deg, periodic_tolerance;
     int protocol; /* enum cycle_protocol */
     double drift_tolerance, squeeze_tolerance;
-    int parts; /* enum case_parts */
+    int parts;    /* enum case_parts */
+    int stepping; /* enum cycle_stepping */
     double fields_every_deg, position_tolerance, newton_tolerance;
     double initial_slipper_film_m, initial_block_film_m;
     double initial_eccentricity_m[4];

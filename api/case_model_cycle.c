@@ -104,6 +104,9 @@ static void numerics(const struct case_model *m, struct cycle_numerics *nu)
     nu->drift_tol = n->drift_tolerance;
     nu->squeeze_tol = n->squeeze_tolerance;
     nu->full = n->parts == CASE_FULL;
+    nu->stepping = n->stepping == CYCLE_STEPPING_CAREFUL
+                       ? CYCLE_STEPPING_CAREFUL
+                       : CYCLE_STEPPING_FAST;
     nu->film_tol = n->position_tolerance;
     nu->newton_tol = n->newton_tolerance;
     nu->fields_every_rad = rad(n->fields_every_deg);

@@ -67,6 +67,7 @@ void cycle_numerics_default(struct cycle_numerics *n)
     n->squeeze_tol = 0.01;
     n->protocol = CYCLE_PROTOCOL_SETTLED;
     n->full = 0;
+    n->stepping = CYCLE_STEPPING_FAST;
     n->film_tol = 0.01;
     n->newton_tol = 1e-6;
     n->block_speedup = 10.0;
@@ -318,7 +319,9 @@ static int lifted_off(struct cyc *c, int ib, double phi, const double *q)
  * the squeeze velocities into ydot. Inside a step (full = 0) the
  * temperature field stays that of the step's start and a predicted
  * balance is not confirmed: the stages need only the squeeze velocities.
- * The step's end is solved in full. Returns 0 or a SOLVER_E code with the
+ * The step's end is solved in full: coupled to the energy equation in
+ * every solve (careful), or at the step's temperature field, which then
+ * takes its one step (fast, cycle.h). Returns 0 or a SOLVER_E code with the
  * reason in c->msg. */
 static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
                        int full)
@@ -331,7 +334,7 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
     int ib, k, rc, ob;
 
     mo.confirm = full;
-    if (!full)
+    if (!full || c->nu->stepping == CYCLE_STEPPING_FAST)
         fo.thermal = 0;
     for (ib = 0; ib < c->nbody; ib++) {
         struct body *b = c->body[ib];
@@ -360,6 +363,19 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         }
         if (full && body_summary(b)->contact_depth_m > CYCLE_COLLAPSE_M)
             return collapsed(c, ib, ph, body_summary(b)->contact_depth_m);
+        if (full && c->fo.thermal && !fo.thermal) {
+            t0 = now();
+            rc = film_update_temperature(body_film_mut(b), c->fl, &c->fo);
+            c->cost.wall[b->kind] += now() - t0;
+            if (rc) {
+                body_label(c, ib, who, sizeof(who));
+                snprintf(c->msg, sizeof(c->msg),
+                         "%s, revolution %d, shaft angle %.2f deg: %s", who,
+                         c->rev, cycle__wrap(ph) * 180.0 / M_PI,
+                         body_film(b)->errmsg);
+                return rc;
+            }
+        }
         memcpy(ydot + c->off[ib], body_velocity(b),
                (size_t)b->n_dof * sizeof(double));
     }

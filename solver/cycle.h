@@ -95,6 +95,15 @@ struct cycle_operating {
     double T_high_C, T_low_C, T_case_C; /* inflow temperatures */
 };
 
+/* How the energy equation follows the motion. Fast: every balance of a
+ * step is solved at the temperature field of the step's start, and the
+ * field takes one step of its fixed point at the step's end
+ * (film_update_temperature()): it moves with the shaft angle, not with
+ * Newton's trial velocities. Careful: every gap solve of a step's end
+ * iterates Reynolds and energy to the viscosity tolerance. Without
+ * numerics.film.thermal the two are the same. */
+enum cycle_stepping { CYCLE_STEPPING_FAST, CYCLE_STEPPING_CAREFUL };
+
 enum cycle_protocol {
     CYCLE_PROTOCOL_SETTLED, /* until settled (cycle_settle.c) */
     CYCLE_PROTOCOL_PAPER    /* the paper's: revolutions_min revolutions
@@ -110,7 +119,8 @@ struct cycle_numerics {
     double drift_tol;    /* change of a body's mean film a revolution */
     double squeeze_tol;  /* mean squeeze force over the mean load */
     enum cycle_protocol protocol;
-    int full;        /* 1: every piston and slipper */
+    int full; /* 1: every piston and slipper */
+    enum cycle_stepping stepping;
     double film_tol; /* position error per step, as a fraction
                         of the piston clearance and of the
                         initial slipper and block films */

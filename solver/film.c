@@ -284,6 +284,19 @@ int film_solve(struct film *f, const struct fluid *fl,
     return SOLVER_OK;
 }
 
+int film_update_temperature(struct film *f, const struct fluid *fl,
+                            const struct film_options *o)
+{
+    int rc = energy_solve(f->energy, f, fl, o), c;
+
+    if (rc)
+        return rc;
+    for (c = 0; c < f->n; c++)
+        if (!f->region[c])
+            f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
+    return SOLVER_OK;
+}
+
 /* p(q) of the last solve's law (fluid.h's reduced pressure). */
 static double predict_p(double a, double q, double *dpdq)
 {

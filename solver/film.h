@@ -198,6 +198,16 @@ void film_linear_stats(const struct film *f, struct sparse_stats *out);
 void film_reset_state(struct film *f, const struct fluid *fl, double p_Pa,
                       double T_C);
 
+/* One step of the temperature field from the last solve: the energy
+ * equation on that solve's flows and dissipation, then the viscosity
+ * mu(p, T) of every film cell; the pressures, flows and results stay
+ * those of the solve. A cycle's fast stepping (cycle.h) calls it once a
+ * step after isothermal solves at the step's temperature, where the
+ * careful one iterates the coupled fixed point inside every solve.
+ * Returns 0, SOLVER_ESINGULAR or SOLVER_ENUMERIC (f->errmsg). */
+int film_update_temperature(struct film *f, const struct fluid *fl,
+                            const struct film_options *o);
+
 /* Solves Reynolds (and, if o->thermal, the energy equation) with viscosity
  * mu(p, T) until the viscosity changes by less than o->tol, then fills the
  * face flows, dissipation, shear, flows per boundary and both balances.

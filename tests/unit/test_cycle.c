@@ -4,7 +4,8 @@
  * cells, 48 x 18 block cells, 4 degree steps), so that a run takes
  * seconds: it settles into a periodic motion, its powers balance, the
  * symmetric mode agrees with the full one, motoring runs with losses of the
- * right sign, and a run that cannot be solved says where and why.
+ * right sign, the fast solves agree with the careful ones, and a run that
+ * cannot be solved says where and why.
  */
 #include <math.h>
 #include <string.h>
@@ -233,6 +234,66 @@ START_TEST(symmetric_agrees_with_full)
 }
 END_TEST
 
+/* Series s at the step nearest shaft angle deg. */
+static double series_at(const struct cycle_result *r, int s, double deg)
+{
+    int k = (int)lround(deg / 360.0 * r->n) - 1;
+
+    return r->series[s][k < 0 ? 0 : k];
+}
+
+START_TEST(fast_agrees_with_careful)
+{
+    /* Two thermal revolutions stepped the fast way (the energy equation
+     * once a step) and the careful way (coupled in every solve of a
+     * step's end): the six summary figures of docs/validation.md and the
+     * slipper's and the block's films at 90 and 270 deg agree within 1 %,
+     * and the fast run factorised less. */
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    struct cycle_result rf, rc;
+    double a[6], b[6];
+    int k, g;
+    long ff = 0, fc = 0;
+
+    reference(&m, &op, &nu);
+    nu.revolutions_min = nu.revolutions_max = 2;
+    nu.film.thermal = 1;
+    nu.film.walls = FILM_WALLS_ISOTHERMAL;
+    nu.film.wall_T_C = 52.0;
+    nu.film.tol = 1e-4;
+    run_ok(&m, &op, &nu, &rf);
+    nu.stepping = CYCLE_STEPPING_CAREFUL;
+    run_ok(&m, &op, &nu, &rc);
+    a[0] = rf.sum.Q_Se_m3_s, b[0] = rc.sum.Q_Se_m3_s;
+    a[1] = rf.sum.Q_SB_m3_s, b[1] = rc.sum.Q_SB_m3_s;
+    a[2] = rf.sum.M_SB_Nm, b[2] = rc.sum.M_SB_Nm;
+    a[3] = rf.sum.M_S_Nm, b[3] = rc.sum.M_S_Nm;
+    a[4] = rf.sum.P_S_W, b[4] = rc.sum.P_S_W;
+    a[5] = rf.sum.M_Sx_mean_Nm, b[5] = rc.sum.M_Sx_mean_Nm;
+    for (k = 0; k < 6; k++)
+        ck_assert_msg(fabs(a[k] - b[k]) <= 0.01 * fabs(b[k]),
+                      "figure %d: fast %.6g, careful %.6g", k, a[k], b[k]);
+    for (k = 0; k < 12; k++) {
+        int q = CS_HG1 + k % 6;
+        double deg = k < 6 ? 90.0 : 270.0;
+        double hf = series_at(&rf, q, deg), hc = series_at(&rc, q, deg);
+
+        ck_assert_msg(fabs(hf - hc) <= 0.01 * hc,
+                      "%s at %g deg: fast %.6g, careful %.6g",
+                      cycle_series_name(q), deg, hf, hc);
+    }
+    for (g = 0; g < 3; g++) {
+        ff += rf.sum.factorizations[g];
+        fc += rc.sum.factorizations[g];
+    }
+    ck_assert_msg(ff < fc, "factorisations: fast %ld, careful %ld", ff, fc);
+    cycle_result_free(&rf);
+    cycle_result_free(&rc);
+}
+END_TEST
+
 START_TEST(motoring_has_losses_of_the_right_sign)
 {
     /* As a motor, high pressure feeds the chambers as they grow (ports
@@ -403,6 +464,7 @@ Suite *cycle_suite(void)
     tcase_add_test(tc, balances_its_power);
     tcase_add_test(tc, symmetric_agrees_with_full);
     tcase_add_test(tc, motoring_has_losses_of_the_right_sign);
+    tcase_add_test(tc, fast_agrees_with_careful);
     tcase_add_test(tc, collapsed_film_fails_with_where_and_why);
     tcase_add_test(tc, unreachable_tolerances_fail_with_where_and_why);
     tcase_add_test(tc, creeping_block_is_not_settled);
