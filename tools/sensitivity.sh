@@ -6,7 +6,9 @@
 # else as api/examples/reference-75cc.json has it, and what each of the
 # paper's six figures does. Prints a Markdown table on stdout; the runs'
 # results and errors stay in the work folder.
-#   tools/sensitivity.sh [BUILD_DIR] [JOBS]   (default: build, 2)
+#   [ONLY="N ..."] [TABLE_FROM=DIR] tools/sensitivity.sh [BUILD_DIR] [JOBS]
+#   (default: build, 2; ONLY: those rows of the table; TABLE_FROM: the
+#   table of an earlier run's folder)
 # Each run is the reference case as written (the paper's protocol, three
 # thermal revolutions at 0.5 deg): 1 to 3 minutes of one core each, about
 # 35 runs. jq edits the case and reads the results.
@@ -17,7 +19,8 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 CASE="$ROOT/api/examples/reference-75cc.json"
 SW="$B/swashgap"
 case "$SW" in /*) ;; *) SW="$(pwd)/$SW" ;; esac
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/swashgap-sensitivity-XXXXXX")
+# TABLE_FROM=DIR prints the table of an earlier run's folder, running nothing
+WORK=${TABLE_FROM:-$(mktemp -d "${TMPDIR:-/tmp}/swashgap-sensitivity-XXXXXX")}
 command -v jq >/dev/null || { echo "sensitivity.sh needs jq (tools/deps.sh)" >&2; exit 1; }
 [ -x "$SW" ] || { echo "no $SW: run make first" >&2; exit 1; }
 
@@ -44,15 +47,29 @@ conductivity 0.12..0.13 W/(m K)|.fluid.conductivity_W_mK=0.12|.fluid.conductivit
 EOF
 
 # The piston diameter keeps the displacement: R_B = 39.35 mm (21 / d_K)^2.
+# The piston's length follows its bushing and stroke with the reference's
+# margin (l_K = l_F + 2 R_B tan(beta) + 0.93 mm, or 65 mm if more): a longer stroke or bushing
+# needs a longer piston, and l_K is an estimate (65 mm, 15 % = 55..75 mm).
 fix_pitch='if .machine.piston.diameter_m != 0.021 then .machine.pitch_radius_m = 0.03935 * pow(0.021 / .machine.piston.diameter_m; 2) else . end'
+# Where the pitch radius leaves less room than the slipper needs (a 22 mm
+# piston: 2 R_B sin(pi / z) = 24.5 mm between neighbours), the slipper
+# shrinks to 0.1 mm inside half that, pocket and outer radius together.
+# shellcheck disable=SC2016 # $r is jq's
+fix_slipper='if .machine.piston.diameter_m == 0.021 then . else (.machine.pitch_radius_m * (3.141592653589793 / .machine.pistons | sin) - 0.0001) as $r | if .machine.slipper.outer_radius_m > $r then .machine.slipper.pocket_radius_m *= $r / .machine.slipper.outer_radius_m | .machine.slipper.outer_radius_m = $r else . end end'
+fix_length='.machine.piston.length_m = ([0.065, .machine.piston.bushing_length_m + 2 * .machine.pitch_radius_m * (.machine.swash_angle_deg * 3.141592653589793 / 180 | tan) + 0.00093] | max)'
 
+# ONLY="1 3" runs only those rows of the table (and the reference)
+wanted() { [ -z "${ONLY:-}" ] || case " $ONLY " in *" $1 "*) ;; *) return 1 ;; esac; }
+
+[ -n "${TABLE_FROM:-}" ] || {
 n=0
 cp "$CASE" "$WORK/run0.json"
 echo 0 > "$WORK/jobs"
 while IFS='|' read -r name lo hi note; do
     n=$((n + 1))
-    jq "$lo | $fix_pitch" "$CASE" > "$WORK/run${n}lo.json"
-    jq "$hi | $fix_pitch" "$CASE" > "$WORK/run${n}hi.json"
+    wanted $n || continue
+    jq "$lo | $fix_pitch | $fix_length | $fix_slipper" "$CASE" > "$WORK/run${n}lo.json"
+    jq "$hi | $fix_pitch | $fix_length | $fix_slipper" "$CASE" > "$WORK/run${n}hi.json"
     echo "${n}lo" >> "$WORK/jobs"
     echo "${n}hi" >> "$WORK/jobs"
 done < "$WORK/params"
@@ -61,13 +78,16 @@ echo "sensitivity.sh: $(wc -l < "$WORK/jobs") runs, $JOBS at a time, in $WORK" >
 xargs -P "$JOBS" -I{} sh -c \
     '"$0" solve "$1/run{}.json" --no-fields > "$1/run{}.out" 2> "$1/run{}.err" || true' \
     "$SW" "$WORK" < "$WORK/jobs"
+}
 
 figs='[.result.Q_Se_l_min, .result.Q_SB_l_min, .result.M_SB_Nm, .result.M_S_Nm, (.result.P_S_W / 1000), .result.M_Sx_mean_Nm]'
+# four significant digits (Q_SB is a few thousandths of a l/min)
+sig='if . == 0 then 0 else (fabs | log10 | floor) as $e | pow(10; 3 - $e) as $s | (. * $s | round) / $s end'
 row() { # label file
     if [ -s "$2" ]; then
-        jq -r --arg l "$1" "$figs"' | map(. * 1000 | round / 1000 | tostring) | "| \($l) | " + join(" | ") + " |"' "$2"
+        jq -r --arg l "$1" "$figs"' | map('"$sig"' | tostring) | "| \($l) | " + join(" | ") + " |"' "$2"
     else
-        echo "| $1 | failed: $(tail -c 300 "${2%.out}.err" | tr '\n|' '  ') | | | | | |"
+        echo "| $1 | failed: $(tail -c 300 "${2%.out}.err" | sed "s|$WORK/||g" | tr '\n|' '  ') | | | | | |"
     fi
 }
 echo "| case | Q_Se l/min | Q_SB l/min | M_SB N m | M_S* N m | P_S* kW | M_Sx N m |"
@@ -77,6 +97,7 @@ row "reference-75cc.json" "$WORK/run0.out"
 n=0
 while IFS='|' read -r name lo hi note; do
     n=$((n + 1))
+    wanted $n || continue
     lov=$(echo "$lo" | sed 's/.*=//')
     hiv=$(echo "$hi" | sed 's/.*=//')
     row "$name: $lov ($note)" "$WORK/run${n}lo.out"
