@@ -50,13 +50,16 @@ EOF
 # The piston's length follows its bushing and stroke with the reference's
 # margin (l_K = l_F + 2 R_B tan(beta) + 0.93 mm, or 65 mm if more): a longer stroke or bushing
 # needs a longer piston, and l_K is an estimate (65 mm, 15 % = 55..75 mm).
+# The spline stays where the reference has it, at the balls' mean position
+# l_K - R_B tan(beta), which moves with them.
 fix_pitch='if .machine.piston.diameter_m != 0.021 then .machine.pitch_radius_m = 0.03935 * pow(0.021 / .machine.piston.diameter_m; 2) else . end'
 # Where the pitch radius leaves less room than the slipper needs (a 22 mm
 # piston: 2 R_B sin(pi / z) = 24.5 mm between neighbours), the slipper
 # shrinks to 0.1 mm inside half that, pocket and outer radius together.
-# shellcheck disable=SC2016 # $r is jq's
+# shellcheck disable=SC2016 # $r and $t are jq's
 fix_slipper='if .machine.piston.diameter_m == 0.021 then . else (.machine.pitch_radius_m * (3.141592653589793 / .machine.pistons | sin) - 0.0001) as $r | if .machine.slipper.outer_radius_m > $r then .machine.slipper.pocket_radius_m *= $r / .machine.slipper.outer_radius_m | .machine.slipper.outer_radius_m = $r else . end end'
-fix_length='.machine.piston.length_m = ([0.065, .machine.piston.bushing_length_m + 2 * .machine.pitch_radius_m * (.machine.swash_angle_deg * 3.141592653589793 / 180 | tan) + 0.00093] | max)'
+# shellcheck disable=SC2016
+fix_length='(.machine.swash_angle_deg * 3.141592653589793 / 180 | tan) as $t | .machine.piston.length_m = ([0.065, .machine.piston.bushing_length_m + 2 * .machine.pitch_radius_m * $t + 0.00093] | max) | if .machine.piston.length_m != 0.065 or .machine.pitch_radius_m != 0.03935 then .machine.block.spline_position_m = .machine.piston.length_m - .machine.pitch_radius_m * $t else . end'
 
 # ONLY="1 3" runs only those rows of the table (and the reference)
 wanted() { [ -z "${ONLY:-}" ] || case " $ONLY " in *" $1 "*) ;; *) return 1 ;; esac; }
@@ -75,6 +78,7 @@ while IFS='|' read -r name lo hi note; do
 done < "$WORK/params"
 
 echo "sensitivity.sh: $(wc -l < "$WORK/jobs") runs, $JOBS at a time, in $WORK" >&2
+# shellcheck disable=SC2016 # expanded by the inner sh
 xargs -P "$JOBS" -I{} sh -c \
     '"$0" solve "$1/run{}.json" --no-fields > "$1/run{}.out" 2> "$1/run{}.err" || true' \
     "$SW" "$WORK" < "$WORK/jobs"
@@ -82,6 +86,7 @@ xargs -P "$JOBS" -I{} sh -c \
 
 figs='[.result.Q_Se_l_min, .result.Q_SB_l_min, .result.M_SB_Nm, .result.M_S_Nm, (.result.P_S_W / 1000), .result.M_Sx_mean_Nm]'
 # four significant digits (Q_SB is a few thousandths of a l/min)
+# shellcheck disable=SC2016 # jq's variables
 sig='if . == 0 then 0 else (fabs | log10 | floor) as $e | pow(10; 3 - $e) as $s | (. * $s | round) / $s end'
 row() { # label file
     if [ -s "$2" ]; then
