@@ -92,7 +92,9 @@ row() { # label file
     if [ -s "$2" ]; then
         jq -r --arg l "$1" "$figs"' | map('"$sig"' | tostring) | "| \($l) | " + join(" | ") + " |"' "$2"
     else
-        echo "| $1 | failed: $(tail -c 300 "${2%.out}.err" | sed "s|$WORK/||g" | tr '\n|' '  ') | | | | | |"
+        # the reason, without the case's path
+        echo "| $1 | failed: $(tr '\n|' '  ' < "${2%.out}.err" |
+            sed "s|^$WORK/run[^:]*: ||; s|^solve failed: ||" | cut -c1-200) | | | | | |"
     fi
 }
 echo "| case | Q_Se l/min | Q_SB l/min | M_SB N m | M_S* N m | P_S* kW | M_Sx N m |"
