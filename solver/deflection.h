@@ -72,7 +72,7 @@
 #define DEFLECTION_MAX_EXTRA       4
 #define DEFLECTION_MAGIC           "SGDEFL01"
 /* Safeguards of the coupled solve (deflection_couple()). */
-#define DEFLECTION_RELAX_MIN      (1.0 / 64.0)
+#define DEFLECTION_RELAX_MIN      (1.0 / 256.0)
 #define DEFLECTION_MAX_BACKTRACKS 6
 
 /* One body's elasticity: Young's modulus (Pa; INFINITY for a rigid body)

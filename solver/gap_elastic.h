@@ -48,10 +48,11 @@ struct gap_elastic_options {
 
 /* The coupling's tolerance in a gap: 1e-9 m, 1e-3 of a 1 um film (the
  * block's), where a film solve's own tolerance moves the pressure by
- * 1e-4..1e-6; the solves allowed: the safeguarded fixed point of a block
- * at 3 um on bronze needs about 65. */
+ * 1e-4..1e-6; the solves allowed: the safeguarded fixed point of a
+ * steel block at 3 um needs about 65, the reference's bronze-faced block
+ * at 2..3 um (api/examples/gap-block.json) 339. */
 #define GAP_ELASTIC_TOL_M    1e-9
-#define GAP_ELASTIC_MAX_ITER 200
+#define GAP_ELASTIC_MAX_ITER 400
 
 /* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, and
  * deflection_coupling_default() with GAP_ELASTIC_TOL_M and

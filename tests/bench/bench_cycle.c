@@ -10,7 +10,12 @@
  * part (piston, slipper, block gap evaluations with their Newton iterations,
  * chamber ODE, the rest), what each part did (gap solves, Newton iterations)
  * and the time per gap solve; then the same three revolutions isothermal, so
- * that the share of the energy equation is measured in the same run.
+ * that the share of the energy equation is measured in the same run; then
+ * both again with the faces of the slipper and block gaps elastic
+ * (machine.deformation on, its default materials), with the film solves
+ * their coupled solves took, against the rigid runs of the same process
+ * (issue 13's goal: at most twice the rigid cycle). A deformed run that
+ * fails is reported with its reason and does not fail the benchmark.
  *   build/bench_cycle [CASE.json]   (default: the source tree's)
  * Single-threaded: the figures are one core's.
  */
@@ -23,7 +28,8 @@
 #include "solver/cycle.h"
 #include "tests/unit/testrepo.h"
 
-static int run(const char *label, const struct case_model *m, int thermal)
+static int run(const char *label, const struct case_model *m, int thermal,
+               double *wall_s)
 {
     static const char *part[3] = {"piston", "slipper", "block"};
     struct cycle_machine mc;
@@ -47,7 +53,8 @@ static int run(const char *label, const struct case_model *m, int thermal)
     memset(&res, 0, sizeof(res));
     rc = cycle_run(&mc, &op, &fl, &nu, NULL, NULL, &res, msg, sizeof(msg));
     if (rc) {
-        fprintf(stderr, "bench_cycle: %s run failed: %s\n", label, msg);
+        fprintf(mc.elastic ? stdout : stderr,
+                "bench_cycle: %s run failed: %s\n", label, msg);
         cycle_result_free(&res);
         return 1;
     }
@@ -74,6 +81,18 @@ static int run(const char *label, const struct case_model *m, int thermal)
     printf("  after 3 revolutions: Q_Se %.3f l/min, M_S* %.2f Nm, P_S* %.2f "
            "kW, periodicity residual %.3g\n",
            s->Q_Se_m3_s * 6e4, s->M_S_Nm, s->P_S_W / 1e3, s->periodic_residual);
+    if (mc.elastic)
+        printf("  coupled film solves: slipper %ld (%.2f a gap solve), block "
+               "%ld (%.2f a gap solve)\n",
+               s->deflection_solves[1],
+               s->gap_solves[1]
+                   ? (double)s->deflection_solves[1] / (double)s->gap_solves[1]
+                   : 0.0,
+               s->deflection_solves[2],
+               s->gap_solves[2]
+                   ? (double)s->deflection_solves[2] / (double)s->gap_solves[2]
+                   : 0.0);
+    *wall_s = s->wall_total_s;
     cycle_result_free(&res);
     return 0;
 }
@@ -86,7 +105,8 @@ int main(int argc, char **argv)
     struct api_errors e;
     size_t len = 0;
     char *json;
-    int rc;
+    double rigid[2] = {0.0, 0.0}, soft[2] = {0.0, 0.0};
+    int rc, k;
 
     /* the reference case of the source tree, wherever this is started */
     if (argc < 2) {
@@ -111,7 +131,13 @@ int main(int argc, char **argv)
         return 1;
     }
     printf("bench_cycle: %s (goal: thermal under 20 s on one core)\n", path);
-    rc = run("thermal", &m, 1);
-    rc |= run("isothermal", &m, 0);
+    rc = run("thermal", &m, 1, &rigid[0]);
+    rc |= run("isothermal", &m, 0, &rigid[1]);
+    m.machine.deformation.enabled = 1;
+    for (k = 0; k < 2; k++)
+        if (run(k ? "isothermal, elastic faces" : "thermal, elastic faces", &m,
+                !k, &soft[k]) == 0)
+            printf("  elastic over rigid: %.2f (goal: at most 2)\n",
+                   soft[k] / rigid[k]);
     return rc;
 }
