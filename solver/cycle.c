@@ -23,6 +23,7 @@
 
 #include "cycle_int.h"
 #include "errors.h"
+#include "sparse.h"
 
 #define TWO_PI (2.0 * M_PI)
 
@@ -499,6 +500,18 @@ static int create_bodies(struct cyc *c, char *msg, size_t msz)
                                      : "block");
             return SOLVER_ENOMEM;
         }
+        if (m->elastic && k >= c->np) {
+            int rc =
+                body_set_elastic(c->body[k], k < 2 * c->np ? &m->slipper_elastic
+                                                           : &m->block_elastic);
+
+            if (rc) {
+                snprintf(msg, msz, "%s gap: %s",
+                         body_kind_name(c->body[k]->kind),
+                         body_errmsg(c->body[k]));
+                return rc;
+            }
+        }
         c->off[k] = off;
         off += c->body[k]->n_dof;
     }
@@ -727,9 +740,23 @@ static void report_cost(struct cyc *c, struct cycle_summary *s)
     for (q = 0; q < 3; q++) {
         s->gap_solves[q] = c->cost.solves[q];
         s->newton_iterations[q] = c->cost.newton[q];
+        s->deflection_solves[q] = 0;
     }
+    for (q = 0; q < c->nbody; q++)
+        s->deflection_solves[c->body[q]->kind] += c->body[q]->film_solves;
     for (q = 0; q < 4; q++)
         s->wall_s[q] = c->cost.wall[q];
+    for (q = 0; q < c->nbody; q++) {
+        struct sparse_stats st;
+        int kind = c->body[q]->kind;
+
+        memset(&st, 0, sizeof(st));
+        film_linear_stats(body_film(c->body[q]), &st);
+        s->factorizations[kind] += st.factorizations;
+        s->krylov_solves[kind] += st.krylov_solves;
+        s->krylov_iterations[kind] += st.krylov_iterations;
+        s->krylov_fallbacks[kind] += st.krylov_fallbacks;
+    }
 }
 
 int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,
