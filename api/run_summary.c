@@ -411,6 +411,7 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     }
     number(w, o, "ode_steps", (double)s->ode_steps);
     number(w, o, "ode_rhs", (double)s->ode_rhs);
+    number(w, o, "careful_steps", (double)s->careful_steps);
     number(w, o, "chamber_steps", (double)s->chamber_steps);
     number(w, o, "steps", s->steps);
     number(w, o, "steps_per_revolution", c->steps_per_revolution);
@@ -774,9 +775,9 @@ static void s_cycle(struct schema *s)
                                                       NULL};
     static const char *const protocol_names[] = {"settled", "paper"};
     static const char *const analysis[] = {"cycle"};
-    static const char *const counts[] = {"ode_steps", "ode_rhs",
-                                         "chamber_steps", "steps",
-                                         "steps_per_revolution"};
+    static const char *const counts[] = {
+        "ode_steps",     "ode_rhs", "careful_steps",
+        "chamber_steps", "steps",   "steps_per_revolution"};
     cJSON *props, *o, *grid, *gp;
     size_t k;
 

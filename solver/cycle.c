@@ -27,6 +27,9 @@
 
 #define TWO_PI (2.0 * M_PI)
 
+/* The positions' relative tolerance (the absolute one: film_tol). */
+#define CYCLE_RTOL 1e-3
+
 static const char *const series_names[] = {
 #define CYCLE_SERIES_NAME(id, name, unit) name,
     CYCLE_SERIES(CYCLE_SERIES_NAME)
@@ -472,6 +475,9 @@ static void cyc_free(struct cyc *c)
         SUNContext_Free(&o->sctx);
     free(o->cache_y);
     free(o->cache_ydot);
+    free(o->y0);
+    free(o->f0);
+    free(o->fs);
     chamber_destroy(c->ch);
     for (k = 0; c->body && k < c->nbody; k++)
         body_destroy(c->body[k]);
@@ -548,8 +554,12 @@ static int create_ode(struct cyc *c, char *msg, size_t msz)
     o->atol = N_VNew_Serial(nv, o->sctx);
     o->cache_y = calloc((size_t)nv, sizeof(double));
     o->cache_ydot = calloc((size_t)nv, sizeof(double));
+    o->y0 = calloc((size_t)nv, sizeof(double));
+    o->f0 = calloc((size_t)nv, sizeof(double));
+    o->fs = calloc((size_t)nv, sizeof(double));
     c->set.y_end = calloc((size_t)nv, sizeof(double));
-    if (!o->y || !o->atol || !o->cache_y || !o->cache_ydot || !c->set.y_end)
+    if (!o->y || !o->atol || !o->cache_y || !o->cache_ydot || !o->y0 ||
+        !o->f0 || !o->fs || !c->set.y_end)
         return SOLVER_ENOMEM;
     y = N_VGetArrayPointer(o->y);
     atol = N_VGetArrayPointer(o->atol);
@@ -571,7 +581,7 @@ static int create_ode(struct cyc *c, char *msg, size_t msz)
     o->ark = ERKStepCreate(rhs, 0.0, o->y, o->sctx);
     if (!o->ark || ERKStepSetUserData(o->ark, c) ||
         ERKStepSetTableNum(o->ark, ARKODE_HEUN_EULER_2_1_2) ||
-        ERKStepSVtolerances(o->ark, 1e-3, o->atol) ||
+        ERKStepSVtolerances(o->ark, CYCLE_RTOL, o->atol) ||
         ERKStepSetInitStep(o->ark, c->step.dt) ||
         ERKStepSetMaxStep(o->ark, c->step.dt) ||
         ERKStepSetMaxNumSteps(o->ark, 20000) ||
@@ -660,12 +670,93 @@ static void set_leakage(struct cyc *c, double phi)
     chamber_set_leakage(c->ch, Q);
 }
 
+/* The fast stepping's positions over the output step [t0, t1] (cycle.h):
+ * one Heun step of the whole output step from the evaluation at t0 (the
+ * last step's end, cached), its second stage at y0 + dt f0, accepted when
+ * the embedded error estimate dt/2 |f_s - f0| is within the tolerances in
+ * ARKODE's own norm (root mean square, weights CYCLE_RTOL |y| + atol):
+ * ARKODE's test for the same pair, without the shortened steps its
+ * controller takes when an estimate comes near the tolerance. Returns 0
+ * (y at t1), 1 when the step does not hold (too large an estimate, a
+ * balance that failed) with y back at t0 for the careful step, or
+ * SOLVER_ENOMEM. */
+static int fast_positions(struct cyc *c, double t0, double t1)
+{
+    struct cycle_ode *o = &c->ode;
+    size_t nv = (size_t)N_VGetLength(o->y), k;
+    double *y = N_VGetArrayPointer(o->y), *atol = N_VGetArrayPointer(o->atol);
+    double dt = t1 - t0, e2 = 0.0;
+    int rc;
+
+    if (!o->cache_ok || o->cache_t != t0 ||
+        memcmp(y, o->cache_y, nv * sizeof(double)) != 0)
+        return 1;
+    memcpy(o->y0, y, nv * sizeof(double));
+    memcpy(o->f0, o->cache_ydot, nv * sizeof(double));
+    for (k = 0; k < nv; k++)
+        y[k] = o->y0[k] + dt * o->f0[k];
+    rc = balance_all(c, t1, y, o->fs, 0);
+    o->rhs++;
+    if (rc == SOLVER_ENOMEM)
+        return rc;
+    for (k = 0; !rc && k < nv; k++) {
+        double yk = o->y0[k] + 0.5 * dt * (o->f0[k] + o->fs[k]);
+        double e = 0.5 * dt * (o->fs[k] - o->f0[k]) /
+                   (CYCLE_RTOL * fabs(yk) + atol[k]);
+
+        y[k] = yk;
+        e2 += e * e;
+    }
+    if (rc || !(sqrt(e2 / (double)nv) <= 1.0)) {
+        memcpy(y, o->y0, nv * sizeof(double));
+        return 1;
+    }
+    o->steps++;
+    o->stale = 1;
+    return 0;
+}
+
+/* The careful positions over [t0, t1]: ARKODE with its error control,
+ * restarted at t0 after fast steps. */
+static int careful_positions(struct cyc *c, double t0, double t1, char *msg,
+                             size_t msz)
+{
+    double tret;
+    int rc;
+
+    if (c->ode.stale) {
+        rc = cycle__restart(c, t0);
+        if (rc) {
+            snprintf(msg, msz, "ARKODE: cannot restart the positions");
+            return rc;
+        }
+        c->ode.stale = 0;
+    }
+    if (c->nu->stepping == CYCLE_STEPPING_FAST)
+        c->ode.careful++;
+    if (ERKStepSetStopTime(c->ode.ark, t1))
+        return SOLVER_EINVAL;
+    rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
+    if (rc < 0) {
+        if (c->ode.failed)
+            snprintf(msg, msz, "%s", c->msg);
+        else
+            snprintf(msg, msz,
+                     "position integrator failed at revolution %d, shaft "
+                     "angle %.2f deg (ARKODE flag %d: %.200s)",
+                     c->rev, cycle__wrap(cycle__phi(c, t0)) * 180.0 / M_PI, rc,
+                     c->ode.ark_msg);
+        return c->ode.failed ? c->ode.failed : SOLVER_ENOCONV;
+    }
+    return SOLVER_OK;
+}
+
 /* One output step from t: chamber pressures, positions, the gaps at its
  * end, the record. */
 static int step(struct cyc *c, double *t, char *msg, size_t msz)
 {
     struct cycle_step *s = &c->step;
-    double t1 = *t + s->dt, tret, t0w, *y = N_VGetArrayPointer(c->ode.y);
+    double t1 = *t + s->dt, t0w, *y = N_VGetArrayPointer(c->ode.y);
     int rc;
 
     /* 1. chamber pressures over the step */
@@ -684,20 +775,13 @@ static int step(struct cyc *c, double *t, char *msg, size_t msz)
         return rc;
     }
     /* 2. positions over the step */
-    if (ERKStepSetStopTime(c->ode.ark, t1))
-        return SOLVER_EINVAL;
-    rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
-    if (rc < 0) {
-        if (c->ode.failed)
-            snprintf(msg, msz, "%s", c->msg);
-        else
-            snprintf(msg, msz,
-                     "position integrator failed at revolution %d, shaft "
-                     "angle %.2f deg (ARKODE flag %d: %.200s)",
-                     c->rev, cycle__wrap(cycle__phi(c, *t)) * 180.0 / M_PI, rc,
-                     c->ode.ark_msg);
-        return c->ode.failed ? c->ode.failed : SOLVER_ENOCONV;
-    }
+    rc = c->nu->stepping == CYCLE_STEPPING_FAST ? fast_positions(c, *t, t1) : 1;
+    if (rc == 1)
+        rc = careful_positions(c, *t, t1, msg, msz);
+    else if (rc)
+        snprintf(msg, msz, "out of memory solving the gaps");
+    if (rc)
+        return rc;
     *t = t1;
     /* 3. every gap at the step's end */
     rc = cycle__evaluate(c, *t, y);
@@ -752,6 +836,7 @@ static void report_cost(struct cyc *c, struct cycle_summary *s)
     chamber_get_stats(c->ch, &csteps, &dummy, &dummy, &dummy);
     s->ode_steps = c->ode.steps + steps;
     s->ode_rhs = c->ode.rhs + nrhs;
+    s->careful_steps = c->ode.careful;
     s->chamber_steps = csteps;
     for (q = 0; q < 3; q++) {
         s->gap_solves[q] = c->cost.solves[q];

@@ -95,13 +95,14 @@ struct cycle_operating {
     double T_high_C, T_low_C, T_case_C; /* inflow temperatures */
 };
 
-/* How the energy equation follows the motion. Fast: every balance of a
- * step is solved at the temperature field of the step's start, and the
- * field takes one step of its fixed point at the step's end
- * (film_update_temperature()): it moves with the shaft angle, not with
- * Newton's trial velocities. Careful: every gap solve of a step's end
- * iterates Reynolds and energy to the viscosity tolerance. Without
- * numerics.film.thermal the two are the same. */
+/* How a step is taken. Fast: the positions by one Heun step of the
+ * output step, kept when its error estimate passes ARKODE's test (else
+ * ARKODE's steps); and every balance of a step solved at the temperature
+ * field of the step's start, which takes one step of its fixed point at
+ * the step's end (film_update_temperature()): it moves with the shaft
+ * angle, not with Newton's trial velocities. Careful: ARKODE's steps, and
+ * every gap solve of a step's end iterating Reynolds and energy to the
+ * viscosity tolerance. */
 enum cycle_stepping { CYCLE_STEPPING_FAST, CYCLE_STEPPING_CAREFUL };
 
 enum cycle_protocol {
@@ -230,6 +231,7 @@ struct cycle_summary {
     int revolutions, steps;
     /* cost */
     long gap_solves[3], newton_iterations[3], ode_steps, ode_rhs;
+    long careful_steps; /* output steps the fast stepping gave to ARKODE */
     /* the films' linear systems, per kind: numeric factorisations,
      * right-hand sides solved by GMRES on an older LU, their iterations,
      * and the GMRES that fell back to a factorisation (sparse.h) */

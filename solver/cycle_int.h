@@ -104,9 +104,13 @@ struct cycle_ode {
      * next step's first stage, so it is solved once */
     double *cache_y, *cache_ydot, cache_t;
     int cache_ok;
-    int failed;        /* a right-hand side failed: why in msg */
-    char ark_msg[256]; /* ARKODE's own reason */
-    long steps, rhs;   /* counters before its restarts */
+    int failed;           /* a right-hand side failed: why in msg */
+    char ark_msg[256];    /* ARKODE's own reason */
+    long steps, rhs;      /* counters before its restarts, and the fast
+                             steps' */
+    long careful;         /* output steps the fast stepping gave to ARKODE */
+    int stale;            /* fast steps since ARKODE's last: restart it */
+    double *y0, *f0, *fs; /* the fast step: start, first and second stage */
 };
 
 /* What the run cost. */
