@@ -12,8 +12,11 @@
 #      that the same case is timed before and after), three revolutions
 #      by its paper protocol: the baseline, this build, and this build
 #      with numerics.stepping "careful" (the slow path of this build);
-#   2. the same case settled (protocol "settled"): the baseline and this
-#      build (skipped with BENCH_CYCLE_SETTLED=0);
+#   2. with BENCH_CYCLE_SETTLED=1, the same case settled (protocol
+#      "settled"): the baseline and this build. Off by default: this
+#      rigid block does not settle by that protocol (docs/validation.md),
+#      so the run goes to max_revolutions (20) and fails as not settled,
+#      minutes a run and no result to time;
 #   3. api/examples/reference-75cc.json as it stands, this build (and the
 #      baseline, if it accepts the case).
 # Times are the solver's own (the result's cost.wall_total_s), split by
@@ -22,11 +25,11 @@
 # baseline's and against its careful path's: the six summary figures of
 # docs/validation.md and the film heights at 90 and 270 deg, relative.
 # Usage: tools/bench_cycle.sh [BUILD_DIR]
-#   BENCH_CYCLE_ROUNDS (3), BENCH_CYCLE_SETTLED (1)
+#   BENCH_CYCLE_ROUNDS (3), BENCH_CYCLE_SETTLED (0)
 set -eu
 B=${1:-build}
 ROUNDS=${BENCH_CYCLE_ROUNDS:-3}
-SETTLED=${BENCH_CYCLE_SETTLED:-1}
+SETTLED=${BENCH_CYCLE_SETTLED:-0}
 BASE=cc09a7214618a20a5dd97997221d62aba87cc776
 here=$(cd "$(dirname "$0")/.." && pwd)
 case_fixed=$here/tests/bench/reference-75cc-issue10.json
