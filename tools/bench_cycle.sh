@@ -17,11 +17,12 @@
 #      rigid block does not settle by that protocol (docs/validation.md),
 #      so the run goes to max_revolutions (20) and fails as not settled,
 #      minutes a run and no result to time;
-#   3. api/examples/reference-75cc.json as it stands, this build (and the
-#      baseline, if it accepts the case).
-# Times are the solver's own (the result's cost.wall_total_s), split by
-# body (cost.wall_time_s). Printed: the range over the rounds and the
-# ratio of the medians; then the answer of this build against the
+#   3. api/examples/reference-75cc.json as it stands, both builds, when
+#      it differs from the fixed case.
+# Times: the solver's own wall clock (the result's cost.wall_total_s,
+# split by body: cost.wall_time_s) and the process's CPU time (what the
+# shell's `times` gives its children). Printed: the range over the rounds
+# and the ratio of each round's pair; then the answer of this build against the
 # baseline's and against its careful path's: the six summary figures of
 # docs/validation.md and the film heights at 90 and 270 deg, relative.
 # Usage: tools/bench_cycle.sh [BUILD_DIR]
@@ -55,14 +56,28 @@ trap 'rm -rf "$dir"' EXIT
 jq '.numerics.protocol = "settled"' "$case_fixed" >"$dir/settled.json"
 jq '.numerics.stepping = "careful"' "$case_fixed" >"$dir/careful.json"
 
-# run NAME BINARY CASE: one solve; appends "NAME total piston slipper
-# block chamber" to $dir/times (or "NAME failed")
+# CPU seconds (user + system) of this shell's children, from a file
+# written by `times` (in this shell: a subshell's would count its own)
+cpu() {
+    awk 'NR == 2 {
+        split($1, u, /[ms]/); split($2, s, /[ms]/)
+        print u[1] * 60 + u[2] + s[1] * 60 + s[2] }' "$1"
+}
+
+# run NAME BINARY CASE: one solve; appends "NAME round wall cpu piston
+# slipper block chamber" to $dir/times (wall and the parts by the
+# solver's own clock, cpu the process's) or "NAME failed"
 run() {
+    times >"$dir/cpu0"
     if "$2" solve "$3" --max-case-seconds 0 --out "$dir/$1.json" \
         2>"$dir/$1.err"; then
-        jq -r --arg n "$1" '.cost | [$n, .wall_total_s, .wall_time_s.piston,
-            .wall_time_s.slipper, .wall_time_s.block, .wall_time_s.chamber]
-            | @tsv' "$dir/$1.json" >>"$dir/times"
+        times >"$dir/cpu1"
+        jq -r --arg n "$1" --arg r "$r" \
+            --arg c "$(cpu "$dir/cpu0") $(cpu "$dir/cpu1")" '.cost |
+            [$n, $r, .wall_total_s,
+             ($c | split(" ") | (.[1] | tonumber) - (.[0] | tonumber)),
+             .wall_time_s.piston, .wall_time_s.slipper, .wall_time_s.block,
+             .wall_time_s.chamber] | @tsv' "$dir/$1.json" >>"$dir/times"
     else
         echo "$1 failed" >>"$dir/times"
         echo "bench_cycle: $1: $(tail -1 "$dir/$1.err")"
@@ -79,8 +94,13 @@ while [ "$r" -le "$ROUNDS" ]; do
         run base_settled "$old" "$dir/settled.json"
         run new_settled "$new" "$dir/settled.json"
     fi
-    run now3 "$new" "$case_now"
-    run base_now3 "$old" "$case_now"
+    if cmp -s "$case_fixed" "$case_now"; then
+        same=1
+    else
+        same=0
+        run now3 "$new" "$case_now"
+        run base_now3 "$old" "$case_now"
+    fi
     r=$((r + 1))
 done
 
@@ -98,36 +118,51 @@ stats() {
             else printf "%.1f-%.1f (median %.1f)", v[1], v[NR], med
         }'
 }
+# run A over run B, column C, round by round: "lo-hi (median m)x"
 ratio() {
-    a=$(stats "$1" 2 m)
-    b=$(stats "$2" 2 m)
-    if [ -n "$a" ] && [ -n "$b" ]; then
-        awk -v a="$a" -v b="$b" 'BEGIN { printf "%.2fx", a / b }'
-    else
-        echo "n/a"
-    fi
+    awk -v a="$1" -v b="$2" -v c="$3" '
+        $1 == a && $2 != "failed" { x[$2] = $c }
+        $1 == b && $2 != "failed" { y[$2] = $c }
+        END {
+            for (r in x) if (r in y && y[r] > 0) v[++n] = x[r] / y[r]
+            if (n == 0) { print "n/a"; exit }
+            for (i = 1; i <= n; i++)
+                for (j = i + 1; j <= n; j++)
+                    if (v[j] < v[i]) { t = v[i]; v[i] = v[j]; v[j] = t }
+            printf "%.2f-%.2fx (median %.2fx)", v[1], v[n], v[int((n + 1) / 2)]
+        }' "$dir/times"
+}
+row() {
+    printf "  %-30s %-26s %-26s %s\n" "$1" "$2" "$3" "$4"
 }
 
+for what in "3 wall" "4 CPU"; do
+    set -- $what
+    echo
+    echo "$2 s over $ROUNDS rounds, baseline $BASE (ratio: round by round):"
+    row case baseline "this build" "ratio"
+    row "fixed case, 3 revolutions" "$(stats base3 "$1")" \
+        "$(stats new3 "$1")" "$(ratio base3 new3 "$1")"
+    if [ "$SETTLED" = 1 ]; then
+        row "fixed case, settled" "$(stats base_settled "$1")" \
+            "$(stats new_settled "$1")" \
+            "$(ratio base_settled new_settled "$1")"
+    fi
+    if [ "$same" = 1 ]; then
+        echo "  (api/examples/reference-75cc.json is the fixed case)"
+    else
+        row "reference case as it stands" "$(stats base_now3 "$1")" \
+            "$(stats now3 "$1")" "$(ratio base_now3 now3 "$1")"
+    fi
+    row "this build, careful path" "" "$(stats careful3 "$1")" \
+        "$(ratio careful3 new3 "$1") careful/fast"
+done
 echo
-echo "wall s over $ROUNDS rounds (the solver's own clock), baseline $BASE:"
-printf "  %-40s %-24s %-24s %s\n" case baseline "this build" ratio
-printf "  %-40s %-24s %-24s %s\n" "fixed case, 3 revolutions" \
-    "$(stats base3 2)" "$(stats new3 2)" "$(ratio base3 new3)"
-if [ "$SETTLED" = 1 ]; then
-    printf "  %-40s %-24s %-24s %s\n" "fixed case, settled" \
-        "$(stats base_settled 2)" "$(stats new_settled 2)" \
-        "$(ratio base_settled new_settled)"
-fi
-printf "  %-40s %-24s %-24s %s\n" "reference case as it stands, 3 rev." \
-    "$(stats base_now3 2)" "$(stats now3 2)" "$(ratio base_now3 now3)"
-printf "  %-40s %-24s %-24s %s\n" "fixed case, 3 rev., careful path" \
-    "" "$(stats careful3 2)" "$(ratio careful3 new3) (careful/fast)"
-echo
-echo "split by body, fixed case, 3 revolutions (medians, s):"
+echo "split by body, fixed case, 3 revolutions (medians, wall s):"
 printf "  %-10s %8s %8s %8s %8s\n" "" piston slipper block chamber
 for n in base3 new3 careful3; do
-    printf "  %-10s %8s %8s %8s %8s\n" "$n" "$(stats $n 3 f)" \
-        "$(stats $n 4 f)" "$(stats $n 5 f)" "$(stats $n 6 f)"
+    printf "  %-10s %8s %8s %8s %8s\n" "$n" "$(stats $n 5 f)" \
+        "$(stats $n 6 f)" "$(stats $n 7 f)" "$(stats $n 8 f)"
 done
 
 # the answer: six figures and film heights at 90 and 270 deg of run B
