@@ -202,6 +202,11 @@ int block_gap_set_elastic(struct block_gap *g,
     return rc;
 }
 
+struct gap_elastic *block_gap_elastic(struct block_gap *g)
+{
+    return g->el;
+}
+
 const double *block_gap_deflection(const struct block_gap *g)
 {
     return g->el ? g->el->w : NULL;

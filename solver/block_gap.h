@@ -92,6 +92,10 @@ int block_gap_set_elastic(struct block_gap *g,
  * of the last solve; NULL for rigid faces. */
 const double *block_gap_deflection(const struct block_gap *g);
 
+/* The gap's elastic faces (for gap_elastic_set_added(), the seam for a
+ * thermal deflection); NULL for rigid faces. */
+struct gap_elastic *block_gap_elastic(struct block_gap *g);
+
 /* As piston_gap_solve(). */
 int block_gap_solve(struct block_gap *g, const struct block_state *st,
                     const struct fluid *fl, const struct film_options *o,

@@ -46,6 +46,7 @@ void gap_elastic_destroy(struct gap_elastic *e)
     free(e->p_load);
     free(e->w_e);
     free(e->w_n);
+    free(e->w_add);
     free(e);
 }
 
@@ -187,6 +188,24 @@ static int film_cb(void *ctx, const double *h, const double *w, double *p,
     return SOLVER_OK;
 }
 
+int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m)
+{
+    size_t n = (size_t)e->f->n;
+
+    if (!w_add_m) {
+        free(e->w_add);
+        e->w_add = NULL;
+        return SOLVER_OK;
+    }
+    if (!e->w_add) {
+        e->w_add = malloc(n * sizeof(double));
+        if (!e->w_add)
+            return SOLVER_ENOMEM;
+    }
+    memcpy(e->w_add, w_add_m, n * sizeof(double));
+    return SOLVER_OK;
+}
+
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                       const struct film_options *fo, double p_ref_Pa, char *msg,
                       size_t cap)
@@ -201,7 +220,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fl = fl;
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
-    rc = deflection_couple(e->d, e->h_rigid, NULL, film_cb, e, &e->co, e->w,
+    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &e->co, e->w,
                            e->p_load, &e->rep);
     if (rc) {
         snprintf(msg, cap, "%s", deflection_errmsg(e->d));

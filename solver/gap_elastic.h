@@ -76,6 +76,7 @@ struct gap_elastic {
     double *share;     /* n: the load's share of each cell's pressure */
     double *p_load;    /* n: the pressure that loads the faces */
     double *w_e, *w_n; /* n, nf: w at the faces */
+    double *w_add;     /* n: the added deflection, NULL: none */
     /* the solve in progress, for the film callback */
     const struct fluid *fl;
     const struct film_options *fo;
@@ -101,6 +102,13 @@ void gap_elastic_destroy(struct gap_elastic *e);
  * exist there (GAP_ELASTIC_PART | GAP_ELASTIC_COUNTER; 0: none). A
  * finite-element matrix keeps 1 everywhere. */
 void gap_elastic_set_share(struct gap_elastic *e, int c, int faces);
+
+/* The seam for a thermal deflection: a second deflection (m, n values at
+ * the cell centres, copied) that every later solve adds to the film as
+ * given, h = h_rigid + w + w_add (deflection_couple()); NULL removes it.
+ * The deflection the gap reports stays w, the elastic one. Returns 0 or
+ * SOLVER_ENOMEM (the handle unchanged). */
+int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m);
 
 /* Solves the film coupled to the deflection: the film's h, h_e and h_n
  * hold the rigid heights before the floor on entry (the gap's set_film);

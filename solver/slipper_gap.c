@@ -105,6 +105,11 @@ int slipper_gap_set_elastic(struct slipper_gap *g,
     return rc;
 }
 
+struct gap_elastic *slipper_gap_elastic(struct slipper_gap *g)
+{
+    return g->el;
+}
+
 const double *slipper_gap_deflection(const struct slipper_gap *g)
 {
     return g->el ? g->el->w : NULL;

@@ -80,6 +80,10 @@ int slipper_gap_set_elastic(struct slipper_gap *g,
  * of the last solve; NULL for rigid faces. */
 const double *slipper_gap_deflection(const struct slipper_gap *g);
 
+/* The gap's elastic faces (for gap_elastic_set_added(), the seam for a
+ * thermal deflection); NULL for rigid faces. */
+struct gap_elastic *slipper_gap_elastic(struct slipper_gap *g);
+
 /* As piston_gap_solve(). */
 int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
                       const struct fluid *fl, const struct film_options *o,

@@ -125,6 +125,41 @@ START_TEST(slipper_soft_pad_against_fine_grid)
 }
 END_TEST
 
+START_TEST(added_deflection_is_the_thermal_seam)
+{
+    /* A uniform added deflection of +1 um on the pad at 10 um is the pad
+     * at 11 um: the film is h_rigid + w + w_add and the elastic w is
+     * solved from the pressure of that film. Both coupled to 1e-11 m
+     * (1e-6 of the film); bounds 1e-5. Removed, the pad is at 10 um
+     * again. */
+    struct slipper_gap *g = slipper_gap_create(&pad, 32, 16);
+    struct slipper_state s10 = pad_state(10e-6), s11 = pad_state(11e-6);
+    struct gap_elastic_options eo;
+    struct slipper_result ra, rb, rc;
+    struct film_options o;
+    double add[32 * 16];
+    int c;
+
+    ck_assert_ptr_nonnull(g);
+    pad_options(&o);
+    bronze_on_steel(&eo);
+    ck_assert_ptr_null(slipper_gap_elastic(g));
+    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), 0);
+    for (c = 0; c < 32 * 16; c++)
+        add[c] = 1e-6;
+    ck_assert_int_eq(slipper_gap_solve(g, &s11, &test_oil_const, &o, &ra), 0);
+    ck_assert_int_eq(gap_elastic_set_added(slipper_gap_elastic(g), add), 0);
+    ck_assert_int_eq(slipper_gap_solve(g, &s10, &test_oil_const, &o, &rb), 0);
+    ck_assert_rel(rb.F_z_N, ra.F_z_N, 1e-5);
+    ck_assert_rel(rb.Q_case_m3_s, ra.Q_case_m3_s, 1e-5);
+    ck_assert_rel(rb.s.h_min_m, ra.s.h_min_m, 1e-5);
+    ck_assert_int_eq(gap_elastic_set_added(slipper_gap_elastic(g), NULL), 0);
+    ck_assert_int_eq(slipper_gap_solve(g, &s10, &test_oil_const, &o, &rc), 0);
+    ck_assert_double_gt(fabs(rc.Q_case_m3_s / rb.Q_case_m3_s - 1.0), 0.1);
+    slipper_gap_destroy(g);
+}
+END_TEST
+
 START_TEST(rigid_faces_are_unchanged)
 {
     /* A gap never made elastic and one made elastic and rigid again give
@@ -293,6 +328,7 @@ Suite *gap_elastic_suite(void)
 
     tcase_set_timeout(tc, 120);
     tcase_add_test(tc, slipper_soft_pad_against_fine_grid);
+    tcase_add_test(tc, added_deflection_is_the_thermal_seam);
     tcase_add_test(tc, rigid_faces_are_unchanged);
     tcase_add_test(tc, block_coupled_solve);
     tcase_add_test(tc, bad_faces_are_refused);
