@@ -165,6 +165,8 @@ struct flood {
     const char *body;
     pthread_barrier_t *go;
     char id[64]; /* "" unless a 202 came */
+    long status; /* what came instead */
+    char error[256];
 };
 
 /* One submission on its own connection, sent when every thread is ready,
@@ -185,8 +187,11 @@ static void *flood_main(void *arg)
         (id = strstr(resp.body.data, "\"id\":\"")) != NULL)
         snprintf(f->id, sizeof(f->id), "%.*s", (int)strcspn(id + 6, "\""),
                  id + 6);
-    if (c)
+    if (c) {
+        f->status = resp.status;
+        snprintf(f->error, sizeof(f->error), "%s", resp.error);
         client_response_free(&resp);
+    }
     client_destroy(c);
     return NULL;
 }
@@ -212,18 +217,24 @@ START_TEST(two_hundred_concurrent_submissions_all_complete)
     double until;
 
     tmpdir_make(&t);
-    daemon_start(&d, &t, (const char *const[]){"--workers", "2", NULL});
+    /* all FLOOD from one address: above the default per-address limit
+     * (64), which closes the excess unanswered when more than 64 are open
+     * at once, as on a loaded machine (test_floods tests that limit) */
+    daemon_start(
+        &d, &t,
+        (const char *const[]){"--workers", "2", "--max-per-ip", "400", NULL});
     api_open(&a, &d, NULL);
     ck_assert_int_eq(pthread_barrier_init(&go, NULL, FLOOD), 0);
     ck_assert_int_eq(pthread_attr_init(&attr), 0);
     ck_assert_int_eq(pthread_attr_setstacksize(&attr, 256 * 1024), 0);
     for (k = 0; k < FLOOD; k++) {
-        fl[k] = (struct flood){d.url, quick, &go, ""};
+        fl[k] = (struct flood){d.url, quick, &go, "", 0, ""};
         ck_assert_int_eq(pthread_create(&th[k], &attr, flood_main, &fl[k]), 0);
     }
     for (k = 0; k < FLOOD; k++) {
         pthread_join(th[k], NULL);
-        ck_assert_msg(fl[k].id[0], "submission %d got no id", k);
+        ck_assert_msg(fl[k].id[0], "submission %d got no id (status %ld: %s)",
+                      k, fl[k].status, fl[k].error);
         memcpy(ids[k], fl[k].id, sizeof(ids[0]));
     }
     pthread_attr_destroy(&attr);
