@@ -76,7 +76,8 @@ SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/routes_web.c server/routes_studies.c server/store_studies.c \
 	server/routes_design_views.c \
 	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
-	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c
+	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c \
+	server/http_params.c server/http_path.c server/listen.c
 # The Slurm executor (docs/slurm.md) and what it needs.
 SERVER_SRC += server/subproc.c server/executor_slurm.c server/args_file.c
 SERVER_MAIN = server/main.c

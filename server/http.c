@@ -12,10 +12,9 @@
  * status.
  */
 #include <arpa/inet.h>
-#include <errno.h>
-#include <limits.h>
-#include <microhttpd.h>
 #include <netinet/in.h>
+#include <errno.h>
+#include <microhttpd.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdatomic.h>
@@ -24,15 +23,13 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include "buf.h"
 #include "clock.h"
 #include "conns.h"
-#include "digest.h"
 #include "http.h"
+#include "listen.h"
 #include "log.h"
 #include "metrics.h"
 #include "routes.h"
@@ -41,8 +38,6 @@
 
 #define KIB              ((size_t)1024)
 #define MIB              (1024 * KIB)
-#define HTTP_MAX_PARAMS  4
-#define HTTP_PARAM_SIZE  64
 #define LOG_FAILED_PER_S 10 /* warn lines of failed requests a second */
 /* body bytes swallowed past a route's limit, so that the answer can be a
  * 413, before the connection is cut instead */
@@ -141,67 +136,6 @@ const struct http_route *http_routes(size_t *n)
 /* ---- matching ------------------------------------------------------------
  */
 
-static int param_char(char c)
-{
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-           (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
-}
-
-/* Matches one path segment seg[0..n) against the pattern segment
- * pat[0..pn); a "{name}suffix" pattern captures into param. */
-static int match_segment(const char *pat, size_t pn, const char *seg, size_t n,
-                         char *param, int *np)
-{
-    const char *close;
-    size_t sl, k;
-
-    if (pn == 0 || pat[0] != '{')
-        return pn == n && !memcmp(pat, seg, n);
-    close = memchr(pat, '}', pn);
-    if (!close || *np >= HTTP_MAX_PARAMS)
-        return 0;
-    sl = pn - (size_t)(close + 1 - pat); /* literal suffix length */
-    if (n <= sl || memcmp(seg + n - sl, close + 1, sl) ||
-        n - sl >= HTTP_PARAM_SIZE)
-        return 0;
-    for (k = 0; k < n - sl; k++)
-        if (!param_char(seg[k]))
-            return 0;
-    memcpy(param, seg, n - sl);
-    param[n - sl] = '\0';
-    (*np)++;
-    return 1;
-}
-
-/* Whether path matches pattern; fills params. */
-static int match_path(const char *pattern, const char *path,
-                      char params[][HTTP_PARAM_SIZE])
-{
-    const char *p = pattern, *u = path;
-    int np = 0;
-
-    while (*p && *u) {
-        const char *pe, *ue;
-
-        if (*p != '/' || *u != '/')
-            return 0;
-        p++;
-        u++;
-        pe = strchr(p, '/');
-        ue = strchr(u, '/');
-        if (!pe)
-            pe = p + strlen(p);
-        if (!ue)
-            ue = u + strlen(u);
-        if (!match_segment(p, (size_t)(pe - p), u, (size_t)(ue - u), params[np],
-                           &np))
-            return 0;
-        p = pe;
-        u = ue;
-    }
-    return *p == '\0' && *u == '\0';
-}
-
 /* The route for (method, path): its index, or -1 with *allow listing the
  * methods the path has (empty: unknown path). HEAD runs the GET route
  * (libmicrohttpd sends the headers of its answer and no body), so every
@@ -215,7 +149,7 @@ static int find_route(const char *method, const char *path,
 
     allow[0] = '\0';
     for (k = 0; k < NROUTES; k++) {
-        if (!match_path(routes[k].path, path, scratch))
+        if (!http_path_match(routes[k].path, path, scratch))
             continue;
         if (!strcmp(routes[k].method, want)) {
             memcpy(params, scratch, sizeof(scratch));
@@ -515,119 +449,6 @@ const char *http_body(const struct http_req *r, size_t *len)
     return r->body.data ? r->body.data : "";
 }
 
-static void bad_parameter(struct http_req *r, const char *key, const char *fmt,
-                          ...) __attribute__((format(printf, 3, 4)));
-static void bad_parameter(struct http_req *r, const char *key, const char *fmt,
-                          ...)
-{
-    struct api_errors e;
-    va_list ap;
-
-    memset(&e, 0, sizeof(e));
-    e.n = 1;
-    snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "%s", key);
-    va_start(ap, fmt);
-    vsnprintf(e.e[0].detail, sizeof(e.e[0].detail), fmt, ap);
-    va_end(ap);
-    send_problem(r, PROBLEM_BAD_PARAMETER, e.e[0].detail, &e, 1, NULL);
-}
-
-int http_query_long(struct http_req *r, const char *key, long lo, long hi,
-                    long dflt, long *out)
-{
-    const char *v = http_query(r, key);
-    char *end;
-    long x;
-
-    *out = dflt;
-    if (!v)
-        return 0;
-    x = strtol(v, &end, 10);
-    if (end == v || *end || x < lo || x > hi) {
-        bad_parameter(r, key, "must be an integer in [%ld, %ld]", lo, hi);
-        return -1;
-    }
-    *out = x;
-    return 0;
-}
-
-/* The mask and check of a page token: BLAKE2b of the list's filter
- * (what), and of the filter with the position. */
-static void token_keys(const char *what, uint64_t seq, uint64_t *mask,
-                       unsigned char check[DIGEST_SIZE])
-{
-    unsigned char h[DIGEST_SIZE];
-    char text[600];
-    int k;
-
-    digest_hash(what, strlen(what), h);
-    *mask = 0;
-    for (k = 0; k < 8; k++)
-        *mask = *mask << 8 | h[k];
-    snprintf(text, sizeof(text), "%s|%llu", what, (unsigned long long)seq);
-    digest_hash(text, strlen(text), check);
-}
-
-void http_page_token(const char *what, long long seq, char *buf, size_t size)
-{
-    unsigned char check[DIGEST_SIZE];
-    uint64_t mask;
-    size_t k, n = 0;
-
-    token_keys(what, (uint64_t)seq, &mask, check);
-    n += (size_t)snprintf(buf, size, "%016llx",
-                          (unsigned long long)((uint64_t)seq ^ mask));
-    for (k = 0; k < HTTP_TOKEN_CHECK && n < size; k++)
-        n += (size_t)snprintf(buf + n, size - n, "%02x", check[k]);
-}
-
-/* The position a page token of list what names; 0 if it is not one this
- * server made for that list. */
-static long long page_token_seq(const char *what, const char *t)
-{
-    unsigned char check[DIGEST_SIZE];
-    char hex[17], want[64];
-    uint64_t x, mask, seq;
-    char *end;
-
-    if (strlen(t) != 16 + 2 * HTTP_TOKEN_CHECK)
-        return 0;
-    memcpy(hex, t, 16);
-    hex[16] = '\0';
-    x = strtoull(hex, &end, 16);
-    if (*end)
-        return 0;
-    token_keys(what, 0, &mask, check);
-    seq = x ^ mask;
-    if (seq == 0 || seq > INT64_MAX)
-        return 0;
-    http_page_token(what, (long long)seq, want, sizeof(want));
-    return strcmp(want, t) ? 0 : (long long)seq;
-}
-
-int http_query_page(struct http_req *r, const char *what, int dflt, int max,
-                    int *size, long long *before)
-{
-    const char *t = http_query(r, "page_token");
-    long n;
-
-    /* AIP-158: a page_size above the maximum is coerced to it */
-    if (http_query_long(r, "page_size", 0, LONG_MAX, 0, &n) < 0)
-        return -1;
-    *size = n == 0 ? dflt : n > max ? max : (int)n;
-    *before = 0;
-    if (!t || !*t)
-        return 0;
-    *before = page_token_seq(what, t);
-    if (*before <= 0) {
-        bad_parameter(r, "page_token",
-                      "is not a page_token this server gave out for this "
-                      "list and filter");
-        return -1;
-    }
-    return 0;
-}
-
 void *http_state(const struct http_req *r)
 {
     return r->state;
@@ -637,87 +458,6 @@ void http_set_state(struct http_req *r, void *state, void (*free_fn)(void *))
 {
     r->state = state;
     r->state_free = free_fn;
-}
-
-/* The next entity tag of list *p (RFC 9110 8.8.3: [W/] DQUOTE *etagc
- * DQUOTE, elements separated by commas and optional white space): 1 with
- * the opaque tag in [*tag, *tag + *n) (quotes included) and *weak, 0 at
- * the end of the list, -1 if the list is malformed. */
-static int next_etag(const char **p, const char **tag, size_t *n, int *weak)
-{
-    const char *s = *p, *q;
-
-    while (*s == ' ' || *s == '\t' || *s == ',')
-        s++;
-    if (!*s)
-        return 0;
-    *weak = s[0] == 'W' && s[1] == '/';
-    if (*weak)
-        s += 2;
-    if (*s != '"')
-        return -1;
-    for (q = s + 1; *q && *q != '"'; q++)
-        if ((unsigned char)*q < 0x21 || *q == 0x7f)
-            return -1;
-    if (*q != '"')
-        return -1;
-    *tag = s;
-    *n = (size_t)(q + 1 - s);
-    s = q + 1;
-    while (*s == ' ' || *s == '\t')
-        s++;
-    if (*s && *s != ',')
-        return -1;
-    *p = s;
-    return 1;
-}
-
-int http_etag_list_match(const char *v, const char *etag, int weak_ok)
-{
-    const char *p = v, *tag, *mine = etag;
-    size_t n, mn;
-    int weak, rc, mine_weak = etag[0] == 'W' && etag[1] == '/';
-
-    while (*p == ' ' || *p == '\t')
-        p++;
-    if (p[0] == '*') {
-        for (p++; *p == ' ' || *p == '\t'; p++)
-            ;
-        return *p ? -1 : 1;
-    }
-    if (mine_weak)
-        mine += 2;
-    mn = strlen(mine);
-    while ((rc = next_etag(&p, &tag, &n, &weak)) == 1) {
-        /* strong comparison: neither may be weak (RFC 9110 8.8.3.2) */
-        if ((weak_ok || (!weak && !mine_weak)) && n == mn &&
-            !memcmp(tag, mine, n)) {
-            /* the rest must still parse */
-            while ((rc = next_etag(&p, &tag, &n, &weak)) == 1)
-                ;
-            return rc < 0 ? -1 : 1;
-        }
-    }
-    return rc;
-}
-
-int http_etag_matches(const struct http_req *r, const char *etag)
-{
-    const char *inm = http_header(r, MHD_HTTP_HEADER_IF_NONE_MATCH);
-
-    /* weak comparison, as RFC 9110 wants for If-None-Match; a malformed
-     * header is no match, so the full answer goes out */
-    return inm && http_etag_list_match(inm, etag, 1) == 1;
-}
-
-int http_if_match(const struct http_req *r, const char *current)
-{
-    const char *v = http_header(r, MHD_HTTP_HEADER_IF_MATCH);
-
-    if (!v)
-        return HTTP_PRE_NONE;
-    return http_etag_list_match(v, current, 0) == 1 ? HTTP_PRE_OK
-                                                    : HTTP_PRE_FAILED;
 }
 
 /* ---- the life cycle ------------------------------------------------------
@@ -1029,96 +769,6 @@ static void mhd_log(void *cls, const char *fmt, va_list ap)
     log_kv(LOG_WARN, "libmicrohttpd", "msg", msg, NULL);
 }
 
-/* A listening TCP socket on sa, made here rather than by libmicrohttpd
- * so that a busy port is an error that says so. SO_REUSEADDR only lets
- * it bind over connections in TIME_WAIT; no SO_REUSEPORT, which would let
- * a second daemon share the port (and the kernel split the clients
- * between two databases). */
-static int listen_tcp(const struct sockaddr *sa, socklen_t len,
-                      const struct http_options *o, char *msg, size_t msz)
-{
-    int fd = socket(sa->sa_family, SOCK_STREAM | SOCK_CLOEXEC, 0), one = 1;
-
-    if (fd < 0) {
-        snprintf(msg, msz, "cannot make a socket: %s", strerror(errno));
-        return -1;
-    }
-    if (setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one)) != 0 ||
-        (sa->sa_family == AF_INET6 &&
-         setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &one, sizeof(one)) != 0)) {
-        snprintf(msg, msz, "cannot set up the socket: %s", strerror(errno));
-        close(fd);
-        return -1;
-    }
-    if (bind(fd, sa, len) != 0) {
-        int e = errno;
-
-        if (e == EADDRINUSE)
-            snprintf(msg, msz,
-                     "port %d on %s is in use (by another swashgap serve, or "
-                     "another program); choose another with --port",
-                     o->port, o->host);
-        else
-            snprintf(msg, msz, "cannot listen on %s port %d: %s", o->host,
-                     o->port, strerror(e));
-        close(fd);
-        return -1;
-    }
-    if (listen(fd, 1024) != 0) {
-        snprintf(msg, msz, "cannot listen on %s port %d: %s", o->host, o->port,
-                 strerror(errno));
-        close(fd);
-        return -1;
-    }
-    return fd;
-}
-
-/* A listening Unix socket at path, for the local workers and health
- * checks: a reserve that a flood of TCP connections cannot take. A stale
- * socket file is replaced; one that a live daemon answers on is an
- * error. Only the owner may connect (mode 0600). */
-static int listen_unix(const char *path, char *msg, size_t msz)
-{
-    struct sockaddr_un sa;
-    struct stat st;
-    int fd;
-
-    memset(&sa, 0, sizeof(sa));
-    sa.sun_family = AF_UNIX;
-    if (strlen(path) >= sizeof(sa.sun_path)) {
-        snprintf(msg, msz, "the socket path %s is longer than %zu bytes", path,
-                 sizeof(sa.sun_path) - 1);
-        return -1;
-    }
-    memcpy(sa.sun_path, path, strlen(path) + 1);
-    fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0) {
-        snprintf(msg, msz, "cannot make a socket: %s", strerror(errno));
-        return -1;
-    }
-    if (lstat(path, &st) == 0 && S_ISSOCK(st.st_mode)) {
-        if (connect(fd, (struct sockaddr *)&sa, sizeof(sa)) == 0) {
-            snprintf(msg, msz, "%s is in use by another daemon", path);
-            close(fd);
-            return -1;
-        }
-        close(fd);
-        unlink(path);
-        fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-        if (fd < 0) {
-            snprintf(msg, msz, "cannot make a socket: %s", strerror(errno));
-            return -1;
-        }
-    }
-    if (bind(fd, (struct sockaddr *)&sa, sizeof(sa)) != 0 ||
-        chmod(path, 0600) != 0 || listen(fd, 256) != 0) {
-        snprintf(msg, msz, "cannot listen on %s: %s", path, strerror(errno));
-        close(fd);
-        return -1;
-    }
-    return fd;
-}
-
 /* The second daemon, on the Unix socket: the same routes and rights,
  * one thread, its own connection limit. */
 static int start_unix(struct http *h, const struct http_options *o,
@@ -1191,7 +841,7 @@ int http_start(struct service *svc, const struct http_options *o,
         free(h);
         return -1;
     }
-    fd = listen_tcp(sa, salen, o, msg, msz);
+    fd = listen_tcp(sa, salen, o->host, o->port, msg, msz);
     if (fd < 0) {
         free(h);
         return -1;

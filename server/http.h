@@ -92,6 +92,14 @@ void http_stop(struct http *h);
 /* The route table, for the metrics labels and the OpenAPI test. */
 const struct http_route *http_routes(size_t *n);
 
+/* Whether path matches a route's pattern: "/"-separated segments, each
+ * literal or "{name}" with an optional literal suffix ("{id}:cancel");
+ * the captured segments go to params in order (server/http_path.c). */
+#define HTTP_MAX_PARAMS 4
+#define HTTP_PARAM_SIZE 64
+int http_path_match(const char *pattern, const char *path,
+                    char params[][HTTP_PARAM_SIZE]);
+
 /* ---- for handlers ---- */
 
 struct service *http_service(const struct http_req *r);
