@@ -14,126 +14,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "json_pointer.h"
 #include "json_util.h"
 #include "spec.h"
 #include "study_json.h"
 
 #define MAX_VALUES 100000 /* values of one axis */
 #define LABEL_SIZE 160
-
-/* ---- JSON pointers ---------------------------------------------------- */
-
-/* Whether p is a JSON pointer naming a member ("/a/b", escapes ~0 ~1). */
-static int pointer_ok(const char *p)
-{
-    size_t k;
-
-    if (p[0] != '/' || !p[1])
-        return 0;
-    for (k = 0; p[k]; k++)
-        if (p[k] == '~' && p[k + 1] != '0' && p[k + 1] != '1')
-            return 0;
-    return 1;
-}
-
-/* The next reference token of *p (after its '/') unescaped into tok;
- * advances *p. 0 at the end. */
-static int next_token(const char **p, char *tok, size_t size)
-{
-    const char *s = *p;
-    size_t n = 0;
-
-    if (*s != '/')
-        return 0;
-    for (s++; *s && *s != '/'; s++) {
-        char c = *s;
-
-        if (c == '~') {
-            c = s[1] == '1' ? '/' : '~';
-            s++;
-        }
-        if (n + 1 < size)
-            tok[n++] = c;
-    }
-    tok[n] = '\0';
-    *p = s;
-    return 1;
-}
-
-/* The index an array token names, or -1. */
-static long array_index(const char *tok, int size)
-{
-    char *end;
-    long i;
-
-    if (!tok[0] || (tok[0] == '0' && tok[1]) || tok[0] < '0' || tok[0] > '9')
-        return -1;
-    i = strtol(tok, &end, 10);
-    return *end || i >= size ? -1 : i;
-}
-
-/* Sets the member pointer of root to v (taken, deleted on failure),
- * making missing objects on the way. 0, or -1 with why. */
-static int pointer_set(cJSON *root, const char *pointer, cJSON *v, char *why,
-                       size_t wsz)
-{
-    const char *p = pointer;
-    char tok[STUDY_POINTER_SIZE];
-    cJSON *cur = root, *next;
-
-    while (next_token(&p, tok, sizeof(tok))) {
-        int last = *p == '\0';
-        long i = -1;
-
-        if (cJSON_IsArray(cur)) {
-            i = array_index(tok, cJSON_GetArraySize(cur));
-            if (i < 0) {
-                snprintf(why, wsz, "'%.64s' is not an index of the array there",
-                         tok);
-                break;
-            }
-            next = cJSON_GetArrayItem(cur, (int)i);
-        } else if (cJSON_IsObject(cur)) {
-            next = cJSON_GetObjectItemCaseSensitive(cur, tok);
-        } else {
-            snprintf(why, wsz,
-                     "'%.64s' goes into a value that is neither an "
-                     "object nor an array in the base case",
-                     tok);
-            break;
-        }
-        if (last) {
-            int ok = i >= 0 ? cJSON_ReplaceItemInArray(cur, (int)i, v)
-                     : next
-                         ? cJSON_ReplaceItemInObjectCaseSensitive(cur, tok, v)
-                         : cJSON_AddItemToObject(cur, tok, v);
-
-            if (!ok) {
-                snprintf(why, wsz, "out of memory");
-                break;
-            }
-            return 0;
-        }
-        if (!next) {
-            next = cJSON_AddObjectToObject(cur, tok);
-            if (!next) {
-                snprintf(why, wsz, "out of memory");
-                break;
-            }
-        }
-        cur = next;
-    }
-    cJSON_Delete(v);
-    return -1;
-}
-
-/* Whether a and b overlap: equal, or one inside the other. */
-static int pointers_overlap(const char *a, const char *b)
-{
-    size_t na = strlen(a), nb = strlen(b), n = na < nb ? na : nb;
-
-    return !strncmp(a, b, n) && (na == nb || (na < nb ? b[n] : a[n]) == '/');
-}
 
 /* ---- the submission --------------------------------------------------- */
 
@@ -223,7 +110,7 @@ static void parse_axis(const cJSON *a, int k, long long cap, cJSON *axes,
     }
     json_util_check_keys(a, keys, pre, err);
     snprintf(p, sizeof(p), "%s/pointer", pre);
-    if (!cJSON_IsString(ptr) || !pointer_ok(ptr->valuestring) ||
+    if (!cJSON_IsString(ptr) || !json_pointer_valid(ptr->valuestring) ||
         strlen(ptr->valuestring) >= STUDY_POINTER_SIZE)
         spec_error(err, p,
                    "is required: a JSON pointer to a field of the case "
@@ -233,7 +120,7 @@ static void parse_axis(const cJSON *a, int k, long long cap, cJSON *axes,
         const cJSON *q = cJSON_GetObjectItemCaseSensitive(
             cJSON_GetArrayItem(axes, j), "pointer");
 
-        if (q && pointers_overlap(q->valuestring, ptr->valuestring))
+        if (q && json_pointers_overlap(q->valuestring, ptr->valuestring))
             spec_error(err, p, "overlaps axis %d (%s)", j, q->valuestring);
     }
     snprintf(p, sizeof(p), "%s/values", pre);
@@ -533,8 +420,8 @@ static void check_settable(const struct axes *a, const cJSON *base,
     int k;
 
     for (k = 0; probe && k < a->n; k++) {
-        if (pointer_set(probe, a->pointer[k], cJSON_CreateNull(), why,
-                        sizeof(why)) == 0)
+        if (json_pointer_set(probe, a->pointer[k], cJSON_CreateNull(), why,
+                             sizeof(why)) == 0)
             continue;
         snprintf(p, sizeof(p), "/axes/%d/pointer", k);
         spec_error(err, p, "%s: %s", a->pointer[k], why);
@@ -552,9 +439,9 @@ static char *point_case(const struct axes *a, const cJSON *base, const int *idx)
     int k;
 
     for (k = 0; c && k < a->n; k++) {
-        if (pointer_set(c, a->pointer[k],
-                        cJSON_Duplicate(a->value[k][idx[k]], 1), why,
-                        sizeof(why)) != 0) {
+        if (json_pointer_set(c, a->pointer[k],
+                             cJSON_Duplicate(a->value[k][idx[k]], 1), why,
+                             sizeof(why)) != 0) {
             cJSON_Delete(c);
             return NULL;
         }
