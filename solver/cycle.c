@@ -29,6 +29,8 @@
 
 /* The positions' relative tolerance (the absolute one: film_tol). */
 #define CYCLE_RTOL 1e-3
+/* Restarts of ARKODE on a shorter step after a failed right-hand side */
+#define CYCLE_RHS_RETRIES 3
 
 static const char *const series_names[] = {
 #define CYCLE_SERIES_NAME(id, name, unit) name,
@@ -332,9 +334,9 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
     struct motion_options mo = c->mo;
     struct film_options fo = c->fo;
     struct motion_stats ms;
-    double phi = cycle__phi(c, t), t0, dmean;
+    double phi = cycle__phi(c, t), t0, dmean, dq0[BODY_MAX_DOF];
     char why[256], who[32];
-    int ib, k, rc, ob;
+    int ib, k, rc, ob, guessed;
 
     mo.confirm = full;
     if (!full || c->nu->stepping == CYCLE_STEPPING_FAST)
@@ -352,11 +354,21 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
             return rc;
         if (overlap(c, ib, q) > CYCLE_COLLAPSE_M)
             return collapsed(c, ib, ph, overlap(c, ib, q));
+        memcpy(dq0, body_velocity(b), (size_t)b->n_dof * sizeof(double));
+        guessed = cycle__guess(c, ib, body_velocity(b));
         t0 = now();
         rc = motion_solve(b, F, c->fl, &fo, &mo, &ms, why, sizeof(why));
-        c->cost.wall[b->kind] += now() - t0;
         c->cost.solves[b->kind] += ms.solves;
         c->cost.newton[b->kind] += ms.iterations;
+        if (rc && rc != SOLVER_ENOMEM && guessed) {
+            /* a guess that led the Newton astray: once more from the last
+             * solved velocities, as without guesses */
+            memcpy(body_velocity(b), dq0, (size_t)b->n_dof * sizeof(double));
+            rc = motion_solve(b, F, c->fl, &fo, &mo, &ms, why, sizeof(why));
+            c->cost.solves[b->kind] += ms.solves;
+            c->cost.newton[b->kind] += ms.iterations;
+        }
+        c->cost.wall[b->kind] += now() - t0;
         if (rc) {
             body_label(c, ib, who, sizeof(who));
             snprintf(c->msg, sizeof(c->msg),
@@ -381,7 +393,9 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         }
         memcpy(ydot + c->off[ib], body_velocity(b),
                (size_t)b->n_dof * sizeof(double));
+        cycle__guess_solved(c, ib);
     }
+    cycle__guess_done(c, full, 1);
     /* the settling speed-up acts on the block's mean film alone: the tilt
      * follows the kidneys z times a revolution and settles on its own */
     ob = c->off[2 * c->np];
@@ -478,6 +492,7 @@ static void cyc_free(struct cyc *c)
     free(o->y0);
     free(o->f0);
     free(o->fs);
+    cycle__guess_free(c);
     chamber_destroy(c->ch);
     for (k = 0; c->body && k < c->nbody; k++)
         body_destroy(c->body[k]);
@@ -638,6 +653,8 @@ static int cyc_init(struct cyc *c, char *msg, size_t msz)
         rc = cycle__record_init(c);
     if (rc == SOLVER_OK)
         rc = create_ode(c, msg, msz);
+    if (rc == SOLVER_OK)
+        rc = cycle__guess_init(c);
     if (rc == SOLVER_ENOMEM && !msg[0])
         snprintf(msg, msz, "out of memory setting up the cycle");
     cycle__settle_init(c);
@@ -695,7 +712,11 @@ static int fast_positions(struct cyc *c, double t0, double t1)
     memcpy(o->f0, o->cache_ydot, nv * sizeof(double));
     for (k = 0; k < nv; k++)
         y[k] = o->y0[k] + dt * o->f0[k];
+    c->guess.at = CYCLE_GUESS_STAGE;
     rc = balance_all(c, t1, y, o->fs, 0);
+    if (rc)
+        cycle__guess_done(c, 0, 0);
+    c->guess.at = CYCLE_GUESS_NONE;
     o->rhs++;
     if (rc == SOLVER_ENOMEM)
         return rc;
@@ -716,13 +737,21 @@ static int fast_positions(struct cyc *c, double t0, double t1)
     return 0;
 }
 
+/* A failed right-hand side that a shorter step may avoid. */
+static int recoverable(const struct cyc *c)
+{
+    return c->ode.failed && c->ode.failed != SOLVER_ENOMEM &&
+           c->ode.failed != SOLVER_ELIFTOFF;
+}
+
 /* The careful positions over [t0, t1]: ARKODE with its error control,
- * restarted at t0 after fast steps. */
+ * restarted at t0 after fast steps, and from where it stopped on a
+ * shorter step when a right-hand side failed (CYCLE_RHS_RETRIES times). */
 static int careful_positions(struct cyc *c, double t0, double t1, char *msg,
                              size_t msz)
 {
     double tret;
-    int rc;
+    int rc, tries;
 
     if (c->ode.stale) {
         rc = cycle__restart(c, t0);
@@ -737,6 +766,22 @@ static int careful_positions(struct cyc *c, double t0, double t1, char *msg,
     if (ERKStepSetStopTime(c->ode.ark, t1))
         return SOLVER_EINVAL;
     rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
+    for (tries = 0; rc < 0 && tries < CYCLE_RHS_RETRIES && recoverable(c);
+         tries++) {
+        double h = 0.0;
+
+        /* ERKStep stops at a right-hand side that failed (a balance
+         * without a solution at a stage's positions): go on from where it
+         * got, on a shorter first step */
+        ERKStepGetCurrentStep(c->ode.ark, &h);
+        if (cycle__restart(c, tret) ||
+            ERKStepSetInitStep(c->ode.ark, 0.25 * h) ||
+            ERKStepSetStopTime(c->ode.ark, t1))
+            return SOLVER_ENOMEM;
+        c->ode.failed = 0;
+        rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
+        ERKStepSetInitStep(c->ode.ark, c->step.dt);
+    }
     if (rc < 0) {
         if (c->ode.failed)
             snprintf(msg, msz, "%s", c->msg);
@@ -784,7 +829,10 @@ static int step(struct cyc *c, double *t, char *msg, size_t msz)
         return rc;
     *t = t1;
     /* 3. every gap at the step's end */
+    if (c->nu->stepping == CYCLE_STEPPING_FAST)
+        c->guess.at = CYCLE_GUESS_END;
     rc = cycle__evaluate(c, *t, y);
+    c->guess.at = CYCLE_GUESS_NONE;
     if (rc) {
         snprintf(msg, msz, "%s", c->msg);
         return rc;

@@ -12,6 +12,8 @@
  *                   and squeeze of each body, the block's speed-up, the
  *                   two-revolution average, the rig's pressure control,
  *                   the progress estimate
+ *   cycle_guess.c   where the fast stepping's balances start their Newton:
+ *                   candidates from the history, each body's best
  * The driver owns one struct cyc; each concept keeps its state in its own
  * member struct, which only its file writes.
  */
@@ -113,6 +115,26 @@ struct cycle_ode {
     double *y0, *f0, *fs; /* the fast step: start, first and second stage */
 };
 
+/* The fast stepping's first guesses (cycle_guess.c): which balance is
+ * solved, the history of each body's squeeze velocities (nv each, in the
+ * ODE state's order) and each candidate's running score. */
+enum cycle_guess_at { CYCLE_GUESS_NONE, CYCLE_GUESS_STAGE, CYCLE_GUESS_END };
+#define CYCLE_GUESS_CANDS 4
+struct cycle_guess {
+    enum cycle_guess_at at;
+    double *end[3];    /* the last three step ends, newest first */
+    double *stage;     /* the last step's second stage */
+    double *stage_new; /* this step's */
+    int hist;          /* step ends in end[] since the history began */
+    int stage_ok;      /* stage holds the last step's second stage */
+    int stage_new_ok;
+    double *cand;   /* this balance's candidates, CANDS a body */
+    unsigned *have; /* per body: the mask of candidates built */
+    /* per body, stage then end, per candidate: the running mean of
+     * log10 of the residual it would have started from */
+    double *score;
+};
+
 /* What the run cost. */
 struct cycle_cost {
     long solves[BODY_KINDS], newton[BODY_KINDS];
@@ -140,6 +162,7 @@ struct cyc {
     struct cycle_record rec;
     struct cycle_settle set;
     struct cycle_ode ode;
+    struct cycle_guess guess;
     struct cycle_cost cost;
     char msg[512];
 };
@@ -204,5 +227,20 @@ int cycle__settle_next(struct cyc *c, double t, char *msg, size_t msz);
 void cycle__settle_sample(struct cyc *c);
 /* The progress of the current revolution, done of it. */
 double cycle__settle_progress(struct cyc *c, double done);
+
+/* ---- cycle_guess.c ------------------------------------------------------- */
+
+int cycle__guess_init(struct cyc *c);
+void cycle__guess_free(struct cyc *c);
+/* Body ib's first guess (dq: in, the last solved velocities) for the
+ * balance named by c->guess.at; left as it is outside the fast steps.
+ * Returns 1 when dq was changed. */
+int cycle__guess(struct cyc *c, int ib, double *dq);
+/* After body ib's balance is solved: scores the candidates, keeps the
+ * solution in the history. */
+void cycle__guess_solved(struct cyc *c, int ib);
+/* After a balance of every body (full: a step's end or an evaluation
+ * outside the steps), ok when it succeeded. */
+void cycle__guess_done(struct cyc *c, int full, int ok);
 
 #endif

@@ -99,6 +99,12 @@ static double scaled_norm(const struct body *b, const double *f,
     return r;
 }
 
+double motion_residual(const struct body *b, const double *f,
+                       const double *F_ext)
+{
+    return scaled_norm(b, f, F_ext);
+}
+
 /* A real solve at dq, which becomes the base. */
 static int solve_at(struct iter *it, const double *dq, struct motion_stats *st)
 {

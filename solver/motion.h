@@ -43,6 +43,12 @@ struct motion_stats {
 /* Defaults: tol 1e-6, 30 iterations, 12 halvings, confirm. */
 void motion_options_default(struct motion_options *o);
 
+/* The balance's measure of a residual f (n_dof force components) under
+ * the load F_ext: its largest component (moments over the body's length)
+ * relative to the largest of the load, plus 1 N. */
+double motion_residual(const struct body *b, const double *f,
+                       const double *F_ext);
+
 /* Solves the body's balance for its squeeze velocities (body_velocity():
  * in, the first guess; out, the solution) at its positions, with F_ext
  * the external load in the body's force components (body.h). b->res holds
