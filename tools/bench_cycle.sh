@@ -18,7 +18,8 @@
 #      so the run goes to max_revolutions (20) and fails as not settled,
 #      minutes a run and no result to time;
 #   3. api/examples/reference-75cc.json as it stands, both builds, when
-#      it differs from the fixed case.
+#      it differs from the fixed case (as JSON: the same keys and values
+#      in another layout are the same case).
 # Times: the solver's own wall clock (the result's cost.wall_total_s,
 # split by body: cost.wall_time_s) and the process's CPU time (what the
 # shell's `times` gives its children). Printed: the range over the rounds
@@ -94,7 +95,7 @@ while [ "$r" -le "$ROUNDS" ]; do
         run base_settled "$old" "$dir/settled.json"
         run new_settled "$new" "$dir/settled.json"
     fi
-    if cmp -s "$case_fixed" "$case_now"; then
+    if [ "$(jq -cS . "$case_fixed")" = "$(jq -cS . "$case_now")" ]; then
         same=1
     else
         same=0
