@@ -37,7 +37,7 @@ CPPFLAGS += -D_DEFAULT_SOURCE -I. -I/usr/include/suitesparse
 CFLAGS += -std=c11 $(OPT) -g $(WARN) $(SAN) -MMD -MP
 LDFLAGS += $(SAN)
 SOLVER_LIBS = -lsundials_arkode -lsundials_cvode -lsundials_nvecserial \
-	-lsundials_sunlinsolklu -lsundials_sunmatrixsparse \
+	-lsundials_sunlinsolklu -lsundials_sunlinsolspgmr -lsundials_sunmatrixsparse \
 	-lsundials_sunlinsoldense -lsundials_sunmatrixdense -lklu -lamd \
 	-lcolamd -lbtf -lsuitesparseconfig -lm
 pc_cflags = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)

@@ -14,8 +14,27 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+
 #include "errors.h"
 #include "gap_elastic.h"
+
+/* Newton's workspace: SPGMR on vectors that wrap b and x, and the arrays
+ * of a step (n values each, nf for the faces across). */
+struct gap_elastic_newton {
+    SUNContext ctx;
+    SUNLinearSolver ls;
+    N_Vector vb, vx;
+    double *b, *x;         /* n: right-hand side F, step dw */
+    double *wt, *h, *g;    /* n: w + w_add, h_rigid + wt, K p */
+    double *w_try;         /* n: the trial deflection */
+    double *v_e, *v_n;     /* n, nf: a direction at the faces */
+    double *dh_e, *dh_n;   /* n, nf: what the film's heights do */
+    double *dp, *dq;       /* n: the film's response, that of the load */
+    struct gap_elastic *e; /* for the product */
+};
 
 void gap_elastic_options_default(struct gap_elastic_options *o)
 {
@@ -25,6 +44,7 @@ void gap_elastic_options_default(struct gap_elastic_options *o)
     deflection_coupling_default(&o->coupling);
     o->coupling.tol_m = GAP_ELASTIC_TOL_M;
     o->coupling.max_iter = GAP_ELASTIC_MAX_ITER;
+    o->fixed_point = 0;
 }
 
 static double compliance(const struct deflection_body *b)
@@ -32,10 +52,79 @@ static double compliance(const struct deflection_body *b)
     return isinf(b->E_Pa) ? 0.0 : (1.0 - b->nu * b->nu) / b->E_Pa;
 }
 
+static void newton_destroy(struct gap_elastic_newton *nk)
+{
+    if (!nk)
+        return;
+    if (nk->ls)
+        SUNLinSolFree(nk->ls);
+    if (nk->vb)
+        N_VDestroy(nk->vb);
+    if (nk->vx)
+        N_VDestroy(nk->vx);
+    if (nk->ctx)
+        SUNContext_Free(&nk->ctx);
+    free(nk->b);
+    free(nk->x);
+    free(nk->wt);
+    free(nk->h);
+    free(nk->g);
+    free(nk->w_try);
+    free(nk->v_e);
+    free(nk->v_n);
+    free(nk->dh_e);
+    free(nk->dh_n);
+    free(nk->dp);
+    free(nk->dq);
+    free(nk);
+}
+
+static int newton_product(void *data, N_Vector v, N_Vector z);
+
+static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
+{
+    struct gap_elastic_newton *nk = calloc(1, sizeof(*nk));
+    size_t n = (size_t)e->f->n, nf = (size_t)e->f->nf;
+
+    if (!nk)
+        return NULL;
+    nk->e = e;
+    nk->b = malloc(n * sizeof(double));
+    nk->x = malloc(n * sizeof(double));
+    nk->wt = malloc(n * sizeof(double));
+    nk->h = malloc(n * sizeof(double));
+    nk->g = malloc(n * sizeof(double));
+    nk->w_try = malloc(n * sizeof(double));
+    nk->v_e = malloc(n * sizeof(double));
+    nk->v_n = malloc(nf * sizeof(double));
+    nk->dh_e = malloc(n * sizeof(double));
+    nk->dh_n = malloc(nf * sizeof(double));
+    nk->dp = malloc(n * sizeof(double));
+    nk->dq = malloc(n * sizeof(double));
+    if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
+        !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
+        SUNContext_Create(NULL, &nk->ctx))
+        goto fail;
+    nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
+    nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
+    if (!nk->vb || !nk->vx)
+        goto fail;
+    nk->ls = SUNLinSol_SPGMR(nk->vb, SUN_PREC_NONE, GAP_ELASTIC_KRYLOV_MAX,
+                             nk->ctx);
+    if (!nk->ls || SUNLinSolSetATimes(nk->ls, nk, newton_product) ||
+        SUNLinSolSetZeroGuess(nk->ls, SUNTRUE) || SUNLinSolInitialize(nk->ls))
+        goto fail;
+    return nk;
+fail:
+    newton_destroy(nk);
+    return NULL;
+}
+
 void gap_elastic_destroy(struct gap_elastic *e)
 {
     if (!e)
         return;
+    newton_destroy(e->nk);
     deflection_destroy(e->d);
     free(e->h_rigid);
     free(e->h_e_rigid);
@@ -96,6 +185,7 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     e->pocket = -1;
     e->co = o->coupling;
     e->relax0 = o->coupling.relax;
+    e->fixed_point = o->fixed_point;
     e->d = deflection_create(&f->g);
     e->h_rigid = malloc(n * sizeof(double));
     e->h_e_rigid = malloc(n * sizeof(double));
@@ -134,6 +224,11 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     rc = deflection_set_floating(e->d, 1);
     if (rc) {
         snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+        goto fail;
+    }
+    e->nk = newton_create(e);
+    if (!e->nk) {
+        rc = SOLVER_ENOMEM;
         goto fail;
     }
     *out = e;
@@ -206,12 +301,250 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m)
     return SOLVER_OK;
 }
 
+/* ---- Newton ------------------------------------------------------------ */
+
+/* The film at the deflection w (n): solved, the load p_load and the
+ * deflection's image nk->g = K p_load, the change F = g - w into out.
+ * Returns the film's or the product's code, the reason in msg. */
+static int newton_residual(struct gap_elastic *e, const double *w, double *out,
+                           char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    double pe[DEFLECTION_MAX_EXTRA];
+    int n = e->f->n, c, k, rc;
+
+    for (c = 0; c < n; c++) {
+        nk->wt[c] = w[c] + (e->w_add ? e->w_add[c] : 0.0);
+        nk->h[c] = e->h_rigid[c] + nk->wt[c];
+    }
+    for (k = 0; k < DEFLECTION_MAX_EXTRA; k++)
+        pe[k] = e->co.p_ref_Pa;
+    rc = film_cb(e, nk->h, nk->wt, e->p_load, pe, msg, cap);
+    if (rc)
+        return rc;
+    e->rep.iterations++;
+    rc = deflection_apply(e->d, e->p_load, pe, e->co.p_ref_Pa, NULL, nk->g);
+    if (rc) {
+        snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+        return rc;
+    }
+    for (c = 0; c < n; c++)
+        out[c] = nk->g[c] - w[c];
+    return SOLVER_OK;
+}
+
+/* The film's pressure response nk->dp (and *dpl, the pocket's) at its
+ * last solve to a deflection change v (n): v moves the faces by its
+ * interpolation (deflection_faces()) where the film is above its floor. */
+static int face_response(struct gap_elastic *e, const double *v, double *dpl)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    struct film *f = e->f;
+    double floor = e->fo->h_floor_m;
+    int c;
+
+    deflection_faces(e->d, v, nk->v_e, nk->v_n);
+    for (c = 0; c < f->n; c++)
+        nk->dh_e[c] = e->h_e_rigid[c] + e->w_e[c] > floor ? nk->v_e[c] : 0.0;
+    for (c = 0; c < f->nf; c++)
+        nk->dh_n[c] = e->h_n_rigid[c] + e->w_n[c] > floor ? nk->v_n[c] : 0.0;
+    return film_height_response(f, e->fo, nk->dh_e, nk->dh_n, nk->dp, dpl);
+}
+
+/* z = (I - K S dp/dh) v at the last film solve (S: the load's shares). */
+static int newton_product(void *data, N_Vector v, N_Vector z)
+{
+    struct gap_elastic_newton *nk = data;
+    struct gap_elastic *e = nk->e;
+    struct film *f = e->f;
+    const double *vv = N_VGetArrayPointer(v);
+    double *zz = N_VGetArrayPointer(z);
+    double pe[DEFLECTION_MAX_EXTRA] = {0}, dpl;
+    int c;
+
+    if (face_response(e, vv, &dpl))
+        return -1;
+    for (c = 0; c < f->n; c++)
+        nk->dq[c] = e->share[c] * nk->dp[c];
+    if (e->pocket >= 0)
+        pe[e->pocket] = dpl;
+    if (deflection_apply(e->d, nk->dq, pe, 0.0, NULL, zz))
+        return -1;
+    for (c = 0; c < f->n; c++)
+        zz[c] = vv[c] - zz[c];
+    return 0;
+}
+
+static double norm_max(const double *x, int n)
+{
+    double m = 0.0;
+    int c;
+
+    for (c = 0; c < n; c++)
+        m = fmax(m, fabs(x[c]));
+    return m;
+}
+
+/* The largest fraction of the step dw from w that closes no film
+ * (h = h_rigid + w + w_add at the centres) by more than half: a film far
+ * thinner than the step sees pressures that throw the next deflection
+ * out of all proportion. A face already at the contact floor is free:
+ * the film there is held at the floor whatever it does. */
+static double step_room(const struct gap_elastic *e, const double *dw)
+{
+    const struct gap_elastic_newton *nk = e->nk;
+    double lambda = 1.0, floor = e->fo->h_floor_m;
+    int c;
+
+    for (c = 0; c < e->f->n; c++) {
+        double room = 0.5 * nk->h[c];
+
+        if (nk->h[c] <= floor)
+            continue;
+
+        if (dw[c] < 0.0 && -dw[c] > room)
+            lambda = fmin(lambda, room / -dw[c]);
+    }
+    return lambda;
+}
+
+static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, rc, halvings;
+    double change;
+
+    rc = newton_residual(e, e->w, nk->b, msg, cap);
+    if (rc)
+        return rc;
+    change = norm_max(nk->b, n);
+    for (;;) {
+        double lambda, norm0 = sqrt(N_VDotProd(nk->vb, nk->vb));
+        int ls_rc;
+
+        e->rep.change_m = change;
+        if (change <= e->co.tol_m)
+            return SOLVER_OK;
+        if (e->rep.iterations >= e->co.max_iter)
+            break;
+        e->newton_steps++;
+        ls_rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb,
+                               GAP_ELASTIC_ETA * norm0);
+        e->linear_iterations += SUNLinSolNumIters(nk->ls);
+        if (ls_rc < 0 || ls_rc == SUNLS_CONV_FAIL) {
+            snprintf(msg, cap,
+                     "the Newton step of film and deflection failed in its "
+                     "Krylov solve (SPGMR status %d) at a change of %.3g m",
+                     (int)ls_rc, change);
+            return SOLVER_ENOCONV;
+        }
+        lambda = step_room(e, nk->x);
+        for (halvings = 0;; halvings++) {
+            double trial;
+
+            for (c = 0; c < n; c++)
+                nk->w_try[c] = e->w[c] + lambda * nk->x[c];
+            rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+            if (rc == SOLVER_ENOMEM)
+                return rc;
+            trial = rc ? INFINITY : norm_max(nk->g, n);
+            if (trial < change)
+                break;
+            if (halvings == GAP_ELASTIC_MAX_HALVINGS ||
+                e->rep.iterations >= e->co.max_iter) {
+                if (rc)
+                    return rc;
+                snprintf(msg, cap,
+                         "film and deflection: no Newton step of %d halvings "
+                         "reduces the change of %.3g m (%d film solves)",
+                         halvings, change, e->rep.iterations);
+                return SOLVER_ENOCONV;
+            }
+            lambda *= 0.5;
+        }
+        change = norm_max(nk->g, n);
+        memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
+        memcpy(nk->b, nk->g, (size_t)n * sizeof(double));
+        /* the film now holds the solve at w: the next step's Jacobian */
+    }
+    snprintf(msg, cap,
+             "film and deflection did not converge in %d film solves: the "
+             "deflection still changes by %.3g m (tolerance %.3g m)",
+             e->rep.iterations, change, e->co.tol_m);
+    return SOLVER_ENOCONV;
+}
+
+/* The unit squeeze responses of the coupled film: a squeeze velocity
+ * moves the pressure by p_k at fixed faces (the film's f->p_unit), which
+ * bends them by y with (I - K dp/dh) y = K p_k, which moves the pressure
+ * by dp/dh y more. Each is one Krylov solve; p_unit and p_lump_unit are
+ * corrected in place, so the gap's force Jacobian is the coupled one. */
+static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    struct film *f = e->f;
+    int n = f->n, k, c, rc;
+
+    for (k = 0; k < f->n_dof; k++) {
+        double *pk = f->p_unit + (size_t)k * (size_t)n;
+        double pe[DEFLECTION_MAX_EXTRA] = {0}, norm, dpl;
+
+        for (c = 0; c < n; c++)
+            nk->dq[c] = e->share[c] * pk[c];
+        if (e->pocket >= 0)
+            pe[e->pocket] = f->p_lump_unit[k];
+        rc = deflection_apply(e->d, nk->dq, pe, 0.0, NULL, nk->b);
+        if (rc) {
+            snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+            return rc;
+        }
+        norm = sqrt(N_VDotProd(nk->vb, nk->vb));
+        if (norm == 0.0)
+            continue;
+        rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb,
+                            GAP_ELASTIC_ETA * norm);
+        e->linear_iterations += SUNLinSolNumIters(nk->ls);
+        if (rc < 0 || rc == SUNLS_CONV_FAIL) {
+            snprintf(msg, cap,
+                     "the coupled unit response %d of film and deflection "
+                     "failed in its Krylov solve (SPGMR status %d)",
+                     k, rc);
+            return SOLVER_ENOCONV;
+        }
+        rc = face_response(e, nk->x, &dpl);
+        if (rc) {
+            snprintf(msg, cap, "%s", f->errmsg);
+            return rc;
+        }
+        for (c = 0; c < n; c++)
+            pk[c] += nk->dp[c];
+        f->p_lump_unit[k] += dpl;
+    }
+    return SOLVER_OK;
+}
+
+static int fixed_point_solve(struct gap_elastic *e, char *msg, size_t cap)
+{
+    int rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &e->co,
+                               e->w, e->p_load, &e->rep);
+
+    if (rc) {
+        snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+        e->co.relax = e->relax0;
+        return rc;
+    }
+    /* the next solve starts from the relaxation this one needed, twice
+     * as bold: a cycle's states follow each other closely */
+    e->co.relax = fmin(e->relax0, 2.0 * e->rep.relax);
+    return SOLVER_OK;
+}
+
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                       const struct film_options *fo, double p_ref_Pa, char *msg,
                       size_t cap)
 {
     struct film *f = e->f;
-    size_t n = (size_t)f->n;
+    size_t n = (size_t)f->n, c;
     int rc;
 
     memcpy(e->h_rigid, f->h, n * sizeof(double));
@@ -220,18 +553,31 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fl = fl;
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
-    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &e->co, e->w,
-                           e->p_load, &e->rep);
+    e->newton_steps = e->linear_iterations = 0;
+    if (e->fixed_point) {
+        rc = fixed_point_solve(e, msg, cap);
+    } else {
+        memset(&e->rep, 0, sizeof(e->rep));
+        e->rep.relax = 1.0;
+        rc = newton_solve(e, msg, cap);
+        e->rep.w_min_m = INFINITY;
+        e->rep.w_max_m = -INFINITY;
+        for (c = 0; c < n; c++) {
+            double wt = e->w[c] + (e->w_add ? e->w_add[c] : 0.0);
+
+            e->rep.w_min_m = fmin(e->rep.w_min_m, wt);
+            e->rep.w_max_m = fmax(e->rep.w_max_m, wt);
+        }
+    }
+    if (rc == 0 && fo->want_unit && f->n_dof > 0)
+        rc = coupled_unit_responses(e, msg, cap);
+    /* film_predict() would move the pressure at these faces: off */
+    f->cav_used = -1;
     if (rc) {
-        snprintf(msg, cap, "%s", deflection_errmsg(e->d));
         memcpy(e->w, e->w_good, n * sizeof(double));
-        e->co.relax = e->relax0;
         return rc;
     }
     memcpy(e->w_good, e->w, n * sizeof(double));
     e->have_good = 1;
-    /* the next solve starts from the relaxation this one needed, twice
-     * as bold: a cycle's states follow each other closely */
-    e->co.relax = fmin(e->relax0, 2.0 * e->rep.relax);
     return SOLVER_OK;
 }

@@ -44,6 +44,8 @@ struct gap_elastic_options {
                                        call; NULL: the half-space */
     size_t matrix_bytes;
     struct deflection_coupling coupling; /* p_ref is set at each solve */
+    int fixed_point; /* 1: the relaxed fixed point (deflection_couple())
+                        instead of Newton */
 };
 
 /* The coupling's tolerance in a gap: 1e-9 m, 1e-3 of a 1 um film (the
@@ -54,10 +56,19 @@ struct gap_elastic_options {
 #define GAP_ELASTIC_TOL_M    1e-9
 #define GAP_ELASTIC_MAX_ITER 400
 
-/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, and
+/* Newton's safeguards: the Krylov solve of a step to GAP_ELASTIC_ETA of
+ * the change it removes (its film solves are what costs, its products
+ * are cheap), in at most GAP_ELASTIC_KRYLOV_MAX iterations; a step halved
+ * at most GAP_ELASTIC_MAX_HALVINGS times until the change decreases. */
+#define GAP_ELASTIC_ETA          1e-3
+#define GAP_ELASTIC_KRYLOV_MAX   60
+#define GAP_ELASTIC_MAX_HALVINGS 8
+
+/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, Newton, and
  * deflection_coupling_default() with GAP_ELASTIC_TOL_M and
- * GAP_ELASTIC_MAX_ITER. Each solve starts at twice the relaxation the
- * last one ended with (at most the options'). */
+ * GAP_ELASTIC_MAX_ITER (the fixed point's relaxation and Anderson depth;
+ * each of its solves starts at twice the relaxation the last one ended
+ * with, at most the options'). */
 void gap_elastic_options_default(struct gap_elastic_options *o);
 
 struct gap_elastic {
@@ -81,6 +92,9 @@ struct gap_elastic {
     const struct fluid *fl;
     const struct film_options *fo;
     struct deflection_coupling_report rep; /* of the last solve */
+    int newton_steps, linear_iterations;   /* of the last solve (Newton) */
+    int fixed_point;
+    struct gap_elastic_newton *nk; /* Newton's Krylov solver, NULL: none */
 };
 
 /* Creates the handle on the film f (borrowed) of a gap whose heights
@@ -112,6 +126,14 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m);
 
 /* Solves the film coupled to the deflection: the film's h, h_e and h_n
  * hold the rigid heights before the floor on entry (the gap's set_film);
+ * by Newton's method on F(w) = K p(h_rigid + w) - w (the default): each
+ * step solves (I - K dp/dh) dw = F by GMRES (SUNDIALS' SPGMR, matrix-
+ * free: dp/dh v is film_height_response(), one back-substitution on the
+ * film's factorisation, and K v one product), from the last converged w,
+ * the step shortened so that no film closes by more than half and halved
+ * until max |F| decreases; or by the relaxed fixed point (options'
+ * fixed_point). Converged when max |F| <= the coupling's tol_m, within
+ * its max_iter film solves (every trial counts).
  * on success the film holds the solve at h_rigid + w (floored at
  * fo->h_floor_m), h_geom = h_rigid + w at the centres, e->w the
  * deflection and e->rep what the coupling did. p_ref_Pa is the pressure

@@ -51,6 +51,9 @@ struct reynolds {
      * change of the node's diagonal from its linearisation at qL0 to that
      * at the solution, for the unit responses (Sherman-Morrison) */
     double *zL, dL;
+    double *x_last; /* nu: the last solve's solution, for the height
+                       response */
+    double *dx;     /* nu: work of the height response */
 };
 
 struct reynolds *reynolds_create(const struct film *f)
@@ -78,7 +81,9 @@ struct reynolds *reynolds_create(const struct film *f)
     r->muT = malloc((size_t)r->n * sizeof(double));
     r->qeff = malloc((size_t)r->n * sizeof(double));
     r->zL = malloc((size_t)r->nu * sizeof(double));
-    if (!r->muT || !r->qeff || !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn ||
+    r->x_last = malloc((size_t)r->nu * sizeof(double));
+    r->dx = malloc((size_t)r->nu * sizeof(double));
+    if (!r->x_last || !r->dx || !r->muT || !r->qeff || !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn ||
         !r->Cn || !r->Gn2 || !r->c2n || !r->b || !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
@@ -103,6 +108,8 @@ void reynolds_destroy(struct reynolds *r)
     free(r->muT);
     free(r->qeff);
     free(r->zL);
+    free(r->x_last);
+    free(r->dx);
     free(r);
 }
 
@@ -1096,6 +1103,7 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
         return SOLVER_EILLPOSED;
     }
     dissipation_and_shear(r, f);
+    memcpy(r->x_last, x, (size_t)r->nu * sizeof(double));
     return SOLVER_OK;
 }
 
@@ -1108,4 +1116,136 @@ int reynolds_bench_refactor_solve(struct reynolds *r)
 {
     memcpy(r->b, r->b_saved, (size_t)r->nu * sizeof(double));
     return sparse_bench_refactor_solve(r->s, r->b);
+}
+
+/* ---- the response to the film heights ---------------------------------- */
+
+/* The relative change dh/h of the film height at the face of cell c in
+ * direction dir (0 where the height is not positive). */
+static double face_rel(const struct reynolds *r, const struct film *f, int c,
+                       int dir, const double *dh_e, const double *dh_n)
+{
+    int ni = r->ni, i = c % ni, j = c / ni, k;
+    const double *h, *dh;
+
+    switch (dir) {
+    case DIR_E:
+        k = c, h = f->h_e, dh = dh_e;
+        break;
+    case DIR_W:
+        k = grid_neighbour(&f->g, c, DIR_W), h = f->h_e, dh = dh_e;
+        break;
+    case DIR_N:
+        k = (j + 1) * ni + i, h = f->h_n, dh = dh_n;
+        break;
+    default:
+        k = j * ni + i, h = f->h_n, dh = dh_n;
+        break;
+    }
+    if (k < 0 || !(h[k] > 0.0))
+        return 0.0;
+    return dh[k] / h[k];
+}
+
+/* The change of the balance of pressurised cell c (its residual, as
+ * row_pressure() writes it) for the relative face height changes: each
+ * conductance goes with h^3, each Couette flow with h. */
+static double row_height_change(const struct reynolds *r, const struct film *f,
+                                int c, const double *x, int jfo,
+                                const double *dh_e, const double *dh_n)
+{
+    const unsigned char *st = f->cav;
+    double dR = 0.0;
+    struct face fa;
+    int d;
+
+    for (d = 0; d < NDIR; d++) {
+        double rel = face_rel(r, f, c, d, dh_e, dh_n), qnb, flow, up = 1.0;
+
+        if (rel == 0.0)
+            continue;
+        face_of(r, f, c, d, &fa);
+        if (fa.kind == NB_FILM)
+            qnb = (jfo && st[fa.nb]) ? r->qcav : x[fa.nb];
+        else if (fa.kind == NB_LUMP)
+            qnb = x[r->n];
+        else
+            qnb = fa.q_nb;
+        flow = fa.G * (x[c] - qnb);
+        if (fa.c2 >= 0)
+            flow += fa.G2 * (((jfo && st[fa.c2]) ? r->qcav : x[fa.c2]) - qnb);
+        if (fa.Cout < 0.0 && fa.kind == NB_FILM && jfo && st[fa.nb])
+            up = x[fa.nb];
+        dR += rel * (3.0 * flow + fa.Cout * up);
+    }
+    return dR;
+}
+
+/* The same for the lumped node's row (row_lump()): its faces are the
+ * south faces of the first ring. */
+static double lump_height_change(const struct reynolds *r,
+                                 const struct film *f, const double *x,
+                                 int jfo, const double *dh_n)
+{
+    const unsigned char *st = f->cav;
+    double dR = 0.0;
+    int i;
+
+    for (i = 0; i < r->ni; i++) {
+        double rel, qi, up = 1.0;
+
+        if (f->region[i] || !(f->h_n[i] > 0.0))
+            continue;
+        rel = dh_n[i] / f->h_n[i];
+        qi = (jfo && st[i]) ? r->qcav : x[i];
+        if (r->Cn[i] < 0.0 && jfo && st[i])
+            up = x[i];
+        dR += rel * (3.0 * r->Gn[i] * (x[r->n] - qi) + r->Cn[i] * up);
+    }
+    return dR;
+}
+
+int reynolds_height_response(struct reynolds *r, struct film *f,
+                             const struct film_options *o, const double *dh_e,
+                             const double *dh_n, double *dp, double *dp_lump)
+{
+    const unsigned char *st = f->cav;
+    const double *x = r->x_last;
+    int jfo = o->cavitation == FILM_CAV_JFO, nu = r->nu, c, rc;
+    double *dx = r->dx;
+
+    for (c = 0; c < r->n; c++) {
+        dx[c] = 0.0;
+        if (f->region[c] || st[c])
+            continue; /* fixed, cavitated: no pressure unknown moves */
+        dx[c] = -row_height_change(r, f, c, x, jfo, dh_e, dh_n);
+    }
+    if (r->lumped)
+        dx[r->n] = -lump_height_change(r, f, x, jfo, dh_n);
+    if (sparse_solve(r->s, dx, 1)) {
+        snprintf(f->errmsg, sizeof(f->errmsg),
+                 "KLU solve of the height response failed (status %d)",
+                 r->s->common.status);
+        return SOLVER_ESINGULAR;
+    }
+    /* the node's row linearised at the solution, as for the unit
+     * responses */
+    if (r->dL != 0.0) {
+        double w = r->dL * dx[r->n] / (1.0 + r->dL * r->zL[r->n]);
+
+        for (c = 0; c < nu; c++)
+            dx[c] -= w * r->zL[c];
+    }
+    rc = check_finite(f, dx, nu);
+    if (rc)
+        return rc;
+    for (c = 0; c < r->n; c++) {
+        int live =
+            !f->region[c] && !st[c] &&
+            !(o->cavitation == FILM_CAV_HALF_SOMMERFELD && x[c] < r->qcav);
+
+        dp[c] = live ? dp_dq(r->a, x[c]) * dx[c] : 0.0;
+    }
+    *dp_lump = r->lumped ? dp_dq(r->a, x[r->n]) * dx[r->n] : 0.0;
+    return SOLVER_OK;
 }

@@ -53,6 +53,21 @@ void reynolds_destroy(struct reynolds *r);
 int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
                    const struct film_options *o);
 
+/* The first-order change of the last solve's pressure when the film
+ * heights at the faces change by dh_e (n, east faces) and dh_n (nf, faces
+ * across), at that solve's active set, temperature and squeeze velocities:
+ * A dx = -(dR/dh) dh on its factorisation (one back-substitution), each
+ * face's conductance going with h^3 and its Couette flow with h, then dp =
+ * dp/dq dx (reduced pressure). It is the Jacobian of an
+ * elastohydrodynamic coupling (gap_elastic.h): the film's change of
+ * cavitation state is not in it, nor a JFO cavitated cell's film fraction
+ * (exact for Guembel, half-Sommerfeld and none at a fixed active set).
+ * Writes dp (n) and *dp_lump (0 without a lumped node). Returns 0,
+ * SOLVER_ESINGULAR or SOLVER_ENUMERIC (f->errmsg). */
+int reynolds_height_response(struct reynolds *r, struct film *f,
+                             const struct film_options *o, const double *dh_e,
+                             const double *dh_n, double *dp, double *dp_lump);
+
 /* The linear system's counters (sparse.h), borrowed. */
 const struct sparse_stats *reynolds_stats(const struct reynolds *r);
 
