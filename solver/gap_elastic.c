@@ -109,8 +109,8 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
     if (!nk->vb || !nk->vx)
         goto fail;
-    nk->ls = SUNLinSol_SPGMR(nk->vb, SUN_PREC_NONE, GAP_ELASTIC_KRYLOV_MAX,
-                             nk->ctx);
+    nk->ls =
+        SUNLinSol_SPGMR(nk->vb, SUN_PREC_NONE, GAP_ELASTIC_KRYLOV_MAX, nk->ctx);
     if (!nk->ls || SUNLinSolSetATimes(nk->ls, nk, newton_product) ||
         SUNLinSolSetZeroGuess(nk->ls, SUNTRUE) || SUNLinSolInitialize(nk->ls))
         goto fail;

@@ -83,8 +83,9 @@ struct reynolds *reynolds_create(const struct film *f)
     r->zL = malloc((size_t)r->nu * sizeof(double));
     r->x_last = malloc((size_t)r->nu * sizeof(double));
     r->dx = malloc((size_t)r->nu * sizeof(double));
-    if (!r->x_last || !r->dx || !r->muT || !r->qeff || !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn ||
-        !r->Cn || !r->Gn2 || !r->c2n || !r->b || !r->b_saved || !r->peff) {
+    if (!r->x_last || !r->dx || !r->muT || !r->qeff || !r->zL || !r->s ||
+        !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 || !r->c2n || !r->b ||
+        !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
     }
@@ -1183,9 +1184,8 @@ static double row_height_change(const struct reynolds *r, const struct film *f,
 
 /* The same for the lumped node's row (row_lump()): its faces are the
  * south faces of the first ring. */
-static double lump_height_change(const struct reynolds *r,
-                                 const struct film *f, const double *x,
-                                 int jfo, const double *dh_n)
+static double lump_height_change(const struct reynolds *r, const struct film *f,
+                                 const double *x, int jfo, const double *dh_n)
 {
     const unsigned char *st = f->cav;
     double dR = 0.0;

@@ -6,6 +6,7 @@
  * rigid faces give what they gave before, and the errors.
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "solver/block_gap.h"
@@ -293,6 +294,202 @@ START_TEST(block_coupled_solve)
 }
 END_TEST
 
+/* The relative L2 distance of a from b (n values). */
+static double rel_l2(const double *a, const double *b, int n)
+{
+    double num = 0.0, den = 0.0;
+    int c;
+
+    for (c = 0; c < n; c++) {
+        num += (a[c] - b[c]) * (a[c] - b[c]);
+        den += b[c] * b[c];
+    }
+    return sqrt(num / den);
+}
+
+/* Moves the solved film's face heights by eps h (1 + 0.5 cos theta) (a
+ * smooth change, the faces' own scale), returns film_height_response()
+ * in dp (n) and the film solved again there, minus the first, over one,
+ * in fd: the two agree to second order in eps where the cavitation state
+ * holds. */
+static void height_response_and_difference(struct film *f,
+                                           const struct fluid *fl,
+                                           const struct film_options *o,
+                                           double eps, double *dp, double *fd,
+                                           double *lump)
+{
+    double *dh_e = calloc((size_t)f->n, sizeof(double));
+    double *dh_n = calloc((size_t)f->nf, sizeof(double));
+    double *p0 = calloc((size_t)f->n, sizeof(double)), p0_lump = f->p_lump;
+    int c;
+
+    ck_assert(dh_e && dh_n && p0);
+    for (c = 0; c < f->n; c++)
+        dh_e[c] = eps * f->h_e[c] *
+                  (1.0 + 0.5 * cos(grid_theta_c(&f->g, c % f->g.ni)));
+    for (c = 0; c < f->nf; c++)
+        dh_n[c] = eps * f->h_n[c] *
+                  (1.0 + 0.5 * cos(grid_theta_c(&f->g, c % f->g.ni)));
+    memcpy(p0, f->p, (size_t)f->n * sizeof(double));
+    ck_assert_int_eq(film_height_response(f, o, dh_e, dh_n, dp, &lump[0]), 0);
+    for (c = 0; c < f->n; c++)
+        f->h_e[c] += dh_e[c];
+    for (c = 0; c < f->nf; c++)
+        f->h_n[c] += dh_n[c];
+    ck_assert_msg(film_solve(f, fl, o) == 0, "%s", f->errmsg);
+    for (c = 0; c < f->n; c++)
+        fd[c] = f->p[c] - p0[c];
+    lump[1] = f->p_lump - p0_lump;
+    free(dh_e);
+    free(dh_n);
+    free(p0);
+}
+
+START_TEST(height_response_is_the_film_derivative)
+{
+    /* The Jacobian of the Newton coupling: the film's pressure response
+     * to its face heights (film_height_response(), one back-substitution)
+     * against the difference of two film solves 1e-6 of the film apart,
+     * within 1e-4 (relative L2; the difference's own error is of order
+     * 1e-6): the turning block with Guembel cavitation (its cells keep
+     * their state), and the slipper's piezoviscous pad with its pocket
+     * fed through the orifice (the lumped node, with the pocket's
+     * pressure itself). */
+    struct block_geometry geo = block_geometry();
+    struct block_state st = block_state();
+    struct block_gap *g = block_gap_create(&geo, 48, 18);
+    struct slipper_gap *sg = slipper_gap_create(&pad, 32, 16);
+    struct slipper_state ss = pad_state(10e-6);
+    struct block_result rr;
+    struct slipper_result sr;
+    struct film_options o;
+    struct film *f;
+    double *dp, *fd, lump[2];
+
+    ck_assert_ptr_nonnull(g);
+    ck_assert_ptr_nonnull(sg);
+    film_options_default(&o);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_hlp32, &o, &rr), 0);
+    f = block_gap_film_mut(g);
+    ck_assert_int_gt(f->rep.cavitated_cells, 0);
+    dp = calloc((size_t)f->n, sizeof(double));
+    fd = calloc((size_t)f->n, sizeof(double));
+    ck_assert(dp && fd);
+    height_response_and_difference(f, &test_oil_hlp32, &o, 1e-6, dp, fd, lump);
+    ck_assert_double_lt(rel_l2(dp, fd, f->n), 1e-4);
+    free(dp);
+    free(fd);
+
+    ss.h_m[1] = 9e-6; /* tilted: a hydrodynamic part in the pressure */
+    ss.u_m_s[0] = 10.0;
+    ck_assert_int_eq(slipper_gap_solve(sg, &ss, &test_oil_hlp32, &o, &sr), 0);
+    f = slipper_gap_film_mut(sg);
+    dp = calloc((size_t)f->n, sizeof(double));
+    fd = calloc((size_t)f->n, sizeof(double));
+    ck_assert(dp && fd);
+    height_response_and_difference(f, &test_oil_hlp32, &o, 1e-6, dp, fd, lump);
+    ck_assert_double_lt(rel_l2(dp, fd, f->n), 1e-4);
+    ck_assert_double_lt(fabs(lump[0] - lump[1]), 1e-4 * fabs(lump[1]));
+    ck_assert_double_gt(fabs(lump[1]), 0.0);
+    free(dp);
+    free(fd);
+    block_gap_destroy(g);
+    slipper_gap_destroy(sg);
+}
+END_TEST
+
+START_TEST(newton_agrees_with_the_fixed_point)
+{
+    /* The coupled solve by Newton (the default) and by the relaxed fixed
+     * point reach the same film, both to 1e-11 m: the deflections within
+     * 1e-10 m (1e-4 of their range), load and leakage within 1e-6; Newton
+     * with fewer film solves (at this steel block 5 against 10 or more). */
+    struct block_geometry geo = block_geometry();
+    struct block_state st = block_state();
+    struct block_gap *gn = block_gap_create(&geo, 48, 18);
+    struct block_gap *gf = block_gap_create(&geo, 48, 18);
+    struct gap_elastic_options eo;
+    struct block_result rn, rf;
+    struct film_options o;
+    const double *wn, *wf;
+    double dw = 0.0;
+    int c, n;
+
+    ck_assert(gn && gf);
+    film_options_default(&o);
+    gap_elastic_options_default(&eo);
+    eo.coupling.tol_m = 1e-11;
+    ck_assert_int_eq(block_gap_set_elastic(gn, &eo), 0);
+    eo.fixed_point = 1;
+    ck_assert_int_eq(block_gap_set_elastic(gf, &eo), 0);
+    ck_assert_msg(block_gap_solve(gn, &st, &test_oil_const, &o, &rn) == 0, "%s",
+                  block_gap_errmsg(gn));
+    ck_assert_msg(block_gap_solve(gf, &st, &test_oil_const, &o, &rf) == 0, "%s",
+                  block_gap_errmsg(gf));
+    wn = block_gap_deflection(gn);
+    wf = block_gap_deflection(gf);
+    n = block_gap_film(gn)->n;
+    for (c = 0; c < n; c++)
+        dw = fmax(dw, fabs(wn[c] - wf[c]));
+    ck_assert_double_lt(dw, 1e-10);
+    ck_assert_double_lt(fabs(rn.F_z_N / rf.F_z_N - 1.0), 1e-6);
+    ck_assert_double_lt(fabs(rn.Q_case_m3_s / rf.Q_case_m3_s - 1.0), 1e-6);
+    ck_assert_int_lt(rn.s.deflection_iterations, rf.s.deflection_iterations);
+    block_gap_destroy(gn);
+    block_gap_destroy(gf);
+}
+END_TEST
+
+START_TEST(coupled_jacobian_is_the_coupled_derivative)
+{
+    /* The block's force Jacobian d(F_z, M_x, M_y)/d(dh1..dh3) on elastic
+     * faces (1e11 Pa each, 5 um) is that of the coupled film (a squeeze
+     * moves the pressure, which bends the faces, which moves it again):
+     * against central differences of two coupled solves at +-3e-6 m/s of
+     * each squeeze velocity, within 1e-3 of the column's norm (the rigid
+     * film's Jacobian at the same deflection, without the correction, is
+     * 4 % off the first column). Without cavitation: its switching cells
+     * put kinks into a difference (the rigid film's own Jacobian is then
+     * 17 % off one at 1e-4 m/s). */
+    struct block_geometry geo = block_geometry();
+    struct block_state st = block_state();
+    struct block_gap *g = block_gap_create(&geo, 48, 18);
+    struct gap_elastic_options eo;
+    struct block_result r0, rp, rm;
+    struct film_options o;
+    double dv = 3e-6;
+    int k, i;
+
+    ck_assert_ptr_nonnull(g);
+    film_options_default(&o);
+    o.cavitation = FILM_CAV_NONE;
+    gap_elastic_options_default(&eo);
+    eo.coupling.tol_m = 1e-12;
+    eo.part.E_Pa = eo.counter.E_Pa = 1e11;
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r0), 0);
+    for (k = 0; k < 3; k++) {
+        struct block_state s2 = st;
+        double fd[3], norm = 0.0, err = 0.0;
+
+        s2.dh_m_s[k] = st.dh_m_s[k] + dv;
+        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rp), 0);
+        s2.dh_m_s[k] = st.dh_m_s[k] - dv;
+        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rm), 0);
+        fd[0] = (rp.F_z_N - rm.F_z_N) / (2.0 * dv);
+        fd[1] = (rp.M_x_Nm - rm.M_x_Nm) / (2.0 * dv);
+        fd[2] = (rp.M_y_Nm - rm.M_y_Nm) / (2.0 * dv);
+        for (i = 0; i < 3; i++) {
+            norm += fd[i] * fd[i];
+            err += (r0.jac[i][k] - fd[i]) * (r0.jac[i][k] - fd[i]);
+        }
+        ck_assert_msg(sqrt(err) < 1e-3 * sqrt(norm),
+                      "column %d: error %g of %g", k, sqrt(err), sqrt(norm));
+    }
+    block_gap_destroy(g);
+}
+END_TEST
+
 START_TEST(bad_faces_are_refused)
 {
     /* Two rigid parts, a ratio out of range: EINVAL naming the moduli and
@@ -331,6 +528,9 @@ Suite *gap_elastic_suite(void)
     tcase_add_test(tc, added_deflection_is_the_thermal_seam);
     tcase_add_test(tc, rigid_faces_are_unchanged);
     tcase_add_test(tc, block_coupled_solve);
+    tcase_add_test(tc, height_response_is_the_film_derivative);
+    tcase_add_test(tc, newton_agrees_with_the_fixed_point);
+    tcase_add_test(tc, coupled_jacobian_is_the_coupled_derivative);
     tcase_add_test(tc, bad_faces_are_refused);
     suite_add_tcase(s, tc);
     return s;
