@@ -48,6 +48,7 @@ struct deflection {
     double extra_r[DEFLECTION_MAX_EXTRA][2];
     double *u_extra;     /* n_extra nj: influence per ring (m/Pa) */
     double *ct, *st;     /* ni: cos, sin of 2 pi k / ni */
+    double *cc, *sc;     /* ni: cos, sin of the cell centres' angles */
     double *qc, *qs, *q; /* nj nh, nj nh, n: product workspace */
     double *wc, *ws;     /* nh */
     int floating;        /* remove the best-fitting plane (polar) */
@@ -122,6 +123,8 @@ struct deflection *deflection_create(const struct grid *g)
     d->s_face = malloc((size_t)(d->nj + 1) * sizeof(double));
     d->s_c = malloc((size_t)d->nj * sizeof(double));
     d->ct = malloc((size_t)d->ni * sizeof(double));
+    d->cc = malloc((size_t)d->ni * sizeof(double));
+    d->sc = malloc((size_t)d->ni * sizeof(double));
     d->st = malloc((size_t)d->ni * sizeof(double));
     d->qc = malloc((size_t)d->nj * (size_t)d->nh * sizeof(double));
     d->qs = malloc((size_t)d->nj * (size_t)d->nh * sizeof(double));
@@ -129,8 +132,8 @@ struct deflection *deflection_create(const struct grid *g)
     d->wc = malloc((size_t)d->nh * sizeof(double));
     d->ws = malloc((size_t)d->nh * sizeof(double));
     d->rules = malloc(sizeof(*d->rules));
-    if (!d->s_face || !d->s_c || !d->ct || !d->st || !d->qc || !d->qs ||
-        !d->q || !d->wc || !d->ws || !d->rules) {
+    if (!d->s_face || !d->s_c || !d->ct || !d->cc || !d->sc || !d->st ||
+        !d->qc || !d->qs || !d->q || !d->wc || !d->ws || !d->rules) {
         deflection_destroy(d);
         return NULL;
     }
@@ -139,6 +142,8 @@ struct deflection *deflection_create(const struct grid *g)
         d->s_c[j] = 0.5 * (d->s_face[j] + d->s_face[j + 1]);
     for (k = 0; k < d->ni; k++) {
         d->ct[k] = cos(2.0 * M_PI * k / d->ni);
+        d->cc[k] = cos((k + 0.5) * d->dtheta);
+        d->sc[k] = sin((k + 0.5) * d->dtheta);
         d->st[k] = sin(2.0 * M_PI * k / d->ni);
     }
     halfspace_rules_init(d->rules);
@@ -164,6 +169,8 @@ void deflection_destroy(struct deflection *d)
     free(d->s_face);
     free(d->s_c);
     free(d->ct);
+    free(d->cc);
+    free(d->sc);
     free(d->st);
     free(d->qc);
     free(d->qs);
@@ -602,11 +609,11 @@ static void remove_plane(const struct deflection *d, double *w)
                r = d->s_c[j];
 
         for (i = 0; i < ni; i++) {
-            double th = (i + 0.5) * d->dtheta, v = w[j * ni + i] * A;
+            double v = w[j * ni + i] * A;
 
             a += v;
-            b += v * r * cos(th);
-            c += v * r * sin(th);
+            b += v * r * d->cc[i];
+            c += v * r * d->sc[i];
         }
         sA += A * ni;
         sAr2 += A * r * r * 0.5 * ni;
@@ -616,9 +623,9 @@ static void remove_plane(const struct deflection *d, double *w)
     c /= sAr2;
     for (j = 0; j < d->nj; j++)
         for (i = 0; i < ni; i++) {
-            double th = (i + 0.5) * d->dtheta, r = d->s_c[j];
+            double r = d->s_c[j];
 
-            w[j * ni + i] -= a + b * r * cos(th) + c * r * sin(th);
+            w[j * ni + i] -= a + b * r * d->cc[i] + c * r * d->sc[i];
         }
 }
 

@@ -34,6 +34,8 @@ struct gap_elastic_newton {
     double *dh_e, *dh_n;   /* n, nf: what the film's heights do */
     double *dp, *dq;       /* n: the film's response, that of the load */
     struct gap_elastic *e; /* for the product */
+    double shift;          /* the product is ((1 + shift) I - K S dp/dh) */
+    double *y_unit;        /* n_dof n: the bending of each unit response */
 };
 
 void gap_elastic_options_default(struct gap_elastic_options *o)
@@ -76,6 +78,7 @@ static void newton_destroy(struct gap_elastic_newton *nk)
     free(nk->dh_n);
     free(nk->dp);
     free(nk->dq);
+    free(nk->y_unit);
     free(nk);
 }
 
@@ -101,9 +104,11 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->dh_n = malloc(nf * sizeof(double));
     nk->dp = malloc(n * sizeof(double));
     nk->dq = malloc(n * sizeof(double));
+    nk->y_unit =
+        calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
     if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
         !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
-        SUNContext_Create(NULL, &nk->ctx))
+        !nk->y_unit || SUNContext_Create(NULL, &nk->ctx))
         goto fail;
     nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
     nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
@@ -371,8 +376,18 @@ static int newton_product(void *data, N_Vector v, N_Vector z)
     if (deflection_apply(e->d, nk->dq, pe, 0.0, NULL, zz))
         return -1;
     for (c = 0; c < f->n; c++)
-        zz[c] = vv[c] - zz[c];
+        zz[c] = (1.0 + nk->shift) * vv[c] - zz[c];
     return 0;
+}
+
+static double norm_l2(const double *x, int n)
+{
+    double s = 0.0;
+    int c;
+
+    for (c = 0; c < n; c++)
+        s += x[c] * x[c];
+    return sqrt(s);
 }
 
 static double norm_max(const double *x, int n)
@@ -408,19 +423,110 @@ static double step_room(const struct gap_elastic *e, const double *dw)
     return lambda;
 }
 
+/* The Krylov solve of a step: ((1 + shift) I - K S dp/dh) dw = F into
+ * nk->x. Returns 0 or SOLVER_ENOCONV with the reason in msg. */
+static int newton_direction(struct gap_elastic *e, double shift, double norm0,
+                            char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int rc;
+
+    nk->shift = shift;
+    rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb, GAP_ELASTIC_ETA * norm0);
+    e->linear_iterations += SUNLinSolNumIters(nk->ls);
+    if (rc < 0 || rc == SUNLS_CONV_FAIL) {
+        snprintf(msg, cap,
+                 "the Newton step of film and deflection failed in its "
+                 "Krylov solve (SPGMR status %d)",
+                 rc);
+        return SOLVER_ENOCONV;
+    }
+    return SOLVER_OK;
+}
+
+/* Tries w + lambda dw for lambda = room, room/2, ... (GAP_ELASTIC_HALVINGS
+ * times): returns 1 when one reduces |F|_2 below (1 - 1e-4 lambda) norm0
+ * (the film then holds its solve, nk->g its change), 0 when none does,
+ * or a negative code (out of memory, the film solve budget spent with
+ * the last trial's film failing). */
+static int line_search(struct gap_elastic *e, double norm0, char *msg,
+                       size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, k, rc = 0;
+    double lambda = step_room(e, nk->x);
+
+    for (k = 0; k <= GAP_ELASTIC_HALVINGS; k++, lambda *= 0.5) {
+        if (e->rep.iterations >= e->co.max_iter)
+            return rc ? rc : 0;
+        for (c = 0; c < n; c++)
+            nk->w_try[c] = e->w[c] + lambda * nk->x[c];
+        rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+        if (rc == SOLVER_ENOMEM)
+            return rc;
+        if (rc == 0 && norm_l2(nk->g, n) < (1.0 - 1e-4 * lambda) * norm0)
+            return 1;
+    }
+    return rc ? rc : 0;
+}
+
+/* The plain fixed point w += F while it contracts by GAP_ELASTIC_FP_RATIO
+ * a step: a weakly coupled face (a cycle's next state, a stiff part)
+ * converges so in a film solve or two, without the Krylov products of a
+ * Newton step. The first step that does not contract hands over to
+ * Newton from the better of its two ends (the film solved again at the
+ * start if that is the start). On entry nk->b holds F at e->w and the film
+ * its solve; so on return. */
+static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
+                             size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, rc;
+
+    while (*change > e->co.tol_m && e->rep.iterations < e->co.max_iter) {
+        double lambda, trial;
+
+        memcpy(nk->x, nk->b, (size_t)n * sizeof(double));
+        lambda = step_room(e, nk->x);
+        for (c = 0; c < n; c++)
+            nk->w_try[c] = e->w[c] + lambda * nk->x[c];
+        rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+        if (rc == SOLVER_ENOMEM)
+            return rc;
+        trial = rc ? INFINITY : norm_max(nk->g, n);
+        if (rc == 0 && (trial <= GAP_ELASTIC_FP_RATIO * *change ||
+                        norm_l2(nk->g, n) < norm_l2(nk->b, n))) {
+            memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
+            memcpy(nk->b, nk->g, (size_t)n * sizeof(double));
+            if (trial > GAP_ELASTIC_FP_RATIO * *change) {
+                *change = trial;
+                return SOLVER_OK;
+            }
+            *change = trial;
+            continue;
+        }
+        /* back to the start for Newton's Jacobian there */
+        return newton_residual(e, e->w, nk->b, msg, cap);
+    }
+    return SOLVER_OK;
+}
+
 static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
-    int n = e->f->n, c, rc, halvings;
+    int n = e->f->n, rc;
     double change;
 
     rc = newton_residual(e, e->w, nk->b, msg, cap);
     if (rc)
         return rc;
     change = norm_max(nk->b, n);
+    rc = fixed_point_steps(e, &change, msg, cap);
+    if (rc)
+        return rc;
     for (;;) {
-        double lambda, norm0 = sqrt(N_VDotProd(nk->vb, nk->vb));
-        int ls_rc;
+        double norm0 = norm_l2(nk->b, n), shift = 0.0;
+        int found = 0;
 
         e->rep.change_m = change;
         if (change <= e->co.tol_m)
@@ -428,39 +534,38 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
         if (e->rep.iterations >= e->co.max_iter)
             break;
         e->newton_steps++;
-        ls_rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb,
-                               GAP_ELASTIC_ETA * norm0);
-        e->linear_iterations += SUNLinSolNumIters(nk->ls);
-        if (ls_rc < 0 || ls_rc == SUNLS_CONV_FAIL) {
-            snprintf(msg, cap,
-                     "the Newton step of film and deflection failed in its "
-                     "Krylov solve (SPGMR status %d) at a change of %.3g m",
-                     (int)ls_rc, change);
-            return SOLVER_ENOCONV;
-        }
-        lambda = step_room(e, nk->x);
-        for (halvings = 0;; halvings++) {
-            double trial;
-
-            for (c = 0; c < n; c++)
-                nk->w_try[c] = e->w[c] + lambda * nk->x[c];
-            rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
-            if (rc == SOLVER_ENOMEM)
+        /* Newton's step, then, where it does not reduce the change (a
+         * nearly singular coupling: the step runs far along a mode the
+         * film's curvature bends away), the shifted ones, on their way
+         * to the relaxed fixed point's direction F / (1 + shift) */
+        while (!found && shift <= GAP_ELASTIC_MAX_SHIFT) {
+            rc = newton_direction(e, shift, norm0, msg, cap);
+            if (rc)
                 return rc;
-            trial = rc ? INFINITY : norm_max(nk->g, n);
-            if (trial < change)
+            found = line_search(e, norm0, msg, cap);
+            if (found < 0)
+                return found;
+            shift = shift > 0.0 ? 10.0 * shift : GAP_ELASTIC_MIN_SHIFT;
+        }
+        if (!found) {
+            if (e->rep.iterations >= e->co.max_iter)
                 break;
-            if (halvings == GAP_ELASTIC_MAX_HALVINGS ||
-                e->rep.iterations >= e->co.max_iter) {
-                if (rc)
-                    return rc;
-                snprintf(msg, cap,
-                         "film and deflection: no Newton step of %d halvings "
-                         "reduces the change of %.3g m (%d film solves)",
-                         halvings, change, e->rep.iterations);
-                return SOLVER_ENOCONV;
+            double lo = INFINITY, hi = -INFINITY;
+            int c, floored = 0;
+
+            for (c = 0; c < n; c++) {
+                lo = fmin(lo, nk->h[c]);
+                hi = fmax(hi, nk->h[c]);
+                floored += !e->f->region[c] && nk->h[c] < e->fo->h_floor_m;
             }
-            lambda *= 0.5;
+            snprintf(msg, cap,
+                     "film and deflection: no step reduces the change of "
+                     "%.3g m (Newton's and its shifted ones, each halved "
+                     "%d times; %d film solves; the film %.3g..%.3g m, %d "
+                     "cells below the floor)",
+                     change, GAP_ELASTIC_HALVINGS, e->rep.iterations, lo, hi,
+                     floored);
+            return SOLVER_ENOCONV;
         }
         change = norm_max(nk->g, n);
         memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
@@ -501,16 +606,26 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
         norm = sqrt(N_VDotProd(nk->vb, nk->vb));
         if (norm == 0.0)
             continue;
+        /* from the last solve's bending, near this one's in a cycle */
+        nk->shift = 0.0;
+        memcpy(nk->x, nk->y_unit + (size_t)k * (size_t)n,
+               (size_t)n * sizeof(double));
+        SUNLinSolSetZeroGuess(nk->ls, SUNFALSE);
         rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb,
                             GAP_ELASTIC_ETA * norm);
+        SUNLinSolSetZeroGuess(nk->ls, SUNTRUE);
         e->linear_iterations += SUNLinSolNumIters(nk->ls);
         if (rc < 0 || rc == SUNLS_CONV_FAIL) {
             snprintf(msg, cap,
                      "the coupled unit response %d of film and deflection "
                      "failed in its Krylov solve (SPGMR status %d)",
                      k, rc);
+            memset(nk->y_unit, 0,
+                   (size_t)n * (size_t)f->n_dof * sizeof(double));
             return SOLVER_ENOCONV;
         }
+        memcpy(nk->y_unit + (size_t)k * (size_t)n, nk->x,
+               (size_t)n * sizeof(double));
         rc = face_response(e, nk->x, &dpl);
         if (rc) {
             snprintf(msg, cap, "%s", f->errmsg);

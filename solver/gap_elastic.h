@@ -59,10 +59,17 @@ struct gap_elastic_options {
 /* Newton's safeguards: the Krylov solve of a step to GAP_ELASTIC_ETA of
  * the change it removes (its film solves are what costs, its products
  * are cheap), in at most GAP_ELASTIC_KRYLOV_MAX iterations; a step halved
- * at most GAP_ELASTIC_MAX_HALVINGS times until the change decreases. */
-#define GAP_ELASTIC_ETA          1e-3
-#define GAP_ELASTIC_KRYLOV_MAX   60
-#define GAP_ELASTIC_MAX_HALVINGS 8
+ * at most GAP_ELASTIC_HALVINGS times until the change decreases, then
+ * the shifted steps ((1 + s) I - K dp/dh) dw = F, s = GAP_ELASTIC_MIN_SHIFT
+ * up to GAP_ELASTIC_MAX_SHIFT by tens. */
+#define GAP_ELASTIC_ETA        1e-3
+#define GAP_ELASTIC_KRYLOV_MAX 60
+#define GAP_ELASTIC_HALVINGS   3
+#define GAP_ELASTIC_MIN_SHIFT  1e-2
+#define GAP_ELASTIC_MAX_SHIFT  1e2
+/* Plain fixed-point steps w += K p - w come first, while each cuts the
+ * change to this fraction. */
+#define GAP_ELASTIC_FP_RATIO 0.25
 
 /* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, Newton, and
  * deflection_coupling_default() with GAP_ELASTIC_TOL_M and
