@@ -111,7 +111,8 @@ FUZZ_SRC = $(FUZZ_TARGETS:%=tests/fuzz/fuzz_%.c) tests/fuzz/fuzz.c \
 TOOL_SRC = tools/openapi.c
 BENCH_SRC = tests/bench/bench_solver.c tests/bench/grid_study.c \
 	tests/bench/bench_cycle.c tests/bench/bare_httpd.c \
-	tests/bench/bench_deflection.c tests/bench/bench_cost.c
+	tests/bench/bench_deflection.c tests/bench/bench_cost.c \
+	tests/bench/bench_elastic.c
 # The results page (docs/web.md): its own files, the plotting libraries'
 # dist files (copied from node_modules, which npm ci fills as
 # package-lock.json pins), and the example cases its form starts from.
@@ -155,11 +156,11 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit browser bench bench-cost bench-cycle grid-study sensitivity \
+.PHONY: all deps test unit browser bench bench-cost bench-cycle bench-elastic grid-study sensitivity \
 	asan fuzz fuzz-build openapi lint-openapi check-style run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection $(B)/bench_cost \
-	$(B)/openapi
+	$(B)/bench_elastic $(B)/openapi
 
 deps:
 	$(Q)sh tools/deps.sh
@@ -247,7 +248,7 @@ $(B)/openapi: $(B)/tools/openapi.o $(API_OBJ) $(B)/libswashgap.a
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
 		$(call pc_libs,libcjson) $(SOLVER_LIBS)
 
-$(B)/bench_cycle $(B)/bench_cost: $(B)/%: $(B)/tests/bench/%.o $(API_OBJ) \
+$(B)/bench_cycle $(B)/bench_cost $(B)/bench_elastic: $(B)/%: $(B)/tests/bench/%.o $(API_OBJ) \
 		$(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
@@ -291,12 +292,17 @@ bench: deps
 	$(Q)$(B)/bench_solver
 	$(Q)$(B)/bench_deflection
 	$(Q)$(B)/bench_cycle
+	$(Q)$(B)/bench_elastic
 	$(Q)sh tools/bench_cycle.sh $(B)
 	$(Q)sh tools/bench_service.sh $(B)
 	$(Q)sh tools/bench_slurm.sh $(B)
 
 bench-cycle: all
 	$(Q)sh tools/bench_cycle.sh $(B)
+
+# Elastic faces against rigid ones in a short cycle (issue 13), 3 rounds.
+bench-elastic: all
+	$(Q)$(B)/bench_elastic
 
 # The calibration of the cost estimate (docs/case-format.md, "Cost"):
 # measured against estimated solve times, about 20 minutes.
