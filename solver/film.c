@@ -299,9 +299,10 @@ int film_update_temperature(struct film *f, const struct fluid *fl,
 
 int film_height_response(struct film *f, const struct film_options *o,
                          const double *dh_e, const double *dh_n, double *dp,
-                         double *dp_lump)
+                         double *dp_lump, double *dq)
 {
-    return reynolds_height_response(f->reynolds, f, o, dh_e, dh_n, dp, dp_lump);
+    return reynolds_height_response(f->reynolds, f, o, dh_e, dh_n, dp, dp_lump,
+                                    dq);
 }
 
 /* p(q) of the last solve's law (fluid.h's reduced pressure). */

@@ -218,14 +218,15 @@ int film_solve(struct film *f, const struct fluid *fl,
                const struct film_options *o);
 
 /* The first-order change of the last film_solve()'s pressure (dp, n;
- * *dp_lump, the lumped node's) for changes dh_e (n) and dh_n (nf) of the
+ * *dp_lump, the lumped node's; dq, if not NULL, that of its reduced
+ * pressure, n + lumped values) for changes dh_e (n) and dh_n (nf) of the
  * face heights, at that solve's cavitation state and temperature, on its
  * factorisation (reynolds_height_response()): what an elastic coupling's
  * Newton iteration needs. o is the options of that solve. Returns 0,
  * SOLVER_ESINGULAR or SOLVER_ENUMERIC (f->errmsg). */
 int film_height_response(struct film *f, const struct film_options *o,
                          const double *dh_e, const double *dh_n, double *dp,
-                         double *dp_lump);
+                         double *dp_lump, double *dq);
 
 /* Default options: Guembel, p_cav 0, isothermal, tol 1e-6, 100 coupled
  * and 200 active-set iterations, unit responses on, h_floor 0.1 um, no

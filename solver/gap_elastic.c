@@ -36,6 +36,7 @@ struct gap_elastic_newton {
     struct gap_elastic *e; /* for the product */
     double shift;          /* the product is ((1 + shift) I - K S dp/dh) */
     double *y_unit;        /* n_dof n: the bending of each unit response */
+    double *dxr;           /* n + 1: a response in the reduced pressure */
 };
 
 void gap_elastic_options_default(struct gap_elastic_options *o)
@@ -79,6 +80,7 @@ static void newton_destroy(struct gap_elastic_newton *nk)
     free(nk->dp);
     free(nk->dq);
     free(nk->y_unit);
+    free(nk->dxr);
     free(nk);
 }
 
@@ -104,6 +106,7 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->dh_n = malloc(nf * sizeof(double));
     nk->dp = malloc(n * sizeof(double));
     nk->dq = malloc(n * sizeof(double));
+    nk->dxr = malloc((n + 1) * sizeof(double));
     nk->y_unit =
         calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
     if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
@@ -341,7 +344,8 @@ static int newton_residual(struct gap_elastic *e, const double *w, double *out,
 /* The film's pressure response nk->dp (and *dpl, the pocket's) at its
  * last solve to a deflection change v (n): v moves the faces by its
  * interpolation (deflection_faces()) where the film is above its floor. */
-static int face_response(struct gap_elastic *e, const double *v, double *dpl)
+static int face_response(struct gap_elastic *e, const double *v, double *dpl,
+                         double *dq)
 {
     struct gap_elastic_newton *nk = e->nk;
     struct film *f = e->f;
@@ -353,7 +357,7 @@ static int face_response(struct gap_elastic *e, const double *v, double *dpl)
         nk->dh_e[c] = e->h_e_rigid[c] + e->w_e[c] > floor ? nk->v_e[c] : 0.0;
     for (c = 0; c < f->nf; c++)
         nk->dh_n[c] = e->h_n_rigid[c] + e->w_n[c] > floor ? nk->v_n[c] : 0.0;
-    return film_height_response(f, e->fo, nk->dh_e, nk->dh_n, nk->dp, dpl);
+    return film_height_response(f, e->fo, nk->dh_e, nk->dh_n, nk->dp, dpl, dq);
 }
 
 /* z = (I - K S dp/dh) v at the last film solve (S: the load's shares). */
@@ -367,7 +371,7 @@ static int newton_product(void *data, N_Vector v, N_Vector z)
     double pe[DEFLECTION_MAX_EXTRA] = {0}, dpl;
     int c;
 
-    if (face_response(e, vv, &dpl))
+    if (face_response(e, vv, &dpl, NULL))
         return -1;
     for (c = 0; c < f->n; c++)
         nk->dq[c] = e->share[c] * nk->dp[c];
@@ -588,7 +592,7 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
     struct film *f = e->f;
-    int n = f->n, k, c, rc;
+    int n = f->n, nu = n + (f->south_lumped ? 1 : 0), k, c, rc;
 
     for (k = 0; k < f->n_dof; k++) {
         double *pk = f->p_unit + (size_t)k * (size_t)n;
@@ -626,7 +630,7 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
         }
         memcpy(nk->y_unit + (size_t)k * (size_t)n, nk->x,
                (size_t)n * sizeof(double));
-        rc = face_response(e, nk->x, &dpl);
+        rc = face_response(e, nk->x, &dpl, nk->dxr);
         if (rc) {
             snprintf(msg, cap, "%s", f->errmsg);
             return rc;
@@ -634,6 +638,9 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
         for (c = 0; c < n; c++)
             pk[c] += nk->dp[c];
         f->p_lump_unit[k] += dpl;
+        /* and film_predict()'s base, in the reduced pressure */
+        for (c = 0; c < nu; c++)
+            f->qx_unit[(size_t)k * (size_t)nu + (size_t)c] += nk->dxr[c];
     }
     return SOLVER_OK;
 }
@@ -684,10 +691,14 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
             e->rep.w_max_m = fmax(e->rep.w_max_m, wt);
         }
     }
+    /* the unit responses of the coupled film, and with them the base of
+     * film_predict(): its predictions are then first order in the
+     * squeeze (the faces bend with it), no longer exact, and the motion
+     * solver confirms the iterate it converges to by a real solve */
     if (rc == 0 && fo->want_unit && f->n_dof > 0)
         rc = coupled_unit_responses(e, msg, cap);
-    /* film_predict() would move the pressure at these faces: off */
-    f->cav_used = -1;
+    if (rc)
+        f->cav_used = -1;
     if (rc) {
         memcpy(e->w, e->w_good, n * sizeof(double));
         return rc;

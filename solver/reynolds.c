@@ -1207,7 +1207,8 @@ static double lump_height_change(const struct reynolds *r, const struct film *f,
 
 int reynolds_height_response(struct reynolds *r, struct film *f,
                              const struct film_options *o, const double *dh_e,
-                             const double *dh_n, double *dp, double *dp_lump)
+                             const double *dh_n, double *dp, double *dp_lump,
+                             double *dq)
 {
     const unsigned char *st = f->cav;
     const double *x = r->x_last;
@@ -1247,5 +1248,7 @@ int reynolds_height_response(struct reynolds *r, struct film *f,
         dp[c] = live ? dp_dq(r->a, x[c]) * dx[c] : 0.0;
     }
     *dp_lump = r->lumped ? dp_dq(r->a, x[r->n]) * dx[r->n] : 0.0;
+    if (dq)
+        memcpy(dq, dx, (size_t)nu * sizeof(double));
     return SOLVER_OK;
 }

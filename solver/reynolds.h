@@ -62,11 +62,14 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
  * elastohydrodynamic coupling (gap_elastic.h): the film's change of
  * cavitation state is not in it, nor a JFO cavitated cell's film fraction
  * (exact for Guembel, half-Sommerfeld and none at a fixed active set).
- * Writes dp (n) and *dp_lump (0 without a lumped node). Returns 0,
- * SOLVER_ESINGULAR or SOLVER_ENUMERIC (f->errmsg). */
+ * Writes dp (n) and *dp_lump (0 without a lumped node) and, if dq is not
+ * NULL, the change of the reduced-pressure solution (nu values, the
+ * lumped node's last). Returns 0, SOLVER_ESINGULAR or SOLVER_ENUMERIC
+ * (f->errmsg). */
 int reynolds_height_response(struct reynolds *r, struct film *f,
                              const struct film_options *o, const double *dh_e,
-                             const double *dh_n, double *dp, double *dp_lump);
+                             const double *dh_n, double *dp, double *dp_lump,
+                             double *dq);
 
 /* The linear system's counters (sparse.h), borrowed. */
 const struct sparse_stats *reynolds_stats(const struct reynolds *r);

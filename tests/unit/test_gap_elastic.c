@@ -331,7 +331,8 @@ static void height_response_and_difference(struct film *f,
         dh_n[c] = eps * f->h_n[c] *
                   (1.0 + 0.5 * cos(grid_theta_c(&f->g, c % f->g.ni)));
     memcpy(p0, f->p, (size_t)f->n * sizeof(double));
-    ck_assert_int_eq(film_height_response(f, o, dh_e, dh_n, dp, &lump[0]), 0);
+    ck_assert_int_eq(film_height_response(f, o, dh_e, dh_n, dp, &lump[0], NULL),
+                     0);
     for (c = 0; c < f->n; c++)
         f->h_e[c] += dh_e[c];
     for (c = 0; c < f->nf; c++)
@@ -440,6 +441,37 @@ START_TEST(newton_agrees_with_the_fixed_point)
 }
 END_TEST
 
+/* The relative L2 error of the change of pressure film_predict()
+ * gives at +ddq of the block's dh1 against a coupled solve's. */
+static double prediction_error(struct block_gap *g,
+                               const struct block_state *st,
+                               const struct film_options *o, double ddq1)
+{
+    struct block_state s2 = *st;
+    struct block_result r;
+    struct film *f = block_gap_film_mut(g);
+    double ddq[3] = {ddq1, 0.0, 0.0}, *dpv, *dps, err;
+    int i;
+
+    dpv = malloc((size_t)f->n * sizeof(double));
+    dps = malloc((size_t)f->n * sizeof(double));
+    ck_assert(dpv && dps);
+    ck_assert_int_eq(block_gap_solve(g, st, &test_oil_const, o, &r), 0);
+    ck_assert_int_eq(film_predict(f, ddq), 1);
+    for (i = 0; i < f->n; i++) {
+        dpv[i] = f->pv[i] - f->p[i];
+        dps[i] = -f->p[i];
+    }
+    s2.dh_m_s[0] += ddq1;
+    ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, o, &r), 0);
+    for (i = 0; i < f->n; i++)
+        dps[i] += f->p[i];
+    err = rel_l2(dpv, dps, f->n);
+    free(dpv);
+    free(dps);
+    return err;
+}
+
 START_TEST(coupled_jacobian_is_the_coupled_derivative)
 {
     /* The block's force Jacobian d(F_z, M_x, M_y)/d(dh1..dh3) on elastic
@@ -485,6 +517,22 @@ START_TEST(coupled_jacobian_is_the_coupled_derivative)
         }
         ck_assert_msg(sqrt(err) < 1e-3 * sqrt(norm),
                       "column %d: error %g of %g", k, sqrt(err), sqrt(norm));
+    }
+    /* film_predict()'s base is the coupled film's too: the change of
+     * pressure it predicts at +3e-6 and +0.75e-6 m/s of dh1 against that
+     * of coupled solves there (relative L2): within 2e-2 and falling as
+     * the step, to less than 0.35 of it at a quarter of the step (the
+     * film is not linear in the squeeze once its faces bend; measured
+     * 0.96 % and 0.25 %). A prediction without the bending misses it by
+     * as much at any step. */
+    {
+        double err[2];
+        int q;
+
+        for (q = 0; q < 2; q++)
+            err[q] = prediction_error(g, &st, &o, q ? 0.25 * dv : dv);
+        ck_assert_double_lt(err[0], 2e-2);
+        ck_assert_double_lt(err[1], 0.35 * err[0]);
     }
     block_gap_destroy(g);
 }
