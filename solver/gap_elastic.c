@@ -661,6 +661,34 @@ static int fixed_point_solve(struct gap_elastic *e, char *msg, size_t cap)
     return SOLVER_OK;
 }
 
+/* Where Newton stalls (a film's curvature folds its steps back: the
+ * slipper on its rim, a few tenths of a um), the safeguarded fixed point
+ * takes over from Newton's last point with the film solves left: its
+ * small relaxed steps follow such a film where Newton's cannot. */
+static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
+{
+    struct deflection_coupling co = e->co;
+    struct deflection_coupling_report rep;
+    char why[192];
+    int used = e->rep.iterations, rc;
+
+    snprintf(why, sizeof(why), "%s", msg);
+    co.max_iter = e->co.max_iter - used;
+    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &co, e->w,
+                           e->p_load, &rep);
+    e->fallbacks++;
+    e->rep.iterations = used + rep.iterations;
+    e->rep.change_m = rep.change_m;
+    if (rc) {
+        snprintf(msg, cap, "%.180s; then the fixed point: %.180s", why,
+                 deflection_errmsg(e->d));
+        e->co.relax = e->relax0;
+        return rc;
+    }
+    e->co.relax = fmin(e->relax0, 2.0 * rep.relax);
+    return SOLVER_OK;
+}
+
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                       const struct film_options *fo, double p_ref_Pa, char *msg,
                       size_t cap)
@@ -682,6 +710,8 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
         memset(&e->rep, 0, sizeof(e->rep));
         e->rep.relax = 1.0;
         rc = newton_solve(e, msg, cap);
+        if (rc == SOLVER_ENOCONV && e->rep.iterations < e->co.max_iter)
+            rc = fixed_point_fallback(e, msg, cap);
         e->rep.w_min_m = INFINITY;
         e->rep.w_max_m = -INFINITY;
         for (c = 0; c < n; c++) {

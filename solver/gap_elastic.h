@@ -100,6 +100,8 @@ struct gap_elastic {
     const struct film_options *fo;
     struct deflection_coupling_report rep; /* of the last solve */
     int newton_steps, linear_iterations;   /* of the last solve (Newton) */
+    long fallbacks; /* Newton's stalls the fixed point took over, all
+                       solves */
     int fixed_point;
     struct gap_elastic_newton *nk; /* Newton's Krylov solver, NULL: none */
 };
