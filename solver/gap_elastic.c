@@ -37,6 +37,10 @@ struct gap_elastic_newton {
     double shift;          /* the product is ((1 + shift) I - K S dp/dh) */
     double *y_unit;        /* n_dof n: the bending of each unit response */
     double *dxr;           /* n + 1: a response in the reduced pressure */
+    /* where Newton last stalled: the change, the film's range (m) and its
+     * cells below the floor */
+    double stall_m, stall_lo, stall_hi;
+    int stall_floored;
 };
 
 void gap_elastic_options_default(struct gap_elastic_options *o)
@@ -554,21 +558,24 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
         if (!found) {
             if (e->rep.iterations >= e->co.max_iter)
                 break;
-            double lo = INFINITY, hi = -INFINITY;
-            int c, floored = 0;
+            int c;
 
+            nk->stall_m = change;
+            nk->stall_lo = INFINITY;
+            nk->stall_hi = -INFINITY;
+            nk->stall_floored = 0;
             for (c = 0; c < n; c++) {
-                lo = fmin(lo, nk->h[c]);
-                hi = fmax(hi, nk->h[c]);
-                floored += !e->f->region[c] && nk->h[c] < e->fo->h_floor_m;
+                nk->stall_lo = fmin(nk->stall_lo, nk->h[c]);
+                nk->stall_hi = fmax(nk->stall_hi, nk->h[c]);
+                nk->stall_floored +=
+                    !e->f->region[c] && nk->h[c] < e->fo->h_floor_m;
             }
             snprintf(msg, cap,
-                     "film and deflection: no step reduces the change of "
-                     "%.3g m (Newton's and its shifted ones, each halved "
-                     "%d times; %d film solves; the film %.3g..%.3g m, %d "
-                     "cells below the floor)",
-                     change, GAP_ELASTIC_HALVINGS, e->rep.iterations, lo, hi,
-                     floored);
+                     "film and deflection: Newton stalls at a change of "
+                     "%.3g m after %d film solves (the film %.3g..%.3g m, "
+                     "%d cells at the floor)",
+                     change, e->rep.iterations, nk->stall_lo, nk->stall_hi,
+                     nk->stall_floored);
             return SOLVER_ENOCONV;
         }
         change = norm_max(nk->g, n);
@@ -667,21 +674,30 @@ static int fixed_point_solve(struct gap_elastic *e, char *msg, size_t cap)
  * small relaxed steps follow such a film where Newton's cannot. */
 static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
 {
+    struct gap_elastic_newton *nk = e->nk;
     struct deflection_coupling co = e->co;
     struct deflection_coupling_report rep;
-    char why[192];
     int used = e->rep.iterations, rc;
 
-    snprintf(why, sizeof(why), "%s", msg);
     co.max_iter = e->co.max_iter - used;
     rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &co, e->w,
                            e->p_load, &rep);
     e->fallbacks++;
     e->rep.iterations = used + rep.iterations;
     e->rep.change_m = rep.change_m;
+    if (rc == SOLVER_ENOCONV) {
+        snprintf(msg, cap,
+                 "film and deflection did not converge in %d film solves: "
+                 "Newton stalled at %.3g m (the film %.3g..%.3g m, %d cells "
+                 "at the floor), the fixed point after it at %.3g m "
+                 "(tolerance %.3g m)",
+                 e->rep.iterations, nk->stall_m, nk->stall_lo, nk->stall_hi,
+                 nk->stall_floored, rep.change_m, e->co.tol_m);
+    } else if (rc) {
+        snprintf(msg, cap, "after Newton stalled at %.3g m: %.200s",
+                 nk->stall_m, deflection_errmsg(e->d));
+    }
     if (rc) {
-        snprintf(msg, cap, "%.180s; then the fixed point: %.180s", why,
-                 deflection_errmsg(e->d));
         e->co.relax = e->relax0;
         return rc;
     }
