@@ -14,8 +14,34 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+
 #include "errors.h"
 #include "gap_elastic.h"
+
+/* Newton's workspace: SPGMR on vectors that wrap b and x, and the arrays
+ * of a step (n values each, nf for the faces across). */
+struct gap_elastic_newton {
+    SUNContext ctx;
+    SUNLinearSolver ls;
+    N_Vector vb, vx;
+    double *b, *x;         /* n: right-hand side F, step dw */
+    double *wt, *h, *g;    /* n: w + w_add, h_rigid + wt, K p */
+    double *w_try;         /* n: the trial deflection */
+    double *v_e, *v_n;     /* n, nf: a direction at the faces */
+    double *dh_e, *dh_n;   /* n, nf: what the film's heights do */
+    double *dp, *dq;       /* n: the film's response, that of the load */
+    struct gap_elastic *e; /* for the product */
+    double shift;          /* the product is ((1 + shift) I - K S dp/dh) */
+    double *y_unit;        /* n_dof n: the bending of each unit response */
+    double *dxr;           /* n + 1: a response in the reduced pressure */
+    /* where Newton last stalled: the change, the film's range (m) and its
+     * cells below the floor */
+    double stall_m, stall_lo, stall_hi;
+    int stall_floored;
+};
 
 void gap_elastic_options_default(struct gap_elastic_options *o)
 {
@@ -25,6 +51,7 @@ void gap_elastic_options_default(struct gap_elastic_options *o)
     deflection_coupling_default(&o->coupling);
     o->coupling.tol_m = GAP_ELASTIC_TOL_M;
     o->coupling.max_iter = GAP_ELASTIC_MAX_ITER;
+    o->fixed_point = 0;
 }
 
 static double compliance(const struct deflection_body *b)
@@ -32,10 +59,84 @@ static double compliance(const struct deflection_body *b)
     return isinf(b->E_Pa) ? 0.0 : (1.0 - b->nu * b->nu) / b->E_Pa;
 }
 
+static void newton_destroy(struct gap_elastic_newton *nk)
+{
+    if (!nk)
+        return;
+    if (nk->ls)
+        SUNLinSolFree(nk->ls);
+    if (nk->vb)
+        N_VDestroy(nk->vb);
+    if (nk->vx)
+        N_VDestroy(nk->vx);
+    if (nk->ctx)
+        SUNContext_Free(&nk->ctx);
+    free(nk->b);
+    free(nk->x);
+    free(nk->wt);
+    free(nk->h);
+    free(nk->g);
+    free(nk->w_try);
+    free(nk->v_e);
+    free(nk->v_n);
+    free(nk->dh_e);
+    free(nk->dh_n);
+    free(nk->dp);
+    free(nk->dq);
+    free(nk->y_unit);
+    free(nk->dxr);
+    free(nk);
+}
+
+static int newton_product(void *data, N_Vector v, N_Vector z);
+
+static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
+{
+    struct gap_elastic_newton *nk = calloc(1, sizeof(*nk));
+    size_t n = (size_t)e->f->n, nf = (size_t)e->f->nf;
+
+    if (!nk)
+        return NULL;
+    nk->e = e;
+    nk->b = malloc(n * sizeof(double));
+    nk->x = malloc(n * sizeof(double));
+    nk->wt = malloc(n * sizeof(double));
+    nk->h = malloc(n * sizeof(double));
+    nk->g = malloc(n * sizeof(double));
+    nk->w_try = malloc(n * sizeof(double));
+    nk->v_e = malloc(n * sizeof(double));
+    nk->v_n = malloc(nf * sizeof(double));
+    nk->dh_e = malloc(n * sizeof(double));
+    nk->dh_n = malloc(nf * sizeof(double));
+    nk->dp = malloc(n * sizeof(double));
+    nk->dq = malloc(n * sizeof(double));
+    nk->dxr = malloc((n + 1) * sizeof(double));
+    nk->y_unit =
+        calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
+    if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
+        !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
+        !nk->y_unit || SUNContext_Create(NULL, &nk->ctx))
+        goto fail;
+    nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
+    nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
+    if (!nk->vb || !nk->vx)
+        goto fail;
+    nk->ls =
+        SUNLinSol_SPGMR(nk->vb, SUN_PREC_NONE, GAP_ELASTIC_KRYLOV_MAX, nk->ctx);
+    if (!nk->ls || SUNLinSolSetATimes(nk->ls, nk, newton_product) ||
+        SUNLinSolSetZeroGuess(nk->ls, SUNTRUE) || SUNLinSolInitialize(nk->ls))
+        goto fail;
+    return nk;
+fail:
+    newton_destroy(nk);
+    return NULL;
+}
+
 void gap_elastic_destroy(struct gap_elastic *e)
 {
     if (!e)
         return;
+    newton_destroy(e->nk);
     deflection_destroy(e->d);
     free(e->h_rigid);
     free(e->h_e_rigid);
@@ -96,6 +197,7 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     e->pocket = -1;
     e->co = o->coupling;
     e->relax0 = o->coupling.relax;
+    e->fixed_point = o->fixed_point;
     e->d = deflection_create(&f->g);
     e->h_rigid = malloc(n * sizeof(double));
     e->h_e_rigid = malloc(n * sizeof(double));
@@ -134,6 +236,11 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     rc = deflection_set_floating(e->d, 1);
     if (rc) {
         snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+        goto fail;
+    }
+    e->nk = newton_create(e);
+    if (!e->nk) {
+        rc = SOLVER_ENOMEM;
         goto fail;
     }
     *out = e;
@@ -206,12 +313,404 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m)
     return SOLVER_OK;
 }
 
+/* ---- Newton ------------------------------------------------------------ */
+
+/* The film at the deflection w (n): solved, the load p_load and the
+ * deflection's image nk->g = K p_load, the change F = g - w into out.
+ * Returns the film's or the product's code, the reason in msg. */
+static int newton_residual(struct gap_elastic *e, const double *w, double *out,
+                           char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    double pe[DEFLECTION_MAX_EXTRA];
+    int n = e->f->n, c, k, rc;
+
+    for (c = 0; c < n; c++) {
+        nk->wt[c] = w[c] + (e->w_add ? e->w_add[c] : 0.0);
+        nk->h[c] = e->h_rigid[c] + nk->wt[c];
+    }
+    for (k = 0; k < DEFLECTION_MAX_EXTRA; k++)
+        pe[k] = e->co.p_ref_Pa;
+    rc = film_cb(e, nk->h, nk->wt, e->p_load, pe, msg, cap);
+    if (rc)
+        return rc;
+    e->rep.iterations++;
+    rc = deflection_apply(e->d, e->p_load, pe, e->co.p_ref_Pa, NULL, nk->g);
+    if (rc) {
+        snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+        return rc;
+    }
+    for (c = 0; c < n; c++)
+        out[c] = nk->g[c] - w[c];
+    return SOLVER_OK;
+}
+
+/* The film's pressure response nk->dp (and *dpl, the pocket's) at its
+ * last solve to a deflection change v (n): v moves the faces by its
+ * interpolation (deflection_faces()) where the film is above its floor. */
+static int face_response(struct gap_elastic *e, const double *v, double *dpl,
+                         double *dq)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    struct film *f = e->f;
+    double floor = e->fo->h_floor_m;
+    int c;
+
+    deflection_faces(e->d, v, nk->v_e, nk->v_n);
+    for (c = 0; c < f->n; c++)
+        nk->dh_e[c] = e->h_e_rigid[c] + e->w_e[c] > floor ? nk->v_e[c] : 0.0;
+    for (c = 0; c < f->nf; c++)
+        nk->dh_n[c] = e->h_n_rigid[c] + e->w_n[c] > floor ? nk->v_n[c] : 0.0;
+    return film_height_response(f, e->fo, nk->dh_e, nk->dh_n, nk->dp, dpl, dq);
+}
+
+/* z = (I - K S dp/dh) v at the last film solve (S: the load's shares). */
+static int newton_product(void *data, N_Vector v, N_Vector z)
+{
+    struct gap_elastic_newton *nk = data;
+    struct gap_elastic *e = nk->e;
+    struct film *f = e->f;
+    const double *vv = N_VGetArrayPointer(v);
+    double *zz = N_VGetArrayPointer(z);
+    double pe[DEFLECTION_MAX_EXTRA] = {0}, dpl;
+    int c;
+
+    if (face_response(e, vv, &dpl, NULL))
+        return -1;
+    for (c = 0; c < f->n; c++)
+        nk->dq[c] = e->share[c] * nk->dp[c];
+    if (e->pocket >= 0)
+        pe[e->pocket] = dpl;
+    if (deflection_apply(e->d, nk->dq, pe, 0.0, NULL, zz))
+        return -1;
+    for (c = 0; c < f->n; c++)
+        zz[c] = (1.0 + nk->shift) * vv[c] - zz[c];
+    return 0;
+}
+
+static double norm_l2(const double *x, int n)
+{
+    double s = 0.0;
+    int c;
+
+    for (c = 0; c < n; c++)
+        s += x[c] * x[c];
+    return sqrt(s);
+}
+
+static double norm_max(const double *x, int n)
+{
+    double m = 0.0;
+    int c;
+
+    for (c = 0; c < n; c++)
+        m = fmax(m, fabs(x[c]));
+    return m;
+}
+
+/* The largest fraction of the step dw from w that closes no film
+ * (h = h_rigid + w + w_add at the centres) by more than half: a film far
+ * thinner than the step sees pressures that throw the next deflection
+ * out of all proportion. A face already at the contact floor is free:
+ * the film there is held at the floor whatever it does. */
+static double step_room(const struct gap_elastic *e, const double *dw)
+{
+    const struct gap_elastic_newton *nk = e->nk;
+    double lambda = 1.0, floor = e->fo->h_floor_m;
+    int c;
+
+    for (c = 0; c < e->f->n; c++) {
+        double room = 0.5 * nk->h[c];
+
+        if (nk->h[c] <= floor)
+            continue;
+
+        if (dw[c] < 0.0 && -dw[c] > room)
+            lambda = fmin(lambda, room / -dw[c]);
+    }
+    return lambda;
+}
+
+/* The Krylov solve of a step: ((1 + shift) I - K S dp/dh) dw = F into
+ * nk->x. Returns 0 or SOLVER_ENOCONV with the reason in msg. */
+static int newton_direction(struct gap_elastic *e, double shift, double norm0,
+                            char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int rc;
+
+    nk->shift = shift;
+    rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb, GAP_ELASTIC_ETA * norm0);
+    e->linear_iterations += SUNLinSolNumIters(nk->ls);
+    if (rc < 0 || rc == SUNLS_CONV_FAIL) {
+        snprintf(msg, cap,
+                 "the Newton step of film and deflection failed in its "
+                 "Krylov solve (SPGMR status %d)",
+                 rc);
+        return SOLVER_ENOCONV;
+    }
+    return SOLVER_OK;
+}
+
+/* Tries w + lambda dw for lambda = room, room/2, ... (GAP_ELASTIC_HALVINGS
+ * times): returns 1 when one reduces |F|_2 below (1 - 1e-4 lambda) norm0
+ * (the film then holds its solve, nk->g its change), 0 when none does,
+ * or a negative code (out of memory, the film solve budget spent with
+ * the last trial's film failing). */
+static int line_search(struct gap_elastic *e, double norm0, char *msg,
+                       size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, k, rc = 0;
+    double lambda = step_room(e, nk->x);
+
+    for (k = 0; k <= GAP_ELASTIC_HALVINGS; k++, lambda *= 0.5) {
+        if (e->rep.iterations >= e->co.max_iter)
+            return rc ? rc : 0;
+        for (c = 0; c < n; c++)
+            nk->w_try[c] = e->w[c] + lambda * nk->x[c];
+        rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+        if (rc == SOLVER_ENOMEM)
+            return rc;
+        if (rc == 0 && norm_l2(nk->g, n) < (1.0 - 1e-4 * lambda) * norm0)
+            return 1;
+    }
+    return rc ? rc : 0;
+}
+
+/* The plain fixed point w += F while it contracts by GAP_ELASTIC_FP_RATIO
+ * a step: a weakly coupled face (a cycle's next state, a stiff part)
+ * converges so in a film solve or two, without the Krylov products of a
+ * Newton step. The first step that does not contract hands over to
+ * Newton from the better of its two ends (the film solved again at the
+ * start if that is the start). On entry nk->b holds F at e->w and the film
+ * its solve; so on return. */
+static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
+                             size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, rc;
+
+    while (*change > e->co.tol_m && e->rep.iterations < e->co.max_iter) {
+        double lambda, trial;
+
+        memcpy(nk->x, nk->b, (size_t)n * sizeof(double));
+        lambda = step_room(e, nk->x);
+        for (c = 0; c < n; c++)
+            nk->w_try[c] = e->w[c] + lambda * nk->x[c];
+        rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+        if (rc == SOLVER_ENOMEM)
+            return rc;
+        trial = rc ? INFINITY : norm_max(nk->g, n);
+        if (rc == 0 && (trial <= GAP_ELASTIC_FP_RATIO * *change ||
+                        norm_l2(nk->g, n) < norm_l2(nk->b, n))) {
+            memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
+            memcpy(nk->b, nk->g, (size_t)n * sizeof(double));
+            if (trial > GAP_ELASTIC_FP_RATIO * *change) {
+                *change = trial;
+                return SOLVER_OK;
+            }
+            *change = trial;
+            continue;
+        }
+        /* back to the start for Newton's Jacobian there */
+        return newton_residual(e, e->w, nk->b, msg, cap);
+    }
+    return SOLVER_OK;
+}
+
+static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, rc;
+    double change;
+
+    rc = newton_residual(e, e->w, nk->b, msg, cap);
+    if (rc)
+        return rc;
+    change = norm_max(nk->b, n);
+    rc = fixed_point_steps(e, &change, msg, cap);
+    if (rc)
+        return rc;
+    for (;;) {
+        double norm0 = norm_l2(nk->b, n), shift = 0.0;
+        int found = 0;
+
+        e->rep.change_m = change;
+        if (change <= e->co.tol_m)
+            return SOLVER_OK;
+        if (e->rep.iterations >= e->co.max_iter)
+            break;
+        e->newton_steps++;
+        /* Newton's step, then, where it does not reduce the change (a
+         * nearly singular coupling: the step runs far along a mode the
+         * film's curvature bends away), the shifted ones, on their way
+         * to the relaxed fixed point's direction F / (1 + shift) */
+        while (!found && shift <= GAP_ELASTIC_MAX_SHIFT) {
+            rc = newton_direction(e, shift, norm0, msg, cap);
+            if (rc)
+                return rc;
+            found = line_search(e, norm0, msg, cap);
+            if (found < 0)
+                return found;
+            shift = shift > 0.0 ? 10.0 * shift : GAP_ELASTIC_MIN_SHIFT;
+        }
+        if (!found) {
+            if (e->rep.iterations >= e->co.max_iter)
+                break;
+            int c;
+
+            nk->stall_m = change;
+            nk->stall_lo = INFINITY;
+            nk->stall_hi = -INFINITY;
+            nk->stall_floored = 0;
+            for (c = 0; c < n; c++) {
+                nk->stall_lo = fmin(nk->stall_lo, nk->h[c]);
+                nk->stall_hi = fmax(nk->stall_hi, nk->h[c]);
+                nk->stall_floored +=
+                    !e->f->region[c] && nk->h[c] < e->fo->h_floor_m;
+            }
+            snprintf(msg, cap,
+                     "film and deflection: Newton stalls at a change of "
+                     "%.3g m after %d film solves (the film %.3g..%.3g m, "
+                     "%d cells at the floor)",
+                     change, e->rep.iterations, nk->stall_lo, nk->stall_hi,
+                     nk->stall_floored);
+            return SOLVER_ENOCONV;
+        }
+        change = norm_max(nk->g, n);
+        memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
+        memcpy(nk->b, nk->g, (size_t)n * sizeof(double));
+        /* the film now holds the solve at w: the next step's Jacobian */
+    }
+    snprintf(msg, cap,
+             "film and deflection did not converge in %d film solves: the "
+             "deflection still changes by %.3g m (tolerance %.3g m)",
+             e->rep.iterations, change, e->co.tol_m);
+    return SOLVER_ENOCONV;
+}
+
+/* The unit squeeze responses of the coupled film: a squeeze velocity
+ * moves the pressure by p_k at fixed faces (the film's f->p_unit), which
+ * bends them by y with (I - K dp/dh) y = K p_k, which moves the pressure
+ * by dp/dh y more. Each is one Krylov solve; p_unit and p_lump_unit are
+ * corrected in place, so the gap's force Jacobian is the coupled one. */
+static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    struct film *f = e->f;
+    int n = f->n, nu = n + (f->south_lumped ? 1 : 0), k, c, rc;
+
+    for (k = 0; k < f->n_dof; k++) {
+        double *pk = f->p_unit + (size_t)k * (size_t)n;
+        double pe[DEFLECTION_MAX_EXTRA] = {0}, norm, dpl;
+
+        for (c = 0; c < n; c++)
+            nk->dq[c] = e->share[c] * pk[c];
+        if (e->pocket >= 0)
+            pe[e->pocket] = f->p_lump_unit[k];
+        rc = deflection_apply(e->d, nk->dq, pe, 0.0, NULL, nk->b);
+        if (rc) {
+            snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+            return rc;
+        }
+        norm = sqrt(N_VDotProd(nk->vb, nk->vb));
+        if (norm == 0.0)
+            continue;
+        /* from the last solve's bending, near this one's in a cycle */
+        nk->shift = 0.0;
+        memcpy(nk->x, nk->y_unit + (size_t)k * (size_t)n,
+               (size_t)n * sizeof(double));
+        SUNLinSolSetZeroGuess(nk->ls, SUNFALSE);
+        rc = SUNLinSolSolve(nk->ls, NULL, nk->vx, nk->vb,
+                            GAP_ELASTIC_ETA * norm);
+        SUNLinSolSetZeroGuess(nk->ls, SUNTRUE);
+        e->linear_iterations += SUNLinSolNumIters(nk->ls);
+        if (rc < 0 || rc == SUNLS_CONV_FAIL) {
+            snprintf(msg, cap,
+                     "the coupled unit response %d of film and deflection "
+                     "failed in its Krylov solve (SPGMR status %d)",
+                     k, rc);
+            memset(nk->y_unit, 0,
+                   (size_t)n * (size_t)f->n_dof * sizeof(double));
+            return SOLVER_ENOCONV;
+        }
+        memcpy(nk->y_unit + (size_t)k * (size_t)n, nk->x,
+               (size_t)n * sizeof(double));
+        rc = face_response(e, nk->x, &dpl, nk->dxr);
+        if (rc) {
+            snprintf(msg, cap, "%s", f->errmsg);
+            return rc;
+        }
+        for (c = 0; c < n; c++)
+            pk[c] += nk->dp[c];
+        f->p_lump_unit[k] += dpl;
+        /* and film_predict()'s base, in the reduced pressure */
+        for (c = 0; c < nu; c++)
+            f->qx_unit[(size_t)k * (size_t)nu + (size_t)c] += nk->dxr[c];
+    }
+    return SOLVER_OK;
+}
+
+static int fixed_point_solve(struct gap_elastic *e, char *msg, size_t cap)
+{
+    int rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &e->co,
+                               e->w, e->p_load, &e->rep);
+
+    if (rc) {
+        snprintf(msg, cap, "%s", deflection_errmsg(e->d));
+        e->co.relax = e->relax0;
+        return rc;
+    }
+    /* the next solve starts from the relaxation this one needed, twice
+     * as bold: a cycle's states follow each other closely */
+    e->co.relax = fmin(e->relax0, 2.0 * e->rep.relax);
+    return SOLVER_OK;
+}
+
+/* Where Newton stalls (a film's curvature folds its steps back: the
+ * slipper on its rim, a few tenths of a um), the safeguarded fixed point
+ * takes over from Newton's last point with the film solves left: its
+ * small relaxed steps follow such a film where Newton's cannot. */
+static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    struct deflection_coupling co = e->co;
+    struct deflection_coupling_report rep;
+    int used = e->rep.iterations, rc;
+
+    co.max_iter = e->co.max_iter - used;
+    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &co, e->w,
+                           e->p_load, &rep);
+    e->fallbacks++;
+    e->rep.iterations = used + rep.iterations;
+    e->rep.change_m = rep.change_m;
+    if (rc == SOLVER_ENOCONV) {
+        snprintf(msg, cap,
+                 "film and deflection did not converge in %d film solves: "
+                 "Newton stalled at %.3g m (the film %.3g..%.3g m, %d cells "
+                 "at the floor), the fixed point after it at %.3g m "
+                 "(tolerance %.3g m)",
+                 e->rep.iterations, nk->stall_m, nk->stall_lo, nk->stall_hi,
+                 nk->stall_floored, rep.change_m, e->co.tol_m);
+    } else if (rc) {
+        snprintf(msg, cap, "after Newton stalled at %.3g m: %.200s",
+                 nk->stall_m, deflection_errmsg(e->d));
+    }
+    if (rc) {
+        e->co.relax = e->relax0;
+        return rc;
+    }
+    e->co.relax = fmin(e->relax0, 2.0 * rep.relax);
+    return SOLVER_OK;
+}
+
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                       const struct film_options *fo, double p_ref_Pa, char *msg,
                       size_t cap)
 {
     struct film *f = e->f;
-    size_t n = (size_t)f->n;
+    size_t n = (size_t)f->n, c;
     int rc;
 
     memcpy(e->h_rigid, f->h, n * sizeof(double));
@@ -220,18 +719,37 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fl = fl;
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
-    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &e->co, e->w,
-                           e->p_load, &e->rep);
+    e->newton_steps = e->linear_iterations = 0;
+    if (e->fixed_point) {
+        rc = fixed_point_solve(e, msg, cap);
+    } else {
+        memset(&e->rep, 0, sizeof(e->rep));
+        e->rep.relax = 1.0;
+        rc = newton_solve(e, msg, cap);
+        if (rc == SOLVER_ENOCONV && e->rep.iterations < e->co.max_iter)
+            rc = fixed_point_fallback(e, msg, cap);
+        e->rep.w_min_m = INFINITY;
+        e->rep.w_max_m = -INFINITY;
+        for (c = 0; c < n; c++) {
+            double wt = e->w[c] + (e->w_add ? e->w_add[c] : 0.0);
+
+            e->rep.w_min_m = fmin(e->rep.w_min_m, wt);
+            e->rep.w_max_m = fmax(e->rep.w_max_m, wt);
+        }
+    }
+    /* the unit responses of the coupled film, and with them the base of
+     * film_predict(): its predictions are then first order in the
+     * squeeze (the faces bend with it), no longer exact, and the motion
+     * solver confirms the iterate it converges to by a real solve */
+    if (rc == 0 && fo->want_unit && f->n_dof > 0)
+        rc = coupled_unit_responses(e, msg, cap);
+    if (rc)
+        f->cav_used = -1;
     if (rc) {
-        snprintf(msg, cap, "%s", deflection_errmsg(e->d));
         memcpy(e->w, e->w_good, n * sizeof(double));
-        e->co.relax = e->relax0;
         return rc;
     }
     memcpy(e->w_good, e->w, n * sizeof(double));
     e->have_good = 1;
-    /* the next solve starts from the relaxation this one needed, twice
-     * as bold: a cycle's states follow each other closely */
-    e->co.relax = fmin(e->relax0, 2.0 * e->rep.relax);
     return SOLVER_OK;
 }
