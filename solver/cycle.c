@@ -348,6 +348,12 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
         double ph =
             phi + (b->kind == BODY_BLOCK ? 0.0 : TWO_PI * (ib % c->np) / c->z);
 
+        if (!full && c->ode.nfrozen && c->ode.frozen[ib]) {
+            memcpy(ydot + c->off[ib], c->ode.slope + c->off[ib],
+                   (size_t)b->n_dof * sizeof(double));
+            continue;
+        }
+
         set_body(c, ib, t, q, F);
         rc = lifted_off(c, ib, ph, q);
         if (rc)
@@ -399,6 +405,8 @@ static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
     /* the settling speed-up acts on the block's mean film alone: the tilt
      * follows the kidneys z times a revolution and settles on its own */
     ob = c->off[2 * c->np];
+    if (!full && c->ode.nfrozen && c->ode.frozen[2 * c->np])
+        return SOLVER_OK; /* its slope has the speed-up */
     dmean = (ydot[ob] + ydot[ob + 1] + ydot[ob + 2]) / 3.0;
     for (k = 0; k < 3; k++)
         ydot[ob + k] += (c->set.speedup - 1.0) * dmean;
@@ -417,7 +425,13 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
 
     if (o->cache_ok && t == o->cache_t &&
         memcmp(yv, o->cache_y, nv * sizeof(double)) == 0) {
+        int ib;
+
         memcpy(dv, o->cache_ydot, nv * sizeof(double));
+        for (ib = 0; o->nfrozen && ib < c->nbody; ib++)
+            if (o->frozen[ib])
+                memcpy(dv + c->off[ib], o->slope + c->off[ib],
+                       (size_t)c->body[ib]->n_dof * sizeof(double));
         return 0;
     }
     rc = balance_all(c, t, yv, dv, 0);
@@ -492,6 +506,8 @@ static void cyc_free(struct cyc *c)
     free(o->y0);
     free(o->f0);
     free(o->fs);
+    free(o->slope);
+    free(o->frozen);
     cycle__guess_free(c);
     chamber_destroy(c->ch);
     for (k = 0; c->body && k < c->nbody; k++)
@@ -555,6 +571,28 @@ static int create_bodies(struct cyc *c, char *msg, size_t msz)
     return SOLVER_OK;
 }
 
+/* ARKODE's error weights: 1 / (CYCLE_RTOL |y| + atol), as its
+ * SVtolerances; while bodies are frozen (fast_positions()) those of the
+ * others are scaled so that its root mean square over every component is
+ * theirs over their own, the test the frozen ones passed. */
+static int weights(N_Vector y, N_Vector ewt, void *user)
+{
+    struct cyc *c = user;
+    const struct cycle_ode *o = &c->ode;
+    const double *yv = N_VGetArrayPointer(y);
+    const double *atol = N_VGetArrayPointer(o->atol);
+    double *w = N_VGetArrayPointer(ewt), f = 1.0;
+    int ib, k, nv = (int)N_VGetLength(y), live = 0;
+
+    for (ib = 0; o->nfrozen && ib < c->nbody; ib++)
+        live += o->frozen[ib] ? 0 : c->body[ib]->n_dof;
+    if (o->nfrozen && live > 0)
+        f = sqrt((double)nv / live);
+    for (k = 0; k < nv; k++)
+        w[k] = f / (CYCLE_RTOL * fabs(yv[k]) + atol[k]);
+    return 0;
+}
+
 /* The positions' integrator, from the initial films. */
 static int create_ode(struct cyc *c, char *msg, size_t msz)
 {
@@ -572,9 +610,11 @@ static int create_ode(struct cyc *c, char *msg, size_t msz)
     o->y0 = calloc((size_t)nv, sizeof(double));
     o->f0 = calloc((size_t)nv, sizeof(double));
     o->fs = calloc((size_t)nv, sizeof(double));
+    o->slope = calloc((size_t)nv, sizeof(double));
+    o->frozen = calloc((size_t)c->nbody, 1);
     c->set.y_end = calloc((size_t)nv, sizeof(double));
     if (!o->y || !o->atol || !o->cache_y || !o->cache_ydot || !o->y0 ||
-        !o->f0 || !o->fs || !c->set.y_end)
+        !o->f0 || !o->fs || !o->slope || !o->frozen || !c->set.y_end)
         return SOLVER_ENOMEM;
     y = N_VGetArrayPointer(o->y);
     atol = N_VGetArrayPointer(o->atol);
@@ -596,7 +636,7 @@ static int create_ode(struct cyc *c, char *msg, size_t msz)
     o->ark = ERKStepCreate(rhs, 0.0, o->y, o->sctx);
     if (!o->ark || ERKStepSetUserData(o->ark, c) ||
         ERKStepSetTableNum(o->ark, ARKODE_HEUN_EULER_2_1_2) ||
-        ERKStepSVtolerances(o->ark, CYCLE_RTOL, o->atol) ||
+        ERKStepWFtolerances(o->ark, weights) ||
         ERKStepSetInitStep(o->ark, c->step.dt) ||
         ERKStepSetMaxStep(o->ark, c->step.dt) ||
         ERKStepSetMaxNumSteps(o->ark, 20000) ||
@@ -703,8 +743,9 @@ static int fast_positions(struct cyc *c, double t0, double t1)
     size_t nv = (size_t)N_VGetLength(o->y), k;
     double *y = N_VGetArrayPointer(o->y), *atol = N_VGetArrayPointer(o->atol);
     double dt = t1 - t0, e2 = 0.0;
-    int rc;
+    int rc, ib;
 
+    o->nfrozen = 0;
     if (!o->cache_ok || o->cache_t != t0 ||
         memcmp(y, o->cache_y, nv * sizeof(double)) != 0)
         return 1;
@@ -720,15 +761,36 @@ static int fast_positions(struct cyc *c, double t0, double t1)
     o->rhs++;
     if (rc == SOLVER_ENOMEM)
         return rc;
-    for (k = 0; !rc && k < nv; k++) {
-        double yk = o->y0[k] + 0.5 * dt * (o->f0[k] + o->fs[k]);
-        double e = 0.5 * dt * (o->fs[k] - o->f0[k]) /
-                   (CYCLE_RTOL * fabs(yk) + atol[k]);
+    for (ib = 0; !rc && ib < c->nbody; ib++) {
+        double eb = 0.0;
+        size_t k1 = (size_t)(c->off[ib] + c->body[ib]->n_dof);
 
-        y[k] = yk;
-        e2 += e * e;
+        for (k = (size_t)c->off[ib]; k < k1; k++) {
+            double yk = o->y0[k] + 0.5 * dt * (o->f0[k] + o->fs[k]);
+            double e = 0.5 * dt * (o->fs[k] - o->f0[k]) /
+                       (CYCLE_RTOL * fabs(yk) + atol[k]);
+
+            y[k] = yk;
+            o->slope[k] = 0.5 * (o->f0[k] + o->fs[k]);
+            eb += e * e;
+        }
+        o->frozen[ib] = eb / c->body[ib]->n_dof <= 1.0;
+        e2 += eb;
     }
     if (rc || !(sqrt(e2 / (double)nv) <= 1.0)) {
+        /* ARKODE takes the step again; the bodies whose own error
+         * passed keep the fast step's slope there (their balances at its
+         * stages would only be interpolated: the bodies couple through
+         * their last solves' results, one evaluation behind) */
+        o->nfrozen = 0;
+        for (ib = 0; !rc && ib < c->nbody; ib++)
+            o->nfrozen += o->frozen[ib];
+        if (o->nfrozen) {
+            /* ARKODE restarts at t0 with the slopes; after one of its
+             * own steps, on the step it last took */
+            o->keep_h = !o->stale;
+            o->stale = 1;
+        }
         memcpy(y, o->y0, nv * sizeof(double));
         return 1;
     }
@@ -750,22 +812,29 @@ static int recoverable(const struct cyc *c)
 static int careful_positions(struct cyc *c, double t0, double t1, char *msg,
                              size_t msz)
 {
-    double tret;
+    double tret, h0 = 0.0;
     int rc, tries;
 
     if (c->ode.stale) {
+        if (c->ode.keep_h)
+            ERKStepGetLastStep(c->ode.ark, &h0);
+        c->ode.keep_h = 0;
         rc = cycle__restart(c, t0);
         if (rc) {
             snprintf(msg, msz, "ARKODE: cannot restart the positions");
             return rc;
         }
         c->ode.stale = 0;
+        if (h0 > 0.0 && ERKStepSetInitStep(c->ode.ark, h0))
+            return SOLVER_ENOMEM;
     }
     if (c->nu->stepping == CYCLE_STEPPING_FAST)
         c->ode.careful++;
     if (ERKStepSetStopTime(c->ode.ark, t1))
         return SOLVER_EINVAL;
     rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
+    if (h0 > 0.0)
+        ERKStepSetInitStep(c->ode.ark, c->step.dt);
     for (tries = 0; rc < 0 && tries < CYCLE_RHS_RETRIES && recoverable(c);
          tries++) {
         double h = 0.0;
@@ -825,6 +894,7 @@ static int step(struct cyc *c, double *t, char *msg, size_t msz)
         rc = careful_positions(c, *t, t1, msg, msz);
     else if (rc)
         snprintf(msg, msz, "out of memory solving the gaps");
+    c->ode.nfrozen = 0;
     if (rc)
         return rc;
     *t = t1;

@@ -113,6 +113,13 @@ struct cycle_ode {
     long careful;         /* output steps the fast stepping gave to ARKODE */
     int stale;            /* fast steps since ARKODE's last: restart it */
     double *y0, *f0, *fs; /* the fast step: start, first and second stage */
+    /* a refused fast step's bodies that passed their own share of the
+     * test: in ARKODE's steps over it their positions follow the fast
+     * step's Heun slope, unsolved (cycle.c, fast_positions()) */
+    unsigned char *frozen;
+    double *slope;
+    int nfrozen;
+    int keep_h; /* ARKODE's restart keeps its last step */
 };
 
 /* The fast stepping's first guesses (cycle_guess.c): which balance is
