@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "case_cost.h"
+#include "solver/gap_elastic.h"
 #include "spec.h"
 
 /* One factorisation and solve of a gap on n cells, as a gap solve does
@@ -44,6 +45,15 @@ static const double cost_step_solves[3] = {4.5, 2.5, 4.0};
 #define COST_CYCLE_N0 1024.0
 #define COST_CYCLE_P  0.5
 #define COST_THERMAL  3.5
+
+/* Elastic faces (machine.deformation): a gap analysis of the slipper or
+ * the block is counted over the coupled solve's most film solves
+ * (GAP_ELASTIC_MAX_ITER, as a thermal gap over its max_iterations); a
+ * cycle's slipper and block solves cost COST_ELASTIC_CYCLE times a rigid
+ * one (build/bench_elastic's run: 4.6 for the block, 5.3 for the slipper,
+ * a solve's film solves, Krylov products and coupled unit responses;
+ * docs/benchmarks.md). */
+#define COST_ELASTIC_CYCLE 5.0
 
 static double lu_s(long cells)
 {
@@ -86,6 +96,10 @@ double case_cost_estimate(const struct case_model *m, struct case_cost *c)
                      COST_FACT * pow(c->cells[k] / 2048.0, COST_FACT_P));
             c->seconds = c->solves[k] * c->solve_s[k];
         }
+        if (m->machine.deformation.enabled && k != CASE_PISTON) {
+            c->solves[k] *= GAP_ELASTIC_MAX_ITER;
+            c->seconds *= GAP_ELASTIC_MAX_ITER;
+        }
         return c->seconds;
     }
     c->steps = (double)n->max_revolutions * nearbyint(360.0 / n->step_deg);
@@ -96,6 +110,8 @@ double case_cost_estimate(const struct case_model *m, struct case_cost *c)
                     fmax(1.0, pow(c->cells[k] / COST_CYCLE_N0, COST_CYCLE_P));
 
         c->solve_s[k] = COST_T0_S + (n->thermal ? COST_THERMAL : 1.0) * lu;
+        if (m->machine.deformation.enabled && k != CASE_PISTON)
+            c->solve_s[k] *= COST_ELASTIC_CYCLE;
         c->solves[k] = c->steps * c->bodies[k] * cost_step_solves[k] *
                        (1.0 + n->step_deg / COST_STEP_DEG);
         c->seconds += c->solves[k] * c->solve_s[k];

@@ -15,10 +15,12 @@
 
 #include <cjson/cJSON.h>
 
+#include "api/case_cost.h"
 #include "api/case_model.h"
 #include "api/run.h"
 #include "solver/chamber.h"
 #include "solver/cycle.h"
+#include "solver/gap_elastic.h"
 #include "suites.h"
 #include "testcase.h"
 #include "testrepo.h"
@@ -472,6 +474,46 @@ START_TEST(gentle_run_returns_every_series)
 }
 END_TEST
 
+START_TEST(cost_counts_deformation)
+{
+    /* The cost estimate with machine.deformation on: a cycle's slipper
+     * and block solves cost 5 rigid ones (build/bench_elastic measured
+     * 4.6-5.3), its pistons' the same as before; a gap analysis of the
+     * block counts GAP_ELASTIC_MAX_ITER film solves, the piston's (always
+     * rigid) nothing more. */
+    char *ref = reference_case();
+    char *soft = test_case_edit(ref, "/machine/deformation",
+                                "{\"enabled\": true}", NULL);
+    struct case_model m;
+    struct case_cost rigid, elastic;
+    int k;
+
+    parse(ref, &m);
+    case_cost_estimate(&m, &rigid);
+    parse(soft, &m);
+    case_cost_estimate(&m, &elastic);
+    ck_assert_double_eq(elastic.solve_s[CASE_PISTON],
+                        rigid.solve_s[CASE_PISTON]);
+    for (k = CASE_SLIPPER; k <= CASE_BLOCK; k++)
+        ck_assert_double_eq_tol(elastic.solve_s[k], 5.0 * rigid.solve_s[k],
+                                1e-12 * rigid.solve_s[k]);
+    ck_assert_double_gt(elastic.seconds, 2.0 * rigid.seconds);
+    free(soft);
+    free(ref);
+
+    soft = test_case_edit(test_case_block, "/machine/deformation",
+                          "{\"enabled\": true}", NULL);
+    parse(test_case_block, &m);
+    case_cost_estimate(&m, &rigid);
+    parse(soft, &m);
+    case_cost_estimate(&m, &elastic);
+    ck_assert_double_eq_tol(elastic.seconds,
+                            GAP_ELASTIC_MAX_ITER * rigid.seconds,
+                            1e-12 * elastic.seconds);
+    free(soft);
+}
+END_TEST
+
 START_TEST(deformed_gentle_run)
 {
     /* The gentle run with machine.deformation on (its initial block film
@@ -549,6 +591,7 @@ Suite *cycle_case_suite(void)
     TCase *run = tcase_create("run");
 
     tcase_add_test(conv, conversion_fills_the_machine);
+    tcase_add_test(conv, cost_counts_deformation);
     tcase_add_test(conv, conversion_fills_operating_and_numerics);
     tcase_add_test(conv, conversion_of_a_motor_with_every_part);
     tcase_add_test(conv, defaults_are_the_solvers);
