@@ -774,6 +774,8 @@ static int careful_positions(struct cyc *c, double t0, double t1, char *msg,
          * without a solution at a stage's positions): go on from where it
          * got, on a shorter first step */
         ERKStepGetCurrentStep(c->ode.ark, &h);
+        if (!(tret < t1))
+            break; /* it failed at t1 itself: no shorter step avoids that */
         if (cycle__restart(c, tret) ||
             ERKStepSetInitStep(c->ode.ark, 0.25 * h) ||
             ERKStepSetStopTime(c->ode.ark, t1))

@@ -514,6 +514,36 @@ START_TEST(cost_counts_deformation)
 }
 END_TEST
 
+START_TEST(a_gap_failing_at_a_step_end_is_named)
+{
+    /* The short reference case with machine.deformation on, the block and
+     * the valve plate ten times as stiff as steel: slipper 0's coupled
+     * solve fails at 102 deg (docs/validation.md) in a right-hand side
+     * at the very end of an output step, where ARKODE cannot be restarted
+     * on a shorter step: the run fails with the gap's reason, not with
+     * ARKODE's "tstop is behind current t" of a restart at the step's
+     * end. */
+    char *s = short_case();
+    char *json = test_case_edit(s, "/machine/deformation",
+                                "{\"enabled\": true, "
+                                "\"block_young_modulus_Pa\": 2.1e12, "
+                                "\"valve_plate_young_modulus_Pa\": 2.1e12}",
+                                NULL);
+    struct log l = {0, 0, 0, 0, 0, 0.0, ""};
+    struct run_output out;
+    struct run_error err;
+    int rc = run_logged(json, &l, &out, &err);
+
+    ck_assert_int_ne(rc, API_OK);
+    ck_assert_msg(strstr(err.message, "film and deflection") != NULL &&
+                      strstr(err.message, "ARKODE") == NULL,
+                  "%s", err.message);
+    run_output_free(&out);
+    free(json);
+    free(s);
+}
+END_TEST
+
 START_TEST(deformed_gentle_run)
 {
     /* The gentle run with machine.deformation on (its initial block film
@@ -600,6 +630,7 @@ Suite *cycle_case_suite(void)
     tcase_add_test(run, short_run_returns_every_series_or_a_clear_error);
     tcase_add_test(run, gentle_run_returns_every_series);
     tcase_add_test(run, deformed_gentle_run);
+    tcase_add_test(run, a_gap_failing_at_a_step_end_is_named);
     tcase_add_test(run, stop_through_the_hook);
     tcase_set_timeout(run, 600);
     suite_add_tcase(s, run);
