@@ -277,13 +277,17 @@ test('the reference form writes what was typed, in SI units', async () => {
 });
 
 test('the jobs list follows a running job live, and filters', async () => {
-    // 1 degree steps: two seconds or more of running, so the list, opened
-    // once the job is in, sees it move; at that step the coarse block film
-    // settles to 10 %, not 5 %
+    // 0.5 degree steps over six revolutions: long enough for the list,
+    // opened once the job is in, to see it move on a fast machine too
+    // (4.3 s here on 2026-12-17; 1 degree over two, 0.9 s since issue 10,
+    // finished between two of the list's updates in a CI run); at these
+    // steps the coarse block film settles to 10 %, not 5 %
     const id = await api.submit(smallCycle((c) => {
         c.name = 'small cycle at 2000 rpm';
         c.operating.speed_rpm = 2000;
-        c.numerics.step_deg = 1;
+        c.numerics.step_deg = 0.5;
+        c.numerics.revolutions = 6;
+        c.numerics.max_revolutions = 8;
         c.numerics.periodic_tolerance = 0.1;
     }));
     jobs.slow = id;
