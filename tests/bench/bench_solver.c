@@ -66,6 +66,7 @@ static int time_grid(int ni, int nj, int reps, struct timing *t)
     struct fluid fl = iso_fluid();
     struct film_options o, oj;
     struct piston_result r;
+    struct piston_state st[2];
     double *ts = malloc(3 * (size_t)reps * sizeof(double));
     int k, rc = 0;
 
@@ -85,16 +86,23 @@ static int time_grid(int ni, int nj, int reps, struct timing *t)
         rc = -1;
         goto out;
     }
+    /* the solves alternate between the state and one 1e-9 off it:
+     * the same work and active set, but a matrix that differs from the
+     * last, so each solve refactorises (an unchanged matrix keeps its LU,
+     * sparse.h: the same state again would time no factorisation) */
+    st[0] = st[1] = ref_piston_state;
+    for (k = 0; k < 4; k++)
+        st[1].e_m[k] *= 1.0 + 1e-9;
     for (k = 0; k < reps; k++) {
         double t0 = now();
 
-        rc |= piston_gap_solve(g, &ref_piston_state, &fl, &o, &r);
+        rc |= piston_gap_solve(g, &st[0], &fl, &o, &r);
         ts[k] = now() - t0;
         t0 = now();
         rc |= reynolds_bench_refactor_solve(piston_gap_film(g)->reynolds);
         ts[reps + k] = now() - t0;
         t0 = now();
-        rc |= piston_gap_solve(g, &ref_piston_state, &fl, &oj, &r);
+        rc |= piston_gap_solve(g, &st[1], &fl, &oj, &r);
         ts[2 * reps + k] = now() - t0;
     }
     t->ni = ni;
