@@ -1,6 +1,7 @@
 /*
  * reynolds.c: assembly, KLU solve, cavitation active set and the derived
- * fields (face flows, dissipation, wall shear) of one film. The method is
+ * fields (face flows, dissipation, wall shear) of one film; its linear
+ * responses are in reynolds_response.c. The method is
  * described in reynolds.h; the notation here:
  *   c      a cell, nb its neighbour across one face;
  *   G      Poiseuille conductance of a face (m^3/(Pa s));
@@ -17,44 +18,8 @@
 
 #include "errors.h"
 #include "reynolds.h"
+#include "reynolds_int.h"
 #include "sparse.h"
-
-enum {
-    DIR_E = GRID_E,
-    DIR_W = GRID_W,
-    DIR_N = GRID_N,
-    DIR_S = GRID_S,
-    NDIR = GRID_NDIR
-};
-
-/* What lies across one face of a film cell. */
-enum nb_kind { NB_FILM, NB_FIXED, NB_BOUNDARY, NB_LUMP };
-
-struct reynolds {
-    int n, ni, nj, nu, n_dof, lumped;
-    struct sparse *s;
-    double *Ge, *Gn; /* conductance of east faces (n), faces across (nf) */
-    double *Gn2;     /* nf: second coefficient of a three-point face */
-    int *c2n;        /* nf: its second film cell, or -1 */
-    double *Ce, *Cn; /* full-film Couette flow of the same faces */
-    double *b;       /* nu * (1 + n_dof) right-hand sides */
-    double *b_saved; /* the last main right-hand side, for benchmarks */
-    double *peff;    /* n: pressure after cavitation, for post-processing */
-    double dscale;   /* magnitude given to identity rows */
-    /* Reduced pressure q = (1 - exp(-a p)) / a of the current solve (a =
-     * alpha_p): the known values in q, the temperature part of the
-     * viscosity, and the lumped node's linearisation point. */
-    double a, qcav, qsouth, qnorth, qreg[FILM_MAX_REGIONS], qL0;
-    double *muT;  /* n: mu0 exp(-k_T (T - T0)) */
-    double *qeff; /* n: q after cavitation, for the flows */
-    /* lumped: the column of the node in the inverse (A^-1 e_L) and the
-     * change of the node's diagonal from its linearisation at qL0 to that
-     * at the solution, for the unit responses (Sherman-Morrison) */
-    double *zL, dL;
-    double *x_last; /* nu: the last solve's solution, for the height
-                       response */
-    double *dx;     /* nu: work of the height response */
-};
 
 struct reynolds *reynolds_create(const struct film *f)
 {
@@ -140,7 +105,7 @@ static double p_of(double a, double q)
     return fluid_pressure_from_reduced(a, q, NULL);
 }
 
-static double dp_dq(double a, double q)
+double reynolds__dp_dq(double a, double q)
 {
     double d;
 
@@ -247,21 +212,8 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
     }
 }
 
-/* One face of film cell c seen from c: its conductance, its Couette flow
- * out of c, what lies across, and the pressure there if that is known
- * (both as pressure p_nb and as reduced pressure q_nb). */
-struct face {
-    double G, Cout;
-    enum nb_kind kind;
-    int nb;       /* the neighbour cell (NB_FILM, NB_FIXED) */
-    double p_nb;  /* NB_FIXED, NB_BOUNDARY */
-    double q_nb;  /* the same in q */
-    double G2;    /* three-point face: coefficient of c2 (see three_point) */
-    int c2, dir2; /* the second film cell, -1 if none; its direction */
-};
-
-static void face_of(const struct reynolds *r, const struct film *f, int c,
-                    int dir, struct face *fa)
+void reynolds__face_of(const struct reynolds *r, const struct film *f, int c,
+                       int dir, struct face *fa)
 {
     int ni = r->ni, i = c % ni, j = c / ni, nb = grid_neighbour(&f->g, c, dir);
     int fidx;
@@ -324,7 +276,7 @@ static void row_pressure(struct reynolds *r, const struct film *f, int c,
     int d;
 
     for (d = 0; d < NDIR; d++) {
-        face_of(r, f, c, d, &fa);
+        reynolds__face_of(r, f, c, d, &fa);
         diag += fa.G;
         switch (fa.kind) {
         case NB_FILM:
@@ -364,7 +316,7 @@ static double cavitated_diag(const struct reynolds *r, const struct film *f,
     int d;
 
     for (d = 0; d < NDIR; d++) {
-        face_of(r, f, c, d, &fa);
+        reynolds__face_of(r, f, c, d, &fa);
         if (fa.Cout > 0.0)
             diag += fa.Cout;
     }
@@ -381,7 +333,7 @@ static void row_cavitated(struct reynolds *r, const struct film *f, int c,
     int d;
 
     for (d = 0; d < NDIR; d++) {
-        face_of(r, f, c, d, &fa);
+        reynolds__face_of(r, f, c, d, &fa);
         switch (fa.kind) {
         case NB_FILM:
             if (!st[fa.nb]) {
@@ -421,7 +373,7 @@ static void row_lump(struct reynolds *r, const struct film *f,
                      const unsigned char *st, int jfo, double *b)
 {
     const struct film_lump *L = &f->lump;
-    double d0 = dp_dq(r->a, r->qL0), p0 = p_of(r->a, r->qL0);
+    double d0 = reynolds__dp_dq(r->a, r->qL0), p0 = p_of(r->a, r->qL0);
     double diag = L->G_m3_Pas * d0,
            rhs = L->G_m3_Pas * (L->p_src_Pa - p0 + d0 * r->qL0) -
                  L->area_m2 * L->dhdt_m_s;
@@ -494,8 +446,8 @@ static void assemble(struct reynolds *r, const struct film *f,
 /* ---- active set -------------------------------------------------------- */
 
 /* Net outflow of film cell c at reduced pressure field x (the LCP's w). */
-static double net_outflow(const struct reynolds *r, const struct film *f, int c,
-                          const double *x, double *scale)
+double reynolds__net_outflow(const struct reynolds *r, const struct film *f,
+                             int c, const double *x, double *scale)
 {
     double w = f->g.area[c / r->ni] * f->dhdt[c], pc = x[c];
     struct face fa;
@@ -505,7 +457,7 @@ static double net_outflow(const struct reynolds *r, const struct film *f, int c,
     for (d = 0; d < NDIR; d++) {
         double pnb;
 
-        face_of(r, f, c, d, &fa);
+        reynolds__face_of(r, f, c, d, &fa);
         if (fa.kind == NB_FILM)
             pnb = x[fa.nb];
         else if (fa.kind == NB_LUMP)
@@ -563,7 +515,7 @@ static int update_active_set(const struct reynolds *r, const struct film *f,
                 changes++;
             }
         } else {
-            double scale, w = net_outflow(r, f, c, x, &scale);
+            double scale, w = reynolds__net_outflow(r, f, c, x, &scale);
 
             if (w < -1e-10 * scale) {
                 st[c] = 0;
@@ -694,7 +646,7 @@ static double face_pressure(const struct reynolds *r, const struct film *f,
 {
     struct face fa;
 
-    face_of(r, f, c, dir, &fa);
+    reynolds__face_of(r, f, c, dir, &fa);
     switch (fa.kind) {
     case NB_FILM:
         return 0.5 * (r->peff[c] + r->peff[fa.nb]);
@@ -723,7 +675,7 @@ static void dissipation_and_shear(struct reynolds *r, struct film *f)
         for (d = 0; d < NDIR; d++) {
             double pnb, qnb, flow;
 
-            face_of(r, f, c, d, &fa);
+            reynolds__face_of(r, f, c, d, &fa);
             if (fa.kind == NB_FILM) {
                 pnb = r->peff[fa.nb];
                 qnb = r->qeff[fa.nb];
@@ -779,7 +731,7 @@ static int supplied(const struct reynolds *r, const struct film *f)
 
 /* ---- solve ------------------------------------------------------------- */
 
-static int check_finite(struct film *f, const double *x, int nu)
+int reynolds__check_finite(struct film *f, const double *x, int nu)
 {
     int k;
 
@@ -791,32 +743,6 @@ static int check_finite(struct film *f, const double *x, int nu)
         }
     }
     return SOLVER_OK;
-}
-
-/* Right-hand sides of the unit squeeze responses for the final active set:
- * the derivative of the system with respect to each dof velocity. */
-static void unit_rhs(struct reynolds *r, const struct film *f,
-                     const unsigned char *st, const double *x, int jfo)
-{
-    int k, c, nu = r->nu;
-
-    for (k = 0; k < r->n_dof; k++) {
-        double *bk = r->b + (size_t)nu * (size_t)(k + 1);
-        const double *s = f->dhdt_unit + (size_t)k * (size_t)r->n;
-
-        for (c = 0; c < r->n; c++) {
-            double A = f->g.area[c / r->ni];
-
-            if (f->region[c] || (!jfo && st[c]))
-                bk[c] = 0.0;
-            else if (jfo && st[c])
-                bk[c] = -A * s[c] * x[c];
-            else
-                bk[c] = -A * s[c];
-        }
-        if (r->lumped)
-            bk[r->n] = -f->lump.area_m2 * f->lump.dhdt_unit[k];
-    }
 }
 
 /* The known values of this solve in reduced pressure, and mu_T. */
@@ -854,7 +780,7 @@ static int factor_and_solve(struct reynolds *r, struct film *f, double *x)
                  r->s->common.status);
         return SOLVER_ESINGULAR;
     }
-    return check_finite(f, x, r->nu);
+    return reynolds__check_finite(f, x, r->nu);
 }
 
 /* The lumped node's true source flow on the solution x of the system
@@ -873,7 +799,7 @@ static int factor_and_solve(struct reynolds *r, struct film *f, double *x)
  * there would be. */
 static int settle_lump(struct reynolds *r, struct film *f, double *x)
 {
-    double G = f->lump.G_m3_Pas, d0 = dp_dq(r->a, r->qL0);
+    double G = f->lump.G_m3_Pas, d0 = reynolds__dp_dq(r->a, r->qL0);
     double p0 = p_of(r->a, r->qL0), zl, q = x[r->n], t = 0.0, d;
     int c, it, rc, done = 0;
 
@@ -885,7 +811,7 @@ static int settle_lump(struct reynolds *r, struct film *f, double *x)
                  r->s->common.status);
         return SOLVER_ESINGULAR;
     }
-    rc = check_finite(f, r->zL, r->nu);
+    rc = reynolds__check_finite(f, r->zL, r->nu);
     if (rc)
         return rc;
     zl = r->zL[r->n];
@@ -910,7 +836,7 @@ static int settle_lump(struct reynolds *r, struct film *f, double *x)
     t = G * (p0 + d0 * (q - r->qL0) - fluid_pressure_from_reduced(r->a, q, &d));
     for (c = 0; c < r->nu; c++)
         x[c] += t * r->zL[c];
-    rc = check_finite(f, x, r->nu);
+    rc = reynolds__check_finite(f, x, r->nu);
     if (rc)
         return rc;
     r->dL = G * (d - d0);
@@ -955,93 +881,6 @@ static int pressures(struct reynolds *r, struct film *f, const double *x,
     }
     f->p_lump = r->lumped ? p_of(r->a, x[r->n]) : 0.0;
     return SOLVER_OK;
-}
-
-/* The unit responses, in pressure: dp/d(dq_k) = dp/dq * dq/d(dq_k). */
-static int unit_responses(struct reynolds *r, struct film *f, const double *x,
-                          const struct film_options *o)
-{
-    const unsigned char *st = f->cav;
-    int jfo = o->cavitation == FILM_CAV_JFO, nu = r->nu, k, c, rc;
-
-    unit_rhs(r, f, st, x, jfo);
-    if (sparse_solve(r->s, r->b + nu, r->n_dof)) {
-        snprintf(f->errmsg, sizeof(f->errmsg),
-                 "KLU solve of the unit responses failed (status %d)",
-                 r->s->common.status);
-        return SOLVER_ESINGULAR;
-    }
-    /* the node's row linearised at the solution, not at qL0 */
-    for (k = 0; r->dL != 0.0 && k < r->n_dof; k++) {
-        double *xk = r->b + (size_t)nu * (size_t)(k + 1);
-        double w = r->dL * xk[r->n] / (1.0 + r->dL * r->zL[r->n]);
-
-        for (c = 0; c < nu; c++)
-            xk[c] -= w * r->zL[c];
-    }
-    rc = check_finite(f, r->b + nu, nu * r->n_dof);
-    if (rc)
-        return rc;
-    for (k = 0; k < r->n_dof; k++) {
-        const double *xk = r->b + (size_t)nu * (size_t)(k + 1);
-        double *pk = f->p_unit + (size_t)k * (size_t)r->n;
-
-        for (c = 0; c < r->n; c++) {
-            int live =
-                !f->region[c] && !st[c] &&
-                !(o->cavitation == FILM_CAV_HALF_SOMMERFELD && x[c] < r->qcav);
-
-            pk[c] = live ? dp_dq(r->a, x[c]) * xk[c] : 0.0;
-        }
-        f->p_lump_unit[k] = r->lumped ? dp_dq(r->a, x[r->n]) * xk[r->n] : 0.0;
-    }
-    return SOLVER_OK;
-}
-
-/* Net outflow of Guembel-cavitated cell c in the system of unit response
- * k (no Couette, known values 0, squeeze of dof k alone). */
-static double unit_outflow(const struct reynolds *r, const struct film *f,
-                           int c, const double *xk, int k)
-{
-    double w = f->g.area[c / r->ni] * f->dhdt_unit[(size_t)k * r->n + c];
-    struct face fa;
-    int d;
-
-    for (d = 0; d < NDIR; d++) {
-        face_of(r, f, c, d, &fa);
-        if (fa.kind == NB_FILM)
-            w -= fa.G * xk[fa.nb];
-        else if (fa.kind == NB_LUMP)
-            w -= fa.G * xk[r->n];
-        if (fa.c2 >= 0)
-            w += fa.G2 * xk[fa.c2];
-    }
-    return w;
-}
-
-/* Keeps this solve's reduced-pressure solution and unit responses in the
- * film for film_predict(). */
-static void store_base(const struct reynolds *r, struct film *f,
-                       const double *x, const struct film_options *o)
-{
-    int nu = r->nu, k, c;
-
-    memcpy(f->qx, x, (size_t)nu * sizeof(double));
-    memcpy(f->qx_unit, x + nu, (size_t)nu * (size_t)r->n_dof * sizeof(double));
-    f->alpha_used = r->a;
-    f->qcav_used = r->qcav;
-    f->cav_used = o->cavitation;
-    for (c = 0; c < r->n; c++) {
-        f->w0[c] = f->w_scale[c] = 0.0;
-        for (k = 0; k < r->n_dof; k++)
-            f->w_unit[(size_t)k * r->n + c] = 0.0;
-        if (f->region[c] || !f->cav[c] || o->cavitation != FILM_CAV_GUEMBEL)
-            continue;
-        f->w0[c] = net_outflow(r, f, c, x, &f->w_scale[c]);
-        for (k = 0; k < r->n_dof; k++)
-            f->w_unit[(size_t)k * r->n + c] =
-                unit_outflow(r, f, c, x + (size_t)nu * (size_t)(k + 1), k);
-    }
 }
 
 int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
@@ -1089,10 +928,10 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
         return rc;
     f->cav_used = -1; /* no base for film_predict() unless stored */
     if (o->want_unit && r->n_dof > 0) {
-        rc = unit_responses(r, f, x, o);
+        rc = reynolds__unit_responses(r, f, x, o);
         if (rc)
             return rc;
-        store_base(r, f, x, o);
+        reynolds__store_base(r, f, x, o);
     }
     flows(r, f);
     if (jfo && f->rep.cavitated_cells > 0 && !supplied(r, f)) {
@@ -1117,138 +956,4 @@ int reynolds_bench_refactor_solve(struct reynolds *r)
 {
     memcpy(r->b, r->b_saved, (size_t)r->nu * sizeof(double));
     return sparse_bench_refactor_solve(r->s, r->b);
-}
-
-/* ---- the response to the film heights ---------------------------------- */
-
-/* The relative change dh/h of the film height at the face of cell c in
- * direction dir (0 where the height is not positive). */
-static double face_rel(const struct reynolds *r, const struct film *f, int c,
-                       int dir, const double *dh_e, const double *dh_n)
-{
-    int ni = r->ni, i = c % ni, j = c / ni, k;
-    const double *h, *dh;
-
-    switch (dir) {
-    case DIR_E:
-        k = c, h = f->h_e, dh = dh_e;
-        break;
-    case DIR_W:
-        k = grid_neighbour(&f->g, c, DIR_W), h = f->h_e, dh = dh_e;
-        break;
-    case DIR_N:
-        k = (j + 1) * ni + i, h = f->h_n, dh = dh_n;
-        break;
-    default:
-        k = j * ni + i, h = f->h_n, dh = dh_n;
-        break;
-    }
-    if (k < 0 || !(h[k] > 0.0))
-        return 0.0;
-    return dh[k] / h[k];
-}
-
-/* The change of the balance of pressurised cell c (its residual, as
- * row_pressure() writes it) for the relative face height changes: each
- * conductance goes with h^3, each Couette flow with h. */
-static double row_height_change(const struct reynolds *r, const struct film *f,
-                                int c, const double *x, int jfo,
-                                const double *dh_e, const double *dh_n)
-{
-    const unsigned char *st = f->cav;
-    double dR = 0.0;
-    struct face fa;
-    int d;
-
-    for (d = 0; d < NDIR; d++) {
-        double rel = face_rel(r, f, c, d, dh_e, dh_n), qnb, flow, up = 1.0;
-
-        if (rel == 0.0)
-            continue;
-        face_of(r, f, c, d, &fa);
-        if (fa.kind == NB_FILM)
-            qnb = (jfo && st[fa.nb]) ? r->qcav : x[fa.nb];
-        else if (fa.kind == NB_LUMP)
-            qnb = x[r->n];
-        else
-            qnb = fa.q_nb;
-        flow = fa.G * (x[c] - qnb);
-        if (fa.c2 >= 0)
-            flow += fa.G2 * (((jfo && st[fa.c2]) ? r->qcav : x[fa.c2]) - qnb);
-        if (fa.Cout < 0.0 && fa.kind == NB_FILM && jfo && st[fa.nb])
-            up = x[fa.nb];
-        dR += rel * (3.0 * flow + fa.Cout * up);
-    }
-    return dR;
-}
-
-/* The same for the lumped node's row (row_lump()): its faces are the
- * south faces of the first ring. */
-static double lump_height_change(const struct reynolds *r, const struct film *f,
-                                 const double *x, int jfo, const double *dh_n)
-{
-    const unsigned char *st = f->cav;
-    double dR = 0.0;
-    int i;
-
-    for (i = 0; i < r->ni; i++) {
-        double rel, qi, up = 1.0;
-
-        if (f->region[i] || !(f->h_n[i] > 0.0))
-            continue;
-        rel = dh_n[i] / f->h_n[i];
-        qi = (jfo && st[i]) ? r->qcav : x[i];
-        if (r->Cn[i] < 0.0 && jfo && st[i])
-            up = x[i];
-        dR += rel * (3.0 * r->Gn[i] * (x[r->n] - qi) + r->Cn[i] * up);
-    }
-    return dR;
-}
-
-int reynolds_height_response(struct reynolds *r, struct film *f,
-                             const struct film_options *o, const double *dh_e,
-                             const double *dh_n, double *dp, double *dp_lump,
-                             double *dq)
-{
-    const unsigned char *st = f->cav;
-    const double *x = r->x_last;
-    int jfo = o->cavitation == FILM_CAV_JFO, nu = r->nu, c, rc;
-    double *dx = r->dx;
-
-    for (c = 0; c < r->n; c++) {
-        dx[c] = 0.0;
-        if (f->region[c] || st[c])
-            continue; /* fixed, cavitated: no pressure unknown moves */
-        dx[c] = -row_height_change(r, f, c, x, jfo, dh_e, dh_n);
-    }
-    if (r->lumped)
-        dx[r->n] = -lump_height_change(r, f, x, jfo, dh_n);
-    if (sparse_solve(r->s, dx, 1)) {
-        snprintf(f->errmsg, sizeof(f->errmsg),
-                 "KLU solve of the height response failed (status %d)",
-                 r->s->common.status);
-        return SOLVER_ESINGULAR;
-    }
-    /* the node's row linearised at the solution, as for the unit
-     * responses */
-    if (r->dL != 0.0) {
-        double w = r->dL * dx[r->n] / (1.0 + r->dL * r->zL[r->n]);
-
-        for (c = 0; c < nu; c++)
-            dx[c] -= w * r->zL[c];
-    }
-    rc = check_finite(f, dx, nu);
-    if (rc)
-        return rc;
-    for (c = 0; c < r->n; c++) {
-        int live =
-            !f->region[c] && !st[c] &&
-            !(o->cavitation == FILM_CAV_HALF_SOMMERFELD && x[c] < r->qcav);
-
-        dp[c] = live ? dp_dq(r->a, x[c]) * dx[c] : 0.0;
-    }
-    *dp_lump = r->lumped ? dp_dq(r->a, x[r->n]) * dx[r->n] : 0.0;
-    if (dq)
-        memcpy(dq, dx, (size_t)nu * sizeof(double));
-    return SOLVER_OK;
 }
