@@ -56,7 +56,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
 	solver/body.c solver/motion.c solver/kinematics.c solver/valve_plate.c \
 	solver/chamber.c solver/cycle.c solver/cycle_loads.c \
-	solver/cycle_record.c solver/cycle_settle.c solver/cycle_guess.c \
+	solver/cycle_record.c solver/cycle_settle.c solver/cycle_guess.c solver/cycle_positions.c \
 	solver/halfspace.c \
 	solver/deflection.c solver/gap_elastic.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \

@@ -27,11 +27,6 @@
 
 #define TWO_PI (2.0 * M_PI)
 
-/* The positions' relative tolerance (the absolute one: film_tol). */
-#define CYCLE_RTOL 1e-3
-/* Restarts of ARKODE on a shorter step after a failed right-hand side */
-#define CYCLE_RHS_RETRIES 3
-
 static const char *const series_names[] = {
 #define CYCLE_SERIES_NAME(id, name, unit) name,
     CYCLE_SERIES(CYCLE_SERIES_NAME)
@@ -328,7 +323,7 @@ static int lifted_off(struct cyc *c, int ib, double phi, const double *q)
  * every solve (careful), or at the step's temperature field, which then
  * takes its one step (fast, cycle.h). Returns 0 or a SOLVER_E code with the
  * reason in c->msg. */
-static int balance_all(struct cyc *c, double t, const double *y, double *ydot,
+int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
                        int full)
 {
     struct motion_options mo = c->mo;
@@ -434,7 +429,7 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
                        (size_t)c->body[ib]->n_dof * sizeof(double));
         return 0;
     }
-    rc = balance_all(c, t, yv, dv, 0);
+    rc = cycle__balance_all(c, t, yv, dv, 0);
     o->cache_ok = 0;
     if (rc) {
         /* a failed gap may recover on a shorter step; a lift-off or the
@@ -450,7 +445,7 @@ int cycle__evaluate(struct cyc *c, double t, const double *y)
 {
     struct cycle_ode *o = &c->ode;
     size_t nv = (size_t)N_VGetLength(o->y);
-    int rc = balance_all(c, t, y, o->cache_ydot, 1);
+    int rc = cycle__balance_all(c, t, y, o->cache_ydot, 1);
 
     o->cache_ok = rc == 0;
     if (!rc) {
@@ -572,7 +567,7 @@ static int create_bodies(struct cyc *c, char *msg, size_t msz)
 }
 
 /* ARKODE's error weights: 1 / (CYCLE_RTOL |y| + atol), as its
- * SVtolerances; while bodies are frozen (fast_positions()) those of the
+ * SVtolerances; while bodies are frozen (cycle__fast_positions()) those of the
  * others are scaled so that its root mean square over every component is
  * theirs over their own, the test the frozen ones passed. */
 static int weights(N_Vector y, N_Vector ewt, void *user)
@@ -727,146 +722,6 @@ static void set_leakage(struct cyc *c, double phi)
     chamber_set_leakage(c->ch, Q);
 }
 
-/* The fast stepping's positions over the output step [t0, t1] (cycle.h):
- * one Heun step of the whole output step from the evaluation at t0 (the
- * last step's end, cached), its second stage at y0 + dt f0, accepted when
- * the embedded error estimate dt/2 |f_s - f0| is within the tolerances in
- * ARKODE's own norm (root mean square, weights CYCLE_RTOL |y| + atol):
- * ARKODE's test for the same pair, without the shortened steps its
- * controller takes when an estimate comes near the tolerance. Returns 0
- * (y at t1), 1 when the step does not hold (too large an estimate, a
- * balance that failed) with y back at t0 for the careful step, or
- * SOLVER_ENOMEM. */
-static int fast_positions(struct cyc *c, double t0, double t1)
-{
-    struct cycle_ode *o = &c->ode;
-    size_t nv = (size_t)N_VGetLength(o->y), k;
-    double *y = N_VGetArrayPointer(o->y), *atol = N_VGetArrayPointer(o->atol);
-    double dt = t1 - t0, e2 = 0.0;
-    int rc, ib;
-
-    o->nfrozen = 0;
-    if (!o->cache_ok || o->cache_t != t0 ||
-        memcmp(y, o->cache_y, nv * sizeof(double)) != 0)
-        return 1;
-    memcpy(o->y0, y, nv * sizeof(double));
-    memcpy(o->f0, o->cache_ydot, nv * sizeof(double));
-    for (k = 0; k < nv; k++)
-        y[k] = o->y0[k] + dt * o->f0[k];
-    c->guess.at = CYCLE_GUESS_STAGE;
-    rc = balance_all(c, t1, y, o->fs, 0);
-    if (rc)
-        cycle__guess_done(c, 0, 0);
-    c->guess.at = CYCLE_GUESS_NONE;
-    o->rhs++;
-    if (rc == SOLVER_ENOMEM)
-        return rc;
-    for (ib = 0; !rc && ib < c->nbody; ib++) {
-        double eb = 0.0;
-        size_t k1 = (size_t)(c->off[ib] + c->body[ib]->n_dof);
-
-        for (k = (size_t)c->off[ib]; k < k1; k++) {
-            double yk = o->y0[k] + 0.5 * dt * (o->f0[k] + o->fs[k]);
-            double e = 0.5 * dt * (o->fs[k] - o->f0[k]) /
-                       (CYCLE_RTOL * fabs(yk) + atol[k]);
-
-            y[k] = yk;
-            o->slope[k] = 0.5 * (o->f0[k] + o->fs[k]);
-            eb += e * e;
-        }
-        o->frozen[ib] = eb / c->body[ib]->n_dof <= 1.0;
-        e2 += eb;
-    }
-    if (rc || !(sqrt(e2 / (double)nv) <= 1.0)) {
-        /* ARKODE takes the step again; the bodies whose own error
-         * passed keep the fast step's slope there (their balances at its
-         * stages would only be interpolated: the bodies couple through
-         * their last solves' results, one evaluation behind) */
-        o->nfrozen = 0;
-        for (ib = 0; !rc && ib < c->nbody; ib++)
-            o->nfrozen += o->frozen[ib];
-        if (o->nfrozen) {
-            /* ARKODE restarts at t0 with the slopes; after one of its
-             * own steps, on the step it last took */
-            o->keep_h = !o->stale;
-            o->stale = 1;
-        }
-        memcpy(y, o->y0, nv * sizeof(double));
-        return 1;
-    }
-    o->steps++;
-    o->stale = 1;
-    return 0;
-}
-
-/* A failed right-hand side that a shorter step may avoid. */
-static int recoverable(const struct cyc *c)
-{
-    return c->ode.failed && c->ode.failed != SOLVER_ENOMEM &&
-           c->ode.failed != SOLVER_ELIFTOFF;
-}
-
-/* The careful positions over [t0, t1]: ARKODE with its error control,
- * restarted at t0 after fast steps, and from where it stopped on a
- * shorter step when a right-hand side failed (CYCLE_RHS_RETRIES times). */
-static int careful_positions(struct cyc *c, double t0, double t1, char *msg,
-                             size_t msz)
-{
-    double tret, h0 = 0.0;
-    int rc, tries;
-
-    if (c->ode.stale) {
-        if (c->ode.keep_h)
-            ERKStepGetLastStep(c->ode.ark, &h0);
-        c->ode.keep_h = 0;
-        rc = cycle__restart(c, t0);
-        if (rc) {
-            snprintf(msg, msz, "ARKODE: cannot restart the positions");
-            return rc;
-        }
-        c->ode.stale = 0;
-        if (h0 > 0.0 && ERKStepSetInitStep(c->ode.ark, h0))
-            return SOLVER_ENOMEM;
-    }
-    if (c->nu->stepping == CYCLE_STEPPING_FAST)
-        c->ode.careful++;
-    if (ERKStepSetStopTime(c->ode.ark, t1))
-        return SOLVER_EINVAL;
-    rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
-    if (h0 > 0.0)
-        ERKStepSetInitStep(c->ode.ark, c->step.dt);
-    for (tries = 0; rc < 0 && tries < CYCLE_RHS_RETRIES && recoverable(c);
-         tries++) {
-        double h = 0.0;
-
-        /* ERKStep stops at a right-hand side that failed (a balance
-         * without a solution at a stage's positions): go on from where it
-         * got, on a shorter first step */
-        ERKStepGetCurrentStep(c->ode.ark, &h);
-        if (!(tret < t1))
-            break; /* it failed at t1 itself: no shorter step avoids that */
-        if (cycle__restart(c, tret) ||
-            ERKStepSetInitStep(c->ode.ark, 0.25 * h) ||
-            ERKStepSetStopTime(c->ode.ark, t1))
-            return SOLVER_ENOMEM;
-        c->ode.failed = 0;
-        rc = ERKStepEvolve(c->ode.ark, t1, c->ode.y, &tret, ARK_NORMAL);
-        ERKStepSetInitStep(c->ode.ark, c->step.dt);
-    }
-    if (rc < 0) {
-        if (c->ode.failed)
-            snprintf(msg, msz, "%s", c->msg);
-        else
-            snprintf(msg, msz,
-                     "position integrator failed at revolution %d, shaft "
-                     "angle %.2f deg (ARKODE flag %d: %.200s)",
-                     c->rev, cycle__wrap(cycle__phi(c, t0)) * 180.0 / M_PI, rc,
-                     c->ode.ark_msg);
-        return c->ode.failed ? c->ode.failed : SOLVER_ENOCONV;
-    }
-    return SOLVER_OK;
-}
-
 /* One output step from t: chamber pressures, positions, the gaps at its
  * end, the record. */
 static int step(struct cyc *c, double *t, char *msg, size_t msz)
@@ -891,9 +746,11 @@ static int step(struct cyc *c, double *t, char *msg, size_t msz)
         return rc;
     }
     /* 2. positions over the step */
-    rc = c->nu->stepping == CYCLE_STEPPING_FAST ? fast_positions(c, *t, t1) : 1;
+    rc = c->nu->stepping == CYCLE_STEPPING_FAST
+             ? cycle__fast_positions(c, *t, t1)
+             : 1;
     if (rc == 1)
-        rc = careful_positions(c, *t, t1, msg, msz);
+        rc = cycle__careful_positions(c, *t, t1, msg, msz);
     else if (rc)
         snprintf(msg, msz, "out of memory solving the gaps");
     c->ode.nfrozen = 0;

@@ -189,6 +189,11 @@ static inline struct body *cycle__block(const struct cyc *c)
     return c->body[2 * c->np];
 }
 
+/* The positions' relative tolerance (the absolute one: film_tol). */
+#define CYCLE_RTOL 1e-3
+/* Restarts of ARKODE on a shorter step after a failed right-hand side */
+#define CYCLE_RHS_RETRIES 3
+
 /* ---- cycle.c ------------------------------------------------------------- */
 
 double cycle__wrap(double a);
@@ -199,6 +204,20 @@ double cycle__phi(const struct cyc *c, double t);
 int cycle__evaluate(struct cyc *c, double t, const double *y);
 /* Restarts the positions' integrator at (t, y) after y was changed. */
 int cycle__restart(struct cyc *c, double t);
+/* Every body's force balance at (t, y), the squeeze velocities into ydot;
+ * full: the step's end (see cycle.c). 0 or a SOLVER_E code, c->msg. */
+int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
+                       int full);
+
+/* ---- cycle_positions.c --------------------------------------------------- */
+
+/* The fast stepping's Heun step over [t0, t1]: 0 (y at t1), 1 (y back at
+ * t0: take the careful step) or SOLVER_ENOMEM. */
+int cycle__fast_positions(struct cyc *c, double t0, double t1);
+/* ARKODE's positions over [t0, t1]: 0 or a SOLVER_E code with the reason
+ * in msg. */
+int cycle__careful_positions(struct cyc *c, double t0, double t1, char *msg,
+                             size_t msz);
 
 /* ---- cycle_record.c ------------------------------------------------------ */
 
