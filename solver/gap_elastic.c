@@ -652,19 +652,27 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
     return SOLVER_OK;
 }
 
-static int fixed_point_solve(struct gap_elastic *e, char *msg, size_t cap)
+/* The safeguarded fixed point (deflection_couple()) from e->w in at most
+ * max_iter film solves, its report into *rep; the reason of a failure in
+ * msg. The next solve starts from twice the relaxation this one needed
+ * (a cycle's states follow each other closely), a failed one from the
+ * options'. */
+static int fixed_point_solve(struct gap_elastic *e, int max_iter,
+                             struct deflection_coupling_report *rep, char *msg,
+                             size_t cap)
 {
-    int rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &e->co,
-                               e->w, e->p_load, &e->rep);
+    struct deflection_coupling co = e->co;
+    int rc;
 
+    co.max_iter = max_iter;
+    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &co, e->w,
+                           e->p_load, rep);
     if (rc) {
         snprintf(msg, cap, "%s", deflection_errmsg(e->d));
         e->co.relax = e->relax0;
         return rc;
     }
-    /* the next solve starts from the relaxation this one needed, twice
-     * as bold: a cycle's states follow each other closely */
-    e->co.relax = fmin(e->relax0, 2.0 * e->rep.relax);
+    e->co.relax = fmin(e->relax0, 2.0 * rep->relax);
     return SOLVER_OK;
 }
 
@@ -675,17 +683,14 @@ static int fixed_point_solve(struct gap_elastic *e, char *msg, size_t cap)
 static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
-    struct deflection_coupling co = e->co;
     struct deflection_coupling_report rep;
     int used = e->rep.iterations, rc;
 
-    co.max_iter = e->co.max_iter - used;
-    rc = deflection_couple(e->d, e->h_rigid, e->w_add, film_cb, e, &co, e->w,
-                           e->p_load, &rep);
+    rc = fixed_point_solve(e, e->co.max_iter - used, &rep, msg, cap);
     e->fallbacks++;
     e->rep.iterations = used + rep.iterations;
     e->rep.change_m = rep.change_m;
-    if (rc == SOLVER_ENOCONV) {
+    if (rc == SOLVER_ENOCONV)
         snprintf(msg, cap,
                  "film and deflection did not converge in %d film solves: "
                  "Newton stalled at %.3g m (the film %.3g..%.3g m, %d cells "
@@ -693,16 +698,10 @@ static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
                  "(tolerance %.3g m)",
                  e->rep.iterations, nk->stall_m, nk->stall_lo, nk->stall_hi,
                  nk->stall_floored, rep.change_m, e->co.tol_m);
-    } else if (rc) {
+    else if (rc)
         snprintf(msg, cap, "after Newton stalled at %.3g m: %.200s",
                  nk->stall_m, deflection_errmsg(e->d));
-    }
-    if (rc) {
-        e->co.relax = e->relax0;
-        return rc;
-    }
-    e->co.relax = fmin(e->relax0, 2.0 * rep.relax);
-    return SOLVER_OK;
+    return rc;
 }
 
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
@@ -721,7 +720,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->co.p_ref_Pa = p_ref_Pa;
     e->newton_steps = e->linear_iterations = 0;
     if (e->fixed_point) {
-        rc = fixed_point_solve(e, msg, cap);
+        rc = fixed_point_solve(e, e->co.max_iter, &e->rep, msg, cap);
     } else {
         memset(&e->rep, 0, sizeof(e->rep));
         e->rep.relax = 1.0;
