@@ -24,6 +24,7 @@
 struct reynolds *reynolds_create(const struct film *f)
 {
     struct reynolds *r = calloc(1, sizeof(*r));
+    int c;
 
     if (!r)
         return NULL;
@@ -48,12 +49,16 @@ struct reynolds *reynolds_create(const struct film *f)
     r->zL = malloc((size_t)r->nu * sizeof(double));
     r->x_last = malloc((size_t)r->nu * sizeof(double));
     r->dx = malloc((size_t)r->nu * sizeof(double));
-    if (!r->x_last || !r->dx || !r->muT || !r->qeff || !r->zL || !r->s ||
-        !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 || !r->c2n || !r->b ||
-        !r->b_saved || !r->peff) {
+    r->hr_a = malloc((size_t)f->n * NDIR * sizeof(double));
+    r->hr_w = malloc((size_t)f->n * sizeof(int));
+    if (!r->x_last || !r->dx || !r->hr_a || !r->hr_w || !r->muT || !r->qeff ||
+        !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 ||
+        !r->c2n || !r->b || !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
     }
+    for (c = 0; c < f->n; c++)
+        r->hr_w[c] = grid_neighbour(&f->g, c, DIR_W);
     return r;
 }
 
@@ -76,6 +81,8 @@ void reynolds_destroy(struct reynolds *r)
     free(r->zL);
     free(r->x_last);
     free(r->dx);
+    free(r->hr_a);
+    free(r->hr_w);
     free(r);
 }
 
@@ -892,6 +899,7 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
     int it, rc, c, changes = 0, lump_moved = 0;
     double *x = r->b;
 
+    r->hr_valid = 0;
     for (c = 0; c < r->n; c++)
         if (f->region[c] || !active)
             st[c] = 0;

@@ -43,6 +43,12 @@ struct reynolds {
     double *x_last; /* nu: the last solve's solution, for the height
                        response */
     double *dx;     /* nu: work of the height response */
+    /* The height response's rows, linear in the face heights at the last
+     * solve: cell c's balance changes by sum_d hr_a[NDIR c + d] dh[face]
+     * over its faces (E, W in h_e at c and hr_w[c]; N, S in h_n at c +
+     * ni and c). Built by the first response after a solve (hr_valid). */
+    double *hr_a;
+    int *hr_w, hr_valid;
 };
 
 /* One face of film cell c seen from c: its conductance, its Couette flow

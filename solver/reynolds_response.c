@@ -130,65 +130,69 @@ void reynolds__store_base(const struct reynolds *r, struct film *f,
 
 /* ---- the response to the film heights ---------------------------------- */
 
-/* The relative change dh/h of the film height at the face of cell c in
- * direction dir (0 where the height is not positive). */
-static double face_rel(const struct reynolds *r, const struct film *f, int c,
-                       int dir, const double *dh_e, const double *dh_n)
+/* The face height of cell c in direction dir at the last solve, and its
+ * index *k in h_e (E, W) or h_n (N, S); 0 where there is no face. */
+static double face_height(const struct reynolds *r, const struct film *f, int c,
+                          int dir, int *k)
 {
-    int ni = r->ni, i = c % ni, j = c / ni, k;
-    const double *h, *dh;
+    const double *h = (dir == DIR_E || dir == DIR_W) ? f->h_e : f->h_n;
 
     switch (dir) {
     case DIR_E:
-        k = c, h = f->h_e, dh = dh_e;
+        *k = c;
         break;
     case DIR_W:
-        k = grid_neighbour(&f->g, c, DIR_W), h = f->h_e, dh = dh_e;
+        *k = r->hr_w[c];
         break;
     case DIR_N:
-        k = (j + 1) * ni + i, h = f->h_n, dh = dh_n;
+        *k = c + r->ni;
         break;
     default:
-        k = j * ni + i, h = f->h_n, dh = dh_n;
+        *k = c;
         break;
     }
-    if (k < 0 || !(h[k] > 0.0))
-        return 0.0;
-    return dh[k] / h[k];
+    return *k < 0 ? 0.0 : h[*k];
 }
 
-/* The change of the balance of pressurised cell c (its residual, as
- * row_pressure() writes it) for the relative face height changes: each
- * conductance goes with h^3, each Couette flow with h. */
-static double row_height_change(const struct reynolds *r, const struct film *f,
-                                int c, const double *x, int jfo,
-                                const double *dh_e, const double *dh_n)
+/* The rows of the height response (r->hr_a): the change of the balance of
+ * pressurised cell c (its residual, as row_pressure() writes it) per unit
+ * change of each face height, at the last solve. Each conductance goes
+ * with h^3, each Couette flow with h: d/dh = (3 flow + Couette) / h. A
+ * cycle asks for several responses of one solve (Newton's Krylov
+ * products, the coupled unit responses), so the face walk is done once. */
+static void height_rows(struct reynolds *r, const struct film *f,
+                        const double *x, int jfo)
 {
     const unsigned char *st = f->cav;
-    double dR = 0.0;
     struct face fa;
-    int d;
+    int c, d, k;
 
-    for (d = 0; d < NDIR; d++) {
-        double rel = face_rel(r, f, c, d, dh_e, dh_n), qnb, flow, up = 1.0;
+    for (c = 0; c < r->n; c++) {
+        double *a = r->hr_a + (size_t)c * NDIR;
 
-        if (rel == 0.0)
-            continue;
-        reynolds__face_of(r, f, c, d, &fa);
-        if (fa.kind == NB_FILM)
-            qnb = (jfo && st[fa.nb]) ? r->qcav : x[fa.nb];
-        else if (fa.kind == NB_LUMP)
-            qnb = x[r->n];
-        else
-            qnb = fa.q_nb;
-        flow = fa.G * (x[c] - qnb);
-        if (fa.c2 >= 0)
-            flow += fa.G2 * (((jfo && st[fa.c2]) ? r->qcav : x[fa.c2]) - qnb);
-        if (fa.Cout < 0.0 && fa.kind == NB_FILM && jfo && st[fa.nb])
-            up = x[fa.nb];
-        dR += rel * (3.0 * flow + fa.Cout * up);
+        for (d = 0; d < NDIR; d++) {
+            double h = face_height(r, f, c, d, &k), qnb, flow, up = 1.0;
+
+            a[d] = 0.0;
+            if (f->region[c] || st[c] || !(h > 0.0))
+                continue;
+            reynolds__face_of(r, f, c, d, &fa);
+            if (fa.kind == NB_FILM)
+                qnb = (jfo && st[fa.nb]) ? r->qcav : x[fa.nb];
+            else if (fa.kind == NB_LUMP)
+                qnb = x[r->n];
+            else
+                qnb = fa.q_nb;
+            flow = fa.G * (x[c] - qnb);
+            if (fa.c2 >= 0)
+                flow +=
+                    fa.G2 * (((jfo && st[fa.c2]) ? r->qcav : x[fa.c2]) - qnb);
+            if (fa.Cout < 0.0 && fa.kind == NB_FILM && jfo && st[fa.nb])
+                up = x[fa.nb];
+            a[d] = (3.0 * flow + fa.Cout * up) / h;
+        }
     }
-    return dR;
+    r->hr_valid = 1;
 }
 
 /* The same for the lumped node's row (row_lump()): its faces are the
@@ -224,11 +228,15 @@ int reynolds_height_response(struct reynolds *r, struct film *f,
     int jfo = o->cavitation == FILM_CAV_JFO, nu = r->nu, c, rc;
     double *dx = r->dx;
 
+    if (!r->hr_valid)
+        height_rows(r, f, x, jfo);
+    /* fixed and cavitated cells have zero rows: no pressure unknown moves */
     for (c = 0; c < r->n; c++) {
-        dx[c] = 0.0;
-        if (f->region[c] || st[c])
-            continue; /* fixed, cavitated: no pressure unknown moves */
-        dx[c] = -row_height_change(r, f, c, x, jfo, dh_e, dh_n);
+        const double *a = r->hr_a + (size_t)c * NDIR;
+        int w = r->hr_w[c];
+
+        dx[c] = -(a[DIR_E] * dh_e[c] + (w >= 0 ? a[DIR_W] * dh_e[w] : 0.0) +
+                  a[DIR_N] * dh_n[c + r->ni] + a[DIR_S] * dh_n[c]);
     }
     if (r->lumped)
         dx[r->n] = -lump_height_change(r, f, x, jfo, dh_n);
