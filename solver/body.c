@@ -10,6 +10,7 @@
  */
 #include <stddef.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "body.h"
 #include "errors.h"
@@ -335,6 +336,25 @@ int body_solve(struct body *b, const struct fluid *fl,
         b->solved = 1;
         b->film_solves += body_summary(b)->deflection_iterations;
     }
+    return rc;
+}
+
+int body_confirm(struct body *b, const struct fluid *fl,
+                 const struct film_options *o)
+{
+    struct film_options oc = *o;
+    double J[BODY_MAX_DOF * BODY_MAX_DOF];
+    double *Jres = (double *)((char *)&b->res + b->ops->jac);
+    size_t sz = (size_t)b->n_dof * (size_t)b->n_dof * sizeof(double);
+    int rc;
+
+    if (!b->solved)
+        return body_solve(b, fl, o);
+    memcpy(J, Jres, sz);
+    oc.want_unit = 0;
+    rc = body_solve(b, fl, &oc);
+    if (rc == SOLVER_OK)
+        memcpy(Jres, J, sz);
     return rc;
 }
 

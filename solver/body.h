@@ -95,6 +95,15 @@ double *body_velocity(struct body *b);
 int body_solve(struct body *b, const struct fluid *fl,
                const struct film_options *o);
 
+/* body_solve() without the film's unit squeeze responses, for a solve
+ * that confirms a point predicted from the last solve (motion.h): the
+ * force is this solve's, the Jacobian stays the last solve's, which is
+ * the prediction's (exact for a rigid film whose cavitation state holds),
+ * and the film has no base for film_predict() after it. With elastic
+ * faces the unit responses are most of a coupled solve's cost. */
+int body_confirm(struct body *b, const struct fluid *fl,
+                 const struct film_options *o);
+
 /* The film + contact force of the last solve (n_dof components) and its
  * Jacobian d(force)/d(velocity), row-major n_dof x n_dof. */
 void body_force(const struct body *b, double *force, double *jac);

@@ -119,6 +119,23 @@ static int solve_at(struct iter *it, const double *dq, struct motion_stats *st)
     return rc;
 }
 
+/* A real solve at dq that confirms a prediction from the base (no unit
+ * responses: body_confirm()); the base moves there but has nothing to
+ * predict from until the next real solve. */
+static int confirm_at(struct iter *it, const double *dq,
+                      struct motion_stats *st)
+{
+    struct body *b = it->b;
+    int rc;
+
+    memcpy(body_velocity(b), dq, (size_t)b->n_dof * sizeof(double));
+    rc = body_confirm(b, it->fl, it->o);
+    st->solves++;
+    if (rc == 0)
+        memcpy(it->base, dq, (size_t)b->n_dof * sizeof(double));
+    return rc;
+}
+
 /* Film + contact force and Jacobian at dq: predicted from the base when
  * its cavitation state holds there, else solved. Returns 0 or the gap's
  * error. */
@@ -202,7 +219,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
             if (at_base || !mo->confirm)
                 break;
             /* converged on a prediction: confirm by a real solve */
-            rc = solve_at(itr, dq, st);
+            rc = confirm_at(itr, dq, st);
             if (rc == 0)
                 rc = evaluate(itr, dq, force, jac, st, &predicted);
             if (rc) {
