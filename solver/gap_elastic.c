@@ -115,7 +115,7 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
         calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
     if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
         !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
-        !nk->y_unit || SUNContext_Create(NULL, &nk->ctx))
+        !nk->y_unit || !nk->dxr || SUNContext_Create(NULL, &nk->ctx))
         goto fail;
     nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
     nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
