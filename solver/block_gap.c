@@ -495,8 +495,8 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     if (!o->warm_start || !g->solved)
         film_reset_state(f, fl, st->p_case_Pa, st->T_case_C);
     if (g->el) {
-        rc = gap_elastic_solve(g->el, fl, o, st->p_case_Pa, g->errmsg,
-                               sizeof(g->errmsg));
+        rc = gap_elastic_solve(g->el, fl, o, st->p_case_Pa, st->dh_m_s,
+                               g->errmsg, sizeof(g->errmsg));
     } else {
         gap_floor_heights(f, o->h_floor_m);
         rc = film_solve(f, fl, o);

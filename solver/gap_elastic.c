@@ -704,9 +704,34 @@ static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
     return rc;
 }
 
+/* Moves e->w, the last converged deflection, by what the bending per
+ * unit squeeze of the last unit responses (nk->y_unit) predicts for the
+ * squeeze velocities dq: first order in the squeeze, exact in none of the
+ * position, so a start, not a result; shortened like a Newton step so
+ * that no film closes by more than half. */
+static void predict_deflection(struct gap_elastic *e, const double *dq)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, k;
+    double lambda;
+
+    if (!dq || !e->have_good)
+        return;
+    for (c = 0; c < n; c++) {
+        nk->x[c] = 0.0;
+        for (k = 0; k < e->f->n_dof; k++)
+            nk->x[c] += nk->y_unit[(size_t)k * (size_t)n + (size_t)c] *
+                        (dq[k] - e->dq_good[k]);
+        nk->h[c] = e->h_rigid[c] + e->w[c] + (e->w_add ? e->w_add[c] : 0.0);
+    }
+    lambda = step_room(e, nk->x);
+    for (c = 0; c < n; c++)
+        e->w[c] += lambda * nk->x[c];
+}
+
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
-                      const struct film_options *fo, double p_ref_Pa, char *msg,
-                      size_t cap)
+                      const struct film_options *fo, double p_ref_Pa,
+                      const double *dq, char *msg, size_t cap)
 {
     struct film *f = e->f;
     size_t n = (size_t)f->n, c;
@@ -719,6 +744,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
     e->newton_steps = e->linear_iterations = 0;
+    predict_deflection(e, dq);
     if (e->fixed_point) {
         rc = fixed_point_solve(e, e->co.max_iter, &e->rep, msg, cap);
     } else {
@@ -750,5 +776,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     }
     memcpy(e->w_good, e->w, n * sizeof(double));
     e->have_good = 1;
+    if (dq)
+        memcpy(e->dq_good, dq, (size_t)f->n_dof * sizeof(double));
     return SOLVER_OK;
 }

@@ -91,6 +91,7 @@ struct gap_elastic {
     double *w;      /* n: the deflection of the last solve (m) */
     double *w_good; /* n: that of the last converged solve */
     int have_good;
+    double dq_good[FILM_MAX_DOF]; /* its squeeze velocities */
     double *share;     /* n: the load's share of each cell's pressure */
     double *p_load;    /* n: the pressure that loads the faces */
     double *w_e, *w_n; /* n, nf: w at the faces */
@@ -142,15 +143,19 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m);
  * the step shortened so that no film closes by more than half and halved
  * until max |F| decreases; or by the relaxed fixed point (options'
  * fixed_point). Converged when max |F| <= the coupling's tol_m, within
- * its max_iter film solves (every trial counts).
- * on success the film holds the solve at h_rigid + w (floored at
+ * its max_iter film solves (every trial counts). dq (the film's n_dof
+ * squeeze velocities, or NULL) moves the starting w by the bending per
+ * unit squeeze of the last solve's unit responses times the change of dq
+ * from the last converged solve's: a body's balance solves its film at
+ * one position for several squeeze velocities.
+ * On success the film holds the solve at h_rigid + w (floored at
  * fo->h_floor_m), h_geom = h_rigid + w at the centres, e->w the
  * deflection and e->rep what the coupling did. p_ref_Pa is the pressure
  * all round the parts (the case's). Returns 0 or the coupled solve's code
  * with its reason in msg; after a failure w is back at the last converged
  * one. */
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
-                      const struct film_options *fo, double p_ref_Pa, char *msg,
-                      size_t cap);
+                      const struct film_options *fo, double p_ref_Pa,
+                      const double *dq, char *msg, size_t cap);
 
 #endif

@@ -234,8 +234,8 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         film_reset_state(f, fl, 0.5 * (st->p_chamber_Pa + st->p_case_Pa),
                          st->T_chamber_C);
     if (g->el) {
-        rc = gap_elastic_solve(g->el, fl, o, st->p_case_Pa, g->errmsg,
-                               sizeof(g->errmsg));
+        rc = gap_elastic_solve(g->el, fl, o, st->p_case_Pa, st->dh_m_s,
+                               g->errmsg, sizeof(g->errmsg));
     } else {
         gap_floor_heights(f, o->h_floor_m);
         rc = film_solve(f, fl, o);
