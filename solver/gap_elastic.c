@@ -52,6 +52,7 @@ void gap_elastic_options_default(struct gap_elastic_options *o)
     o->coupling.tol_m = GAP_ELASTIC_TOL_M;
     o->coupling.max_iter = GAP_ELASTIC_MAX_ITER;
     o->fixed_point = 0;
+    o->weak_coupling = GAP_ELASTIC_WEAK;
 }
 
 static double compliance(const struct deflection_body *b)
@@ -198,6 +199,8 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     e->co = o->coupling;
     e->relax0 = o->coupling.relax;
     e->fixed_point = o->fixed_point;
+    e->weak = o->weak_coupling;
+    e->unit_ratio = INFINITY;
     e->d = deflection_create(&f->g);
     e->h_rigid = malloc(n * sizeof(double));
     e->h_e_rigid = malloc(n * sizeof(double));
@@ -601,6 +604,8 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
     struct film *f = e->f;
     int n = f->n, nu = n + (f->south_lumped ? 1 : 0), k, c, rc;
 
+    e->unit_ratio = 0.0;
+    e->unit_exact++;
     for (k = 0; k < f->n_dof; k++) {
         double *pk = f->p_unit + (size_t)k * (size_t)n;
         double pe[DEFLECTION_MAX_EXTRA] = {0}, norm, dpl;
@@ -642,6 +647,8 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
             snprintf(msg, cap, "%s", f->errmsg);
             return rc;
         }
+        e->unit_ratio =
+            fmax(e->unit_ratio, norm_l2(nk->dp, n) / norm_l2(pk, n));
         for (c = 0; c < n; c++)
             pk[c] += nk->dp[c];
         f->p_lump_unit[k] += dpl;
@@ -766,8 +773,19 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
      * film_predict(): its predictions are then first order in the
      * squeeze (the faces bend with it), no longer exact, and the motion
      * solver confirms the iterate it converges to by a real solve */
-    if (rc == 0 && fo->want_unit && f->n_dof > 0)
-        rc = coupled_unit_responses(e, msg, cap);
+    if (rc == 0 && fo->want_unit && f->n_dof > 0) {
+        /* weakly coupled (GAP_ELASTIC_WEAK): the rigid faces' responses
+         * stand until the correction is measured again */
+        int weak = e->unit_ratio < e->weak &&
+                   ++e->unit_since < GAP_ELASTIC_WEAK_REFRESH;
+
+        if (!weak) {
+            rc = coupled_unit_responses(e, msg, cap);
+            e->unit_since = 0;
+            if (rc)
+                e->unit_ratio = INFINITY;
+        }
+    }
     if (rc)
         f->cav_used = -1;
     if (rc) {

@@ -44,8 +44,12 @@ struct gap_elastic_options {
                                        call; NULL: the half-space */
     size_t matrix_bytes;
     struct deflection_coupling coupling; /* p_ref is set at each solve */
-    int fixed_point; /* 1: the relaxed fixed point (deflection_couple())
-                        instead of Newton */
+    int fixed_point;      /* 1: the relaxed fixed point (deflection_couple())
+                             instead of Newton */
+    double weak_coupling; /* the unit responses' coupled correction
+                             below which it is measured only every
+                             GAP_ELASTIC_WEAK_REFRESH solves (0: every
+                             solve; default GAP_ELASTIC_WEAK) */
 };
 
 /* The coupling's tolerance in a gap: 1e-9 m, 1e-3 of a 1 um film (the
@@ -71,7 +75,20 @@ struct gap_elastic_options {
  * change to this fraction. */
 #define GAP_ELASTIC_FP_RATIO 0.25
 
-/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, Newton, and
+/* The coupled correction of the unit squeeze responses (the faces' bending
+ * under a squeeze) is most of a coupled solve's cost. Where it changes them
+ * by less than GAP_ELASTIC_WEAK (relative L2, the largest over the dofs) it
+ * is measured again only every GAP_ELASTIC_WEAK_REFRESH solves, and the
+ * solves between keep the rigid faces' responses: the body's Newton then
+ * has a Jacobian within 5 % of the coupled one (its contraction a step
+ * at least 20, against the quadratic one; the balance is still that of
+ * coupled solves), and film_predict() predicts within 5 % of the change,
+ * which the motion solver confirms by a real solve. */
+#define GAP_ELASTIC_WEAK         0.05
+#define GAP_ELASTIC_WEAK_REFRESH 8
+
+/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, Newton,
+ * GAP_ELASTIC_WEAK, and
  * deflection_coupling_default() with GAP_ELASTIC_TOL_M and
  * GAP_ELASTIC_MAX_ITER (the fixed point's relaxation and Anderson depth;
  * each of its solves starts at twice the relaxation the last one ended
@@ -92,6 +109,11 @@ struct gap_elastic {
     double *w_good; /* n: that of the last converged solve */
     int have_good;
     double dq_good[FILM_MAX_DOF]; /* its squeeze velocities */
+    /* the unit responses' coupled correction: its relative size when last
+     * measured (INFINITY: not yet), the solves since, how often measured */
+    double weak, unit_ratio;
+    int unit_since;
+    long unit_exact;
     double *share;     /* n: the load's share of each cell's pressure */
     double *p_load;    /* n: the pressure that loads the faces */
     double *w_e, *w_n; /* n, nf: w at the faces */

@@ -6,6 +6,7 @@
  * rigid faces give what they gave before, and the errors.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -500,6 +501,9 @@ START_TEST(coupled_jacobian_is_the_coupled_derivative)
     eo.part.E_Pa = eo.counter.E_Pa = 1e11;
     ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
     ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r0), 0);
+    /* strongly coupled (the correction moves the unit responses' fields by
+     * 53 %, the Jacobian's first column by 4 %): every solve corrects */
+    ck_assert_double_gt(block_gap_elastic(g)->unit_ratio, GAP_ELASTIC_WEAK);
     for (k = 0; k < 3; k++) {
         struct block_state s2 = st;
         double fd[3], norm = 0.0, err = 0.0;
@@ -534,6 +538,70 @@ START_TEST(coupled_jacobian_is_the_coupled_derivative)
         ck_assert_double_lt(err[0], 2e-2);
         ck_assert_double_lt(err[1], 0.35 * err[0]);
     }
+    block_gap_destroy(g);
+}
+END_TEST
+
+START_TEST(weak_coupling_keeps_the_rigid_responses)
+{
+    /* The same block on faces ten times stiffer (1e12 Pa): the first
+     * solve measures the unit responses' coupled correction below
+     * GAP_ELASTIC_WEAK, so the next GAP_ELASTIC_WEAK_REFRESH - 1 solves
+     * keep the rigid faces' responses, whose Jacobian is then within
+     * GAP_ELASTIC_WEAK of central differences of solves (the balance's
+     * Newton with it contracts by 20 a step at least); the solve after
+     * them measures it again. The differences are of solves that keep
+     * the rigid responses too: those are the film's, the deflection
+     * coupled to 1e-12 m, whatever the Jacobian. */
+    struct block_geometry geo = block_geometry();
+    struct block_state st = block_state();
+    struct block_gap *g = block_gap_create(&geo, 48, 18);
+    struct gap_elastic_options eo;
+    struct block_result r0, rp, rm;
+    struct film_options o;
+    struct gap_elastic *e;
+    double dv = 3e-6, worst = 0.0;
+    int k, i;
+
+    ck_assert_ptr_nonnull(g);
+    film_options_default(&o);
+    o.cavitation = FILM_CAV_NONE;
+    gap_elastic_options_default(&eo);
+    eo.coupling.tol_m = 1e-12;
+    eo.part.E_Pa = eo.counter.E_Pa = 1e12;
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    e = block_gap_elastic(g);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r0), 0);
+    ck_assert_int_eq(e->unit_exact, 1);
+    ck_assert_double_gt(e->unit_ratio, 1e-4); /* the faces do bend */
+    ck_assert_double_lt(e->unit_ratio, GAP_ELASTIC_WEAK);
+    /* a solve that keeps the rigid responses, at the same state */
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r0), 0);
+    ck_assert_int_eq(e->unit_exact, 1);
+    for (k = 0; k < 3; k++) {
+        struct block_state s2 = st;
+        double fd[3], norm = 0.0, err = 0.0;
+
+        s2.dh_m_s[k] = st.dh_m_s[k] + dv;
+        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rp), 0);
+        s2.dh_m_s[k] = st.dh_m_s[k] - dv;
+        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rm), 0);
+        fd[0] = (rp.F_z_N - rm.F_z_N) / (2.0 * dv);
+        fd[1] = (rp.M_x_Nm - rm.M_x_Nm) / (2.0 * dv);
+        fd[2] = (rp.M_y_Nm - rm.M_y_Nm) / (2.0 * dv);
+        for (i = 0; i < 3; i++) {
+            norm += fd[i] * fd[i];
+            err += (r0.jac[i][k] - fd[i]) * (r0.jac[i][k] - fd[i]);
+        }
+        worst = fmax(worst, sqrt(err / norm));
+    }
+    /* measured: the fields' correction 2.9 %, the Jacobian 0.29 % off */
+    ck_assert_double_lt(worst, GAP_ELASTIC_WEAK);
+    /* 1 + 1 + 6 solves so far; the eighth after the measurement measures
+     * again */
+    ck_assert_int_eq(e->unit_exact, 1);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r0), 0);
+    ck_assert_int_eq(e->unit_exact, 2);
     block_gap_destroy(g);
 }
 END_TEST
@@ -579,6 +647,7 @@ Suite *gap_elastic_suite(void)
     tcase_add_test(tc, height_response_is_the_film_derivative);
     tcase_add_test(tc, newton_agrees_with_the_fixed_point);
     tcase_add_test(tc, coupled_jacobian_is_the_coupled_derivative);
+    tcase_add_test(tc, weak_coupling_keeps_the_rigid_responses);
     tcase_add_test(tc, bad_faces_are_refused);
     suite_add_tcase(s, tc);
     return s;
