@@ -8,12 +8,33 @@
  * kern[(jt nj + js) ni + d]: the coefficient of the target cell (i, jt)
  * and the source cell (i + d mod ni, js), for every i (the grid is uniform
  * around and the kernel depends on distances only). It is symmetric in d
- * (kern[d] = kern[ni - d], mirror images), so its transform around,
- * khat[(jt nj + js) nh + m], nh = ni/2 + 1, is real, and w = K q is, ring
- * by ring, the inverse transform of sum_js khat(jt, js, m) qhat(js, m).
- * The transforms are plain real DFTs with a table of cos and sin (ni is
- * small: 32..96 at the default grids): exact to round-off, no FFT library,
- * nothing to tune. A dense matrix K[i n + j] is kept for a finite-element
+ * (kern[d] = kern[ni - d], mirror images), so its transform around is
+ * real, and w = K q is, ring by ring, the inverse transform of
+ * sum_js khat(jt, js, m) qhat(js, m).
+ * The transforms are plain real DFTs, exact to round-off, no FFT library,
+ * nothing to tune (ni is small: 16..96 at the default grids), laid out so
+ * that gcc at -O2 (SSE2, no reassociation) vectorizes them:
+ *   halved by the symmetry around: a ring's cos coefficients m = 0..ni/2
+ *   come from the sums u_i = q_i + q_(ni-i) and its sin coefficients
+ *   m = 1..(ni-1)/2 from the differences v_i = q_i - q_(ni-i), i up to
+ *   ni/2; sin at m = 0 and ni/2 vanishes and is not computed;
+ *   tabled in full: cos(2 pi i m / ni) (nc x nc) and sin(2 pi i m / ni)
+ *   (ns x ns) are symmetric in i and m, so each table serves the forward
+ *   and the inverse transform, read row by row, contiguously; each row is
+ *   padded with zeros to a multiple of four columns;
+ *   as matrix products of all rings at once with the table, four rings by
+ *   four columns summed in registers (the same sums as dot products, in
+ *   the same order of i: no reassociation).
+ * This replaced a DFT ring by ring with a table of ni values and an index
+ * i m mod ni in its innermost loop, a gather that did not vectorize: 4 to
+ * 5 times the speed (docs/benchmarks.md). A ring's spectrum is one row of
+ * nl = lc + ls values, the cos coefficients then the sin coefficients, the
+ * sin of m in column lc + m (lc + 0 stays zero). khat holds the cos
+ * transform of each kernel row (lc values: a symmetric row has no sin
+ * part) times the factor of the inverse (1/ni, twice for the m that stand
+ * for their conjugates ni - m), which the cos and sin coefficient of m
+ * share; the kernel sum is element by element in m.
+ * A dense matrix K[i n + j] is kept for a finite-element
  * matrix and, on request, for the half-space.
  * Invariants: n = ni nj; kern and khat are set together, K alone for a
  * finite-element matrix; extra loads exist only with a half-space kernel
@@ -35,23 +56,25 @@ enum source { SOURCE_NONE, SOURCE_HALFSPACE, SOURCE_MATRIX };
 
 struct deflection {
     enum grid_kind kind;
-    int ni, nj, n, nh;
+    int ni, nj, n;
+    int nc, ns;     /* cos terms m = 0..ni/2, sin terms m = 1..(ni-1)/2 */
+    int lc, ls, nl; /* nc, ns + 1 padded to multiples of 4; lc + ls */
     double radius_m, dtheta;
     double *s_face, *s_c; /* nj + 1, nj */
     enum source source;
     enum deflection_product product;
     double E_prime_Pa;
     double *kern; /* nj nj ni: half-space kernel (m/Pa) */
-    double *khat; /* nj nj nh: its transform around */
+    double *khat; /* nj nj lc: its transform around, scaled (above) */
     double *K;    /* n n: dense matrix (m/Pa) */
     int n_extra;
     double extra_r[DEFLECTION_MAX_EXTRA][2];
-    double *u_extra;     /* n_extra nj: influence per ring (m/Pa) */
-    double *ct, *st;     /* ni: cos, sin of 2 pi k / ni */
-    double *cc, *sc;     /* ni: cos, sin of the cell centres' angles */
-    double *qc, *qs, *q; /* nj nh, nj nh, n: product workspace */
-    double *wc, *ws;     /* nh */
-    int floating;        /* remove the best-fitting plane (polar) */
+    double *u_extra;   /* n_extra nj: influence per ring (m/Pa) */
+    double *tc, *ts;   /* nc lc, ns ls: cos and sin tables (above) */
+    double *cc, *sc;   /* ni: cos, sin of the cell centres' angles */
+    double *q;         /* n: the load of a product */
+    double *uv, *qhat; /* nj nl each: its workspace */
+    int floating;      /* remove the best-fitting plane (polar) */
     struct halfspace_rules *rules;
     char errmsg[256];
 };
@@ -96,7 +119,7 @@ int deflection_composite_modulus(const struct deflection_body *a,
 struct deflection *deflection_create(const struct grid *g)
 {
     struct deflection *d;
-    int j, k;
+    int j, k, m;
 
     if (!g || g->ni < 3 || g->nj < 1 || !g->s_face ||
         (g->kind != GRID_UNWRAPPED && g->kind != GRID_POLAR))
@@ -117,23 +140,25 @@ struct deflection *deflection_create(const struct grid *g)
     d->ni = g->ni;
     d->nj = g->nj;
     d->n = g->ni * g->nj;
-    d->nh = g->ni / 2 + 1;
+    d->nc = g->ni / 2 + 1;
+    d->ns = (g->ni - 1) / 2;
+    d->lc = (d->nc + 3) / 4 * 4;
+    d->ls = (d->ns + 4) / 4 * 4;
+    d->nl = d->lc + d->ls;
     d->radius_m = g->kind == GRID_UNWRAPPED ? g->radius_m : 0.0;
     d->dtheta = 2.0 * M_PI / g->ni;
     d->s_face = malloc((size_t)(d->nj + 1) * sizeof(double));
     d->s_c = malloc((size_t)d->nj * sizeof(double));
-    d->ct = malloc((size_t)d->ni * sizeof(double));
+    d->tc = calloc((size_t)d->nc * d->lc, sizeof(double));
+    d->ts = calloc((size_t)d->ns * d->ls, sizeof(double));
     d->cc = malloc((size_t)d->ni * sizeof(double));
     d->sc = malloc((size_t)d->ni * sizeof(double));
-    d->st = malloc((size_t)d->ni * sizeof(double));
-    d->qc = malloc((size_t)d->nj * (size_t)d->nh * sizeof(double));
-    d->qs = malloc((size_t)d->nj * (size_t)d->nh * sizeof(double));
     d->q = malloc((size_t)d->n * sizeof(double));
-    d->wc = malloc((size_t)d->nh * sizeof(double));
-    d->ws = malloc((size_t)d->nh * sizeof(double));
+    d->uv = calloc((size_t)d->nj * d->nl, sizeof(double));
+    d->qhat = calloc((size_t)d->nj * d->nl, sizeof(double));
     d->rules = malloc(sizeof(*d->rules));
-    if (!d->s_face || !d->s_c || !d->ct || !d->cc || !d->sc || !d->st ||
-        !d->qc || !d->qs || !d->q || !d->wc || !d->ws || !d->rules) {
+    if (!d->s_face || !d->s_c || !d->tc || !d->ts || !d->cc || !d->sc ||
+        !d->q || !d->uv || !d->qhat || !d->rules) {
         deflection_destroy(d);
         return NULL;
     }
@@ -141,11 +166,18 @@ struct deflection *deflection_create(const struct grid *g)
     for (j = 0; j < d->nj; j++)
         d->s_c[j] = 0.5 * (d->s_face[j] + d->s_face[j + 1]);
     for (k = 0; k < d->ni; k++) {
-        d->ct[k] = cos(2.0 * M_PI * k / d->ni);
         d->cc[k] = cos((k + 0.5) * d->dtheta);
         d->sc[k] = sin((k + 0.5) * d->dtheta);
-        d->st[k] = sin(2.0 * M_PI * k / d->ni);
     }
+    /* the angles reduced to one turn exactly (i m mod ni); the padding
+     * columns stay zero */
+    for (k = 0; k < d->nc; k++)
+        for (m = 0; m < d->nc; m++)
+            d->tc[k * d->lc + m] = cos(2.0 * M_PI * (k * m % d->ni) / d->ni);
+    for (k = 1; k <= d->ns; k++)
+        for (m = 1; m <= d->ns; m++)
+            d->ts[(k - 1) * d->ls + m] =
+                sin(2.0 * M_PI * (k * m % d->ni) / d->ni);
     halfspace_rules_init(d->rules);
     return d;
 }
@@ -168,15 +200,13 @@ void deflection_destroy(struct deflection *d)
     drop_matrix(d);
     free(d->s_face);
     free(d->s_c);
-    free(d->ct);
+    free(d->tc);
+    free(d->ts);
     free(d->cc);
     free(d->sc);
-    free(d->st);
-    free(d->qc);
-    free(d->qs);
     free(d->q);
-    free(d->wc);
-    free(d->ws);
+    free(d->uv);
+    free(d->qhat);
     free(d->rules);
     free(d);
 }
@@ -216,25 +246,114 @@ static double annulus_integral(const struct deflection *d, double s, double r0,
     return halfspace_sector(d->rules, s, r0, r1, -M_PI, M_PI);
 }
 
+/* out[r lo + m] = sum_(i < len) in[r li + i] t[i lt + m] for every row
+ * r < nr and column m < lt: the rows of in times the table t (len rows of
+ * lt, a multiple of 4). Four rows by four columns are summed in named
+ * scalars (gcc keeps them in eight SSE2 registers: enough independent
+ * sums to hide the adds' latency; an array of sums it keeps in memory)
+ * while the table's rows stream through, in the order of i (the same sums
+ * as a loop of dot products). Past the last full four, the last row
+ * stands in for the missing ones: its results, computed again, are
+ * written again to the same place. */
+static void ring_product(const double *in, int li, int nr, int len,
+                         const double *t, int lt, double *out, int lo)
+{
+    int r, m, i, k;
+
+    for (r = 0; r < nr; r += 4) {
+        const double *a[4];
+        double *o[4];
+
+        for (k = 0; k < 4; k++) {
+            int rk = r + k < nr ? r + k : nr - 1;
+
+            a[k] = in + (size_t)rk * li;
+            o[k] = out + (size_t)rk * lo;
+        }
+        for (m = 0; m < lt; m += 4) {
+            double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0;
+            double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0;
+            double c0 = 0.0, c1 = 0.0, c2 = 0.0, c3 = 0.0;
+            double d0 = 0.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
+            const double *tr = t + m;
+
+            for (i = 0; i < len; i++, tr += lt) {
+                double x = a[0][i], y = a[1][i], z = a[2][i], u = a[3][i];
+
+                a0 += x * tr[0];
+                a1 += x * tr[1];
+                a2 += x * tr[2];
+                a3 += x * tr[3];
+                b0 += y * tr[0];
+                b1 += y * tr[1];
+                b2 += y * tr[2];
+                b3 += y * tr[3];
+                c0 += z * tr[0];
+                c1 += z * tr[1];
+                c2 += z * tr[2];
+                c3 += z * tr[3];
+                d0 += u * tr[0];
+                d1 += u * tr[1];
+                d2 += u * tr[2];
+                d3 += u * tr[3];
+            }
+            o[0][m] = a0;
+            o[0][m + 1] = a1;
+            o[0][m + 2] = a2;
+            o[0][m + 3] = a3;
+            o[1][m] = b0;
+            o[1][m + 1] = b1;
+            o[1][m + 2] = b2;
+            o[1][m + 3] = b3;
+            o[2][m] = c0;
+            o[2][m + 1] = c1;
+            o[2][m + 2] = c2;
+            o[2][m + 3] = c3;
+            o[3][m] = d0;
+            o[3][m + 1] = d1;
+            o[3][m + 2] = d2;
+            o[3][m + 3] = d3;
+        }
+    }
+}
+
+/* The rings' sums and differences (header): row r of d->uv gets u_i =
+ * q_i + q_(ni-i), i = 0..ni/2 (q_0 and q_(ni/2) alone), at columns 0..nc-1
+ * and v_i = q_i - q_(ni-i), i = 1..ns, at columns lc + i. */
+static void fold_rings(struct deflection *d, const double *q, int nr)
+{
+    int ni = d->ni, r, i;
+
+    for (r = 0; r < nr; r++) {
+        const double *qr = q + (size_t)r * ni;
+        double *u = d->uv + (size_t)r * d->nl, *v = u + d->lc;
+
+        u[0] = qr[0];
+        for (i = 1; i <= d->ns; i++) {
+            u[i] = qr[i] + qr[ni - i];
+            v[i] = qr[i] - qr[ni - i];
+        }
+        if (ni % 2 == 0)
+            u[ni / 2] = qr[ni / 2];
+    }
+}
+
+/* khat from kern: the cos transform of each kernel row (its sin transform
+ * vanishes: the row is symmetric), times the inverse's factor: 1/ni, twice
+ * for every m but 0 and ni/2 (their conjugates m' = ni - m fold onto
+ * them); the sin coefficient of m takes the same. One row at a time,
+ * through the product's workspace. */
 static void transform_kernel(struct deflection *d)
 {
-    int ni = d->ni, nj = d->nj, nh = d->nh, b, m, k;
+    int ni = d->ni, nj = d->nj, nl = d->nl, b, m;
 
     for (b = 0; b < nj * nj; b++) {
-        const double *kr = d->kern + (size_t)b * ni;
+        double *kh = d->khat + (size_t)b * d->lc;
 
-        for (m = 0; m < nh; m++) {
-            double s = 0.0;
-            int idx = 0;
-
-            for (k = 0; k < ni; k++) {
-                s += kr[k] * d->ct[idx];
-                idx += m;
-                if (idx >= ni)
-                    idx -= ni;
-            }
-            d->khat[(size_t)b * nh + m] = s;
-        }
+        fold_rings(d, d->kern + (size_t)b * ni, 1);
+        ring_product(d->uv, nl, 1, d->nc, d->tc, d->lc, kh, d->lc);
+        for (m = 0; m < d->lc; m++)
+            kh[m] *= ((m == 0 || 2 * m == ni) ? 1.0 : 2.0) / ni;
     }
 }
 
@@ -278,7 +397,7 @@ int deflection_set_halfspace(struct deflection *d, double E_prime_Pa,
                     d->n, DEFLECTION_DENSE_MAX_CELLS,
                     8.0 * d->n * (double)d->n / 1e6);
     d->kern = malloc((size_t)nj * nj * ni * sizeof(double));
-    d->khat = malloc((size_t)nj * nj * d->nh * sizeof(double));
+    d->khat = malloc((size_t)nj * nj * d->lc * sizeof(double));
     if (product == DEFLECTION_PRODUCT_DENSE)
         d->K = malloc((size_t)d->n * d->n * sizeof(double));
     if (!d->kern || !d->khat ||
@@ -523,63 +642,78 @@ static void product_dense(const struct deflection *d, const double *q,
     }
 }
 
-/* w = K q ring by ring: forward real DFT of every ring of q, products
- * with the kernel's transform summed over the source rings, inverse DFT. */
+/* what[jt nl + m] = sum_js khat(jt, js, m) qhat[js nl + m], the cos and
+ * the sin coefficient of m alike (the kernel's factor is the same): the
+ * kernel sum, element by element, four columns of each in registers; the
+ * sin columns (m < ls <= lc) share the loads of khat. */
+static void kernel_sum(const struct deflection *d, double *what)
+{
+    int nj = d->nj, nl = d->nl, lc = d->lc, jt, js, m;
+
+    for (jt = 0; jt < nj; jt++)
+        for (m = 0; m < lc; m += 4) {
+            const double *k = d->khat + (size_t)jt * nj * lc + m;
+            const double *x = d->qhat + m, *y = x + lc;
+            double c0 = 0.0, c1 = 0.0, c2 = 0.0, c3 = 0.0;
+            double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+            double *o = what + (size_t)jt * nl + m;
+
+            if (m < d->ls)
+                for (js = 0; js < nj; js++, k += lc, x += nl, y += nl) {
+                    c0 += k[0] * x[0];
+                    c1 += k[1] * x[1];
+                    c2 += k[2] * x[2];
+                    c3 += k[3] * x[3];
+                    s0 += k[0] * y[0];
+                    s1 += k[1] * y[1];
+                    s2 += k[2] * y[2];
+                    s3 += k[3] * y[3];
+                }
+            else
+                for (js = 0; js < nj; js++, k += lc, x += nl) {
+                    c0 += k[0] * x[0];
+                    c1 += k[1] * x[1];
+                    c2 += k[2] * x[2];
+                    c3 += k[3] * x[3];
+                }
+            o[0] = c0;
+            o[1] = c1;
+            o[2] = c2;
+            o[3] = c3;
+            if (m < d->ls) {
+                o[lc] = s0;
+                o[lc + 1] = s1;
+                o[lc + 2] = s2;
+                o[lc + 3] = s3;
+            }
+        }
+}
+
+/* w = K q: the rings folded into sums and differences, their cos and sin
+ * transforms (all rings at once), the kernel sum, the inverse transforms
+ * (the same tables: they are symmetric) and the halves unfolded: w_i =
+ * a_i + b_i, w_(ni-i) = a_i - b_i, a the cos part, b the sin part. */
 static void product_dft(struct deflection *d, const double *q, double *w)
 {
-    int ni = d->ni, nj = d->nj, nh = d->nh, j, m, i, js;
+    int ni = d->ni, nj = d->nj, nl = d->nl, lc = d->lc, j, i;
 
+    fold_rings(d, q, nj);
+    ring_product(d->uv, nl, nj, d->nc, d->tc, lc, d->qhat, nl);
+    ring_product(d->uv + lc + 1, nl, nj, d->ns, d->ts, d->ls, d->qhat + lc, nl);
+    kernel_sum(d, d->uv);
+    ring_product(d->uv, nl, nj, d->nc, d->tc, lc, d->qhat, nl);
+    ring_product(d->uv + lc + 1, nl, nj, d->ns, d->ts, d->ls, d->qhat + lc, nl);
     for (j = 0; j < nj; j++) {
-        const double *qr = q + (size_t)j * ni;
-
-        for (m = 0; m < nh; m++) {
-            double c = 0.0, s = 0.0;
-            int idx = 0;
-
-            for (i = 0; i < ni; i++) {
-                c += qr[i] * d->ct[idx];
-                s += qr[i] * d->st[idx];
-                idx += m;
-                if (idx >= ni)
-                    idx -= ni;
-            }
-            d->qc[j * nh + m] = c;
-            d->qs[j * nh + m] = s;
-        }
-    }
-    for (j = 0; j < nj; j++) {
+        const double *a = d->qhat + (size_t)j * nl, *b = a + lc;
         double *wr = w + (size_t)j * ni;
 
-        for (m = 0; m < nh; m++)
-            d->wc[m] = d->ws[m] = 0.0;
-        for (js = 0; js < nj; js++) {
-            const double *kh = d->khat + (size_t)(j * nj + js) * nh;
-            const double *qc = d->qc + js * nh, *qs = d->qs + js * nh;
-
-            for (m = 0; m < nh; m++) {
-                d->wc[m] += kh[m] * qc[m];
-                d->ws[m] += kh[m] * qs[m];
-            }
+        wr[0] = a[0];
+        for (i = 1; i <= d->ns; i++) {
+            wr[i] = a[i] + b[i];
+            wr[ni - i] = a[i] - b[i];
         }
-        /* the conjugate half: every m but 0 and ni/2 (ni even) twice */
-        for (m = 1; m < nh; m++) {
-            double f = (2 * m == ni) ? 1.0 : 2.0;
-
-            d->wc[m] *= f;
-            d->ws[m] *= f;
-        }
-        for (i = 0; i < ni; i++) {
-            double s = d->wc[0];
-            int idx = 0;
-
-            for (m = 1; m < nh; m++) {
-                idx += i;
-                if (idx >= ni)
-                    idx -= ni;
-                s += d->wc[m] * d->ct[idx] + d->ws[m] * d->st[idx];
-            }
-            wr[i] = s / ni;
-        }
+        if (ni % 2 == 0)
+            wr[ni / 2] = a[ni / 2];
     }
 }
 
@@ -735,7 +869,7 @@ size_t deflection_bytes(const struct deflection *d)
     if (d->kern)
         b += nj * nj * (size_t)d->ni * sizeof(double);
     if (d->khat)
-        b += nj * nj * (size_t)d->nh * sizeof(double);
+        b += nj * nj * (size_t)d->lc * sizeof(double);
     if (d->K)
         b += (size_t)d->n * (size_t)d->n * sizeof(double);
     return b;

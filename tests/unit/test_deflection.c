@@ -334,15 +334,28 @@ END_TEST
 START_TEST(dft_product_is_the_dense_product)
 {
     /* The block-circulant DFT product and the dense matrix product of the
-     * same kernel, on a pressure with every harmonic around: round-off,
-     * 1e-13 of the largest deflection. Odd and even ni, both grids. */
+     * same kernel, on two loads with every harmonic around: a smooth one
+     * and a fixed pseudo-random one in [-1, 1] x 1e7 Pa. Both are sums
+     * over the whole face with every product positive or of either sign
+     * (terms cancel): round-off, 1e-13 of the largest deflection (the DFT
+     * sums ni/2 + nj terms of a sum of up to ni, a few hundred roundings
+     * of 1.1e-16). Grids: odd and even ni, both grid kinds, the smallest
+     * ni (3 and 4: one sin term, the tables' padding widest), ni/2 + 1 a
+     * multiple of 4 and not, ring counts that fill the product's blocks
+     * of four rings and leave one to three over, the gaps' grids of the
+     * elastic benchmark (16x6, 48x12) and the slipper's default. */
     static const int shapes[][3] = {
-        {GRID_POLAR, 32, 16}, {GRID_POLAR, 15, 7}, {GRID_UNWRAPPED, 21, 6}};
-    int k, c;
+        {GRID_POLAR, 32, 16},    {GRID_POLAR, 15, 7},  {GRID_UNWRAPPED, 21, 6},
+        {GRID_POLAR, 3, 1},      {GRID_POLAR, 4, 5},   {GRID_POLAR, 16, 6},
+        {GRID_POLAR, 48, 12},    {GRID_POLAR, 14, 2},  {GRID_UNWRAPPED, 17, 3},
+        {GRID_UNWRAPPED, 96, 9}, {GRID_POLAR, 23, 13}, {GRID_POLAR, 30, 4}};
+    const int nshapes = (int)(sizeof(shapes) / sizeof(shapes[0]));
+    unsigned seed = 12345u;
+    int k, c, l;
 
-    for (k = 0; k < 3; k++) {
+    for (k = 0; k < nshapes; k++) {
         int ni = shapes[k][1], nj = shapes[k][2], n = ni * nj;
-        double s[17], wmax = 0.0;
+        double s[17];
         double *p = malloc((size_t)n * sizeof(double));
         double *w1 = malloc((size_t)n * sizeof(double));
         double *w2 = malloc((size_t)n * sizeof(double));
@@ -357,14 +370,29 @@ START_TEST(dft_product_is_the_dense_product)
             ck_assert_int_eq(grid_init_unwrapped(&g, ni, nj, 0.0105, s), 0);
         d1 = halfspace(&g, DEFLECTION_PRODUCT_DFT);
         d2 = halfspace(&g, DEFLECTION_PRODUCT_DENSE);
-        for (c = 0; c < n; c++)
-            p[c] = 1e7 * (1.0 + sin(0.7 * c) + 0.5 * cos(2.3 * c * c));
-        ck_assert_int_eq(deflection_apply(d1, p, NULL, 1e5, NULL, w1), 0);
-        ck_assert_int_eq(deflection_apply(d2, p, NULL, 1e5, NULL, w2), 0);
-        for (c = 0; c < n; c++)
-            wmax = fmax(wmax, fabs(w2[c]));
-        for (c = 0; c < n; c++)
-            ck_assert_abs(w1[c], w2[c], 1e-13 * wmax);
+        for (l = 0; l < 2; l++) {
+            double wmax = 0.0, err = 0.0;
+
+            for (c = 0; c < n; c++) {
+                double r;
+
+                seed = seed * 1103515245u + 12345u;
+                r = (double)(seed >> 8 & 0xffff) / 32767.5 - 1.0;
+                if (l == 0)
+                    p[c] = 1e7 * (1.0 + sin(0.7 * c) + 0.5 * cos(2.3 * c * c));
+                else
+                    p[c] = 1e5 + 1e7 * r;
+            }
+            ck_assert_int_eq(deflection_apply(d1, p, NULL, 1e5, NULL, w1), 0);
+            ck_assert_int_eq(deflection_apply(d2, p, NULL, 1e5, NULL, w2), 0);
+            for (c = 0; c < n; c++) {
+                wmax = fmax(wmax, fabs(w2[c]));
+                err = fmax(err, fabs(w1[c] - w2[c]));
+            }
+            ck_assert_msg(err <= 1e-13 * wmax,
+                          "%dx%d, load %d: DFT - dense %g m, largest %g m", ni,
+                          nj, l, err, wmax);
+        }
         ck_assert_uint_gt(deflection_bytes(d2), deflection_bytes(d1));
         free(p);
         free(w1);
