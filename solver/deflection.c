@@ -736,31 +736,36 @@ static void remove_plane(const struct deflection *d, double *w)
     double sA = 0.0, sAr2 = 0.0, a = 0.0, b = 0.0, c = 0.0;
     int ni = d->ni, i, j;
 
+    /* ring by ring: a ring's three sums, then its area and radius once */
     for (j = 0; j < d->nj; j++) {
         double A = 0.5 * d->dtheta *
                    (d->s_face[j + 1] * d->s_face[j + 1] -
                     d->s_face[j] * d->s_face[j]),
                r = d->s_c[j];
+        const double *wr = w + (size_t)j * ni;
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0;
 
         for (i = 0; i < ni; i++) {
-            double v = w[j * ni + i] * A;
-
-            a += v;
-            b += v * r * d->cc[i];
-            c += v * r * d->sc[i];
+            s0 += wr[i];
+            s1 += wr[i] * d->cc[i];
+            s2 += wr[i] * d->sc[i];
         }
+        a += A * s0;
+        b += A * r * s1;
+        c += A * r * s2;
         sA += A * ni;
         sAr2 += A * r * r * 0.5 * ni;
     }
     a /= sA;
     b /= sAr2;
     c /= sAr2;
-    for (j = 0; j < d->nj; j++)
-        for (i = 0; i < ni; i++) {
-            double r = d->s_c[j];
+    for (j = 0; j < d->nj; j++) {
+        double br = b * d->s_c[j], cr = c * d->s_c[j];
+        double *wr = w + (size_t)j * ni;
 
-            w[j * ni + i] -= a + b * r * d->cc[i] + c * r * d->sc[i];
-        }
+        for (i = 0; i < ni; i++)
+            wr[i] -= a + br * d->cc[i] + cr * d->sc[i];
+    }
 }
 
 int deflection_apply(struct deflection *d, const double *p_Pa,
@@ -783,9 +788,11 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
     for (k = 0; k < d->n_extra; k++) {
         const double *u = d->u_extra + (size_t)k * d->nj;
         double dp = p_extra_Pa[k] - p_ref_Pa;
+        int j, i;
 
-        for (c = 0; c < n; c++)
-            w_m[c] += dp * u[c / d->ni];
+        for (j = 0; j < d->nj; j++)
+            for (i = 0; i < d->ni; i++)
+                w_m[j * d->ni + i] += dp * u[j];
     }
     if (d->floating)
         remove_plane(d, w_m);
@@ -841,10 +848,15 @@ void deflection_faces(const struct deflection *d, const double *w_m,
 {
     int ni = d->ni, nj = d->nj, i, j;
 
-    for (j = 0; j < nj; j++)
-        for (i = 0; i < ni; i++)
-            w_e_m[j * ni + i] =
-                0.5 * (w_m[j * ni + i] + w_m[j * ni + (i + 1) % ni]);
+    for (j = 0; j < nj; j++) {
+        const double *wr = w_m + (size_t)j * ni;
+        double *we = w_e_m + (size_t)j * ni;
+
+        /* the last face closes the ring: no index mod ni in the loop */
+        for (i = 0; i + 1 < ni; i++)
+            we[i] = 0.5 * (wr[i] + wr[i + 1]);
+        we[ni - 1] = 0.5 * (wr[ni - 1] + wr[0]);
+    }
     for (j = 0; j <= nj; j++) {
         /* the two cells the face value is interpolated from */
         int ja = j == 0 ? 0 : (j == nj ? nj - 2 : j - 1), jb = ja + 1;

@@ -428,6 +428,94 @@ START_TEST(thermal_seam_adds)
 }
 END_TEST
 
+START_TEST(floating_reference_removes_the_plane)
+{
+    /* With a floating reference the deflection (of a pseudo-random load on
+     * the cells and a pocket, an annulus load) has no mean and no tilt:
+     * its sums weighted by the cells' areas against 1, x and y vanish,
+     * to round-off: 1e-13 of the same sums of |w| (2e-15 measured). What
+     * it took away is a plane: a + b x + c y through three cells (solved
+     * by Cramer's rule) gives the difference on every cell within 1e-13
+     * of its largest value (3e-16 measured). Odd and even ni, ring counts
+     * that do and do not fill the product's blocks of four. */
+    static const int shapes[][2] = {{16, 6}, {15, 5}, {32, 16}};
+    unsigned seed = 777u;
+    int k, c;
+
+    for (k = 0; k < 3; k++) {
+        int ni = shapes[k][0], nj = shapes[k][1], n = ni * nj, j;
+        double *p = malloc((size_t)n * sizeof(double));
+        double *w = malloc((size_t)n * sizeof(double));
+        double *wf = malloc((size_t)n * sizeof(double));
+        double *x = malloc((size_t)n * sizeof(double));
+        double *y = malloc((size_t)n * sizeof(double));
+        double pe = 3e7, m[3] = {0, 0, 0}, ma[3] = {0, 0, 0};
+        double dmax = 0.0, err = 0.0, det, a, b, cc;
+        int t[3];
+        struct grid g;
+        struct deflection *d;
+
+        ck_assert(p && w && wf && x && y);
+        polar_grid(&g, ni, nj, 0.01, 0.02);
+        d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+        ck_assert_int_eq(deflection_add_annulus(d, 0.006, 0.01), 0);
+        for (c = 0; c < n; c++) {
+            double th = (c % ni + 0.5) * g.dtheta;
+
+            seed = seed * 1103515245u + 12345u;
+            p[c] = 1e5 + 2e7 * ((double)(seed >> 8 & 0xffff) / 65535.0);
+            x[c] = g.s_c[c / ni] * cos(th);
+            y[c] = g.s_c[c / ni] * sin(th);
+        }
+        ck_assert_int_eq(deflection_apply(d, p, &pe, 1e5, NULL, w), 0);
+        ck_assert_int_eq(deflection_set_floating(d, 1), 0);
+        ck_assert_int_eq(deflection_apply(d, p, &pe, 1e5, NULL, wf), 0);
+        for (c = 0; c < n; c++) {
+            double A = g.area[c / ni];
+
+            m[0] += A * wf[c];
+            m[1] += A * wf[c] * x[c];
+            m[2] += A * wf[c] * y[c];
+            ma[0] += A * fabs(wf[c]);
+            ma[1] += A * fabs(wf[c] * x[c]);
+            ma[2] += A * fabs(wf[c] * y[c]);
+        }
+        for (j = 0; j < 3; j++)
+            ck_assert_msg(fabs(m[j]) <= 1e-13 * ma[j],
+                          "%dx%d: moment %d %g of %g", ni, nj, j, m[j], ma[j]);
+        /* the plane through the difference at three cells */
+        t[0] = 0;
+        t[1] = ni / 4;
+        t[2] = (nj - 1) * ni + ni / 2;
+        for (c = 0; c < n; c++) {
+            w[c] -= wf[c];
+            dmax = fmax(dmax, fabs(w[c]));
+        }
+        det = (x[t[1]] - x[t[0]]) * (y[t[2]] - y[t[0]]) -
+              (x[t[2]] - x[t[0]]) * (y[t[1]] - y[t[0]]);
+        b = ((w[t[1]] - w[t[0]]) * (y[t[2]] - y[t[0]]) -
+             (w[t[2]] - w[t[0]]) * (y[t[1]] - y[t[0]])) /
+            det;
+        cc = ((x[t[1]] - x[t[0]]) * (w[t[2]] - w[t[0]]) -
+              (x[t[2]] - x[t[0]]) * (w[t[1]] - w[t[0]])) /
+             det;
+        a = w[t[0]] - b * x[t[0]] - cc * y[t[0]];
+        for (c = 0; c < n; c++)
+            err = fmax(err, fabs(w[c] - (a + b * x[c] + cc * y[c])));
+        ck_assert_msg(err <= 1e-13 * dmax, "%dx%d: off the plane by %g of %g",
+                      ni, nj, err, dmax);
+        ck_assert_double_gt(dmax, 0.0);
+        free(p);
+        free(w);
+        free(wf);
+        free(x);
+        free(y);
+        deflection_destroy(d);
+        grid_free(&g);
+    }
+}
+END_TEST
+
 START_TEST(faces_interpolate_linear_fields)
 {
     /* deflection_faces() is linear interpolation (and extrapolation at the
@@ -1022,6 +1110,7 @@ Suite *deflection_suite(void)
     tcase_add_test(tc, symmetry_and_reciprocity);
     tcase_add_test(tc, dft_product_is_the_dense_product);
     tcase_add_test(tc, thermal_seam_adds);
+    tcase_add_test(tc, floating_reference_removes_the_plane);
     tcase_add_test(tc, faces_interpolate_linear_fields);
     tcase_add_test(tc, grid_convergence);
     tcase_add_test(tc, fe_matrix_round_trip);
