@@ -317,43 +317,49 @@ static void ring_product(const double *in, int li, int nr, int len,
     }
 }
 
-/* The rings' sums and differences (header): row r of d->uv gets u_i =
- * q_i + q_(ni-i), i = 0..ni/2 (q_0 and q_(ni/2) alone), at columns 0..nc-1
- * and v_i = q_i - q_(ni-i), i = 1..ns, at columns lc + i. */
-static void fold_rings(struct deflection *d, const double *q, int nr)
+/* The rings' sums and differences (header) of the nr rings of p less
+ * p_ref: row r of d->uv gets u_i = q_i + q_(ni-i), i = 0..ni/2 (q_0 and
+ * q_(ni/2) alone), at columns 0..nc-1 and v_i = q_i - q_(ni-i), i =
+ * 1..ns, at columns lc + i, q = p - p_ref (the load itself: no pass of
+ * its own over the cells). */
+static void fold_rings(struct deflection *d, const double *p, double p_ref,
+                       int nr)
 {
     int ni = d->ni, r, i;
 
     for (r = 0; r < nr; r++) {
-        const double *qr = q + (size_t)r * ni;
+        const double *pr = p + (size_t)r * ni;
         double *u = d->uv + (size_t)r * d->nl, *v = u + d->lc;
 
-        u[0] = qr[0];
+        u[0] = pr[0] - p_ref;
         for (i = 1; i <= d->ns; i++) {
-            u[i] = qr[i] + qr[ni - i];
-            v[i] = qr[i] - qr[ni - i];
+            double a = pr[i] - p_ref, b = pr[ni - i] - p_ref;
+
+            u[i] = a + b;
+            v[i] = a - b;
         }
         if (ni % 2 == 0)
-            u[ni / 2] = qr[ni / 2];
+            u[ni / 2] = pr[ni / 2] - p_ref;
     }
 }
 
 /* khat from kern: the cos transform of each kernel row (its sin transform
  * vanishes: the row is symmetric), times the inverse's factor: 1/ni, twice
  * for every m but 0 and ni/2 (their conjugates m' = ni - m fold onto
- * them); the sin coefficient of m takes the same. One row at a time,
- * through the product's workspace. */
+ * them); the sin coefficient of m takes the same. The nj rows of one
+ * target ring at a time, through the product's workspace. */
 static void transform_kernel(struct deflection *d)
 {
-    int ni = d->ni, nj = d->nj, nl = d->nl, b, m;
+    int ni = d->ni, nj = d->nj, lc = d->lc, jt, b, m;
 
-    for (b = 0; b < nj * nj; b++) {
-        double *kh = d->khat + (size_t)b * d->lc;
+    for (jt = 0; jt < nj; jt++) {
+        double *kh = d->khat + (size_t)jt * nj * lc;
 
-        fold_rings(d, d->kern + (size_t)b * ni, 1);
-        ring_product(d->uv, nl, 1, d->nc, d->tc, d->lc, kh, d->lc);
-        for (m = 0; m < d->lc; m++)
-            kh[m] *= ((m == 0 || 2 * m == ni) ? 1.0 : 2.0) / ni;
+        fold_rings(d, d->kern + (size_t)jt * nj * ni, 0.0, nj);
+        ring_product(d->uv, d->nl, nj, d->nc, d->tc, lc, kh, lc);
+        for (b = 0; b < nj; b++)
+            for (m = 0; m < lc; m++)
+                kh[b * lc + m] *= ((m == 0 || 2 * m == ni) ? 1.0 : 2.0) / ni;
     }
 }
 
@@ -644,60 +650,92 @@ static void product_dense(const struct deflection *d, const double *q,
 
 /* what[jt nl + m] = sum_js khat(jt, js, m) qhat[js nl + m], the cos and
  * the sin coefficient of m alike (the kernel's factor is the same): the
- * kernel sum, element by element, four columns of each in registers; the
- * sin columns (m < ls <= lc) share the loads of khat. */
+ * kernel sum, element by element, for two target rings at a time (they
+ * share the loads of qhat) and four columns (their cos and their sin
+ * columns, m < ls <= lc, share the loads of khat), in registers. An odd
+ * last ring is done as a pair with itself, as in ring_product(). */
 static void kernel_sum(const struct deflection *d, double *what)
 {
     int nj = d->nj, nl = d->nl, lc = d->lc, jt, js, m;
 
-    for (jt = 0; jt < nj; jt++)
+    for (jt = 0; jt < nj; jt += 2) {
+        int j1 = jt + 1 < nj ? jt + 1 : jt;
+
         for (m = 0; m < lc; m += 4) {
             const double *k = d->khat + (size_t)jt * nj * lc + m;
+            const double *l = d->khat + (size_t)j1 * nj * lc + m;
             const double *x = d->qhat + m, *y = x + lc;
             double c0 = 0.0, c1 = 0.0, c2 = 0.0, c3 = 0.0;
             double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+            double e0 = 0.0, e1 = 0.0, e2 = 0.0, e3 = 0.0;
+            double t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0;
             double *o = what + (size_t)jt * nl + m;
+            double *q = what + (size_t)j1 * nl + m;
 
             if (m < d->ls)
-                for (js = 0; js < nj; js++, k += lc, x += nl, y += nl) {
+                for (js = 0; js < nj;
+                     js++, k += lc, l += lc, x += nl, y += nl) {
                     c0 += k[0] * x[0];
                     c1 += k[1] * x[1];
                     c2 += k[2] * x[2];
                     c3 += k[3] * x[3];
+                    e0 += l[0] * x[0];
+                    e1 += l[1] * x[1];
+                    e2 += l[2] * x[2];
+                    e3 += l[3] * x[3];
                     s0 += k[0] * y[0];
                     s1 += k[1] * y[1];
                     s2 += k[2] * y[2];
                     s3 += k[3] * y[3];
+                    t0 += l[0] * y[0];
+                    t1 += l[1] * y[1];
+                    t2 += l[2] * y[2];
+                    t3 += l[3] * y[3];
                 }
-            else
-                for (js = 0; js < nj; js++, k += lc, x += nl) {
+            else /* the cos columns past the sin ones */
+                for (js = 0; js < nj; js++, k += lc, l += lc, x += nl) {
                     c0 += k[0] * x[0];
                     c1 += k[1] * x[1];
                     c2 += k[2] * x[2];
                     c3 += k[3] * x[3];
+                    e0 += l[0] * x[0];
+                    e1 += l[1] * x[1];
+                    e2 += l[2] * x[2];
+                    e3 += l[3] * x[3];
                 }
             o[0] = c0;
             o[1] = c1;
             o[2] = c2;
             o[3] = c3;
+            q[0] = e0;
+            q[1] = e1;
+            q[2] = e2;
+            q[3] = e3;
             if (m < d->ls) {
                 o[lc] = s0;
                 o[lc + 1] = s1;
                 o[lc + 2] = s2;
                 o[lc + 3] = s3;
+                q[lc] = t0;
+                q[lc + 1] = t1;
+                q[lc + 2] = t2;
+                q[lc + 3] = t3;
             }
         }
+    }
 }
 
-/* w = K q: the rings folded into sums and differences, their cos and sin
- * transforms (all rings at once), the kernel sum, the inverse transforms
- * (the same tables: they are symmetric) and the halves unfolded: w_i =
- * a_i + b_i, w_(ni-i) = a_i - b_i, a the cos part, b the sin part. */
-static void product_dft(struct deflection *d, const double *q, double *w)
+/* w = K (p - p_ref): the rings folded into sums and differences, their
+ * cos and sin transforms (all rings at once), the kernel sum, the inverse
+ * transforms (the same tables: they are symmetric) and the halves
+ * unfolded: w_i = a_i + b_i, w_(ni-i) = a_i - b_i, a the cos part, b the
+ * sin part. */
+static void product_dft(struct deflection *d, const double *p, double p_ref,
+                        double *w)
 {
     int ni = d->ni, nj = d->nj, nl = d->nl, lc = d->lc, j, i;
 
-    fold_rings(d, q, nj);
+    fold_rings(d, p, p_ref, nj);
     ring_product(d->uv, nl, nj, d->nc, d->tc, lc, d->qhat, nl);
     ring_product(d->uv + lc + 1, nl, nj, d->ns, d->ts, d->ls, d->qhat + lc, nl);
     kernel_sum(d, d->uv);
@@ -779,12 +817,13 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
     if (d->n_extra > 0 && !p_extra_Pa)
         return fail(d, SOLVER_EINVAL, "%d extra loads but no pressure",
                     d->n_extra);
-    for (c = 0; c < n; c++)
-        d->q[c] = p_Pa[c] - p_ref_Pa;
-    if (d->product == DEFLECTION_PRODUCT_DENSE)
+    if (d->product == DEFLECTION_PRODUCT_DENSE) {
+        for (c = 0; c < n; c++)
+            d->q[c] = p_Pa[c] - p_ref_Pa;
         product_dense(d, d->q, w_m);
-    else
-        product_dft(d, d->q, w_m);
+    } else {
+        product_dft(d, p_Pa, p_ref_Pa, w_m);
+    }
     for (k = 0; k < d->n_extra; k++) {
         const double *u = d->u_extra + (size_t)k * d->nj;
         double dp = p_extra_Pa[k] - p_ref_Pa;
