@@ -31,7 +31,7 @@
  * block-circulant: it is stored as nj x nj x ni coefficients and
  * w = K p is computed by a real discrete Fourier transform around
  * (DEFLECTION_PRODUCT_DFT: the kernel and its transform, 8 nj^2
- * (ni + ni/2 + 1) bytes; about 2 nj ni^2 + nj^2 ni multiply-adds), or
+ * (ni + ni/2 + 1) bytes; about nj ni^2 + nj^2 ni multiply-adds), or
  * expanded to the dense n x n
  * matrix (DEFLECTION_PRODUCT_DENSE: 8 n^2 bytes, n^2 multiply-adds; the
  * only product of a finite-element matrix). Dense is refused above

@@ -193,6 +193,6 @@ int main(int argc, char **argv)
     }
     printf("  (build: kernel nj^2 (ni/2 + 1) sector integrals + its DFT; "
            "dense adds the n x n expansion;\n   K p: DFT around, "
-           "2 nj ni^2 + nj^2 ni multiply-adds; dense n^2)\n");
+           "nj ni^2 + nj^2 ni multiply-adds; dense n^2)\n");
     return rc;
 }
