@@ -77,7 +77,7 @@ struct deflection {
     double *u_extra;   /* n_extra nj: influence per ring (m/Pa) */
     double *tc, *ts;   /* nc lc, ns ls: cos and sin tables (above) */
     double *cc, *sc;   /* ni: cos, sin of the cell centres' angles */
-    double *q;         /* n: the load of a product */
+    double *q;         /* n: the load of a dense product */
     double *uv, *qhat; /* nj nl each: its workspace */
     int floating;      /* remove the best-fitting plane (polar) */
     struct halfspace_rules *rules;
