@@ -52,6 +52,7 @@ void gap_elastic_options_default(struct gap_elastic_options *o)
     o->coupling.tol_m = GAP_ELASTIC_TOL_M;
     o->coupling.max_iter = GAP_ELASTIC_MAX_ITER;
     o->fixed_point = 0;
+    o->weak_coupling = GAP_ELASTIC_WEAK;
 }
 
 static double compliance(const struct deflection_body *b)
@@ -115,7 +116,7 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
         calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
     if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
         !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
-        !nk->y_unit || SUNContext_Create(NULL, &nk->ctx))
+        !nk->y_unit || !nk->dxr || SUNContext_Create(NULL, &nk->ctx))
         goto fail;
     nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
     nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
@@ -198,6 +199,8 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     e->co = o->coupling;
     e->relax0 = o->coupling.relax;
     e->fixed_point = o->fixed_point;
+    e->weak = o->weak_coupling;
+    e->unit_ratio = INFINITY;
     e->d = deflection_create(&f->g);
     e->h_rigid = malloc(n * sizeof(double));
     e->h_e_rigid = malloc(n * sizeof(double));
@@ -601,6 +604,8 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
     struct film *f = e->f;
     int n = f->n, nu = n + (f->south_lumped ? 1 : 0), k, c, rc;
 
+    e->unit_ratio = 0.0;
+    e->unit_exact++;
     for (k = 0; k < f->n_dof; k++) {
         double *pk = f->p_unit + (size_t)k * (size_t)n;
         double pe[DEFLECTION_MAX_EXTRA] = {0}, norm, dpl;
@@ -642,6 +647,8 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
             snprintf(msg, cap, "%s", f->errmsg);
             return rc;
         }
+        e->unit_ratio =
+            fmax(e->unit_ratio, norm_l2(nk->dp, n) / norm_l2(pk, n));
         for (c = 0; c < n; c++)
             pk[c] += nk->dp[c];
         f->p_lump_unit[k] += dpl;
@@ -704,9 +711,34 @@ static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
     return rc;
 }
 
+/* Moves e->w, the last converged deflection, by what the bending per
+ * unit squeeze of the last unit responses (nk->y_unit) predicts for the
+ * squeeze velocities dq: first order in the squeeze, exact in none of the
+ * position, so a start, not a result; shortened like a Newton step so
+ * that no film closes by more than half. */
+static void predict_deflection(struct gap_elastic *e, const double *dq)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int n = e->f->n, c, k;
+    double lambda;
+
+    if (!dq || !e->have_good)
+        return;
+    for (c = 0; c < n; c++) {
+        nk->x[c] = 0.0;
+        for (k = 0; k < e->f->n_dof; k++)
+            nk->x[c] += nk->y_unit[(size_t)k * (size_t)n + (size_t)c] *
+                        (dq[k] - e->dq_good[k]);
+        nk->h[c] = e->h_rigid[c] + e->w[c] + (e->w_add ? e->w_add[c] : 0.0);
+    }
+    lambda = step_room(e, nk->x);
+    for (c = 0; c < n; c++)
+        e->w[c] += lambda * nk->x[c];
+}
+
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
-                      const struct film_options *fo, double p_ref_Pa, char *msg,
-                      size_t cap)
+                      const struct film_options *fo, double p_ref_Pa,
+                      const double *dq, char *msg, size_t cap)
 {
     struct film *f = e->f;
     size_t n = (size_t)f->n, c;
@@ -719,6 +751,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
     e->newton_steps = e->linear_iterations = 0;
+    predict_deflection(e, dq);
     if (e->fixed_point) {
         rc = fixed_point_solve(e, e->co.max_iter, &e->rep, msg, cap);
     } else {
@@ -740,8 +773,19 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
      * film_predict(): its predictions are then first order in the
      * squeeze (the faces bend with it), no longer exact, and the motion
      * solver confirms the iterate it converges to by a real solve */
-    if (rc == 0 && fo->want_unit && f->n_dof > 0)
-        rc = coupled_unit_responses(e, msg, cap);
+    if (rc == 0 && fo->want_unit && f->n_dof > 0) {
+        /* weakly coupled (GAP_ELASTIC_WEAK): the rigid faces' responses
+         * stand until the correction is measured again */
+        int weak = e->unit_ratio < e->weak &&
+                   ++e->unit_since < GAP_ELASTIC_WEAK_REFRESH;
+
+        if (!weak) {
+            rc = coupled_unit_responses(e, msg, cap);
+            e->unit_since = 0;
+            if (rc)
+                e->unit_ratio = INFINITY;
+        }
+    }
     if (rc)
         f->cav_used = -1;
     if (rc) {
@@ -750,5 +794,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     }
     memcpy(e->w_good, e->w, n * sizeof(double));
     e->have_good = 1;
+    if (dq)
+        memcpy(e->dq_good, dq, (size_t)f->n_dof * sizeof(double));
     return SOLVER_OK;
 }

@@ -44,8 +44,12 @@ struct gap_elastic_options {
                                        call; NULL: the half-space */
     size_t matrix_bytes;
     struct deflection_coupling coupling; /* p_ref is set at each solve */
-    int fixed_point; /* 1: the relaxed fixed point (deflection_couple())
-                        instead of Newton */
+    int fixed_point;      /* 1: the relaxed fixed point (deflection_couple())
+                             instead of Newton */
+    double weak_coupling; /* the unit responses' coupled correction
+                             below which it is measured only every
+                             GAP_ELASTIC_WEAK_REFRESH solves (0: every
+                             solve; default GAP_ELASTIC_WEAK) */
 };
 
 /* The coupling's tolerance in a gap: 1e-9 m, 1e-3 of a 1 um film (the
@@ -71,7 +75,20 @@ struct gap_elastic_options {
  * change to this fraction. */
 #define GAP_ELASTIC_FP_RATIO 0.25
 
-/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, Newton, and
+/* The coupled correction of the unit squeeze responses (the faces' bending
+ * under a squeeze) is most of a coupled solve's cost. Where it changes them
+ * by less than GAP_ELASTIC_WEAK (relative L2, the largest over the dofs) it
+ * is measured again only every GAP_ELASTIC_WEAK_REFRESH solves, and the
+ * solves between keep the rigid faces' responses: the body's Newton then
+ * has a Jacobian within 5 % of the coupled one (its contraction a step
+ * at least 20, against the quadratic one; the balance is still that of
+ * coupled solves), and film_predict() predicts within 5 % of the change,
+ * which the motion solver confirms by a real solve. */
+#define GAP_ELASTIC_WEAK         0.05
+#define GAP_ELASTIC_WEAK_REFRESH 8
+
+/* Defaults: steel on steel (2.1e11 Pa, 0.3), the half-space, Newton,
+ * GAP_ELASTIC_WEAK, and
  * deflection_coupling_default() with GAP_ELASTIC_TOL_M and
  * GAP_ELASTIC_MAX_ITER (the fixed point's relaxation and Anderson depth;
  * each of its solves starts at twice the relaxation the last one ended
@@ -91,6 +108,12 @@ struct gap_elastic {
     double *w;      /* n: the deflection of the last solve (m) */
     double *w_good; /* n: that of the last converged solve */
     int have_good;
+    double dq_good[FILM_MAX_DOF]; /* its squeeze velocities */
+    /* the unit responses' coupled correction: its relative size when last
+     * measured (INFINITY: not yet), the solves since, how often measured */
+    double weak, unit_ratio;
+    int unit_since;
+    long unit_exact;
     double *share;     /* n: the load's share of each cell's pressure */
     double *p_load;    /* n: the pressure that loads the faces */
     double *w_e, *w_n; /* n, nf: w at the faces */
@@ -142,15 +165,19 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m);
  * the step shortened so that no film closes by more than half and halved
  * until max |F| decreases; or by the relaxed fixed point (options'
  * fixed_point). Converged when max |F| <= the coupling's tol_m, within
- * its max_iter film solves (every trial counts).
- * on success the film holds the solve at h_rigid + w (floored at
+ * its max_iter film solves (every trial counts). dq (the film's n_dof
+ * squeeze velocities, or NULL) moves the starting w by the bending per
+ * unit squeeze of the last solve's unit responses times the change of dq
+ * from the last converged solve's: a body's balance solves its film at
+ * one position for several squeeze velocities.
+ * On success the film holds the solve at h_rigid + w (floored at
  * fo->h_floor_m), h_geom = h_rigid + w at the centres, e->w the
  * deflection and e->rep what the coupling did. p_ref_Pa is the pressure
  * all round the parts (the case's). Returns 0 or the coupled solve's code
  * with its reason in msg; after a failure w is back at the last converged
  * one. */
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
-                      const struct film_options *fo, double p_ref_Pa, char *msg,
-                      size_t cap);
+                      const struct film_options *fo, double p_ref_Pa,
+                      const double *dq, char *msg, size_t cap);
 
 #endif
