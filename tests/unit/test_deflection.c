@@ -334,15 +334,28 @@ END_TEST
 START_TEST(dft_product_is_the_dense_product)
 {
     /* The block-circulant DFT product and the dense matrix product of the
-     * same kernel, on a pressure with every harmonic around: round-off,
-     * 1e-13 of the largest deflection. Odd and even ni, both grids. */
+     * same kernel, on two loads with every harmonic around: a smooth one
+     * and a fixed pseudo-random one in [-1, 1] x 1e7 Pa. Both are sums
+     * over the whole face with every product positive or of either sign
+     * (terms cancel): round-off, 1e-13 of the largest deflection (the DFT
+     * sums ni/2 + nj terms of a sum of up to ni, a few hundred roundings
+     * of 1.1e-16). Grids: odd and even ni, both grid kinds, the smallest
+     * ni (3 and 4: one sin term, the tables' padding widest), ni/2 + 1 a
+     * multiple of 4 and not, ring counts that fill the product's blocks
+     * of four rings and leave one to three over, the gaps' grids of the
+     * elastic benchmark (16x6, 48x12) and the slipper's default. */
     static const int shapes[][3] = {
-        {GRID_POLAR, 32, 16}, {GRID_POLAR, 15, 7}, {GRID_UNWRAPPED, 21, 6}};
-    int k, c;
+        {GRID_POLAR, 32, 16},    {GRID_POLAR, 15, 7},  {GRID_UNWRAPPED, 21, 6},
+        {GRID_POLAR, 3, 1},      {GRID_POLAR, 4, 5},   {GRID_POLAR, 16, 6},
+        {GRID_POLAR, 48, 12},    {GRID_POLAR, 14, 2},  {GRID_UNWRAPPED, 17, 3},
+        {GRID_UNWRAPPED, 96, 9}, {GRID_POLAR, 23, 13}, {GRID_POLAR, 30, 4}};
+    const int nshapes = (int)(sizeof(shapes) / sizeof(shapes[0]));
+    unsigned seed = 12345u;
+    int k, c, l;
 
-    for (k = 0; k < 3; k++) {
+    for (k = 0; k < nshapes; k++) {
         int ni = shapes[k][1], nj = shapes[k][2], n = ni * nj;
-        double s[17], wmax = 0.0;
+        double s[17];
         double *p = malloc((size_t)n * sizeof(double));
         double *w1 = malloc((size_t)n * sizeof(double));
         double *w2 = malloc((size_t)n * sizeof(double));
@@ -357,14 +370,29 @@ START_TEST(dft_product_is_the_dense_product)
             ck_assert_int_eq(grid_init_unwrapped(&g, ni, nj, 0.0105, s), 0);
         d1 = halfspace(&g, DEFLECTION_PRODUCT_DFT);
         d2 = halfspace(&g, DEFLECTION_PRODUCT_DENSE);
-        for (c = 0; c < n; c++)
-            p[c] = 1e7 * (1.0 + sin(0.7 * c) + 0.5 * cos(2.3 * c * c));
-        ck_assert_int_eq(deflection_apply(d1, p, NULL, 1e5, NULL, w1), 0);
-        ck_assert_int_eq(deflection_apply(d2, p, NULL, 1e5, NULL, w2), 0);
-        for (c = 0; c < n; c++)
-            wmax = fmax(wmax, fabs(w2[c]));
-        for (c = 0; c < n; c++)
-            ck_assert_abs(w1[c], w2[c], 1e-13 * wmax);
+        for (l = 0; l < 2; l++) {
+            double wmax = 0.0, err = 0.0;
+
+            for (c = 0; c < n; c++) {
+                double r;
+
+                seed = seed * 1103515245u + 12345u;
+                r = (double)(seed >> 8 & 0xffff) / 32767.5 - 1.0;
+                if (l == 0)
+                    p[c] = 1e7 * (1.0 + sin(0.7 * c) + 0.5 * cos(2.3 * c * c));
+                else
+                    p[c] = 1e5 + 1e7 * r;
+            }
+            ck_assert_int_eq(deflection_apply(d1, p, NULL, 1e5, NULL, w1), 0);
+            ck_assert_int_eq(deflection_apply(d2, p, NULL, 1e5, NULL, w2), 0);
+            for (c = 0; c < n; c++) {
+                wmax = fmax(wmax, fabs(w2[c]));
+                err = fmax(err, fabs(w1[c] - w2[c]));
+            }
+            ck_assert_msg(err <= 1e-13 * wmax,
+                          "%dx%d, load %d: DFT - dense %g m, largest %g m", ni,
+                          nj, l, err, wmax);
+        }
         ck_assert_uint_gt(deflection_bytes(d2), deflection_bytes(d1));
         free(p);
         free(w1);
@@ -397,6 +425,94 @@ START_TEST(thermal_seam_adds)
         ck_assert_abs(w2[c] - w1[c], wa[c], 1e-20);
     deflection_destroy(d);
     grid_free(&g);
+}
+END_TEST
+
+START_TEST(floating_reference_removes_the_plane)
+{
+    /* With a floating reference the deflection (of a pseudo-random load on
+     * the cells and a pocket, an annulus load) has no mean and no tilt:
+     * its sums weighted by the cells' areas against 1, x and y vanish,
+     * to round-off: 1e-13 of the same sums of |w| (2e-15 measured). What
+     * it took away is a plane: a + b x + c y through three cells (solved
+     * by Cramer's rule) gives the difference on every cell within 1e-13
+     * of its largest value (3e-16 measured). Odd and even ni, ring counts
+     * that do and do not fill the product's blocks of four. */
+    static const int shapes[][2] = {{16, 6}, {15, 5}, {32, 16}};
+    unsigned seed = 777u;
+    int k, c;
+
+    for (k = 0; k < 3; k++) {
+        int ni = shapes[k][0], nj = shapes[k][1], n = ni * nj, j;
+        double *p = malloc((size_t)n * sizeof(double));
+        double *w = malloc((size_t)n * sizeof(double));
+        double *wf = malloc((size_t)n * sizeof(double));
+        double *x = malloc((size_t)n * sizeof(double));
+        double *y = malloc((size_t)n * sizeof(double));
+        double pe = 3e7, m[3] = {0, 0, 0}, ma[3] = {0, 0, 0};
+        double dmax = 0.0, err = 0.0, det, a, b, cc;
+        int t[3];
+        struct grid g;
+        struct deflection *d;
+
+        ck_assert(p && w && wf && x && y);
+        polar_grid(&g, ni, nj, 0.01, 0.02);
+        d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+        ck_assert_int_eq(deflection_add_annulus(d, 0.006, 0.01), 0);
+        for (c = 0; c < n; c++) {
+            double th = (c % ni + 0.5) * g.dtheta;
+
+            seed = seed * 1103515245u + 12345u;
+            p[c] = 1e5 + 2e7 * ((double)(seed >> 8 & 0xffff) / 65535.0);
+            x[c] = g.s_c[c / ni] * cos(th);
+            y[c] = g.s_c[c / ni] * sin(th);
+        }
+        ck_assert_int_eq(deflection_apply(d, p, &pe, 1e5, NULL, w), 0);
+        ck_assert_int_eq(deflection_set_floating(d, 1), 0);
+        ck_assert_int_eq(deflection_apply(d, p, &pe, 1e5, NULL, wf), 0);
+        for (c = 0; c < n; c++) {
+            double A = g.area[c / ni];
+
+            m[0] += A * wf[c];
+            m[1] += A * wf[c] * x[c];
+            m[2] += A * wf[c] * y[c];
+            ma[0] += A * fabs(wf[c]);
+            ma[1] += A * fabs(wf[c] * x[c]);
+            ma[2] += A * fabs(wf[c] * y[c]);
+        }
+        for (j = 0; j < 3; j++)
+            ck_assert_msg(fabs(m[j]) <= 1e-13 * ma[j],
+                          "%dx%d: moment %d %g of %g", ni, nj, j, m[j], ma[j]);
+        /* the plane through the difference at three cells */
+        t[0] = 0;
+        t[1] = ni / 4;
+        t[2] = (nj - 1) * ni + ni / 2;
+        for (c = 0; c < n; c++) {
+            w[c] -= wf[c];
+            dmax = fmax(dmax, fabs(w[c]));
+        }
+        det = (x[t[1]] - x[t[0]]) * (y[t[2]] - y[t[0]]) -
+              (x[t[2]] - x[t[0]]) * (y[t[1]] - y[t[0]]);
+        b = ((w[t[1]] - w[t[0]]) * (y[t[2]] - y[t[0]]) -
+             (w[t[2]] - w[t[0]]) * (y[t[1]] - y[t[0]])) /
+            det;
+        cc = ((x[t[1]] - x[t[0]]) * (w[t[2]] - w[t[0]]) -
+              (x[t[2]] - x[t[0]]) * (w[t[1]] - w[t[0]])) /
+             det;
+        a = w[t[0]] - b * x[t[0]] - cc * y[t[0]];
+        for (c = 0; c < n; c++)
+            err = fmax(err, fabs(w[c] - (a + b * x[c] + cc * y[c])));
+        ck_assert_msg(err <= 1e-13 * dmax, "%dx%d: off the plane by %g of %g",
+                      ni, nj, err, dmax);
+        ck_assert_double_gt(dmax, 0.0);
+        free(p);
+        free(w);
+        free(wf);
+        free(x);
+        free(y);
+        deflection_destroy(d);
+        grid_free(&g);
+    }
 }
 END_TEST
 
@@ -994,6 +1110,7 @@ Suite *deflection_suite(void)
     tcase_add_test(tc, symmetry_and_reciprocity);
     tcase_add_test(tc, dft_product_is_the_dense_product);
     tcase_add_test(tc, thermal_seam_adds);
+    tcase_add_test(tc, floating_reference_removes_the_plane);
     tcase_add_test(tc, faces_interpolate_linear_fields);
     tcase_add_test(tc, grid_convergence);
     tcase_add_test(tc, fe_matrix_round_trip);
