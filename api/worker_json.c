@@ -127,6 +127,9 @@ int worker_json_assignment_parse(const char *text, size_t len,
         json_util_get_str(root, "lease", a->lease, sizeof(a->lease), "/lease",
                           &err) < 1)
         spec_error(&err, "", "job_id and lease are required");
+    else if (!a->job_id[0] || !a->lease[0])
+        spec_error(&err, a->job_id[0] ? "/lease" : "/job_id",
+                   "must not be empty");
     if (get_int(root, "attempt", 1, 1000, &v, "/attempt", &err) > 0)
         a->attempt = (int)v;
     if (get_int(root, "lease_s", 1, 86400, &v, "/lease_s", &err) > 0)

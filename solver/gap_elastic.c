@@ -716,14 +716,14 @@ static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
  * squeeze velocities dq: first order in the squeeze, exact in none of the
  * position, so a start, not a result; shortened like a Newton step so
  * that no film closes by more than half. */
-static void predict_deflection(struct gap_elastic *e, const double *dq)
+static int predict_deflection(struct gap_elastic *e, const double *dq)
 {
     struct gap_elastic_newton *nk = e->nk;
     int n = e->f->n, c, k;
     double lambda;
 
     if (!dq || !e->have_good)
-        return;
+        return 0;
     for (c = 0; c < n; c++) {
         nk->x[c] = 0.0;
         for (k = 0; k < e->f->n_dof; k++)
@@ -734,6 +734,31 @@ static void predict_deflection(struct gap_elastic *e, const double *dq)
     lambda = step_room(e, nk->x);
     for (c = 0; c < n; c++)
         e->w[c] += lambda * nk->x[c];
+    return norm_max(nk->x, n) > 0.0;
+}
+
+/* The coupled solve from e->w: the fixed point, or Newton and where it
+ * stalls the fixed point; the deflection's range into e->rep. */
+static int couple(struct gap_elastic *e, char *msg, size_t cap)
+{
+    int n = e->f->n, c, rc;
+
+    if (e->fixed_point)
+        return fixed_point_solve(e, e->co.max_iter, &e->rep, msg, cap);
+    memset(&e->rep, 0, sizeof(e->rep));
+    e->rep.relax = 1.0;
+    rc = newton_solve(e, msg, cap);
+    if (rc == SOLVER_ENOCONV && e->rep.iterations < e->co.max_iter)
+        rc = fixed_point_fallback(e, msg, cap);
+    e->rep.w_min_m = INFINITY;
+    e->rep.w_max_m = -INFINITY;
+    for (c = 0; c < n; c++) {
+        double wt = e->w[c] + (e->w_add ? e->w_add[c] : 0.0);
+
+        e->rep.w_min_m = fmin(e->rep.w_min_m, wt);
+        e->rep.w_max_m = fmax(e->rep.w_max_m, wt);
+    }
+    return rc;
 }
 
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
@@ -741,8 +766,8 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                       const double *dq, char *msg, size_t cap)
 {
     struct film *f = e->f;
-    size_t n = (size_t)f->n, c;
-    int rc;
+    size_t n = (size_t)f->n;
+    int rc, moved;
 
     memcpy(e->h_rigid, f->h, n * sizeof(double));
     memcpy(e->h_e_rigid, f->h_e, n * sizeof(double));
@@ -751,23 +776,17 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
     e->newton_steps = e->linear_iterations = 0;
-    predict_deflection(e, dq);
-    if (e->fixed_point) {
-        rc = fixed_point_solve(e, e->co.max_iter, &e->rep, msg, cap);
-    } else {
-        memset(&e->rep, 0, sizeof(e->rep));
-        e->rep.relax = 1.0;
-        rc = newton_solve(e, msg, cap);
-        if (rc == SOLVER_ENOCONV && e->rep.iterations < e->co.max_iter)
-            rc = fixed_point_fallback(e, msg, cap);
-        e->rep.w_min_m = INFINITY;
-        e->rep.w_max_m = -INFINITY;
-        for (c = 0; c < n; c++) {
-            double wt = e->w[c] + (e->w_add ? e->w_add[c] : 0.0);
+    moved = predict_deflection(e, dq);
+    rc = couple(e, msg, cap);
+    if (rc && rc != SOLVER_ENOMEM && moved) {
+        /* the predicted start led the coupling astray (a squeeze far
+         * from the last one's: the prediction is first order): once more
+         * from the last converged deflection, its film solves counted */
+        int spent = e->rep.iterations;
 
-            e->rep.w_min_m = fmin(e->rep.w_min_m, wt);
-            e->rep.w_max_m = fmax(e->rep.w_max_m, wt);
-        }
+        memcpy(e->w, e->w_good, n * sizeof(double));
+        rc = couple(e, msg, cap);
+        e->rep.iterations += spent;
     }
     /* the unit responses of the coupled film, and with them the base of
      * film_predict(): its predictions are then first order in the

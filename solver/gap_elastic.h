@@ -169,7 +169,8 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m);
  * squeeze velocities, or NULL) moves the starting w by the bending per
  * unit squeeze of the last solve's unit responses times the change of dq
  * from the last converged solve's: a body's balance solves its film at
- * one position for several squeeze velocities.
+ * one position for several squeeze velocities. Where the coupling fails
+ * from that start it is solved once more from the last converged w.
  * On success the film holds the solve at h_rigid + w (floored at
  * fo->h_floor_m), h_geom = h_rigid + w at the centres, e->w the
  * deflection and e->rep what the coupling did. p_ref_Pa is the pressure

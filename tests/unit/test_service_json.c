@@ -320,6 +320,18 @@ START_TEST(worker_messages_round_trip)
     ck_assert_str_eq(a.case_json, "{\"analysis\":\"gap\"}");
     free(a.case_json);
     free(text);
+    /* an empty job or lease names no job: refused (found by fuzz_worker) */
+    {
+        static const char *const empty[] = {
+            "{\"job_id\": \"\", \"lease\": \"l_abc\", \"case\": {}}",
+            "{\"job_id\": \"j_1\", \"lease\": \"\", \"case\": {}}"};
+        int q;
+
+        for (q = 0; q < 2; q++)
+            ck_assert_int_eq(
+                worker_json_assignment_parse(empty[q], strlen(empty[q]), &a),
+                API_EINVALID);
+    }
     text = worker_json_beat_reply_encode(&j);
     ck_assert_int_eq(worker_json_beat_reply_parse(text, strlen(text), &cancel),
                      API_OK);
