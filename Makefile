@@ -294,6 +294,7 @@ bench: deps
 	$(Q)$(B)/bench_deflection
 	$(Q)$(B)/bench_cycle
 	$(Q)$(B)/bench_elastic
+	$(Q)$(B)/bench_elastic tests/bench/gentle-elastic-steel.json
 	$(Q)sh tools/bench_cycle.sh $(B)
 	$(Q)sh tools/bench_service.sh $(B)
 	$(Q)sh tools/bench_slurm.sh $(B)
@@ -301,9 +302,11 @@ bench: deps
 bench-cycle: all
 	$(Q)sh tools/bench_cycle.sh $(B)
 
-# Elastic faces against rigid ones in a short cycle (issue 13), 3 rounds.
+# Elastic faces against rigid ones in a short cycle (issue 13), 3 rounds:
+# faces ten times as stiff as steel (weakly coupled), then a steel block.
 bench-elastic: all
 	$(Q)$(B)/bench_elastic
+	$(Q)$(B)/bench_elastic tests/bench/gentle-elastic-steel.json
 
 # The calibration of the cost estimate (docs/case-format.md, "Cost"):
 # measured against estimated solve times, about 20 minutes.

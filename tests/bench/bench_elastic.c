@@ -6,8 +6,11 @@
  * short grids (16x8, 16x6, 48x12, 2 degree steps), isothermal, without
  * piezoviscosity, two revolutions of the paper's protocol from a 5 um
  * block film, with machine.deformation on and the block's face and the
- * valve plate ten times as stiff as steel (docs/validation.md: the one
- * reference variant that runs with deformation on). Each round runs it
+ * valve plate ten times as stiff as steel (docs/validation.md: a
+ * reference variant that runs with deformation on; its coupling is weak,
+ * gap_elastic.h's GAP_ELASTIC_WEAK). tests/bench/gentle-elastic-steel.json
+ * is the same with a steel block and valve plate (strongly coupled; `make
+ * bench-elastic` runs both). Each round runs it
  * rigid, with the coupled solve by Newton (the default) and by the
  * relaxed fixed point (gap_elastic.h), interleaved so that the machine's
  * noise hits the three alike, and prints each one's wall time, its film
