@@ -31,11 +31,8 @@ int design_json_parse(const char *body, size_t len, struct design_input *in,
         goto out;
     }
     json_util_check_keys(root, keys, "", err);
-    if (json_util_get_str(root, "name", in->name, sizeof(in->name), "/name",
-                          err) == 0)
-        spec_error(err, "/name", "is required");
-    else if (!in->name[0])
-        spec_error(err, "/name", "must not be empty");
+    json_util_get_required_str(root, "name", in->name, sizeof(in->name),
+                               "/name", err);
     json_util_get_str(root, "description", in->description,
                       sizeof(in->description), "/description", err);
     m = cJSON_GetObjectItemCaseSensitive(root, "machine");

@@ -174,9 +174,8 @@ static void parse_design(const cJSON *d, struct job_submit *s,
         return;
     }
     json_util_check_keys(d, keys, "/design", err);
-    if (json_util_get_str(d, "id", s->design_id, sizeof(s->design_id),
-                          "/design/id", err) == 0)
-        spec_error(err, "/design/id", "is required");
+    json_util_get_required_str(d, "id", s->design_id, sizeof(s->design_id),
+                               "/design/id", err);
     rev = cJSON_GetObjectItemCaseSensitive(d, "revision");
     if (!rev)
         return;

@@ -203,6 +203,19 @@ int json_util_get_str(const cJSON *o, const char *k, char *buf, size_t size,
     return 1;
 }
 
+int json_util_get_required_str(const cJSON *o, const char *k, char *buf,
+                               size_t size, const char *pointer,
+                               struct api_errors *err)
+{
+    int rc = json_util_get_str(o, k, buf, size, pointer, err);
+
+    if (rc == 0)
+        spec_error(err, pointer, "is required");
+    else if (rc > 0 && !buf[0])
+        spec_error(err, pointer, "must not be empty");
+    return rc > 0 && buf[0];
+}
+
 /* Appends the RFC 6901 escape of key ('~' as "~0", '/' as "~1"). */
 static void pointer_join(char *buf, size_t size, const char *prefix,
                          const char *key)

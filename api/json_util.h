@@ -67,6 +67,13 @@ char *json_util_encode_list(const char *key, const void *items, size_t n,
 int json_util_get_str(const cJSON *o, const char *k, char *buf, size_t size,
                       const char *pointer, struct api_errors *err);
 
+/* json_util_get_str() for a member that must be there and not empty (a
+ * name, an id, a lease): returns 1 if it is, else 0 with an error naming
+ * pointer ("is required", "must not be empty", or json_util_get_str()'s). */
+int json_util_get_required_str(const cJSON *o, const char *k, char *buf,
+                               size_t size, const char *pointer,
+                               struct api_errors *err);
+
 /* Checks that every member name of o is one of the NULL-ended names (at
  * most JSON_UTIL_MAX_KEYS of them; later ones are never matched) and
  * appears once; appends "unknown key" and "appears more than once"

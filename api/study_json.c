@@ -224,11 +224,8 @@ int study_json_parse(const char *body, size_t len, long long max_points,
         goto out;
     }
     json_util_check_keys(root, keys, "", err);
-    if (json_util_get_str(root, "name", in->name, sizeof(in->name), "/name",
-                          err) == 0)
-        spec_error(err, "/name", "is required");
-    else if (!in->name[0])
-        spec_error(err, "/name", "must not be empty");
+    json_util_get_required_str(root, "name", in->name, sizeof(in->name),
+                               "/name", err);
     mode = cJSON_GetObjectItemCaseSensitive(root, "mode");
     if (mode && (!cJSON_IsString(mode) || (strcmp(mode->valuestring, "grid") &&
                                            strcmp(mode->valuestring, "list"))))

@@ -81,11 +81,8 @@ int worker_json_claim_parse(const char *body, size_t len,
     memset(c, 0, sizeof(*c));
     if (!root)
         return rc;
-    if (json_util_get_str(root, "worker", c->worker, sizeof(c->worker),
-                          "/worker", err) == 0)
-        spec_error(err, "/worker", "is required");
-    else if (!c->worker[0])
-        spec_error(err, "/worker", "must not be empty");
+    json_util_get_required_str(root, "worker", c->worker, sizeof(c->worker),
+                               "/worker", err);
     if (get_int(root, "wait_s", 0, 60, &w, "/wait_s", err) > 0)
         c->wait_s = (int)w;
     cJSON_Delete(root);
@@ -122,14 +119,10 @@ int worker_json_assignment_parse(const char *text, size_t len,
     memset(a, 0, sizeof(*a));
     if (!root)
         return rc;
-    if (json_util_get_str(root, "job_id", a->job_id, sizeof(a->job_id),
-                          "/job_id", &err) < 1 ||
-        json_util_get_str(root, "lease", a->lease, sizeof(a->lease), "/lease",
-                          &err) < 1)
-        spec_error(&err, "", "job_id and lease are required");
-    else if (!a->job_id[0] || !a->lease[0])
-        spec_error(&err, a->job_id[0] ? "/lease" : "/job_id",
-                   "must not be empty");
+    json_util_get_required_str(root, "job_id", a->job_id, sizeof(a->job_id),
+                               "/job_id", &err);
+    json_util_get_required_str(root, "lease", a->lease, sizeof(a->lease),
+                               "/lease", &err);
     if (get_int(root, "attempt", 1, 1000, &v, "/attempt", &err) > 0)
         a->attempt = (int)v;
     if (get_int(root, "lease_s", 1, 86400, &v, "/lease_s", &err) > 0)
@@ -207,9 +200,8 @@ int worker_json_beat_parse(const char *body, size_t len, char *lease,
     lease[0] = '\0';
     if (!root)
         return rc;
-    if (json_util_get_str(root, "lease", lease, WORKER_LEASE_SIZE, "/lease",
-                          err) == 0)
-        spec_error(err, "/lease", "is required");
+    json_util_get_required_str(root, "lease", lease, WORKER_LEASE_SIZE,
+                               "/lease", err);
     pr = cJSON_GetObjectItemCaseSensitive(root, "progress");
     if (pr)
         parse_progress(pr, p, err);
@@ -479,9 +471,8 @@ int worker_json_result_parse(const char *body, size_t len,
     memset(r, 0, sizeof(*r));
     if (!root)
         return rc;
-    if (json_util_get_str(root, "lease", r->lease, sizeof(r->lease), "/lease",
-                          err) == 0)
-        spec_error(err, "/lease", "is required");
+    json_util_get_required_str(root, "lease", r->lease, sizeof(r->lease),
+                               "/lease", err);
     rc = json_util_get_str(root, "outcome", outcome, sizeof(outcome),
                            "/outcome", err);
     for (k = 0; rc > 0 && k < WORKER_NOUTCOMES; k++)

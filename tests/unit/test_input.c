@@ -176,6 +176,44 @@ START_TEST(duplicate_envelope_keys_are_refused)
 }
 END_TEST
 
+/* Found by fuzz_submission and fuzz_worker: an empty string was taken for
+ * a name, an id or a lease where one is required. */
+START_TEST(empty_required_strings_are_refused_with_their_pointer)
+{
+    const char *design = "{\"name\": \"\", \"machine\": {}}";
+    const char *submit = "{\"analysis\": \"gap\", \"design\": "
+                         "{\"id\": \"\", \"revision\": 2}}";
+    const char *claim = "{\"worker\": \"\"}";
+    const char *beat = "{\"lease\": \"\"}";
+    const char *up = "{\"lease\": \"\", \"outcome\": \"failed\"}";
+    struct design_input in;
+    struct job_submit s;
+    struct worker_claim c;
+    struct worker_result r;
+    struct job_progress p;
+    struct api_errors e;
+    char lease[WORKER_LEASE_SIZE];
+
+    ck_assert_int_eq(design_json_parse(design, strlen(design), &in, &e),
+                     API_EINVALID);
+    test_assert_error(&e, "/name", "must not be empty");
+    design_json_input_free(&in);
+    ck_assert_int_eq(job_json_submit_parse(submit, strlen(submit), &s, &e),
+                     API_EINVALID);
+    test_assert_error(&e, "/design/id", "must not be empty");
+    ck_assert_int_eq(worker_json_claim_parse(claim, strlen(claim), &c, &e),
+                     API_EINVALID);
+    test_assert_error(&e, "/worker", "must not be empty");
+    ck_assert_int_eq(worker_json_beat_parse(beat, strlen(beat), lease, &p, &e),
+                     API_EINVALID);
+    test_assert_error(&e, "/lease", "must not be empty");
+    ck_assert_int_eq(worker_json_result_parse(up, strlen(up), &r, &e),
+                     API_EINVALID);
+    test_assert_error(&e, "/lease", "must not be empty");
+    worker_json_result_free(&r);
+}
+END_TEST
+
 /* ---- texts the syntax check and cJSON read differently --------------- */
 
 /* Found by fuzz_case: cJSON skips a byte order mark only in a text of
@@ -381,6 +419,7 @@ Suite *input_suite(void)
     tcase_add_test(tc, nul_in_a_case_is_refused_with_its_pointer);
     tcase_add_test(tc, nul_in_an_envelope_is_refused_with_its_pointer);
     tcase_add_test(tc, duplicate_envelope_keys_are_refused);
+    tcase_add_test(tc, empty_required_strings_are_refused_with_their_pointer);
     tcase_add_test(tc, a_byte_order_mark_before_a_short_value_is_no_oom);
     tcase_add_test(tc, a_result_shape_beyond_long_is_refused);
     tcase_add_test(tc, a_section_of_the_wrong_type_feeds_no_cross_field_check);
