@@ -441,9 +441,11 @@ static void case_schema(struct gen *g)
                   "must fit) are the validator's and the document's.");
     c = cJSON_GetObjectItemCaseSensitive(g->schemas, "Case");
     props = cJSON_GetObjectItemCaseSensitive(c, "properties");
-    d = ok(g, cJSON_Parse("{\"oneOf\": [{\"type\": \"string\"}, "
+    d = ok(g, cJSON_Parse("{\"oneOf\": [{\"type\": \"string\", "
+                          "\"minLength\": 1}, "
                           "{\"type\": \"object\", \"properties\": {"
-                          "\"id\": {\"type\": \"string\"}, \"revision\": "
+                          "\"id\": {\"type\": \"string\", "
+                          "\"minLength\": 1}, \"revision\": "
                           "{\"type\": \"integer\", \"minimum\": 1}}, "
                           "\"required\": [\"id\"], "
                           "\"additionalProperties\": false}], "
