@@ -606,6 +606,57 @@ START_TEST(weak_coupling_keeps_the_rigid_responses)
 }
 END_TEST
 
+START_TEST(a_sliding_dished_slipper_tilts)
+{
+    /* Why the reference pump with its slippers elastic stops
+     * (docs/validation.md): the pocket pressure dishes the land, and the
+     * land sliding over the plate makes a wedge, so the untilted elastic
+     * slipper carries a moment about the axis across its sliding, which
+     * the rigid one does not (its film is parallel). The moment vanishes
+     * without sliding and turns with the sliding direction (the grid's
+     * 32 cells around map onto themselves by a quarter turn). Measured:
+     * 1.39 N m on 8,330 N at 12.4 m/s. */
+    struct slipper_gap *gr = slipper_gap_create(&pad, 32, 16);
+    struct slipper_gap *ge = slipper_gap_create(&pad, 32, 16);
+    struct gap_elastic_options eo;
+    struct slipper_result r;
+    struct film_options o;
+    double m[3][2], scale = 0.0;
+    int q;
+
+    ck_assert(gr && ge);
+    film_options_default(&o);
+    gap_elastic_options_default(&eo);
+    eo.part.E_Pa = 110e9;
+    eo.part.nu = 0.34;
+    ck_assert_int_eq(slipper_gap_set_elastic(ge, &eo), 0);
+    for (q = 0; q < 3; q++) {
+        struct slipper_state st = pad_state(10e-6);
+
+        st.u_m_s[0] = q == 1 ? 12.4 : 0.0;
+        st.u_m_s[1] = q == 2 ? 12.4 : 0.0;
+        ck_assert_msg(slipper_gap_solve(gr, &st, &test_oil_const, &o, &r) == 0,
+                      "rigid: %s", slipper_gap_errmsg(gr));
+        scale = fmax(scale, r.F_z_N * pad.outer_radius_m);
+        ck_assert_double_lt(hypot(r.M_x_Nm, r.M_y_Nm),
+                            1e-9 * r.F_z_N * pad.outer_radius_m);
+        ck_assert_msg(slipper_gap_solve(ge, &st, &test_oil_const, &o, &r) == 0,
+                      "elastic: %s", slipper_gap_errmsg(ge));
+        m[q][0] = r.M_x_Nm;
+        m[q][1] = r.M_y_Nm;
+    }
+    /* at rest: no moment; sliding along y: about x only; along x: the
+     * same moment a quarter turn on */
+    ck_assert_double_lt(hypot(m[0][0], m[0][1]), 1e-6 * scale);
+    ck_assert_double_gt(fabs(m[2][0]), 5e-3 * scale);
+    ck_assert_double_lt(fabs(m[2][1]), 1e-6 * scale);
+    ck_assert_double_lt(fabs(m[1][0]), 1e-6 * scale);
+    ck_assert_double_lt(fabs(m[1][1] + m[2][0]), 1e-3 * fabs(m[2][0]));
+    slipper_gap_destroy(gr);
+    slipper_gap_destroy(ge);
+}
+END_TEST
+
 START_TEST(bad_faces_are_refused)
 {
     /* Two rigid parts, a ratio out of range: EINVAL naming the moduli and
@@ -648,6 +699,7 @@ Suite *gap_elastic_suite(void)
     tcase_add_test(tc, newton_agrees_with_the_fixed_point);
     tcase_add_test(tc, coupled_jacobian_is_the_coupled_derivative);
     tcase_add_test(tc, weak_coupling_keeps_the_rigid_responses);
+    tcase_add_test(tc, a_sliding_dished_slipper_tilts);
     tcase_add_test(tc, bad_faces_are_refused);
     suite_add_tcase(s, tc);
     return s;
