@@ -1,8 +1,8 @@
 /*
  * deflection.c: influence matrices of a gap's face, their product with the
- * film pressure, the finite-element matrix file, and the film solve
- * coupled to the deflection (see deflection.h for the equations, the
- * conventions and the file format).
+ * film pressure and the finite-element matrix file (see deflection.h for
+ * the equations, the conventions and the file format; the film solve
+ * coupled to the deflection is deflection_couple.c).
  *
  * Storage. A half-space matrix is kept as its block-circulant kernel
  * kern[(jt nj + js) ni + d]: the coefficient of the target cell (i, jt)
@@ -52,8 +52,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "anderson.h"
 #include "deflection.h"
+#include "deflection_int.h"
 #include "errors.h"
 #include "halfspace.h"
 
@@ -84,11 +84,7 @@ struct deflection {
     char errmsg[256];
 };
 
-/* printf-like: the format is checked at every call */
-static int fail(struct deflection *d, int code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static int fail(struct deflection *d, int code, const char *fmt, ...)
+int deflection__fail(struct deflection *d, int code, const char *fmt, ...)
 {
     va_list ap;
 
@@ -96,6 +92,16 @@ static int fail(struct deflection *d, int code, const char *fmt, ...)
     vsnprintf(d->errmsg, sizeof(d->errmsg), fmt, ap);
     va_end(ap);
     return code;
+}
+
+int deflection__cells(const struct deflection *d)
+{
+    return d->n;
+}
+
+int deflection__has_matrix(const struct deflection *d)
+{
+    return d->source != SOURCE_NONE;
 }
 
 int deflection_composite_modulus(const struct deflection_body *a,
@@ -396,19 +402,20 @@ int deflection_set_halfspace(struct deflection *d, double E_prime_Pa,
     d->errmsg[0] = '\0';
     drop_matrix(d);
     if (!(E_prime_Pa > 0.0) || isinf(E_prime_Pa))
-        return fail(d, SOLVER_EINVAL,
-                    "composite modulus %g Pa: must be positive and finite",
-                    E_prime_Pa);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "composite modulus %g Pa: must be positive and finite", E_prime_Pa);
     if (product != DEFLECTION_PRODUCT_DFT &&
         product != DEFLECTION_PRODUCT_DENSE)
-        return fail(d, SOLVER_EINVAL, "unknown product %d", (int)product);
+        return deflection__fail(d, SOLVER_EINVAL, "unknown product %d",
+                                (int)product);
     if (product == DEFLECTION_PRODUCT_DENSE &&
         d->n > DEFLECTION_DENSE_MAX_CELLS)
-        return fail(d, SOLVER_EINVAL,
-                    "dense influence matrix of %d cells: above %d (%.0f MB); "
-                    "use the DFT product",
-                    d->n, DEFLECTION_DENSE_MAX_CELLS,
-                    8.0 * d->n * (double)d->n / 1e6);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "dense influence matrix of %d cells: above %d (%.0f MB); "
+            "use the DFT product",
+            d->n, DEFLECTION_DENSE_MAX_CELLS, 8.0 * d->n * (double)d->n / 1e6);
     d->kern = malloc((size_t)nj * nj * ni * sizeof(double));
     d->khat = malloc((size_t)nj * nj * d->lc * sizeof(double));
     if (product == DEFLECTION_PRODUCT_DENSE)
@@ -416,7 +423,8 @@ int deflection_set_halfspace(struct deflection *d, double E_prime_Pa,
     if (!d->kern || !d->khat ||
         (product == DEFLECTION_PRODUCT_DENSE && !d->K)) {
         drop_matrix(d);
-        return fail(d, SOLVER_ENOMEM, "influence matrix of %d cells", d->n);
+        return deflection__fail(d, SOLVER_ENOMEM,
+                                "influence matrix of %d cells", d->n);
     }
     scale = 1.0 / (M_PI * E_prime_Pa);
     for (jt = 0; jt < nj; jt++) {
@@ -448,18 +456,20 @@ int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m)
 
     d->errmsg[0] = '\0';
     if (d->source != SOURCE_HALFSPACE || d->kind != GRID_POLAR)
-        return fail(d, SOLVER_EINVAL,
-                    "an annulus load needs a half-space matrix on a polar "
-                    "grid");
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "an annulus load needs a half-space matrix on a polar "
+            "grid");
     if (!(r0_m >= 0.0) || !(r1_m > r0_m) || isinf(r1_m))
-        return fail(d, SOLVER_EINVAL, "annulus %g..%g m: need 0 <= r0 < r1",
-                    r0_m, r1_m);
+        return deflection__fail(d, SOLVER_EINVAL,
+                                "annulus %g..%g m: need 0 <= r0 < r1", r0_m,
+                                r1_m);
     if (k >= DEFLECTION_MAX_EXTRA)
-        return fail(d, SOLVER_EINVAL, "more than %d extra loads",
-                    DEFLECTION_MAX_EXTRA);
+        return deflection__fail(d, SOLVER_EINVAL, "more than %d extra loads",
+                                DEFLECTION_MAX_EXTRA);
     u = realloc(d->u_extra, (size_t)(k + 1) * d->nj * sizeof(double));
     if (!u)
-        return fail(d, SOLVER_ENOMEM, "extra load");
+        return deflection__fail(d, SOLVER_ENOMEM, "extra load");
     d->u_extra = u;
     for (j = 0; j < d->nj; j++)
         u[(size_t)k * d->nj + j] =
@@ -530,63 +540,70 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
 
     d->errmsg[0] = '\0';
     if (!b || len < HEADER_BYTES)
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix: %zu bytes, shorter than its header",
-                    b ? len : 0);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: %zu bytes, shorter than its header",
+            b ? len : 0);
     if (memcmp(b, DEFLECTION_MAGIC, 8) != 0)
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix: not a %s file (wrong magic)",
-                    DEFLECTION_MAGIC);
+        return deflection__fail(d, SOLVER_EINVAL,
+                                "influence matrix: not a %s file (wrong magic)",
+                                DEFLECTION_MAGIC);
     kind = get_u32(b + 8);
     ni = get_u32(b + 12);
     nj = get_u32(b + 16);
     radius = get_f64(b + 24);
     if (kind != (uint32_t)d->kind)
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix: grid kind %u, the gap's grid is %d "
-                    "(0 unwrapped, 1 polar)",
-                    (unsigned)kind, (int)d->kind);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: grid kind %u, the gap's grid is %d "
+            "(0 unwrapped, 1 polar)",
+            (unsigned)kind, (int)d->kind);
     if (ni != (uint32_t)d->ni || nj != (uint32_t)d->nj)
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix: grid %ux%u, the gap's grid is %dx%d",
-                    (unsigned)ni, (unsigned)nj, d->ni, d->nj);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: grid %ux%u, the gap's grid is %dx%d",
+            (unsigned)ni, (unsigned)nj, d->ni, d->nj);
     if (d->n > DEFLECTION_DENSE_MAX_CELLS)
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix of %d cells: above %d cells", d->n,
-                    DEFLECTION_DENSE_MAX_CELLS);
+        return deflection__fail(d, SOLVER_EINVAL,
+                                "influence matrix of %d cells: above %d cells",
+                                d->n, DEFLECTION_DENSE_MAX_CELLS);
     n = (size_t)d->n;
     want = deflection_matrix_bytes(d->ni, d->nj);
     if (len != want)
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix: %zu bytes, a %dx%d grid's file has "
-                    "%zu",
-                    len, d->ni, d->nj, want);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: %zu bytes, a %dx%d grid's file has "
+            "%zu",
+            len, d->ni, d->nj, want);
     if (d->kind == GRID_UNWRAPPED &&
         !(fabs(radius - d->radius_m) <= 1e-9 * d->radius_m))
-        return fail(d, SOLVER_EINVAL,
-                    "influence matrix: radius %.9g m, the gap's is %.9g m",
-                    radius, d->radius_m);
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: radius %.9g m, the gap's is %.9g m", radius,
+            d->radius_m);
     width = d->s_face[d->nj] - d->s_face[0];
     for (j = 0; j <= d->nj; j++) {
         double s = get_f64(b + HEADER_BYTES + 8 * (size_t)j);
 
         if (!(fabs(s - d->s_face[j]) <= 1e-9 * width))
-            return fail(d, SOLVER_EINVAL,
-                        "influence matrix: face %d across at %.9g m, the "
-                        "gap's at %.9g m",
-                        j, s, d->s_face[j]);
+            return deflection__fail(
+                d, SOLVER_EINVAL,
+                "influence matrix: face %d across at %.9g m, the "
+                "gap's at %.9g m",
+                j, s, d->s_face[j]);
     }
     K = malloc(n * n * sizeof(double));
     if (!K)
-        return fail(d, SOLVER_ENOMEM, "influence matrix of %d cells", d->n);
+        return deflection__fail(d, SOLVER_ENOMEM,
+                                "influence matrix of %d cells", d->n);
     b += HEADER_BYTES + 8 * (size_t)(d->nj + 1);
     for (k = 0; k < n * n; k++) {
         K[k] = get_f64(b + 8 * k);
         if (!isfinite(K[k])) {
             free(K);
-            return fail(d, SOLVER_EINVAL,
-                        "influence matrix: K[%zu][%zu] is not finite", k / n,
-                        k % n);
+            return deflection__fail(
+                d, SOLVER_EINVAL, "influence matrix: K[%zu][%zu] is not finite",
+                k / n, k % n);
         }
     }
     for (k = 0; k < n; k++) {
@@ -594,11 +611,12 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
             double v = K[k * n + k];
 
             free(K);
-            return fail(d, SOLVER_EINVAL,
-                        "influence matrix: K[%zu][%zu] = %g m/Pa is not "
-                        "positive (a pressure must open the film where it "
-                        "acts)",
-                        k, k, v);
+            return deflection__fail(
+                d, SOLVER_EINVAL,
+                "influence matrix: K[%zu][%zu] = %g m/Pa is not "
+                "positive (a pressure must open the film where it "
+                "acts)",
+                k, k, v);
         }
     }
     drop_matrix(d);
@@ -765,8 +783,9 @@ int deflection_set_floating(struct deflection *d, int on)
 {
     d->errmsg[0] = '\0';
     if (on && d->kind != GRID_POLAR)
-        return fail(d, SOLVER_EINVAL,
-                    "a floating reference needs a polar grid (a plane face)");
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "a floating reference needs a polar grid (a plane face)");
     d->floating = on != 0;
     return SOLVER_OK;
 }
@@ -819,10 +838,10 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
     int n = d->n, c, k;
 
     if (d->source == SOURCE_NONE)
-        return fail(d, SOLVER_EINVAL, "no influence matrix");
+        return deflection__fail(d, SOLVER_EINVAL, "no influence matrix");
     if (d->n_extra > 0 && !p_extra_Pa)
-        return fail(d, SOLVER_EINVAL, "%d extra loads but no pressure",
-                    d->n_extra);
+        return deflection__fail(d, SOLVER_EINVAL,
+                                "%d extra loads but no pressure", d->n_extra);
     if (d->product == DEFLECTION_PRODUCT_DENSE) {
         for (c = 0; c < n; c++)
             d->q[c] = p_Pa[c] - p_ref_Pa;
@@ -846,9 +865,9 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
             w_m[c] += w_add_m[c];
     for (c = 0; c < n; c++)
         if (!isfinite(w_m[c]))
-            return fail(d, SOLVER_ENUMERIC,
-                        "deflection of cell %d (ring %d) is not finite", c,
-                        c / d->ni);
+            return deflection__fail(
+                d, SOLVER_ENUMERIC,
+                "deflection of cell %d (ring %d) is not finite", c, c / d->ni);
     return SOLVER_OK;
 }
 
@@ -930,156 +949,4 @@ size_t deflection_bytes(const struct deflection *d)
     if (d->K)
         b += (size_t)d->n * (size_t)d->n * sizeof(double);
     return b;
-}
-
-/* ---- the coupled solve -------------------------------------------------- */
-
-/* Shortens the step from w0 to w (n values) so that no film height h0
- * (that of w0) closes by more than half in one step: a film far thinner
- * than the step sees pressures (hydrodynamic, piezoviscous) that throw
- * the next deflection out of all proportion. */
-static void cap_step(const double *h0, const double *w0, double *w, size_t n)
-{
-    double lambda = 1.0;
-    size_t c;
-
-    for (c = 0; c < n; c++) {
-        double dw = w[c] - w0[c], room = 0.5 * fmax(h0[c], 0.0);
-
-        if (dw < 0.0 && -dw > room)
-            lambda = fmin(lambda, room / -dw);
-    }
-    if (lambda < 1.0)
-        for (c = 0; c < n; c++)
-            w[c] = w0[c] + lambda * (w[c] - w0[c]);
-}
-
-void deflection_coupling_default(struct deflection_coupling *o)
-{
-    o->tol_m = 1e-11;
-    o->max_iter = 60;
-    o->relax = 1.0;
-    o->anderson_depth = 5;
-    o->p_ref_Pa = 0.0;
-}
-
-int deflection_couple(struct deflection *d, const double *h_rigid_m,
-                      const double *w_add_m, deflection_film_fn film, void *ctx,
-                      const struct deflection_coupling *o, double *w_m,
-                      double *p_Pa, struct deflection_coupling_report *rep)
-{
-    size_t n = (size_t)d->n;
-    double *wt = malloc(n * sizeof(double)), *h = malloc(n * sizeof(double));
-    double *g = malloc(n * sizeof(double)), *gr = malloc(n * sizeof(double));
-    double *wp = malloc(n * sizeof(double));
-    double pe[DEFLECTION_MAX_EXTRA], relax = o->relax, last = INFINITY;
-    struct anderson *acc = NULL;
-    char msg[192];
-    int rc = SOLVER_OK, it, k, worse = 0, backtracks = 0, have_prev = 0;
-    size_t c;
-
-    d->errmsg[0] = '\0';
-    memset(rep, 0, sizeof(*rep));
-    if (!wt || !h || !g || !gr || !wp) {
-        rc = fail(d, SOLVER_ENOMEM, "coupled solve of %d cells", d->n);
-        goto out;
-    }
-    if (d->source == SOURCE_NONE) {
-        rc = fail(d, SOLVER_EINVAL, "coupled solve: no influence matrix");
-        goto out;
-    }
-    if (!(o->tol_m > 0.0) || o->max_iter < 1 || !(o->relax > 0.0) ||
-        !(o->relax <= 1.0) || o->anderson_depth < 0 ||
-        o->anderson_depth > ANDERSON_MAX_DEPTH || !isfinite(o->p_ref_Pa)) {
-        rc = fail(d, SOLVER_EINVAL,
-                  "coupled solve: options tol %g m, %d iterations, relax %g, "
-                  "Anderson depth %d, p_ref %g Pa",
-                  o->tol_m, o->max_iter, o->relax, o->anderson_depth,
-                  o->p_ref_Pa);
-        goto out;
-    }
-    if (o->anderson_depth > 0) {
-        acc = anderson_create(n, o->anderson_depth);
-        if (!acc) {
-            rc = fail(d, SOLVER_ENOMEM, "Anderson history of %d cells", d->n);
-            goto out;
-        }
-    }
-    for (it = 1; it <= o->max_iter; it++) {
-        double change = 0.0, lo = INFINITY, hi = -INFINITY;
-
-        for (c = 0; c < n; c++) {
-            wt[c] = w_m[c] + (w_add_m ? w_add_m[c] : 0.0);
-            h[c] = h_rigid_m[c] + wt[c];
-            lo = fmin(lo, wt[c]);
-            hi = fmax(hi, wt[c]);
-        }
-        rep->iterations = it;
-        rep->w_min_m = lo;
-        rep->w_max_m = hi;
-        for (k = 0; k < DEFLECTION_MAX_EXTRA; k++)
-            pe[k] = o->p_ref_Pa;
-        msg[0] = '\0';
-        rc = film(ctx, h, wt, p_Pa, pe, msg, sizeof(msg));
-        if (rc && rc != SOLVER_ENOMEM && have_prev &&
-            backtracks < DEFLECTION_MAX_BACKTRACKS && it < o->max_iter) {
-            /* the step went too far for the film: halfway back to the
-             * last deflection it solved, more relaxed, history dropped */
-            for (c = 0; c < n; c++)
-                w_m[c] = wp[c] + 0.5 * (w_m[c] - wp[c]);
-            relax = fmax(0.5 * relax, DEFLECTION_RELAX_MIN);
-            if (acc)
-                anderson_reset(acc);
-            backtracks++;
-            continue;
-        }
-        if (rc) {
-            fail(d, rc, "film solve at coupled iteration %d: %s", it,
-                 msg[0] ? msg : solver_strerror(rc));
-            goto out;
-        }
-        memcpy(wp, w_m, n * sizeof(double));
-        have_prev = 1;
-        rc = deflection_apply(d, p_Pa, pe, o->p_ref_Pa, NULL, g);
-        if (rc)
-            goto out;
-        for (c = 0; c < n; c++)
-            change = fmax(change, fabs(g[c] - w_m[c]));
-        rep->change_m = change;
-        if (change <= o->tol_m)
-            goto out;
-        if (it == o->max_iter)
-            break;
-        /* a change that grows twice running: the map is too stiff for
-         * the step (a hydrodynamic film on a soft face): relax more and
-         * start the history afresh */
-        worse = change > last ? worse + 1 : 0;
-        last = change;
-        if (worse >= 2) {
-            relax = fmax(0.5 * relax, DEFLECTION_RELAX_MIN);
-            if (acc)
-                anderson_reset(acc);
-            worse = 0;
-        }
-        for (c = 0; c < n; c++)
-            gr[c] = w_m[c] + relax * (g[c] - w_m[c]);
-        if (acc)
-            anderson_step(acc, w_m, gr);
-        else
-            memcpy(w_m, gr, n * sizeof(double));
-        cap_step(h, wp, w_m, n);
-    }
-    rc = fail(d, SOLVER_ENOCONV,
-              "film and deflection did not converge in %d film solves: the "
-              "deflection still changes by %.3g m (tolerance %.3g m)",
-              rep->iterations, rep->change_m, o->tol_m);
-out:
-    rep->relax = relax;
-    anderson_destroy(acc);
-    free(wp);
-    free(wt);
-    free(h);
-    free(g);
-    free(gr);
-    return rc;
 }
