@@ -50,8 +50,9 @@ static const double cost_step_solves[3] = {4.5, 2.5, 4.0};
  * the block is counted over the coupled solve's most film solves
  * (GAP_ELASTIC_MAX_ITER, as a thermal gap over its max_iterations); a
  * cycle's slipper and block solves cost COST_ELASTIC_CYCLE times a rigid
- * one (build/bench_elastic's run: 4.6 for the block, 5.3 for the slipper,
- * a solve's film solves, Krylov products and coupled unit responses;
+ * one: an upper bound (build/bench_elastic when it was set: 4.6 for the
+ * block, 5.3 for the slipper; since the weak-coupling rule a block solve
+ * costs 1.7 rigid ones on the gentle case, 4.1 on a steel block;
  * docs/benchmarks.md). */
 #define COST_ELASTIC_CYCLE 5.0
 

@@ -805,9 +805,8 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                 e->unit_ratio = INFINITY;
         }
     }
-    if (rc)
-        f->cav_used = -1;
     if (rc) {
+        f->cav_used = -1;
         memcpy(e->w, e->w_good, n * sizeof(double));
         return rc;
     }

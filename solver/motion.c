@@ -105,31 +105,19 @@ double motion_residual(const struct body *b, const double *f,
     return scaled_norm(b, f, F_ext);
 }
 
-/* A real solve at dq, which becomes the base. */
-static int solve_at(struct iter *it, const double *dq, struct motion_stats *st)
+/* A real solve at dq, which becomes the base; confirm: one that confirms
+ * a prediction from the base, without the unit responses
+ * (body_confirm()), so the new base has nothing to predict from until the
+ * next real solve. */
+static int solve_at(struct iter *it, const double *dq, int confirm,
+                    struct motion_stats *st)
 {
     struct body *b = it->b;
     int rc;
 
     memcpy(body_velocity(b), dq, (size_t)b->n_dof * sizeof(double));
-    rc = body_solve(b, it->fl, it->o);
-    st->solves++;
-    if (rc == 0)
-        memcpy(it->base, dq, (size_t)b->n_dof * sizeof(double));
-    return rc;
-}
-
-/* A real solve at dq that confirms a prediction from the base (no unit
- * responses: body_confirm()); the base moves there but has nothing to
- * predict from until the next real solve. */
-static int confirm_at(struct iter *it, const double *dq,
-                      struct motion_stats *st)
-{
-    struct body *b = it->b;
-    int rc;
-
-    memcpy(body_velocity(b), dq, (size_t)b->n_dof * sizeof(double));
-    rc = body_confirm(b, it->fl, it->o);
+    rc =
+        confirm ? body_confirm(b, it->fl, it->o) : body_solve(b, it->fl, it->o);
     st->solves++;
     if (rc == 0)
         memcpy(it->base, dq, (size_t)b->n_dof * sizeof(double));
@@ -169,7 +157,7 @@ static int evaluate(struct iter *it, const double *dq, double *force,
         return SOLVER_OK;
     }
     if (!same) {
-        rc = solve_at(it, dq, st);
+        rc = solve_at(it, dq, 0, st);
         if (rc)
             return rc;
     }
@@ -188,7 +176,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
     int n = b->n_dof, i, it, rc, j0, predicted = 0, rebased = 0;
 
     memset(st, 0, sizeof(*st));
-    rc = solve_at(itr, dq, st);
+    rc = solve_at(itr, dq, 0, st);
     if (rc == 0)
         rc = evaluate(itr, dq, force, jac, st, &predicted);
     /* a first guess (the last step's velocities) whose film has no
@@ -196,7 +184,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
     for (j0 = 0; rc && rc != SOLVER_ENOMEM && j0 < 4; j0++) {
         for (i = 0; i < n; i++)
             dq[i] = j0 < 3 ? 0.25 * dq[i] : 0.0;
-        rc = solve_at(itr, dq, st);
+        rc = solve_at(itr, dq, 0, st);
         if (rc == 0)
             rc = evaluate(itr, dq, force, jac, st, &predicted);
     }
@@ -219,7 +207,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
             if (at_base || !mo->confirm)
                 break;
             /* converged on a prediction: confirm by a real solve */
-            rc = confirm_at(itr, dq, st);
+            rc = solve_at(itr, dq, 1, st);
             if (rc == 0)
                 rc = evaluate(itr, dq, force, jac, st, &predicted);
             if (rc) {
@@ -279,7 +267,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
             } else {
                 rebased = 1;
             }
-            rc = solve_at(itr, dq, st);
+            rc = solve_at(itr, dq, 0, st);
             if (rc == 0)
                 rc = evaluate(itr, dq, force, jac, st, &predicted);
             if (rc) {
