@@ -474,13 +474,20 @@ START_TEST(gentle_run_returns_every_series)
 }
 END_TEST
 
+/* machine.deformation with the block's face and the valve plate ten times
+ * as stiff as steel (the slippers bronze on steel): the variant of the
+ * short reference runs that docs/validation.md measures. */
+#define STIFF_FACES                                                            \
+    "{\"enabled\": true, \"block_young_modulus_Pa\": 2.1e12, "                 \
+    "\"valve_plate_young_modulus_Pa\": 2.1e12}"
+
 START_TEST(cost_counts_deformation)
 {
     /* The cost estimate with machine.deformation on: a cycle's slipper
-     * and block solves cost 5 rigid ones (build/bench_elastic measured
-     * 4.6-5.3), its pistons' the same as before; a gap analysis of the
-     * block counts GAP_ELASTIC_MAX_ITER film solves, the piston's (always
-     * rigid) nothing more. */
+     * and block solves cost 5 rigid ones (an upper bound of what
+     * build/bench_elastic measures), its pistons' the same as before; a gap
+     * analysis of the block counts GAP_ELASTIC_MAX_ITER film solves, the
+     * piston's (always rigid) nothing more. */
     char *ref = reference_case();
     char *soft = test_case_edit(ref, "/machine/deformation",
                                 "{\"enabled\": true}", NULL);
@@ -518,17 +525,14 @@ START_TEST(a_gap_failing_at_a_step_end_is_named)
 {
     /* The short reference case with machine.deformation on, the block and
      * the valve plate ten times as stiff as steel: slipper 0's coupled
-     * solve fails at 102 deg (docs/validation.md) in a right-hand side
-     * at the very end of an output step, where ARKODE cannot be restarted
-     * on a shorter step: the run fails with the gap's reason, not with
+     * solve fails in revolution 1 (108 deg at b80cd4c, docs/validation.md;
+     * at 102 deg when this test was written, in a right-hand side at the
+     * very end of an output step, where ARKODE cannot be restarted on a
+     * shorter step): the run fails with the gap's reason, not with
      * ARKODE's "tstop is behind current t" of a restart at the step's
      * end. */
     char *s = short_case();
-    char *json = test_case_edit(s, "/machine/deformation",
-                                "{\"enabled\": true, "
-                                "\"block_young_modulus_Pa\": 2.1e12, "
-                                "\"valve_plate_young_modulus_Pa\": 2.1e12}",
-                                NULL);
+    char *json = test_case_edit(s, "/machine/deformation", STIFF_FACES, NULL);
     struct log l = {0, 0, 0, 0, 0, 0.0, ""};
     struct run_output out;
     struct run_error err;
@@ -554,10 +558,7 @@ START_TEST(deformed_gentle_run)
      * counts the coupled film solves of those two parts and none of the
      * pistons'. */
     char *g = gentle_case();
-    char *json = test_case_edit(g, "/machine/deformation",
-                                "{\"enabled\": true, "
-                                "\"block_young_modulus_Pa\": 2.1e12, "
-                                "\"valve_plate_young_modulus_Pa\": 2.1e12}",
+    char *json = test_case_edit(g, "/machine/deformation", STIFF_FACES,
                                 "/numerics/initial_block_film_m", "5e-6", NULL);
     struct log l = {0, 0, 0, 0, 0, 0.0, ""};
     struct run_output out;

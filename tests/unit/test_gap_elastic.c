@@ -473,6 +473,34 @@ static double prediction_error(struct block_gap *g,
     return err;
 }
 
+/* The relative L2 error of column k of the block's force Jacobian r0->jac
+ * (d(F_z, M_x, M_y)/d(dh_k)) against central differences of two solves at
+ * +-dv of that squeeze velocity. */
+static double jacobian_column_error(struct block_gap *g,
+                                    const struct block_state *st,
+                                    const struct film_options *o,
+                                    const struct block_result *r0, int k,
+                                    double dv)
+{
+    struct block_state s2 = *st;
+    struct block_result rp, rm;
+    double fd[3], norm = 0.0, err = 0.0;
+    int i;
+
+    s2.dh_m_s[k] = st->dh_m_s[k] + dv;
+    ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, o, &rp), 0);
+    s2.dh_m_s[k] = st->dh_m_s[k] - dv;
+    ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, o, &rm), 0);
+    fd[0] = (rp.F_z_N - rm.F_z_N) / (2.0 * dv);
+    fd[1] = (rp.M_x_Nm - rm.M_x_Nm) / (2.0 * dv);
+    fd[2] = (rp.M_y_Nm - rm.M_y_Nm) / (2.0 * dv);
+    for (i = 0; i < 3; i++) {
+        norm += fd[i] * fd[i];
+        err += (r0->jac[i][k] - fd[i]) * (r0->jac[i][k] - fd[i]);
+    }
+    return sqrt(err / norm);
+}
+
 START_TEST(coupled_jacobian_is_the_coupled_derivative)
 {
     /* The block's force Jacobian d(F_z, M_x, M_y)/d(dh1..dh3) on elastic
@@ -488,10 +516,10 @@ START_TEST(coupled_jacobian_is_the_coupled_derivative)
     struct block_state st = block_state();
     struct block_gap *g = block_gap_create(&geo, 48, 18);
     struct gap_elastic_options eo;
-    struct block_result r0, rp, rm;
+    struct block_result r0;
     struct film_options o;
     double dv = 3e-6;
-    int k, i;
+    int k;
 
     ck_assert_ptr_nonnull(g);
     film_options_default(&o);
@@ -505,22 +533,9 @@ START_TEST(coupled_jacobian_is_the_coupled_derivative)
      * 53 %, the Jacobian's first column by 4 %): every solve corrects */
     ck_assert_double_gt(block_gap_elastic(g)->unit_ratio, GAP_ELASTIC_WEAK);
     for (k = 0; k < 3; k++) {
-        struct block_state s2 = st;
-        double fd[3], norm = 0.0, err = 0.0;
+        double err = jacobian_column_error(g, &st, &o, &r0, k, dv);
 
-        s2.dh_m_s[k] = st.dh_m_s[k] + dv;
-        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rp), 0);
-        s2.dh_m_s[k] = st.dh_m_s[k] - dv;
-        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rm), 0);
-        fd[0] = (rp.F_z_N - rm.F_z_N) / (2.0 * dv);
-        fd[1] = (rp.M_x_Nm - rm.M_x_Nm) / (2.0 * dv);
-        fd[2] = (rp.M_y_Nm - rm.M_y_Nm) / (2.0 * dv);
-        for (i = 0; i < 3; i++) {
-            norm += fd[i] * fd[i];
-            err += (r0.jac[i][k] - fd[i]) * (r0.jac[i][k] - fd[i]);
-        }
-        ck_assert_msg(sqrt(err) < 1e-3 * sqrt(norm),
-                      "column %d: error %g of %g", k, sqrt(err), sqrt(norm));
+        ck_assert_msg(err < 1e-3, "column %d: relative error %g", k, err);
     }
     /* film_predict()'s base is the coupled film's too: the change of
      * pressure it predicts at +3e-6 and +0.75e-6 m/s of dh1 against that
@@ -557,11 +572,11 @@ START_TEST(weak_coupling_keeps_the_rigid_responses)
     struct block_state st = block_state();
     struct block_gap *g = block_gap_create(&geo, 48, 18);
     struct gap_elastic_options eo;
-    struct block_result r0, rp, rm;
+    struct block_result r0;
     struct film_options o;
     struct gap_elastic *e;
     double dv = 3e-6, worst = 0.0;
-    int k, i;
+    int k;
 
     ck_assert_ptr_nonnull(g);
     film_options_default(&o);
@@ -578,23 +593,8 @@ START_TEST(weak_coupling_keeps_the_rigid_responses)
     /* a solve that keeps the rigid responses, at the same state */
     ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r0), 0);
     ck_assert_int_eq(e->unit_exact, 1);
-    for (k = 0; k < 3; k++) {
-        struct block_state s2 = st;
-        double fd[3], norm = 0.0, err = 0.0;
-
-        s2.dh_m_s[k] = st.dh_m_s[k] + dv;
-        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rp), 0);
-        s2.dh_m_s[k] = st.dh_m_s[k] - dv;
-        ck_assert_int_eq(block_gap_solve(g, &s2, &test_oil_const, &o, &rm), 0);
-        fd[0] = (rp.F_z_N - rm.F_z_N) / (2.0 * dv);
-        fd[1] = (rp.M_x_Nm - rm.M_x_Nm) / (2.0 * dv);
-        fd[2] = (rp.M_y_Nm - rm.M_y_Nm) / (2.0 * dv);
-        for (i = 0; i < 3; i++) {
-            norm += fd[i] * fd[i];
-            err += (r0.jac[i][k] - fd[i]) * (r0.jac[i][k] - fd[i]);
-        }
-        worst = fmax(worst, sqrt(err / norm));
-    }
+    for (k = 0; k < 3; k++)
+        worst = fmax(worst, jacobian_column_error(g, &st, &o, &r0, k, dv));
     /* measured: the fields' correction 2.9 %, the Jacobian 0.29 % off */
     ck_assert_double_lt(worst, GAP_ELASTIC_WEAK);
     /* 1 + 1 + 6 solves so far; the eighth after the measurement measures
