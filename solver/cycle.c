@@ -315,26 +315,57 @@ static int lifted_off(struct cyc *c, int ib, double phi, const double *q)
     return SOLVER_ELIFTOFF;
 }
 
+int cycle__temperatures(struct cyc *c, double t)
+{
+    double phi = cycle__phi(c, t), t0;
+    char who[32];
+    int ib, rc;
+
+    if (!c->fo.thermal)
+        return SOLVER_OK;
+    for (ib = 0; ib < c->nbody; ib++) {
+        struct body *b = c->body[ib];
+        double ph =
+            phi + (b->kind == BODY_BLOCK ? 0.0 : TWO_PI * (ib % c->np) / c->z);
+
+        t0 = now();
+        rc = film_update_temperature(body_film_mut(b), c->fl, &c->fo);
+        c->cost.wall[b->kind] += now() - t0;
+        if (rc) {
+            body_label(c, ib, who, sizeof(who));
+            snprintf(c->msg, sizeof(c->msg),
+                     "%s, revolution %d, shaft angle %.2f deg: %s", who, c->rev,
+                     cycle__wrap(ph) * 180.0 / M_PI, body_film(b)->errmsg);
+            return rc;
+        }
+    }
+    return SOLVER_OK;
+}
+
 /* Solves every body's force balance at time t and positions y, writing
- * the squeeze velocities into ydot. Inside a step (full = 0) the
- * temperature field stays that of the step's start and a predicted
- * balance is not confirmed: the stages need only the squeeze velocities.
- * The step's end is solved in full: coupled to the energy equation in
- * every solve (careful), or at the step's temperature field, which then
- * takes its one step (fast, cycle.h). Returns 0 or a SOLVER_E code with the
+ * the squeeze velocities into ydot; what (cycle_int.h) says what more.
+ * Without CYCLE_CONFIRM (ARKODE's stages) a predicted balance is not
+ * confirmed: the stages need only the squeeze velocities. With it the
+ * balance is one whose results are recorded: every film solved at the
+ * solution. With CYCLE_TEMPERATURE too (a careful step's end), each solve
+ * is coupled to the energy equation (careful), or the films' fields
+ * take their one step after it (fast, cycle.h); the fast step's balance
+ * is confirmed and its fields step only once the step is accepted
+ * (cycle__temperatures()). Every balance of a step is at the temperature
+ * field of the step's start. Returns 0 or a SOLVER_E code with the
  * reason in c->msg. */
 int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
-                       int full)
+                       int what)
 {
     struct motion_options mo = c->mo;
     struct film_options fo = c->fo;
     struct motion_stats ms;
     double phi = cycle__phi(c, t), t0, dmean, dq0[BODY_MAX_DOF];
     char why[256], who[32];
-    int ib, k, rc, ob, guessed;
+    int ib, k, rc, ob, guessed, full = (what & CYCLE_CONFIRM) != 0;
 
     mo.confirm = full;
-    if (!full || c->nu->stepping == CYCLE_STEPPING_FAST)
+    if (!(what & CYCLE_TEMPERATURE) || c->nu->stepping == CYCLE_STEPPING_FAST)
         fo.thermal = 0;
     for (ib = 0; ib < c->nbody; ib++) {
         struct body *b = c->body[ib];
@@ -343,7 +374,7 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
         double ph =
             phi + (b->kind == BODY_BLOCK ? 0.0 : TWO_PI * (ib % c->np) / c->z);
 
-        if (!full && c->ode.nfrozen && c->ode.frozen[ib]) {
+        if (c->ode.nfrozen && c->ode.frozen[ib]) {
             memcpy(ydot + c->off[ib], c->ode.slope + c->off[ib],
                    (size_t)b->n_dof * sizeof(double));
             continue;
@@ -379,28 +410,20 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
         }
         if (full && body_summary(b)->contact_depth_m > CYCLE_COLLAPSE_M)
             return collapsed(c, ib, ph, body_summary(b)->contact_depth_m);
-        if (full && c->fo.thermal && !fo.thermal) {
-            t0 = now();
-            rc = film_update_temperature(body_film_mut(b), c->fl, &c->fo);
-            c->cost.wall[b->kind] += now() - t0;
-            if (rc) {
-                body_label(c, ib, who, sizeof(who));
-                snprintf(c->msg, sizeof(c->msg),
-                         "%s, revolution %d, shaft angle %.2f deg: %s", who,
-                         c->rev, cycle__wrap(ph) * 180.0 / M_PI,
-                         body_film(b)->errmsg);
-                return rc;
-            }
-        }
         memcpy(ydot + c->off[ib], body_velocity(b),
                (size_t)b->n_dof * sizeof(double));
         cycle__guess_solved(c, ib);
     }
     cycle__guess_done(c, full, 1);
+    if ((what & CYCLE_TEMPERATURE) && !fo.thermal) {
+        rc = cycle__temperatures(c, t);
+        if (rc)
+            return rc;
+    }
     /* the settling speed-up acts on the block's mean film alone: the tilt
      * follows the kidneys z times a revolution and settles on its own */
     ob = c->off[2 * c->np];
-    if (!full && c->ode.nfrozen && c->ode.frozen[2 * c->np])
+    if (c->ode.nfrozen && c->ode.frozen[2 * c->np])
         return SOLVER_OK; /* its slope has the speed-up */
     dmean = (ydot[ob] + ydot[ob + 1] + ydot[ob + 2]) / 3.0;
     for (k = 0; k < 3; k++)
@@ -445,7 +468,7 @@ int cycle__evaluate(struct cyc *c, double t, const double *y)
 {
     struct cycle_ode *o = &c->ode;
     size_t nv = (size_t)N_VGetLength(o->y);
-    int rc = cycle__balance_all(c, t, y, o->cache_ydot, 1);
+    int rc = cycle__balance_all(c, t, y, o->cache_ydot, CYCLE_END);
 
     o->cache_ok = rc == 0;
     if (!rc) {
@@ -723,12 +746,13 @@ static void set_leakage(struct cyc *c, double phi)
 }
 
 /* One output step from t: chamber pressures, positions, the gaps at its
- * end, the record. */
+ * end (the fast step's own balance, or one after a careful step), the
+ * record. */
 static int step(struct cyc *c, double *t, char *msg, size_t msz)
 {
     struct cycle_step *s = &c->step;
     double t1 = *t + s->dt, t0w, *y = N_VGetArrayPointer(c->ode.y);
-    int rc;
+    int rc, ended;
 
     /* 1. chamber pressures over the step */
     s->t0 = *t;
@@ -745,26 +769,29 @@ static int step(struct cyc *c, double *t, char *msg, size_t msz)
                  chamber_errmsg(c->ch));
         return rc;
     }
-    /* 2. positions over the step */
+    /* 2. positions over the step; 3. every gap at its end: the fast
+     * step's balance, or one after the careful step */
     rc = c->nu->stepping == CYCLE_STEPPING_FAST
              ? cycle__fast_positions(c, *t, t1)
              : 1;
+    ended = rc == 0;
     if (rc == 1)
         rc = cycle__careful_positions(c, *t, t1, msg, msz);
     else if (rc)
-        snprintf(msg, msz, "out of memory solving the gaps");
+        snprintf(msg, msz, "%s", c->msg);
     c->ode.nfrozen = 0;
     if (rc)
         return rc;
     *t = t1;
-    /* 3. every gap at the step's end */
-    if (c->nu->stepping == CYCLE_STEPPING_FAST)
-        c->guess.at = CYCLE_GUESS_END;
-    rc = cycle__evaluate(c, *t, y);
-    c->guess.at = CYCLE_GUESS_NONE;
-    if (rc) {
-        snprintf(msg, msz, "%s", c->msg);
-        return rc;
+    if (!ended) {
+        if (c->nu->stepping == CYCLE_STEPPING_FAST)
+            c->guess.at = CYCLE_GUESS_END;
+        rc = cycle__evaluate(c, *t, y);
+        c->guess.at = CYCLE_GUESS_NONE;
+        if (rc) {
+            snprintf(msg, msz, "%s", c->msg);
+            return rc;
+        }
     }
     rc = cycle__record_step(c, *t, y);
     if (rc)

@@ -5,28 +5,24 @@
  * Every balance starts its Newton from a guess of the squeeze velocities
  * and solves the gap there first; when that guess is within the balance's
  * tolerance, the solve is the only one (no prediction to confirm). The
- * fast stepping (cycle.h) solves two balances an output step at t1: the
- * second stage at the Euler positions y0 + dt f0, and the step's end at
- * Heun's. Left to itself, each starts from the last solved velocities: the
- * stage from the step's start f0, the end from the stage. Both are a whole
- * step or a position correction off; the history says more:
- *   stage: f0 (the last solved); f0 + (s' - f0'), the last step's change
- *          from its start to its stage carried over; 2 f0 - f0', linear;
- *          3 f0 - 3 f0' + f0'', quadratic in the step ends;
- *   end:   s (the last solved); s + (f0 - s'), the last step's change
- *          from its stage to its end carried over
- * (f0, f0', f0'': the last three step ends, s' the last step's stage, s
- * this step's). Which of them lands closest differs by body and by phase
- * of the motion (a slipper on its retainer, the piston's whirl), so each
- * body keeps for each candidate a running mean of the log of the residual
- * that candidate would have started from, the film's Jacobian at the
- * solution times its distance to the solution, and starts from the best.
+ * fast stepping (cycle.h) solves one balance an output step, at t1 and
+ * the Euler positions y0 + dt f0; left to itself it would start from the
+ * last solved velocities f0, a whole step off. The history says more:
+ *   f0 (the last solved); 2 f0 - f0', linear in the step ends;
+ *   3 f0 - 3 f0' + f0'', quadratic
+ * (f0, f0', f0'': the last three step ends). Which of them lands closest
+ * differs by body and by phase of the motion (a slipper on its retainer,
+ * the piston's whirl), so each body keeps for each candidate a running
+ * mean of the log of the residual that candidate would have started from,
+ * the film's Jacobian at the solution times its distance to the solution,
+ * and starts from the best.
  * The guesses move the start of a Newton only, never its tolerance: the
  * balance's solution is the same to that tolerance.
- * The history holds step ends of fast steps or careful ones alike (a
- * careful step leaves no stage: the candidates that need one wait); an
- * evaluation outside the steps (the start, an averaging between
- * revolutions) moves the positions and begins the history again.
+ * The history holds step ends of fast steps or careful ones alike; a
+ * fast step's balance joins it only when the step is accepted
+ * (cycle__guess_commit()); an evaluation outside the steps (the start, an
+ * averaging between revolutions) moves the positions and begins the
+ * history again.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -51,13 +47,12 @@ int cycle__guess_init(struct cyc *c)
 
     for (k = 0; k < 3; k++)
         g->end[k] = calloc(nv, sizeof(double));
-    g->stage = calloc(nv, sizeof(double));
-    g->stage_new = calloc(nv, sizeof(double));
+    g->next = calloc(nv, sizeof(double));
     g->cand = calloc(nv * CYCLE_GUESS_CANDS, sizeof(double));
-    g->score = calloc((size_t)c->nbody * 2 * CYCLE_GUESS_CANDS, sizeof(double));
+    g->score = calloc((size_t)c->nbody * CYCLE_GUESS_CANDS, sizeof(double));
     g->have = calloc((size_t)c->nbody, sizeof(*g->have));
-    if (!g->end[0] || !g->end[1] || !g->end[2] || !g->stage || !g->stage_new ||
-        !g->cand || !g->score || !g->have)
+    if (!g->end[0] || !g->end[1] || !g->end[2] || !g->next || !g->cand ||
+        !g->score || !g->have)
         return SOLVER_ENOMEM;
     return SOLVER_OK;
 }
@@ -69,8 +64,7 @@ void cycle__guess_free(struct cyc *c)
 
     for (k = 0; k < 3; k++)
         free(g->end[k]);
-    free(g->stage);
-    free(g->stage_new);
+    free(g->next);
     free(g->cand);
     free(g->score);
     free(g->have);
@@ -85,44 +79,29 @@ static unsigned candidates(struct cyc *c, int ib, const double *dq)
     size_t off = (size_t)c->off[ib];
     int n = c->body[ib]->n_dof, k;
     const double *e0 = g->end[0] + off, *e1 = g->end[1] + off;
-    const double *e2 = g->end[2] + off, *s1 = g->stage + off;
+    const double *e2 = g->end[2] + off;
     double *x = g->cand + off * CYCLE_GUESS_CANDS;
-    unsigned have = 1;
 
     for (k = 0; k < n; k++) {
         x[k] = dq[k];
-        if (g->at == CYCLE_GUESS_STAGE) {
-            x[n + k] = e0[k] + (s1[k] - e1[k]);
-            x[2 * n + k] = 2.0 * e0[k] - e1[k];
-            x[3 * n + k] = 3.0 * e0[k] - 3.0 * e1[k] + e2[k];
-        } else {
-            x[n + k] = dq[k] + (e0[k] - s1[k]);
-        }
+        x[n + k] = 2.0 * e0[k] - e1[k];
+        x[2 * n + k] = 3.0 * e0[k] - 3.0 * e1[k] + e2[k];
     }
-    if (g->stage_ok)
-        have |= 2;
-    if (g->at == CYCLE_GUESS_STAGE) {
-        have |= 4;
-        if (g->hist >= 3)
-            have |= 8;
-    }
-    return have;
+    return g->hist >= 3 ? 7u : 3u;
 }
 
 int cycle__guess(struct cyc *c, int ib, double *dq)
 {
     struct cycle_guess *g = &c->guess;
-    const double *sc;
+    const double *sc = g->score + (size_t)ib * CYCLE_GUESS_CANDS;
     unsigned have;
     int n = c->body[ib]->n_dof, best = 0, k;
 
     g->have[ib] = 0;
-    if (g->at == CYCLE_GUESS_NONE || g->hist < 2)
+    if (g->at != CYCLE_GUESS_STAGE || g->hist < 2)
         return 0;
     have = candidates(c, ib, dq);
     g->have[ib] = have;
-    sc = g->score +
-         ((size_t)ib * 2 + (g->at == CYCLE_GUESS_END)) * CYCLE_GUESS_CANDS;
     for (k = 1; k < CYCLE_GUESS_CANDS; k++)
         if ((have >> k & 1) && sc[k] < sc[best])
             best = k;
@@ -138,8 +117,7 @@ void cycle__guess_solved(struct cyc *c, int ib)
     size_t off = (size_t)c->off[ib], sz = (size_t)b->n_dof * sizeof(double);
     const double *dq = body_velocity(b);
     double force[BODY_MAX_DOF], jac[BODY_MAX_DOF * BODY_MAX_DOF];
-    double *sc = g->score + ((size_t)ib * 2 + (g->at == CYCLE_GUESS_END)) *
-                                CYCLE_GUESS_CANDS;
+    double *sc = g->score + (size_t)ib * CYCLE_GUESS_CANDS;
     int n = b->n_dof, i, k, q;
 
     if (g->have[ib]) {
@@ -160,28 +138,29 @@ void cycle__guess_solved(struct cyc *c, int ib)
                       sc[q]);
         }
     }
-    if (g->at == CYCLE_GUESS_STAGE) {
-        memcpy(g->stage_new + off, dq, sz);
-    } else if (g->at == CYCLE_GUESS_END) {
-        memmove(g->end[2] + off, g->end[1] + off, sz);
-        memmove(g->end[1] + off, g->end[0] + off, sz);
-        memcpy(g->end[0] + off, dq, sz);
-    }
+    if (g->at != CYCLE_GUESS_NONE)
+        memcpy(g->next + off, dq, sz);
+}
+
+void cycle__guess_commit(struct cyc *c)
+{
+    struct cycle_guess *g = &c->guess;
+    size_t sz = (size_t)nv_of(c) * sizeof(double);
+    double *oldest = g->end[2];
+
+    g->end[2] = g->end[1];
+    g->end[1] = g->end[0];
+    g->end[0] = oldest;
+    memcpy(g->end[0], g->next, sz);
+    g->hist++;
 }
 
 void cycle__guess_done(struct cyc *c, int full, int ok)
 {
     struct cycle_guess *g = &c->guess;
 
-    if (g->at == CYCLE_GUESS_STAGE) {
-        g->stage_new_ok = ok;
-    } else if (g->at == CYCLE_GUESS_END) {
-        g->hist++;
-        memcpy(g->stage, g->stage_new, (size_t)nv_of(c) * sizeof(double));
-        g->stage_ok = g->stage_new_ok;
-        g->stage_new_ok = 0;
-    } else if (full) {
+    if (g->at == CYCLE_GUESS_END && ok)
+        cycle__guess_commit(c);
+    else if (g->at == CYCLE_GUESS_NONE && full)
         g->hist = 0;
-        g->stage_ok = 0;
-    }
 }

@@ -123,22 +123,20 @@ struct cycle_ode {
 };
 
 /* The fast stepping's first guesses (cycle_guess.c): which balance is
- * solved, the history of each body's squeeze velocities (nv each, in the
+ * solved (the fast step's, guessed; a careful step's end, not guessed but
+ * kept), the history of each body's squeeze velocities (nv each, in the
  * ODE state's order) and each candidate's running score. */
 enum cycle_guess_at { CYCLE_GUESS_NONE, CYCLE_GUESS_STAGE, CYCLE_GUESS_END };
-#define CYCLE_GUESS_CANDS 4
+#define CYCLE_GUESS_CANDS 3
 struct cycle_guess {
     enum cycle_guess_at at;
-    double *end[3];    /* the last three step ends, newest first */
-    double *stage;     /* the last step's second stage */
-    double *stage_new; /* this step's */
-    int hist;          /* step ends in end[] since the history began */
-    int stage_ok;      /* stage holds the last step's second stage */
-    int stage_new_ok;
+    double *end[3]; /* the last three step ends, newest first */
+    double *next;   /* the balance just solved: the next step end */
+    int hist;       /* step ends in end[] since the history began */
     double *cand;   /* this balance's candidates, CANDS a body */
     unsigned *have; /* per body: the mask of candidates built */
-    /* per body, stage then end, per candidate: the running mean of
-     * log10 of the residual it would have started from */
+    /* per body and candidate: the running mean of log10 of the residual
+     * it would have started from */
     double *score;
 };
 
@@ -204,10 +202,20 @@ double cycle__phi(const struct cyc *c, double t);
 int cycle__evaluate(struct cyc *c, double t, const double *y);
 /* Restarts the positions' integrator at (t, y) after y was changed. */
 int cycle__restart(struct cyc *c, double t);
+/* What a balance of every body does besides the squeeze velocities:
+ * confirm each prediction by a solve (a balance whose results are
+ * recorded), and the temperature's step (a careful step's end). */
+#define CYCLE_CONFIRM     1
+#define CYCLE_TEMPERATURE 2
+#define CYCLE_END         (CYCLE_CONFIRM | CYCLE_TEMPERATURE)
 /* Every body's force balance at (t, y), the squeeze velocities into ydot;
- * full: the step's end (see cycle.c). 0 or a SOLVER_E code, c->msg. */
+ * what: the flags above (see cycle.c). 0 or a SOLVER_E code, c->msg. */
 int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
-                       int full);
+                       int what);
+/* With the energy equation on: each film's temperature field takes its
+ * one step from the last solve (the fast stepping). 0 or a SOLVER_E code
+ * with the reason in c->msg. */
+int cycle__temperatures(struct cyc *c, double t);
 
 /* ---- cycle_positions.c --------------------------------------------------- */
 
@@ -266,7 +274,11 @@ int cycle__guess(struct cyc *c, int ib, double *dq);
  * solution in the history. */
 void cycle__guess_solved(struct cyc *c, int ib);
 /* After a balance of every body (full: a step's end or an evaluation
- * outside the steps), ok when it succeeded. */
+ * outside the steps), ok when it succeeded: a careful step's end joins
+ * the history, an evaluation outside the steps begins it again. */
 void cycle__guess_done(struct cyc *c, int full, int ok);
+/* The fast step's balance just solved is the step's end: into the
+ * history. */
+void cycle__guess_commit(struct cyc *c);
 
 #endif

@@ -14,15 +14,87 @@
 #include "errors.h"
 
 /* The fast stepping's positions over the output step [t0, t1] (cycle.h):
- * one Heun step of the whole output step from the evaluation at t0 (the
- * last step's end, cached), its second stage at y0 + dt f0, accepted when
- * the embedded error estimate dt/2 |f_s - f0| is within the tolerances in
- * ARKODE's own norm (root mean square, weights CYCLE_RTOL |y| + atol):
- * ARKODE's test for the same pair, without the shortened steps its
- * controller takes when an estimate comes near the tolerance. Returns 0
- * (y at t1), 1 when the step does not hold (too large an estimate, a
- * balance that failed) with y back at t0 for the careful step, or
- * SOLVER_ENOMEM. */
+ * one Heun step of the whole output step from the balance at t0 (the last
+ * step's end, cached), its second stage at the Euler positions
+ * y0 + dt f0, accepted when the embedded error estimate dt/2 |f_s - f0|
+ * is within the tolerances in ARKODE's own norm (root mean square,
+ * weights CYCLE_RTOL |y| + atol): ARKODE's test for the same pair,
+ * without the shortened steps its controller takes when an estimate
+ * comes near the tolerance. The second stage is the step's only
+ * balance: solved in full (every prediction confirmed), it is the step's
+ * end, recorded, and its slope f_s starts the next step (Heun in PEC
+ * form: predict, evaluate, correct, with no second evaluation at the
+ * corrected positions). Its positions are those of the step's end within
+ * the estimate the test just passed (y1 - ys = dt/2 (f_s - f0)), and a
+ * second balance at Heun's positions cost a full solve a body for that
+ * difference. Returns 0 (y at t1, the bodies solved at the step's end, the
+ * films' temperature fields stepped), 1 when the step does not hold (too
+ * large an estimate, a balance that failed) with y back at t0 for the
+ * careful step, or a SOLVER_E code with the reason in c->msg. */
+/* Whether body ib's balance at the fast step's second stage ys is not
+ * its balance at Heun's positions y to the Newton tolerance for want of
+ * a solve: a load that depends on the positions alone and moves with
+ * them faster than a film does (the retainer's stop, 1e8 N/m against the
+ * 1e-3 of the error test; the contact of parts at the floor), so the
+ * film's share of the balance moves with it. */
+static int end_moves(const struct cyc *c, int ib, const double *ys,
+                     const double *y)
+{
+    const struct body *b = c->body[ib];
+    double fc[BODY_MAX_DOF], Fs[3], Fy[3];
+    int k, off = c->off[ib];
+
+    body_contact(b, fc);
+    for (k = 0; k < b->n_dof; k++)
+        if (fc[k] != 0.0)
+            return 1;
+    if (b->kind != BODY_SLIPPER)
+        return 0;
+    cycle_loads_retainer(c->m, ys + off, Fs);
+    cycle_loads_retainer(c->m, y + off, Fy);
+    for (k = 0; k < 3; k++)
+        Fy[k] -= Fs[k];
+    return motion_residual(b, Fy, c->F_ext[ib]) > c->mo.tol;
+}
+
+/* The fast step's end after its test passed: the bodies whose balance at
+ * the second stage is not theirs at y (end_moves()) are solved again
+ * there, the others keep the stage's; then the films' temperature fields
+ * take their step and the balances join the guesses' history. */
+static int fast_end(struct cyc *c, double t1, double *y)
+{
+    struct cycle_ode *o = &c->ode;
+    size_t nv = (size_t)N_VGetLength(o->y), k;
+    double dt = t1 - c->step.t0;
+    int ib, rc = SOLVER_OK, redo = 0;
+
+    for (k = 0; k < nv; k++)
+        o->slope[k] = o->y0[k] + dt * o->f0[k]; /* ys, for the test */
+    for (ib = 0; ib < c->nbody; ib++) {
+        o->frozen[ib] = !end_moves(c, ib, o->slope, y);
+        redo += !o->frozen[ib];
+    }
+    memcpy(o->slope, o->fs, nv * sizeof(double));
+    memcpy(o->cache_ydot, o->fs, nv * sizeof(double));
+    if (redo) {
+        o->nfrozen = c->nbody - redo;
+        c->guess.at = CYCLE_GUESS_END;
+        rc = cycle__balance_all(c, t1, y, o->cache_ydot, CYCLE_CONFIRM);
+        c->guess.at = CYCLE_GUESS_NONE;
+        o->nfrozen = 0;
+    } else {
+        cycle__guess_commit(c);
+    }
+    if (rc == SOLVER_OK)
+        rc = cycle__temperatures(c, t1);
+    if (rc)
+        return rc;
+    o->cache_ok = 1;
+    o->cache_t = t1;
+    memcpy(o->cache_y, y, nv * sizeof(double));
+    return SOLVER_OK;
+}
+
 int cycle__fast_positions(struct cyc *c, double t0, double t1)
 {
     struct cycle_ode *o = &c->ode;
@@ -40,9 +112,7 @@ int cycle__fast_positions(struct cyc *c, double t0, double t1)
     for (k = 0; k < nv; k++)
         y[k] = o->y0[k] + dt * o->f0[k];
     c->guess.at = CYCLE_GUESS_STAGE;
-    rc = cycle__balance_all(c, t1, y, o->fs, 0);
-    if (rc)
-        cycle__guess_done(c, 0, 0);
+    rc = cycle__balance_all(c, t1, y, o->fs, CYCLE_CONFIRM);
     c->guess.at = CYCLE_GUESS_NONE;
     o->rhs++;
     if (rc == SOLVER_ENOMEM)
@@ -82,7 +152,7 @@ int cycle__fast_positions(struct cyc *c, double t0, double t1)
     }
     o->steps++;
     o->stale = 1;
-    return 0;
+    return fast_end(c, t1, y);
 }
 
 /* A failed right-hand side that a shorter step may avoid. */

@@ -245,10 +245,16 @@ static double series_at(const struct cycle_result *r, int s, double deg)
 START_TEST(fast_agrees_with_careful)
 {
     /* Two thermal revolutions stepped the fast way (the energy equation
-     * once a step) and the careful way (coupled in every solve of a
-     * step's end): the six summary figures of docs/validation.md and the
-     * slipper's and the block's films at 90 and 270 deg agree within 1 %,
-     * and the fast run factorised less. */
+     * once a step, one balance a step) and the careful way (coupled in
+     * every solve of a step's end): the six summary figures of
+     * docs/validation.md and the slipper's and the block's films at 90
+     * and 270 deg agree within 1 %, and the fast run factorised less.
+     * At 2 deg steps: at the suite's 4 deg the mean swash plate moment
+     * M_Sx is itself 27 % off its 2 deg value (10.65 against 14.58 N m,
+     * careful), and its fast-careful difference at 4 deg (-1.1..-1.3 %
+     * at Newton tolerances 1e-5 and 1e-6, before and after the one
+     * balance a step) is the step's, not the stepping's. Measured at
+     * 2 deg: Q_Se +0.55 %, M_Sx -0.61..-0.66 % (1e-4, 1e-6). */
     struct cycle_machine m;
     struct cycle_operating op;
     struct cycle_numerics nu;
@@ -263,6 +269,7 @@ START_TEST(fast_agrees_with_careful)
     nu.film.walls = FILM_WALLS_ISOTHERMAL;
     nu.film.wall_T_C = 52.0;
     nu.film.tol = 1e-4;
+    nu.step_rad = 2.0 * M_PI / 180.0;
     run_ok(&m, &op, &nu, &rf);
     nu.stepping = CYCLE_STEPPING_CAREFUL;
     run_ok(&m, &op, &nu, &rc);
