@@ -65,7 +65,8 @@ API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c \
 	api/openapi_gen.c
-API_SRC += api/study_json.c api/json_pointer.c api/design_diff.c
+API_SRC += api/study_json.c api/json_pointer.c api/design_diff.c \
+	api/case_matrix.c
 # Everything of server/ but main.c goes into an archive, so that the test
 # runner links only the modules its tests use.
 SERVER_SRC = server/cmd_solve.c

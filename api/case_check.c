@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "case_check.h"
+#include "case_matrix.h"
 #include "spec.h"
 
 #define NUM_CHARS 32
@@ -821,4 +822,5 @@ void case_check(const struct case_model *m, struct api_errors *err)
         check_operating(&m->operating, err);
     if (m->analysis == CASE_CYCLE)
         check_cycle(m, failed, err);
+    case_matrix_check_field(m, err);
 }

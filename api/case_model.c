@@ -169,6 +169,9 @@ static const struct spec_field deformation_rows[] = {
     NUM(block_poisson_ratio, "", -1, 0.5, GT, BRONZE_NU),
     NUM(valve_plate_young_modulus_Pa, "Pa", 0, 1e13, GT, STEEL_E_PA),
     NUM(valve_plate_poisson_ratio, "", -1, 0.5, GT, STEEL_NU),
+    {KEY(block_matrix_sha256), HAS(block_matrix_sha256), .type = SPEC_STRING,
+     .cap = sizeof(((S *)0)->block_matrix_sha256), .min = CASE_SHA256_HEX,
+     .max = CASE_SHA256_HEX, .flags = SPEC_OPTIONAL | SPEC_HAS},
 };
 #undef S
 

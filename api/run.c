@@ -22,6 +22,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "case_matrix.h"
 #include "case_model.h"
 #include "run.h"
 #include "run_int.h"
@@ -162,6 +163,38 @@ static int not_created(struct run *r, const char *gap, int ni, int nj)
                      ni, nj);
 }
 
+int run__block_matrix(struct run *r, struct gap_elastic_options *o)
+{
+    const struct case_deformation *d = &r->m->machine.deformation;
+    const struct run_hooks *h = r->h;
+    struct api_errors *ae;
+    int rc;
+
+    if (!case_matrix_used(r->m))
+        return API_OK;
+    if (!h || !h->block_matrix)
+        return run__fail(r->err, API_EINVALID, "bad_case",
+                         "%s: influence matrix %s was not given to the run",
+                         CASE_MATRIX_POINTER, d->block_matrix_sha256);
+    ae = malloc(sizeof(*ae));
+    if (!ae)
+        return run__fail(r->err, API_ENOMEM, "no_memory", "out of memory");
+    rc = case_matrix_check_case(r->m, h->block_matrix, h->block_matrix_bytes,
+                                ae);
+    if (rc == API_EINVALID)
+        run__fail(r->err, rc, "bad_case", "%s: %s", ae->e[0].pointer,
+                  ae->e[0].detail);
+    else if (rc != API_OK)
+        run__fail(r->err, rc, "no_memory", "out of memory checking %s",
+                  CASE_MATRIX_POINTER);
+    free(ae);
+    if (rc == API_OK) {
+        o->matrix = h->block_matrix;
+        o->matrix_bytes = h->block_matrix_bytes;
+    }
+    return rc;
+}
+
 /* The named gap as a body (solver/body.h), its geometry and prescribed
  * state from the case. */
 static int run_gap(struct run *r)
@@ -195,6 +228,11 @@ static int run_gap(struct run *r)
         return not_created(r, name, ni, nj);
     b->st = st;
     if (case_model_elastic(r->m, itf, &eo)) {
+        rc = itf == CASE_BLOCK ? run__block_matrix(r, &eo) : API_OK;
+        if (rc != API_OK) {
+            body_destroy(b);
+            return rc;
+        }
         rc = body_set_elastic(b, &eo);
         if (rc) {
             rc = solve_failed(r, name, rc, body_errmsg(b));

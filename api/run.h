@@ -16,12 +16,19 @@
 
 #include "case.h"
 
+/* What the caller gives a run besides the case. */
 struct run_hooks {
     /* Called now and then with the fraction done (0..1) and a short stage
      * text ("revolution 2, 145 deg"); returns nonzero to stop the run,
      * which then ends with API_ESTOPPED. May be NULL. */
     int (*progress)(void *ctx, double fraction, const char *stage);
     void *ctx;
+    /* The influence matrix file the case names
+     * (machine/deformation/block_matrix_sha256), borrowed for the call;
+     * the caller has checked that its SHA-256 is the case's (api/ does not
+     * hash). NULL: a case that names one fails with "bad_case". */
+    const void *block_matrix;
+    size_t block_matrix_bytes;
 };
 
 struct run_array {

@@ -397,6 +397,9 @@ int run__cycle(struct run *r)
     memset(&k, 0, sizeof(k));
     k.r = r;
     case_model_cycle(r->m, &mc, &op, &nu);
+    rc = run__block_matrix(r, &mc.block_elastic);
+    if (rc)
+        goto out;
     rc = gaps_create(r, &mc, &nu, &g);
     if (rc)
         goto out;

@@ -214,7 +214,7 @@ static int parse_args(int argc, char **argv, const char **path,
 static int solve(const char *path, const char *canonical, const char *out_path,
                  int fields)
 {
-    struct run_hooks hooks = {stop_hook, NULL};
+    struct run_hooks hooks = {.progress = stop_hook};
     struct run_output out;
     struct run_error err;
     char *text = NULL;

@@ -132,7 +132,7 @@ void routes_studies_submit(struct http_req *r)
     struct study_input in;
     struct job_submit sub;
     struct api_errors err;
-    struct case_limits limits = {svc->max_case_seconds};
+    struct case_limits limits = {.max_seconds = svc->max_case_seconds};
     const char *key, *body;
     char *base = NULL, **cases = NULL;
     size_t len;

@@ -274,7 +274,7 @@ static void run_job(const struct worker_options *o,
                     volatile sig_atomic_t *sig)
 {
     struct beat b;
-    struct run_hooks hooks = {hook, &b};
+    struct run_hooks hooks = {.progress = hook, .ctx = &b};
     struct run_output out;
     struct run_error err;
     pthread_t th;

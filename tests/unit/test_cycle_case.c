@@ -286,7 +286,7 @@ static int log_progress(void *ctx, double fraction, const char *stage)
 static int run_logged(const char *json, struct log *l, struct run_output *out,
                       struct run_error *err)
 {
-    struct run_hooks hooks = {log_progress, l};
+    struct run_hooks hooks = {.progress = log_progress, .ctx = l};
 
     return run_case(json, strlen(json), &hooks, out, err);
 }

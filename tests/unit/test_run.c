@@ -310,7 +310,7 @@ static int log_progress(void *ctx, double fraction, const char *stage)
 START_TEST(progress_ends_at_one_and_stop_is_honoured)
 {
     struct progress_log log = {0, 0, 0.0, 0};
-    struct run_hooks hooks = {log_progress, &log};
+    struct run_hooks hooks = {.progress = log_progress, .ctx = &log};
     struct run_output out;
     struct run_error err;
     const char *json = test_case_piston;
