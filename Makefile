@@ -72,11 +72,12 @@ API_SRC += api/study_json.c api/json_pointer.c api/design_diff.c \
 SERVER_SRC = server/cmd_solve.c
 SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store.c server/store_jobs.c server/store_designs.c \
-	server/store_tokens.c server/embed.c server/auth.c server/waitlist.c \
+	server/store_tokens.c server/store_matrices.c server/embed.c \
+	server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
 	server/routes_web.c server/routes_studies.c server/store_studies.c \
-	server/routes_design_views.c \
+	server/routes_design_views.c server/routes_matrices.c \
 	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c \
 	server/http_params.c server/http_path.c server/listen.c
@@ -136,7 +137,7 @@ BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
 MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql \
-	migrations/0003_studies.sql
+	migrations/0003_studies.sql migrations/0004_influence_matrices.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 

@@ -40,6 +40,9 @@ struct api_errors {
     struct api_field_error e[API_MAX_FIELD_ERRORS];
 };
 
+/* Hexadecimal digits of a SHA-256, the name of an influence matrix. */
+#define CASE_SHA256_HEX 64
+
 /* What a case_matrix_fn found. */
 #define CASE_MATRIX_FOUND   0
 #define CASE_MATRIX_UNKNOWN 1

@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cjson/cJSON.h>
+
 #include "case_matrix.h"
 #include "case_model.h"
 #include "solver/block_gap.h"
@@ -26,6 +28,27 @@
 size_t case_matrix_max_bytes(void)
 {
     return deflection_matrix_bytes(1, DEFLECTION_DENSE_MAX_CELLS);
+}
+
+char *case_matrix_json(const char *sha256_hex, size_t bytes,
+                       const struct case_matrix_info *info)
+{
+    cJSON *o = cJSON_CreateObject(), *g;
+    char href[128], *out = NULL;
+
+    snprintf(href, sizeof(href), "/v1/influence-matrices/%s", sha256_hex);
+    g = cJSON_AddObjectToObject(o, "grid");
+    if (o && g && cJSON_AddStringToObject(o, "sha256", sha256_hex) &&
+        cJSON_AddNumberToObject(o, "bytes", (double)bytes) &&
+        cJSON_AddStringToObject(g, "kind",
+                                info->kind == GRID_POLAR ? "polar"
+                                                         : "unwrapped") &&
+        cJSON_AddNumberToObject(g, "ni", info->ni) &&
+        cJSON_AddNumberToObject(g, "nj", info->nj) &&
+        cJSON_AddStringToObject(o, "href", href))
+        out = cJSON_PrintUnformatted(o);
+    cJSON_Delete(o);
+    return out;
 }
 
 static uint32_t get_u32(const unsigned char *b)
@@ -240,4 +263,21 @@ int case_matrix_resolve(const struct case_model *m,
         return rc;
     return case_matrix_used(m) ? case_matrix_check_case(m, data, len, err)
                                : API_OK;
+}
+
+int case_matrix_named(const char *json, size_t len, char *hex, size_t cap)
+{
+    cJSON *doc = cJSON_ParseWithLength(json, len), *v;
+    int named;
+
+    v = cJSON_GetObjectItemCaseSensitive(
+        cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(doc, "machine"), "deformation"),
+        "block_matrix_sha256");
+    named = cJSON_IsString(v) && strlen(v->valuestring) == CASE_SHA256_HEX &&
+            cap > CASE_SHA256_HEX;
+    if (named)
+        snprintf(hex, cap, "%s", v->valuestring);
+    cJSON_Delete(doc);
+    return named;
 }

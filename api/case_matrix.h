@@ -28,6 +28,7 @@
 #include <stddef.h>
 
 #include "case.h"
+#include "solver/deflection.h"
 
 struct case_model;
 
@@ -40,8 +41,19 @@ struct case_matrix_info {
 };
 
 /* The largest matrix file accepted: that of a grid of
- * DEFLECTION_DENSE_MAX_CELLS cells in one ring across (the most faces). */
+ * DEFLECTION_DENSE_MAX_CELLS cells in one ring across (the most faces),
+ * 134 MB; case_matrix_max_bytes() is the solver's count of it. */
+#define CASE_MATRIX_MAX_BYTES                                                  \
+    ((size_t)32 + 8 * ((size_t)DEFLECTION_DENSE_MAX_CELLS + 1) +               \
+     8 * (size_t)DEFLECTION_DENSE_MAX_CELLS * DEFLECTION_DENSE_MAX_CELLS)
 size_t case_matrix_max_bytes(void);
+
+/* The description of a stored matrix, as the service answers its upload:
+ * {"sha256", "bytes", "grid": {"kind": "polar" | "unwrapped", "ni",
+ * "nj"}, "href"}. malloc'd through cJSON's allocator; NULL if out of
+ * memory. */
+char *case_matrix_json(const char *sha256_hex, size_t bytes,
+                       const struct case_matrix_info *info);
 
 /* Checks the matrix file buf[0..len) on its own (the grid it describes
  * must be a grid: ni >= 3, faces increasing). Returns API_OK with *info,
@@ -64,6 +76,12 @@ int case_matrix_used(const struct case_model *m);
  * error at CASE_MATRIX_POINTER naming both grids, or API_ENOMEM. */
 int case_matrix_check_case(const struct case_model *m, const void *buf,
                            size_t len, struct api_errors *err);
+
+/* Whether the case json[0..len) (canonical, or any JSON) names a block
+ * matrix: 1 with its name in hex (cap >= CASE_SHA256_HEX + 1 bytes), 0
+ * if not (or it is not JSON, or out of memory: run_case() then says
+ * why). For a worker, which fetches the matrix before the run. */
+int case_matrix_named(const char *json, size_t len, char *hex, size_t cap);
 
 /* Looks m's matrix up through lim's resolver (if any) and checks it
  * (case_validate_limited()): API_OK (no matrix named, no resolver, or

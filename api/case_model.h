@@ -91,7 +91,6 @@ struct case_contact {
  * and Poisson ratio, two half-spaces per gap; or, for the block gap, the
  * finite-element influence matrix named by its SHA-256 (case_matrix.h),
  * whose faces replace the block's and the valve plate's half-spaces. */
-#define CASE_SHA256_HEX 64
 struct case_deformation {
     int enabled;
     double slipper_young_modulus_Pa, slipper_poisson_ratio;

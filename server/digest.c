@@ -1,6 +1,6 @@
 /*
- * digest.c: libsodium's random bytes, BLAKE2b and sodium_memcmp (see
- * digest.h).
+ * digest.c: libsodium's random bytes, BLAKE2b, SHA-256 and sodium_memcmp
+ * (see digest.h).
  */
 #include <sodium.h>
 
@@ -48,6 +48,14 @@ void digest_hash(const void *data, size_t n, unsigned char *out)
 {
     /* cannot fail for these sizes: out and key lengths are within range */
     crypto_generichash(out, DIGEST_SIZE, data, n, NULL, 0);
+}
+
+void digest_sha256_hex(const void *data, size_t n, char *hex)
+{
+    unsigned char h[crypto_hash_sha256_BYTES];
+
+    crypto_hash_sha256(h, data, n);
+    sodium_bin2hex(hex, DIGEST_SHA256_HEX, h, sizeof(h));
 }
 
 int digest_equal(const void *a, const void *b, size_t n)

@@ -32,6 +32,12 @@ void digest_time_id(char *buf, size_t size, const char *prefix, int64_t ms,
 /* BLAKE2b-256 of data[0..n) into out (DIGEST_SIZE bytes). */
 void digest_hash(const void *data, size_t n, unsigned char *out);
 
+/* SHA-256 of data[0..n) as 64 lowercase hexadecimal digits and a NUL
+ * into hex (DIGEST_SHA256_HEX bytes): the name of an influence matrix,
+ * what sha256sum prints for its file. */
+#define DIGEST_SHA256_HEX 65
+void digest_sha256_hex(const void *data, size_t n, char *hex);
+
 /* 1 if a and b (n bytes each) are equal, compared in constant time. */
 int digest_equal(const void *a, const void *b, size_t n);
 

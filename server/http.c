@@ -25,6 +25,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "api/case_matrix.h"
 #include "buf.h"
 #include "clock.h"
 #include "conns.h"
@@ -44,46 +45,52 @@
 #define DISCARD_SLACK (64 * MIB)
 
 static const struct http_route routes[] = {
-    {"POST", "/v1/jobs", routes_jobs_submit, MIB, AUTH_SUBMIT},
-    {"GET", "/v1/jobs", routes_jobs_list, 0, AUTH_READ},
-    {"GET", "/v1/jobs/{id}", routes_jobs_get, 0, AUTH_READ},
-    {"GET", "/v1/jobs/{id}/events", sse_events, 0, AUTH_READ},
-    {"POST", "/v1/jobs:cancel", routes_jobs_cancel_many, 0, AUTH_SUBMIT},
-    {"POST", "/v1/jobs/{id}:cancel", routes_jobs_cancel, KIB, AUTH_SUBMIT},
-    {"POST", "/v1/jobs/{id}:keep", routes_jobs_keep, 0, AUTH_SUBMIT},
-    {"GET", "/v1/jobs/{id}/result", routes_jobs_result, 0, AUTH_READ},
-    {"GET", "/v1/jobs/{id}/series", routes_jobs_series, 0, AUTH_READ},
-    {"GET", "/v1/jobs/{id}/partial", routes_jobs_partial, 0, AUTH_READ},
-    {"GET", "/v1/jobs/{id}/fields", routes_jobs_fields, 0, AUTH_READ},
+    {"POST", "/v1/jobs", routes_jobs_submit, MIB, AUTH_SUBMIT, NULL},
+    {"GET", "/v1/jobs", routes_jobs_list, 0, AUTH_READ, NULL},
+    {"GET", "/v1/jobs/{id}", routes_jobs_get, 0, AUTH_READ, NULL},
+    {"GET", "/v1/jobs/{id}/events", sse_events, 0, AUTH_READ, NULL},
+    {"POST", "/v1/jobs:cancel", routes_jobs_cancel_many, 0, AUTH_SUBMIT, NULL},
+    {"POST", "/v1/jobs/{id}:cancel", routes_jobs_cancel, KIB, AUTH_SUBMIT, NULL},
+    {"POST", "/v1/jobs/{id}:keep", routes_jobs_keep, 0, AUTH_SUBMIT, NULL},
+    {"GET", "/v1/jobs/{id}/result", routes_jobs_result, 0, AUTH_READ, NULL},
+    {"GET", "/v1/jobs/{id}/series", routes_jobs_series, 0, AUTH_READ, NULL},
+    {"GET", "/v1/jobs/{id}/partial", routes_jobs_partial, 0, AUTH_READ, NULL},
+    {"GET", "/v1/jobs/{id}/fields", routes_jobs_fields, 0, AUTH_READ, NULL},
     {"GET", "/v1/jobs/{id}/fields/{gap}/{quantity}", routes_jobs_field, 0,
-     AUTH_READ},
-    {"POST", "/v1/studies", routes_studies_submit, MIB, AUTH_SUBMIT},
-    {"GET", "/v1/studies", routes_studies_list, 0, AUTH_READ},
-    {"GET", "/v1/studies/{id}", routes_studies_get, 0, AUTH_READ},
-    {"GET", "/v1/studies/{id}/events", sse_study_events, 0, AUTH_READ},
+     AUTH_READ, NULL},
+    {"POST", "/v1/studies", routes_studies_submit, MIB, AUTH_SUBMIT, NULL},
+    {"GET", "/v1/studies", routes_studies_list, 0, AUTH_READ, NULL},
+    {"GET", "/v1/studies/{id}", routes_studies_get, 0, AUTH_READ, NULL},
+    {"GET", "/v1/studies/{id}/events", sse_study_events, 0, AUTH_READ, NULL},
     {"POST", "/v1/studies/{id}:cancel", routes_studies_cancel, KIB,
-     AUTH_SUBMIT},
-    {"GET", "/v1/studies/{id}/results", routes_studies_results, 0, AUTH_READ},
-    {"POST", "/v1/designs", routes_designs_create, 256 * KIB, AUTH_SUBMIT},
-    {"GET", "/v1/designs", routes_designs_list, 0, AUTH_READ},
-    {"GET", "/v1/designs/{id}", routes_designs_get, 0, AUTH_READ},
-    {"GET", "/v1/designs/{id}/jobs", routes_designs_jobs, 0, AUTH_READ},
-    {"GET", "/v1/designs/{id}/studies", routes_designs_studies, 0, AUTH_READ},
-    {"GET", "/v1/designs/{id}/diff", routes_designs_diff, 0, AUTH_READ},
-    {"PUT", "/v1/designs/{id}", routes_designs_update, 256 * KIB, AUTH_SUBMIT},
-    {"DELETE", "/v1/designs/{id}", routes_designs_delete, 0, AUTH_SUBMIT},
-    {"POST", "/v1/worker/claim", routes_worker_claim, 4 * KIB, AUTH_WORKER},
+     AUTH_SUBMIT, NULL},
+    {"GET", "/v1/studies/{id}/results", routes_studies_results, 0, AUTH_READ, NULL},
+    {"POST", "/v1/designs", routes_designs_create, 256 * KIB, AUTH_SUBMIT, NULL},
+    {"GET", "/v1/designs", routes_designs_list, 0, AUTH_READ, NULL},
+    {"GET", "/v1/designs/{id}", routes_designs_get, 0, AUTH_READ, NULL},
+    {"GET", "/v1/designs/{id}/jobs", routes_designs_jobs, 0, AUTH_READ, NULL},
+    {"GET", "/v1/designs/{id}/studies", routes_designs_studies, 0, AUTH_READ, NULL},
+    {"GET", "/v1/designs/{id}/diff", routes_designs_diff, 0, AUTH_READ, NULL},
+    {"PUT", "/v1/designs/{id}", routes_designs_update, 256 * KIB, AUTH_SUBMIT, NULL},
+    {"DELETE", "/v1/designs/{id}", routes_designs_delete, 0, AUTH_SUBMIT, NULL},
+    {"PUT", "/v1/influence-matrices/{sha256}", routes_matrices_put,
+     CASE_MATRIX_MAX_BYTES, AUTH_SUBMIT, "application/octet-stream"},
+    {"GET", "/v1/influence-matrices/{sha256}", routes_matrices_get, 0,
+     AUTH_READ, NULL},
+    {"POST", "/v1/worker/claim", routes_worker_claim, 4 * KIB, AUTH_WORKER, NULL},
     {"POST", "/v1/worker/jobs/{id}/heartbeat", routes_worker_heartbeat,
-     16 * KIB, AUTH_WORKER},
+     16 * KIB, AUTH_WORKER, NULL},
     {"PUT", "/v1/worker/jobs/{id}/result", routes_worker_result, 256 * MIB,
-     AUTH_WORKER},
-    {"GET", "/v1/health", routes_meta_health, 0, 0},
-    {"GET", "/v1/metrics", routes_meta_metrics, 0, AUTH_READ},
-    {"GET", "/v1/openapi.json", routes_meta_openapi, 0, 0},
-    {"GET", "/", routes_web_index, 0, 0},
-    {"GET", "/ui/{file}", routes_web_file, 0, 0},
-    {"GET", "/ui/vendor/{file}", routes_web_vendor, 0, 0},
-    {"GET", "/ui/examples/{file}", routes_web_example, 0, 0},
+     AUTH_WORKER, NULL},
+    {"GET", "/v1/worker/influence-matrices/{sha256}", routes_matrices_get, 0,
+     AUTH_WORKER, NULL},
+    {"GET", "/v1/health", routes_meta_health, 0, 0, NULL},
+    {"GET", "/v1/metrics", routes_meta_metrics, 0, AUTH_READ, NULL},
+    {"GET", "/v1/openapi.json", routes_meta_openapi, 0, 0, NULL},
+    {"GET", "/", routes_web_index, 0, 0, NULL},
+    {"GET", "/ui/{file}", routes_web_file, 0, 0, NULL},
+    {"GET", "/ui/vendor/{file}", routes_web_vendor, 0, 0, NULL},
+    {"GET", "/ui/examples/{file}", routes_web_example, 0, 0, NULL},
 };
 
 #define NROUTES (sizeof(routes) / sizeof(routes[0]))
@@ -463,11 +470,12 @@ void http_set_state(struct http_req *r, void *state, void (*free_fn)(void *))
 /* ---- the life cycle ------------------------------------------------------
  */
 
-static int is_json(const char *ct)
+/* Whether the Content-Type ct is media (parameters after it allowed). */
+static int is_media(const char *ct, const char *media)
 {
-    size_t n = strlen("application/json");
+    size_t n = strlen(media);
 
-    return ct && !strncasecmp(ct, "application/json", n) &&
+    return ct && !strncasecmp(ct, media, n) &&
            (ct[n] == '\0' || ct[n] == ';' || ct[n] == ' ');
 }
 
@@ -535,6 +543,7 @@ static int early_checks(struct http_req *r, int long_path, char *detail,
 {
     struct framing f;
     int has_body, rc = framing_checks(r, &f, detail, dsz);
+    const char *media;
 
     has_body = f.length > 0 || f.n_encoding > 0;
     r->has_body = has_body;
@@ -575,6 +584,7 @@ static int early_checks(struct http_req *r, int long_path, char *detail,
         snprintf(detail, dsz, "cannot check the token");
         return PROBLEM_INTERNAL;
     }
+    media = r->route->media ? r->route->media : "application/json";
     if (has_body && r->route->body_limit == 0) {
         snprintf(detail, dsz, "%s %s takes no body", r->method, r->route->path);
         return PROBLEM_TOO_LARGE;
@@ -586,8 +596,9 @@ static int early_checks(struct http_req *r, int long_path, char *detail,
                  f.length, r->route->body_limit);
         return PROBLEM_TOO_LARGE;
     }
-    if (has_body && !is_json(http_header(r, MHD_HTTP_HEADER_CONTENT_TYPE))) {
-        snprintf(detail, dsz, "the body must be application/json");
+    if (has_body && !is_media(http_header(r, MHD_HTTP_HEADER_CONTENT_TYPE),
+                              media)) {
+        snprintf(detail, dsz, "the body must be %s", media);
         return PROBLEM_MEDIA_TYPE;
     }
     /* the body will be read: the connection may be kept */

@@ -8,9 +8,10 @@
  * ":cancel". Before a handler runs the daemon has answered, as
  * problem+json, an unknown path (404), a known path with another method
  * (405, with Allow), a missing or insufficient token (401, 403), a body on
- * a route without one or above its limit (413), a body that is not
- * application/json (415); bodies are read incrementally into a buffer
- * capped at the route's limit.
+ * a route without one or above its limit (413), a body that is not of
+ * the route's media type (415: application/json but for an influence
+ * matrix's application/octet-stream); bodies are read incrementally into
+ * a buffer capped at the route's limit.
  *
  * Threading: libmicrohttpd's epoll loop on a pool of threads. A handler
  * runs on one of them and must not block: it answers at once, or parks
@@ -42,6 +43,7 @@ struct http_route {
     http_handler_fn handler;
     size_t body_limit; /* bytes; 0: the route takes no body */
     unsigned need;     /* AUTH_* rights, 0: open to anyone */
+    const char *media; /* the body's media type; NULL: application/json */
 };
 
 struct http_options {
@@ -96,7 +98,7 @@ const struct http_route *http_routes(size_t *n);
  * literal or "{name}" with an optional literal suffix ("{id}:cancel");
  * the captured segments go to params in order (server/http_path.c). */
 #define HTTP_MAX_PARAMS 4
-#define HTTP_PARAM_SIZE 64
+#define HTTP_PARAM_SIZE 80 /* a SHA-256 in hex (64) and its NUL fit */
 int http_path_match(const char *pattern, const char *path,
                     char params[][HTTP_PARAM_SIZE]);
 

@@ -3,8 +3,8 @@
  * routes_jobs.c (jobs and their results), sse.c (the events of a job or
  * a study), routes_studies.c (studies and their results),
  * routes_designs.c, routes_design_views.c (a design's jobs, studies and
- * the diff of two revisions), routes_worker.c (the worker protocol),
- * routes_meta.c
+ * the diff of two revisions), routes_matrices.c (influence matrices),
+ * routes_worker.c (the worker protocol), routes_meta.c
  * (health, metrics, the OpenAPI document), routes_web.c (the results page
  * and its files). Each is an http_handler_fn: it
  * runs on a daemon thread once the request is complete and checked
@@ -13,6 +13,7 @@
 #ifndef SWASHGAP_ROUTES_H
 #define SWASHGAP_ROUTES_H
 
+#include "api/case.h"
 #include "http.h"
 
 void routes_jobs_submit(struct http_req *r);
@@ -45,6 +46,9 @@ void routes_designs_jobs(struct http_req *r);
 void routes_designs_studies(struct http_req *r);
 void routes_designs_diff(struct http_req *r);
 
+void routes_matrices_put(struct http_req *r);
+void routes_matrices_get(struct http_req *r);
+
 void routes_worker_claim(struct http_req *r);
 void routes_worker_heartbeat(struct http_req *r);
 void routes_worker_result(struct http_req *r);
@@ -64,7 +68,8 @@ struct api_errors;
 struct job_submit;
 
 /* Sends a case or submission error: syntax as 400, fields as 422 with
- * detail what; API_ENOMEM as 500. */
+ * detail what; API_ENOMEM as 500, API_EUNAVAILABLE (an influence matrix
+ * could not be read) as 503. */
 void routes__send_invalid(struct http_req *r, int rc,
                           const struct api_errors *e, const char *what);
 
@@ -88,6 +93,23 @@ int routes__admit(struct http_req *r, long long n);
  * token's, or an admin's (with auth off, anyone's). -1 with a 403 naming
  * what (e.g. "job j_...") and its owner sent. */
 int routes__may_change(struct http_req *r, const char *owner, const char *what);
+
+/* The influence-matrix resolver of a submission's validation
+ * (case_limits.matrix; routes_matrices.c): reads the matrix a case names
+ * from the store, keeping the last one read for the request's life (the
+ * points of a study name the same). */
+struct routes_matrices {
+    struct service *svc;
+    char sha256[CASE_SHA256_HEX + 1];
+    void *data;
+    size_t len;
+};
+
+/* Points lim's resolver at m; routes__matrices_free() frees what it
+ * kept. */
+void routes__matrices_init(struct routes_matrices *m, struct http_req *r,
+                           struct case_limits *lim);
+void routes__matrices_free(struct routes_matrices *m);
 
 /* The lists of jobs and studies (their query's filters and page), of
  * design's only if design is not NULL. */

@@ -40,6 +40,10 @@ void routes__send_invalid(struct http_req *r, int rc,
 {
     if (rc == API_ENOMEM)
         http_send_problem(r, PROBLEM_INTERNAL, "out of memory");
+    else if (rc == API_EUNAVAILABLE)
+        http_send_problem(r, PROBLEM_UNAVAILABLE,
+                          "the influence matrix the case names cannot be "
+                          "read now (the database failed: see the log)");
     else if (e->syntax)
         http_send_problem_errors(r, PROBLEM_MALFORMED_JSON, NULL, e, 0);
     else
@@ -221,6 +225,7 @@ void routes_jobs_submit(struct http_req *r)
     struct service *svc = http_service(r);
     struct job_submit sub;
     struct case_limits limits;
+    struct routes_matrices mx;
     struct api_errors err;
     const char *key, *body, *text;
     char *owned = NULL, *canonical = NULL;
@@ -246,7 +251,9 @@ void routes_jobs_submit(struct http_req *r)
         return;
     memset(&err, 0, sizeof(err));
     limits.max_seconds = svc->max_case_seconds;
+    routes__matrices_init(&mx, r, &limits);
     rc = case_validate_limited(text, tlen, &limits, &canonical, &err);
+    routes__matrices_free(&mx);
     free(owned);
     if (rc != API_OK) {
         routes__send_invalid(r, rc, &err, "the case is not valid");

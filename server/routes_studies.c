@@ -133,6 +133,7 @@ void routes_studies_submit(struct http_req *r)
     struct job_submit sub;
     struct api_errors err;
     struct case_limits limits = {.max_seconds = svc->max_case_seconds};
+    struct routes_matrices mx;
     const char *key, *body;
     char *base = NULL, **cases = NULL;
     size_t len;
@@ -145,6 +146,7 @@ void routes_studies_submit(struct http_req *r)
     }
     if (routes__idempotency_key(r, &key) < 0)
         return;
+    routes__matrices_init(&mx, r, &limits);
     body = http_body(r, &len);
     rc = study_json_parse(body, len, svc->max_study_points, &in, &err);
     if (rc != API_OK) {
@@ -163,6 +165,7 @@ void routes_studies_submit(struct http_req *r)
     }
     enqueue(r, &in, &sub, base, cases, key);
 out:
+    routes__matrices_free(&mx);
     study_json_cases_free(cases, cases ? in.n_points : 0);
     free(base);
     study_json_input_free(&in);

@@ -1,8 +1,8 @@
 /*
  * store.h: the service's SQLite database: designs with immutable
  * revisions, jobs with their leases, results with their series and fields,
- * and bearer tokens. store*.c (through store_int.h) are the only files
- * that see SQLite.
+ * studies, the influence matrices that cases name, and bearer tokens.
+ * store*.c (through store_int.h) are the only files that see SQLite.
  *
  * Invariants:
  * - WAL mode, synchronous=NORMAL, foreign_keys=ON, busy_timeout. A commit
@@ -378,6 +378,42 @@ typedef int (*store_point_fn)(void *ctx, const struct study_point_row *r);
 
 int store_study_points(struct store *s, const char *id, store_point_fn fn,
                        void *ctx);
+
+/* ---- influence matrices (store_matrices.c) ---- */
+
+/* A finite-element influence matrix file (api/case_matrix.h), checked,
+ * under the SHA-256 of its bytes. */
+struct store_matrix_new {
+    const char *sha256; /* 64 lowercase hexadecimal digits */
+    int grid_kind, ni, nj;
+    const void *data; /* borrowed for the call */
+    size_t len;
+    const char *owner;
+    int64_t now_ms;
+};
+
+/* Stores the matrix unless one of the same SHA-256 is stored already (the
+ * same bytes): STORE_OK with *created 1 or 0, or an error (STORE_EFULL
+ * when the disk or the size limit is full). Matrices are never changed
+ * or deleted. */
+int store_matrix_put(struct store *s, const struct store_matrix_new *n,
+                     int *created);
+
+/* What is stored of a matrix besides its bytes. */
+struct store_matrix_row {
+    size_t bytes;
+    int grid_kind, ni, nj;
+};
+
+/* Whether matrix sha256 is stored: STORE_OK with out filled, or
+ * STORE_ENOTFOUND; reads no coefficient. */
+int store_matrix_find(struct store *s, const char *sha256,
+                      struct store_matrix_row *out);
+
+/* Reads matrix sha256 into *data (malloc'd, *len bytes; the caller frees
+ * it): STORE_OK, STORE_ENOTFOUND or an error. */
+int store_matrix_get(struct store *s, const char *sha256, void **data,
+                     size_t *len);
 
 /* ---- tokens ---- */
 

@@ -1,7 +1,7 @@
 /*
  * store_int.h: what the files of the store share (store.c, store_jobs.c,
- * store_designs.c, store_tokens.c) and nothing else includes: the SQL of
- * every statement, the connections, and the helpers of store.c that run
+ * store_designs.c, store_tokens.c, store_studies.c, store_matrices.c)
+ * and nothing else includes: the SQL of every statement, the connections, and the helpers of store.c that run
  * statements inside transactions. Not thread-safe by itself: a connection
  * belongs to one thread between store__reader_get()/store__reader_put()
  * or store__tx_begin()/store__tx_end().
@@ -15,6 +15,7 @@
 #include <sqlite3.h>
 
 #include "store.h"
+#include "store_sql_matrices.h"
 #include "store_sql_studies.h"
 
 #define JOB_COLS                                                               \
@@ -219,7 +220,8 @@
                     "tokens ORDER BY created_ms")                              \
     X(S_TOKEN_REVOKE, "UPDATE tokens SET revoked_ms = ?2 WHERE id = ?1 AND "   \
                       "revoked_ms IS NULL")                                    \
-    STUDY_STMTS(X)
+    STUDY_STMTS(X)                                                             \
+    MATRIX_STMTS(X)
 
 enum stmt_id {
 #define STMT_ENUM(name, sql) name,

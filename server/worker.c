@@ -22,10 +22,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "api/case_matrix.h"
 #include "api/run.h"
 #include "api/worker_json.h"
 #include "client.h"
 #include "clock.h"
+#include "digest.h"
 #include "log.h"
 #include "worker.h"
 
@@ -33,6 +35,8 @@
 #define UPLOAD_TIMEOUT_MS 300000
 #define UPLOAD_GIVE_UP_S  3600.0 /* retrying an upload, lease kept */
 #define HARD_STOP_GRACE_S 0.6    /* a solve that ignores its stop flag */
+#define MATRIX_TRIES      4      /* fetching an influence matrix */
+#define MATRIX_TIMEOUT_MS 600000
 
 enum stop_reason { STOP_NONE, STOP_CANCEL, STOP_LOST, STOP_SIGNAL };
 
@@ -269,12 +273,76 @@ static char *outcome_body(int rc, const struct worker_assignment *a,
                                      out->partial ? out : NULL, &e);
 }
 
+/* ---- the influence matrix a case names --------------------------------- */
+
+/* The last matrix fetched, kept for the next job (the points of a study
+ * name the same one). */
+struct matrix_cache {
+    char sha256[DIGEST_SHA256_HEX];
+    void *data;
+    size_t len;
+};
+
+/* Fetches matrix sha256 from the daemon into m (unless it holds it),
+ * checks that its bytes hash to the name, and points hooks at it. A
+ * transport failure or a 5xx is tried again MATRIX_TRIES times. Returns 0,
+ * or -1 with err filled (the job then fails with its reason). */
+static int fetch_matrix(struct client *c, const char *sha256,
+                        struct matrix_cache *m, struct run_hooks *hooks,
+                        struct run_error *err)
+{
+    char path[128], hex[DIGEST_SHA256_HEX];
+    struct client_request q = {.method = "GET", .path = path};
+    struct client_response resp;
+    double pause = 0.5;
+    int k, rc = -1;
+
+    snprintf(path, sizeof(path), "/v1/worker/influence-matrices/%s", sha256);
+    q.timeout_ms = MATRIX_TIMEOUT_MS;
+    for (k = 0; k < MATRIX_TRIES && strcmp(m->sha256, sha256) != 0; k++) {
+        if (k > 0)
+            sleep_s(pause *= 2);
+        rc = client_do(c, &q, &resp);
+        if (rc == 0 && resp.status == 200) {
+            digest_sha256_hex(resp.body.data, resp.body.len, hex);
+            if (strcmp(hex, sha256) != 0) {
+                snprintf(err->message, sizeof(err->message),
+                         "influence matrix %s: the daemon sent %zu bytes "
+                         "whose SHA-256 is %s",
+                         sha256, resp.body.len, hex);
+                client_response_free(&resp);
+                break;
+            }
+            free(m->data);
+            m->len = resp.body.len;
+            m->data = buf_take(&resp.body);
+            snprintf(m->sha256, sizeof(m->sha256), "%s",
+                     m->data ? sha256 : "");
+        } else {
+            snprintf(err->message, sizeof(err->message),
+                     "influence matrix %s: %s %ld", sha256,
+                     rc ? resp.error : "the daemon answered", resp.status);
+        }
+        client_response_free(&resp);
+        if (rc == 0 && resp.status != 200 && resp.status < 500)
+            break;
+    }
+    if (strcmp(m->sha256, sha256) != 0) {
+        err->code = "matrix_unavailable";
+        return -1;
+    }
+    hooks->block_matrix = m->data;
+    hooks->block_matrix_bytes = m->len;
+    return 0;
+}
+
 static void run_job(const struct worker_options *o,
                     const struct worker_assignment *a, struct client *main_c,
-                    volatile sig_atomic_t *sig)
+                    struct matrix_cache *mc, volatile sig_atomic_t *sig)
 {
     struct beat b;
     struct run_hooks hooks = {.progress = hook, .ctx = &b};
+    char sha256[DIGEST_SHA256_HEX];
     struct run_output out;
     struct run_error err;
     pthread_t th;
@@ -294,7 +362,12 @@ static void run_job(const struct worker_options *o,
     if (!started)
         log_kv(LOG_WARN, "no_heartbeat_thread", "job", a->job_id, NULL);
     log_kv(LOG_INFO, "job_started", "job", a->job_id, NULL);
-    rc = run_case(a->case_json, strlen(a->case_json), &hooks, &out, &err);
+    if (case_matrix_named(a->case_json, strlen(a->case_json), sha256,
+                          sizeof(sha256)) &&
+        fetch_matrix(main_c, sha256, mc, &hooks, &err) != 0)
+        rc = API_ESOLVE;
+    else
+        rc = run_case(a->case_json, strlen(a->case_json), &hooks, &out, &err);
     atomic_store(&b.solved, 1);
     log_kv(LOG_INFO, "job_ended", "job", a->job_id, "code",
            err.code ? err.code : "ok", "message", err.message, NULL);
@@ -322,7 +395,7 @@ static void run_job(const struct worker_options *o,
  * daemon could not be reached, -1 to give up. */
 static int claim_once(const struct worker_options *o, int wait_s,
                       struct client *c, struct client *up,
-                      volatile sig_atomic_t *sig)
+                      struct matrix_cache *mc, volatile sig_atomic_t *sig)
 {
     struct worker_claim cl = {.wait_s = wait_s};
     struct client_request q = {.method = "POST", .path = "/v1/worker/claim"};
@@ -355,7 +428,7 @@ static int claim_once(const struct worker_options *o, int wait_s,
         return -1;
     }
     client_response_free(&resp);
-    run_job(o, &a, up, sig);
+    run_job(o, &a, up, mc, sig);
     free(a.case_json);
     return 1;
 }
@@ -364,9 +437,11 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
 {
     struct client *c = worker_client(o, sig);
     struct client *up = worker_client(o, NULL);
+    struct matrix_cache mc;
     double pause = 0.1, busy_s = clock_mono_s(), idle_s;
     int jobs = 0, rc = 0, wait_s;
 
+    memset(&mc, 0, sizeof(mc));
     if (!c || !up) {
         log_msg(LOG_ERROR, "worker_failed", "out of memory");
         client_destroy(c);
@@ -387,7 +462,7 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
             if (o->idle_exit_s - idle_s < wait_s)
                 wait_s = (int)ceil(o->idle_exit_s - idle_s);
         }
-        rc = claim_once(o, wait_s, c, up, sig);
+        rc = claim_once(o, wait_s, c, up, &mc, sig);
         if (rc == -1)
             break;
         if (rc == -2) { /* daemon unreachable: back off */
@@ -402,6 +477,7 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
             busy_s = clock_mono_s();
     }
     log_kv(LOG_INFO, "worker_stopped", "name", o->name, NULL);
+    free(mc.data);
     client_destroy(c);
     client_destroy(up);
     return rc == -1 ? 1 : 0;
