@@ -1,6 +1,9 @@
 /*
- * cmd_solve.c: `swashgap solve CASE.json [--out FILE] [--no-fields]`:
- * validate one case, run it, print the result as JSON.
+ * cmd_solve.c: `swashgap solve CASE.json [--out FILE] [--no-fields]
+ * [--block-matrix FILE]`: validate one case, run it, print the result as
+ * JSON. A case that names a block gap's influence matrix by its SHA-256
+ * (machine/deformation/block_matrix_sha256) runs with the file given by
+ * --block-matrix, whose SHA-256 must be that name.
  *
  * Streams: the result goes to stdout or to FILE (written to FILE.tmp and
  * renamed, so that a failed run never leaves half a file); everything else
@@ -17,10 +20,28 @@
 #include <string.h>
 
 #include "api/case.h"
+#include "api/case_matrix.h"
 #include "api/run.h"
 #include "commands.h"
+#include "digest.h"
 
-#define CASE_MAX_BYTES (8u << 20) /* 8 MiB */
+#define CASE_MAX_BYTES ((size_t)8 << 20) /* 8 MiB */
+
+struct solve_args {
+    const char *path, *out_path;
+    int fields;
+    double max_s;
+    const char *matrix_path; /* --block-matrix, or NULL */
+};
+
+/* The matrix file of --block-matrix and its name, for the validation's
+ * resolver and the run. */
+struct solve_matrix {
+    const char *path;
+    char *data;
+    size_t len;
+    char sha256[DIGEST_SHA256_HEX];
+};
 
 static volatile sig_atomic_t stop_requested;
 
@@ -42,7 +63,8 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: swashgap solve CASE.json [--out FILE] [--no-fields]\n"
-            "                      [--max-case-seconds N]\n\n"
+            "                      [--max-case-seconds N] [--block-matrix "
+            "FILE]\n\n"
             "Validates the case (docs/case-format.md), runs it and prints "
             "the result\nas one JSON document: the summary and, unless "
             "--no-fields, every field.\nCASE.json may be '-' for standard "
@@ -53,14 +75,20 @@ static void usage(FILE *out)
             "                refuse a case estimated to solve longer than N "
             "s\n                (14400; 0: no bound; docs/case-format.md, "
             "Cost)\n"
+            "  --block-matrix FILE\n"
+            "                the block gap's influence matrix that the case "
+            "names by\n                its SHA-256 "
+            "(machine/deformation/block_matrix_sha256)\n"
             "  -h, --help    this text\n\n"
             "exit status: 0 ok, 1 failure, 2 bad case or usage, 3 the solve "
             "failed\n");
 }
 
-/* Reads the whole file (or stdin for "-") into *buf, at most
- * CASE_MAX_BYTES. Returns 0, or an exit code with the reason printed. */
-static int read_case(const char *path, char **buf, size_t *len)
+/* Reads the whole file (or stdin for "-") into *buf, at most max bytes
+ * (what names the file's kind in the message). Returns 0, or an exit
+ * code with the reason printed. */
+static int read_file(const char *path, size_t max, const char *what,
+                     char **buf, size_t *len)
 {
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
     size_t cap = 64u << 10, n = 0;
@@ -87,9 +115,9 @@ static int read_case(const char *path, char **buf, size_t *len)
         }
         got = fread(b + n, 1, cap - n, f);
         n += got;
-        if (n > CASE_MAX_BYTES) {
-            fprintf(stderr, "%s: larger than %u MiB: not a case\n", path,
-                    CASE_MAX_BYTES >> 20);
+        if (n > max) {
+            fprintf(stderr, "%s: larger than %zu bytes: not %s\n", path, max,
+                    what);
             rc = EXIT_USAGE;
             goto out;
         }
@@ -168,27 +196,27 @@ out:
     return rc;
 }
 
-static int parse_args(int argc, char **argv, const char **path,
-                      const char **out_path, int *fields, double *max_s)
+static int parse_args(int argc, char **argv, struct solve_args *o)
 {
     char *end;
     int a;
 
-    *path = NULL;
-    *max_s = CASE_DEFAULT_MAX_SECONDS;
-    *out_path = NULL;
-    *fields = 1;
+    memset(o, 0, sizeof(*o));
+    o->max_s = CASE_DEFAULT_MAX_SECONDS;
+    o->fields = 1;
     for (a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "-h") || !strcmp(argv[a], "--help")) {
             usage(stdout);
             return -1;
         } else if (!strcmp(argv[a], "--no-fields")) {
-            *fields = 0;
+            o->fields = 0;
         } else if (!strcmp(argv[a], "--out") && a + 1 < argc) {
-            *out_path = argv[++a];
+            o->out_path = argv[++a];
+        } else if (!strcmp(argv[a], "--block-matrix") && a + 1 < argc) {
+            o->matrix_path = argv[++a];
         } else if (!strcmp(argv[a], "--max-case-seconds") && a + 1 < argc) {
-            *max_s = strtod(argv[++a], &end);
-            if (end == argv[a] || *end || !(*max_s >= 0 && *max_s <= 1e9)) {
+            o->max_s = strtod(argv[++a], &end);
+            if (end == argv[a] || *end || !(o->max_s >= 0 && o->max_s <= 1e9)) {
                 fprintf(stderr, "swashgap solve: --max-case-seconds wants a "
                                 "number of seconds in [0, 1e9]\n");
                 return EXIT_USAGE;
@@ -196,25 +224,53 @@ static int parse_args(int argc, char **argv, const char **path,
         } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
             fprintf(stderr, "swashgap solve: unknown option '%s'\n", argv[a]);
             return EXIT_USAGE;
-        } else if (*path) {
+        } else if (o->path) {
             fprintf(stderr, "swashgap solve: one case at a time\n");
             return EXIT_USAGE;
         } else {
-            *path = argv[a];
+            o->path = argv[a];
         }
     }
-    if (!*path) {
+    if (!o->path) {
         usage(stderr);
         return EXIT_USAGE;
     }
     return 0;
 }
 
+/* The validation's resolver (case_matrix_fn): the --block-matrix file if
+ * its SHA-256 is the name. */
+static int lookup(void *ctx, const char *sha256_hex, const void **data,
+                  size_t *len, char *why, size_t cap)
+{
+    const struct solve_matrix *m = ctx;
+
+    if (!m->path) {
+        snprintf(why, cap,
+                 "names influence matrix %.64s: give its file with "
+                 "--block-matrix FILE",
+                 sha256_hex);
+        return CASE_MATRIX_UNKNOWN;
+    }
+    if (strcmp(m->sha256, sha256_hex) != 0) {
+        snprintf(why, cap,
+                 "names influence matrix %.64s, but the SHA-256 of %.60s "
+                 "is %s",
+                 sha256_hex, m->path, m->sha256);
+        return CASE_MATRIX_UNKNOWN;
+    }
+    *data = m->data;
+    *len = m->len;
+    return CASE_MATRIX_FOUND;
+}
+
 /* Runs the canonical case and writes its result; returns the exit code. */
 static int solve(const char *path, const char *canonical, const char *out_path,
-                 int fields)
+                 int fields, const struct solve_matrix *m)
 {
-    struct run_hooks hooks = {.progress = stop_hook};
+    struct run_hooks hooks = {.progress = stop_hook,
+                              .block_matrix = m->data,
+                              .block_matrix_bytes = m->len};
     struct run_output out;
     struct run_error err;
     char *text = NULL;
@@ -253,23 +309,35 @@ static int solve(const char *path, const char *canonical, const char *out_path,
 
 int cmd_solve(int argc, char **argv)
 {
-    const char *path, *out_path;
-    struct case_limits limits;
+    struct solve_args o;
+    struct solve_matrix m;
+    struct case_limits limits = {0};
     struct api_errors errs;
     struct sigaction sa;
     char *buf = NULL, *canonical = NULL;
     size_t len = 0;
-    int fields, rc;
+    int rc;
 
-    rc = parse_args(argc, argv, &path, &out_path, &fields, &limits.max_seconds);
+    memset(&m, 0, sizeof(m));
+    rc = parse_args(argc, argv, &o);
     if (rc)
         return rc < 0 ? 0 : rc;
-    rc = read_case(path, &buf, &len);
+    rc = read_file(o.path, CASE_MAX_BYTES, "a case", &buf, &len);
+    if (rc == 0 && o.matrix_path) {
+        m.path = o.matrix_path;
+        rc = read_file(m.path, CASE_MATRIX_MAX_BYTES, "an influence matrix",
+                       &m.data, &m.len);
+        if (rc == 0)
+            digest_sha256_hex(m.data, m.len, m.sha256);
+    }
     if (rc)
-        return rc;
+        goto out;
+    limits.max_seconds = o.max_s;
+    limits.matrix = lookup;
+    limits.matrix_ctx = &m;
     rc = case_validate_limited(buf, len, &limits, &canonical, &errs);
     if (rc == API_EINVALID) {
-        print_errors(path, &errs);
+        print_errors(o.path, &errs);
         rc = EXIT_USAGE;
         goto out;
     }
@@ -283,9 +351,10 @@ int cmd_solve(int argc, char **argv)
     sigemptyset(&sa.sa_mask);
     /* If this fails, Ctrl-C ends the process at once, as by default. */
     (void)sigaction(SIGINT, &sa, NULL);
-    rc = solve(path, canonical, out_path, fields);
+    rc = solve(o.path, canonical, o.out_path, o.fields, &m);
 out:
     free(canonical);
     free(buf);
+    free(m.data);
     return rc;
 }

@@ -47,6 +47,7 @@ static const struct {
     {"faults", faults_suite},
     {"web", web_suite},
     {"hostile", hostile_suite},
+    {"matrices", matrices_suite},
     {"slurm", slurm_suite},
     {"http", http_suite},
     {"admission", admission_suite},

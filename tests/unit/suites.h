@@ -43,5 +43,6 @@ Suite *admission_suite(void); /* tests/integration: limits, retention */
 Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
 Suite *studies_suite(void);   /* tests/integration: studies, owners */
 Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
+Suite *matrices_suite(void);  /* tests/integration: influence matrices */
 
 #endif

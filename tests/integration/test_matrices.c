@@ -1,0 +1,388 @@
+/*
+ * test_matrices.c: the block gap's finite-element influence matrix on the
+ * real daemon (build/swashgap serve on a loopback port with a fresh
+ * database, a real local worker) and through `swashgap solve`.
+ *
+ * The matrix uploaded is the solver's own half-space for the block grid
+ * of api/examples/gap-block.json (48 x 18 cells) with the case's moduli,
+ * written by deflection_write_matrix(), each column j scaled by the share
+ * s_j of cell j's pressure that loads the faces at the case's state
+ * (gap_elastic.h: a kidney loads only the valve plate, a port only the
+ * block; a finite-element matrix carries that itself, its shares are 1).
+ * So the matrix makes the same faces as the built-in half-space, and the
+ * two jobs must agree to the coupling's rounding: forces, moments and
+ * leakage within 1e-9 relative (the dense product against the DFT one,
+ * then the same Newton steps; measured 1e-13 or less). The same matrix
+ * doubled (the faces at half the modulus) must move the leakage by more
+ * than 1 %. Errors: a body whose hash is not the path's (400), an
+ * unknown name at submission (422 at the field's pointer), a matrix of
+ * another grid (422 naming both), a truncated file (422), a body above
+ * the largest matrix (413), a JSON body (415), an unknown matrix (404);
+ * a second upload of the same bytes is 200 and stores nothing new.
+ * Every response is checked against api/openapi.json by the harness.
+ */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case_matrix.h"
+#include "api/case_model.h"
+#include "harness.h"
+#include "server/digest.h"
+#include "solver/block_gap.h"
+#include "solver/deflection.h"
+#include "solver/gap_elastic.h"
+#include "tests/unit/suites.h"
+
+#define NI 48
+#define NJ 18
+
+/* api/examples/gap-block.json with the half-space faces on, on an ni x nj
+ * block grid, and, if sha256 is not NULL, the matrix it names (malloc'd
+ * JSON). */
+static char *block_case(int ni, int nj, const char *sha256)
+{
+    char *text = read_example("api/examples/gap-block.json"), *out;
+    cJSON *c = cJSON_Parse(text), *d, *g;
+
+    free(text);
+    ck_assert_ptr_nonnull(c);
+    d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
+                                "deformation");
+    cJSON_AddTrueToObject(d, "enabled");
+    if (sha256)
+        cJSON_AddStringToObject(d, "block_matrix_sha256", sha256);
+    g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
+    cJSON_AddItemToObject(g, "block",
+                          cJSON_CreateIntArray((const int[]){ni, nj}, 2));
+    out = cJSON_PrintUnformatted(c);
+    cJSON_Delete(c);
+    ck_assert_ptr_nonnull(out);
+    return out;
+}
+
+/* The matrix file of the case's half-space faces (see the file's head),
+ * every coefficient times factor; *len its bytes. malloc'd. */
+static unsigned char *halfspace_matrix(const char *json, double factor,
+                                       size_t *len)
+{
+    struct case_model *m = malloc(sizeof(*m));
+    struct api_errors *e = malloc(sizeof(*e));
+    struct gap_elastic_options eo;
+    struct block_geometry geo;
+    struct block_state st;
+    struct block_result res;
+    struct film_options fo;
+    struct fluid fl;
+    struct block_gap *g;
+    struct gap_elastic *el;
+    unsigned char *buf, *K;
+    size_t i, j, n;
+    int ni, nj;
+
+    ck_assert(m && e);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
+    case_model_block(m, &geo, &st);
+    case_model_grid(m, CASE_BLOCK, &ni, &nj);
+    case_model_fluid(m, &fl);
+    case_model_film_options(m, &fo);
+    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
+    g = block_gap_create(&geo, ni, nj);
+    ck_assert_ptr_nonnull(g);
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    /* a solve sets each cell's share at the state */
+    ck_assert_msg(block_gap_solve(g, &st, &fl, &fo, &res) == 0, "%s",
+                  block_gap_errmsg(g));
+    el = block_gap_elastic(g);
+    n = (size_t)ni * (size_t)nj;
+    *len = deflection_matrix_bytes(ni, nj);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(deflection_write_matrix(el->d, buf, *len), 0);
+    K = buf + 32 + 8 * (size_t)(nj + 1);
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) {
+            double k;
+
+            memcpy(&k, K + 8 * (i * n + j), 8); /* little-endian host */
+            k *= factor * el->share[j];
+            memcpy(K + 8 * (i * n + j), &k, 8);
+        }
+    }
+    block_gap_destroy(g);
+    free(m);
+    free(e);
+    return buf;
+}
+
+/* PUT the file under name (its own SHA-256 if name is NULL); returns the
+ * status, the reply in r (the caller frees it). */
+static long put_matrix(struct api *a, const void *data, size_t len,
+                       const char *name, struct reply *r)
+{
+    char hex[DIGEST_SHA256_HEX], path[128];
+
+    digest_sha256_hex(data, len, hex);
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", name ? name : hex);
+    api_call_ct(a, "PUT", path, "application/octet-stream", data, len, NULL, r);
+    return r->status;
+}
+
+/* Submits case_json, runs it, returns its result's summary (caller
+ * frees). */
+static cJSON *run_job(struct api *a, const char *case_json)
+{
+    struct reply r;
+    char id[64], path[128];
+    cJSON *result;
+
+    submit(a, case_json, id, sizeof(id));
+    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "succeeded");
+    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
+    api_call(a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    result = cJSON_Duplicate(
+        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result"),
+        1);
+    reply_free(&r);
+    ck_assert_ptr_nonnull(result);
+    return result;
+}
+
+static double rel(double a, double b)
+{
+    return fabs(a - b) / fmax(fabs(a), fabs(b));
+}
+
+static const char *const figures[] = {"F_z_N",       "M_x_Nm",
+                                      "M_y_Nm",      "Q_case_m3_s",
+                                      "Q_inner_m3_s", "Q_outer_m3_s",
+                                      "M_T_Nm",      "w_max_m"};
+
+START_TEST(matrix_runs_as_the_halfspace)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char hex[DIGEST_SHA256_HEX], soft_hex[DIGEST_SHA256_HEX], path[128];
+    char *plain = block_case(NI, NJ, NULL), *named, *soft_case;
+    unsigned char *K = NULL, *soft;
+    size_t len, slen, k;
+    cJSON *a, *b, *c;
+
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
+    K = halfspace_matrix(plain, 1.0, &len);
+    ck_assert_uint_eq(len, deflection_matrix_bytes(NI, NJ));
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 201);
+    ck_assert_str_eq(jstr(r.json, "sha256"), hex);
+    ck_assert_int_eq((int)jnum(r.json, "grid/ni"), NI);
+    ck_assert_int_eq((int)jnum(r.json, "grid/nj"), NJ);
+    ck_assert_str_eq(jstr(r.json, "grid/kind"), "polar");
+    reply_free(&r);
+    /* the same bytes again: 200, nothing new */
+    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 200);
+    reply_free(&r);
+    /* the bytes come back as they went */
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", hex);
+    api_call(&f.a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    ck_assert_uint_eq(r.raw.body.len, len);
+    ck_assert(memcmp(r.raw.body.data, K, len) == 0);
+    reply_free(&r);
+
+    named = block_case(NI, NJ, hex);
+    a = run_job(&f.a, plain);
+    b = run_job(&f.a, named);
+    for (k = 0; k < sizeof(figures) / sizeof(figures[0]); k++) {
+        double x = jnum(a, figures[k]), y = jnum(b, figures[k]);
+
+        ck_assert_msg(isfinite(x) && isfinite(y) && rel(x, y) <= 1e-9,
+                      "%s: half-space %.17g, its matrix %.17g (rel %.3g)",
+                      figures[k], x, y, rel(x, y));
+    }
+    /* the faces at half the modulus: a softer block leaks otherwise */
+    soft = halfspace_matrix(plain, 2.0, &slen);
+    digest_sha256_hex(soft, slen, soft_hex);
+    ck_assert_int_eq(put_matrix(&f.a, soft, slen, NULL, &r), 201);
+    reply_free(&r);
+    soft_case = block_case(NI, NJ, soft_hex);
+    c = run_job(&f.a, soft_case);
+    ck_assert_msg(rel(jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s")) > 1e-2,
+                  "leakage %.6g m3/s with the matrix, %.6g at half the "
+                  "modulus",
+                  jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s"));
+    ck_assert(jnum(c, "w_max_m") > 1.5 * jnum(a, "w_max_m"));
+    cJSON_Delete(a);
+    cJSON_Delete(b);
+    cJSON_Delete(c);
+    free(soft);
+    free(soft_case);
+    free(named);
+    free(plain);
+    free(K);
+    fixture_down(&f);
+}
+END_TEST
+
+/* The 422 of a submission of case_json: one error at the field's pointer
+ * whose detail has each of want (NULL-ended). */
+static void refused_at_field(struct api *a, const char *case_json,
+                             const char *const *want)
+{
+    const cJSON *err;
+    struct reply r;
+    const char *detail;
+
+    api_call(a, "POST", "/v1/jobs", case_json, NULL, &r);
+    ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
+    err = cJSON_GetArrayItem(cJSON_GetObjectItem(r.json, "errors"), 0);
+    ck_assert_str_eq(jstr(err, "pointer"), CASE_MATRIX_POINTER);
+    detail = jstr(err, "detail");
+    for (; *want; want++)
+        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want,
+                      detail);
+    reply_free(&r);
+}
+
+START_TEST(matrix_errors)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char hex[DIGEST_SHA256_HEX], other_hex[DIGEST_SHA256_HEX], path[128];
+    char *plain = block_case(NI, NJ, NULL), *coarse = block_case(24, 9, NULL);
+    char *c, req[512], answer[4096];
+    unsigned char *K, *other;
+    size_t len, olen;
+    long st;
+    int n;
+
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
+    K = halfspace_matrix(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    /* the body is not what the path names */
+    ck_assert_int_eq(put_matrix(&f.a, K, len - 8, hex, &r), 400);
+    ck_assert_str_eq(jstr(r.json, "type"), "urn:swashgap:problem:bad-parameter");
+    reply_free(&r);
+    /* nothing was stored under the name */
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", hex);
+    api_call(&f.a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 404);
+    reply_free(&r);
+    /* a case naming it is refused at the field */
+    c = block_case(NI, NJ, hex);
+    refused_at_field(&f.a, c, (const char *const[]){"PUT", NULL});
+    free(c);
+    /* a truncated file under its own hash: the checker's reason */
+    ck_assert_int_eq(put_matrix(&f.a, K, len - 8, NULL, &r), 422);
+    ck_assert_ptr_nonnull(strstr(jstr(r.json, "detail"), "bytes"));
+    reply_free(&r);
+    /* a coefficient not finite */
+    memcpy(K + len - 8, &(double){NAN}, 8);
+    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 422);
+    ck_assert_ptr_nonnull(strstr(jstr(r.json, "detail"), "not finite"));
+    reply_free(&r);
+    free(K);
+    /* a matrix of another grid: stored, refused by the case, both grids
+     * named */
+    other = halfspace_matrix(coarse, 1.0, &olen);
+    ck_assert_int_eq(put_matrix(&f.a, other, olen, NULL, &r), 201);
+    reply_free(&r);
+    digest_sha256_hex(other, olen, other_hex);
+    c = block_case(NI, NJ, other_hex);
+    refused_at_field(&f.a, c, (const char *const[]){"24x9", "48x18", NULL});
+    free(c);
+    /* a JSON body: 415 */
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", other_hex);
+    api_call(&f.a, "PUT", path, "{}", NULL, &r);
+    ck_assert_int_eq(r.status, 415);
+    reply_free(&r);
+    /* a name that is not a SHA-256 */
+    api_call(&f.a, "GET", "/v1/influence-matrices/abc", NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 400);
+    reply_free(&r);
+    /* a body above the largest matrix: 413 from its headers, unread */
+    n = snprintf(req, sizeof(req),
+                 "PUT /v1/influence-matrices/%s HTTP/1.1\r\nHost: x\r\n"
+                 "Content-Type: application/octet-stream\r\n"
+                 "Content-Length: %zu\r\n\r\n",
+                 other_hex, (size_t)CASE_MATRIX_MAX_BYTES + 1);
+    st = raw_request(&f.d, req, (size_t)n, answer, sizeof(answer));
+    ck_assert_msg(st == 413, "%ld %s", st, answer);
+    ck_assert_ptr_nonnull(strstr(answer, "urn:swashgap:problem:too-large"));
+    free(other);
+    free(plain);
+    free(coarse);
+    fixture_down(&f);
+}
+END_TEST
+
+START_TEST(solve_command_takes_the_file)
+{
+    struct tmpdir t;
+    char file[600], case_path[600], hex[DIGEST_SHA256_HEX], *out = NULL;
+    char *err = NULL, *plain = block_case(NI, NJ, NULL), *named;
+    unsigned char *K;
+    size_t len;
+    FILE *fp;
+    int rc;
+
+    tmpdir_make(&t);
+    K = halfspace_matrix(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    tmpdir_path(&t, "block.sgdefl", file, sizeof(file));
+    tmpdir_path(&t, "case.json", case_path, sizeof(case_path));
+    fp = fopen(file, "wb");
+    ck_assert(fp && fwrite(K, 1, len, fp) == len && fclose(fp) == 0);
+    named = block_case(NI, NJ, hex);
+    fp = fopen(case_path, "wb");
+    ck_assert(fp && fputs(named, fp) >= 0 && fclose(fp) == 0);
+    /* without the file: a bad case, naming the field and the option */
+    rc = swashgap_run_err((const char *const[]){"solve", case_path,
+                                                "--no-fields", NULL},
+                          &out, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_ptr_nonnull(strstr(err, CASE_MATRIX_POINTER));
+    ck_assert_ptr_nonnull(strstr(err, "--block-matrix"));
+    free(out);
+    free(err);
+    /* with it: the result */
+    rc = swashgap_run_err((const char *const[]){"solve", case_path,
+                                                "--no-fields",
+                                                "--block-matrix", file, NULL},
+                          &out, &err);
+    ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
+    ck_assert_ptr_nonnull(strstr(out, "\"w_max_m\""));
+    free(out);
+    free(err);
+    /* another file than the case names: refused, both hashes named */
+    K[len - 1] ^= 1;
+    fp = fopen(file, "wb");
+    ck_assert(fp && fwrite(K, 1, len, fp) == len && fclose(fp) == 0);
+    rc = swashgap_run_err((const char *const[]){"solve", case_path,
+                                                "--block-matrix", file, NULL},
+                          &out, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_ptr_nonnull(strstr(err, hex));
+    free(out);
+    free(err);
+    free(K);
+    free(named);
+    free(plain);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+Suite *matrices_suite(void)
+{
+    Suite *s = suite_create("matrices");
+    TCase *tc = tcase_create("matrices");
+
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, matrix_runs_as_the_halfspace);
+    tcase_add_test(tc, matrix_errors);
+    tcase_add_test(tc, solve_command_takes_the_file);
+    suite_add_tcase(s, tc);
+    return s;
+}
