@@ -95,6 +95,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_sparse.c \
 	tests/unit/test_gap_elastic.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
+	tests/unit/test_case_matrix.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 	tests/unit/test_service_json.c tests/unit/test_auth.c \

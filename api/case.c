@@ -18,8 +18,8 @@ int case_validate_limited(const char *json, size_t len,
                           const struct case_limits *lim, char **canonical,
                           struct api_errors *err)
 {
-    static const struct case_limits def = {
-        .max_seconds = CASE_DEFAULT_MAX_SECONDS};
+    static const struct case_limits def = {.max_seconds =
+                                               CASE_DEFAULT_MAX_SECONDS};
     struct api_errors scratch;
     struct case_model m;
     int rc;

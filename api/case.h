@@ -20,7 +20,7 @@
 #define API_ESTOPPED (-3) /* stopped through the progress hook */
 #define API_ENOMEM   (-4)
 #define API_EUNAVAILABLE                                                       \
-    (-5) /* something the case names could not be looked up (the store      \
+    (-5) /* something the case names could not be looked up (the store         \
             failed): not the case's fault */
 
 #define API_MAX_FIELD_ERRORS 32

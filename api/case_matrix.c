@@ -40,9 +40,8 @@ char *case_matrix_json(const char *sha256_hex, size_t bytes,
     g = cJSON_AddObjectToObject(o, "grid");
     if (o && g && cJSON_AddStringToObject(o, "sha256", sha256_hex) &&
         cJSON_AddNumberToObject(o, "bytes", (double)bytes) &&
-        cJSON_AddStringToObject(g, "kind",
-                                info->kind == GRID_POLAR ? "polar"
-                                                         : "unwrapped") &&
+        cJSON_AddStringToObject(
+            g, "kind", info->kind == GRID_POLAR ? "polar" : "unwrapped") &&
         cJSON_AddNumberToObject(g, "ni", info->ni) &&
         cJSON_AddNumberToObject(g, "nj", info->nj) &&
         cJSON_AddStringToObject(o, "href", href))
@@ -118,9 +117,9 @@ static int header_grid(const unsigned char *b, size_t len, struct grid *g,
         return API_ENOMEM;
     for (j = 0; j <= nj; j++)
         faces[j] = get_f64(b + HEADER_BYTES + 8 * j);
-    rc = kind == GRID_POLAR ? grid_init_polar(g, (int)ni, (int)nj, faces)
-                            : grid_init_unwrapped(g, (int)ni, (int)nj,
-                                                  get_f64(b + 24), faces);
+    rc = kind == GRID_POLAR
+             ? grid_init_polar(g, (int)ni, (int)nj, faces)
+             : grid_init_unwrapped(g, (int)ni, (int)nj, get_f64(b + 24), faces);
     free(faces);
     if (rc == SOLVER_ENOMEM)
         return API_ENOMEM;
@@ -140,8 +139,7 @@ static int header_grid(const unsigned char *b, size_t len, struct grid *g,
 }
 
 int case_matrix_check_file(const void *buf, size_t len,
-                           struct case_matrix_info *info, char *msg,
-                           size_t cap)
+                           struct case_matrix_info *info, char *msg, size_t cap)
 {
     struct deflection *d;
     struct grid g;
@@ -175,8 +173,7 @@ static int is_lower_hex(const char *s)
     return 1;
 }
 
-void case_matrix_check_field(const struct case_model *m,
-                             struct api_errors *err)
+void case_matrix_check_field(const struct case_model *m, struct api_errors *err)
 {
     const struct case_deformation *d = &m->machine.deformation;
 
@@ -230,8 +227,8 @@ int case_matrix_check_case(const struct case_model *m, const void *buf,
         rc = API_ENOMEM;
     } else if (rc) {
         snprintf(detail, sizeof(detail),
-                 "is not this case's block grid (%d x %d cells, polar): %s",
-                 ni, nj, block_gap_errmsg(g));
+                 "is not this case's block grid (%d x %d cells, polar): %s", ni,
+                 nj, block_gap_errmsg(g));
         one_error(err, detail);
         rc = API_EINVALID;
     }
@@ -250,8 +247,8 @@ int case_matrix_resolve(const struct case_model *m,
 
     if (!lim || !lim->matrix || !d->has_block_matrix_sha256)
         return API_OK;
-    rc = lim->matrix(lim->matrix_ctx, d->block_matrix_sha256, &data, &len,
-                     why, sizeof(why));
+    rc = lim->matrix(lim->matrix_ctx, d->block_matrix_sha256, &data, &len, why,
+                     sizeof(why));
     if (rc == CASE_MATRIX_UNKNOWN) {
         one_error(err, why[0] ? why
                               : "names no stored influence matrix (upload "

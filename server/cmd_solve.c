@@ -87,8 +87,8 @@ static void usage(FILE *out)
 /* Reads the whole file (or stdin for "-") into *buf, at most max bytes
  * (what names the file's kind in the message). Returns 0, or an exit
  * code with the reason printed. */
-static int read_file(const char *path, size_t max, const char *what,
-                     char **buf, size_t *len)
+static int read_file(const char *path, size_t max, const char *what, char **buf,
+                     size_t *len)
 {
     FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
     size_t cap = 64u << 10, n = 0;

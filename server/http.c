@@ -50,7 +50,8 @@ static const struct http_route routes[] = {
     {"GET", "/v1/jobs/{id}", routes_jobs_get, 0, AUTH_READ, NULL},
     {"GET", "/v1/jobs/{id}/events", sse_events, 0, AUTH_READ, NULL},
     {"POST", "/v1/jobs:cancel", routes_jobs_cancel_many, 0, AUTH_SUBMIT, NULL},
-    {"POST", "/v1/jobs/{id}:cancel", routes_jobs_cancel, KIB, AUTH_SUBMIT, NULL},
+    {"POST", "/v1/jobs/{id}:cancel", routes_jobs_cancel, KIB, AUTH_SUBMIT,
+     NULL},
     {"POST", "/v1/jobs/{id}:keep", routes_jobs_keep, 0, AUTH_SUBMIT, NULL},
     {"GET", "/v1/jobs/{id}/result", routes_jobs_result, 0, AUTH_READ, NULL},
     {"GET", "/v1/jobs/{id}/series", routes_jobs_series, 0, AUTH_READ, NULL},
@@ -62,22 +63,27 @@ static const struct http_route routes[] = {
     {"GET", "/v1/studies", routes_studies_list, 0, AUTH_READ, NULL},
     {"GET", "/v1/studies/{id}", routes_studies_get, 0, AUTH_READ, NULL},
     {"GET", "/v1/studies/{id}/events", sse_study_events, 0, AUTH_READ, NULL},
-    {"POST", "/v1/studies/{id}:cancel", routes_studies_cancel, KIB,
-     AUTH_SUBMIT, NULL},
-    {"GET", "/v1/studies/{id}/results", routes_studies_results, 0, AUTH_READ, NULL},
-    {"POST", "/v1/designs", routes_designs_create, 256 * KIB, AUTH_SUBMIT, NULL},
+    {"POST", "/v1/studies/{id}:cancel", routes_studies_cancel, KIB, AUTH_SUBMIT,
+     NULL},
+    {"GET", "/v1/studies/{id}/results", routes_studies_results, 0, AUTH_READ,
+     NULL},
+    {"POST", "/v1/designs", routes_designs_create, 256 * KIB, AUTH_SUBMIT,
+     NULL},
     {"GET", "/v1/designs", routes_designs_list, 0, AUTH_READ, NULL},
     {"GET", "/v1/designs/{id}", routes_designs_get, 0, AUTH_READ, NULL},
     {"GET", "/v1/designs/{id}/jobs", routes_designs_jobs, 0, AUTH_READ, NULL},
-    {"GET", "/v1/designs/{id}/studies", routes_designs_studies, 0, AUTH_READ, NULL},
+    {"GET", "/v1/designs/{id}/studies", routes_designs_studies, 0, AUTH_READ,
+     NULL},
     {"GET", "/v1/designs/{id}/diff", routes_designs_diff, 0, AUTH_READ, NULL},
-    {"PUT", "/v1/designs/{id}", routes_designs_update, 256 * KIB, AUTH_SUBMIT, NULL},
+    {"PUT", "/v1/designs/{id}", routes_designs_update, 256 * KIB, AUTH_SUBMIT,
+     NULL},
     {"DELETE", "/v1/designs/{id}", routes_designs_delete, 0, AUTH_SUBMIT, NULL},
     {"PUT", "/v1/influence-matrices/{sha256}", routes_matrices_put,
      CASE_MATRIX_MAX_BYTES, AUTH_SUBMIT, "application/octet-stream"},
     {"GET", "/v1/influence-matrices/{sha256}", routes_matrices_get, 0,
      AUTH_READ, NULL},
-    {"POST", "/v1/worker/claim", routes_worker_claim, 4 * KIB, AUTH_WORKER, NULL},
+    {"POST", "/v1/worker/claim", routes_worker_claim, 4 * KIB, AUTH_WORKER,
+     NULL},
     {"POST", "/v1/worker/jobs/{id}/heartbeat", routes_worker_heartbeat,
      16 * KIB, AUTH_WORKER, NULL},
     {"PUT", "/v1/worker/jobs/{id}/result", routes_worker_result, 256 * MIB,
@@ -596,8 +602,8 @@ static int early_checks(struct http_req *r, int long_path, char *detail,
                  f.length, r->route->body_limit);
         return PROBLEM_TOO_LARGE;
     }
-    if (has_body && !is_media(http_header(r, MHD_HTTP_HEADER_CONTENT_TYPE),
-                              media)) {
+    if (has_body &&
+        !is_media(http_header(r, MHD_HTTP_HEADER_CONTENT_TYPE), media)) {
         snprintf(detail, dsz, "the body must be %s", media);
         return PROBLEM_MEDIA_TYPE;
     }

@@ -1,10 +1,10 @@
 /*
  * store_int.h: what the files of the store share (store.c, store_jobs.c,
  * store_designs.c, store_tokens.c, store_studies.c, store_matrices.c)
- * and nothing else includes: the SQL of every statement, the connections, and the helpers of store.c that run
- * statements inside transactions. Not thread-safe by itself: a connection
- * belongs to one thread between store__reader_get()/store__reader_put()
- * or store__tx_begin()/store__tx_end().
+ * and nothing else includes: the SQL of every statement, the connections, and
+ * the helpers of store.c that run statements inside transactions. Not
+ * thread-safe by itself: a connection belongs to one thread between
+ * store__reader_get()/store__reader_put() or store__tx_begin()/store__tx_end().
  */
 #ifndef SWASHGAP_STORE_INT_H
 #define SWASHGAP_STORE_INT_H

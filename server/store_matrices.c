@@ -20,8 +20,8 @@ static int blob_io(struct store *s, struct conn *c, sqlite3_int64 seq,
 {
     sqlite3_blob *b = NULL;
     size_t off;
-    int rc = sqlite3_blob_open(c->db, "main", "influence_matrices", "data",
-                               seq, write, &b);
+    int rc = sqlite3_blob_open(c->db, "main", "influence_matrices", "data", seq,
+                               write, &b);
 
     for (off = 0; rc == SQLITE_OK && off < len; off += BLOB_PIECE) {
         int n = (int)(len - off < BLOB_PIECE ? len - off : BLOB_PIECE);

@@ -14,7 +14,7 @@
       "owner, created_ms, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "          \
       "zeroblob(?5)) ON CONFLICT (sha256) DO NOTHING RETURNING seq")           \
     X(S_MATRIX_FIND,                                                           \
-      "SELECT seq, bytes, grid_kind, ni, nj FROM influence_matrices "       \
+      "SELECT seq, bytes, grid_kind, ni, nj FROM influence_matrices "          \
       "WHERE sha256 = ?1")
 
 #endif

@@ -316,8 +316,7 @@ static int fetch_matrix(struct client *c, const char *sha256,
             free(m->data);
             m->len = resp.body.len;
             m->data = buf_take(&resp.body);
-            snprintf(m->sha256, sizeof(m->sha256), "%s",
-                     m->data ? sha256 : "");
+            snprintf(m->sha256, sizeof(m->sha256), "%s", m->data ? sha256 : "");
         } else {
             snprintf(err->message, sizeof(err->message),
                      "influence matrix %s: %s %ld", sha256,

@@ -125,7 +125,8 @@ static long put_matrix(struct api *a, const void *data, size_t len,
     char hex[DIGEST_SHA256_HEX], path[128];
 
     digest_sha256_hex(data, len, hex);
-    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", name ? name : hex);
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s",
+             name ? name : hex);
     api_call_ct(a, "PUT", path, "application/octet-stream", data, len, NULL, r);
     return r->status;
 }
@@ -156,10 +157,9 @@ static double rel(double a, double b)
     return fabs(a - b) / fmax(fabs(a), fabs(b));
 }
 
-static const char *const figures[] = {"F_z_N",       "M_x_Nm",
-                                      "M_y_Nm",      "Q_case_m3_s",
-                                      "Q_inner_m3_s", "Q_outer_m3_s",
-                                      "M_T_Nm",      "w_max_m"};
+static const char *const figures[] = {
+    "F_z_N",        "M_x_Nm",       "M_y_Nm", "Q_case_m3_s",
+    "Q_inner_m3_s", "Q_outer_m3_s", "M_T_Nm", "w_max_m"};
 
 START_TEST(matrix_runs_as_the_halfspace)
 {
@@ -241,8 +241,7 @@ static void refused_at_field(struct api *a, const char *case_json,
     ck_assert_str_eq(jstr(err, "pointer"), CASE_MATRIX_POINTER);
     detail = jstr(err, "detail");
     for (; *want; want++)
-        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want,
-                      detail);
+        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want, detail);
     reply_free(&r);
 }
 
@@ -263,7 +262,8 @@ START_TEST(matrix_errors)
     digest_sha256_hex(K, len, hex);
     /* the body is not what the path names */
     ck_assert_int_eq(put_matrix(&f.a, K, len - 8, hex, &r), 400);
-    ck_assert_str_eq(jstr(r.json, "type"), "urn:swashgap:problem:bad-parameter");
+    ck_assert_str_eq(jstr(r.json, "type"),
+                     "urn:swashgap:problem:bad-parameter");
     reply_free(&r);
     /* nothing was stored under the name */
     snprintf(path, sizeof(path), "/v1/influence-matrices/%s", hex);
@@ -339,9 +339,9 @@ START_TEST(solve_command_takes_the_file)
     fp = fopen(case_path, "wb");
     ck_assert(fp && fputs(named, fp) >= 0 && fclose(fp) == 0);
     /* without the file: a bad case, naming the field and the option */
-    rc = swashgap_run_err((const char *const[]){"solve", case_path,
-                                                "--no-fields", NULL},
-                          &out, &err);
+    rc = swashgap_run_err(
+        (const char *const[]){"solve", case_path, "--no-fields", NULL}, &out,
+        &err);
     ck_assert_int_eq(rc, 2);
     ck_assert_ptr_nonnull(strstr(err, CASE_MATRIX_POINTER));
     ck_assert_ptr_nonnull(strstr(err, "--block-matrix"));
@@ -349,8 +349,8 @@ START_TEST(solve_command_takes_the_file)
     free(err);
     /* with it: the result */
     rc = swashgap_run_err((const char *const[]){"solve", case_path,
-                                                "--no-fields",
-                                                "--block-matrix", file, NULL},
+                                                "--no-fields", "--block-matrix",
+                                                file, NULL},
                           &out, &err);
     ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
     ck_assert_ptr_nonnull(strstr(out, "\"w_max_m\""));
@@ -360,9 +360,9 @@ START_TEST(solve_command_takes_the_file)
     K[len - 1] ^= 1;
     fp = fopen(file, "wb");
     ck_assert(fp && fwrite(K, 1, len, fp) == len && fclose(fp) == 0);
-    rc = swashgap_run_err((const char *const[]){"solve", case_path,
-                                                "--block-matrix", file, NULL},
-                          &out, &err);
+    rc = swashgap_run_err(
+        (const char *const[]){"solve", case_path, "--block-matrix", file, NULL},
+        &out, &err);
     ck_assert_int_eq(rc, 2);
     ck_assert_ptr_nonnull(strstr(err, hex));
     free(out);

@@ -29,6 +29,7 @@ static const struct {
     {"cycle", cycle_suite},
     {"cycle_loads", cycle_loads_suite},
     {"case", case_suite},
+    {"case_matrix", case_matrix_suite},
     {"run", run_suite},
     {"cli", cli_suite},
     {"kinematics", kinematics_suite},

@@ -20,6 +20,7 @@ Suite *cycle_suite(void);
 Suite *sparse_suite(void);
 Suite *cycle_loads_suite(void);
 Suite *case_suite(void);
+Suite *case_matrix_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);
 Suite *kinematics_suite(void);

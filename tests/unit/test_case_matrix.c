@@ -1,0 +1,317 @@
+/*
+ * test_case_matrix.c: the block gap's influence matrix in the case format
+ * (api/case_matrix.h): machine/deformation/block_matrix_sha256 absent
+ * leaves the canonical case as it was, present it round-trips; its
+ * spelling and its need of enabled are errors at its pointer; the
+ * resolver's answers (unknown, found on the case's grid, found on another
+ * grid, unavailable); the checks of a file alone (a short or long file, a
+ * wrong magic, a hostile header, faces that are no grid, a coefficient not
+ * finite, a diagonal not positive); and run_case() without the file. The
+ * files are the solver's own half-space written by
+ * deflection_write_matrix().
+ */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case.h"
+#include "api/case_matrix.h"
+#include "api/case_model.h"
+#include "api/run.h"
+#include "solver/block_gap.h"
+#include "solver/deflection.h"
+#include "solver/gap_elastic.h"
+#include "suites.h"
+#include "testcase.h"
+
+#define HEX_A "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
+
+/* test_case_block with the faces elastic on an ni x nj grid and, if hex
+ * is not NULL, the matrix it names (JSON text, or NULL: none). */
+static char *elastic_block(int ni, int nj, const char *hex)
+{
+    char grid[32];
+
+    snprintf(grid, sizeof(grid), "[%d, %d]", ni, nj);
+    return test_case_edit(
+        test_case_block, "/machine/deformation", "{\"enabled\": true}",
+        "/numerics", "{\"grid\": {}}", "/numerics/grid/block", grid,
+        hex ? "/machine/deformation/block_matrix_sha256" : NULL, hex, NULL);
+}
+
+/* The half-space matrix file of the block gap of case json; *len bytes. */
+static unsigned char *matrix_of(const char *json, size_t *len)
+{
+    struct case_model *m = malloc(sizeof(*m));
+    struct api_errors e;
+    struct gap_elastic_options eo;
+    struct block_geometry geo;
+    struct block_state st;
+    struct block_gap *g;
+    unsigned char *buf;
+    int ni, nj;
+
+    ck_assert_ptr_nonnull(m);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, &e), API_OK);
+    case_model_block(m, &geo, &st);
+    case_model_grid(m, CASE_BLOCK, &ni, &nj);
+    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
+    g = block_gap_create(&geo, ni, nj);
+    ck_assert_ptr_nonnull(g);
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    *len = deflection_matrix_bytes(ni, nj);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(
+        deflection_write_matrix(block_gap_elastic(g)->d, buf, *len), 0);
+    block_gap_destroy(g);
+    free(m);
+    return buf;
+}
+
+START_TEST(absent_leaves_the_case_as_it_was)
+{
+    char *plain = test_expect_valid(test_case_block);
+    char *on = elastic_block(24, 9, NULL), *canonical = test_expect_valid(on);
+
+    ck_assert_ptr_null(strstr(plain, "block_matrix_sha256"));
+    ck_assert_ptr_null(strstr(canonical, "block_matrix_sha256"));
+    free(plain);
+    free(on);
+    free(canonical);
+}
+END_TEST
+
+START_TEST(present_round_trips)
+{
+    char *c = elastic_block(24, 9, "\"" HEX_A "\"");
+    char *canonical = test_expect_valid(c), *again, hex[80];
+
+    ck_assert_ptr_nonnull(
+        strstr(canonical, "\"block_matrix_sha256\":\"" HEX_A "\""));
+    again = test_expect_valid(canonical);
+    ck_assert_str_eq(again, canonical);
+    ck_assert_int_eq(
+        case_matrix_named(canonical, strlen(canonical), hex, sizeof(hex)), 1);
+    ck_assert_str_eq(hex, HEX_A);
+    ck_assert_int_eq(case_matrix_named(test_case_block, strlen(test_case_block),
+                                       hex, sizeof(hex)),
+                     0);
+    free(again);
+    free(canonical);
+    free(c);
+}
+END_TEST
+
+START_TEST(bad_spellings_are_named)
+{
+    char upper[80], *c;
+
+    snprintf(upper, sizeof(upper), "\"%.63sA\"", HEX_A);
+    c = elastic_block(24, 9, upper);
+    test_expect_error(c, CASE_MATRIX_POINTER, "lowercase hexadecimal");
+    free(c);
+    c = elastic_block(24, 9, "\"0123abcd\"");
+    test_expect_error(c, CASE_MATRIX_POINTER, "64 to 64 characters");
+    free(c);
+    c = elastic_block(24, 9, "64");
+    test_expect_error(c, CASE_MATRIX_POINTER, "must be a string");
+    free(c);
+    c = test_case_edit(test_case_block, "/machine/deformation",
+                       "{\"block_matrix_sha256\": \"" HEX_A "\"}", NULL);
+    test_expect_error(c, CASE_MATRIX_POINTER,
+                      "needs "
+                      "/machine/deformation/enabled "
+                      "true");
+    free(c);
+}
+END_TEST
+
+/* A resolver that answers with what its context holds. */
+struct fake {
+    int rc;
+    const void *data;
+    size_t len;
+    int calls;
+    char asked[CASE_SHA256_HEX + 1];
+};
+
+static int fake_lookup(void *ctx, const char *sha256_hex, const void **data,
+                       size_t *len, char *why, size_t cap)
+{
+    struct fake *f = ctx;
+
+    (void)why;
+    (void)cap;
+    f->calls++;
+    snprintf(f->asked, sizeof(f->asked), "%s", sha256_hex);
+    *data = f->data;
+    *len = f->len;
+    return f->rc;
+}
+
+static int validate(const char *json, struct fake *f, struct api_errors *e)
+{
+    struct case_limits lim = {
+        .max_seconds = 0, .matrix = fake_lookup, .matrix_ctx = f};
+    char *canonical = NULL;
+    int rc = case_validate_limited(json, strlen(json), &lim, &canonical, e);
+
+    ck_assert(rc == API_OK || canonical == NULL);
+    free(canonical);
+    return rc;
+}
+
+START_TEST(the_resolver_decides)
+{
+    char *plain = elastic_block(24, 9, NULL), *named, *fine;
+    char *fine_plain = elastic_block(48, 18, NULL);
+    struct fake f = {0};
+    struct api_errors e;
+    size_t len;
+    unsigned char *K = matrix_of(plain, &len);
+
+    named = elastic_block(24, 9, "\"" HEX_A "\"");
+    /* unknown: the default text at the pointer */
+    f.rc = CASE_MATRIX_UNKNOWN;
+    ck_assert_int_eq(validate(named, &f, &e), API_EINVALID);
+    test_assert_error(&e, CASE_MATRIX_POINTER, "names no stored");
+    ck_assert_str_eq(f.asked, HEX_A);
+    /* found on the case's grid */
+    f.rc = CASE_MATRIX_FOUND;
+    f.data = K;
+    f.len = len;
+    ck_assert_int_eq(validate(named, &f, &e), API_OK);
+    /* found, but the case's grid is another: both grids named */
+    fine = elastic_block(48, 18, "\"" HEX_A "\"");
+    ck_assert_int_eq(validate(fine, &f, &e), API_EINVALID);
+    test_assert_error(&e, CASE_MATRIX_POINTER, "24x9");
+    test_assert_error(&e, CASE_MATRIX_POINTER, "48x18");
+    /* the store failed: not the case's fault */
+    f.rc = API_EUNAVAILABLE;
+    ck_assert_int_eq(validate(named, &f, &e), API_EUNAVAILABLE);
+    /* a case without the field never asks */
+    f.calls = 0;
+    ck_assert_int_eq(validate(fine_plain, &f, &e), API_OK);
+    ck_assert_int_eq(f.calls, 0);
+    free(fine);
+    free(fine_plain);
+    free(named);
+    free(plain);
+    free(K);
+}
+END_TEST
+
+/* case_matrix_check_file() on buf refuses with a reason holding want. */
+static void refused(const void *buf, size_t len, const char *want)
+{
+    struct case_matrix_info info;
+    char msg[256];
+
+    ck_assert_int_eq(case_matrix_check_file(buf, len, &info, msg, sizeof(msg)),
+                     API_EINVALID);
+    ck_assert_msg(strstr(msg, want), "'%s' not in '%s'", want, msg);
+}
+
+static void put_u32(unsigned char *b, unsigned v)
+{
+    b[0] = (unsigned char)v;
+    b[1] = (unsigned char)(v >> 8);
+    b[2] = (unsigned char)(v >> 16);
+    b[3] = (unsigned char)(v >> 24);
+}
+
+START_TEST(a_file_alone)
+{
+    char *c = elastic_block(24, 9, NULL), msg[256];
+    struct case_matrix_info info;
+    size_t len, n = 24 * 9;
+    unsigned char *K = matrix_of(c, &len), *bad = malloc(len);
+    double v;
+
+    ck_assert_uint_eq(CASE_MATRIX_MAX_BYTES, case_matrix_max_bytes());
+    ck_assert_int_eq(case_matrix_check_file(K, len, &info, msg, sizeof(msg)),
+                     API_OK);
+    ck_assert_int_eq(info.kind, GRID_POLAR);
+    ck_assert_int_eq(info.ni, 24);
+    ck_assert_int_eq(info.nj, 9);
+    refused(K, 20, "shorter than its 32-byte header");
+    refused(K, len - 1, "bytes, a 24x9 grid's file has");
+    memcpy(bad, K, len);
+    bad[0] = 'X';
+    refused(bad, len, "wrong magic");
+    /* a hostile header: refused before anything is allocated for it */
+    memcpy(bad, K, len);
+    put_u32(bad + 12, 100000);
+    refused(bad, len, "at most 4096 cells");
+    memcpy(bad, K, len);
+    put_u32(bad + 8, 7);
+    refused(bad, len, "grid kind 7");
+    /* faces that are no grid: the second face below the first */
+    memcpy(bad, K, len);
+    v = -1.0;
+    memcpy(bad + 32 + 8, &v, 8);
+    refused(bad, len, "is not a grid");
+    /* a coefficient not finite, a diagonal not positive */
+    memcpy(bad, K, len);
+    v = INFINITY;
+    memcpy(bad + len - 8 * n, &v, 8);
+    refused(bad, len, "not finite");
+    memcpy(bad, K, len);
+    v = -1e-12;
+    memcpy(bad + 32 + 8 * 10 + 8 * (5 * n + 5), &v, 8);
+    refused(bad, len, "K[5][5]");
+    free(bad);
+    free(K);
+    free(c);
+}
+END_TEST
+
+START_TEST(run_case_wants_the_file)
+{
+    char *named = elastic_block(24, 9, "\"" HEX_A "\""), *plain;
+    char *canonical = test_expect_valid(named);
+    struct run_output out;
+    struct run_error err;
+    struct run_hooks h = {0};
+    unsigned char *K;
+    size_t len;
+
+    ck_assert_int_eq(run_case(canonical, strlen(canonical), NULL, &out, &err),
+                     API_EINVALID);
+    ck_assert_str_eq(err.code, "bad_case");
+    ck_assert_ptr_nonnull(strstr(err.message, CASE_MATRIX_POINTER));
+    /* given, it runs; deflection and all */
+    plain = elastic_block(24, 9, NULL);
+    K = matrix_of(plain, &len);
+    h.block_matrix = K;
+    h.block_matrix_bytes = len;
+    ck_assert_msg(run_case(canonical, strlen(canonical), &h, &out, &err) ==
+                      API_OK,
+                  "%s", err.message);
+    ck_assert_ptr_nonnull(strstr(out.summary_json, "\"w_max_m\""));
+    run_output_free(&out);
+    free(K);
+    free(plain);
+    free(canonical);
+    free(named);
+}
+END_TEST
+
+Suite *case_matrix_suite(void)
+{
+    Suite *s = suite_create("case_matrix");
+    TCase *tc = tcase_create("case_matrix");
+
+    tcase_set_timeout(tc, 60);
+    tcase_add_test(tc, absent_leaves_the_case_as_it_was);
+    tcase_add_test(tc, present_round_trips);
+    tcase_add_test(tc, bad_spellings_are_named);
+    tcase_add_test(tc, the_resolver_decides);
+    tcase_add_test(tc, a_file_alone);
+    tcase_add_test(tc, run_case_wants_the_file);
+    suite_add_tcase(s, tc);
+    return s;
+}
