@@ -116,8 +116,12 @@ static int read_file(const char *path, size_t max, const char *what, char **buf,
         got = fread(b + n, 1, cap - n, f);
         n += got;
         if (n > max) {
-            fprintf(stderr, "%s: larger than %zu bytes: not %s\n", path, max,
-                    what);
+            if (max % ((size_t)1 << 20) == 0)
+                fprintf(stderr, "%s: larger than %zu MiB: not %s\n", path,
+                        max >> 20, what);
+            else
+                fprintf(stderr, "%s: larger than %zu bytes: not %s\n", path,
+                        max, what);
             rc = EXIT_USAGE;
             goto out;
         }

@@ -15,7 +15,10 @@
 #include "harness.h"
 #include "openapi_check.h"
 #include "tests/unit/testrepo.h"
+#include "server/digest.h"
 #include "server/http.h"
+#include "solver/deflection.h"
+#include "solver/grid.h"
 #include "tests/unit/suites.h"
 
 static const char *const no_workers[] = {"--workers", "0", NULL};
@@ -227,7 +230,7 @@ END_TEST
 
 /* A path of the route's template with real values. */
 static void concrete(const char *tmpl, const char *job, const char *design,
-                     const char *study, char *out, size_t n)
+                     const char *study, const char *matrix, char *out, size_t n)
 {
     static const struct {
         const char *from, *to;
@@ -253,6 +256,14 @@ static void concrete(const char *tmpl, const char *job, const char *design,
                      subst[k].to, rest);
         }
     }
+    p = strstr(buf, "{sha256}");
+    if (p) {
+        char rest[256];
+
+        snprintf(rest, sizeof(rest), "%s", p + strlen("{sha256}"));
+        snprintf(buf + (p - buf), sizeof(buf) - (size_t)(p - buf), "%s%s",
+                 matrix, rest);
+    }
     p = strstr(buf, "{id}");
     if (p)
         snprintf(out, n, "%.*s%s%s", (int)(p - buf), buf,
@@ -266,21 +277,44 @@ static void concrete(const char *tmpl, const char *job, const char *design,
 
 /* api_call for /v1/ paths (checked against the document); the page's
  * files are not in it, so they go unchecked */
-static void call(struct harness_fixture *f, const char *method,
-                 const char *path, struct reply *r)
+static void call(struct api *a, const char *method, const char *path,
+                 struct reply *r)
 {
     struct client_request q = {.method = method, .path = path};
 
     if (!strncmp(path, "/v1/", 4)) {
-        api_call(&f->a, method, path, NULL, NULL, r);
+        api_call(a, method, path, NULL, NULL, r);
         return;
     }
     memset(r, 0, sizeof(*r));
     q.timeout_ms = 10000;
-    ck_assert_int_eq(client_do(f->a.c, &q, &r->raw), 0);
+    ck_assert_int_eq(client_do(a->c, &q, &r->raw), 0);
     r->status = r->raw.status;
     ck_assert_ptr_nonnull(client_header(
         &r->raw, "Content-Type", r->content_type, sizeof(r->content_type)));
+}
+
+/* The influence matrix file of a 3 x 1 polar grid's half-space (malloc'd,
+ * *len bytes). */
+static void *tiny_matrix(size_t *len)
+{
+    static const double faces[2] = {0.01, 0.02};
+    struct deflection *d;
+    struct grid g;
+    void *buf;
+
+    ck_assert_int_eq(grid_init_polar(&g, 3, 1, faces), 0);
+    d = deflection_create(&g);
+    grid_free(&g);
+    ck_assert_ptr_nonnull(d);
+    ck_assert_int_eq(
+        deflection_set_halfspace(d, 1e11, DEFLECTION_PRODUCT_DENSE), 0);
+    *len = deflection_matrix_bytes(3, 1);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(deflection_write_matrix(d, buf, *len), 0);
+    deflection_destroy(d);
+    return buf;
 }
 
 START_TEST(head_answers_every_get_route_like_get_without_a_body)
@@ -288,12 +322,24 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     struct harness_fixture f;
     struct reply g, h;
     char *quick = example_case(0, 0, 0), id[64], path[256], gl[32], hl[32];
-    char design[64], study[64], body[4096];
-    size_t n, k;
+    char design[64], study[64], body[4096], matrix[DIGEST_SHA256_HEX];
+    char token[AUTH_TOKEN_SIZE];
+    size_t n, k, len;
     const struct http_route *routes = http_routes(&n);
+    void *file = tiny_matrix(&len);
+    struct api w;
     int seen = 0;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
+    token_create(&f.d, "worker", token, sizeof(token));
+    api_open(&w, &f.d, token);
+    digest_sha256_hex(file, len, matrix);
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", matrix);
+    api_call_ct(&f.a, "PUT", path, "application/octet-stream", file, len, NULL,
+                &g);
+    ck_assert_int_eq(g.status, 201);
+    reply_free(&g);
+    free(file);
     submit(&f.a, quick, id, sizeof(id));
     ck_assert_str_eq(wait_state(&f.a, id, "succeeded,failed", 30), "succeeded");
     api_call(&f.a, "POST", "/v1/designs",
@@ -324,9 +370,10 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     for (k = 0; k < n; k++) {
         if (strcmp(routes[k].method, "GET"))
             continue;
-        concrete(routes[k].path, id, design, study, path, sizeof(path));
-        call(&f, "GET", path, &g);
-        call(&f, "HEAD", path, &h);
+        concrete(routes[k].path, id, design, study, matrix, path, sizeof(path));
+        /* the worker protocol's one GET needs a worker token */
+        call(strncmp(path, "/v1/worker/", 11) ? &f.a : &w, "GET", path, &g);
+        call(strncmp(path, "/v1/worker/", 11) ? &f.a : &w, "HEAD", path, &h);
         ck_assert_msg(h.status == g.status, "HEAD %s: %ld, GET %ld", path,
                       h.status, g.status);
         /* a succeeded job has no partial result: 409 to both */
@@ -353,6 +400,7 @@ START_TEST(head_answers_every_get_route_like_get_without_a_body)
     ck_assert_str_eq(path, "GET, HEAD");
     reply_free(&g);
     free(quick);
+    api_close(&w);
     fixture_down(&f);
 }
 END_TEST
