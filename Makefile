@@ -65,17 +65,19 @@ API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 API_SRC += api/problem.c api/json_util.c api/job_json.c api/design_json.c \
 	api/worker_json.c api/result_json.c api/base64.c api/floats.c \
 	api/openapi_gen.c
-API_SRC += api/study_json.c api/json_pointer.c api/design_diff.c
+API_SRC += api/study_json.c api/json_pointer.c api/design_diff.c \
+	api/case_matrix.c
 # Everything of server/ but main.c goes into an archive, so that the test
 # runner links only the modules its tests use.
 SERVER_SRC = server/cmd_solve.c
 SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store.c server/store_jobs.c server/store_designs.c \
-	server/store_tokens.c server/embed.c server/auth.c server/waitlist.c \
+	server/store_tokens.c server/store_matrices.c server/embed.c \
+	server/auth.c server/waitlist.c \
 	server/metrics.c server/queue.c server/http.c server/routes_jobs.c \
 	server/routes_designs.c server/routes_worker.c server/routes_meta.c \
 	server/routes_web.c server/routes_studies.c server/store_studies.c \
-	server/routes_design_views.c \
+	server/routes_design_views.c server/routes_matrices.c \
 	server/conns.c server/sse.c server/client.c server/worker.c server/executor.c \
 	server/args.c server/cmd_serve.c server/cmd_worker.c server/cmd_token.c \
 	server/http_params.c server/http_path.c server/listen.c
@@ -93,6 +95,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_sparse.c \
 	tests/unit/test_gap_elastic.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
+	tests/unit/test_case_matrix.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
 UNIT_SRC += tests/unit/tmpdir.c tests/unit/test_store.c \
 	tests/unit/test_service_json.c tests/unit/test_auth.c \
@@ -103,7 +106,8 @@ UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_api.c tests/integration/test_faults.c \
 	tests/integration/test_web.c tests/integration/test_slurm.c \
 	tests/integration/test_http.c tests/integration/test_admission.c \
-	tests/integration/test_floods.c tests/integration/test_studies.c tests/integration/test_hostile.c
+	tests/integration/test_floods.c tests/integration/test_studies.c tests/integration/test_hostile.c \
+	tests/integration/test_matrices.c
 # The fuzz targets (tools/fuzz.sh) and the dictionary they share.
 FUZZ_TARGETS = case submission design worker
 FUZZ_SRC = $(FUZZ_TARGETS:%=tests/fuzz/fuzz_%.c) tests/fuzz/fuzz.c \
@@ -135,7 +139,7 @@ BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
 MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql \
-	migrations/0003_studies.sql
+	migrations/0003_studies.sql migrations/0004_influence_matrices.sql
 EMBED_FILES = $(MIGRATIONS) api/openapi.json $(WEB_FILES) $(VENDOR_FILES) \
 	$(EXAMPLES)
 

@@ -20,6 +20,7 @@ Suite *cycle_suite(void);
 Suite *sparse_suite(void);
 Suite *cycle_loads_suite(void);
 Suite *case_suite(void);
+Suite *case_matrix_suite(void);
 Suite *run_suite(void);
 Suite *cli_suite(void);
 Suite *kinematics_suite(void);
@@ -43,5 +44,6 @@ Suite *admission_suite(void); /* tests/integration: limits, retention */
 Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
 Suite *studies_suite(void);   /* tests/integration: studies, owners */
 Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
+Suite *matrices_suite(void);  /* tests/integration: influence matrices */
 
 #endif
