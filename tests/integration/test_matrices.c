@@ -17,8 +17,9 @@
  * than 1 %. Errors: a body whose hash is not the path's (400), an
  * unknown name at submission (422 at the field's pointer), a matrix of
  * another grid (422 naming both), a truncated file (422), a body above
- * the largest matrix (413), a JSON body (415), an unknown matrix (404);
- * a second upload of the same bytes is 200 and stores nothing new.
+ * the largest matrix (413), a JSON body (415), an unknown matrix (404),
+ * a database that cannot hold it (507); a second upload of the same
+ * bytes is 200 and stores nothing new.
  * Every response is checked against api/openapi.json by the harness.
  */
 #include <check.h>
@@ -318,6 +319,44 @@ START_TEST(matrix_errors)
 }
 END_TEST
 
+/* A 6 MB matrix into a database limited to 1 MiB: 507 with Retry-After,
+ * nothing half stored, the daemon serving on; a small one still fits. */
+START_TEST(a_full_database_is_507)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char *plain = block_case(NI, NJ, NULL), *coarse = block_case(16, 9, NULL);
+    char hex[DIGEST_SHA256_HEX], path[128], v[16];
+    unsigned char *K, *small;
+    size_t len, slen;
+
+    fixture_up(
+        &f, (const char *const[]){"--workers", "0", "--max-db-mb", "1", NULL});
+    K = halfspace_matrix(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 507);
+    ck_assert_str_eq(jstr(r.json, "type"),
+                     "urn:swashgap:problem:insufficient-storage");
+    ck_assert_ptr_nonnull(reply_header(&r, "Retry-After", v, sizeof(v)));
+    reply_free(&r);
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s", hex);
+    api_call(&f.a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 404);
+    reply_free(&r);
+    small = halfspace_matrix(coarse, 1.0, &slen);
+    ck_assert_int_eq(put_matrix(&f.a, small, slen, NULL, &r), 201);
+    reply_free(&r);
+    api_call(&f.a, "GET", "/v1/health", NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    reply_free(&r);
+    free(small);
+    free(K);
+    free(coarse);
+    free(plain);
+    fixture_down(&f);
+}
+END_TEST
+
 START_TEST(solve_command_takes_the_file)
 {
     struct tmpdir t;
@@ -382,6 +421,7 @@ Suite *matrices_suite(void)
     tcase_set_timeout(tc, 300);
     tcase_add_test(tc, matrix_runs_as_the_halfspace);
     tcase_add_test(tc, matrix_errors);
+    tcase_add_test(tc, a_full_database_is_507);
     tcase_add_test(tc, solve_command_takes_the_file);
     suite_add_tcase(s, tc);
     return s;

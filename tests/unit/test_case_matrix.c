@@ -6,7 +6,8 @@
  * resolver's answers (unknown, found on the case's grid, found on another
  * grid, unavailable); the checks of a file alone (a short or long file, a
  * wrong magic, a hostile header, faces that are no grid, a coefficient not
- * finite, a diagonal not positive); and run_case() without the file. The
+ * finite, a diagonal not positive); run_case() without the file, and a
+ * cycle's check of it against its block grid before it starts. The
  * files are the solver's own half-space written by
  * deflection_write_matrix().
  */
@@ -25,6 +26,7 @@
 #include "solver/gap_elastic.h"
 #include "suites.h"
 #include "testcase.h"
+#include "testrepo.h"
 
 #define HEX_A "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
 
@@ -300,6 +302,47 @@ START_TEST(run_case_wants_the_file)
 }
 END_TEST
 
+/* A cycle takes the block's matrix as a block gap does: checked against
+ * the cycle's block grid before the first step. */
+START_TEST(a_cycle_checks_it_before_it_starts)
+{
+    char path[4096], *text, *named, *canonical, *plain;
+    struct run_output out;
+    struct run_error err;
+    struct run_hooks h = {0};
+    unsigned char *K;
+    size_t len;
+
+    ck_assert_int_eq(
+        test_repo_path(path, sizeof(path), "api/examples/reference-75cc.json"),
+        0);
+    text = test_read_file(path, &len);
+    ck_assert_ptr_nonnull(text);
+    named = test_case_edit(text, "/machine/deformation",
+                           "{\"enabled\": true, \"block_matrix_sha256\": "
+                           "\"" HEX_A "\"}",
+                           NULL);
+    canonical = test_expect_valid(named);
+    ck_assert_int_eq(run_case(canonical, strlen(canonical), NULL, &out, &err),
+                     API_EINVALID);
+    ck_assert_ptr_nonnull(strstr(err.message, "was not given"));
+    /* a 24 x 9 block's matrix for the cycle's own block grid */
+    plain = elastic_block(24, 9, NULL);
+    K = matrix_of(plain, &len);
+    h.block_matrix = K;
+    h.block_matrix_bytes = len;
+    ck_assert_int_eq(run_case(canonical, strlen(canonical), &h, &out, &err),
+                     API_EINVALID);
+    ck_assert_str_eq(err.code, "bad_case");
+    ck_assert_msg(strstr(err.message, "24x9"), "%s", err.message);
+    free(K);
+    free(plain);
+    free(canonical);
+    free(named);
+    free(text);
+}
+END_TEST
+
 Suite *case_matrix_suite(void)
 {
     Suite *s = suite_create("case_matrix");
@@ -312,6 +355,7 @@ Suite *case_matrix_suite(void)
     tcase_add_test(tc, the_resolver_decides);
     tcase_add_test(tc, a_file_alone);
     tcase_add_test(tc, run_case_wants_the_file);
+    tcase_add_test(tc, a_cycle_checks_it_before_it_starts);
     suite_add_tcase(s, tc);
     return s;
 }
