@@ -43,6 +43,9 @@
 /* body bytes swallowed past a route's limit, so that the answer can be a
  * 413, before the connection is cut instead */
 #define DISCARD_SLACK (64 * MIB)
+/* binary bodies (routes with a media type of their own) read and handled
+ * at once: each may hold CASE_MATRIX_MAX_BYTES twice */
+#define HTTP_MAX_BINARY_BODIES 2
 
 static const struct http_route routes[] = {
     {"POST", "/v1/jobs", routes_jobs_submit, MIB, AUTH_SUBMIT, NULL},
@@ -111,10 +114,11 @@ struct http {
     struct service *svc;
     int log_requests;
     atomic_ulong next_id;
-    pthread_mutex_t log_mu; /* the rate of failed-request lines: */
-    long log_second;        /* the second being counted */
-    int log_lines;          /* lines written in it */
-    unsigned long log_held; /* lines held back since the last one */
+    atomic_int binary_bodies; /* binary bodies being read and handled */
+    pthread_mutex_t log_mu;   /* the rate of failed-request lines: */
+    long log_second;          /* the second being counted */
+    int log_lines;            /* lines written in it */
+    unsigned long log_held;   /* lines held back since the last one */
 };
 
 struct http_req {
@@ -136,6 +140,7 @@ struct http_req {
     int close_after;   /* answer with Connection: close */
     int has_body;      /* the headers announce a body */
     int retry_after_s; /* a handler's Retry-After; 0: the kind's own */
+    int binary_body;   /* counted in h->binary_bodies */
     void *state;
     void (*state_free)(void *);
 };
@@ -607,6 +612,20 @@ static int early_checks(struct http_req *r, int long_path, char *detail,
         snprintf(detail, dsz, "the body must be %s", media);
         return PROBLEM_MEDIA_TYPE;
     }
+    /* a binary body (an influence matrix, up to 134 MB, held twice while
+     * it is checked) waits while HTTP_MAX_BINARY_BODIES others are in */
+    if (has_body && r->route->media) {
+        if (atomic_fetch_add(&r->h->binary_bodies, 1) >=
+            HTTP_MAX_BINARY_BODIES) {
+            atomic_fetch_sub(&r->h->binary_bodies, 1);
+            snprintf(detail, dsz,
+                     "%d uploads of %s are in progress; send it again "
+                     "shortly",
+                     HTTP_MAX_BINARY_BODIES, media);
+            return PROBLEM_UNAVAILABLE;
+        }
+        r->binary_body = 1;
+    }
     /* the body will be read: the connection may be kept */
     r->close_after = 0;
     return -1;
@@ -771,6 +790,8 @@ static void on_completed(void *cls, struct MHD_Connection *c, void **con_cls,
         log_request(h, c, r, dt, toe);
     if (r->state_free)
         r->state_free(r->state);
+    if (r->binary_body)
+        atomic_fetch_sub(&h->binary_bodies, 1);
     buf_free(&r->body);
     free(r);
     *con_cls = NULL;

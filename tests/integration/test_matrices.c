@@ -18,15 +18,20 @@
  * unknown name at submission (422 at the field's pointer), a matrix of
  * another grid (422 naming both), a truncated file (422), a body above
  * the largest matrix (413), a JSON body (415), an unknown matrix (404),
- * a database that cannot hold it (507); a second upload of the same
- * bytes is 200 and stores nothing new.
+ * a database that cannot hold it (507), a third upload while two are in
+ * progress (503); a second upload of the same bytes is 200 and stores
+ * nothing new.
  * Every response is checked against api/openapi.json by the harness.
  */
+#include <arpa/inet.h>
 #include <check.h>
 #include <math.h>
+#include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "api/case_matrix.h"
 #include "api/case_model.h"
@@ -357,6 +362,75 @@ START_TEST(a_full_database_is_507)
 }
 END_TEST
 
+/* A connection that announces a matrix of len bytes under name and sends
+ * none of it yet. */
+static int hold_upload(const struct daemon *d, const char *name, size_t len)
+{
+    struct sockaddr_in to;
+    char req[512];
+    int fd = socket(AF_INET, SOCK_STREAM, 0), n;
+
+    ck_assert_int_ge(fd, 0);
+    memset(&to, 0, sizeof(to));
+    to.sin_family = AF_INET;
+    to.sin_port = htons((uint16_t)daemon_port(d));
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ck_assert_int_eq(connect(fd, (struct sockaddr *)&to, sizeof(to)), 0);
+    n = snprintf(req, sizeof(req),
+                 "PUT /v1/influence-matrices/%s HTTP/1.1\r\nHost: x\r\n"
+                 "Content-Type: application/octet-stream\r\n"
+                 "Content-Length: %zu\r\n\r\n",
+                 name, len);
+    ck_assert(send(fd, req, (size_t)n, 0) == n);
+    return fd;
+}
+
+/* Two uploads whose bodies are still coming hold the two places for
+ * binary bodies: a third is 503 with Retry-After before its body is
+ * read; once they end, it goes in. */
+START_TEST(two_uploads_at_a_time)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char *plain = block_case(NI, NJ, NULL), hex[DIGEST_SHA256_HEX], v[16];
+    unsigned char *K;
+    size_t len;
+    int a, b, k;
+    long st = 0;
+
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
+    K = halfspace_matrix(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    a = hold_upload(&f.d, hex, len);
+    b = hold_upload(&f.d, hex, len);
+    /* until the daemon has read both requests' headers a place may still
+     * be free (the upload then stores it: 201, then 200) */
+    for (k = 0; k < 100 && st != 503; k++) {
+        st = put_matrix(&f.a, K, len, NULL, &r);
+        if (st == 503) {
+            ck_assert_str_eq(jstr(r.json, "type"),
+                             "urn:swashgap:problem:unavailable");
+            ck_assert_ptr_nonnull(
+                reply_header(&r, "Retry-After", v, sizeof(v)));
+        }
+        reply_free(&r);
+        usleep(20000);
+    }
+    ck_assert_int_eq(st, 503);
+    close(a);
+    close(b);
+    for (k = 0; k < 100 && st == 503; k++) {
+        usleep(20000);
+        st = put_matrix(&f.a, K, len, NULL, &r);
+        reply_free(&r);
+    }
+    ck_assert_msg(st == 201 || st == 200, "%ld", st);
+    free(K);
+    free(plain);
+    fixture_down(&f);
+}
+END_TEST
+
 START_TEST(solve_command_takes_the_file)
 {
     struct tmpdir t;
@@ -422,6 +496,7 @@ Suite *matrices_suite(void)
     tcase_add_test(tc, matrix_runs_as_the_halfspace);
     tcase_add_test(tc, matrix_errors);
     tcase_add_test(tc, a_full_database_is_507);
+    tcase_add_test(tc, two_uploads_at_a_time);
     tcase_add_test(tc, solve_command_takes_the_file);
     suite_add_tcase(s, tc);
     return s;
