@@ -22,7 +22,7 @@
 
 struct energy {
     struct sparse *s;
-    double *b;
+    double *b, *x; /* right-hand side; Gauss-Seidel's iterate */
 };
 
 /* A face of film cell c: the flow out of c, the conduction coefficient to a
@@ -92,7 +92,8 @@ struct energy *energy_create(const struct film *f)
         return NULL;
     e->s = sparse_create(&f->g, 0);
     e->b = malloc((size_t)f->n * sizeof(double));
-    if (!e->s || !e->b) {
+    e->x = malloc((size_t)f->n * sizeof(double));
+    if (!e->s || !e->b || !e->x) {
         energy_destroy(e);
         return NULL;
     }
@@ -105,6 +106,7 @@ void energy_destroy(struct energy *e)
         return;
     sparse_destroy(e->s);
     free(e->b);
+    free(e->x);
     free(e);
 }
 
@@ -215,16 +217,25 @@ int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
 
     assemble(e, f, fl, o);
     e->s->krylov = o->krylov;
-    nf = e->s->factorizations;
-    rc = sparse_factor(e->s, f->errmsg, sizeof(f->errmsg));
-    f->rep.factorizations += e->s->factorizations - nf;
-    if (rc)
-        return rc;
-    if (sparse_solve(e->s, e->b, 1)) {
-        snprintf(f->errmsg, sizeof(f->errmsg),
-                 "energy equation: KLU solve failed (status %d)",
-                 e->s->common.status);
-        return SOLVER_ESINGULAR;
+    /* from the last field, which a cycle's next step or a coupled
+     * iteration moves little: a few sweeps where the walls are held, the
+     * factorisation where they are not (adiabatic: only conduction along
+     * the film makes the matrix dominant) */
+    memcpy(e->x, f->T, (size_t)f->n * sizeof(double));
+    if (sparse_gauss_seidel(e->s, e->b, e->x) >= 0) {
+        memcpy(e->b, e->x, (size_t)f->n * sizeof(double));
+    } else {
+        nf = e->s->factorizations;
+        rc = sparse_factor(e->s, f->errmsg, sizeof(f->errmsg));
+        f->rep.factorizations += e->s->factorizations - nf;
+        if (rc)
+            return rc;
+        if (sparse_solve(e->s, e->b, 1)) {
+            snprintf(f->errmsg, sizeof(f->errmsg),
+                     "energy equation: KLU solve failed (status %d)",
+                     e->s->common.status);
+            return SOLVER_ESINGULAR;
+        }
     }
     for (c = 0; c < f->n; c++) {
         if (!isfinite(e->b[c])) {

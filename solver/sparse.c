@@ -110,6 +110,39 @@ fail:
     return NULL;
 }
 
+/* The pattern by rows, for Gauss-Seidel: built on its first use. */
+static int build_rows(struct sparse *s)
+{
+    int nu = s->nu, j, p, *fill;
+
+    s->row_p = calloc((size_t)nu + 1, sizeof(int));
+    s->row_slot = malloc((size_t)s->nnz * sizeof(int));
+    s->row_col = malloc((size_t)s->nnz * sizeof(int));
+    fill = calloc((size_t)nu, sizeof(int));
+    if (!s->row_p || !s->row_slot || !s->row_col || !fill) {
+        free(fill);
+        free(s->row_p);
+        free(s->row_slot);
+        free(s->row_col);
+        s->row_p = s->row_slot = s->row_col = NULL;
+        return SOLVER_ENOMEM;
+    }
+    for (j = 0; j < nu; j++)
+        for (p = s->Ap[j]; p < s->Ap[j + 1]; p++)
+            s->row_p[s->Ai[p] + 1]++;
+    for (j = 0; j < nu; j++)
+        s->row_p[j + 1] += s->row_p[j];
+    for (j = 0; j < nu; j++)
+        for (p = s->Ap[j]; p < s->Ap[j + 1]; p++) {
+            int r = s->Ai[p], q = s->row_p[r] + fill[r]++;
+
+            s->row_slot[q] = p;
+            s->row_col[q] = j;
+        }
+    free(fill);
+    return SOLVER_OK;
+}
+
 void sparse_destroy(struct sparse *s)
 {
     int d;
@@ -130,6 +163,9 @@ void sparse_destroy(struct sparse *s)
         free(s->pos[d]);
     free(s->pos_cL);
     free(s->pos_Lc);
+    free(s->row_p);
+    free(s->row_slot);
+    free(s->row_col);
     free(s);
 }
 
@@ -357,6 +393,66 @@ int sparse_solve(struct sparse *s, double *b, int nrhs)
                    b + (size_t)done * (size_t)s->nu, &s->common))
         return SOLVER_ESINGULAR;
     return SOLVER_OK;
+}
+
+/* One Gauss-Seidel pass over the rows from r0 by dr: the largest change
+ * of an unknown, or NAN for a zero or non-finite diagonal. */
+static double gs_pass(const struct sparse *s, const double *b, double *x,
+                      int r0, int dr)
+{
+    double change = 0.0;
+    int r, q;
+
+    for (r = r0; r >= 0 && r < s->nu; r += dr) {
+        double sum = b[r], d = 0.0, xr;
+
+        for (q = s->row_p[r]; q < s->row_p[r + 1]; q++) {
+            int col = s->row_col[q];
+
+            if (col == r)
+                d = s->Ax[s->row_slot[q]];
+            else
+                sum -= s->Ax[s->row_slot[q]] * x[col];
+        }
+        xr = sum / d;
+        if (!(d != 0.0) || !isfinite(xr))
+            return NAN;
+        change = fmax(change, fabs(xr - x[r]));
+        x[r] = xr;
+    }
+    return change;
+}
+
+int sparse_gauss_seidel(struct sparse *s, const double *b, double *x)
+{
+    double last = INFINITY;
+    int it, k;
+
+    if (!s->row_p && build_rows(s))
+        return -1;
+    s->st.gs_solves++;
+    for (it = 1; it <= SPARSE_GS_MAX_SWEEPS; it++) {
+        double change, scale = 0.0, rate;
+
+        change = fmax(gs_pass(s, b, x, 0, 1), gs_pass(s, b, x, s->nu - 1, -1));
+        s->st.gs_sweeps++;
+        if (isnan(change))
+            break;
+        for (k = 0; k < s->nu; k++)
+            scale = fmax(scale, fabs(x[k]));
+        if (change <= SPARSE_GS_TOL * scale)
+            return it;
+        /* the sweeps still needed at the contraction seen so far */
+        rate = change / last;
+        last = change;
+        if (it >= SPARSE_GS_PROBE &&
+            (!(rate < 1.0) ||
+             log(SPARSE_GS_TOL * scale / change) / log(rate) >
+                 SPARSE_GS_MAX_SWEEPS - it))
+            break;
+    }
+    s->st.gs_fallbacks++;
+    return -1;
 }
 
 int sparse_bench_refactor_solve(struct sparse *s, double *b)

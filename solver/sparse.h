@@ -43,6 +43,14 @@
 #define SPARSE_KRYLOV_REFRESH 5
 #define SPARSE_FACTOR_COST    15.0
 
+/* Gauss-Seidel (sparse_gauss_seidel()): the largest change of an unknown
+ * in a sweep that counts as converged, relative to the largest unknown;
+ * the symmetric sweeps allowed; after SPARSE_GS_PROBE sweeps, a
+ * contraction that would need more than the sweeps left gives up. */
+#define SPARSE_GS_TOL        1e-12
+#define SPARSE_GS_MAX_SWEEPS 30
+#define SPARSE_GS_PROBE      3
+
 /* What a handle has done, cumulative. */
 struct sparse_stats {
     long factorizations; /* numeric: refactor or full */
@@ -50,6 +58,9 @@ struct sparse_stats {
     long krylov_solves;  /* right-hand sides solved by GMRES */
     long krylov_iterations;
     long krylov_fallbacks; /* GMRES that did not converge: factorised */
+    long gs_solves;        /* systems solved by Gauss-Seidel */
+    long gs_sweeps;        /* its symmetric sweeps, the given-up ones too */
+    long gs_fallbacks;     /* Gauss-Seidel that gave up */
 };
 
 struct sparse {
@@ -67,6 +78,7 @@ struct sparse {
     int *pos[GRID_NDIR]; /* n: slot of (c, neighbour in dir); -1 none */
     int *pos_d;          /* n: slot of (c, c) */
     int *pos_cL;         /* ni: slot of (c, node), ring-0 cells */
+    int *row_p, *row_slot, *row_col; /* the pattern by rows (nu + 1, nnz) */
     int *pos_Lc;         /* ni: slot of (node, c) */
     int pos_LL;
     int factorizations;      /* numeric factorisations done so far */
@@ -103,6 +115,18 @@ int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz);
  * factorisation, see above). Returns 0, SOLVER_ESINGULAR, or
  * SOLVER_ENOMEM (GMRES's workspace). */
 int sparse_solve(struct sparse *s, double *b, int nrhs);
+
+/* Solves A x = b for the values in Ax by symmetric Gauss-Seidel sweeps
+ * (forward, then backward) from x, which holds the first guess and on
+ * success the solution: converged when no unknown changes in a sweep by
+ * more than SPARSE_GS_TOL of the largest. For an M-matrix that is
+ * strictly diagonally dominant, as a film's energy system with its walls
+ * held (energy.h), the error then is of that order too. Returns the
+ * sweeps taken, or -1 when it gave up (not converged in
+ * SPARSE_GS_MAX_SWEEPS, a contraction too slow to get there, a zero or
+ * non-finite diagonal; x is then garbage): the caller factorises. Without
+ * KLU: no factorisation is made or used. */
+int sparse_gauss_seidel(struct sparse *s, const double *b, double *x);
 
 /* Exactly one klu_refactor and one klu_solve, for the benchmark that
  * measures the linear algebra alone. */

@@ -3,8 +3,9 @@
  * older LU: GMRES converges in k + 1 iterations for a change of rank k and
  * in a few for a small change of every value, a matrix that changed too
  * much falls back to a fresh factorisation, an unchanged one keeps its
- * own; every answer is checked by its residual against the matrix it was
- * for.
+ * own; Gauss-Seidel meets KLU on a dominant matrix without a factorisation
+ * and gives up early on a barely dominant one; every answer is checked by
+ * its residual against the matrix it was for.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -182,6 +183,78 @@ START_TEST(unchanged_matrix_keeps_its_lu)
 }
 END_TEST
 
+START_TEST(gauss_seidel_meets_klu_where_the_matrix_is_dominant)
+{
+    /* a diagonal twice the neighbours' sum (an energy system with its
+     * walls held is dominant so, and more where convection leads):
+     * sweeps from zero to the solution KLU gives, within SPARSE_GS_TOL of
+     * the largest unknown, no factorisation */
+    struct fixture f;
+    double *b, *x, *xk, big = 0.0, err = 0.0;
+    long nf;
+    int c, it;
+    char msg[128];
+
+    setup(&f);
+    f.s->krylov = 0;
+    fill(f.s, 0.1, 5);
+    for (c = 0; c < f.s->n; c++)
+        f.s->Ax[f.s->pos_d[c]] += 4.0;
+    b = malloc((size_t)f.s->nu * sizeof(double));
+    x = calloc((size_t)f.s->nu, sizeof(double));
+    xk = malloc((size_t)f.s->nu * sizeof(double));
+    ck_assert(b && x && xk);
+    for (c = 0; c < f.s->nu; c++)
+        b[c] = xk[c] = 50.0 + c % 7;
+    nf = f.s->st.factorizations;
+    it = sparse_gauss_seidel(f.s, b, x);
+    ck_assert_int_gt(it, 0);
+    ck_assert_int_le(it, SPARSE_GS_MAX_SWEEPS);
+    ck_assert_int_eq(f.s->st.factorizations, nf);
+    ck_assert_int_eq(f.s->st.gs_solves, 1);
+    ck_assert_int_eq(f.s->st.gs_sweeps, it);
+    ck_assert_int_eq(f.s->st.gs_fallbacks, 0);
+    ck_assert_double_lt(residual(f.s, x, b), 1e-11);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(sparse_solve(f.s, xk, 1), SOLVER_OK);
+    for (c = 0; c < f.s->nu; c++) {
+        big = fmax(big, fabs(xk[c]));
+        err = fmax(err, fabs(x[c] - xk[c]));
+    }
+    ck_assert_msg(err <= 10.0 * SPARSE_GS_TOL * big,
+                  "Gauss-Seidel %.3g from KLU's (largest %.3g) in %d sweeps",
+                  err, big, it);
+    free(b);
+    free(x);
+    free(xk);
+    teardown(&f);
+}
+END_TEST
+
+START_TEST(gauss_seidel_gives_up_early_where_it_would_crawl)
+{
+    /* the fixture's matrix is dominant by 0.01 in 4: a sweep contracts the
+     * error by about 0.99, thousands of sweeps to the tolerance, so it
+     * gives up once it has seen the contraction, and says so */
+    struct fixture f;
+    double *b, *x;
+    int c;
+
+    setup(&f);
+    b = malloc((size_t)f.s->nu * sizeof(double));
+    x = calloc((size_t)f.s->nu, sizeof(double));
+    ck_assert(b && x);
+    for (c = 0; c < f.s->nu; c++)
+        b[c] = 1.0 + c % 3;
+    ck_assert_int_eq(sparse_gauss_seidel(f.s, b, x), -1);
+    ck_assert_int_eq(f.s->st.gs_fallbacks, 1);
+    ck_assert_int_le(f.s->st.gs_sweeps, SPARSE_GS_PROBE + 1);
+    free(b);
+    free(x);
+    teardown(&f);
+}
+END_TEST
+
 Suite *sparse_suite(void)
 {
     Suite *s = suite_create("sparse");
@@ -190,6 +263,10 @@ Suite *sparse_suite(void)
     tcase_add_test(tc, small_change_is_solved_on_the_old_lu);
     tcase_add_test(tc, changed_too_much_falls_back_to_a_factorisation);
     tcase_add_test(tc, unchanged_matrix_keeps_its_lu);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("gauss_seidel");
+    tcase_add_test(tc, gauss_seidel_meets_klu_where_the_matrix_is_dominant);
+    tcase_add_test(tc, gauss_seidel_gives_up_early_where_it_would_crawl);
     suite_add_tcase(s, tc);
     return s;
 }
