@@ -446,9 +446,8 @@ int sparse_gauss_seidel(struct sparse *s, const double *b, double *x)
         rate = change / last;
         last = change;
         if (it >= SPARSE_GS_PROBE &&
-            (!(rate < 1.0) ||
-             log(SPARSE_GS_TOL * scale / change) / log(rate) >
-                 SPARSE_GS_MAX_SWEEPS - it))
+            (!(rate < 1.0) || log(SPARSE_GS_TOL * scale / change) / log(rate) >
+                                  SPARSE_GS_MAX_SWEEPS - it))
             break;
     }
     s->st.gs_fallbacks++;

@@ -79,7 +79,7 @@ struct sparse {
     int *pos_d;          /* n: slot of (c, c) */
     int *pos_cL;         /* ni: slot of (c, node), ring-0 cells */
     int *row_p, *row_slot, *row_col; /* the pattern by rows (nu + 1, nnz) */
-    int *pos_Lc;         /* ni: slot of (node, c) */
+    int *pos_Lc;                     /* ni: slot of (node, c) */
     int pos_LL;
     int factorizations;      /* numeric factorisations done so far */
     int full_factorizations; /* of which with pivoting (klu_factor) */
