@@ -5,11 +5,8 @@
  *
  * The matrix uploaded is the solver's own half-space for the block grid
  * of api/examples/gap-block.json (48 x 18 cells) with the case's moduli,
- * written by deflection_write_matrix(), each column j scaled by the share
- * s_j of cell j's pressure that loads the faces at the case's state
- * (gap_elastic.h: a kidney loads only the valve plate, a port only the
- * block; a finite-element matrix carries that itself, its shares are 1).
- * So the matrix makes the same faces as the built-in half-space, and the
+ * each column scaled by its cell's load share (block_matrix.h). So the
+ * matrix makes the same faces as the built-in half-space, and the
  * two jobs must agree to the coupling's rounding: forces, moments and
  * leakage within 1e-9 relative (the dense product against the DFT one,
  * then the same Newton steps; measured 1e-13 or less). The same matrix
@@ -34,108 +31,14 @@
 #include <unistd.h>
 
 #include "api/case_matrix.h"
-#include "api/case_model.h"
+#include "block_matrix.h"
 #include "harness.h"
 #include "server/digest.h"
-#include "solver/block_gap.h"
 #include "solver/deflection.h"
-#include "solver/gap_elastic.h"
 #include "tests/unit/suites.h"
 
 #define NI 48
 #define NJ 18
-
-/* api/examples/gap-block.json with the half-space faces on, on an ni x nj
- * block grid, and, if sha256 is not NULL, the matrix it names (malloc'd
- * JSON). */
-static char *block_case(int ni, int nj, const char *sha256)
-{
-    char *text = read_example("api/examples/gap-block.json"), *out;
-    cJSON *c = cJSON_Parse(text), *d, *g;
-
-    free(text);
-    ck_assert_ptr_nonnull(c);
-    d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
-                                "deformation");
-    cJSON_AddTrueToObject(d, "enabled");
-    if (sha256)
-        cJSON_AddStringToObject(d, "block_matrix_sha256", sha256);
-    g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
-    cJSON_AddItemToObject(g, "block",
-                          cJSON_CreateIntArray((const int[]){ni, nj}, 2));
-    out = cJSON_PrintUnformatted(c);
-    cJSON_Delete(c);
-    ck_assert_ptr_nonnull(out);
-    return out;
-}
-
-/* The matrix file of the case's half-space faces (see the file's head),
- * every coefficient times factor; *len its bytes. malloc'd. */
-static unsigned char *halfspace_matrix(const char *json, double factor,
-                                       size_t *len)
-{
-    struct case_model *m = malloc(sizeof(*m));
-    struct api_errors *e = malloc(sizeof(*e));
-    struct gap_elastic_options eo;
-    struct block_geometry geo;
-    struct block_state st;
-    struct block_result res;
-    struct film_options fo;
-    struct fluid fl;
-    struct block_gap *g;
-    struct gap_elastic *el;
-    unsigned char *buf, *K;
-    size_t i, j, n;
-    int ni, nj;
-
-    ck_assert(m && e);
-    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
-    case_model_block(m, &geo, &st);
-    case_model_grid(m, CASE_BLOCK, &ni, &nj);
-    case_model_fluid(m, &fl);
-    case_model_film_options(m, &fo);
-    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
-    g = block_gap_create(&geo, ni, nj);
-    ck_assert_ptr_nonnull(g);
-    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
-    /* a solve sets each cell's share at the state */
-    ck_assert_msg(block_gap_solve(g, &st, &fl, &fo, &res) == 0, "%s",
-                  block_gap_errmsg(g));
-    el = block_gap_elastic(g);
-    n = (size_t)ni * (size_t)nj;
-    *len = deflection_matrix_bytes(ni, nj);
-    buf = malloc(*len);
-    ck_assert_ptr_nonnull(buf);
-    ck_assert_int_eq(deflection_write_matrix(el->d, buf, *len), 0);
-    K = buf + 32 + 8 * (size_t)(nj + 1);
-    for (i = 0; i < n; i++) {
-        for (j = 0; j < n; j++) {
-            double k;
-
-            memcpy(&k, K + 8 * (i * n + j), 8); /* little-endian host */
-            k *= factor * el->share[j];
-            memcpy(K + 8 * (i * n + j), &k, 8);
-        }
-    }
-    block_gap_destroy(g);
-    free(m);
-    free(e);
-    return buf;
-}
-
-/* PUT the file under name (its own SHA-256 if name is NULL); returns the
- * status, the reply in r (the caller frees it). */
-static long put_matrix(struct api *a, const void *data, size_t len,
-                       const char *name, struct reply *r)
-{
-    char hex[DIGEST_SHA256_HEX], path[128];
-
-    digest_sha256_hex(data, len, hex);
-    snprintf(path, sizeof(path), "/v1/influence-matrices/%s",
-             name ? name : hex);
-    api_call_ct(a, "PUT", path, "application/octet-stream", data, len, NULL, r);
-    return r->status;
-}
 
 /* Submits case_json, runs it, returns its result's summary (caller
  * frees). */
@@ -158,37 +61,28 @@ static cJSON *run_job(struct api *a, const char *case_json)
     return result;
 }
 
-static double rel(double a, double b)
-{
-    return fabs(a - b) / fmax(fabs(a), fabs(b));
-}
-
-static const char *const figures[] = {
-    "F_z_N",        "M_x_Nm",       "M_y_Nm", "Q_case_m3_s",
-    "Q_inner_m3_s", "Q_outer_m3_s", "M_T_Nm", "w_max_m"};
-
 START_TEST(matrix_runs_as_the_halfspace)
 {
     struct harness_fixture f;
     struct reply r;
     char hex[DIGEST_SHA256_HEX], soft_hex[DIGEST_SHA256_HEX], path[128];
-    char *plain = block_case(NI, NJ, NULL), *named, *soft_case;
+    char *plain = block_matrix_case(NI, NJ, NULL), *named, *soft_case;
     unsigned char *K = NULL, *soft;
-    size_t len, slen, k;
+    size_t len, slen;
     cJSON *a, *b, *c;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
-    K = halfspace_matrix(plain, 1.0, &len);
+    K = block_matrix_halfspace(plain, 1.0, &len);
     ck_assert_uint_eq(len, deflection_matrix_bytes(NI, NJ));
     digest_sha256_hex(K, len, hex);
-    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 201);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     ck_assert_str_eq(jstr(r.json, "sha256"), hex);
     ck_assert_int_eq((int)jnum(r.json, "grid/ni"), NI);
     ck_assert_int_eq((int)jnum(r.json, "grid/nj"), NJ);
     ck_assert_str_eq(jstr(r.json, "grid/kind"), "polar");
     reply_free(&r);
     /* the same bytes again: 200, nothing new */
-    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 200);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 200);
     reply_free(&r);
     /* the bytes come back as they went */
     snprintf(path, sizeof(path), "/v1/influence-matrices/%s", hex);
@@ -198,24 +92,18 @@ START_TEST(matrix_runs_as_the_halfspace)
     ck_assert(memcmp(r.raw.body.data, K, len) == 0);
     reply_free(&r);
 
-    named = block_case(NI, NJ, hex);
+    named = block_matrix_case(NI, NJ, hex);
     a = run_job(&f.a, plain);
     b = run_job(&f.a, named);
-    for (k = 0; k < sizeof(figures) / sizeof(figures[0]); k++) {
-        double x = jnum(a, figures[k]), y = jnum(b, figures[k]);
-
-        ck_assert_msg(isfinite(x) && isfinite(y) && rel(x, y) <= 1e-9,
-                      "%s: half-space %.17g, its matrix %.17g (rel %.3g)",
-                      figures[k], x, y, rel(x, y));
-    }
+    block_matrix_assert_same(a, b, 1e-9, "half-space", "its matrix");
     /* the faces at half the modulus: a softer block leaks otherwise */
-    soft = halfspace_matrix(plain, 2.0, &slen);
+    soft = block_matrix_halfspace(plain, 2.0, &slen);
     digest_sha256_hex(soft, slen, soft_hex);
-    ck_assert_int_eq(put_matrix(&f.a, soft, slen, NULL, &r), 201);
+    ck_assert_int_eq(block_matrix_put(&f.a, soft, slen, NULL, &r), 201);
     reply_free(&r);
-    soft_case = block_case(NI, NJ, soft_hex);
+    soft_case = block_matrix_case(NI, NJ, soft_hex);
     c = run_job(&f.a, soft_case);
-    ck_assert_msg(rel(jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s")) > 1e-2,
+    ck_assert_msg(block_matrix_rel(jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s")) > 1e-2,
                   "leakage %.6g m3/s with the matrix, %.6g at half the "
                   "modulus",
                   jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s"));
@@ -256,7 +144,7 @@ START_TEST(matrix_errors)
     struct harness_fixture f;
     struct reply r;
     char hex[DIGEST_SHA256_HEX], other_hex[DIGEST_SHA256_HEX], path[128];
-    char *plain = block_case(NI, NJ, NULL), *coarse = block_case(24, 9, NULL);
+    char *plain = block_matrix_case(NI, NJ, NULL), *coarse = block_matrix_case(24, 9, NULL);
     char *c, req[512], answer[4096];
     unsigned char *K, *other;
     size_t len, olen;
@@ -264,10 +152,10 @@ START_TEST(matrix_errors)
     int n;
 
     fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
-    K = halfspace_matrix(plain, 1.0, &len);
+    K = block_matrix_halfspace(plain, 1.0, &len);
     digest_sha256_hex(K, len, hex);
     /* the body is not what the path names */
-    ck_assert_int_eq(put_matrix(&f.a, K, len - 8, hex, &r), 400);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len - 8, hex, &r), 400);
     ck_assert_str_eq(jstr(r.json, "type"),
                      "urn:swashgap:problem:bad-parameter");
     reply_free(&r);
@@ -277,26 +165,26 @@ START_TEST(matrix_errors)
     ck_assert_int_eq(r.status, 404);
     reply_free(&r);
     /* a case naming it is refused at the field */
-    c = block_case(NI, NJ, hex);
+    c = block_matrix_case(NI, NJ, hex);
     refused_at_field(&f.a, c, (const char *const[]){"PUT", NULL});
     free(c);
     /* a truncated file under its own hash: the checker's reason */
-    ck_assert_int_eq(put_matrix(&f.a, K, len - 8, NULL, &r), 422);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len - 8, NULL, &r), 422);
     ck_assert_ptr_nonnull(strstr(jstr(r.json, "detail"), "bytes"));
     reply_free(&r);
     /* a coefficient not finite */
     memcpy(K + len - 8, &(double){NAN}, 8);
-    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 422);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 422);
     ck_assert_ptr_nonnull(strstr(jstr(r.json, "detail"), "not finite"));
     reply_free(&r);
     free(K);
     /* a matrix of another grid: stored, refused by the case, both grids
      * named */
-    other = halfspace_matrix(coarse, 1.0, &olen);
-    ck_assert_int_eq(put_matrix(&f.a, other, olen, NULL, &r), 201);
+    other = block_matrix_halfspace(coarse, 1.0, &olen);
+    ck_assert_int_eq(block_matrix_put(&f.a, other, olen, NULL, &r), 201);
     reply_free(&r);
     digest_sha256_hex(other, olen, other_hex);
-    c = block_case(NI, NJ, other_hex);
+    c = block_matrix_case(NI, NJ, other_hex);
     refused_at_field(&f.a, c, (const char *const[]){"24x9", "48x18", NULL});
     free(c);
     /* a JSON body: 415 */
@@ -330,16 +218,16 @@ START_TEST(a_full_database_is_507)
 {
     struct harness_fixture f;
     struct reply r;
-    char *plain = block_case(NI, NJ, NULL), *coarse = block_case(16, 9, NULL);
+    char *plain = block_matrix_case(NI, NJ, NULL), *coarse = block_matrix_case(16, 9, NULL);
     char hex[DIGEST_SHA256_HEX], path[128], v[16];
     unsigned char *K, *small;
     size_t len, slen;
 
     fixture_up(
         &f, (const char *const[]){"--workers", "0", "--max-db-mb", "1", NULL});
-    K = halfspace_matrix(plain, 1.0, &len);
+    K = block_matrix_halfspace(plain, 1.0, &len);
     digest_sha256_hex(K, len, hex);
-    ck_assert_int_eq(put_matrix(&f.a, K, len, NULL, &r), 507);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 507);
     ck_assert_str_eq(jstr(r.json, "type"),
                      "urn:swashgap:problem:insufficient-storage");
     ck_assert_ptr_nonnull(reply_header(&r, "Retry-After", v, sizeof(v)));
@@ -348,8 +236,8 @@ START_TEST(a_full_database_is_507)
     api_call(&f.a, "GET", path, NULL, NULL, &r);
     ck_assert_int_eq(r.status, 404);
     reply_free(&r);
-    small = halfspace_matrix(coarse, 1.0, &slen);
-    ck_assert_int_eq(put_matrix(&f.a, small, slen, NULL, &r), 201);
+    small = block_matrix_halfspace(coarse, 1.0, &slen);
+    ck_assert_int_eq(block_matrix_put(&f.a, small, slen, NULL, &r), 201);
     reply_free(&r);
     api_call(&f.a, "GET", "/v1/health", NULL, NULL, &r);
     ck_assert_int_eq(r.status, 200);
@@ -392,21 +280,21 @@ START_TEST(two_uploads_at_a_time)
 {
     struct harness_fixture f;
     struct reply r;
-    char *plain = block_case(NI, NJ, NULL), hex[DIGEST_SHA256_HEX], v[16];
+    char *plain = block_matrix_case(NI, NJ, NULL), hex[DIGEST_SHA256_HEX], v[16];
     unsigned char *K;
     size_t len;
     int a, b, k;
     long st = 0;
 
     fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
-    K = halfspace_matrix(plain, 1.0, &len);
+    K = block_matrix_halfspace(plain, 1.0, &len);
     digest_sha256_hex(K, len, hex);
     a = hold_upload(&f.d, hex, len);
     b = hold_upload(&f.d, hex, len);
     /* until the daemon has read both requests' headers a place may still
      * be free (the upload then stores it: 201, then 200) */
     for (k = 0; k < 100 && st != 503; k++) {
-        st = put_matrix(&f.a, K, len, NULL, &r);
+        st = block_matrix_put(&f.a, K, len, NULL, &r);
         if (st == 503) {
             ck_assert_str_eq(jstr(r.json, "type"),
                              "urn:swashgap:problem:unavailable");
@@ -421,7 +309,7 @@ START_TEST(two_uploads_at_a_time)
     close(b);
     for (k = 0; k < 100 && st == 503; k++) {
         usleep(20000);
-        st = put_matrix(&f.a, K, len, NULL, &r);
+        st = block_matrix_put(&f.a, K, len, NULL, &r);
         reply_free(&r);
     }
     ck_assert_msg(st == 201 || st == 200, "%ld", st);
@@ -435,20 +323,20 @@ START_TEST(solve_command_takes_the_file)
 {
     struct tmpdir t;
     char file[600], case_path[600], hex[DIGEST_SHA256_HEX], *out = NULL;
-    char *err = NULL, *plain = block_case(NI, NJ, NULL), *named;
+    char *err = NULL, *plain = block_matrix_case(NI, NJ, NULL), *named;
     unsigned char *K;
     size_t len;
     FILE *fp;
     int rc;
 
     tmpdir_make(&t);
-    K = halfspace_matrix(plain, 1.0, &len);
+    K = block_matrix_halfspace(plain, 1.0, &len);
     digest_sha256_hex(K, len, hex);
     tmpdir_path(&t, "block.sgdefl", file, sizeof(file));
     tmpdir_path(&t, "case.json", case_path, sizeof(case_path));
     fp = fopen(file, "wb");
     ck_assert(fp && fwrite(K, 1, len, fp) == len && fclose(fp) == 0);
-    named = block_case(NI, NJ, hex);
+    named = block_matrix_case(NI, NJ, hex);
     fp = fopen(case_path, "wb");
     ck_assert(fp && fputs(named, fp) >= 0 && fclose(fp) == 0);
     /* without the file: a bad case, naming the field and the option */

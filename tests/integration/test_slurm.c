@@ -30,7 +30,9 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include "block_matrix.h"
 #include "harness.h"
+#include "server/digest.h"
 #include "server/subproc.h"
 #include "tests/unit/suites.h"
 #include "tests/unit/testcase.h"
@@ -40,6 +42,8 @@
 #define LOCK_WAIT_S 900.0
 #define SLOW_NI     256
 #define SLOW_NJ     128
+#define BLOCK_NI    48 /* the block grid of test_matrices.c */
+#define BLOCK_NJ    18
 
 /* ---- the cluster (runner's process) ---------------------------------- */
 
@@ -530,6 +534,103 @@ START_TEST(idle_daemon_holds_no_slurm_job)
 }
 END_TEST
 
+/* Writes len bytes of data to the file name in t; its path into path. */
+static void write_scratch(const struct tmpdir *t, const char *name,
+                          const void *data, size_t len, char *path,
+                          size_t size)
+{
+    FILE *fp;
+
+    tmpdir_path(t, name, path, size);
+    fp = fopen(path, "wb");
+    ck_assert_ptr_nonnull(fp);
+    ck_assert_uint_eq(fwrite(data, 1, len, fp), len);
+    ck_assert_int_eq(fclose(fp), 0);
+}
+
+/* `swashgap solve CASE --no-fields [--block-matrix FILE]` of case_json
+ * here, outside the daemon: its result (caller frees). */
+static cJSON *solve_here(const struct tmpdir *t, const char *case_json,
+                         const char *matrix_path)
+{
+    char case_path[600], *out = NULL, *err = NULL;
+    const char *argv[] = {"solve", case_path, "--no-fields", "--block-matrix",
+                          matrix_path, NULL};
+    cJSON *doc, *result;
+    int rc;
+
+    write_scratch(t, "case.json", case_json, strlen(case_json), case_path,
+                  sizeof(case_path));
+    if (!matrix_path)
+        argv[3] = NULL;
+    rc = swashgap_run_err(argv, &out, &err);
+    ck_assert_msg(rc == 0, "swashgap solve: exit %d: %s", rc, err);
+    doc = cJSON_Parse(out);
+    ck_assert_ptr_nonnull(doc);
+    result = cJSON_DetachItemFromObject(doc, "result");
+    ck_assert_ptr_nonnull(result);
+    cJSON_Delete(doc);
+    free(out);
+    free(err);
+    return result;
+}
+
+/* A block gap whose faces are an uploaded influence matrix (the
+ * half-space at half the modulus, block_matrix.h, 6 MB) runs on a Slurm
+ * worker, which fetches the matrix over TCP with its token, and gives
+ * what `swashgap solve --block-matrix` gives with the same file; the
+ * matrix matters (the built-in half-space leaks otherwise). */
+START_TEST(block_matrix_job_runs_on_a_slurm_worker)
+{
+    struct fixture f;
+    struct reply r;
+    char hex[DIGEST_SHA256_HEX], id[64], path[128], file[600];
+    char *plain, *named;
+    unsigned char *K;
+    size_t len;
+    cJSON *here, *halfspace, *there;
+
+    if (!cluster_ready())
+        return;
+    up(&f, "1", "5");
+    plain = block_matrix_case(BLOCK_NI, BLOCK_NJ, NULL);
+    K = block_matrix_halfspace(plain, 2.0, &len);
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    reply_free(&r);
+    named = block_matrix_case(BLOCK_NI, BLOCK_NJ, hex);
+    submit(&f.a, named, id, sizeof(id));
+    /* while Slurm starts a worker: the same case here, the same file */
+    write_scratch(&f.t, "block.sgdefl", K, len, file, sizeof(file));
+    here = solve_here(&f.t, named, file);
+    halfspace = solve_here(&f.t, plain, NULL);
+    if (strcmp(wait_state(&f.a, id, "succeeded,failed", 120), "succeeded"))
+        dump_all(&f.d, &f.t);
+    get_job(&f.a, id, &r);
+    ck_assert_str_eq(jstr(r.json, "state"), "succeeded");
+    assert_slurm_name(jstr(r.json, "worker"));
+    reply_free(&r);
+    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
+    api_call(&f.a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    there = cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"),
+                                "result");
+    block_matrix_assert_same(here, there, 1e-9, "swashgap solve",
+                             "the Slurm worker");
+    ck_assert_msg(block_matrix_rel(jnum(halfspace, "Q_case_m3_s"),
+                                   jnum(there, "Q_case_m3_s")) > 1e-2,
+                  "leakage %.6g m3/s with the matrix, %.6g without",
+                  jnum(there, "Q_case_m3_s"), jnum(halfspace, "Q_case_m3_s"));
+    reply_free(&r);
+    cJSON_Delete(here);
+    cJSON_Delete(halfspace);
+    free(K);
+    free(named);
+    free(plain);
+    down(&f);
+}
+END_TEST
+
 /* ---- without Slurm ------------------------------------------------------- */
 
 START_TEST(worker_ends_itself_when_idle)
@@ -661,6 +762,7 @@ Suite *slurm_suite(void)
     tcase_add_test(tc, scancelled_worker_job_runs_again_and_succeeds_once);
     tcase_add_test(tc, stopped_daemon_leaves_no_slurm_job);
     tcase_add_test(tc, idle_daemon_holds_no_slurm_job);
+    tcase_add_test(tc, block_matrix_job_runs_on_a_slurm_worker);
     suite_add_tcase(s, tc);
     tcase_set_timeout(opt, 60);
     tcase_add_test(opt, worker_ends_itself_when_idle);

@@ -1,0 +1,124 @@
+/*
+ * block_matrix.c: the block gap's influence matrices of the integration
+ * tests (see block_matrix.h).
+ */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case_model.h"
+#include "block_matrix.h"
+#include "server/digest.h"
+#include "solver/block_gap.h"
+#include "solver/deflection.h"
+#include "solver/gap_elastic.h"
+
+char *block_matrix_case(int ni, int nj, const char *sha256)
+{
+    char *text = read_example("api/examples/gap-block.json"), *out;
+    cJSON *c = cJSON_Parse(text), *d, *g;
+
+    free(text);
+    ck_assert_ptr_nonnull(c);
+    d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
+                                "deformation");
+    cJSON_AddTrueToObject(d, "enabled");
+    if (sha256)
+        cJSON_AddStringToObject(d, "block_matrix_sha256", sha256);
+    g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
+    cJSON_AddItemToObject(g, "block",
+                          cJSON_CreateIntArray((const int[]){ni, nj}, 2));
+    out = cJSON_PrintUnformatted(c);
+    cJSON_Delete(c);
+    ck_assert_ptr_nonnull(out);
+    return out;
+}
+
+unsigned char *block_matrix_halfspace(const char *json, double factor,
+                                      size_t *len)
+{
+    struct case_model *m = malloc(sizeof(*m));
+    struct api_errors *e = malloc(sizeof(*e));
+    struct gap_elastic_options eo;
+    struct block_geometry geo;
+    struct block_state st;
+    struct block_result res;
+    struct film_options fo;
+    struct fluid fl;
+    struct block_gap *g;
+    struct gap_elastic *el;
+    unsigned char *buf, *K;
+    size_t i, j, n;
+    int ni, nj;
+
+    ck_assert(m && e);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
+    case_model_block(m, &geo, &st);
+    case_model_grid(m, CASE_BLOCK, &ni, &nj);
+    case_model_fluid(m, &fl);
+    case_model_film_options(m, &fo);
+    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
+    g = block_gap_create(&geo, ni, nj);
+    ck_assert_ptr_nonnull(g);
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    /* a solve sets each cell's share at the state */
+    ck_assert_msg(block_gap_solve(g, &st, &fl, &fo, &res) == 0, "%s",
+                  block_gap_errmsg(g));
+    el = block_gap_elastic(g);
+    n = (size_t)ni * (size_t)nj;
+    *len = deflection_matrix_bytes(ni, nj);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(deflection_write_matrix(el->d, buf, *len), 0);
+    K = buf + 32 + 8 * (size_t)(nj + 1);
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) {
+            double k;
+
+            memcpy(&k, K + 8 * (i * n + j), 8); /* little-endian host */
+            k *= factor * el->share[j];
+            memcpy(K + 8 * (i * n + j), &k, 8);
+        }
+    }
+    block_gap_destroy(g);
+    free(m);
+    free(e);
+    return buf;
+}
+
+long block_matrix_put(struct api *a, const void *data, size_t len,
+                      const char *name, struct reply *r)
+{
+    char hex[DIGEST_SHA256_HEX], path[128];
+
+    digest_sha256_hex(data, len, hex);
+    snprintf(path, sizeof(path), "/v1/influence-matrices/%s",
+             name ? name : hex);
+    api_call_ct(a, "PUT", path, "application/octet-stream", data, len, NULL, r);
+    return r->status;
+}
+
+double block_matrix_rel(double a, double b)
+{
+    return fabs(a - b) / fmax(fabs(a), fabs(b));
+}
+
+void block_matrix_assert_same(const cJSON *a, const cJSON *b, double tol,
+                              const char *what_a, const char *what_b)
+{
+    static const char *const figures[] = {
+        "F_z_N",        "M_x_Nm",       "M_y_Nm", "Q_case_m3_s",
+        "Q_inner_m3_s", "Q_outer_m3_s", "M_T_Nm", "w_max_m"};
+    size_t k;
+
+    for (k = 0; k < sizeof(figures) / sizeof(figures[0]); k++) {
+        double x = jnum(a, figures[k]), y = jnum(b, figures[k]);
+
+        ck_assert_msg(isfinite(x) && isfinite(y) &&
+                          block_matrix_rel(x, y) <= tol,
+                      "%s: %s %.17g, %s %.17g (rel %.3g)", figures[k], what_a,
+                      x, what_b, y, block_matrix_rel(x, y));
+    }
+}

@@ -1,0 +1,47 @@
+/*
+ * block_matrix.h: influence matrices for the block gap in integration
+ * tests (test_matrices.c, test_slurm.c): the case of
+ * api/examples/gap-block.json with its half-space faces on, the matrix
+ * file of those faces written by the solver's deflection_write_matrix(),
+ * and its upload.
+ *
+ * The matrix is the solver's own half-space for the case's block grid
+ * and moduli, each column j scaled by the share s_j of cell j's pressure
+ * that loads the faces at the case's state (gap_elastic.h: a kidney
+ * loads only the valve plate, a port only the block; a finite-element
+ * matrix carries that itself, its shares are 1). So with factor 1 the
+ * matrix makes the same faces as the built-in half-space; factor 2 is
+ * the faces at half the modulus.
+ */
+#ifndef SWASHGAP_BLOCK_MATRIX_H
+#define SWASHGAP_BLOCK_MATRIX_H
+
+#include <stddef.h>
+
+#include "harness.h"
+
+/* api/examples/gap-block.json with the half-space faces on, on an ni x nj
+ * block grid, and, if sha256 is not NULL, naming that matrix (malloc'd
+ * JSON). */
+char *block_matrix_case(int ni, int nj, const char *sha256);
+
+/* The matrix file of the faces of case json (see above), every
+ * coefficient times factor; *len its bytes. malloc'd. */
+unsigned char *block_matrix_halfspace(const char *json, double factor,
+                                      size_t *len);
+
+/* PUT the file to a under name (its own SHA-256 if name is NULL);
+ * returns the status, the reply in r (the caller frees it). */
+long block_matrix_put(struct api *a, const void *data, size_t len,
+                      const char *name, struct reply *r);
+
+/* Fails the test unless results a and b (a result summary's "result")
+ * agree on the block gap's forces, moments, leakages, torque and
+ * deflection within tol relative, naming what a and b are. */
+void block_matrix_assert_same(const cJSON *a, const cJSON *b, double tol,
+                              const char *what_a, const char *what_b);
+
+/* |a - b| / max(|a|, |b|). */
+double block_matrix_rel(double a, double b);
+
+#endif
