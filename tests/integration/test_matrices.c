@@ -103,10 +103,11 @@ START_TEST(matrix_runs_as_the_halfspace)
     reply_free(&r);
     soft_case = block_matrix_case(NI, NJ, soft_hex);
     c = run_job(&f.a, soft_case);
-    ck_assert_msg(block_matrix_rel(jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s")) > 1e-2,
-                  "leakage %.6g m3/s with the matrix, %.6g at half the "
-                  "modulus",
-                  jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s"));
+    ck_assert_msg(
+        block_matrix_rel(jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s")) > 1e-2,
+        "leakage %.6g m3/s with the matrix, %.6g at half the "
+        "modulus",
+        jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s"));
     ck_assert(jnum(c, "w_max_m") > 1.5 * jnum(a, "w_max_m"));
     cJSON_Delete(a);
     cJSON_Delete(b);
@@ -144,7 +145,8 @@ START_TEST(matrix_errors)
     struct harness_fixture f;
     struct reply r;
     char hex[DIGEST_SHA256_HEX], other_hex[DIGEST_SHA256_HEX], path[128];
-    char *plain = block_matrix_case(NI, NJ, NULL), *coarse = block_matrix_case(24, 9, NULL);
+    char *plain = block_matrix_case(NI, NJ, NULL),
+         *coarse = block_matrix_case(24, 9, NULL);
     char *c, req[512], answer[4096];
     unsigned char *K, *other;
     size_t len, olen;
@@ -218,7 +220,8 @@ START_TEST(a_full_database_is_507)
 {
     struct harness_fixture f;
     struct reply r;
-    char *plain = block_matrix_case(NI, NJ, NULL), *coarse = block_matrix_case(16, 9, NULL);
+    char *plain = block_matrix_case(NI, NJ, NULL),
+         *coarse = block_matrix_case(16, 9, NULL);
     char hex[DIGEST_SHA256_HEX], path[128], v[16];
     unsigned char *K, *small;
     size_t len, slen;
@@ -280,7 +283,8 @@ START_TEST(two_uploads_at_a_time)
 {
     struct harness_fixture f;
     struct reply r;
-    char *plain = block_matrix_case(NI, NJ, NULL), hex[DIGEST_SHA256_HEX], v[16];
+    char *plain = block_matrix_case(NI, NJ, NULL), hex[DIGEST_SHA256_HEX],
+         v[16];
     unsigned char *K;
     size_t len;
     int a, b, k;

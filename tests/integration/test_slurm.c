@@ -5,7 +5,9 @@
  * workers named after their Slurm jobs, a worker cancelled with scancel
  * mid-job has its job run again and succeed once, a stopped daemon
  * leaves no Slurm job behind, an idle one holds none after its workers'
- * idle time. The worker token is in no command line and no squeue or
+ * idle time, a block gap whose faces are an uploaded influence matrix
+ * runs on a Slurm worker as `swashgap solve --block-matrix` runs it
+ * here. The worker token is in no command line and no squeue or
  * scontrol output.
  *
  * The cluster is started once for the "cluster" test case (an unchecked
@@ -536,8 +538,7 @@ END_TEST
 
 /* Writes len bytes of data to the file name in t; its path into path. */
 static void write_scratch(const struct tmpdir *t, const char *name,
-                          const void *data, size_t len, char *path,
-                          size_t size)
+                          const void *data, size_t len, char *path, size_t size)
 {
     FILE *fp;
 
@@ -554,8 +555,8 @@ static cJSON *solve_here(const struct tmpdir *t, const char *case_json,
                          const char *matrix_path)
 {
     char case_path[600], *out = NULL, *err = NULL;
-    const char *argv[] = {"solve", case_path, "--no-fields", "--block-matrix",
-                          matrix_path, NULL};
+    const char *argv[] = {"solve",          case_path,   "--no-fields",
+                          "--block-matrix", matrix_path, NULL};
     cJSON *doc, *result;
     int rc;
 
@@ -613,8 +614,8 @@ START_TEST(block_matrix_job_runs_on_a_slurm_worker)
     snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
     api_call(&f.a, "GET", path, NULL, NULL, &r);
     ck_assert_int_eq(r.status, 200);
-    there = cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"),
-                                "result");
+    there =
+        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result");
     block_matrix_assert_same(here, there, 1e-9, "swashgap solve",
                              "the Slurm worker");
     ck_assert_msg(block_matrix_rel(jnum(halfspace, "Q_case_m3_s"),
