@@ -647,38 +647,27 @@ static void flows(struct reynolds *r, struct film *f)
     m->imbalance_m3_s = m->in_m3_s - m->out_m3_s - m->dVdt_m3_s;
 }
 
-/* Pressure of the face between film cell c and whatever lies in dir. */
-static double face_pressure(const struct reynolds *r, const struct film *f,
-                            int c, int dir)
-{
-    struct face fa;
-
-    reynolds__face_of(r, f, c, dir, &fa);
-    switch (fa.kind) {
-    case NB_FILM:
-        return 0.5 * (r->peff[c] + r->peff[fa.nb]);
-    case NB_LUMP:
-        return f->p_lump;
-    default:
-        return fa.p_nb;
-    }
-}
-
 /* Dissipation per area (Poiseuille part per face, split between the two
  * film cells it joins; Couette part mu |du|^2 / h weighted by theta) and the
- * shear stress on the body wall, -h/2 grad p - theta mu du / h. */
+ * shear stress on the body wall, -h/2 grad p - theta mu du / h, with the
+ * pressure gradient from the faces' pressures (the mean of two film cells,
+ * the lumped node's, a boundary's or region's). One walk of each cell's
+ * faces serves both. */
 static void dissipation_and_shear(struct reynolds *r, struct film *f)
 {
-    int ni = r->ni, nj = r->nj, c, d;
+    int ni = r->ni, c, d;
     const struct grid *g = &f->g;
 
-    for (c = 0; c < r->n; c++)
-        f->phi[c] = 0.0;
     for (c = 0; c < r->n; c++) {
+        int j = c / ni;
+        double h = f->h[c], A = g->area[j], gi, gj, visc, pf[NDIR];
+        double phi = 0.0;
         struct face fa;
 
-        if (f->region[c])
+        if (f->region[c]) {
+            f->phi[c] = f->tau_i[c] = f->tau_j[c] = 0.0;
             continue;
+        }
         for (d = 0; d < NDIR; d++) {
             double pnb, qnb, flow;
 
@@ -686,12 +675,15 @@ static void dissipation_and_shear(struct reynolds *r, struct film *f)
             if (fa.kind == NB_FILM) {
                 pnb = r->peff[fa.nb];
                 qnb = r->qeff[fa.nb];
+                pf[d] = 0.5 * (r->peff[c] + pnb);
             } else if (fa.kind == NB_LUMP) {
                 pnb = f->p_lump;
                 qnb = q_of(r->a, pnb);
+                pf[d] = pnb;
             } else {
                 pnb = fa.p_nb;
                 qnb = fa.q_nb;
+                pf[d] = pnb;
             }
             /* the work of the Poiseuille flow through the face against its
              * pressure drop; a face between two film cells is visited
@@ -699,29 +691,16 @@ static void dissipation_and_shear(struct reynolds *r, struct film *f)
             flow = fa.G * (r->qeff[c] - qnb);
             if (fa.c2 >= 0)
                 flow += fa.G2 * (r->qeff[fa.c2] - qnb);
-            f->phi[c] +=
-                (fa.kind == NB_FILM ? 0.5 : 1.0) * flow * (r->peff[c] - pnb);
+            phi += (fa.kind == NB_FILM ? 0.5 : 1.0) * flow * (r->peff[c] - pnb);
         }
-    }
-    for (c = 0; c < r->n; c++) {
-        int j = c / ni;
-        double h = f->h[c], A = g->area[j], gi, gj, visc;
-
-        if (f->region[c]) {
-            f->phi[c] = f->tau_i[c] = f->tau_j[c] = 0.0;
-            continue;
-        }
-        gi = (face_pressure(r, f, c, DIR_E) - face_pressure(r, f, c, DIR_W)) /
-             g->dist_e[j];
-        gj = (face_pressure(r, f, c, DIR_N) - face_pressure(r, f, c, DIR_S)) /
-             (g->s_face[j + 1] - g->s_face[j]);
+        gi = (pf[DIR_E] - pf[DIR_W]) / g->dist_e[j];
+        gj = (pf[DIR_N] - pf[DIR_S]) / (g->s_face[j + 1] - g->s_face[j]);
         visc = f->theta[c] * f->mu[c] / h;
-        f->phi[c] = f->phi[c] / A +
+        f->phi[c] = phi / A +
                     visc * (f->du_i[c] * f->du_i[c] + f->du_j[c] * f->du_j[c]);
         f->tau_i[c] = -0.5 * h * gi - visc * f->du_i[c];
         f->tau_j[c] = -0.5 * h * gj - visc * f->du_j[c];
     }
-    (void)nj;
 }
 
 /* Does anything flow into the film, compared with the flow that merely
