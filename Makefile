@@ -91,7 +91,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_convergence.c tests/unit/test_motion.c \
 	tests/unit/test_kinematics.c tests/unit/test_valve_plate.c \
 	tests/unit/test_chamber.c tests/unit/test_cycle.c \
-	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c \
+	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c tests/unit/test_deflection_couple.c \
 	tests/unit/test_sparse.c \
 	tests/unit/test_gap_elastic.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \

@@ -36,6 +36,7 @@ static const struct {
     {"valve_plate", valve_plate_suite},
     {"chamber", chamber_suite},
     {"deflection", deflection_suite},
+    {"deflection_couple", deflection_couple_suite},
     {"gap_elastic", gap_elastic_suite},
     {"cycle_case", cycle_case_suite},
     {"store", store_suite},

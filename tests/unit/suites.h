@@ -27,6 +27,7 @@ Suite *kinematics_suite(void);
 Suite *valve_plate_suite(void);
 Suite *chamber_suite(void);
 Suite *deflection_suite(void);
+Suite *deflection_couple_suite(void);
 Suite *gap_elastic_suite(void);
 Suite *cycle_case_suite(void);
 Suite *store_suite(void);

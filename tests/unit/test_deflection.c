@@ -1,9 +1,9 @@
 /*
  * test_deflection.c: the elastic deflection of a gap face (deflection.h,
  * halfspace.h) against the closed forms of the elastic half-space, its
- * influence matrix's symmetry and reciprocity, its grid convergence, the
- * finite-element matrix file, and the film coupled to it: a hydrostatic
- * pad on a soft face against a fine-grid reference.
+ * influence matrix's symmetry and reciprocity, its grid convergence and
+ * the finite-element matrix file (the film coupled to it:
+ * test_deflection_couple.c).
  * Conventions: E' is the composite modulus, 1/E' = (1 - nu^2)/E for one
  * body on a rigid counterpart, so the issue's (1 - nu^2) p a / E is
  * p a / E' here.
@@ -23,16 +23,6 @@
 #define E_PRIME 1e11 /* Pa: a steel face on a rigid counterpart */
 
 /* ---- fixtures ---------------------------------------------------------- */
-
-static void polar_grid(struct grid *g, int ni, int nj, double r0, double r1)
-{
-    double *r = malloc((size_t)(nj + 1) * sizeof(double));
-
-    ck_assert_ptr_nonnull(r);
-    grid_faces_uniform(r, nj, r0, r1);
-    ck_assert_int_eq(grid_init_polar(g, ni, nj, r), 0);
-    free(r);
-}
 
 static struct deflection *halfspace(const struct grid *g,
                                     enum deflection_product pr)
@@ -149,7 +139,7 @@ START_TEST(uniform_circle_on_polar_grid)
     int ni = 24, nj = 16, pr, c;
     struct grid g;
 
-    polar_grid(&g, ni, nj, 0.0, 2.0 * a);
+    test_polar_grid(&g, ni, nj, 0.0, 2.0 * a);
     for (pr = 0; pr < 2; pr++) {
         struct deflection *d = halfspace(&g, (enum deflection_product)pr);
         double *pv = calloc((size_t)g.ni * g.nj, sizeof(double));
@@ -190,7 +180,7 @@ START_TEST(circle_from_pocket_and_land)
     struct deflection *d;
     double pv[16 * 16], w[16 * 16], pe, wp;
 
-    polar_grid(&g, ni, nj, 0.4 * a, 2.0 * a);
+    test_polar_grid(&g, ni, nj, 0.4 * a, 2.0 * a);
     d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
     k = deflection_add_annulus(d, 0.0, 0.4 * a);
     ck_assert_int_eq(k, 0);
@@ -302,7 +292,7 @@ START_TEST(symmetry_and_reciprocity)
     for (l = 0; l < 3; l++) {
         int ni = 16 << l, nj = 8 << l, sc = 1 << l;
 
-        polar_grid(&g, ni, nj, 0.009, 0.013);
+        test_polar_grid(&g, ni, nj, 0.009, 0.013);
         d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
         for (i = 0; i < ni * nj; i++)
             for (j = 0; j < ni * nj; j++) {
@@ -413,7 +403,7 @@ START_TEST(thermal_seam_adds)
     double p[12 * 4], w1[12 * 4], w2[12 * 4], wa[12 * 4];
     int c;
 
-    polar_grid(&g, 12, 4, 0.01, 0.02);
+    test_polar_grid(&g, 12, 4, 0.01, 0.02);
     d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
     for (c = 0; c < 48; c++) {
         p[c] = 1e7 * (1 + c % 5);
@@ -456,7 +446,7 @@ START_TEST(floating_reference_removes_the_plane)
         struct deflection *d;
 
         ck_assert(p && w && wf && x && y);
-        polar_grid(&g, ni, nj, 0.01, 0.02);
+        test_polar_grid(&g, ni, nj, 0.01, 0.02);
         d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
         ck_assert_int_eq(deflection_add_annulus(d, 0.006, 0.01), 0);
         for (c = 0; c < n; c++) {
@@ -569,7 +559,7 @@ START_TEST(grid_convergence)
         struct deflection *d;
 
         ck_assert(p && w);
-        polar_grid(&g, ni, nj, 0.0, a);
+        test_polar_grid(&g, ni, nj, 0.0, a);
         d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
         for (c = 0; c < n; c++) {
             double r = g.s_c[c / ni];
@@ -644,7 +634,7 @@ START_TEST(fe_matrix_round_trip)
     double p[96], w1[96], w2[96];
     int c;
 
-    polar_grid(&g, 16, 6, 0.0315, 0.0475);
+    test_polar_grid(&g, 16, 6, 0.0315, 0.0475);
     d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
     b = matrix_file(d, &len);
     ck_assert_uint_eq(len, 32 + 8 * 7 + 8 * 96 * 96);
@@ -682,13 +672,13 @@ START_TEST(fe_matrix_on_another_grid_is_refused)
     double s[7], nan_ = NAN, neg = -1e-12;
     size_t len, off;
 
-    polar_grid(&g, 16, 6, 0.0315, 0.0475);
+    test_polar_grid(&g, 16, 6, 0.0315, 0.0475);
     d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
     b = matrix_file(d, &len);
-    polar_grid(&other, 16, 7, 0.0315, 0.0475);
+    test_polar_grid(&other, 16, 7, 0.0315, 0.0475);
     expect_refused(&other, b, len, "grid 16x6, the gap's grid is 16x7");
     grid_free(&other);
-    polar_grid(&other, 17, 6, 0.0315, 0.0475);
+    test_polar_grid(&other, 17, 6, 0.0315, 0.0475);
     expect_refused(&other, b, len, "grid 16x6, the gap's grid is 17x6");
     grid_free(&other);
     grid_faces_uniform(s, 6, 0.0315, 0.0475);
@@ -743,7 +733,7 @@ START_TEST(bad_matrix_requests_are_refused)
     struct deflection *d;
     double p[96 * 48] = {0}, w[96 * 48];
 
-    polar_grid(&g, 96, 48, 0.03, 0.05); /* 4608 cells > 4096 */
+    test_polar_grid(&g, 96, 48, 0.03, 0.05); /* 4608 cells > 4096 */
     d = deflection_create(&g);
     ck_assert_ptr_nonnull(d);
     ck_assert_int_eq(deflection_apply(d, p, NULL, 0.0, NULL, w), SOLVER_EINVAL);
@@ -758,342 +748,6 @@ START_TEST(bad_matrix_requests_are_refused)
     ck_assert_int_eq(deflection_add_annulus(d, 0.02, 0.01), SOLVER_EINVAL);
     deflection_destroy(d);
     grid_free(&g);
-}
-END_TEST
-
-/* ---- the coupled solve: a hydrostatic pad on a soft face --------------- */
-
-/* The slipper's pad: pocket 9 mm fed through an orifice from 220 bar, land
- * to 13 mm, 10 um, constant-viscosity oil, at rest; a bronze face on steel
- * as two half-spaces, E' = 80.8 GPa (1/E' = 0.91/210 GPa + 0.884/110 GPa),
- * so that the film opens by a third to a half. */
-#define PAD_RI   0.009
-#define PAD_RO   0.013
-#define PAD_H0   10e-6
-#define PAD_PD   220e5
-#define PAD_E    80.8e9
-#define PAD_G    (M_PI * pow(1e-3, 4) / (128.0 * 0.0167 * 0.02))
-#define PAD_AREA (M_PI * PAD_RI * PAD_RI)
-
-struct pad {
-    struct film *f;
-    struct deflection *d;
-    struct film_options o;
-    double *we, *wn;
-    int solves;
-};
-
-static int pad_film(void *ctx, const double *h, const double *w, double *p,
-                    double *p_extra, char *msg, size_t cap)
-{
-    struct pad *pd = ctx;
-    struct film *f = pd->f;
-    int k, rc;
-
-    deflection_faces(pd->d, w, pd->we, pd->wn);
-    for (k = 0; k < f->n; k++) {
-        f->h[k] = h[k];
-        f->h_e[k] = PAD_H0 + pd->we[k];
-    }
-    for (k = 0; k < f->nf; k++)
-        f->h_n[k] = PAD_H0 + pd->wn[k];
-    rc = film_solve(f, &test_oil_const, &pd->o);
-    pd->solves++;
-    if (rc) {
-        snprintf(msg, cap, "%s", f->errmsg);
-        return rc;
-    }
-    memcpy(p, f->p, (size_t)f->n * sizeof(double));
-    p_extra[0] = f->p_lump;
-    return 0;
-}
-
-static void pad_create(struct pad *pd, int ni, int nj)
-{
-    struct grid g;
-
-    memset(pd, 0, sizeof(*pd));
-    polar_grid(&g, ni, nj, PAD_RI, PAD_RO);
-    pd->d = deflection_create(&g);
-    ck_assert_ptr_nonnull(pd->d);
-    ck_assert_int_eq(
-        deflection_set_halfspace(pd->d, PAD_E, DEFLECTION_PRODUCT_DFT), 0);
-    ck_assert_int_eq(deflection_add_annulus(pd->d, 0.0, PAD_RI), 0);
-    pd->f = film_create(&g, 0, 1);
-    ck_assert_ptr_nonnull(pd->f);
-    pd->we = malloc((size_t)pd->f->n * sizeof(double));
-    pd->wn = malloc((size_t)pd->f->nf * sizeof(double));
-    ck_assert(pd->we && pd->wn);
-    pd->f->lump.G_m3_Pas = PAD_G;
-    pd->f->lump.p_src_Pa = PAD_PD;
-    pd->f->lump.T_src_C = 52.0;
-    pd->f->lump.area_m2 = PAD_AREA;
-    pd->f->p_north = 0.0;
-    pd->f->T_north = 52.0;
-    pd->f->p_south = 0.0;
-    pd->f->T_south = 52.0;
-    film_reset_state(pd->f, &test_oil_const, 0.0, 52.0);
-    film_options_default(&pd->o);
-    pd->o.cavitation = FILM_CAV_NONE;
-    pd->o.want_unit = 0;
-}
-
-static void pad_destroy(struct pad *pd)
-{
-    film_destroy(pd->f);
-    deflection_destroy(pd->d);
-    free(pd->we);
-    free(pd->wn);
-}
-
-/* The reference: the axisymmetric pad solved without the film solver.
- * Radial flow through the land, Q = pi (p_s - 0) / (6 mu J), J = int dr /
- * (r h^3) (midpoint rule on nr rings), the pocket p_s from the orifice
- * G (p_D - p_s) = Q, and p(r) = p_s int_r^Ro dr/(r h^3) / J; the
- * deflection from the same module on nr rings (4 around: the load is
- * axisymmetric), iterated (relaxed by 1/2) to 1e-14 m. Returns p_s, Q, the
- * load and the deflection at the land's inner and outer cell centres
- * (interpolated to the coarse grid's centres by the caller). */
-struct pad_ref {
-    double p_s, Q, W, *r, *w;
-    int nr;
-};
-
-static void pad_reference(struct pad_ref *ref, int nr)
-{
-    struct grid g;
-    struct deflection *d;
-    double *w, *wn, *p, *cum, mu = test_oil_const.mu0_Pa_s, pe = 0.0;
-    int n = 4 * nr, it, j, c;
-
-    polar_grid(&g, 4, nr, PAD_RI, PAD_RO);
-    d = deflection_create(&g);
-    ck_assert_ptr_nonnull(d);
-    ck_assert_int_eq(deflection_set_halfspace(d, PAD_E, DEFLECTION_PRODUCT_DFT),
-                     0);
-    ck_assert_int_eq(deflection_add_annulus(d, 0.0, PAD_RI), 0);
-    w = calloc((size_t)n, sizeof(double));
-    wn = malloc((size_t)n * sizeof(double));
-    p = malloc((size_t)n * sizeof(double));
-    cum = malloc((size_t)(nr + 1) * sizeof(double));
-    ck_assert(w && wn && p && cum);
-    for (it = 0; it < 400; it++) {
-        double J, change = 0.0;
-
-        /* cum[j] = int from face j out to Ro of dr / (r h^3) */
-        cum[nr] = 0.0;
-        for (j = nr - 1; j >= 0; j--) {
-            double h = PAD_H0 + w[j * 4];
-
-            cum[j] = cum[j + 1] +
-                     (g.s_face[j + 1] - g.s_face[j]) / (g.s_c[j] * h * h * h);
-        }
-        J = cum[0];
-        pe = PAD_G * PAD_PD / (PAD_G + M_PI / (6.0 * mu * J));
-        for (j = 0; j < nr; j++) {
-            double h = PAD_H0 + w[j * 4];
-            double mid = cum[j + 1] + 0.5 * (g.s_face[j + 1] - g.s_face[j]) /
-                                          (g.s_c[j] * h * h * h);
-
-            for (c = 0; c < 4; c++)
-                p[j * 4 + c] = pe * mid / J;
-        }
-        ck_assert_int_eq(deflection_apply(d, p, &pe, 0.0, NULL, wn), 0);
-        for (c = 0; c < n; c++) {
-            change = fmax(change, fabs(wn[c] - w[c]));
-            w[c] += 0.5 * (wn[c] - w[c]);
-        }
-        if (change < 1e-14)
-            break;
-    }
-    ck_assert_int_lt(it, 400);
-    ref->p_s = pe;
-    ref->Q = M_PI * pe / (6.0 * mu * cum[0]);
-    ref->W = pe * PAD_AREA;
-    for (c = 0; c < n; c++)
-        ref->W += p[c] * g.area[c / 4];
-    ref->nr = nr;
-    ref->r = malloc((size_t)nr * sizeof(double));
-    ref->w = malloc((size_t)nr * sizeof(double));
-    ck_assert(ref->r && ref->w);
-    for (j = 0; j < nr; j++) {
-        ref->r[j] = g.s_c[j];
-        ref->w[j] = w[j * 4];
-    }
-    free(w);
-    free(wn);
-    free(p);
-    free(cum);
-    deflection_destroy(d);
-    grid_free(&g);
-}
-
-/* The reference deflection at radius r (linear between its rings). */
-static double pad_ref_w(const struct pad_ref *ref, double r)
-{
-    int j = 0;
-
-    while (j < ref->nr - 2 && ref->r[j + 1] < r)
-        j++;
-    return ref->w[j] + (r - ref->r[j]) / (ref->r[j + 1] - ref->r[j]) *
-                           (ref->w[j + 1] - ref->w[j]);
-}
-
-/* Errors of the coupled solve on ni x nj against the reference: pocket
- * pressure, leakage, load (relative) and deflection (relative to its
- * largest value); the iterations and Q over the rigid pad's Q. */
-struct pad_errors {
-    double p_s, Q, W, w, Q_gain;
-    int iterations;
-};
-
-static void pad_coupled(const struct pad_ref *ref, int ni, int nj,
-                        const struct deflection_coupling *o,
-                        struct pad_errors *e)
-{
-    struct pad pd;
-    struct deflection_coupling_report rep;
-    double *hr, *w, *p, W, Q_rigid, pe = 0.0, wmax = 0.0;
-    char msg[64];
-    int n, c, rc;
-
-    pad_create(&pd, ni, nj);
-    n = pd.f->n;
-    hr = malloc((size_t)n * sizeof(double));
-    w = calloc((size_t)n, sizeof(double));
-    p = malloc((size_t)n * sizeof(double));
-    ck_assert(hr && w && p);
-    for (c = 0; c < n; c++)
-        hr[c] = PAD_H0;
-    ck_assert_int_eq(pad_film(&pd, hr, w, p, &pe, msg, sizeof(msg)), 0);
-    Q_rigid = pd.f->q_north_m3_s;
-    rc = deflection_couple(pd.d, hr, NULL, pad_film, &pd, o, w, p, &rep);
-    ck_assert_msg(rc == 0, "couple: %s", deflection_errmsg(pd.d));
-    ck_assert_double_le(rep.change_m, o->tol_m);
-    ck_assert_int_eq(rep.iterations, pd.solves - 1);
-    W = pd.f->p_lump * PAD_AREA;
-    for (c = 0; c < n; c++)
-        W += p[c] * pd.f->g.area[c / ni];
-    e->p_s = fabs(pd.f->p_lump / ref->p_s - 1.0);
-    e->Q = fabs(pd.f->q_north_m3_s / ref->Q - 1.0);
-    e->W = fabs(W / ref->W - 1.0);
-    e->Q_gain = pd.f->q_north_m3_s / Q_rigid;
-    e->iterations = rep.iterations;
-    e->w = 0.0;
-    for (c = 0; c < n; c++)
-        wmax = fmax(wmax, w[c]);
-    for (c = 0; c < n; c++)
-        e->w =
-            fmax(e->w, fabs(w[c] - pad_ref_w(ref, pd.f->g.s_c[c / ni])) / wmax);
-    ck_assert_double_eq(rep.w_max_m, wmax);
-    free(hr);
-    free(w);
-    free(p);
-    pad_destroy(&pd);
-}
-
-START_TEST(soft_pad_against_fine_reference)
-{
-    /* The coupled solve through the film solver (finite volumes, the
-     * pocket a lumped node) on 16x8 and on the slipper's default grid
-     * 32x16, against the axisymmetric reference on 512 rings (its own
-     * quadrature and deflection errors ~ (1/512)^2: below 1e-5). The
-     * deflection opens the film by 3.0 to 4.7 um and the pad leaks 2.7
-     * times what it leaks rigid (must be > 2: the test tells a coupled
-     * solve from none). Measured on 32x16: p_s 3e-8, Q 1.0e-5, load
-     * 4.9e-5, deflection 1.7e-4 of its largest; bounds 1e-6, 1e-4, 2e-4,
-     * 5e-4. Both parts are second order, so the deflection's and the
-     * load's error fall by at least 3 from 16x8 to 32x16. Anderson
-     * (depth 5) converges to 1e-11 m in at most 8 film solves (4
-     * measured); the plain fixed point relaxed by 1/2 reaches the same
-     * state in more (21 measured), equal within what the tolerance
-     * allows: 1e-11 m of a 10 um film moves Q by 3e-6 (h^3) and the
-     * deflection by 2e-6 of its largest; bounds 1e-5. */
-    struct pad_ref ref;
-    struct deflection_coupling o;
-    struct pad_errors coarse, fine, plain;
-
-    pad_reference(&ref, 512);
-    deflection_coupling_default(&o);
-    pad_coupled(&ref, 16, 8, &o, &coarse);
-    pad_coupled(&ref, 32, 16, &o, &fine);
-    ck_assert_double_gt(fine.Q_gain, 2.0);
-    ck_assert_double_le(fine.p_s, 1e-6);
-    ck_assert_double_le(fine.Q, 1e-4);
-    ck_assert_double_le(fine.W, 2e-4);
-    ck_assert_double_le(fine.w, 5e-4);
-    ck_assert_double_ge(coarse.w / fine.w, 3.0);
-    ck_assert_double_ge(coarse.W / fine.W, 3.0);
-    ck_assert_int_le(fine.iterations, 8);
-    o.anderson_depth = 0;
-    o.relax = 0.5;
-    o.max_iter = 200;
-    pad_coupled(&ref, 32, 16, &o, &plain);
-    ck_assert_int_gt(plain.iterations, fine.iterations);
-    ck_assert_abs(plain.Q, fine.Q, 1e-5);
-    ck_assert_abs(plain.w, fine.w, 1e-5);
-    free(ref.r);
-    free(ref.w);
-}
-END_TEST
-
-/* A film that fails from its second solve on, as a collapsing film
- * would. */
-static int failing_film(void *ctx, const double *h, const double *w, double *p,
-                        double *p_extra, char *msg, size_t cap)
-{
-    struct pad *pd = ctx;
-    int rc = pad_film(ctx, h, w, p, p_extra, msg, cap);
-
-    if (rc == 0 && pd->solves >= 2) {
-        snprintf(msg, cap, "film height -1e-07 m at cell 3");
-        return SOLVER_ECOLLAPSE;
-    }
-    return rc;
-}
-
-START_TEST(coupled_solve_reports_failures)
-{
-    /* Not converged in the iterations allowed: SOLVER_ENOCONV with the
-     * count and the change; the film's failure: after the backtracks
-     * towards the last deflection it solved (each an iteration), its
-     * code and message, with the iteration; bad options: SOLVER_EINVAL.
-     * The report is filled in each case. */
-    struct pad pd;
-    struct deflection_coupling o;
-    struct deflection_coupling_report rep;
-    double hr[16 * 8], w[16 * 8] = {0}, p[16 * 8];
-    int c;
-
-    pad_create(&pd, 16, 8);
-    for (c = 0; c < 16 * 8; c++)
-        hr[c] = PAD_H0;
-    deflection_coupling_default(&o);
-    o.max_iter = 2;
-    ck_assert_int_eq(
-        deflection_couple(pd.d, hr, NULL, pad_film, &pd, &o, w, p, &rep),
-        SOLVER_ENOCONV);
-    ck_assert_int_eq(rep.iterations, 2);
-    ck_assert_double_gt(rep.change_m, o.tol_m);
-    ck_assert_ptr_nonnull(
-        strstr(deflection_errmsg(pd.d), "did not converge in 2 film solves"));
-    deflection_coupling_default(&o);
-    memset(w, 0, sizeof(w));
-    pd.solves = 0;
-    ck_assert_int_eq(
-        deflection_couple(pd.d, hr, NULL, failing_film, &pd, &o, w, p, &rep),
-        SOLVER_ECOLLAPSE);
-    ck_assert_int_eq(rep.iterations, 2 + DEFLECTION_MAX_BACKTRACKS);
-    ck_assert_int_eq(pd.solves, 2 + DEFLECTION_MAX_BACKTRACKS);
-    ck_assert_double_lt(rep.relax, 1.0);
-    ck_assert_str_eq(deflection_errmsg(pd.d),
-                     "film solve at coupled iteration 8: film height -1e-07 "
-                     "m at cell 3");
-    o.relax = 1.5;
-    ck_assert_int_eq(
-        deflection_couple(pd.d, hr, NULL, pad_film, &pd, &o, w, p, &rep),
-        SOLVER_EINVAL);
-    pad_destroy(&pd);
 }
 END_TEST
 
@@ -1116,8 +770,6 @@ Suite *deflection_suite(void)
     tcase_add_test(tc, fe_matrix_round_trip);
     tcase_add_test(tc, fe_matrix_on_another_grid_is_refused);
     tcase_add_test(tc, bad_matrix_requests_are_refused);
-    tcase_add_test(tc, soft_pad_against_fine_reference);
-    tcase_add_test(tc, coupled_solve_reports_failures);
     suite_add_tcase(s, tc);
     return s;
 }
