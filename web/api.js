@@ -53,10 +53,11 @@ async function problemOf(resp) {
 export async function request(method, path, opts = {}) {
     const headers = authHeaders(opts.headers || {});
     let body = opts.body;
-    if (body !== undefined && typeof body !== 'string') {
+    if (body !== undefined && typeof body !== 'string'
+        && !(body instanceof ArrayBuffer)) {
         body = JSON.stringify(body);
     }
-    if (body !== undefined)
+    if (body !== undefined && !headers['Content-Type'])
         headers['Content-Type'] = 'application/json';
     const resp = await fetch(path, {
         method, headers, body, signal: opts.signal,
@@ -92,6 +93,12 @@ export async function getField(path, opts = {}) {
     };
 }
 
+// Bytes as lowercase hex digits (what sha256sum prints).
+export function hex(bytes) {
+    return Array.from(new Uint8Array(bytes),
+                      (x) => x.toString(16).padStart(2, '0')).join('');
+}
+
 // A random Idempotency-Key: a retried or double-clicked submission then
 // makes one job. crypto.randomUUID() needs a secure context, which a
 // daemon reached by address over plain HTTP is not; getRandomValues works
@@ -99,8 +106,7 @@ export async function getField(path, opts = {}) {
 export function idempotencyKey() {
     const b = new Uint8Array(16);
     crypto.getRandomValues(b);
-    return 'web-' + Array.from(b, (x) => x.toString(16).padStart(2, '0'))
-        .join('');
+    return 'web-' + hex(b);
 }
 
 export async function submitCase(text, key) {
@@ -108,6 +114,17 @@ export async function submitCase(text, key) {
         body: text, headers: { 'Idempotency-Key': key },
     });
     return resp.json();
+}
+
+// Stores a block gap's influence matrix file (an ArrayBuffer) under its
+// SHA-256 sha (docs/service.md, "Influence matrices"): resolves to
+// {created: true for 201, false for 200 (stored already), info: the
+// answer, with its bytes and grid}.
+export async function putMatrix(sha, bytes) {
+    const resp = await request('PUT', `/v1/influence-matrices/${sha}`, {
+        body: bytes, headers: { 'Content-Type': 'application/octet-stream' },
+    });
+    return { created: resp.status === 201, info: await resp.json() };
 }
 
 export async function cancelJob(id) {

@@ -8,8 +8,15 @@
 // Errors on fields the form has no input for are listed above the form
 // with their pointer. The form has novalidate and text inputs for numbers
 // for the same reason: what was typed goes to the API as typed.
+//
+// A block gap's finite-element influence matrix (docs/case-format.md,
+// machine.deformation) is a file too large for the case: the form hashes
+// it in the browser (Web Crypto), PUTs it to its hash's path and names it
+// in the case, with the faces elastic. Whether its grid is the case's is
+// judged at submission, like every field: its 422 lands next to the name.
 
-import { ApiError, getJson, idempotencyKey, submitCase } from './api.js';
+import { ApiError, getJson, hex, idempotencyKey, putMatrix, submitCase }
+    from './api.js';
 import { SECTIONS, fromInput, getAt, inputId, setAt, toInput }
     from './case_form.js';
 import { markReady } from './inspect.js';
@@ -17,6 +24,7 @@ import { esc } from './units.js';
 
 const REFERENCE = '/ui/examples/reference-75cc.json';
 const DRAFT_KEY = 'swashgap.draft';
+const MATRIX = '/machine/deformation/block_matrix_sha256';
 
 // Opens the form on case c (an object): "run this design", "resubmit
 // with changes". The case waits in sessionStorage for the form to take
@@ -96,6 +104,27 @@ export async function submitView(root, _params, ctx) {
       </div>
     </div>
   </div>
+  <fieldset class="section" id="matrix-fields">
+    <legend>Block gap: finite-element influence matrix (optional)</legend>
+    <p class="hint">A file of the solver's format (docs/case-format.md,
+      <code>machine.deformation</code>) on the case's block grid: it is hashed
+      here, stored under its SHA-256 and named in the case, with the faces
+      elastic. Without one the block's faces are half-spaces.</p>
+    <div class="row">
+      <div class="field"><label for="matrix-file">Matrix file</label>
+        <input type="file" id="matrix-file" aria-describedby="matrix-status">
+      </div>
+      <div class="field" id="matrix-name">
+        <label for="${inputId(MATRIX)}">Its SHA-256
+          <span class="unit">(64 hex digits)</span></label>
+        <input type="text" id="${inputId(MATRIX)}" data-pointer="${MATRIX}"
+          autocomplete="off" spellcheck="false"
+          aria-describedby="${inputId(MATRIX)}-error">
+        <p class="field-error" id="${inputId(MATRIX)}-error" hidden></p>
+      </div>
+    </div>
+    <p id="matrix-status" class="hint" role="status"></p>
+  </fieldset>
   <div class="actions">
     <button type="submit" id="submit">Submit</button>
     <span id="submit-status" class="hint" role="status"></span>
@@ -121,6 +150,8 @@ export async function submitView(root, _params, ctx) {
     function showMode() {
         root.querySelector('#ref-fields').hidden = mode() !== 'reference';
         root.querySelector('#json-fields').hidden = mode() !== 'json';
+        // the pasted case names its matrix itself (an upload writes it in)
+        root.querySelector('#matrix-name').hidden = mode() !== 'reference';
     }
     root.querySelectorAll('input[name=source]').forEach((r) =>
         r.addEventListener('change', showMode));
@@ -137,12 +168,74 @@ export async function submitView(root, _params, ctx) {
         textarea.value = await resp.text();
     });
 
+    const matrixName = root.querySelector(`#${CSS.escape(inputId(MATRIX))}`);
+    const matrixStatus = root.querySelector('#matrix-status');
+    function matrixSays(text, bad = false) {
+        matrixStatus.textContent = text;
+        matrixStatus.classList.toggle('bad', bad);
+    }
+    // The matrix sha is in the case: the reference form's name input, and
+    // the pasted case when it is JSON (else it says what to add).
+    function useMatrix(sha) {
+        matrixName.value = sha;
+        if (mode() !== 'json')
+            return '';
+        let c = null;
+        try {
+            c = JSON.parse(textarea.value);
+        } catch (e) {
+            // not JSON (yet): the engineer adds the name
+        }
+        if (!c || typeof c !== 'object' || Array.isArray(c))
+            return ` The case above is not a JSON object: set ${MATRIX} `
+                + 'in it (and /machine/deformation/enabled true).';
+        setAt(c, '/machine/deformation/enabled', true);
+        setAt(c, MATRIX, sha);
+        textarea.value = JSON.stringify(c, null, 1);
+        return ' The case above names it.';
+    }
+    let uploads = 0; // only the last file chosen speaks
+    root.querySelector('#matrix-file').addEventListener('change', async (e) => {
+        const file = e.target.files[0];
+        const seq = ++uploads;
+        if (!file)
+            return;
+        if (!crypto.subtle) {
+            matrixSays('This page is not a secure context (HTTPS or '
+                + 'localhost), so the browser cannot hash the file: store it '
+                + 'with curl (docs/service.md) and type its SHA-256.', true);
+            return;
+        }
+        matrixSays(`hashing and uploading ${file.name}…`);
+        try {
+            const bytes = await file.arrayBuffer();
+            const sha = hex(await crypto.subtle.digest('SHA-256', bytes));
+            const { created, info } = await putMatrix(sha, bytes);
+            if (seq !== uploads)
+                return;
+            const g = info.grid || {};
+            matrixSays(`${created ? 'Uploaded' : 'Already stored'}: ${
+                file.name}, ${info.bytes} bytes, a ${g.kind} grid of ${
+                g.ni}x${g.nj} cells, SHA-256 ${sha}.${useMatrix(sha)}`);
+        } catch (err) {
+            if (seq !== uploads)
+                return;
+            const p = err.problem || {};
+            matrixSays(`Not stored${err.status ? ` (HTTP ${err.status})` : ''}: ${
+                p.detail || err.message}`, true);
+        }
+    });
+
     function caseFromFields() {
         const c = structuredClone(reference);
         for (const f of fields) {
             const el = root.querySelector(`#${CSS.escape(inputId(f.p))}`);
             setAt(c, f.p, f.type === 'bool' ? el.checked
                 : fromInput(f, el.value));
+        }
+        if (matrixName.value !== '') {
+            setAt(c, '/machine/deformation/enabled', true);
+            setAt(c, MATRIX, matrixName.value);
         }
         return JSON.stringify(c, null, 1);
     }

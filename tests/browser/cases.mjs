@@ -4,8 +4,12 @@
 // [24,9]), in 2° steps, isothermal, at least 2 and at most 6 revolutions,
 // settled to 5 %: about a second of running, long enough for its progress
 // to be seen moving, and a real result (checked with swashgap solve).
+// The block gap comes with a finite-element influence matrix file of its
+// grid.
 
-import { readCase } from './daemon.mjs';
+import { execFileSync } from 'node:child_process';
+import { writeFileSync } from 'node:fs';
+import { BIN, readCase } from './daemon.mjs';
 
 export function smallCycle(changes = () => {}) {
     const c = readCase('api/examples/reference-75cc.json');
@@ -35,4 +39,36 @@ export function elasticSlipperGap() {
     c.name = 'slipper gap, elastic faces';
     c.machine.deformation = { enabled: true };
     return c;
+}
+
+// The block gap of api/examples/gap-block.json on a grid of ni x nj.
+export function blockGap(ni, nj) {
+    const c = readCase('api/examples/gap-block.json');
+    c.name = `block gap at ${ni} x ${nj} cells`;
+    c.numerics.grid = { block: [ni, nj] };
+    return c;
+}
+
+// A finite-element influence matrix file for case c's block grid
+// (solver/deflection.h: "SGDEFL01", kind, ni, nj, 0, radius, the nj + 1
+// faces across, the n x n coefficients, little-endian): the grid and its
+// faces as `swashgap solve` reports them for c, every cell deflecting by
+// k_m_Pa per Pa on itself and not at all elsewhere. Written to file;
+// returns its bytes.
+export function writeBlockMatrix(c, file, k_m_Pa = 2e-15) {
+    const out = execFileSync(BIN, ['solve', '-', '--no-fields'],
+                             { input: JSON.stringify(c), encoding: 'utf8' });
+    const g = JSON.parse(out).grid.block;
+    const n = g.ni * g.nj, head = 32 + 8 * (g.nj + 1);
+    const b = Buffer.alloc(head + 8 * n * n);
+    b.write('SGDEFL01', 0, 'latin1');
+    b.writeUInt32LE(g.kind === 'polar' ? 1 : 0, 8);
+    b.writeUInt32LE(g.ni, 12);
+    b.writeUInt32LE(g.nj, 16);
+    b.writeDoubleLE(g.radius_m || 0, 24);
+    g.s_face_m.forEach((s, j) => b.writeDoubleLE(s, 32 + 8 * j));
+    for (let i = 0; i < n; i++)
+        b.writeDoubleLE(k_m_Pa, head + 8 * (i * n + i));
+    writeFileSync(file, b);
+    return b;
 }
