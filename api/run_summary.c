@@ -386,6 +386,7 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     const struct cycle_summary *s = c->sum;
     cJSON *o = object(w, obj, "cost");
     double solves[3], newton[3], fact[3], ksol[3], kit[3], kfb[3];
+    double gsol[3], gsw[3], gfb[3];
     int k;
 
     if (!o)
@@ -397,6 +398,9 @@ static void cycle_cost(struct writer *w, cJSON *obj,
         ksol[k] = (double)s->krylov_solves[k];
         kit[k] = (double)s->krylov_iterations[k];
         kfb[k] = (double)s->krylov_fallbacks[k];
+        gsol[k] = (double)s->gs_solves[k];
+        gsw[k] = (double)s->gs_sweeps[k];
+        gfb[k] = (double)s->gs_fallbacks[k];
     }
     per_part(w, o, "gap_solves", solves, 3);
     per_part(w, o, "newton_iterations", newton, 3);
@@ -404,6 +408,9 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     per_part(w, o, "krylov_solves", ksol, 3);
     per_part(w, o, "krylov_iterations", kit, 3);
     per_part(w, o, "krylov_fallbacks", kfb, 3);
+    per_part(w, o, "energy_gs_solves", gsol, 3);
+    per_part(w, o, "energy_gs_sweeps", gsw, 3);
+    per_part(w, o, "energy_gs_fallbacks", gfb, 3);
     if (c->elastic) {
         for (k = 0; k < 3; k++)
             solves[k] = (double)s->deflection_solves[k];
@@ -802,6 +809,9 @@ static void s_cycle(struct schema *s)
     s_ref(s, props, "krylov_solves", "CycleCountsByPart");
     s_ref(s, props, "krylov_iterations", "CycleCountsByPart");
     s_ref(s, props, "krylov_fallbacks", "CycleCountsByPart");
+    s_ref(s, props, "energy_gs_solves", "CycleCountsByPart");
+    s_ref(s, props, "energy_gs_sweeps", "CycleCountsByPart");
+    s_ref(s, props, "energy_gs_fallbacks", "CycleCountsByPart");
     s_ref(s, props, "deflection_solves", "CycleCountsByPart");
     for (k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
         s_scalar(s, props, counts[k], "integer");

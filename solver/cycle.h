@@ -237,6 +237,9 @@ struct cycle_summary {
      * and the GMRES that fell back to a factorisation (sparse.h) */
     long factorizations[3], krylov_solves[3], krylov_iterations[3];
     long krylov_fallbacks[3];
+    /* the energy systems solved by Gauss-Seidel, its sweeps, and those
+     * that gave up for a factorisation (sparse.h), per kind */
+    long gs_solves[3], gs_sweeps[3], gs_fallbacks[3];
     long deflection_solves[3]; /* film solves of the coupled solves
                                   (elastic faces), all zero for rigid */
     long chamber_steps;

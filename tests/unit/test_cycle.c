@@ -12,6 +12,7 @@
 
 #include "solver/cycle.h"
 #include "solver/errors.h"
+#include "solver/sparse.h"
 #include "suites.h"
 #include "testutil.h"
 
@@ -296,6 +297,15 @@ START_TEST(fast_agrees_with_careful)
         fc += rc.sum.factorizations[g];
     }
     ck_assert_msg(ff < fc, "factorisations: fast %ld, careful %ld", ff, fc);
+    /* the energy systems by Gauss-Seidel (isothermal walls: dominant),
+     * none given up, in either stepping */
+    for (g = 0; g < 3; g++) {
+        ck_assert_int_gt(rf.sum.gs_solves[g], 0);
+        ck_assert_int_eq(rf.sum.gs_fallbacks[g], 0);
+        ck_assert_int_eq(rc.sum.gs_fallbacks[g], 0);
+        ck_assert_int_le(rf.sum.gs_sweeps[g],
+                         SPARSE_GS_MAX_SWEEPS * rf.sum.gs_solves[g]);
+    }
     cycle_result_free(&rf);
     cycle_result_free(&rc);
 }
