@@ -1,11 +1,10 @@
 /*
  * case_matrix.c: the checks of a block gap's finite-element influence
- * matrix (see case_matrix.h). Only the header's grid is read here, to
- * build the grid the file claims; every rule on the coefficients and on
- * the grid's match is the solver's (deflection_load_matrix()), whose
- * message is passed on as it is.
+ * matrix (see case_matrix.h). Every rule on the file is the solver's:
+ * the grid its header claims (deflection_matrix_grid()), its
+ * coefficients and the grid's match (deflection_load_matrix()), whose
+ * messages are passed on as they are.
  */
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,10 +19,6 @@
 #include "solver/gap_elastic.h"
 #include "solver/grid.h"
 #include "spec.h"
-
-/* The header of the file format (solver/deflection.h): magic, kind, ni,
- * nj, reserved, radius; then the nj + 1 faces across. */
-#define HEADER_BYTES 32
 
 size_t case_matrix_max_bytes(void)
 {
@@ -50,94 +45,6 @@ char *case_matrix_json(const char *sha256_hex, size_t bytes,
     return out;
 }
 
-static uint32_t get_u32(const unsigned char *b)
-{
-    return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 |
-           (uint32_t)b[3] << 24;
-}
-
-static double get_f64(const unsigned char *b)
-{
-    uint64_t u = 0;
-    double v;
-    int k;
-
-    for (k = 7; k >= 0; k--)
-        u = u << 8 | b[k];
-    memcpy(&v, &u, sizeof(v));
-    return v;
-}
-
-/* The grid the file's header describes into g (grid_free() it), after
- * the checks that keep a hostile header from a large allocation: the
- * cells within the dense bound, the length that of such a file. */
-static int header_grid(const unsigned char *b, size_t len, struct grid *g,
-                       struct case_matrix_info *info, char *msg, size_t cap)
-{
-    uint32_t kind, ni, nj;
-    double *faces;
-    size_t want, j;
-    int rc;
-
-    memset(g, 0, sizeof(*g));
-    if (len < HEADER_BYTES || memcmp(b, DEFLECTION_MAGIC, 8) != 0) {
-        snprintf(msg, cap, "influence matrix: %s",
-                 len < HEADER_BYTES ? "shorter than its 32-byte header"
-                                    : "not a " DEFLECTION_MAGIC
-                                      " file (wrong magic)");
-        return API_EINVALID;
-    }
-    kind = get_u32(b + 8);
-    ni = get_u32(b + 12);
-    nj = get_u32(b + 16);
-    if (kind != GRID_UNWRAPPED && kind != GRID_POLAR) {
-        snprintf(msg, cap,
-                 "influence matrix: grid kind %u (0 unwrapped, 1 polar)",
-                 (unsigned)kind);
-        return API_EINVALID;
-    }
-    if (ni < 3 || nj < 1 || ni > DEFLECTION_DENSE_MAX_CELLS ||
-        nj > DEFLECTION_DENSE_MAX_CELLS ||
-        ni * nj > DEFLECTION_DENSE_MAX_CELLS) {
-        snprintf(msg, cap,
-                 "influence matrix: grid %ux%u; at least 3x1 and at most "
-                 "%d cells",
-                 (unsigned)ni, (unsigned)nj, DEFLECTION_DENSE_MAX_CELLS);
-        return API_EINVALID;
-    }
-    want = deflection_matrix_bytes((int)ni, (int)nj);
-    if (len != want) {
-        snprintf(msg, cap,
-                 "influence matrix: %zu bytes, a %ux%u grid's file has %zu",
-                 len, (unsigned)ni, (unsigned)nj, want);
-        return API_EINVALID;
-    }
-    faces = malloc((nj + 1) * sizeof(double));
-    if (!faces)
-        return API_ENOMEM;
-    for (j = 0; j <= nj; j++)
-        faces[j] = get_f64(b + HEADER_BYTES + 8 * j);
-    rc = kind == GRID_POLAR
-             ? grid_init_polar(g, (int)ni, (int)nj, faces)
-             : grid_init_unwrapped(g, (int)ni, (int)nj, get_f64(b + 24), faces);
-    free(faces);
-    if (rc == SOLVER_ENOMEM)
-        return API_ENOMEM;
-    if (rc) {
-        snprintf(msg, cap,
-                 "influence matrix: its %ux%u grid is not a grid (faces "
-                 "across not finite and increasing%s)",
-                 (unsigned)ni, (unsigned)nj,
-                 kind == GRID_UNWRAPPED ? ", or a radius not positive"
-                                        : " from r >= 0");
-        return API_EINVALID;
-    }
-    info->kind = (int)kind;
-    info->ni = (int)ni;
-    info->nj = (int)nj;
-    return API_OK;
-}
-
 int case_matrix_check_file(const void *buf, size_t len,
                            struct case_matrix_info *info, char *msg, size_t cap)
 {
@@ -147,9 +54,12 @@ int case_matrix_check_file(const void *buf, size_t len,
 
     msg[0] = '\0';
     memset(info, 0, sizeof(*info));
-    rc = header_grid(buf, len, &g, info, msg, cap);
-    if (rc != API_OK)
-        return rc;
+    rc = deflection_matrix_grid(buf, len, &g, msg, cap);
+    if (rc)
+        return rc == SOLVER_ENOMEM ? API_ENOMEM : API_EINVALID;
+    info->kind = (int)g.kind;
+    info->ni = g.ni;
+    info->nj = g.nj;
     d = deflection_create(&g);
     grid_free(&g);
     if (!d)

@@ -482,54 +482,6 @@ int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m)
 
 /* ---- the file of a finite-element matrix ------------------------------ */
 
-#define HEADER_BYTES 32
-
-static uint32_t get_u32(const unsigned char *b)
-{
-    return (uint32_t)b[0] | (uint32_t)b[1] << 8 | (uint32_t)b[2] << 16 |
-           (uint32_t)b[3] << 24;
-}
-
-static double get_f64(const unsigned char *b)
-{
-    uint64_t u = 0;
-    double x;
-    int k;
-
-    for (k = 7; k >= 0; k--)
-        u = u << 8 | b[k];
-    memcpy(&x, &u, sizeof(x));
-    return x;
-}
-
-static void put_u32(unsigned char *b, uint32_t u)
-{
-    int k;
-
-    for (k = 0; k < 4; k++)
-        b[k] = (unsigned char)(u >> (8 * k));
-}
-
-static void put_f64(unsigned char *b, double x)
-{
-    uint64_t u;
-    int k;
-
-    memcpy(&u, &x, sizeof(u));
-    for (k = 0; k < 8; k++)
-        b[k] = (unsigned char)(u >> (8 * k));
-}
-
-size_t deflection_matrix_bytes(int ni, int nj)
-{
-    double n = (double)ni * nj;
-    double bytes = HEADER_BYTES + 8.0 * (nj + 1) + 8.0 * n * n;
-
-    if (ni < 1 || nj < 1 || bytes > (double)SIZE_MAX / 2)
-        return 0;
-    return (size_t)bytes;
-}
-
 int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
 {
     const unsigned char *b = buf;
@@ -539,7 +491,7 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
     int j;
 
     d->errmsg[0] = '\0';
-    if (!b || len < HEADER_BYTES)
+    if (!b || len < DEFLECTION_HEADER_BYTES)
         return deflection__fail(
             d, SOLVER_EINVAL,
             "influence matrix: %zu bytes, shorter than its header",
@@ -548,10 +500,10 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
         return deflection__fail(d, SOLVER_EINVAL,
                                 "influence matrix: not a %s file (wrong magic)",
                                 DEFLECTION_MAGIC);
-    kind = get_u32(b + 8);
-    ni = get_u32(b + 12);
-    nj = get_u32(b + 16);
-    radius = get_f64(b + 24);
+    kind = deflection__get_u32(b + 8);
+    ni = deflection__get_u32(b + 12);
+    nj = deflection__get_u32(b + 16);
+    radius = deflection__get_f64(b + 24);
     if (kind != (uint32_t)d->kind)
         return deflection__fail(
             d, SOLVER_EINVAL,
@@ -583,7 +535,8 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
             d->radius_m);
     width = d->s_face[d->nj] - d->s_face[0];
     for (j = 0; j <= d->nj; j++) {
-        double s = get_f64(b + HEADER_BYTES + 8 * (size_t)j);
+        double s =
+            deflection__get_f64(b + DEFLECTION_HEADER_BYTES + 8 * (size_t)j);
 
         if (!(fabs(s - d->s_face[j]) <= 1e-9 * width))
             return deflection__fail(
@@ -596,9 +549,9 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
     if (!K)
         return deflection__fail(d, SOLVER_ENOMEM,
                                 "influence matrix of %d cells", d->n);
-    b += HEADER_BYTES + 8 * (size_t)(d->nj + 1);
+    b += DEFLECTION_HEADER_BYTES + 8 * (size_t)(d->nj + 1);
     for (k = 0; k < n * n; k++) {
-        K[k] = get_f64(b + 8 * k);
+        K[k] = deflection__get_f64(b + 8 * k);
         if (!isfinite(K[k])) {
             free(K);
             return deflection__fail(
@@ -635,18 +588,19 @@ int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap)
     if (d->source == SOURCE_NONE || cap < deflection_matrix_bytes(d->ni, d->nj))
         return SOLVER_EINVAL;
     memcpy(b, DEFLECTION_MAGIC, 8);
-    put_u32(b + 8, (uint32_t)d->kind);
-    put_u32(b + 12, (uint32_t)d->ni);
-    put_u32(b + 16, (uint32_t)d->nj);
-    put_u32(b + 20, 0);
-    put_f64(b + 24, d->radius_m);
+    deflection__put_u32(b + 8, (uint32_t)d->kind);
+    deflection__put_u32(b + 12, (uint32_t)d->ni);
+    deflection__put_u32(b + 16, (uint32_t)d->nj);
+    deflection__put_u32(b + 20, 0);
+    deflection__put_f64(b + 24, d->radius_m);
     for (k = 0; k <= d->nj; k++)
-        put_f64(b + HEADER_BYTES + 8 * (size_t)k, d->s_face[k]);
-    b += HEADER_BYTES + 8 * (size_t)(d->nj + 1);
+        deflection__put_f64(b + DEFLECTION_HEADER_BYTES + 8 * (size_t)k,
+                            d->s_face[k]);
+    b += DEFLECTION_HEADER_BYTES + 8 * (size_t)(d->nj + 1);
     for (i = 0; i < n; i++)
         for (j = 0; j < n; j++)
-            put_f64(b + 8 * (i * n + j),
-                    deflection_coefficient(d, (int)i, (int)j));
+            deflection__put_f64(b + 8 * (i * n + j),
+                                deflection_coefficient(d, (int)i, (int)j));
     return SOLVER_OK;
 }
 

@@ -128,6 +128,15 @@ int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m);
  * than DEFLECTION_DENSE_MAX_CELLS cells) or SOLVER_ENOMEM. */
 int deflection_load_matrix(struct deflection *d, const void *buf, size_t len);
 
+/* The grid a matrix file's header describes into g (grid_free() it), for
+ * a caller that has no gap yet to check the file against: the header's
+ * checks that keep a hostile file from a large allocation (the magic, the
+ * kind, at most DEFLECTION_DENSE_MAX_CELLS cells, the length of such a
+ * file), then the grid's own. Returns 0, SOLVER_EINVAL with the reason in
+ * msg (cap bytes) or SOLVER_ENOMEM. */
+int deflection_matrix_grid(const void *buf, size_t len, struct grid *g,
+                           char *msg, size_t cap);
+
 /* Size in bytes of the matrix file of an ni x nj grid (0 if it would not
  * fit in a size_t). */
 size_t deflection_matrix_bytes(int ni, int nj);
