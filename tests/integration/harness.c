@@ -53,6 +53,26 @@ void daemon_dump_log(const struct daemon *d)
     free(log);
 }
 
+int daemon_connect(const struct daemon *d, int src)
+{
+    struct sockaddr_in me, to;
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+
+    ck_assert_int_ge(fd, 0);
+    if (src > 0) {
+        memset(&me, 0, sizeof(me));
+        me.sin_family = AF_INET;
+        me.sin_addr.s_addr = htonl(0x7f000000u | (unsigned)src);
+        ck_assert_int_eq(bind(fd, (struct sockaddr *)&me, sizeof(me)), 0);
+    }
+    memset(&to, 0, sizeof(to));
+    to.sin_family = AF_INET;
+    to.sin_port = htons((uint16_t)daemon_port(d));
+    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ck_assert_int_eq(connect(fd, (struct sockaddr *)&to, sizeof(to)), 0);
+    return fd;
+}
+
 /* Daemons started and not yet reaped: a test that fails half-way (or a
  * runner without fork) must not leave them running. */
 #define MAX_LIVE 16
@@ -254,19 +274,12 @@ int daemon_port(const struct daemon *d)
 long raw_request(const struct daemon *d, const void *req, size_t len, char *out,
                  size_t cap)
 {
-    struct sockaddr_in sa;
     struct timeval tv = {10, 0};
     size_t n = 0;
     ssize_t got;
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    int fd = daemon_connect(d, 0);
     long status = 0;
 
-    ck_assert_int_ge(fd, 0);
-    memset(&sa, 0, sizeof(sa));
-    sa.sin_family = AF_INET;
-    sa.sin_port = htons((uint16_t)daemon_port(d));
-    sa.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ck_assert_int_eq(connect(fd, (struct sockaddr *)&sa, sizeof(sa)), 0);
     setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
     /* a server may answer (and close) before it read all of a big body */
     for (size_t off = 0; off < len;) {

@@ -66,6 +66,11 @@ long api_status(const struct daemon *d, const char *token, const char *method,
 /* The port of d's URL. */
 int daemon_port(const struct daemon *d);
 
+/* A new TCP connection to d, from 127.0.0.src when src > 0 (the whole of
+ * 127/8 is loopback, so each src is another client address), else from
+ * wherever the kernel picks. Fails the test if it cannot connect. */
+int daemon_connect(const struct daemon *d, int src);
+
 /* Sends the raw bytes req[0..len) on a new connection to d and reads
  * the answer until the server closes (or 10 s pass) into out (cap bytes,
  * NUL-ended). Returns the status of its first line, 0 if there was none.

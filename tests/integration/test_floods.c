@@ -21,26 +21,6 @@
 #include "harness.h"
 #include "tests/unit/suites.h"
 
-/* A TCP connection to d from 127.0.0.<src> (the whole of 127/8 is
- * loopback, so each src is another client address). */
-static int connect_from(const struct daemon *d, int src)
-{
-    struct sockaddr_in me, to;
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-
-    ck_assert_int_ge(fd, 0);
-    memset(&me, 0, sizeof(me));
-    me.sin_family = AF_INET;
-    me.sin_addr.s_addr = htonl(0x7f000000u | (unsigned)src);
-    ck_assert_int_eq(bind(fd, (struct sockaddr *)&me, sizeof(me)), 0);
-    memset(&to, 0, sizeof(to));
-    to.sin_family = AF_INET;
-    to.sin_port = htons((uint16_t)daemon_port(d));
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ck_assert_int_eq(connect(fd, (struct sockaddr *)&to, sizeof(to)), 0);
-    return fd;
-}
-
 /* Whether the server closed fd (recv sees the end, or a reset). */
 static int closed_by_server(int fd)
 {
@@ -68,7 +48,7 @@ START_TEST(slow_clients_are_cut_at_the_header_deadline)
                                        "2", "--timeout-s", "60", NULL});
     api_open(&a, &d, NULL);
     for (k = 0; k < SLOW; k++) {
-        fds[k] = connect_from(&d, 2 + k % 3);
+        fds[k] = daemon_connect(&d, 2 + k % 3);
         ck_assert_int_gt(
             send(fds[k], "GET /v1/health HTTP/1.1\r\n", 25, MSG_NOSIGNAL), 0);
     }
@@ -125,7 +105,7 @@ START_TEST(a_full_tcp_listener_leaves_workers_and_health_their_socket)
     /* fill the TCP listener: 10 idle connections from each of 4
      * addresses, each address at its limit, all at the global one */
     for (k = 0; k < FLOOD_PER_IP * FLOOD_IPS; k++)
-        fds[k] = connect_from(&d, 2 + k / FLOOD_PER_IP);
+        fds[k] = daemon_connect(&d, 2 + k / FLOOD_PER_IP);
     usleep(300000);
     c = client_create(d.url, NULL, NULL);
     q.timeout_ms = 1500;

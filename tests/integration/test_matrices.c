@@ -257,16 +257,9 @@ END_TEST
  * none of it yet. */
 static int hold_upload(const struct daemon *d, const char *name, size_t len)
 {
-    struct sockaddr_in to;
     char req[512];
-    int fd = socket(AF_INET, SOCK_STREAM, 0), n;
+    int fd = daemon_connect(d, 0), n;
 
-    ck_assert_int_ge(fd, 0);
-    memset(&to, 0, sizeof(to));
-    to.sin_family = AF_INET;
-    to.sin_port = htons((uint16_t)daemon_port(d));
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ck_assert_int_eq(connect(fd, (struct sockaddr *)&to, sizeof(to)), 0);
     n = snprintf(req, sizeof(req),
                  "PUT /v1/influence-matrices/%s HTTP/1.1\r\nHost: x\r\n"
                  "Content-Type: application/octet-stream\r\n"
