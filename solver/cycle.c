@@ -315,29 +315,44 @@ static int lifted_off(struct cyc *c, int ib, double phi, const double *q)
     return SOLVER_ELIFTOFF;
 }
 
+/* Body ib's own shaft angle at the machine's phi: piston and slipper k
+ * are k pitches on. */
+static double body_phase(const struct cyc *c, int ib, double phi)
+{
+    return phi + (c->body[ib]->kind == BODY_BLOCK
+                      ? 0.0
+                      : TWO_PI * (ib % c->np) / c->z);
+}
+
+/* Why body ib failed at its angle ph into c->msg; returns rc. */
+static int body_failed(struct cyc *c, int ib, double ph, const char *why,
+                       int rc)
+{
+    char who[32];
+
+    body_label(c, ib, who, sizeof(who));
+    snprintf(c->msg, sizeof(c->msg),
+             "%s, revolution %d, shaft angle %.2f deg: %s", who, c->rev,
+             cycle__wrap(ph) * 180.0 / M_PI, why);
+    return rc;
+}
+
 int cycle__temperatures(struct cyc *c, double t)
 {
     double phi = cycle__phi(c, t), t0;
-    char who[32];
     int ib, rc;
 
     if (!c->fo.thermal)
         return SOLVER_OK;
     for (ib = 0; ib < c->nbody; ib++) {
         struct body *b = c->body[ib];
-        double ph =
-            phi + (b->kind == BODY_BLOCK ? 0.0 : TWO_PI * (ib % c->np) / c->z);
 
         t0 = now();
         rc = film_update_temperature(body_film_mut(b), c->fl, &c->fo);
         c->cost.wall[b->kind] += now() - t0;
-        if (rc) {
-            body_label(c, ib, who, sizeof(who));
-            snprintf(c->msg, sizeof(c->msg),
-                     "%s, revolution %d, shaft angle %.2f deg: %s", who, c->rev,
-                     cycle__wrap(ph) * 180.0 / M_PI, body_film(b)->errmsg);
-            return rc;
-        }
+        if (rc)
+            return body_failed(c, ib, body_phase(c, ib, phi),
+                               body_film(b)->errmsg, rc);
     }
     return SOLVER_OK;
 }
@@ -361,7 +376,7 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
     struct film_options fo = c->fo;
     struct motion_stats ms;
     double phi = cycle__phi(c, t), t0, dmean, dq0[BODY_MAX_DOF];
-    char why[256], who[32];
+    char why[256];
     int ib, k, rc, ob, guessed, full = (what & CYCLE_CONFIRM) != 0;
 
     mo.confirm = full;
@@ -371,8 +386,7 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
         struct body *b = c->body[ib];
         const double *q = y + c->off[ib];
         double *F = c->F_ext[ib];
-        double ph =
-            phi + (b->kind == BODY_BLOCK ? 0.0 : TWO_PI * (ib % c->np) / c->z);
+        double ph = body_phase(c, ib, phi);
 
         if (c->ode.nfrozen && c->ode.frozen[ib]) {
             memcpy(ydot + c->off[ib], c->ode.slope + c->off[ib],
@@ -401,13 +415,8 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
             c->cost.newton[b->kind] += ms.iterations;
         }
         c->cost.wall[b->kind] += now() - t0;
-        if (rc) {
-            body_label(c, ib, who, sizeof(who));
-            snprintf(c->msg, sizeof(c->msg),
-                     "%s, revolution %d, shaft angle %.2f deg: %s", who, c->rev,
-                     cycle__wrap(ph) * 180.0 / M_PI, why);
-            return rc;
-        }
+        if (rc)
+            return body_failed(c, ib, ph, why, rc);
         if (full && body_summary(b)->contact_depth_m > CYCLE_COLLAPSE_M)
             return collapsed(c, ib, ph, body_summary(b)->contact_depth_m);
         memcpy(ydot + c->off[ib], body_velocity(b),

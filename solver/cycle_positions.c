@@ -13,35 +13,18 @@
 #include "cycle_int.h"
 #include "errors.h"
 
-/* The fast stepping's positions over the output step [t0, t1] (cycle.h):
- * one Heun step of the whole output step from the balance at t0 (the last
- * step's end, cached), its second stage at the Euler positions
- * y0 + dt f0, accepted when the embedded error estimate dt/2 |f_s - f0|
- * is within the tolerances in ARKODE's own norm (root mean square,
- * weights CYCLE_RTOL |y| + atol): ARKODE's test for the same pair,
- * without the shortened steps its controller takes when an estimate
- * comes near the tolerance. The second stage is the step's only
- * balance: solved in full (every prediction confirmed), it is the step's
- * end, recorded, and its slope f_s starts the next step (Heun in PEC
- * form: predict, evaluate, correct, with no second evaluation at the
- * corrected positions). Its positions are those of the step's end within
- * the estimate the test just passed (y1 - ys = dt/2 (f_s - f0)), and a
- * second balance at Heun's positions cost a full solve a body for that
- * difference. Returns 0 (y at t1, the bodies solved at the step's end, the
- * films' temperature fields stepped), 1 when the step does not hold (too
- * large an estimate, a balance that failed) with y back at t0 for the
- * careful step, or a SOLVER_E code with the reason in c->msg. */
-/* Whether body ib's balance at the fast step's second stage ys is not
- * its balance at Heun's positions y to the Newton tolerance for want of
- * a solve: a load that depends on the positions alone and moves with
- * them faster than a film does (the retainer's stop, 1e8 N/m against the
- * 1e-3 of the error test; the contact of parts at the floor), so the
- * film's share of the balance moves with it. */
-static int end_moves(const struct cyc *c, int ib, const double *ys,
-                     const double *y)
+/* Whether body ib's balance at the fast step's second stage (the Euler
+ * positions y0 + dt f0) is not its balance at Heun's positions y to the
+ * Newton tolerance for want of a solve: a load that depends on the
+ * positions alone and moves with them faster than a film does (the
+ * retainer's stop, 1e8 N/m against the 1e-3 of the error test; the
+ * contact of parts at the floor), so the film's share of the balance
+ * moves with it. */
+static int end_moves(const struct cyc *c, int ib, double dt, const double *y)
 {
+    const struct cycle_ode *o = &c->ode;
     const struct body *b = c->body[ib];
-    double fc[BODY_MAX_DOF], Fs[3], Fy[3];
+    double fc[BODY_MAX_DOF], ys[3], Fs[3], Fy[3];
     int k, off = c->off[ib];
 
     body_contact(b, fc);
@@ -50,7 +33,9 @@ static int end_moves(const struct cyc *c, int ib, const double *ys,
             return 1;
     if (b->kind != BODY_SLIPPER)
         return 0;
-    cycle_loads_retainer(c->m, ys + off, Fs);
+    for (k = 0; k < 3; k++)
+        ys[k] = o->y0[off + k] + dt * o->f0[off + k];
+    cycle_loads_retainer(c->m, ys, Fs);
     cycle_loads_retainer(c->m, y + off, Fy);
     for (k = 0; k < 3; k++)
         Fy[k] -= Fs[k];
@@ -61,17 +46,14 @@ static int end_moves(const struct cyc *c, int ib, const double *ys,
  * the second stage is not theirs at y (end_moves()) are solved again
  * there, the others keep the stage's; then the films' temperature fields
  * take their step and the balances join the guesses' history. */
-static int fast_end(struct cyc *c, double t1, double *y)
+static int fast_end(struct cyc *c, double t1, double dt, double *y)
 {
     struct cycle_ode *o = &c->ode;
-    size_t nv = (size_t)N_VGetLength(o->y), k;
-    double dt = t1 - c->step.t0;
+    size_t nv = (size_t)N_VGetLength(o->y);
     int ib, rc = SOLVER_OK, redo = 0;
 
-    for (k = 0; k < nv; k++)
-        o->slope[k] = o->y0[k] + dt * o->f0[k]; /* ys, for the test */
     for (ib = 0; ib < c->nbody; ib++) {
-        o->frozen[ib] = !end_moves(c, ib, o->slope, y);
+        o->frozen[ib] = !end_moves(c, ib, dt, y);
         redo += !o->frozen[ib];
     }
     memcpy(o->slope, o->fs, nv * sizeof(double));
@@ -95,6 +77,24 @@ static int fast_end(struct cyc *c, double t1, double *y)
     return SOLVER_OK;
 }
 
+/* The fast stepping's positions over the output step [t0, t1] (cycle.h):
+ * one Heun step of the whole output step from the balance at t0 (the last
+ * step's end, cached), its second stage at the Euler positions
+ * y0 + dt f0, accepted when the embedded error estimate dt/2 |f_s - f0|
+ * is within the tolerances in ARKODE's own norm (root mean square,
+ * weights CYCLE_RTOL |y| + atol): ARKODE's test for the same pair,
+ * without the shortened steps its controller takes when an estimate
+ * comes near the tolerance. The second stage is the step's only
+ * balance: solved in full (every prediction confirmed), it is the step's
+ * end, recorded, and its slope f_s starts the next step (Heun in PEC
+ * form: predict, evaluate, correct, with no second evaluation at the
+ * corrected positions). Its positions are those of the step's end within
+ * the estimate the test just passed (y1 - ys = dt/2 (f_s - f0)), and a
+ * second balance at Heun's positions cost a full solve a body for that
+ * difference. Returns 0 (y at t1, the bodies solved at the step's end, the
+ * films' temperature fields stepped), 1 when the step does not hold (too
+ * large an estimate, a balance that failed) with y back at t0 for the
+ * careful step, or a SOLVER_E code with the reason in c->msg. */
 int cycle__fast_positions(struct cyc *c, double t0, double t1)
 {
     struct cycle_ode *o = &c->ode;
@@ -152,7 +152,7 @@ int cycle__fast_positions(struct cyc *c, double t0, double t1)
     }
     o->steps++;
     o->stale = 1;
-    return fast_end(c, t1, y);
+    return fast_end(c, t1, dt, y);
 }
 
 /* A failed right-hand side that a shorter step may avoid. */
