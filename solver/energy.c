@@ -213,6 +213,7 @@ const struct sparse_stats *energy_stats(const struct energy *e)
 int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
                  const struct film_options *o)
 {
+    const double *T = e->b; /* the solution: KLU's in place, or the sweeps' */
     int c, rc, nf;
 
     assemble(e, f, fl, o);
@@ -223,7 +224,7 @@ int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
      * the film makes the matrix dominant) */
     memcpy(e->x, f->T, (size_t)f->n * sizeof(double));
     if (sparse_gauss_seidel(e->s, e->b, e->x) >= 0) {
-        memcpy(e->b, e->x, (size_t)f->n * sizeof(double));
+        T = e->x;
     } else {
         nf = e->s->factorizations;
         rc = sparse_factor(e->s, f->errmsg, sizeof(f->errmsg));
@@ -238,14 +239,14 @@ int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
         }
     }
     for (c = 0; c < f->n; c++) {
-        if (!isfinite(e->b[c])) {
+        if (!isfinite(T[c])) {
             snprintf(f->errmsg, sizeof(f->errmsg),
                      "energy equation gave a non-finite temperature in "
                      "cell %d",
                      c);
             return SOLVER_ENUMERIC;
         }
-        f->T[c] = e->b[c];
+        f->T[c] = T[c];
     }
     energy_balance(f, fl, o);
     return SOLVER_OK;
