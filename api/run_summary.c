@@ -386,7 +386,7 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     const struct cycle_summary *s = c->sum;
     cJSON *o = object(w, obj, "cost");
     double solves[3], newton[3], fact[3], ksol[3], kit[3], kfb[3];
-    double gsol[3], gsw[3], gfb[3];
+    double gsol[3], gsw[3], gfb[3], rup[3], rus[3], rfb[3];
     int k;
 
     if (!o)
@@ -401,6 +401,9 @@ static void cycle_cost(struct writer *w, cJSON *obj,
         gsol[k] = (double)s->gs_solves[k];
         gsw[k] = (double)s->gs_sweeps[k];
         gfb[k] = (double)s->gs_fallbacks[k];
+        rup[k] = (double)s->row_updates[k];
+        rus[k] = (double)s->row_update_solves[k];
+        rfb[k] = (double)s->row_update_fallbacks[k];
     }
     per_part(w, o, "gap_solves", solves, 3);
     per_part(w, o, "newton_iterations", newton, 3);
@@ -408,6 +411,9 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     per_part(w, o, "krylov_solves", ksol, 3);
     per_part(w, o, "krylov_iterations", kit, 3);
     per_part(w, o, "krylov_fallbacks", kfb, 3);
+    per_part(w, o, "row_updates", rup, 3);
+    per_part(w, o, "row_update_solves", rus, 3);
+    per_part(w, o, "row_update_fallbacks", rfb, 3);
     per_part(w, o, "energy_gs_solves", gsol, 3);
     per_part(w, o, "energy_gs_sweeps", gsw, 3);
     per_part(w, o, "energy_gs_fallbacks", gfb, 3);
@@ -809,6 +815,9 @@ static void s_cycle(struct schema *s)
     s_ref(s, props, "krylov_solves", "CycleCountsByPart");
     s_ref(s, props, "krylov_iterations", "CycleCountsByPart");
     s_ref(s, props, "krylov_fallbacks", "CycleCountsByPart");
+    s_ref(s, props, "row_updates", "CycleCountsByPart");
+    s_ref(s, props, "row_update_solves", "CycleCountsByPart");
+    s_ref(s, props, "row_update_fallbacks", "CycleCountsByPart");
     s_ref(s, props, "energy_gs_solves", "CycleCountsByPart");
     s_ref(s, props, "energy_gs_sweeps", "CycleCountsByPart");
     s_ref(s, props, "energy_gs_fallbacks", "CycleCountsByPart");

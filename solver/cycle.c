@@ -870,6 +870,9 @@ static void report_cost(struct cyc *c, struct cycle_summary *s)
         s->krylov_solves[kind] += st.krylov_solves;
         s->krylov_iterations[kind] += st.krylov_iterations;
         s->krylov_fallbacks[kind] += st.krylov_fallbacks;
+        s->row_updates[kind] += st.row_updates;
+        s->row_update_solves[kind] += st.row_update_solves;
+        s->row_update_fallbacks[kind] += st.row_update_fallbacks;
         s->gs_solves[kind] += st.gs_solves;
         s->gs_sweeps[kind] += st.gs_sweeps;
         s->gs_fallbacks[kind] += st.gs_fallbacks;

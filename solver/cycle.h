@@ -237,6 +237,10 @@ struct cycle_summary {
      * and the GMRES that fell back to a factorisation (sparse.h) */
     long factorizations[3], krylov_solves[3], krylov_iterations[3];
     long krylov_fallbacks[3];
+    /* matrices solved by a row update of the last LU, the LU solves of
+     * their W, and the updates that were refused or inexact and
+     * factorised (sparse.h), per kind */
+    long row_updates[3], row_update_solves[3], row_update_fallbacks[3];
     /* the energy systems solved by Gauss-Seidel, its sweeps, and those
      * that gave up for a factorisation (sparse.h), per kind */
     long gs_solves[3], gs_sweeps[3], gs_fallbacks[3];

@@ -174,11 +174,17 @@ static void three_point(struct reynolds *r, const struct film *f, int fidx,
  * A face between two film cells spans the centre distance; a face between
  * a film cell and a fixed region, a boundary or the lumped node spans the
  * half cell on the film side; a face between two fixed cells carries
- * nothing. */
+ * nothing.
+ * Also the magnitude of a film row, dscale, which the identity rows of
+ * fixed and Guembel-cavitated cells are given so that KLU's pivots stay
+ * comparable: twice the faces' conductance per film cell. It is not that
+ * of the active set's rows, so an active-set iteration changes only the
+ * rows of the cells it switches (sparse.h's row update). */
 static void face_coefficients(struct reynolds *r, const struct film *f)
 {
     const struct grid *g = &f->g;
-    int ni = r->ni, nj = r->nj, i, j;
+    int ni = r->ni, nj = r->nj, i, j, nfilm = 0;
+    double gsum = 0.0;
 
     for (j = 0; j < nj; j++) {
         for (i = 0; i < ni; i++) {
@@ -195,6 +201,8 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
                                        edge_distance(f->edge_e[c]) * dist);
             else
                 r->Ge[c] = 0.0;
+            gsum += r->Ge[c];
+            nfilm += fc;
         }
     }
     for (j = 0; j <= nj; j++) {
@@ -215,8 +223,12 @@ static void face_coefficients(struct reynolds *r, const struct film *f)
             } else {
                 r->Gn[fidx] = 0.0;
             }
+            gsum += r->Gn[fidx];
         }
     }
+    r->dscale = nfilm ? 2.0 * gsum / nfilm : 1.0;
+    if (!(r->dscale > 0.0))
+        r->dscale = 1.0;
 }
 
 void reynolds__face_of(const struct reynolds *r, const struct film *f, int c,
@@ -405,14 +417,14 @@ static void row_lump(struct reynolds *r, const struct film *f,
     b[r->n] = rhs;
 }
 
-/* Assembles the matrix and main right-hand side for the active set st.
- * Fixed cells and Guembel-cavitated cells are identity rows scaled to the
- * magnitude of the film rows, so KLU's pivots stay comparable. */
+/* Assembles the matrix and main right-hand side for the active set st,
+ * fixed and Guembel-cavitated cells as identity rows scaled by dscale
+ * (face_coefficients()). */
 static void assemble(struct reynolds *r, const struct film *f,
                      unsigned char *st, const struct film_options *o)
 {
-    int jfo = o->cavitation == FILM_CAV_JFO, c, nfilm = 0;
-    double dsum = 0.0, thr;
+    int jfo = o->cavitation == FILM_CAV_JFO, c;
+    double thr;
 
     memset(r->s->Ax, 0, (size_t)r->s->nnz * sizeof(double));
     for (c = 0; c < r->n; c++) {
@@ -431,12 +443,7 @@ static void assemble(struct reynolds *r, const struct film *f,
             row_cavitated(r, f, c, st, r->b);
         else
             row_pressure(r, f, c, st, jfo, r->b);
-        dsum += fabs(r->s->Ax[r->s->pos_d[c]]);
-        nfilm++;
     }
-    r->dscale = nfilm ? dsum / nfilm : 1.0;
-    if (!(r->dscale > 0.0))
-        r->dscale = 1.0;
     for (c = 0; c < r->n; c++) {
         if (f->region[c]) {
             r->s->Ax[r->s->pos_d[c]] = r->dscale;

@@ -166,6 +166,10 @@ void sparse_destroy(struct sparse *s)
     free(s->row_p);
     free(s->row_slot);
     free(s->row_col);
+    free(s->rows_W);
+    free(s->Ax_rows);
+    free(s->rows_b);
+    free(s->row_mark);
     free(s);
 }
 
@@ -176,6 +180,8 @@ int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz)
     s->pending = 0;
     s->stale = 0;
     s->last_it = -1;
+    s->nrows = 0;
+    s->nrows_w = 0;
     if (s->num) {
         if (klu_refactor(s->Ap, s->Ai, s->Ax, s->sym, s->num, &s->common) &&
             klu_rcond(s->sym, s->num, &s->common) && s->common.rcond > 1e-12) {
@@ -204,14 +210,273 @@ int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz)
     return SOLVER_OK;
 }
 
+/* ---- row updates (sparse.h) ------------------------------------------ */
+
+/* The rows of the update: those whose W is kept (s->rows[0..nrows_w))
+ * and after them those in which Ax now differs from Ax_num. Returns
+ * their number, or -1 when there would be more than SPARSE_ROWS_MAX. */
+static int changed_rows(struct sparse *s)
+{
+    int p, k = s->nrows_w, i;
+
+    for (i = 0; i < k; i++)
+        s->row_mark[s->rows[i]] = 1;
+    for (p = 0; p < s->nnz; p++) {
+        int r = s->Ai[p];
+
+        if (s->Ax[p] == s->Ax_num[p] || s->row_mark[r])
+            continue;
+        if (k == SPARSE_ROWS_MAX) {
+            k = -1;
+            break;
+        }
+        s->row_mark[r] = 1;
+        s->rows[k++] = r;
+    }
+    for (i = 0; i < (k < 0 ? SPARSE_ROWS_MAX : k); i++)
+        s->row_mark[s->rows[i]] = 0;
+    return k;
+}
+
+/* The capacitance matrix's LU in place, rows pivoted by the largest
+ * entry of each column: 0, or -1 when a pivot is below SPARSE_ROWS_PIVOT
+ * of the largest entry or of the identity's 1 (C = I + D W: a pivot far
+ * below both is the cancellation of a near singular update), or not
+ * finite. */
+static int capacitance_lu(struct sparse *s)
+{
+    double(*C)[SPARSE_ROWS_MAX] = s->rows_C, big = 1.0;
+    int k = s->nrows, i, j, q;
+
+    for (i = 0; i < k; i++)
+        for (j = 0; j < k; j++)
+            big = fmax(big, fabs(C[i][j]));
+    for (j = 0; j < k; j++) {
+        int piv = j;
+
+        for (i = j + 1; i < k; i++)
+            if (fabs(C[i][j]) > fabs(C[piv][j]))
+                piv = i;
+        if (!(fabs(C[piv][j]) > SPARSE_ROWS_PIVOT * big) || !isfinite(big))
+            return -1;
+        s->rows_piv[j] = piv;
+        for (q = 0; q < k && piv != j; q++) {
+            double t = C[j][q];
+
+            C[j][q] = C[piv][q];
+            C[piv][q] = t;
+        }
+        for (i = j + 1; i < k; i++) {
+            double l = C[i][j] /= C[j][j];
+
+            for (q = j + 1; q < k; q++)
+                C[i][q] -= l * C[j][q];
+        }
+    }
+    return 0;
+}
+
+/* t = C^-1 t on the capacitance matrix's LU. */
+static void capacitance_solve(const struct sparse *s, double *t)
+{
+    int k = s->nrows, i, j;
+
+    for (j = 0; j < k; j++) {
+        double x = t[j];
+
+        t[j] = t[s->rows_piv[j]];
+        t[s->rows_piv[j]] = x;
+    }
+    for (j = 0; j < k; j++)
+        for (i = j + 1; i < k; i++)
+            t[i] -= s->rows_C[i][j] * t[j];
+    for (j = k - 1; j >= 0; j--) {
+        for (i = j + 1; i < k; i++)
+            t[j] -= s->rows_C[j][i] * t[i];
+        t[j] /= s->rows_C[j][j];
+    }
+}
+
+/* sum over the changed row r's entries of its change times y */
+static double row_change_dot(const struct sparse *s, int r, const double *y)
+{
+    double d = 0.0;
+    int q;
+
+    for (q = s->row_p[r]; q < s->row_p[r + 1]; q++) {
+        int slot = s->row_slot[q];
+
+        d += (s->Ax_rows[slot] - s->Ax_num[slot]) * y[s->row_col[q]];
+    }
+    return d;
+}
+
+/* The row update of Ax on the LU of Ax_num (sparse.h): 0, or -1 when it
+ * is refused (more rows than SPARSE_ROWS_MAX, a near singular
+ * capacitance matrix, no memory), the caller factorising instead. W's
+ * columns depend on the LU alone, so those of earlier updates on it are
+ * kept and only a new row's is solved for; a row whose values went back
+ * to the LU's is a row of the identity in C. */
+static int row_update(struct sparse *s)
+{
+    size_t nu = (size_t)s->nu;
+    int k, i, j, nw = s->nrows_w;
+
+    s->nrows = 0;
+    if (!s->rows_W) {
+        s->rows_W = malloc(SPARSE_ROWS_MAX * nu * sizeof(double));
+        s->Ax_rows = malloc((size_t)s->nnz * sizeof(double));
+        s->row_mark = calloc(nu, 1);
+        if (!s->rows_W || !s->Ax_rows || !s->row_mark) {
+            free(s->rows_W);
+            free(s->Ax_rows);
+            free(s->row_mark);
+            s->rows_W = s->Ax_rows = NULL;
+            s->row_mark = NULL;
+            return -1;
+        }
+    }
+    if (!s->row_p && build_rows(s))
+        return -1;
+    k = changed_rows(s);
+    if (k < 0)
+        return -1;
+    if (k > nw) {
+        double *W = s->rows_W + (size_t)nw * nu;
+
+        memset(W, 0, (size_t)(k - nw) * nu * sizeof(double));
+        for (i = nw; i < k; i++)
+            W[(size_t)(i - nw) * nu + (size_t)s->rows[i]] = 1.0;
+        if (!klu_solve(s->sym, s->num, s->nu, k - nw, W, &s->common))
+            return -1;
+        s->nrows_w = k;
+        s->st.row_update_solves += k - nw;
+    }
+    memcpy(s->Ax_rows, s->Ax, (size_t)s->nnz * sizeof(double));
+    s->nrows = k;
+    for (i = 0; i < k; i++)
+        for (j = 0; j < k; j++)
+            s->rows_C[i][j] =
+                (i == j) +
+                row_change_dot(s, s->rows[i], s->rows_W + (size_t)j * nu);
+    if (capacitance_lu(s)) {
+        s->nrows = 0;
+        s->st.row_update_fallbacks++;
+        return -1;
+    }
+    s->rows_checked = 0;
+    s->st.row_updates++;
+    return 0;
+}
+
+/* y -= W C^-1 D y: the solution of the updated matrix from y = A^-1 b. */
+static void row_correct(const struct sparse *s, double *y)
+{
+    double t[SPARSE_ROWS_MAX];
+    size_t nu = (size_t)s->nu, c;
+    int i;
+
+    for (i = 0; i < s->nrows; i++)
+        t[i] = row_change_dot(s, s->rows[i], y);
+    capacitance_solve(s, t);
+    for (i = 0; i < s->nrows; i++) {
+        const double *w = s->rows_W + (size_t)i * nu;
+
+        for (c = 0; c < nu; c++)
+            y[c] -= t[i] * w[c];
+    }
+}
+
+/* max_i |b - A x|_i / (|A_i| |x|_max + |b_i|) for the updated matrix,
+ * |A_i| the sum of row i's magnitudes (infinite if not finite): the
+ * backward error of x normwise in x, row by row. Componentwise in x it
+ * would not do: the Woodbury correction satisfies a changed row by
+ * cancellation, at the round-off of y rather than of x. */
+static double backward_error(const struct sparse *s, const double *b,
+                             const double *x)
+{
+    double *res = s->work, *mag = s->work + s->nu, w = 0.0, xmax = 0.0;
+    int i, j, p;
+
+    for (i = 0; i < s->nu; i++) {
+        res[i] = b[i];
+        mag[i] = 0.0;
+        xmax = fmax(xmax, fabs(x[i]));
+    }
+    for (j = 0; j < s->nu; j++)
+        for (p = s->Ap[j]; p < s->Ap[j + 1]; p++) {
+            res[s->Ai[p]] -= s->Ax_rows[p] * x[j];
+            mag[s->Ai[p]] += fabs(s->Ax_rows[p]);
+        }
+    for (i = 0; i < s->nu; i++) {
+        double d = mag[i] * xmax + fabs(b[i]);
+        double e = d > 0.0 ? fabs(res[i]) / d : fabs(res[i]);
+
+        if (!isfinite(e))
+            return INFINITY;
+        w = fmax(w, e);
+    }
+    return w;
+}
+
+/* The right-hand sides on the row update in use. Those of the first
+ * solve on an update are checked by their backward error (later ones
+ * share its W and C); one beyond SPARSE_ROWS_BERR has them all solved
+ * again on a fresh factorisation. */
+static int solve_rows(struct sparse *s, double *b, int nrhs)
+{
+    size_t nu = (size_t)s->nu, sz = (size_t)nrhs * nu * sizeof(double);
+    int r, check = !s->rows_checked;
+    char msg[128];
+
+    if (check && nrhs > s->rows_b_cap) {
+        double *nb = realloc(s->rows_b, sz);
+
+        if (!nb)
+            return SOLVER_ENOMEM;
+        s->rows_b = nb;
+        s->rows_b_cap = nrhs;
+    }
+    if (check)
+        memcpy(s->rows_b, b, sz);
+    if (!klu_solve(s->sym, s->num, s->nu, nrhs, b, &s->common))
+        return SOLVER_ESINGULAR;
+    for (r = 0; r < nrhs; r++)
+        row_correct(s, b + (size_t)r * nu);
+    if (!check)
+        return SOLVER_OK;
+    s->rows_checked = 1;
+    for (r = 0; r < nrhs; r++)
+        if (!(backward_error(s, s->rows_b + (size_t)r * nu,
+                             b + (size_t)r * nu) <= SPARSE_ROWS_BERR))
+            break;
+    if (r == nrhs)
+        return SOLVER_OK;
+    s->st.row_update_fallbacks++;
+    if (sparse_factor_fresh(s, msg, sizeof(msg)))
+        return SOLVER_ESINGULAR;
+    memcpy(b, s->rows_b, sz);
+    if (!klu_solve(s->sym, s->num, s->nu, nrhs, b, &s->common))
+        return SOLVER_ESINGULAR;
+    return SOLVER_OK;
+}
+
 int sparse_factor(struct sparse *s, char *msg, size_t msz)
 {
-    if (s->num &&
-        memcmp(s->Ax, s->Ax_num, (size_t)s->nnz * sizeof(double)) == 0) {
+    size_t bytes = (size_t)s->nnz * sizeof(double);
+
+    if (s->num && memcmp(s->Ax, s->Ax_num, bytes) == 0) {
         s->pending = 0;
+        s->nrows = 0;
         s->st.reuses++;
         return SOLVER_OK;
     }
+    if (s->num && s->nrows > 0 && memcmp(s->Ax, s->Ax_rows, bytes) == 0) {
+        s->st.reuses++;
+        return SOLVER_OK;
+    }
+    if (s->num && !s->krylov && row_update(s) == 0)
+        return SOLVER_OK;
     if (s->num && s->krylov && !s->stale) {
         s->pending = 1;
         s->last_it = -1;
@@ -382,6 +647,8 @@ int sparse_solve(struct sparse *s, double *b, int nrhs)
 
     if (!s->num)
         return SOLVER_ESINGULAR;
+    if (s->nrows > 0)
+        return solve_rows(s, b, nrhs);
     if (s->pending) {
         done = solve_pending(s, b, nrhs);
         if (done < 0)

@@ -26,6 +26,23 @@
  * GMRES of its first took so many iterations that theirs would cost more
  * (an iteration about 1.5 LU solves, a factorisation about
  * SPARSE_FACTOR_COST: measured on the cycle's 512- and 864-cell films).
+ *
+ * Without krylov, a matrix that differs from the last factorised one in
+ * a few rows (the cells an active-set iteration switches, the lumped
+ * node's linearisation) is solved on that LU by the Woodbury identity:
+ * A' = A + E D with E the unit columns of the k changed rows and D their
+ * changes, so A'^-1 b = y - W C^-1 D y with y = A^-1 b, W = A^-1 E and
+ * the k x k capacitance matrix C = I + D W. W costs an LU solve a row
+ * and depends on the LU alone, so the columns of the rows of earlier
+ * updates on the same LU are kept (the lumped node's row, changed at
+ * every Newton iteration of a slipper, is solved for once); each
+ * right-hand side costs one solve more and O(k nu). A factorisation
+ * costs about SPARSE_FACTOR_COST solves, so k is held to
+ * SPARSE_ROWS_MAX. The update is refused, and the matrix factorised,
+ * when C's pivots say it is near singular; the solutions of the first
+ * solve on an update are checked by their componentwise backward error
+ * max_i |b - A'x|_i / (|A'||x| + |b|)_i, and one beyond SPARSE_ROWS_BERR
+ * has them solved again on a fresh factorisation.
  * Unknown k < n is cell k; unknown n, if lumped, is the node.
  */
 #ifndef SWASHGAP_SPARSE_H
@@ -43,6 +60,14 @@
 #define SPARSE_KRYLOV_REFRESH 5
 #define SPARSE_FACTOR_COST    15.0
 
+/* Row updates of the last LU: at most SPARSE_ROWS_MAX changed rows; the
+ * capacitance matrix's smallest pivot relative to its largest, and the
+ * componentwise backward error of each solution, beyond which the
+ * matrix is factorised instead. */
+#define SPARSE_ROWS_MAX   16
+#define SPARSE_ROWS_PIVOT 1e-8
+#define SPARSE_ROWS_BERR  1e-11
+
 /* Gauss-Seidel (sparse_gauss_seidel()): the largest change of an unknown
  * in a sweep that counts as converged, relative to the largest unknown;
  * the symmetric sweeps allowed; after SPARSE_GS_PROBE sweeps, a
@@ -57,10 +82,13 @@ struct sparse_stats {
     long reuses;         /* matrices equal to the last factorised one */
     long krylov_solves;  /* right-hand sides solved by GMRES */
     long krylov_iterations;
-    long krylov_fallbacks; /* GMRES that did not converge: factorised */
-    long gs_solves;        /* systems solved by Gauss-Seidel */
-    long gs_sweeps;        /* its symmetric sweeps, the given-up ones too */
-    long gs_fallbacks;     /* Gauss-Seidel that gave up */
+    long krylov_fallbacks;     /* GMRES that did not converge: factorised */
+    long row_updates;          /* matrices solved by a row update of the LU */
+    long row_update_solves;    /* LU solves for their W (a row each) */
+    long row_update_fallbacks; /* updates refused or inexact: factorised */
+    long gs_solves;            /* systems solved by Gauss-Seidel */
+    long gs_sweeps;            /* its symmetric sweeps, the given-up ones too */
+    long gs_fallbacks;         /* Gauss-Seidel that gave up */
 };
 
 struct sparse {
@@ -74,6 +102,16 @@ struct sparse {
     int last_it;    /* iterations of the last GMRES (-1: none yet on Ax) */
     int stale;      /* the last LU stopped paying: factorise the next */
     double *work;   /* GMRES: MAXIT + 1 basis vectors, z, a copy of b */
+    /* the row update in use (nrows > 0): Ax_rows differs from Ax_num in
+     * rows[], W = A^-1 E (nu x nrows, E the unit columns of those rows),
+     * C = I + D W (D the rows' changes) as its LU with row pivots */
+    int nrows, rows[SPARSE_ROWS_MAX], rows_piv[SPARSE_ROWS_MAX];
+    int nrows_w;      /* W's columns kept for the LU: rows[0..nrows_w) */
+    int rows_checked; /* the update's backward error was checked */
+    double rows_C[SPARSE_ROWS_MAX][SPARSE_ROWS_MAX];
+    double *rows_W, *Ax_rows, *rows_b; /* rows_b: rows_b_cap right-hand sides */
+    int rows_b_cap;
+    unsigned char *row_mark; /* nu: scratch of the changed-row scan */
     struct sparse_stats st;
     int *pos[GRID_NDIR]; /* n: slot of (c, neighbour in dir); -1 none */
     int *pos_d;          /* n: slot of (c, c) */
@@ -98,8 +136,10 @@ struct sparse *sparse_create(const struct grid *g, int lumped);
 void sparse_destroy(struct sparse *s);
 
 /* Makes the values in Ax the system's: nothing when they are those of
- * the last factorisation (a reuse); with krylov and a last LU still
- * within its budget, nothing either (the solves go through GMRES);
+ * the last factorisation or of the row update in use (a reuse); without
+ * krylov, a row update when at most SPARSE_ROWS_MAX rows changed; with
+ * krylov and a last LU still within its budget, nothing (the solves go
+ * through GMRES);
  * otherwise klu_refactor on the previous pivot order when that succeeds
  * with rcond > 1e-12, else a full klu_factor with pivoting. Returns 0 or
  * SOLVER_ESINGULAR, with the KLU status and rcond written into msg (size
@@ -111,9 +151,9 @@ int sparse_factor(struct sparse *s, char *msg, size_t msz);
 int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz);
 
 /* Solves in place for nrhs right-hand sides stored one after another in
- * b (nu each): by KLU, or by GMRES on the last LU (falling back to a fresh
- * factorisation, see above). Returns 0, SOLVER_ESINGULAR, or
- * SOLVER_ENOMEM (GMRES's workspace). */
+ * b (nu each): by KLU, with the row update in use, or by GMRES on the
+ * last LU (either falling back to a fresh factorisation, see above).
+ * Returns 0, SOLVER_ESINGULAR, or SOLVER_ENOMEM. */
 int sparse_solve(struct sparse *s, double *b, int nrhs);
 
 /* Solves A x = b for the values in Ax by symmetric Gauss-Seidel sweeps

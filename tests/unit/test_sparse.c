@@ -3,7 +3,10 @@
  * older LU: GMRES converges in k + 1 iterations for a change of rank k and
  * in a few for a small change of every value, a matrix that changed too
  * much falls back to a fresh factorisation, an unchanged one keeps its
- * own; Gauss-Seidel meets KLU on a dominant matrix without a factorisation
+ * own; without krylov a few changed rows are solved on the old LU by a
+ * row update (the answer a fresh LU's), and too many rows, a near
+ * singular update or an inexact one are factorised; Gauss-Seidel meets
+ * KLU on a dominant matrix without a factorisation
  * and gives up early on a barely dominant one; every answer is checked by
  * its residual against the matrix it was for.
  */
@@ -173,12 +176,208 @@ START_TEST(unchanged_matrix_keeps_its_lu)
     ck_assert_int_eq(f.s->st.reuses, 1);
     ck_assert_int_eq(f.s->st.factorizations, 1);
     solve_checked(f.s, 2);
-    /* without krylov a changed matrix is factorised at once */
+    /* without krylov a matrix changed in every row is factorised at once */
     fill(f.s, 0.01, 7);
     ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
     ck_assert_int_eq(f.s->st.factorizations, 2);
     solve_checked(f.s, 1);
     ck_assert_int_eq(f.s->st.krylov_solves, 0);
+    teardown(&f);
+}
+END_TEST
+
+/* Row c scaled by k (its diagonal only when diag_only). */
+static void scale_row(struct sparse *s, int c, double k, int diag_only)
+{
+    int d;
+
+    s->Ax[s->pos_d[c]] *= k;
+    for (d = 0; d < GRID_NDIR && !diag_only; d++)
+        if (s->pos[d][c] >= 0)
+            s->Ax[s->pos[d][c]] *= k;
+}
+
+/* Row c made an identity row of value v, as a cell that cavitates. */
+static void identity_row(struct sparse *s, int c, double v)
+{
+    int d;
+
+    for (d = 0; d < GRID_NDIR; d++)
+        if (s->pos[d][c] >= 0)
+            s->Ax[s->pos[d][c]] = 0.0;
+    s->Ax[s->pos_d[c]] = v;
+}
+
+/* The largest difference between the solutions of nrhs right-hand sides
+ * on the LU in use and on a fresh factorisation of the same matrix,
+ * relative to the largest unknown; each residual is checked too. */
+static double against_fresh_lu(struct sparse *s, int nrhs)
+{
+    size_t nu = (size_t)s->nu, sz = nu * (size_t)nrhs * sizeof(double);
+    double *b = malloc(sz), *x = malloc(sz), *xf = malloc(sz);
+    double big = 0.0, err = 0.0;
+    char msg[128];
+    size_t k;
+
+    ck_assert(b && x && xf);
+    for (k = 0; k < nu * (size_t)nrhs; k++)
+        b[k] = 1.0 + (double)(k % nu % (k / nu + 2));
+    memcpy(x, b, sz);
+    ck_assert_int_eq(sparse_solve(s, x, nrhs), SOLVER_OK);
+    for (k = 0; k < (size_t)nrhs; k++)
+        ck_assert_double_lt(residual(s, x + k * nu, b + k * nu), 1e-12);
+    ck_assert_int_eq(sparse_factor_fresh(s, msg, sizeof(msg)), SOLVER_OK);
+    memcpy(xf, b, sz);
+    ck_assert_int_eq(sparse_solve(s, xf, nrhs), SOLVER_OK);
+    for (k = 0; k < nu * (size_t)nrhs; k++) {
+        big = fmax(big, fabs(xf[k]));
+        err = fmax(err, fabs(x[k] - xf[k]));
+    }
+    free(b);
+    free(x);
+    free(xf);
+    return err / big;
+}
+
+START_TEST(few_changed_rows_are_solved_on_the_old_lu)
+{
+    /* without krylov: three cells that cavitate (identity rows), then the
+     * diagonal of a fourth (the lumped node's linearisation), then the
+     * first cell back to its row. No factorisation; W solved for once a
+     * row; each answer that of a fresh LU to round-off */
+    struct fixture f;
+    char msg[128];
+    double v37;
+    struct sparse_stats st;
+
+    setup(&f);
+    f.s->krylov = 0;
+    v37 = f.s->Ax[f.s->pos_d[37]];
+    identity_row(f.s, 37, 3.0);
+    identity_row(f.s, 38, 3.0);
+    identity_row(f.s, 100, 3.0);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.factorizations, 1);
+    ck_assert_int_eq(f.s->st.row_updates, 1);
+    ck_assert_int_eq(f.s->st.row_update_solves, 3);
+    solve_checked(f.s, 3);
+    /* the same matrix again: the update is kept */
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.row_updates, 1);
+    ck_assert_int_eq(f.s->st.reuses, 1);
+    scale_row(f.s, 150, 1.5, 1);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.row_updates, 2);
+    ck_assert_int_eq(f.s->st.row_update_solves, 4);
+    solve_checked(f.s, 2);
+    fill(f.s, 0.0, 1);
+    identity_row(f.s, 38, 3.0);
+    identity_row(f.s, 100, 3.0);
+    scale_row(f.s, 150, 1.5, 1);
+    ck_assert_double_eq(f.s->Ax[f.s->pos_d[37]], v37);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.row_updates, 3);
+    ck_assert_int_eq(f.s->st.row_update_solves, 4);
+    ck_assert_int_eq(f.s->st.factorizations, 1);
+    st = f.s->st;
+    ck_assert_double_lt(against_fresh_lu(f.s, 3), 1e-13);
+    ck_assert_int_eq(st.row_update_fallbacks, 0);
+    teardown(&f);
+}
+END_TEST
+
+START_TEST(many_changed_rows_are_factorised)
+{
+    struct fixture f;
+    char msg[128];
+    int k;
+
+    setup(&f);
+    f.s->krylov = 0;
+    for (k = 0; k <= SPARSE_ROWS_MAX; k++)
+        identity_row(f.s, 10 + 7 * k, 3.0);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.factorizations, 2);
+    ck_assert_int_eq(f.s->st.row_updates, 0);
+    solve_checked(f.s, 1);
+    /* from the new LU, one row more is an update again, of one row */
+    identity_row(f.s, 5, 3.0);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(f.s->st.factorizations, 2);
+    ck_assert_int_eq(f.s->st.row_updates, 1);
+    ck_assert_int_eq(f.s->st.row_update_solves, 1);
+    solve_checked(f.s, 1);
+    teardown(&f);
+}
+END_TEST
+
+/* Row c and its right-hand side scaled by k, which leaves the solution
+ * as it was: the largest difference of the solution after, through
+ * sparse_factor() and sparse_solve(), from the one before, relative to
+ * the largest unknown. */
+static double scaled_row_error(struct sparse *s, int c, double k)
+{
+    double *x0 = malloc((size_t)s->nu * sizeof(double));
+    double *x1 = malloc((size_t)s->nu * sizeof(double));
+    double big = 0.0, err = 0.0;
+    char msg[128];
+    int q;
+
+    ck_assert(x0 && x1);
+    for (q = 0; q < s->nu; q++)
+        x0[q] = x1[q] = 1.0 + q % 3;
+    x1[c] *= k;
+    ck_assert_int_eq(sparse_solve(s, x0, 1), SOLVER_OK);
+    scale_row(s, c, k, 0);
+    ck_assert_int_eq(sparse_factor(s, msg, sizeof(msg)), SOLVER_OK);
+    ck_assert_int_eq(sparse_solve(s, x1, 1), SOLVER_OK);
+    for (q = 0; q < s->nu; q++) {
+        big = fmax(big, fabs(x0[q]));
+        err = fmax(err, fabs(x1[q] - x0[q]));
+    }
+    free(x0);
+    free(x1);
+    return err / big;
+}
+
+START_TEST(near_singular_update_is_factorised)
+{
+    /* a row scaled by 1e-10: the capacitance matrix is 1e-10, below
+     * SPARSE_ROWS_PIVOT, where the update would lose ten digits, so it is
+     * refused; KLU's row scaling takes it in its stride */
+    struct fixture f;
+    char msg[128];
+
+    setup(&f);
+    f.s->krylov = 0;
+    ck_assert_double_lt(scaled_row_error(f.s, 60, 1e-10), 1e-12);
+    ck_assert_int_eq(f.s->st.row_update_fallbacks, 1);
+    ck_assert_int_eq(f.s->st.row_updates, 0);
+    ck_assert_int_eq(f.s->st.factorizations, 2);
+    /* a zero row: singular, which the fresh factorisation reports */
+    identity_row(f.s, 61, 0.0);
+    ck_assert_int_eq(sparse_factor(f.s, msg, sizeof(msg)), SOLVER_ESINGULAR);
+    ck_assert_int_eq(f.s->st.row_update_fallbacks, 2);
+    ck_assert_ptr_nonnull(strstr(msg, "singular"));
+    teardown(&f);
+}
+END_TEST
+
+START_TEST(inexact_update_is_solved_again_on_a_fresh_lu)
+{
+    /* a row scaled by 1e-7: C's pivot passes SPARSE_ROWS_PIVOT, but the
+     * correction cancels to about 1e-9 of the solution, beyond
+     * SPARSE_ROWS_BERR, so the update is made, its solve found inexact
+     * and done again on a factorisation (measured: the check fails from
+     * 1e-6 down, passes at 1e-5) */
+    struct fixture f;
+
+    setup(&f);
+    f.s->krylov = 0;
+    ck_assert_double_lt(scaled_row_error(f.s, 60, 1e-7), 1e-12);
+    ck_assert_int_eq(f.s->st.row_updates, 1);
+    ck_assert_int_eq(f.s->st.row_update_fallbacks, 1);
+    ck_assert_int_eq(f.s->st.factorizations, 2);
     teardown(&f);
 }
 END_TEST
@@ -263,6 +462,12 @@ Suite *sparse_suite(void)
     tcase_add_test(tc, small_change_is_solved_on_the_old_lu);
     tcase_add_test(tc, changed_too_much_falls_back_to_a_factorisation);
     tcase_add_test(tc, unchanged_matrix_keeps_its_lu);
+    suite_add_tcase(s, tc);
+    tc = tcase_create("row_update");
+    tcase_add_test(tc, few_changed_rows_are_solved_on_the_old_lu);
+    tcase_add_test(tc, many_changed_rows_are_factorised);
+    tcase_add_test(tc, near_singular_update_is_factorised);
+    tcase_add_test(tc, inexact_update_is_solved_again_on_a_fresh_lu);
     suite_add_tcase(s, tc);
     tc = tcase_create("gauss_seidel");
     tcase_add_test(tc, gauss_seidel_meets_klu_where_the_matrix_is_dominant);
