@@ -64,7 +64,7 @@
  * capacitance matrix's smallest pivot relative to its largest, and the
  * componentwise backward error of each solution, beyond which the
  * matrix is factorised instead. */
-#define SPARSE_ROWS_MAX   16
+#define SPARSE_ROWS_MAX   8
 #define SPARSE_ROWS_PIVOT 1e-8
 #define SPARSE_ROWS_BERR  1e-11
 
