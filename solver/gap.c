@@ -34,12 +34,13 @@ void gap_floor_heights(struct film *f, double h_floor_m)
 {
     int c;
 
+    /* as fmax() (a NaN height becomes the floor) without its libm call */
     for (c = 0; c < f->n; c++) {
-        f->h[c] = fmax(f->h[c], h_floor_m);
-        f->h_e[c] = fmax(f->h_e[c], h_floor_m);
+        f->h[c] = f->h[c] > h_floor_m ? f->h[c] : h_floor_m;
+        f->h_e[c] = f->h_e[c] > h_floor_m ? f->h_e[c] : h_floor_m;
     }
     for (c = 0; c < f->nf; c++)
-        f->h_n[c] = fmax(f->h_n[c], h_floor_m);
+        f->h_n[c] = f->h_n[c] > h_floor_m ? f->h_n[c] : h_floor_m;
 }
 
 double gap_contact_pressure(const double *h_geom, int c,

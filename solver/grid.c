@@ -142,19 +142,3 @@ double grid_theta_c(const struct grid *g, int i)
 {
     return (i + 0.5) * g->dtheta;
 }
-
-int grid_neighbour(const struct grid *g, int c, int dir)
-{
-    int ni = g->ni, i = c % ni, j = c / ni;
-
-    switch (dir) {
-    case GRID_E:
-        return j * ni + (i + 1) % ni;
-    case GRID_W:
-        return j * ni + (i + ni - 1) % ni;
-    case GRID_N:
-        return j + 1 < g->nj ? c + ni : -1;
-    default:
-        return j > 0 ? c - ni : -1;
-    }
-}

@@ -56,8 +56,23 @@ void grid_faces_uniform(double *out, int n, double a, double b);
 enum { GRID_E, GRID_W, GRID_N, GRID_S, GRID_NDIR };
 
 /* The neighbour of cell c across its face in direction dir, or -1 beyond
- * the south or north boundary. */
-int grid_neighbour(const struct grid *g, int c, int dir);
+ * the south or north boundary. Inline: every face lookup of the Reynolds
+ * and energy assembly asks it. */
+static inline int grid_neighbour(const struct grid *g, int c, int dir)
+{
+    int ni = g->ni, i = c % ni, j = c / ni;
+
+    switch (dir) {
+    case GRID_E:
+        return j * ni + (i + 1) % ni;
+    case GRID_W:
+        return j * ni + (i + ni - 1) % ni;
+    case GRID_N:
+        return j + 1 < g->nj ? c + ni : -1;
+    default:
+        return j > 0 ? c - ni : -1;
+    }
+}
 
 /* Cell centre angle (rad) of index i. */
 double grid_theta_c(const struct grid *g, int i);

@@ -684,7 +684,10 @@ static double gs_pass(const struct sparse *s, const double *b, double *x,
         xr = sum / d;
         if (!(d != 0.0) || !isfinite(xr))
             return NAN;
-        change = fmax(change, fabs(xr - x[r]));
+        /* not fmax(): a libm call per row; a NaN in x is replaced by
+         * the finite xr, and the backward pass measures it */
+        if (fabs(xr - x[r]) > change)
+            change = fabs(xr - x[r]);
         x[r] = xr;
     }
     return change;
@@ -701,12 +704,21 @@ int sparse_gauss_seidel(struct sparse *s, const double *b, double *x)
     for (it = 1; it <= SPARSE_GS_MAX_SWEEPS; it++) {
         double change, scale = 0.0, rate;
 
-        change = fmax(gs_pass(s, b, x, 0, 1), gs_pass(s, b, x, s->nu - 1, -1));
+        /* the larger change of the two passes, NaN if either failed
+         * (fmax() would drop a NaN) */
+        change = gs_pass(s, b, x, 0, 1);
+        if (!isnan(change)) {
+            double back = gs_pass(s, b, x, s->nu - 1, -1);
+
+            if (isnan(back) || back > change)
+                change = back;
+        }
         s->st.gs_sweeps++;
         if (isnan(change))
             break;
         for (k = 0; k < s->nu; k++)
-            scale = fmax(scale, fabs(x[k]));
+            if (fabs(x[k]) > scale)
+                scale = fabs(x[k]);
         if (change <= SPARSE_GS_TOL * scale)
             return it;
         /* the sweeps still needed at the contraction seen so far */
