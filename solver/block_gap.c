@@ -349,6 +349,7 @@ static void set_film(struct block_gap *g, const struct block_state *st)
     struct film *f = g->f;
     const struct grid *gr = &f->g;
     double R = g->geo.r_seal_m[3], w = st->omega_rad_s;
+    struct gap_plane pl = gap_plane(st->h_m, R);
     int ni = gr->ni, nj = gr->nj, i, j, k;
 
     for (j = 0; j < nj; j++) {
@@ -358,12 +359,11 @@ static void set_film(struct block_gap *g, const struct block_state *st)
         for (i = 0; i < ni; i++) {
             int c = j * ni + i;
             double cs = gr->cos_c[i], sn = gr->sin_c[i];
-            double h = gap_plane_height(st->h_m, R, r * cs, r * sn);
+            double h = gap_plane_at(&pl, r * cs, r * sn);
 
             g->h_geom[c] = h;
             f->h[c] = h;
-            f->h_e[c] = gap_plane_height(st->h_m, R, r * gr->cos_e[i],
-                                         r * gr->sin_e[i]);
+            f->h_e[c] = gap_plane_at(&pl, r * gr->cos_e[i], r * gr->sin_e[i]);
             f->u_e[c] = 0.5 * w * r;
             f->du_i[c] = w * r;
             f->du_j[c] = 0.0;
@@ -388,8 +388,7 @@ static void set_film(struct block_gap *g, const struct block_state *st)
         for (i = 0; i < ni; i++) {
             int fi = j * ni + i;
 
-            f->h_n[fi] = gap_plane_height(st->h_m, R, r * gr->cos_c[i],
-                                          r * gr->sin_c[i]);
+            f->h_n[fi] = gap_plane_at(&pl, r * gr->cos_c[i], r * gr->sin_c[i]);
             f->u_n[fi] = 0.0;
         }
     }

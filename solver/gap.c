@@ -12,12 +12,16 @@ static const double plane_cos[3] = {0.0, -0.86602540378443865,
                                     0.86602540378443865};
 static const double plane_sin[3] = {1.0, -0.5, -0.5};
 
-double gap_plane_height(const double h[3], double R, double x, double y)
+struct gap_plane gap_plane(const double h[3], double R)
 {
-    double dhk[3];
+    struct gap_plane p = {(h[0] + h[1] + h[2]) / 3.0, 0.0, 0.0};
+    int k;
 
-    gap_plane_unit(R, x, y, dhk);
-    return h[0] * dhk[0] + h[1] * dhk[1] + h[2] * dhk[2];
+    for (k = 0; k < 3; k++) {
+        p.b += 2.0 * h[k] * plane_cos[k] / (3.0 * R);
+        p.c += 2.0 * h[k] * plane_sin[k] / (3.0 * R);
+    }
+    return p;
 }
 
 void gap_plane_unit(double R, double x, double y, double dhk[3])

@@ -54,10 +54,19 @@ void gap_floor_heights(struct film *f, double h_floor_m);
 double gap_contact_pressure(const double *h_geom, int c,
                             const struct film_options *o);
 
-/* Film height of the plane through three points on the circle of radius
- * R at 90, 210 and 330 degrees with heights h[3], at (x, y); and dh/dh_k
- * at (x, y) in dhk[3]. Used by the slipper and the block. */
-double gap_plane_height(const double h[3], double R, double x, double y);
+/* The plane h = a + b x + c y through three points on the circle of
+ * radius R at 90, 210 and 330 degrees with heights h[3] (gap_plane()),
+ * its height at (x, y) (gap_plane_at(), inline: a film's every cell and
+ * face asks it at every solve), and dh/dh_k at (x, y) in dhk[3]. Used by
+ * the slipper and the block. */
+struct gap_plane {
+    double a, b, c;
+};
+struct gap_plane gap_plane(const double h[3], double R);
+static inline double gap_plane_at(const struct gap_plane *p, double x, double y)
+{
+    return p->a + p->b * x + p->c * y;
+}
 void gap_plane_unit(double R, double x, double y, double dhk[3]);
 
 #endif

@@ -164,6 +164,7 @@ static void set_film(struct slipper_gap *g, const struct slipper_state *st,
     const struct grid *gr = &f->g;
     double Ro = g->geo.outer_radius_m, d = g->geo.orifice_diameter_m;
     double mu_c = fluid_viscosity(fl, st->p_chamber_Pa, st->T_chamber_C);
+    struct gap_plane pl = gap_plane(st->h_m, Ro);
     double sinc;
     int ni = gr->ni, nj = gr->nj, i, j, k;
 
@@ -174,11 +175,11 @@ static void set_film(struct slipper_gap *g, const struct slipper_state *st,
             int c = j * ni + i;
             double cs = gr->cos_c[i], sn = gr->sin_c[i], ce = gr->cos_e[i];
             double se = gr->sin_e[i], dux, duy;
-            double h = gap_plane_height(st->h_m, Ro, r * cs, r * sn);
+            double h = gap_plane_at(&pl, r * cs, r * sn);
 
             g->h_geom[c] = h;
             f->h[c] = h;
-            f->h_e[c] = gap_plane_height(st->h_m, Ro, r * ce, r * se);
+            f->h_e[c] = gap_plane_at(&pl, r * ce, r * se);
             rel_velocity(st, r * cs, r * sn, &dux, &duy);
             f->du_i[c] = -dux * sn + duy * cs;
             f->du_j[c] = dux * cs + duy * sn;
@@ -202,7 +203,7 @@ static void set_film(struct slipper_gap *g, const struct slipper_state *st,
             int fi = j * ni + i;
             double cs = gr->cos_c[i], sn = gr->sin_c[i], dux, duy;
 
-            f->h_n[fi] = gap_plane_height(st->h_m, Ro, r * cs, r * sn);
+            f->h_n[fi] = gap_plane_at(&pl, r * cs, r * sn);
             rel_velocity(st, r * cs, r * sn, &dux, &duy);
             f->u_n[fi] = -0.5 * sinc * (dux * cs + duy * sn);
         }

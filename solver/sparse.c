@@ -139,6 +139,17 @@ static int build_rows(struct sparse *s)
             s->row_slot[q] = p;
             s->row_col[q] = j;
         }
+    /* each row's diagonal first, where Gauss-Seidel takes it from */
+    for (j = 0; j < nu; j++)
+        for (p = s->row_p[j]; p < s->row_p[j + 1]; p++)
+            if (s->row_col[p] == j) {
+                int q = s->row_p[j], slot = s->row_slot[p];
+
+                s->row_slot[p] = s->row_slot[q];
+                s->row_col[p] = s->row_col[q];
+                s->row_slot[q] = slot;
+                s->row_col[q] = j;
+            }
     free(fill);
     return SOLVER_OK;
 }
@@ -671,16 +682,10 @@ static double gs_pass(const struct sparse *s, const double *b, double *x,
     int r, q;
 
     for (r = r0; r >= 0 && r < s->nu; r += dr) {
-        double sum = b[r], d = 0.0, xr;
+        double sum = b[r], d = s->Ax[s->row_slot[s->row_p[r]]], xr;
 
-        for (q = s->row_p[r]; q < s->row_p[r + 1]; q++) {
-            int col = s->row_col[q];
-
-            if (col == r)
-                d = s->Ax[s->row_slot[q]];
-            else
-                sum -= s->Ax[s->row_slot[q]] * x[col];
-        }
+        for (q = s->row_p[r] + 1; q < s->row_p[r + 1]; q++)
+            sum -= s->Ax[s->row_slot[q]] * x[s->row_col[q]];
         xr = sum / d;
         if (!(d != 0.0) || !isfinite(xr))
             return NAN;

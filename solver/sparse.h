@@ -116,7 +116,8 @@ struct sparse {
     int *pos[GRID_NDIR]; /* n: slot of (c, neighbour in dir); -1 none */
     int *pos_d;          /* n: slot of (c, c) */
     int *pos_cL;         /* ni: slot of (c, node), ring-0 cells */
-    int *row_p, *row_slot, *row_col; /* the pattern by rows (nu + 1, nnz) */
+    int *row_p, *row_slot, *row_col; /* the pattern by rows (nu + 1, nnz),
+                                        each row's diagonal first */
     int *pos_Lc;                     /* ni: slot of (node, c) */
     int pos_LL;
     int factorizations;      /* numeric factorisations done so far */
