@@ -35,16 +35,15 @@ double fluid_reduced_pressure(double a, double p)
 
 double fluid_pressure_from_reduced(double a, double q, double *dpdq)
 {
-    double q_cap, d, p;
+    double d, p;
 
     if (a == 0.0) {
         d = 1.0;
         p = q;
     } else {
-        q_cap = -expm1(-FLUID_PIEZO_CAP) / a;
-        if (a > 0.0 && q > q_cap) {
-            d = exp(FLUID_PIEZO_CAP);
-            p = FLUID_PIEZO_CAP / a + (q - q_cap) * d;
+        if (a > 0.0 && a * q > FLUID_PIEZO_CAP_AQ) {
+            d = FLUID_PIEZO_CAP_EXP;
+            p = FLUID_PIEZO_CAP / a + (q - FLUID_PIEZO_CAP_AQ / a) * d;
         } else {
             d = 1.0 / (1.0 - a * q);
             p = -log1p(-a * q) / a;
@@ -52,6 +51,15 @@ double fluid_pressure_from_reduced(double a, double q, double *dpdq)
     }
     if (dpdq)
         *dpdq = d;
+    return p;
+}
+
+double fluid_pressure_viscosity_from_reduced(double a, double q, double mu_T,
+                                             double *mu)
+{
+    double d, p = fluid_pressure_from_reduced(a, q, &d);
+
+    *mu = q > 0.0 ? mu_T * d : mu_T;
     return p;
 }
 

@@ -29,6 +29,11 @@ struct fluid {
  * exponent is kept within +-FLUID_EXPONENT_CAP. */
 #define FLUID_PIEZO_CAP    3.0
 #define FLUID_EXPONENT_CAP 20.0
+/* a q where the cap begins, 1 - exp(-FLUID_PIEZO_CAP), and exp(
+ * FLUID_PIEZO_CAP): literals, where expm1() and exp() would be called at
+ * every cell of every solve (test_fluid checks them) */
+#define FLUID_PIEZO_CAP_AQ  0.950212931632136
+#define FLUID_PIEZO_CAP_EXP 20.085536923187668
 
 /* Dynamic viscosity (Pa s) at absolute pressure p_Pa and temperature T_C.
  * Negative pressures are evaluated at p = 0: a film never carries tension.
@@ -53,6 +58,13 @@ double fluid_reduced_pressure(double alpha_p_1_Pa, double p_Pa);
  * not NULL): finite for every q, where the pure Barus law would run away
  * at q = 1/a. */
 double fluid_pressure_from_reduced(double alpha_p_1_Pa, double q, double *dpdq);
+
+/* The pressure at reduced pressure q, as fluid_pressure_from_reduced(),
+ * and in mu the viscosity there from mu_T, that of the temperature alone
+ * (fluid_viscosity(f, 0, T)): exp(a p) is dp/dq, so no exp() is needed
+ * (for p <= 0 the factor is 1, as in fluid_viscosity()). */
+double fluid_pressure_viscosity_from_reduced(double alpha_p_1_Pa, double q,
+                                             double mu_T, double *mu);
 
 /* Density (kg/m^3) at absolute pressure p_Pa (temperature-independent). */
 double fluid_density(const struct fluid *f, double p_Pa);

@@ -45,15 +45,16 @@ struct reynolds *reynolds_create(const struct film *f)
     r->b_saved = malloc((size_t)r->nu * sizeof(double));
     r->peff = malloc((size_t)r->n * sizeof(double));
     r->muT = malloc((size_t)r->n * sizeof(double));
+    r->muT_T = malloc((size_t)r->n * sizeof(double));
     r->qeff = malloc((size_t)r->n * sizeof(double));
     r->zL = malloc((size_t)r->nu * sizeof(double));
     r->x_last = malloc((size_t)r->nu * sizeof(double));
     r->dx = malloc((size_t)r->nu * sizeof(double));
     r->hr_a = malloc((size_t)f->n * NDIR * sizeof(double));
     r->hr_w = malloc((size_t)f->n * sizeof(int));
-    if (!r->x_last || !r->dx || !r->hr_a || !r->hr_w || !r->muT || !r->qeff ||
-        !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn || !r->Gn2 ||
-        !r->c2n || !r->b || !r->b_saved || !r->peff) {
+    if (!r->x_last || !r->dx || !r->hr_a || !r->hr_w || !r->muT || !r->muT_T ||
+        !r->qeff || !r->zL || !r->s || !r->Ge || !r->Ce || !r->Gn || !r->Cn ||
+        !r->Gn2 || !r->c2n || !r->b || !r->b_saved || !r->peff) {
         reynolds_destroy(r);
         return NULL;
     }
@@ -77,6 +78,7 @@ void reynolds_destroy(struct reynolds *r)
     free(r->b_saved);
     free(r->peff);
     free(r->muT);
+    free(r->muT_T);
     free(r->qeff);
     free(r->zL);
     free(r->x_last);
@@ -750,8 +752,19 @@ static void set_reduced(struct reynolds *r, const struct film *f,
     r->qnorth = q_of(r->a, f->p_north);
     for (k = 0; k < FILM_MAX_REGIONS; k++)
         r->qreg[k] = q_of(r->a, f->p_region[k]);
-    for (c = 0; c < r->n; c++)
-        r->muT[c] = fluid_viscosity(fl, 0.0, f->T[c]);
+    /* the temperature part only when the temperatures or the fluid moved:
+     * a step's balance solves share one field (fast stepping) */
+    if (!r->muT_valid || r->muT_of[0] != fl->mu0_Pa_s ||
+        r->muT_of[1] != fl->k_T_1_K || r->muT_of[2] != fl->T0_C ||
+        memcmp(r->muT_T, f->T, (size_t)r->n * sizeof(double))) {
+        for (c = 0; c < r->n; c++)
+            r->muT[c] = fluid_viscosity(fl, 0.0, f->T[c]);
+        memcpy(r->muT_T, f->T, (size_t)r->n * sizeof(double));
+        r->muT_of[0] = fl->mu0_Pa_s;
+        r->muT_of[1] = fl->k_T_1_K;
+        r->muT_of[2] = fl->T0_C;
+        r->muT_valid = 1;
+    }
     /* the lumped node starts from its last pressure, or its source's */
     r->qL0 = q_of(r->a, f->p_lump > 0.0 ? f->p_lump : f->lump.p_src_Pa);
 }
@@ -866,8 +879,11 @@ static int pressures(struct reynolds *r, struct film *f, const double *x,
             f->theta[c] = 1.0;
             f->rep.cavitated_cells++;
         } else {
-            f->p[c] = p_of(r->a, x[c]);
+            f->p[c] = fluid_pressure_viscosity_from_reduced(
+                r->a, x[c], r->muT[c], &f->mu[c]);
             f->theta[c] = 1.0;
+            r->peff[c] = f->p[c];
+            continue;
         }
         r->peff[c] = f->p[c];
         f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);

@@ -34,7 +34,11 @@ struct reynolds {
      * alpha_p): the known values in q, the temperature part of the
      * viscosity, and the lumped node's linearisation point. */
     double a, qcav, qsouth, qnorth, qreg[FILM_MAX_REGIONS], qL0;
-    double *muT;  /* n: mu0 exp(-k_T (T - T0)) */
+    double *muT; /* n: mu0 exp(-k_T (T - T0)) */
+    /* what muT is of: the temperatures (n), the fluid's mu0, k_T and T0,
+     * and whether it is of anything yet */
+    double *muT_T, muT_of[3];
+    int muT_valid;
     double *qeff; /* n: q after cavitation, for the flows */
     /* lumped: the column of the node in the inverse (A^-1 e_L) and the
      * change of the node's diagonal from its linearisation at qL0 to that

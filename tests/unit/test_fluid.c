@@ -72,6 +72,38 @@ START_TEST(one_viscosity_cap)
 }
 END_TEST
 
+START_TEST(viscosity_from_the_reduced_pressure)
+{
+    /* The Reynolds solve's viscosity from its reduced pressure, mu_T dp/dq
+     * (no exp()), is fluid_viscosity() at the pressure it returns: below
+     * ambient, along the Barus law, at and beyond the cap, at 52 and 90
+     * C, and for an oil without piezoviscosity; the cap's literals are
+     * those of libm to the last bit but one. */
+    struct fluid f = test_oil_hlp32;
+    const double q_cap = FLUID_PIEZO_CAP_AQ / f.alpha_p_1_Pa;
+    double a = f.alpha_p_1_Pa, q, T;
+    int k;
+
+    ck_assert_double_le(fabs(FLUID_PIEZO_CAP_AQ + expm1(-FLUID_PIEZO_CAP)),
+                        2e-16);
+    ck_assert_double_le(fabs(FLUID_PIEZO_CAP_EXP / exp(FLUID_PIEZO_CAP) - 1.0),
+                        3e-16);
+    for (k = 0; k < 2; k++) {
+        if (k == 1)
+            f.alpha_p_1_Pa = a = 0.0;
+        for (T = 52.0; T <= 90.0; T += 38.0)
+            for (q = -0.3 * q_cap; q < 2.5 * q_cap; q += 0.11 * q_cap) {
+                double mu_T = fluid_viscosity(&f, 0.0, T), mu;
+                double p =
+                    fluid_pressure_viscosity_from_reduced(a, q, mu_T, &mu);
+
+                ck_assert_double_eq(p, fluid_pressure_from_reduced(a, q, NULL));
+                ck_assert_rel(mu, fluid_viscosity(&f, p, T), 1e-13);
+            }
+    }
+}
+END_TEST
+
 Suite *fluid_suite(void)
 {
     Suite *s = suite_create("fluid");
@@ -80,6 +112,7 @@ Suite *fluid_suite(void)
     tcase_add_test(tc, viscosity_follows_eq10);
     tcase_add_test(tc, density_consistent_with_bulk_modulus);
     tcase_add_test(tc, one_viscosity_cap);
+    tcase_add_test(tc, viscosity_from_the_reduced_pressure);
     suite_add_tcase(s, tc);
     return s;
 }
