@@ -38,6 +38,8 @@ struct block_gap {
     double *h_geom;
     double *edge_w;         /* n: true edge of a face around where the
                                kind of cell changes (see set_edges) */
+    double *w_force;        /* 3 n: (F_z, M_x, M_y) = sum_c p[c] w_force[k n
+                               + c] at the last film set (force_weights) */
     int j_kid0, j_kid1;     /* radial cells of the kidney zone [j0, j1) */
     int j_vent;             /* the vent groove's ring, or -1 */
     struct gap_elastic *el; /* elastic faces, NULL: rigid */
@@ -151,7 +153,8 @@ struct block_gap *block_gap_create(const struct block_geometry *geo, int ni,
     g->f = film_create(&grid, 3, 0);
     g->h_geom = malloc((size_t)ni * (size_t)nj * sizeof(double));
     g->edge_w = malloc((size_t)ni * (size_t)nj * sizeof(double));
-    if (!g->f || !g->h_geom || !g->edge_w)
+    g->w_force = calloc(3 * (size_t)ni * (size_t)nj, sizeof(double));
+    if (!g->f || !g->h_geom || !g->edge_w || !g->w_force)
         goto fail;
     for (j = 0; j < nj; j++) {
         for (i = 0; i < ni; i++) {
@@ -180,6 +183,7 @@ void block_gap_destroy(struct block_gap *g)
     film_destroy(g->f);
     free(g->h_geom);
     free(g->edge_w);
+    free(g->w_force);
     free(g);
 }
 
@@ -343,6 +347,65 @@ static int loaded_faces(int region)
     return GAP_ELASTIC_PART | GAP_ELASTIC_COUNTER;
 }
 
+/* Visits the areas of the block's face: every cell, then the slivers
+ * between a kidney or port edge and the face next to it, moved to the
+ * side they belong to (the west cell's kind reaches into the east cell
+ * when the edge lies beyond the face, and the other way): the fraction w
+ * (< 0: removed) of the area of cell at, carrying the kind of cell of and
+ * its value. */
+typedef void (*area_visit)(void *ctx, const struct film *f, int at, int of,
+                           double w);
+
+static void walk_areas(const struct block_gap *g, area_visit visit, void *ctx)
+{
+    const struct film *f = g->f;
+    int ni = f->g.ni, c;
+
+    for (c = 0; c < f->n; c++)
+        visit(ctx, f, c, c, 1.0);
+    for (c = 0; c < f->n; c++) {
+        int e = (c / ni) * ni + (c % ni + 1) % ni;
+        double s = g->edge_w[c] - 0.5;
+
+        if (g->edge_w[c] < 0.0)
+            continue;
+        if (s > 0.0) {
+            visit(ctx, f, e, e, -s);
+            visit(ctx, f, e, c, s);
+        } else if (s < 0.0) {
+            visit(ctx, f, c, c, s);
+            visit(ctx, f, c, e, -s);
+        }
+    }
+}
+
+/* The force's weights: a pressure on cell of pushes with the area it
+ * carries, at that area's radius and angle; ports count, kidney openings
+ * do not (their pressure acts on the bore floor). */
+static void force_weight(void *ctx, const struct film *f, int at, int of,
+                         double w)
+{
+    const struct grid *gr = &f->g;
+    double *wf = ctx, A, r;
+    int i = at % gr->ni, j = at / gr->ni;
+
+    if (f->region[of] >= REGION_BORE)
+        return;
+    A = w * gr->area[j];
+    r = gr->s_c[j];
+    wf[of] += A;
+    wf[f->n + of] += r * gr->sin_c[i] * A;
+    wf[2 * f->n + of] -= r * gr->cos_c[i] * A;
+}
+
+/* The weights of (F_z, M_x, M_y) for the film as set: once a solve, where
+ * the main field, the unit responses and every prediction are summed. */
+static void force_weights(struct block_gap *g)
+{
+    memset(g->w_force, 0, 3 * (size_t)g->f->n * sizeof(double));
+    walk_areas(g, force_weight, g->w_force);
+}
+
 /* The film's inputs at the state, its heights before the contact floor. */
 static void set_film(struct block_gap *g, const struct block_state *st)
 {
@@ -393,6 +456,7 @@ static void set_film(struct block_gap *g, const struct block_state *st)
         }
     }
     set_edges(g, st->phi_deg);
+    force_weights(g);
     f->p_south = f->p_north = st->p_case_Pa;
     f->T_south = f->T_north = st->T_case_C;
     f->p_region[REGION_VENT] = st->p_case_Pa;
@@ -407,76 +471,38 @@ static void set_film(struct block_gap *g, const struct block_state *st)
     }
 }
 
-/* What the integrals of the block's face sum (see block_sum). */
-enum block_kernel {
-    KERNEL_FORCE,  /* a pressure field: (F_z, M_x, M_y), ports included,
-                      kidney openings excluded */
-    KERNEL_TORQUE, /* the shear around: viscous torque, film only */
-    KERNEL_KIDNEY  /* the area of bore 0's kidney */
+/* The viscous torque (the shear around, film only) and the area of bore
+ * 0's kidney, summed once a solve. */
+struct torque_sum {
+    const double *tau;
+    double torque, kidney;
 };
 
-/* Adds the fraction w (< 0: removes) of the area of cell at, carrying the
- * kind of cell of and the value field[of], to out for the kernel. */
-static void add_area(const struct film *f, int at, int of, double w,
-                     const double *field, enum block_kernel kernel,
-                     double out[3])
+static void torque_area(void *ctx, const struct film *f, int at, int of,
+                        double w)
 {
-    const struct grid *gr = &f->g;
-    int i = at % gr->ni, j = at / gr->ni, reg = f->region[of];
-    double A = w * gr->area[j], r = gr->s_c[j];
+    struct torque_sum *t = ctx;
+    int j = at / f->g.ni, reg = f->region[of];
+    double A = w * f->g.area[j];
 
-    switch (kernel) {
-    case KERNEL_FORCE:
-        if (reg >= REGION_BORE)
-            return; /* an opening: its pressure acts on the bore floor */
-        out[0] += field[of] * A;
-        out[1] += field[of] * r * gr->sin_c[i] * A;
-        out[2] -= field[of] * r * gr->cos_c[i] * A;
-        break;
-    case KERNEL_TORQUE:
-        if (reg == 0)
-            out[0] -= r * field[of] * A;
-        break;
-    case KERNEL_KIDNEY:
-        if (reg == REGION_BORE)
-            out[0] += A;
-        break;
-    }
-}
-
-/* Integrates field over the block's face for the kernel: every cell, then
- * the slivers between a kidney or port edge and the face next to it,
- * moved to the side they belong to (the west cell's kind reaches into the
- * east cell when the edge lies beyond the face, and the other way). */
-static void block_sum(const struct block_gap *g, const double *field,
-                      enum block_kernel kernel, double out[3])
-{
-    const struct film *f = g->f;
-    int ni = f->g.ni, c;
-
-    out[0] = out[1] = out[2] = 0.0;
-    for (c = 0; c < f->n; c++)
-        add_area(f, c, c, 1.0, field, kernel, out);
-    for (c = 0; c < f->n; c++) {
-        int e = (c / ni) * ni + (c % ni + 1) % ni;
-        double s = g->edge_w[c] - 0.5;
-
-        if (g->edge_w[c] < 0.0)
-            continue;
-        if (s > 0.0) {
-            add_area(f, e, e, -s, field, kernel, out);
-            add_area(f, e, c, s, field, kernel, out);
-        } else if (s < 0.0) {
-            add_area(f, c, c, s, field, kernel, out);
-            add_area(f, c, e, -s, field, kernel, out);
-        }
-    }
+    if (reg == 0)
+        t->torque -= f->g.s_c[j] * t->tau[of] * A;
+    else if (reg == REGION_BORE)
+        t->kidney += A;
 }
 
 void block_gap_integrate(const struct block_gap *g, const double *p,
                          double out[3])
 {
-    block_sum(g, p, KERNEL_FORCE, out);
+    const double *w = g->w_force;
+    int n = g->f->n, c;
+
+    out[0] = out[1] = out[2] = 0.0;
+    for (c = 0; c < n; c++) {
+        out[0] += p[c] * w[c];
+        out[1] += p[c] * w[n + c];
+        out[2] += p[c] * w[2 * n + c];
+    }
 }
 
 int block_gap_solve(struct block_gap *g, const struct block_state *st,
@@ -485,6 +511,7 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
 {
     struct film *f = g->f;
     const struct grid *gr = &f->g;
+    struct torque_sum ts = {f->tau_i, 0.0, 0.0};
     double fric = 0.0, v[3];
     int c, k, rc;
 
@@ -526,20 +553,19 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
         if (f->region[c] == 0)
             fric -= f->tau_i[c] * f->du_i[c] * gr->area[c / gr->ni];
     }
-    block_sum(g, f->p, KERNEL_FORCE, v);
+    block_gap_integrate(g, f->p, v);
     res->F_z_N = v[0];
     res->M_x_Nm = v[1];
     res->M_y_Nm = v[2];
     for (k = 0; k < 3; k++) {
-        block_sum(g, f->p_unit + (size_t)k * f->n, KERNEL_FORCE, v);
+        block_gap_integrate(g, f->p_unit + (size_t)k * f->n, v);
         res->jac[0][k] = v[0];
         res->jac[1][k] = v[1];
         res->jac[2][k] = v[2];
     }
-    block_sum(g, f->tau_i, KERNEL_TORQUE, v);
-    res->M_T_Nm = v[0];
-    block_sum(g, f->p, KERNEL_KIDNEY, v);
-    res->kidney_area_m2 = v[0];
+    walk_areas(g, torque_area, &ts);
+    res->M_T_Nm = ts.torque;
+    res->kidney_area_m2 = ts.kidney;
     res->Q_inner_m3_s = f->q_south_m3_s;
     if (g->j_vent >= 0) {
         res->Q_outer_m3_s = f->q_region_m3_s[REGION_VENT];

@@ -328,7 +328,8 @@ int film_predict(struct film *f, const double *ddq)
     if (f->cav_used < 0 || (f->cav_used == FILM_CAV_JFO && moved))
         return 0;
     for (c = 0; c < nu; c++)
-        qtol = fmax(qtol, fabs(f->qx[c]));
+        if (fabs(f->qx[c]) > qtol) /* not fmax(): a libm call a cell */
+            qtol = fabs(f->qx[c]);
     qtol = 1e-10 * (qtol + fabs(f->qcav_used) + 1.0);
     pcav = predict_p(a, f->qcav_used, &(double){0.0});
     for (c = 0; c < n; c++) {

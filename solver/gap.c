@@ -55,6 +55,18 @@ double gap_contact_pressure(const double *h_geom, int c,
     return d > 0.0 ? d * o->contact_stiffness_Pa_m : 0.0;
 }
 
+/* fmin() and fmax() of a cell's values into a running extreme, without
+ * their libm calls (a NaN value leaves it as it was, as they do) */
+static double lesser(double run, double v)
+{
+    return v < run ? v : run;
+}
+
+static double greater(double run, double v)
+{
+    return v > run ? v : run;
+}
+
 void gap_summarize(const struct film *f, const double *h_geom,
                    const struct film_options *o, double friction_power_W,
                    struct gap_summary *s)
@@ -78,15 +90,15 @@ void gap_summarize(const struct film *f, const double *h_geom,
             s->mu_min_Pa_s = s->mu_max_Pa_s = f->mu[c];
             first = 0;
         }
-        s->h_min_m = fmin(s->h_min_m, h_geom[c]);
-        s->h_max_m = fmax(s->h_max_m, h_geom[c]);
-        s->p_max_Pa = fmax(s->p_max_Pa, f->p[c]);
-        s->T_max_C = fmax(s->T_max_C, f->T[c]);
-        s->mu_min_Pa_s = fmin(s->mu_min_Pa_s, f->mu[c]);
-        s->mu_max_Pa_s = fmax(s->mu_max_Pa_s, f->mu[c]);
+        s->h_min_m = lesser(s->h_min_m, h_geom[c]);
+        s->h_max_m = greater(s->h_max_m, h_geom[c]);
+        s->p_max_Pa = greater(s->p_max_Pa, f->p[c]);
+        s->T_max_C = greater(s->T_max_C, f->T[c]);
+        s->mu_min_Pa_s = lesser(s->mu_min_Pa_s, f->mu[c]);
+        s->mu_max_Pa_s = greater(s->mu_max_Pa_s, f->mu[c]);
         if (h_geom[c] < o->h_floor_m) {
             s->contact_depth_m =
-                fmax(s->contact_depth_m, o->h_floor_m - h_geom[c]);
+                greater(s->contact_depth_m, o->h_floor_m - h_geom[c]);
             s->contact_area_m2 += A;
         }
         s->squeeze_power_W -= f->p[c] * f->dhdt[c] * A;
