@@ -788,14 +788,16 @@ static int step(struct cyc *c, double *t, char *msg, size_t msz)
         rc = cycle__careful_positions(c, *t, t1, msg, msz);
     else if (rc)
         snprintf(msg, msz, "%s", c->msg);
-    c->ode.nfrozen = 0;
-    if (rc)
+    if (rc) {
+        c->ode.nfrozen = 0;
         return rc;
+    }
     *t = t1;
     if (!ended) {
         if (c->nu->stepping == CYCLE_STEPPING_FAST)
             c->guess.at = CYCLE_GUESS_END;
-        rc = cycle__evaluate(c, *t, y);
+        rc = c->ode.nfrozen ? cycle__careful_end(c, *t, y)
+                            : cycle__evaluate(c, *t, y);
         c->guess.at = CYCLE_GUESS_NONE;
         if (rc) {
             snprintf(msg, msz, "%s", c->msg);

@@ -226,6 +226,10 @@ int cycle__fast_positions(struct cyc *c, double t0, double t1);
  * in msg. */
 int cycle__careful_positions(struct cyc *c, double t0, double t1, char *msg,
                              size_t msz);
+/* After ARKODE's step of the bodies the fast step refused: their balance
+ * at t1, the others' kept; 0 or a SOLVER_E code with the reason in
+ * c->msg. */
+int cycle__careful_end(struct cyc *c, double t1, const double *y);
 
 /* ---- cycle_record.c ------------------------------------------------------ */
 

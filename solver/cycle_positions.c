@@ -155,6 +155,33 @@ int cycle__fast_positions(struct cyc *c, double t0, double t1)
     return fast_end(c, t1, dt, y);
 }
 
+/* The end of an output step the fast stepping gave to ARKODE for the
+ * bodies whose own error failed (cycle__fast_positions()): the others
+ * moved on the fast step's slope to Heun's positions and keep their
+ * balance at its second stage, as a fast step's end does (fast_end()),
+ * unless it moves there (end_moves()); the rest are solved at y, and the
+ * films' temperature fields take their step. Returns 0 or a SOLVER_E
+ * code with the reason in c->msg. */
+int cycle__careful_end(struct cyc *c, double t1, const double *y)
+{
+    struct cycle_ode *o = &c->ode;
+    double dt = t1 - c->step.t0;
+    int ib, rc;
+
+    o->nfrozen = 0;
+    for (ib = 0; ib < c->nbody; ib++) {
+        o->frozen[ib] = o->frozen[ib] && !end_moves(c, ib, dt, y);
+        o->nfrozen += o->frozen[ib];
+    }
+    rc = cycle__evaluate(c, t1, y);
+    for (ib = 0; rc == SOLVER_OK && ib < c->nbody; ib++)
+        if (o->frozen[ib])
+            memcpy(o->cache_ydot + c->off[ib], o->fs + c->off[ib],
+                   (size_t)c->body[ib]->n_dof * sizeof(double));
+    o->nfrozen = 0;
+    return rc;
+}
+
 /* A failed right-hand side that a shorter step may avoid. */
 static int recoverable(const struct cyc *c)
 {

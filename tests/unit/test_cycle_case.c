@@ -524,13 +524,15 @@ END_TEST
 START_TEST(a_gap_failing_at_a_step_end_is_named)
 {
     /* The short reference case with machine.deformation on, the block and
-     * the valve plate ten times as stiff as steel: slipper 0's coupled
-     * solve fails in revolution 1 (108 deg at b80cd4c, docs/validation.md;
-     * at 102 deg when this test was written, in a right-hand side at the
-     * very end of an output step, where ARKODE cannot be restarted on a
-     * shorter step): the run fails with the gap's reason, not with
-     * ARKODE's "tstop is behind current t" of a restart at the step's
-     * end. */
+     * the valve plate ten times as stiff as steel: slipper 0 fails in
+     * revolution 1 at its rim (docs/validation.md), in a right-hand side at
+     * the very end of an output step, where ARKODE cannot be restarted on a
+     * shorter step: the run fails with the gap's reason, not with ARKODE's
+     * "tstop is behind current t" of a restart at the step's end. Which
+     * of the slipper's solves gives up first moves with the path: its
+     * coupled film and deflection solve (102 deg when this test was
+     * written, 108 at b80cd4c), or at 8734733 its force balance (106 deg,
+     * residual 3.1e-4 against 1e-4: the coupled solves converge there). */
     char *s = short_case();
     char *json = test_case_edit(s, "/machine/deformation", STIFF_FACES, NULL);
     struct log l = {0, 0, 0, 0, 0, 0.0, ""};
@@ -539,7 +541,9 @@ START_TEST(a_gap_failing_at_a_step_end_is_named)
     int rc = run_logged(json, &l, &out, &err);
 
     ck_assert_int_ne(rc, API_OK);
-    ck_assert_msg(strstr(err.message, "film and deflection") != NULL &&
+    ck_assert_msg(strstr(err.message, "slipper 0") != NULL &&
+                      (strstr(err.message, "film and deflection") != NULL ||
+                       strstr(err.message, "force balance") != NULL) &&
                       strstr(err.message, "ARKODE") == NULL,
                   "%s", err.message);
     run_output_free(&out);
