@@ -19,6 +19,7 @@
 #include <sunlinsol/sunlinsol_spgmr.h>
 
 #include "errors.h"
+#include "gap.h"
 #include "gap_elastic.h"
 
 /* Newton's workspace: SPGMR on vectors that wrap b and x, and the arrays
@@ -281,11 +282,12 @@ static int film_cb(void *ctx, const double *h, const double *w, double *p,
     deflection_faces(e->d, w, e->w_e, e->w_n);
     for (c = 0; c < f->n; c++) {
         e->h_geom[c] = h[c];
-        f->h[c] = fmax(h[c], floor);
-        f->h_e[c] = fmax(e->h_e_rigid[c] + e->w_e[c], floor);
+        f->h[c] = h[c];
+        f->h_e[c] = e->h_e_rigid[c] + e->w_e[c];
     }
     for (c = 0; c < f->nf; c++)
-        f->h_n[c] = fmax(e->h_n_rigid[c] + e->w_n[c], floor);
+        f->h_n[c] = e->h_n_rigid[c] + e->w_n[c];
+    gap_floor_heights(f, floor);
     rc = film_solve(f, e->fl, e->fo);
     if (rc) {
         snprintf(msg, cap, "%s", f->errmsg);
@@ -406,8 +408,9 @@ static double norm_max(const double *x, int n)
     double m = 0.0;
     int c;
 
-    for (c = 0; c < n; c++)
-        m = fmax(m, fabs(x[c]));
+    for (c = 0; c < n; c++) /* not fmax(): a libm call a cell */
+        if (fabs(x[c]) > m)
+            m = fabs(x[c]);
     return m;
 }
 
