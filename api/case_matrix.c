@@ -98,6 +98,12 @@ void case_matrix_check_field(const struct case_model *m, struct api_errors *err)
         spec_error(err, CASE_MATRIX_POINTER,
                    "needs /machine/deformation/enabled true: the matrix "
                    "is the block gap's elastic faces");
+    else if (!case_matrix_used(m))
+        spec_error(err, CASE_MATRIX_POINTER,
+                   "is the block gap's elastic faces, which only a cycle "
+                   "case or a gap case of interface block has (this is a "
+                   "%s gap case): remove it or change the case",
+                   case_model_interface_name(m->interface));
 }
 
 int case_matrix_used(const struct case_model *m)

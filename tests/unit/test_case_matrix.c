@@ -2,7 +2,8 @@
  * test_case_matrix.c: the block gap's influence matrix in the case format
  * (api/case_matrix.h): machine/deformation/block_matrix_sha256 absent
  * leaves the canonical case as it was, present it round-trips; its
- * spelling and its need of enabled are errors at its pointer; the
+ * spelling, its need of enabled and a case without the block gap are
+ * errors at its pointer; the
  * resolver's answers (unknown, found on the case's grid, found on another
  * grid, unavailable); the checks of a file alone (a short or long file, a
  * wrong magic, a hostile header, faces that are no grid, a coefficient not
@@ -127,6 +128,14 @@ START_TEST(bad_spellings_are_named)
                       "needs "
                       "/machine/deformation/enabled "
                       "true");
+    free(c);
+    /* a slipper gap has no block faces: the matrix would be ignored, and
+     * a worker would fetch it for nothing (or fail if it is not stored,
+     * as nothing checked it at submission) */
+    c = test_case_edit(
+        test_case_slipper, "/machine/deformation",
+        "{\"enabled\": true, \"block_matrix_sha256\": \"" HEX_A "\"}", NULL);
+    test_expect_error(c, CASE_MATRIX_POINTER, "this is a slipper gap case");
     free(c);
 }
 END_TEST
