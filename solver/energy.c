@@ -205,6 +205,17 @@ void energy_balance(struct film *f, const struct fluid *fl,
         eb->dissipated_W - eb->convected_W - eb->walls_W - eb->defect_W;
 }
 
+void energy_dissipation(struct film *f)
+{
+    struct film_energy_balance *eb = &f->rep.energy;
+    int c;
+
+    memset(eb, 0, sizeof(*eb));
+    for (c = 0; c < f->n; c++)
+        if (!f->region[c])
+            eb->dissipated_W += f->phi[c] * f->g.area[c / f->g.ni];
+}
+
 const struct sparse_stats *energy_stats(const struct energy *e)
 {
     return &e->s->st;

@@ -36,10 +36,15 @@ int energy_solve(struct energy *e, struct film *f, const struct fluid *fl,
 /* The linear system's counters (sparse.h), borrowed. */
 const struct sparse_stats *energy_stats(const struct energy *e);
 
-/* Fills f->rep.energy from the current fields without solving: the
- * balance of an isothermal solve has no temperature to carry heat away, so
- * only the dissipation is meaningful there. */
+/* Fills f->rep.energy from the current fields without solving. */
 void energy_balance(struct film *f, const struct fluid *fl,
                     const struct film_options *o);
+
+/* Fills f->rep.energy with the dissipation alone, the other terms zero
+ * (not computed): what a solve without the energy equation reports (its
+ * temperature field carries no heat it solved for), at a sum a cell
+ * where the balance walks every face. A cycle's balances solve without
+ * it (one temperature step a step) and use only the dissipation. */
+void energy_dissipation(struct film *f);
 
 #endif

@@ -286,7 +286,7 @@ int film_solve(struct film *f, const struct fluid *fl,
         return SOLVER_ENOCONV;
     }
     if (!o->thermal)
-        energy_balance(f, fl, o);
+        energy_dissipation(f);
     return SOLVER_OK;
 }
 

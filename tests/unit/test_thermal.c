@@ -2,10 +2,12 @@
  * test_thermal.c: the energy equation. Closed forms: the throttling
  * temperature rise of an adiabatic slot, and the wall-cooled Couette film;
  * balances: dissipation = heat carried out + heat to the walls (+ the
- * itemised defect of a non-conservative cavitation model), to round-off.
+ * itemised defect of a non-conservative cavitation model), to round-off;
+ * a solve without the energy equation reports the same dissipation.
  */
 #include <math.h>
 
+#include "solver/energy.h"
 #include "solver/errors.h"
 #include "solver/piston_gap.h"
 #include "suites.h"
@@ -191,6 +193,40 @@ START_TEST(heated_film_thins_its_viscosity)
 }
 END_TEST
 
+START_TEST(an_isothermal_solve_reports_its_dissipation)
+{
+    /* Without the energy equation a solve reports the dissipation alone
+     * (energy_dissipation()): the value the whole balance computes from
+     * the same fields, the other terms zero. A tilted, sliding, spinning
+     * piston with cavitation. */
+    struct film_options o;
+    struct piston_gap *g = piston_gap_create(&ref_piston, 32, 16);
+    struct piston_state st = {0};
+    struct piston_result r;
+    struct film *f;
+    double diss;
+
+    film_options_default(&o);
+    st.e_m[0] = 3e-6;
+    st.e_m[3] = -2e-6;
+    st.v_axial_m_s = -2.0;
+    st.omega_rad_s = 314.0;
+    st.p_chamber_Pa = 220e5;
+    st.p_case_Pa = 1e5;
+    st.T_chamber_C = st.T_case_C = 52.0;
+    ck_assert_int_eq(piston_gap_solve(g, &st, &test_oil_hlp32, &o, &r), 0);
+    f = piston_gap_film_mut(g);
+    diss = f->rep.energy.dissipated_W;
+    ck_assert_double_gt(diss, 1.0);
+    ck_assert_double_eq(f->rep.energy.convected_W, 0.0);
+    ck_assert_double_eq(f->rep.energy.walls_W, 0.0);
+    ck_assert_double_eq(r.s.power_loss_W, diss);
+    energy_balance(f, &test_oil_hlp32, &o);
+    ck_assert_rel(f->rep.energy.dissipated_W, diss, 1e-14);
+    piston_gap_destroy(g);
+}
+END_TEST
+
 Suite *thermal_suite(void)
 {
     Suite *s = suite_create("thermal");
@@ -201,6 +237,7 @@ Suite *thermal_suite(void)
     tcase_add_test(tc, wall_cooled_couette_film);
     tcase_add_test(tc, energy_balance_closes);
     tcase_add_test(tc, heated_film_thins_its_viscosity);
+    tcase_add_test(tc, an_isothermal_solve_reports_its_dissipation);
     suite_add_tcase(s, tc);
     return s;
 }
