@@ -110,7 +110,8 @@ fail:
     return NULL;
 }
 
-/* The pattern by rows, for Gauss-Seidel: built on its first use. */
+/* The pattern by rows, for Gauss-Seidel and the row updates: built on
+ * its first use. */
 static int build_rows(struct sparse *s)
 {
     int nu = s->nu, j, p, *fill;

@@ -40,9 +40,11 @@
  * costs about SPARSE_FACTOR_COST solves, so k is held to
  * SPARSE_ROWS_MAX. The update is refused, and the matrix factorised,
  * when C's pivots say it is near singular; the solutions of the first
- * solve on an update are checked by their componentwise backward error
- * max_i |b - A'x|_i / (|A'||x| + |b|)_i, and one beyond SPARSE_ROWS_BERR
- * has them solved again on a fresh factorisation.
+ * solve on an update are checked by their backward error row by row,
+ * max_i |b - A'x|_i / (|A'_i| |x|_max + |b_i|) (|A'_i| the sum of row i's
+ * magnitudes; componentwise in x it would not do, the correction
+ * satisfying a changed row by cancellation), and one beyond
+ * SPARSE_ROWS_BERR has them solved again on a fresh factorisation.
  * Unknown k < n is cell k; unknown n, if lumped, is the node.
  */
 #ifndef SWASHGAP_SPARSE_H
@@ -61,8 +63,8 @@
 #define SPARSE_FACTOR_COST    15.0
 
 /* Row updates of the last LU: at most SPARSE_ROWS_MAX changed rows; the
- * capacitance matrix's smallest pivot relative to its largest, and the
- * componentwise backward error of each solution, beyond which the
+ * capacitance matrix's smallest pivot relative to its largest entry or
+ * 1, and the row-wise backward error of a solution, beyond which the
  * matrix is factorised instead. */
 #define SPARSE_ROWS_MAX   8
 #define SPARSE_ROWS_PIVOT 1e-8
