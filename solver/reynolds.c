@@ -862,6 +862,7 @@ static int pressures(struct reynolds *r, struct film *f, const double *x,
     f->rep.cavitated_cells = 0;
     for (c = 0; c < r->n; c++) {
         double pc = o->p_cav_Pa;
+        int solved = 0;
 
         r->qeff[c] = x[c];
         if (f->region[c]) {
@@ -882,11 +883,11 @@ static int pressures(struct reynolds *r, struct film *f, const double *x,
             f->p[c] = fluid_pressure_viscosity_from_reduced(
                 r->a, x[c], r->muT[c], &f->mu[c]);
             f->theta[c] = 1.0;
-            r->peff[c] = f->p[c];
-            continue;
+            solved = 1;
         }
         r->peff[c] = f->p[c];
-        f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
+        if (!solved) /* a pressure that is set, not solved for */
+            f->mu[c] = fluid_viscosity(fl, f->p[c], f->T[c]);
     }
     f->p_lump = r->lumped ? p_of(r->a, x[r->n]) : 0.0;
     return SOLVER_OK;
