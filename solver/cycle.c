@@ -423,7 +423,7 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
                (size_t)b->n_dof * sizeof(double));
         cycle__guess_solved(c, ib);
     }
-    cycle__guess_done(c, full, 1);
+    cycle__guess_done(c, full);
     if ((what & CYCLE_TEMPERATURE) && !fo.thermal) {
         rc = cycle__temperatures(c, t);
         if (rc)

@@ -155,11 +155,11 @@ void cycle__guess_commit(struct cyc *c)
     g->hist++;
 }
 
-void cycle__guess_done(struct cyc *c, int full, int ok)
+void cycle__guess_done(struct cyc *c, int full)
 {
     struct cycle_guess *g = &c->guess;
 
-    if (g->at == CYCLE_GUESS_END && ok)
+    if (g->at == CYCLE_GUESS_END)
         cycle__guess_commit(c);
     else if (g->at == CYCLE_GUESS_NONE && full)
         g->hist = 0;

@@ -277,10 +277,10 @@ int cycle__guess(struct cyc *c, int ib, double *dq);
 /* After body ib's balance is solved: scores the candidates, keeps the
  * solution in the history. */
 void cycle__guess_solved(struct cyc *c, int ib);
-/* After a balance of every body (full: a step's end or an evaluation
- * outside the steps), ok when it succeeded: a careful step's end joins
- * the history, an evaluation outside the steps begins it again. */
-void cycle__guess_done(struct cyc *c, int full, int ok);
+/* After a balance of every body that succeeded (full: a step's end or an
+ * evaluation outside the steps): a careful step's end joins the history,
+ * an evaluation outside the steps begins it again. */
+void cycle__guess_done(struct cyc *c, int full);
 /* The fast step's balance just solved is the step's end: into the
  * history. */
 void cycle__guess_commit(struct cyc *c);
