@@ -173,11 +173,10 @@ int cycle__careful_end(struct cyc *c, double t1, const double *y)
         o->frozen[ib] = o->frozen[ib] && !end_moves(c, ib, dt, y);
         o->nfrozen += o->frozen[ib];
     }
+    /* ARKODE is done with the Heun slope: the kept bodies start the next
+     * step from their stage's, as after a fast step (fast_end()) */
+    memcpy(o->slope, o->fs, (size_t)N_VGetLength(o->y) * sizeof(double));
     rc = cycle__evaluate(c, t1, y);
-    for (ib = 0; rc == SOLVER_OK && ib < c->nbody; ib++)
-        if (o->frozen[ib])
-            memcpy(o->cache_ydot + c->off[ib], o->fs + c->off[ib],
-                   (size_t)c->body[ib]->n_dof * sizeof(double));
     o->nfrozen = 0;
     return rc;
 }
