@@ -380,13 +380,29 @@ static void per_part(struct writer *w, cJSON *obj, const char *key,
         number(w, o, part_names[k], v[k]);
 }
 
+/* The films' linear systems' counts in a cycle's cost, per part: each a
+ * long of struct sparse_stats (the cycle summary's linear[]). */
+static const struct number_key linear_keys[] = {
+    {"factorizations", offsetof(struct sparse_stats, factorizations)},
+    {"krylov_solves", offsetof(struct sparse_stats, krylov_solves)},
+    {"krylov_iterations", offsetof(struct sparse_stats, krylov_iterations)},
+    {"krylov_fallbacks", offsetof(struct sparse_stats, krylov_fallbacks)},
+    {"row_updates", offsetof(struct sparse_stats, row_updates)},
+    {"row_update_solves", offsetof(struct sparse_stats, row_update_solves)},
+    {"row_update_fallbacks",
+     offsetof(struct sparse_stats, row_update_fallbacks)},
+    {"energy_gs_solves", offsetof(struct sparse_stats, gs_solves)},
+    {"energy_gs_sweeps", offsetof(struct sparse_stats, gs_sweeps)},
+    {"energy_gs_fallbacks", offsetof(struct sparse_stats, gs_fallbacks)},
+};
+
 static void cycle_cost(struct writer *w, cJSON *obj,
                        const struct run_summary_cycle *c)
 {
     const struct cycle_summary *s = c->sum;
     cJSON *o = object(w, obj, "cost");
-    double solves[3], newton[3], fact[3], ksol[3], kit[3], kfb[3];
-    double gsol[3], gsw[3], gfb[3], rup[3], rus[3], rfb[3];
+    double solves[3], newton[3];
+    size_t i;
     int k;
 
     if (!o)
@@ -394,29 +410,17 @@ static void cycle_cost(struct writer *w, cJSON *obj,
     for (k = 0; k < 3; k++) {
         solves[k] = (double)s->gap_solves[k];
         newton[k] = (double)s->newton_iterations[k];
-        fact[k] = (double)s->factorizations[k];
-        ksol[k] = (double)s->krylov_solves[k];
-        kit[k] = (double)s->krylov_iterations[k];
-        kfb[k] = (double)s->krylov_fallbacks[k];
-        gsol[k] = (double)s->gs_solves[k];
-        gsw[k] = (double)s->gs_sweeps[k];
-        gfb[k] = (double)s->gs_fallbacks[k];
-        rup[k] = (double)s->row_updates[k];
-        rus[k] = (double)s->row_update_solves[k];
-        rfb[k] = (double)s->row_update_fallbacks[k];
     }
     per_part(w, o, "gap_solves", solves, 3);
     per_part(w, o, "newton_iterations", newton, 3);
-    per_part(w, o, "factorizations", fact, 3);
-    per_part(w, o, "krylov_solves", ksol, 3);
-    per_part(w, o, "krylov_iterations", kit, 3);
-    per_part(w, o, "krylov_fallbacks", kfb, 3);
-    per_part(w, o, "row_updates", rup, 3);
-    per_part(w, o, "row_update_solves", rus, 3);
-    per_part(w, o, "row_update_fallbacks", rfb, 3);
-    per_part(w, o, "energy_gs_solves", gsol, 3);
-    per_part(w, o, "energy_gs_sweeps", gsw, 3);
-    per_part(w, o, "energy_gs_fallbacks", gfb, 3);
+    for (i = 0; i < NKEYS(linear_keys); i++) {
+        double v[3];
+
+        for (k = 0; k < 3; k++)
+            v[k] = (double)*(const long *)((const char *)&s->linear[k] +
+                                           linear_keys[i].offset);
+        per_part(w, o, linear_keys[i].key, v, 3);
+    }
     if (c->elastic) {
         for (k = 0; k < 3; k++)
             solves[k] = (double)s->deflection_solves[k];
@@ -811,16 +815,8 @@ static void s_cycle(struct schema *s)
                  &props);
     s_ref(s, props, "gap_solves", "CycleCountsByPart");
     s_ref(s, props, "newton_iterations", "CycleCountsByPart");
-    s_ref(s, props, "factorizations", "CycleCountsByPart");
-    s_ref(s, props, "krylov_solves", "CycleCountsByPart");
-    s_ref(s, props, "krylov_iterations", "CycleCountsByPart");
-    s_ref(s, props, "krylov_fallbacks", "CycleCountsByPart");
-    s_ref(s, props, "row_updates", "CycleCountsByPart");
-    s_ref(s, props, "row_update_solves", "CycleCountsByPart");
-    s_ref(s, props, "row_update_fallbacks", "CycleCountsByPart");
-    s_ref(s, props, "energy_gs_solves", "CycleCountsByPart");
-    s_ref(s, props, "energy_gs_sweeps", "CycleCountsByPart");
-    s_ref(s, props, "energy_gs_fallbacks", "CycleCountsByPart");
+    for (k = 0; k < NKEYS(linear_keys); k++)
+        s_ref(s, props, linear_keys[k].key, "CycleCountsByPart");
     s_ref(s, props, "deflection_solves", "CycleCountsByPart");
     for (k = 0; k < sizeof(counts) / sizeof(counts[0]); k++)
         s_scalar(s, props, counts[k], "integer");

@@ -862,23 +862,9 @@ static void report_cost(struct cyc *c, struct cycle_summary *s)
         s->deflection_solves[c->body[q]->kind] += c->body[q]->film_solves;
     for (q = 0; q < 4; q++)
         s->wall_s[q] = c->cost.wall[q];
-    for (q = 0; q < c->nbody; q++) {
-        struct sparse_stats st;
-        int kind = c->body[q]->kind;
-
-        memset(&st, 0, sizeof(st));
-        film_linear_stats(body_film(c->body[q]), &st);
-        s->factorizations[kind] += st.factorizations;
-        s->krylov_solves[kind] += st.krylov_solves;
-        s->krylov_iterations[kind] += st.krylov_iterations;
-        s->krylov_fallbacks[kind] += st.krylov_fallbacks;
-        s->row_updates[kind] += st.row_updates;
-        s->row_update_solves[kind] += st.row_update_solves;
-        s->row_update_fallbacks[kind] += st.row_update_fallbacks;
-        s->gs_solves[kind] += st.gs_solves;
-        s->gs_sweeps[kind] += st.gs_sweeps;
-        s->gs_fallbacks[kind] += st.gs_fallbacks;
-    }
+    memset(s->linear, 0, sizeof(s->linear));
+    for (q = 0; q < c->nbody; q++)
+        film_linear_stats(body_film(c->body[q]), &s->linear[c->body[q]->kind]);
 }
 
 int cycle_run(const struct cycle_machine *m, const struct cycle_operating *op,

@@ -43,6 +43,7 @@
 #include "gap_elastic.h"
 #include "piston_gap.h"
 #include "slipper_gap.h"
+#include "sparse.h"
 
 /* The deepest overlap of two parts the contact model (paper sec. 5: the
  * film held at 0.1 um, the overlap as an elastic deformation) is trusted
@@ -232,18 +233,10 @@ struct cycle_summary {
     /* cost */
     long gap_solves[3], newton_iterations[3], ode_steps, ode_rhs;
     long careful_steps; /* output steps the fast stepping gave to ARKODE */
-    /* the films' linear systems, per kind: numeric factorisations,
-     * right-hand sides solved by GMRES on an older LU, their iterations,
-     * and the GMRES that fell back to a factorisation (sparse.h) */
-    long factorizations[3], krylov_solves[3], krylov_iterations[3];
-    long krylov_fallbacks[3];
-    /* matrices solved by a row update of the last LU, the LU solves of
-     * their W, and the updates that were refused or inexact and
-     * factorised (sparse.h), per kind */
-    long row_updates[3], row_update_solves[3], row_update_fallbacks[3];
-    /* the energy systems solved by Gauss-Seidel, its sweeps, and those
-     * that gave up for a factorisation (sparse.h), per kind */
-    long gs_solves[3], gs_sweeps[3], gs_fallbacks[3];
+    /* what the films' linear systems (Reynolds and energy) did, per kind:
+     * factorisations, GMRES on an older LU, row updates of the last LU,
+     * Gauss-Seidel sweeps and their fallbacks (sparse.h) */
+    struct sparse_stats linear[3];
     long deflection_solves[3]; /* film solves of the coupled solves
                                   (elastic faces), all zero for rigid */
     long chamber_steps;

@@ -167,19 +167,8 @@ void film_linear_stats(const struct film *f, struct sparse_stats *out)
 
     st[0] = reynolds_stats(f->reynolds);
     st[1] = energy_stats(f->energy);
-    for (k = 0; k < 2; k++) {
-        out->factorizations += st[k]->factorizations;
-        out->reuses += st[k]->reuses;
-        out->krylov_solves += st[k]->krylov_solves;
-        out->krylov_iterations += st[k]->krylov_iterations;
-        out->krylov_fallbacks += st[k]->krylov_fallbacks;
-        out->row_updates += st[k]->row_updates;
-        out->row_update_solves += st[k]->row_update_solves;
-        out->row_update_fallbacks += st[k]->row_update_fallbacks;
-        out->gs_solves += st[k]->gs_solves;
-        out->gs_sweeps += st[k]->gs_sweeps;
-        out->gs_fallbacks += st[k]->gs_fallbacks;
-    }
+    for (k = 0; k < 2; k++)
+        sparse_stats_add(out, st[k]);
 }
 
 void film_reset_state(struct film *f, const struct fluid *fl, double p_Pa,

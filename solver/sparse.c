@@ -185,6 +185,21 @@ void sparse_destroy(struct sparse *s)
     free(s);
 }
 
+void sparse_stats_add(struct sparse_stats *to, const struct sparse_stats *from)
+{
+    to->factorizations += from->factorizations;
+    to->reuses += from->reuses;
+    to->krylov_solves += from->krylov_solves;
+    to->krylov_iterations += from->krylov_iterations;
+    to->krylov_fallbacks += from->krylov_fallbacks;
+    to->row_updates += from->row_updates;
+    to->row_update_solves += from->row_update_solves;
+    to->row_update_fallbacks += from->row_update_fallbacks;
+    to->gs_solves += from->gs_solves;
+    to->gs_sweeps += from->gs_sweeps;
+    to->gs_fallbacks += from->gs_fallbacks;
+}
+
 int sparse_factor_fresh(struct sparse *s, char *msg, size_t msz)
 {
     size_t bytes = (size_t)s->nnz * sizeof(double);

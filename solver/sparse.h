@@ -138,6 +138,9 @@ struct sparse *sparse_create(const struct grid *g, int lumped);
 /* Frees everything; accepts NULL. */
 void sparse_destroy(struct sparse *s);
 
+/* Adds the counts of from to those of to. */
+void sparse_stats_add(struct sparse_stats *to, const struct sparse_stats *from);
+
 /* Makes the values in Ax the system's: nothing when they are those of
  * the last factorisation or of the row update in use (a reuse); without
  * krylov, a row update when at most SPARSE_ROWS_MAX rows changed; with

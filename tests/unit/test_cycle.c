@@ -293,18 +293,18 @@ START_TEST(fast_agrees_with_careful)
                       cycle_series_name(q), deg, hf, hc);
     }
     for (g = 0; g < 3; g++) {
-        ff += rf.sum.factorizations[g];
-        fc += rc.sum.factorizations[g];
+        ff += rf.sum.linear[g].factorizations;
+        fc += rc.sum.linear[g].factorizations;
     }
     ck_assert_msg(ff < fc, "factorisations: fast %ld, careful %ld", ff, fc);
     /* the energy systems by Gauss-Seidel (isothermal walls: dominant),
      * none given up, in either stepping */
     for (g = 0; g < 3; g++) {
-        ck_assert_int_gt(rf.sum.gs_solves[g], 0);
-        ck_assert_int_eq(rf.sum.gs_fallbacks[g], 0);
-        ck_assert_int_eq(rc.sum.gs_fallbacks[g], 0);
-        ck_assert_int_le(rf.sum.gs_sweeps[g],
-                         SPARSE_GS_MAX_SWEEPS * rf.sum.gs_solves[g]);
+        ck_assert_int_gt(rf.sum.linear[g].gs_solves, 0);
+        ck_assert_int_eq(rf.sum.linear[g].gs_fallbacks, 0);
+        ck_assert_int_eq(rc.sum.linear[g].gs_fallbacks, 0);
+        ck_assert_int_le(rf.sum.linear[g].gs_sweeps,
+                         SPARSE_GS_MAX_SWEEPS * rf.sum.linear[g].gs_solves);
     }
     cycle_result_free(&rf);
     cycle_result_free(&rc);
