@@ -482,13 +482,47 @@ int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m)
 
 /* ---- the file of a finite-element matrix ------------------------------ */
 
+/* Whether the grid a file's header claims, fg, is the gap's, to 1e-9 of
+ * its width (and radius): 0, or SOLVER_EINVAL naming what differs. */
+static int same_grid(struct deflection *d, const struct grid *fg)
+{
+    double width = d->s_face[d->nj] - d->s_face[0];
+    int j;
+
+    if (fg->kind != d->kind)
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: grid kind %d, the gap's grid is %d "
+            "(0 unwrapped, 1 polar)",
+            (int)fg->kind, (int)d->kind);
+    if (fg->ni != d->ni || fg->nj != d->nj)
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: grid %dx%d, the gap's grid is %dx%d", fg->ni,
+            fg->nj, d->ni, d->nj);
+    if (d->kind == GRID_UNWRAPPED &&
+        !(fabs(fg->radius_m - d->radius_m) <= 1e-9 * d->radius_m))
+        return deflection__fail(
+            d, SOLVER_EINVAL,
+            "influence matrix: radius %.9g m, the gap's is %.9g m",
+            fg->radius_m, d->radius_m);
+    for (j = 0; j <= d->nj; j++)
+        if (!(fabs(fg->s_face[j] - d->s_face[j]) <= 1e-9 * width))
+            return deflection__fail(d, SOLVER_EINVAL,
+                                    "influence matrix: face %d across at "
+                                    "%.9g m, the gap's at %.9g m",
+                                    j, fg->s_face[j], d->s_face[j]);
+    return SOLVER_OK;
+}
+
 int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
 {
     const unsigned char *b = buf;
-    uint32_t kind, ni, nj;
-    double radius, width, *K;
-    size_t want, k, n;
-    int j;
+    struct grid fg;
+    char why[sizeof(d->errmsg)];
+    double *K;
+    size_t k, n;
+    int rc;
 
     d->errmsg[0] = '\0';
     if (!b || len < DEFLECTION_HEADER_BYTES)
@@ -496,55 +530,19 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
             d, SOLVER_EINVAL,
             "influence matrix: %zu bytes, shorter than its header",
             b ? len : 0);
-    if (memcmp(b, DEFLECTION_MAGIC, 8) != 0)
-        return deflection__fail(d, SOLVER_EINVAL,
-                                "influence matrix: not a %s file (wrong magic)",
-                                DEFLECTION_MAGIC);
-    kind = deflection__get_u32(b + 8);
-    ni = deflection__get_u32(b + 12);
-    nj = deflection__get_u32(b + 16);
-    radius = deflection__get_f64(b + 24);
-    if (kind != (uint32_t)d->kind)
+    /* the header's own checks (deflection_file.c: magic, kind, at most
+     * DEFLECTION_DENSE_MAX_CELLS cells, the length of such a file), then
+     * its grid against the gap's */
+    rc = deflection_matrix_grid(buf, len, &fg, why, sizeof(why));
+    if (rc)
         return deflection__fail(
-            d, SOLVER_EINVAL,
-            "influence matrix: grid kind %u, the gap's grid is %d "
-            "(0 unwrapped, 1 polar)",
-            (unsigned)kind, (int)d->kind);
-    if (ni != (uint32_t)d->ni || nj != (uint32_t)d->nj)
-        return deflection__fail(
-            d, SOLVER_EINVAL,
-            "influence matrix: grid %ux%u, the gap's grid is %dx%d",
-            (unsigned)ni, (unsigned)nj, d->ni, d->nj);
-    if (d->n > DEFLECTION_DENSE_MAX_CELLS)
-        return deflection__fail(d, SOLVER_EINVAL,
-                                "influence matrix of %d cells: above %d cells",
-                                d->n, DEFLECTION_DENSE_MAX_CELLS);
+            d, rc, "%s",
+            rc == SOLVER_ENOMEM ? "influence matrix: out of memory" : why);
+    rc = same_grid(d, &fg);
+    grid_free(&fg);
+    if (rc)
+        return rc;
     n = (size_t)d->n;
-    want = deflection_matrix_bytes(d->ni, d->nj);
-    if (len != want)
-        return deflection__fail(
-            d, SOLVER_EINVAL,
-            "influence matrix: %zu bytes, a %dx%d grid's file has "
-            "%zu",
-            len, d->ni, d->nj, want);
-    if (d->kind == GRID_UNWRAPPED &&
-        !(fabs(radius - d->radius_m) <= 1e-9 * d->radius_m))
-        return deflection__fail(
-            d, SOLVER_EINVAL,
-            "influence matrix: radius %.9g m, the gap's is %.9g m", radius,
-            d->radius_m);
-    width = d->s_face[d->nj] - d->s_face[0];
-    for (j = 0; j <= d->nj; j++) {
-        double s =
-            deflection__get_f64(b + DEFLECTION_HEADER_BYTES + 8 * (size_t)j);
-
-        if (!(fabs(s - d->s_face[j]) <= 1e-9 * width))
-            return deflection__fail(
-                d, SOLVER_EINVAL,
-                "influence matrix: face %d across at %.9g m, the "
-                "gap's at %.9g m",
-                j, s, d->s_face[j]);
-    }
     K = malloc(n * n * sizeof(double));
     if (!K)
         return deflection__fail(d, SOLVER_ENOMEM,
