@@ -58,7 +58,8 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
 	solver/chamber.c solver/cycle.c solver/cycle_loads.c \
 	solver/cycle_record.c solver/cycle_settle.c solver/cycle_guess.c solver/cycle_positions.c \
 	solver/halfspace.c \
-	solver/deflection.c solver/deflection_couple.c solver/deflection_file.c solver/gap_elastic.c
+	solver/deflection.c solver/deflection_couple.c solver/deflection_file.c solver/gap_elastic.c \
+	solver/gap_contact.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
 	api/run.c api/run_cycle.c

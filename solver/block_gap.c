@@ -540,7 +540,9 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     }
     g->solved = 1;
     for (c = 0; c < f->n; c++) {
-        double pc = f->region[c] ? 0.0 : gap_contact_pressure(g->h_geom, c, o);
+        double pc = f->region[c] ? 0.0
+                    : g->el  ? gap_elastic_contact_pressure(g->el, g->h_geom, c, o)
+                             : gap_contact_pressure(g->h_geom, c, o);
 
         if (pc > 0.0) {
             int i = c % gr->ni, j = c / gr->ni;
@@ -581,11 +583,7 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     for (k = 0; k < g->geo.pistons; k++)
         res->Q_bore_m3_s[k] = -f->q_region_m3_s[REGION_BORE + k];
     gap_summarize(f, g->h_geom, o, fric, &res->s);
-    if (g->el) {
-        res->s.deflection_iterations = g->el->rep.iterations;
-        res->s.deflection_change_m = g->el->rep.change_m;
-        res->s.w_min_m = g->el->rep.w_min_m;
-        res->s.w_max_m = g->el->rep.w_max_m;
-    }
+    if (g->el)
+        gap_elastic_summarize(g->el, o, &res->s);
     return SOLVER_OK;
 }

@@ -18,8 +18,12 @@ struct gap_summary {
                                 boundaries: sum p Q (leakage loss) */
     double squeeze_power_W;  /* work of the approaching walls, -sum p dh/dt A */
     double h_min_m, h_max_m; /* film height, before the contact floor */
-    double contact_depth_m;  /* deepest overlap below h_floor (0: none) */
-    double contact_area_m2;  /* area held at h_floor */
+    double contact_depth_m;  /* deepest overlap below h_floor (0: none);
+                                elastic faces in contact: the deepest
+                                overlap of the rigid faces on the
+                                contact set, which the faces bend open */
+    double contact_area_m2;  /* area held at h_floor (elastic faces in
+                                contact: the contact set's) */
     double p_max_Pa;
     double T_max_C, T_mean_C; /* film temperature (inflow value if
                                  isothermal) */
@@ -31,6 +35,9 @@ struct gap_summary {
     int deflection_iterations;
     double deflection_change_m;
     double w_min_m, w_max_m;
+    /* and their solid contact (gap_contact.h): the cells in contact, and
+     * how many entered or left the set in the solve */
+    int contact_cells, contact_changes;
 };
 
 /* Fills s from f after a film_solve(). h_geom (n values) is the film

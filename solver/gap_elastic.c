@@ -7,7 +7,9 @@
  * at the centres as given, at the faces around and across by
  * deflection_faces(), each held at the contact floor; solves the film;
  * and returns the pressure that loads the faces, p_ref + s (p - p_ref),
- * with the pocket's pressure for its annulus.
+ * with the pocket's pressure for its annulus. Newton adds the contact
+ * pressure to that load and holds w at the floor on the contact set
+ * (gap_contact.h): its unknown there is the contact pressure.
  */
 #include <math.h>
 #include <stdio.h>
@@ -31,6 +33,7 @@ struct gap_elastic_newton {
     double *b, *x;         /* n: right-hand side F, step dw */
     double *wt, *h, *g;    /* n: w + w_add, h_rigid + wt, K p */
     double *w_try;         /* n: the trial deflection */
+    double *v_w;           /* n: a direction, 0 on the contact set */
     double *v_e, *v_n;     /* n, nf: a direction at the faces */
     double *dh_e, *dh_n;   /* n, nf: what the film's heights do */
     double *dp, *dq;       /* n: the film's response, that of the load */
@@ -79,6 +82,7 @@ static void newton_destroy(struct gap_elastic_newton *nk)
     free(nk->h);
     free(nk->g);
     free(nk->w_try);
+    free(nk->v_w);
     free(nk->v_e);
     free(nk->v_n);
     free(nk->dh_e);
@@ -106,6 +110,7 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->h = malloc(n * sizeof(double));
     nk->g = malloc(n * sizeof(double));
     nk->w_try = malloc(n * sizeof(double));
+    nk->v_w = malloc(n * sizeof(double));
     nk->v_e = malloc(n * sizeof(double));
     nk->v_n = malloc(nf * sizeof(double));
     nk->dh_e = malloc(n * sizeof(double));
@@ -116,7 +121,7 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->y_unit =
         calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
     if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
-        !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
+        !nk->v_w || !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
         !nk->y_unit || !nk->dxr || SUNContext_Create(NULL, &nk->ctx))
         goto fail;
     nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
@@ -139,6 +144,7 @@ void gap_elastic_destroy(struct gap_elastic *e)
     if (!e)
         return;
     newton_destroy(e->nk);
+    gap_contact_free(&e->ct);
     deflection_destroy(e->d);
     free(e->h_rigid);
     free(e->h_e_rigid);
@@ -243,7 +249,7 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
         goto fail;
     }
     e->nk = newton_create(e);
-    if (!e->nk) {
+    if (!e->nk || gap_contact_init(&e->ct, f->n, e->d)) {
         rc = SOLVER_ENOMEM;
         goto fail;
     }
@@ -318,13 +324,47 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m)
     return SOLVER_OK;
 }
 
+double gap_elastic_contact_pressure(const struct gap_elastic *e,
+                                    const double *h_geom, int c,
+                                    const struct film_options *o)
+{
+    return e->ct.solved ? e->ct.p_Pa[c] : gap_contact_pressure(h_geom, c, o);
+}
+
+void gap_elastic_summarize(const struct gap_elastic *e,
+                           const struct film_options *o, struct gap_summary *s)
+{
+    const struct film *f = e->f;
+    int c;
+
+    s->deflection_iterations = e->rep.iterations;
+    s->deflection_change_m = e->rep.change_m;
+    s->w_min_m = e->rep.w_min_m;
+    s->w_max_m = e->rep.w_max_m;
+    s->contact_changes = e->ct.changes;
+    if (!e->ct.solved)
+        return;
+    s->contact_cells = e->ct.cells;
+    s->contact_area_m2 = s->contact_depth_m = 0.0;
+    for (c = 0; c < f->n && e->ct.cells; c++) {
+        if (!e->ct.on[c])
+            continue;
+        s->contact_area_m2 += f->g.area[c / f->g.ni];
+        s->contact_depth_m =
+            fmax(s->contact_depth_m, o->h_floor_m - e->h_rigid[c] -
+                                         (e->w_add ? e->w_add[c] : 0.0));
+    }
+}
+
 /* ---- Newton ------------------------------------------------------------ */
 
-/* The film at the deflection w (n): solved, the load p_load and the
- * deflection's image nk->g = K p_load, the change F = g - w into out.
- * Returns the film's or the product's code, the reason in msg. */
-static int newton_residual(struct gap_elastic *e, const double *w, double *out,
-                           char *msg, size_t cap)
+/* The film at the deflection w (n): solved, the load p_load (with the
+ * contact pressure pc, n) and the deflection's image nk->g = K p_load,
+ * the change F = g - w into out. Returns the film's or the product's
+ * code, the reason in msg. */
+static int newton_residual(struct gap_elastic *e, const double *w,
+                           const double *pc, double *out, char *msg,
+                           size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
     double pe[DEFLECTION_MAX_EXTRA];
@@ -340,6 +380,9 @@ static int newton_residual(struct gap_elastic *e, const double *w, double *out,
     if (rc)
         return rc;
     e->rep.iterations++;
+    if (e->ct.cells)
+        for (c = 0; c < n; c++)
+            e->p_load[c] += pc[c];
     rc = deflection_apply(e->d, e->p_load, pe, e->co.p_ref_Pa, NULL, nk->g);
     if (rc) {
         snprintf(msg, cap, "%s", deflection_errmsg(e->d));
@@ -352,7 +395,8 @@ static int newton_residual(struct gap_elastic *e, const double *w, double *out,
 
 /* The film's pressure response nk->dp (and *dpl, the pocket's) at its
  * last solve to a deflection change v (n): v moves the faces by its
- * interpolation (deflection_faces()) where the film is above its floor. */
+ * interpolation (deflection_faces()) where the film is above its floor;
+ * v's entries on the contact set (pressures) do not move them. */
 static int face_response(struct gap_elastic *e, const double *v, double *dpl,
                          double *dq)
 {
@@ -361,6 +405,12 @@ static int face_response(struct gap_elastic *e, const double *v, double *dpl,
     double floor = e->fo->h_floor_m;
     int c;
 
+    if (e->ct.cells) {
+        /* the contact set's entries are pressures, its faces held */
+        for (c = 0; c < f->n; c++)
+            nk->v_w[c] = e->ct.on[c] ? 0.0 : v[c];
+        v = nk->v_w;
+    }
     deflection_faces(e->d, v, nk->v_e, nk->v_n);
     for (c = 0; c < f->n; c++)
         nk->dh_e[c] = e->h_e_rigid[c] + e->w_e[c] > floor ? nk->v_e[c] : 0.0;
@@ -369,7 +419,9 @@ static int face_response(struct gap_elastic *e, const double *v, double *dpl,
     return film_height_response(f, e->fo, nk->dh_e, nk->dh_n, nk->dp, dpl, dq);
 }
 
-/* z = (I - K S dp/dh) v at the last film solve (S: the load's shares). */
+/* z = (I - K S dp/dh) v at the last film solve (S: the load's shares);
+ * on the contact set A, where v is the contact pressure's change over
+ * -kappa, z = (1 + shift) v_I + shift v_A - K (S dp/dh v_I - kappa v_A). */
 static int newton_product(void *data, N_Vector v, N_Vector z)
 {
     struct gap_elastic_newton *nk = data;
@@ -384,12 +436,16 @@ static int newton_product(void *data, N_Vector v, N_Vector z)
         return -1;
     for (c = 0; c < f->n; c++)
         nk->dq[c] = e->share[c] * nk->dp[c];
+    if (e->ct.cells)
+        for (c = 0; c < f->n; c++)
+            if (e->ct.on[c])
+                nk->dq[c] -= e->ct.kappa_Pa_m * vv[c];
     if (e->pocket >= 0)
         pe[e->pocket] = dpl;
     if (deflection_apply(e->d, nk->dq, pe, 0.0, NULL, zz))
         return -1;
     for (c = 0; c < f->n; c++)
-        zz[c] = (1.0 + nk->shift) * vv[c] - zz[c];
+        zz[c] = (e->ct.on[c] ? nk->shift : 1.0 + nk->shift) * vv[c] - zz[c];
     return 0;
 }
 
@@ -418,7 +474,9 @@ static double norm_max(const double *x, int n)
  * (h = h_rigid + w + w_add at the centres) by more than half: a film far
  * thinner than the step sees pressures that throw the next deflection
  * out of all proportion. A face already at the contact floor is free:
- * the film there is held at the floor whatever it does. */
+ * the film there is held at the floor whatever it does; a cell of the
+ * contact set does not move, and one that the step takes through the
+ * floor joins it there (gap_contact_trial()). */
 static double step_room(const struct gap_elastic *e, const double *dw)
 {
     const struct gap_elastic_newton *nk = e->nk;
@@ -428,13 +486,36 @@ static double step_room(const struct gap_elastic *e, const double *dw)
     for (c = 0; c < e->f->n; c++) {
         double room = 0.5 * nk->h[c];
 
-        if (nk->h[c] <= floor)
+        if (nk->h[c] <= floor || e->ct.on[c] ||
+            (!e->fixed_point && !e->f->region[c] && nk->h[c] + dw[c] < floor))
             continue;
 
         if (dw[c] < 0.0 && -dw[c] > room)
             lambda = fmin(lambda, room / -dw[c]);
     }
     return lambda;
+}
+
+/* The trial w + lambda dw into nk->w_try, dw = nk->x off the contact set,
+ * projected onto the floor, and on it the trial contact pressure
+ * (gap_contact_trial()). */
+static void trial(struct gap_elastic *e, double lambda)
+{
+    struct gap_elastic_newton *nk = e->nk;
+
+    gap_contact_trial(&e->ct, lambda, nk->x, e->w, e->h_rigid, e->w_add,
+                      e->f->region, e->fo->h_floor_m, nk->w_try);
+}
+
+/* Takes the trial: w, the contact pressure and F (nk->b) become its. */
+static void accept(struct gap_elastic *e)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    size_t n = (size_t)e->f->n;
+
+    memcpy(e->w, nk->w_try, n * sizeof(double));
+    gap_contact_accept(&e->ct);
+    memcpy(nk->b, nk->g, n * sizeof(double));
 }
 
 /* The Krylov solve of a step: ((1 + shift) I - K S dp/dh) dw = F into
@@ -467,15 +548,14 @@ static int line_search(struct gap_elastic *e, double norm0, char *msg,
                        size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
-    int n = e->f->n, c, k, rc = 0;
+    int n = e->f->n, k, rc = 0;
     double lambda = step_room(e, nk->x);
 
     for (k = 0; k <= GAP_ELASTIC_HALVINGS; k++, lambda *= 0.5) {
         if (e->rep.iterations >= e->co.max_iter)
             return rc ? rc : 0;
-        for (c = 0; c < n; c++)
-            nk->w_try[c] = e->w[c] + lambda * nk->x[c];
-        rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+        trial(e, lambda);
+        rc = newton_residual(e, nk->w_try, e->ct.p_try, nk->g, msg, cap);
         if (rc == SOLVER_ENOMEM)
             return rc;
         if (rc == 0 && norm_l2(nk->g, n) < (1.0 - 1e-4 * lambda) * norm0)
@@ -495,34 +575,51 @@ static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
                              size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
-    int n = e->f->n, c, rc;
+    int n = e->f->n, rc;
 
     while (*change > e->co.tol_m && e->rep.iterations < e->co.max_iter) {
-        double lambda, trial;
+        double lambda, trial_change;
 
         memcpy(nk->x, nk->b, (size_t)n * sizeof(double));
         lambda = step_room(e, nk->x);
-        for (c = 0; c < n; c++)
-            nk->w_try[c] = e->w[c] + lambda * nk->x[c];
-        rc = newton_residual(e, nk->w_try, nk->g, msg, cap);
+        trial(e, lambda);
+        rc = newton_residual(e, nk->w_try, e->ct.p_try, nk->g, msg, cap);
         if (rc == SOLVER_ENOMEM)
             return rc;
-        trial = rc ? INFINITY : norm_max(nk->g, n);
-        if (rc == 0 && (trial <= GAP_ELASTIC_FP_RATIO * *change ||
+        trial_change = rc ? INFINITY : norm_max(nk->g, n);
+        if (rc == 0 && (trial_change <= GAP_ELASTIC_FP_RATIO * *change ||
                         norm_l2(nk->g, n) < norm_l2(nk->b, n))) {
-            memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
-            memcpy(nk->b, nk->g, (size_t)n * sizeof(double));
-            if (trial > GAP_ELASTIC_FP_RATIO * *change) {
-                *change = trial;
+            accept(e);
+            if (trial_change > GAP_ELASTIC_FP_RATIO * *change) {
+                *change = trial_change;
                 return SOLVER_OK;
             }
-            *change = trial;
+            *change = trial_change;
             continue;
         }
         /* back to the start for Newton's Jacobian there */
-        return newton_residual(e, e->w, nk->b, msg, cap);
+        return newton_residual(e, e->w, e->ct.p_Pa, nk->b, msg, cap);
     }
     return SOLVER_OK;
+}
+
+/* The contact set's update at e->w (gap_contact_update()): where a cell
+ * entered or left it, F (nk->b) and *change again at the new point, one
+ * film solve. Returns 1 (moved), 0 (not) or the residual's code. */
+static int contact_update(struct gap_elastic *e, double *change, char *msg,
+                          size_t cap)
+{
+    struct gap_elastic_newton *nk = e->nk;
+    int rc;
+
+    if (!gap_contact_update(&e->ct, e->h_rigid, e->w_add, e->f->region,
+                            e->fo->h_floor_m, e->co.tol_m, e->w))
+        return 0;
+    rc = newton_residual(e, e->w, e->ct.p_Pa, nk->b, msg, cap);
+    if (rc)
+        return rc;
+    *change = norm_max(nk->b, e->f->n);
+    return 1;
 }
 
 static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
@@ -531,7 +628,7 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
     int n = e->f->n, rc;
     double change;
 
-    rc = newton_residual(e, e->w, nk->b, msg, cap);
+    rc = newton_residual(e, e->w, e->ct.p_Pa, nk->b, msg, cap);
     if (rc)
         return rc;
     change = norm_max(nk->b, n);
@@ -539,14 +636,21 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
     if (rc)
         return rc;
     for (;;) {
-        double norm0 = norm_l2(nk->b, n), shift = 0.0;
+        double norm0, shift = 0.0;
         int found = 0;
 
+        /* a semi-smooth Newton: the contact set follows each step */
+        rc = contact_update(e, &change, msg, cap);
+        if (rc < 0)
+            return rc;
+        norm0 = norm_l2(nk->b, n);
         e->rep.change_m = change;
-        if (change <= e->co.tol_m)
+        if (change <= e->co.tol_m && !rc)
             return SOLVER_OK;
         if (e->rep.iterations >= e->co.max_iter)
             break;
+        if (change <= e->co.tol_m)
+            continue; /* the set again at the new point */
         e->newton_steps++;
         /* Newton's step, then, where it does not reduce the change (a
          * nearly singular coupling: the step runs far along a mode the
@@ -579,14 +683,13 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
             snprintf(msg, cap,
                      "film and deflection: Newton stalls at a change of "
                      "%.3g m after %d film solves (the film %.3g..%.3g m, "
-                     "%d cells at the floor)",
+                     "%d cells at the floor, %d in contact)",
                      change, e->rep.iterations, nk->stall_lo, nk->stall_hi,
-                     nk->stall_floored);
+                     nk->stall_floored, e->ct.cells);
             return SOLVER_ENOCONV;
         }
         change = norm_max(nk->g, n);
-        memcpy(e->w, nk->w_try, (size_t)n * sizeof(double));
-        memcpy(nk->b, nk->g, (size_t)n * sizeof(double));
+        accept(e);
         /* the film now holds the solve at w: the next step's Jacobian */
     }
     snprintf(msg, cap,
@@ -600,7 +703,12 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
  * moves the pressure by p_k at fixed faces (the film's f->p_unit), which
  * bends them by y with (I - K dp/dh) y = K p_k, which moves the pressure
  * by dp/dh y more. Each is one Krylov solve; p_unit and p_lump_unit are
- * corrected in place, so the gap's force Jacobian is the coupled one. */
+ * corrected in place, so the gap's force Jacobian is the coupled one. On
+ * the contact set the faces are held (y = 0) and the unknown is the
+ * contact pressure's change, -kappa x: added to p_unit there, the force
+ * Jacobian is that of the film and the contact together, at the fixed
+ * set (a squeeze's film pressure on a held face is the contact's to
+ * carry, not the body's to damp). */
 static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
@@ -653,7 +761,8 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
         e->unit_ratio =
             fmax(e->unit_ratio, norm_l2(nk->dp, n) / norm_l2(pk, n));
         for (c = 0; c < n; c++)
-            pk[c] += nk->dp[c];
+            pk[c] += nk->dp[c] -
+                     (e->ct.on[c] ? e->ct.kappa_Pa_m * nk->x[c] : 0.0);
         f->p_lump_unit[k] += dpl;
         /* and film_predict()'s base, in the reduced pressure */
         for (c = 0; c < nu; c++)
@@ -718,7 +827,8 @@ static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
  * unit squeeze of the last unit responses (nk->y_unit) predicts for the
  * squeeze velocities dq: first order in the squeeze, exact in none of the
  * position, so a start, not a result; shortened like a Newton step so
- * that no film closes by more than half. */
+ * that no film closes by more than half. On the contact set it moves the
+ * contact pressure instead, the faces held. */
 static int predict_deflection(struct gap_elastic *e, const double *dq)
 {
     struct gap_elastic_newton *nk = e->nk;
@@ -736,23 +846,31 @@ static int predict_deflection(struct gap_elastic *e, const double *dq)
     }
     lambda = step_room(e, nk->x);
     for (c = 0; c < n; c++)
-        e->w[c] += lambda * nk->x[c];
+        if (e->ct.on[c])
+            e->ct.p_Pa[c] -= lambda * e->ct.kappa_Pa_m * nk->x[c];
+        else
+            e->w[c] += lambda * nk->x[c];
     return norm_max(nk->x, n) > 0.0;
 }
 
-/* The coupled solve from e->w: the fixed point, or Newton and where it
- * stalls the fixed point; the deflection's range into e->rep. */
+/* The coupled solve from e->w: the fixed point, or Newton with the
+ * contact and, where it stalls with no cell in contact, the fixed point;
+ * the deflection's range into e->rep. */
 static int couple(struct gap_elastic *e, char *msg, size_t cap)
 {
     int n = e->f->n, c, rc;
 
+    e->ct.solved = !e->fixed_point;
     if (e->fixed_point)
         return fixed_point_solve(e, e->co.max_iter, &e->rep, msg, cap);
     memset(&e->rep, 0, sizeof(e->rep));
     e->rep.relax = 1.0;
     rc = newton_solve(e, msg, cap);
-    if (rc == SOLVER_ENOCONV && e->rep.iterations < e->co.max_iter)
+    if (rc == SOLVER_ENOCONV && e->rep.iterations < e->co.max_iter &&
+        !e->ct.cells) {
+        e->ct.solved = 0;
         rc = fixed_point_fallback(e, msg, cap);
+    }
     e->rep.w_min_m = INFINITY;
     e->rep.w_max_m = -INFINITY;
     for (c = 0; c < n; c++) {
@@ -779,6 +897,8 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     e->fo = fo;
     e->co.p_ref_Pa = p_ref_Pa;
     e->newton_steps = e->linear_iterations = 0;
+    e->ct.changes = 0;
+    gap_contact_hold(&e->ct, e->h_rigid, e->w_add, fo->h_floor_m, e->w);
     moved = predict_deflection(e, dq);
     rc = couple(e, msg, cap);
     if (rc && rc != SOLVER_ENOMEM && moved) {
@@ -788,6 +908,8 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
         int spent = e->rep.iterations;
 
         memcpy(e->w, e->w_good, n * sizeof(double));
+        gap_contact_restore(&e->ct);
+        gap_contact_hold(&e->ct, e->h_rigid, e->w_add, fo->h_floor_m, e->w);
         rc = couple(e, msg, cap);
         e->rep.iterations += spent;
     }
@@ -798,7 +920,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     if (rc == 0 && fo->want_unit && f->n_dof > 0) {
         /* weakly coupled (GAP_ELASTIC_WEAK): the rigid faces' responses
          * stand until the correction is measured again */
-        int weak = e->unit_ratio < e->weak &&
+        int weak = e->unit_ratio < e->weak && !e->ct.cells &&
                    ++e->unit_since < GAP_ELASTIC_WEAK_REFRESH;
 
         if (!weak) {
@@ -811,9 +933,11 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     if (rc) {
         f->cav_used = -1;
         memcpy(e->w, e->w_good, n * sizeof(double));
+        gap_contact_restore(&e->ct);
         return rc;
     }
     memcpy(e->w_good, e->w, n * sizeof(double));
+    gap_contact_save(&e->ct);
     e->have_good = 1;
     if (dq)
         memcpy(e->dq_good, dq, (size_t)f->n_dof * sizeof(double));

@@ -31,6 +31,8 @@
 
 #include "deflection.h"
 #include "film.h"
+#include "gap.h"
+#include "gap_contact.h"
 
 /* Which faces a cell's pressure loads (gap_elastic_set_share()). */
 #define GAP_ELASTIC_PART    1 /* the floating part: slipper, block */
@@ -127,6 +129,7 @@ struct gap_elastic {
                        solves */
     int fixed_point;
     struct gap_elastic_newton *nk; /* Newton's Krylov solver, NULL: none */
+    struct gap_contact ct;         /* the faces' solid contact */
 };
 
 /* Creates the handle on the film f (borrowed) of a gap whose heights
@@ -143,6 +146,23 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
 
 /* Frees the handle; accepts NULL. */
 void gap_elastic_destroy(struct gap_elastic *e);
+
+/* The contact pressure (Pa) of cell c after the last solve, what the gap
+ * reports to the body's balance: Newton's contact pressure p_c
+ * (gap_contact.h), or where the fixed point solved the coupling (its
+ * option, or its fallback: it knows no contact) the rigid model's penalty
+ * on the overlap below the floor (gap_contact_pressure(), h_geom the
+ * gap's heights h_rigid + w). */
+double gap_elastic_contact_pressure(const struct gap_elastic *e,
+                                    const double *h_geom, int c,
+                                    const struct film_options *o);
+
+/* Writes what the last solve did into a gap's summary (gap_summarize()'s,
+ * after it): the coupling's film solves, its last change, the
+ * deflection's range, and where Newton solved the contact the contact's
+ * cells, changes, area and depth. */
+void gap_elastic_summarize(const struct gap_elastic *e,
+                           const struct film_options *o, struct gap_summary *s);
 
 /* Sets the share of cell c's pressure in the load from the faces that
  * exist there (GAP_ELASTIC_PART | GAP_ELASTIC_COUNTER; 0: none). A
@@ -171,12 +191,19 @@ int gap_elastic_set_added(struct gap_elastic *e, const double *w_add_m);
  * from the last converged solve's: a body's balance solves its film at
  * one position for several squeeze velocities. Where the coupling fails
  * from that start it is solved once more from the last converged w.
+ * Newton solves the faces' contact with it (gap_contact.h): F(w, p_c) =
+ * K (s (p - p_ref) + p_c) - w, the contact set updated after each
+ * accepted step, w held at the floor on it; the fixed point (its option,
+ * or its fallback where Newton stalls with no cell in contact) keeps the
+ * film's floor alone. The unit squeeze responses on the contact set add
+ * the contact pressure's change at the fixed set to the film's (p_unit),
+ * so that the gap's force Jacobian is that of film and contact together.
  * On success the film holds the solve at h_rigid + w (floored at
  * fo->h_floor_m), h_geom = h_rigid + w at the centres, e->w the
- * deflection and e->rep what the coupling did. p_ref_Pa is the pressure
- * all round the parts (the case's). Returns 0 or the coupled solve's code
- * with its reason in msg; after a failure w is back at the last converged
- * one. */
+ * deflection, e->ct the contact and e->rep what the coupling did.
+ * p_ref_Pa is the pressure all round the parts (the case's). Returns 0 or
+ * the coupled solve's code with its reason in msg; after a failure w and
+ * the contact are back at the last converged ones. */
 int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
                       const struct film_options *fo, double p_ref_Pa,
                       const double *dq, char *msg, size_t cap);

@@ -269,7 +269,8 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
         double cs = gr->cos_c[i], sn = gr->sin_c[i], h = f->h[c];
         double ti = f->tau_i[c], tj = f->tau_j[c], visc, dui, duj;
-        double pc = gap_contact_pressure(g->h_geom, c, o);
+        double pc = g->el ? gap_elastic_contact_pressure(g->el, g->h_geom, c, o)
+                          : gap_contact_pressure(g->h_geom, c, o);
 
         res->Fc_z_N += pc * A;
         res->Mc_x_Nm += pc * y * A;
@@ -289,11 +290,7 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
     res->Q_orifice_m3_s = f->q_lump_src_m3_s;
     res->Q_case_m3_s = f->q_north_m3_s;
     gap_summarize(f, g->h_geom, o, fric, &res->s);
-    if (g->el) {
-        res->s.deflection_iterations = g->el->rep.iterations;
-        res->s.deflection_change_m = g->el->rep.change_m;
-        res->s.w_min_m = g->el->rep.w_min_m;
-        res->s.w_max_m = g->el->rep.w_max_m;
-    }
+    if (g->el)
+        gap_elastic_summarize(g->el, o, &res->s);
     return SOLVER_OK;
 }
