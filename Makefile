@@ -94,7 +94,7 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_chamber.c tests/unit/test_cycle.c \
 	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c tests/unit/test_deflection_couple.c \
 	tests/unit/test_sparse.c \
-	tests/unit/test_gap_elastic.c
+	tests/unit/test_gap_elastic.c tests/unit/test_gap_contact.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_case_matrix.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c
