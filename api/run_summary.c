@@ -94,7 +94,8 @@ static const struct number_key deflection_keys[] = {
 };
 static const char *const deflection_optional[] = {"w_min_m", "w_max_m", NULL};
 static const char *const deflection_cost_optional[] = {
-    "deflection_iterations", "deflection_change_m", NULL};
+    "deflection_iterations", "deflection_change_m", "contact_cells",
+    "contact_changes", NULL};
 
 static const struct number_key mass_keys[] = {
     NK(struct film_mass_balance, in_m3_s),
@@ -254,6 +255,8 @@ static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
     if (g->elastic) {
         number(w, c, deflection_cost_optional[0], g->s->deflection_iterations);
         number(w, c, deflection_cost_optional[1], g->s->deflection_change_m);
+        number(w, c, deflection_cost_optional[2], g->s->contact_cells);
+        number(w, c, deflection_cost_optional[3], g->s->contact_changes);
     }
 }
 
@@ -725,15 +728,19 @@ static void s_gap(struct schema *s)
     s_numbers(s, props, energy_keys, NKEYS(energy_keys));
     s_close(s, o, NULL);
     o = s_object(s, "GapCost",
-                 "deflection_iterations (film solves of the coupled solve) "
-                 "and deflection_change_m (its last change max |K p - w|) "
-                 "only with machine.deformation enabled",
+                 "deflection_iterations (film solves of the coupled solve), "
+                 "deflection_change_m (its last change max |K p - w|), "
+                 "contact_cells (cells where the elastic faces touch) and "
+                 "contact_changes (cells that entered or left the contact "
+                 "set in the solve) only with machine.deformation enabled",
                  &props);
     for (k = 0; k < NKEYS(gap_cost_keys); k++)
         s_scalar(s, props, gap_cost_keys[k].key,
                  gap_cost_keys[k].integer ? "integer" : "number");
     s_scalar(s, props, deflection_cost_optional[0], "integer");
     s_scalar(s, props, deflection_cost_optional[1], "number");
+    s_scalar(s, props, deflection_cost_optional[2], "integer");
+    s_scalar(s, props, deflection_cost_optional[3], "integer");
     s_close(s, o, deflection_cost_optional);
     s_grid(s);
     o = s_object(s, "GapSummary",

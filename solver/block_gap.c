@@ -540,9 +540,9 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
     }
     g->solved = 1;
     for (c = 0; c < f->n; c++) {
-        double pc = f->region[c] ? 0.0
-                    : g->el  ? gap_elastic_contact_pressure(g->el, g->h_geom, c, o)
-                             : gap_contact_pressure(g->h_geom, c, o);
+        double pc = f->region[c]
+                        ? 0.0
+                        : gap_elastic_contact_pressure(g->el, g->h_geom, c, o);
 
         if (pc > 0.0) {
             int i = c % gr->ni, j = c / gr->ni;

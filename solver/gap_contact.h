@@ -28,14 +28,14 @@
 #include "deflection.h"
 
 struct gap_contact {
-    int n;             /* cells */
-    double kappa_Pa_m; /* the unknown's scale: 1 / mean diag K */
-    double *p_Pa;      /* n: the contact pressure of the solve (Pa) */
-    double *p_try;     /* n: that of a trial */
-    double *p_good;    /* n: that of the last converged solve */
+    int n;                       /* cells */
+    double kappa_Pa_m;           /* the unknown's scale: 1 / mean diag K */
+    double *p_Pa;                /* n: the contact pressure of the solve (Pa) */
+    double *p_try;               /* n: that of a trial */
+    double *p_good;              /* n: that of the last converged solve */
     unsigned char *on, *on_good; /* n: the contact set, and the converged */
     unsigned char *on_try;       /* n: that of a trial */
-    int cells;   /* cells in the set */
+    int cells;                   /* cells in the set */
     int changes; /* cells that entered or left it in the last solve */
     int solved;  /* the last solve's contact is p_Pa (Newton's); 0: the
                     fixed point's film floor, with no contact pressure */

@@ -121,8 +121,8 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->y_unit =
         calloc(n * (size_t)(e->f->n_dof > 0 ? e->f->n_dof : 1), sizeof(double));
     if (!nk->b || !nk->x || !nk->wt || !nk->h || !nk->g || !nk->w_try ||
-        !nk->v_w || !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp || !nk->dq ||
-        !nk->y_unit || !nk->dxr || SUNContext_Create(NULL, &nk->ctx))
+        !nk->v_w || !nk->v_e || !nk->v_n || !nk->dh_e || !nk->dh_n || !nk->dp ||
+        !nk->dq || !nk->y_unit || !nk->dxr || SUNContext_Create(NULL, &nk->ctx))
         goto fail;
     nk->vb = N_VMake_Serial((sunindextype)n, nk->b, nk->ctx);
     nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
@@ -328,7 +328,8 @@ double gap_elastic_contact_pressure(const struct gap_elastic *e,
                                     const double *h_geom, int c,
                                     const struct film_options *o)
 {
-    return e->ct.solved ? e->ct.p_Pa[c] : gap_contact_pressure(h_geom, c, o);
+    return e && e->ct.solved ? e->ct.p_Pa[c]
+                             : gap_contact_pressure(h_geom, c, o);
 }
 
 void gap_elastic_summarize(const struct gap_elastic *e,
@@ -351,8 +352,8 @@ void gap_elastic_summarize(const struct gap_elastic *e,
             continue;
         s->contact_area_m2 += f->g.area[c / f->g.ni];
         s->contact_depth_m =
-            fmax(s->contact_depth_m, o->h_floor_m - e->h_rigid[c] -
-                                         (e->w_add ? e->w_add[c] : 0.0));
+            fmax(s->contact_depth_m,
+                 o->h_floor_m - e->h_rigid[c] - (e->w_add ? e->w_add[c] : 0.0));
     }
 }
 
@@ -363,8 +364,7 @@ void gap_elastic_summarize(const struct gap_elastic *e,
  * the change F = g - w into out. Returns the film's or the product's
  * code, the reason in msg. */
 static int newton_residual(struct gap_elastic *e, const double *w,
-                           const double *pc, double *out, char *msg,
-                           size_t cap)
+                           const double *pc, double *out, char *msg, size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
     double pe[DEFLECTION_MAX_EXTRA];
@@ -761,8 +761,8 @@ static int coupled_unit_responses(struct gap_elastic *e, char *msg, size_t cap)
         e->unit_ratio =
             fmax(e->unit_ratio, norm_l2(nk->dp, n) / norm_l2(pk, n));
         for (c = 0; c < n; c++)
-            pk[c] += nk->dp[c] -
-                     (e->ct.on[c] ? e->ct.kappa_Pa_m * nk->x[c] : 0.0);
+            pk[c] +=
+                nk->dp[c] - (e->ct.on[c] ? e->ct.kappa_Pa_m * nk->x[c] : 0.0);
         f->p_lump_unit[k] += dpl;
         /* and film_predict()'s base, in the reduced pressure */
         for (c = 0; c < nu; c++)

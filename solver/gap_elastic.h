@@ -152,7 +152,7 @@ void gap_elastic_destroy(struct gap_elastic *e);
  * (gap_contact.h), or where the fixed point solved the coupling (its
  * option, or its fallback: it knows no contact) the rigid model's penalty
  * on the overlap below the floor (gap_contact_pressure(), h_geom the
- * gap's heights h_rigid + w). */
+ * gap's heights h_rigid + w). e NULL (rigid faces): the penalty. */
 double gap_elastic_contact_pressure(const struct gap_elastic *e,
                                     const double *h_geom, int c,
                                     const struct film_options *o);

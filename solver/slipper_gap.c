@@ -269,8 +269,7 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         double x = r * gr->cos_c[i], y = r * gr->sin_c[i];
         double cs = gr->cos_c[i], sn = gr->sin_c[i], h = f->h[c];
         double ti = f->tau_i[c], tj = f->tau_j[c], visc, dui, duj;
-        double pc = g->el ? gap_elastic_contact_pressure(g->el, g->h_geom, c, o)
-                          : gap_contact_pressure(g->h_geom, c, o);
+        double pc = gap_elastic_contact_pressure(g->el, g->h_geom, c, o);
 
         res->Fc_z_N += pc * A;
         res->Mc_x_Nm += pc * y * A;

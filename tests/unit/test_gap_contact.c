@@ -44,8 +44,7 @@ static double e_prime(void)
     return 1.0 / ((1.0 - 0.34 * 0.34) / 110e9 + (1.0 - 0.3 * 0.3) / 210e9);
 }
 
-static struct slipper_state state(double h0, double h1, double h2,
-                                  double p_Pa)
+static struct slipper_state state(double h0, double h1, double h2, double p_Pa)
 {
     struct slipper_state st = {0};
 
@@ -71,8 +70,8 @@ static struct slipper_gap *contact_gap(const struct slipper_geometry *geo,
     rc = slipper_gap_set_elastic(g, &eo);
     ck_assert_msg(rc == 0, "set_elastic: %s", slipper_gap_errmsg(g));
     if (!floating)
-        ck_assert_int_eq(
-            deflection_set_floating(slipper_gap_elastic(g)->d, 0), 0);
+        ck_assert_int_eq(deflection_set_floating(slipper_gap_elastic(g)->d, 0),
+                         0);
     return g;
 }
 
@@ -112,8 +111,8 @@ static int check_complementarity(struct slipper_gap *g, double tol)
     for (c = 0; c < n; c++) {
         double gap = e->h_rigid[c] + e->w[c] - floor;
 
-        ck_assert_msg(fabs(w[c] - e->w[c]) <= tol, "cell %d: K p - w = %g",
-                      c, w[c] - e->w[c]);
+        ck_assert_msg(fabs(w[c] - e->w[c]) <= tol, "cell %d: K p - w = %g", c,
+                      w[c] - e->w[c]);
         ck_assert_msg(gap >= -tol, "cell %d: g = %g", c, gap);
         ck_assert_msg(e->ct.p_Pa[c] >= 0.0, "cell %d: p_c = %g", c,
                       e->ct.p_Pa[c]);
@@ -164,8 +163,8 @@ START_TEST(flat_punch_against_its_closed_form)
     for (q = 0; q < 2; q++) {
         int ni = 32 << q, nj = 16 << q;
         struct slipper_gap *g = contact_gap(&disc, ni, nj, 0);
-        struct slipper_state st = state(0.1e-6 - delta, 0.1e-6 - delta,
-                                        0.1e-6 - delta, 0.0);
+        struct slipper_state st =
+            state(0.1e-6 - delta, 0.1e-6 - delta, 0.1e-6 - delta, 0.0);
         struct slipper_result r;
         int cells;
 
@@ -331,8 +330,7 @@ START_TEST(pad_on_its_rim)
             diff += (fd[i] - col[i]) * (fd[i] - col[i]);
         }
         ck_assert_msg(sqrt(diff) <= 3e-3 * sqrt(norm),
-                      "column %d: relative error %g", k,
-                      sqrt(diff / norm));
+                      "column %d: relative error %g", k, sqrt(diff / norm));
     }
     slipper_gap_destroy(g);
     g = contact_gap(&pad, 64, 32, 1);
