@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <sqlite3.h>
+
 #include "api/case_model.h"
 #include "block_matrix.h"
 #include "server/digest.h"
@@ -98,6 +100,62 @@ long block_matrix_put(struct api *a, const void *data, size_t len,
              name ? name : hex);
     api_call_ct(a, "PUT", path, "application/octet-stream", data, len, NULL, r);
     return r->status;
+}
+
+void block_matrix_corrupt(const char *db, const char *sha256)
+{
+    static const char drop[] =
+        "DROP TRIGGER IF EXISTS influence_matrices_immutable_u";
+    static const char get[] =
+        "SELECT data FROM influence_matrices WHERE sha256 = ?1";
+    static const char put[] =
+        "UPDATE influence_matrices SET data = ?2 WHERE sha256 = ?1";
+    sqlite3 *c = NULL;
+    sqlite3_stmt *st = NULL;
+    unsigned char *data;
+    int len;
+
+    ck_assert_int_eq(sqlite3_open_v2(db, &c, SQLITE_OPEN_READWRITE, NULL),
+                     SQLITE_OK);
+    sqlite3_busy_timeout(c, 10000);
+    ck_assert_int_eq(sqlite3_exec(c, drop, NULL, NULL, NULL), SQLITE_OK);
+    ck_assert_int_eq(sqlite3_prepare_v2(c, get, -1, &st, NULL), SQLITE_OK);
+    sqlite3_bind_text(st, 1, sha256, -1, SQLITE_STATIC);
+    ck_assert_int_eq(sqlite3_step(st), SQLITE_ROW);
+    len = sqlite3_column_bytes(st, 0);
+    data = malloc((size_t)len);
+    ck_assert_ptr_nonnull(data);
+    memcpy(data, sqlite3_column_blob(st, 0), (size_t)len);
+    sqlite3_finalize(st);
+    /* the last coefficient's lowest byte: the header, which submission
+     * reads, stays whole */
+    data[len - 8] ^= 1;
+    ck_assert_int_eq(sqlite3_prepare_v2(c, put, -1, &st, NULL), SQLITE_OK);
+    sqlite3_bind_text(st, 1, sha256, -1, SQLITE_STATIC);
+    sqlite3_bind_blob(st, 2, data, len, SQLITE_STATIC);
+    ck_assert_int_eq(sqlite3_step(st), SQLITE_DONE);
+    ck_assert_int_eq(sqlite3_changes(c), 1);
+    sqlite3_finalize(st);
+    sqlite3_close(c);
+    free(data);
+}
+
+void block_matrix_assert_unavailable(struct api *a, const char *id,
+                                     const char *sha256)
+{
+    struct reply r;
+    char path[128];
+    const char *msg;
+
+    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "failed");
+    snprintf(path, sizeof(path), "/v1/jobs/%s", id);
+    api_call(a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    ck_assert_str_eq(jstr(r.json, "error/code"), "matrix_unavailable");
+    msg = jstr(r.json, "error/message");
+    ck_assert_msg(strstr(msg, sha256) && strstr(msg, "whose SHA-256 is"),
+                  "the job's error: %s", msg);
+    reply_free(&r);
 }
 
 double block_matrix_rel(double a, double b)

@@ -35,6 +35,17 @@ unsigned char *block_matrix_halfspace(const char *json, double factor,
 long block_matrix_put(struct api *a, const void *data, size_t len,
                       const char *name, struct reply *r);
 
+/* Flips a bit of the last coefficient of matrix sha256 in the database
+ * file db, behind the running daemon's back (its immutability trigger
+ * dropped), as a disk fault would: the header stays whole, so a case
+ * naming it is still accepted, and the bytes no longer hash to the name. */
+void block_matrix_corrupt(const char *db, const char *sha256);
+
+/* Fails the test unless job id on a fails with matrix_unavailable whose
+ * message names sha256 and the hash of the bytes the daemon sent. */
+void block_matrix_assert_unavailable(struct api *a, const char *id,
+                                     const char *sha256);
+
 /* Fails the test unless results a and b (a result summary's "result")
  * agree on the block gap's forces, moments, leakages, torque and
  * deflection within tol relative, naming what a and b are. */

@@ -17,7 +17,8 @@
  * the largest matrix (413), a JSON body (415), an unknown matrix (404),
  * a database that cannot hold it (507), a third upload while two are in
  * progress (503); a second upload of the same bytes is 200 and stores
- * nothing new.
+ * nothing new; a stored matrix corrupted on disk fails the job that
+ * names it with matrix_unavailable.
  * Every response is checked against api/openapi.json by the harness.
  */
 #include <arpa/inet.h>
@@ -316,6 +317,38 @@ START_TEST(two_uploads_at_a_time)
 }
 END_TEST
 
+/* A stored matrix whose bytes went bad on disk: the job that names it
+ * fails with the reason, and the daemon, its queue and its other jobs go
+ * on (a plain case runs after it). */
+START_TEST(a_matrix_corrupted_on_disk_fails_its_job)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char hex[DIGEST_SHA256_HEX], id[64];
+    char *plain = block_matrix_case(NI, NJ, NULL), *named;
+    unsigned char *K;
+    size_t len;
+    cJSON *after;
+
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
+    K = block_matrix_halfspace(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    reply_free(&r);
+    block_matrix_corrupt(f.d.db, hex);
+    named = block_matrix_case(NI, NJ, hex);
+    submit(&f.a, named, id, sizeof(id));
+    block_matrix_assert_unavailable(&f.a, id, hex);
+    after = run_job(&f.a, plain);
+    ck_assert(jnum(after, "Q_case_m3_s") > 0.0);
+    cJSON_Delete(after);
+    free(named);
+    free(plain);
+    free(K);
+    fixture_down(&f);
+}
+END_TEST
+
 START_TEST(solve_command_takes_the_file)
 {
     struct tmpdir t;
@@ -382,6 +415,7 @@ Suite *matrices_suite(void)
     tcase_add_test(tc, matrix_errors);
     tcase_add_test(tc, a_full_database_is_507);
     tcase_add_test(tc, two_uploads_at_a_time);
+    tcase_add_test(tc, a_matrix_corrupted_on_disk_fails_its_job);
     tcase_add_test(tc, solve_command_takes_the_file);
     suite_add_tcase(s, tc);
     return s;

@@ -580,7 +580,8 @@ static cJSON *solve_here(const struct tmpdir *t, const char *case_json,
  * half-space at half the modulus, block_matrix.h, 6 MB) runs on a Slurm
  * worker, which fetches the matrix over TCP with its token, and gives
  * what `swashgap solve --block-matrix` gives with the same file; the
- * matrix matters (the built-in half-space leaks otherwise). */
+ * matrix matters (the built-in half-space leaks otherwise). A matrix
+ * whose stored bytes went bad fails its job there with matrix_unavailable. */
 START_TEST(block_matrix_job_runs_on_a_slurm_worker)
 {
     struct fixture f;
@@ -622,6 +623,22 @@ START_TEST(block_matrix_job_runs_on_a_slurm_worker)
                                    jnum(there, "Q_case_m3_s")) > 1e-2,
                   "leakage %.6g m3/s with the matrix, %.6g without",
                   jnum(there, "Q_case_m3_s"), jnum(halfspace, "Q_case_m3_s"));
+    reply_free(&r);
+    /* another matrix, corrupted on disk after its upload: the Slurm
+     * worker's fetch (over TCP, with its token) finds the bytes are not
+     * the name's and fails the job with the reason */
+    free(K);
+    free(named);
+    K = block_matrix_halfspace(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    reply_free(&r);
+    block_matrix_corrupt(f.d.db, hex);
+    named = block_matrix_case(BLOCK_NI, BLOCK_NJ, hex);
+    submit(&f.a, named, id, sizeof(id));
+    block_matrix_assert_unavailable(&f.a, id, hex);
+    get_job(&f.a, id, &r);
+    assert_slurm_name(jstr(r.json, "worker"));
     reply_free(&r);
     cJSON_Delete(here);
     cJSON_Delete(halfspace);
