@@ -269,15 +269,20 @@ static void control_pressure(struct cyc *c)
         chamber_set_load_area(c->ch, A * sqrt(fabs(mean_p - far) / want));
 }
 
-/* Between revolutions: the pressure control; while the motion is far
- * from periodic, the two-revolution average of the positions; and the
- * next revolution's first stage at the state reached.
+/* Between revolutions: the pressure control; while the motion is not
+ * periodic, the two-revolution average of the positions; and the next
+ * revolution's first stage at the state reached.
  * Why the average: a piston spinning in its bore and the block turning on
  * its plate carry the journal bearing's half-speed whirl, a weakly damped
  * mode that turns half a turn each revolution and so flips sign from one
  * revolution to the next; the mean of two consecutive end states cancels
- * it, where plain revolutions would take tens to let it die out. The
- * paper's protocol does without. */
+ * it, where plain revolutions would take tens to let it die out.
+ * Why until the tolerance itself: stopped at three times it (as it was
+ * until 2026-12-18), the whirl of the reference's pistons on coarse grids
+ * (16 x 8, 2 degree steps) held the residual at 2.98 times it for 30
+ * revolutions (e1, 0.0595 against 0.02) and no such run settled, whatever
+ * its block did. A motion that repeats is its own mean, so the average
+ * leaves a settled one alone. The paper's protocol does without. */
 int cycle__settle_next(struct cyc *c, double t, char *msg, size_t msz)
 {
     struct cycle_settle *s = &c->set;
@@ -285,8 +290,7 @@ int cycle__settle_next(struct cyc *c, double t, char *msg, size_t msz)
     int nv = (int)N_VGetLength(c->ode.y), k, rc;
 
     control_pressure(c);
-    if (c->rev >= 2 && c->rev % 2 == 0 &&
-        s->resid > 3.0 * c->nu->periodic_tol) {
+    if (c->rev >= 2 && c->rev % 2 == 0 && s->resid > c->nu->periodic_tol) {
         /* the paper's protocol leaves the block alone: only the pistons
          * lose their start-up whirl */
         int last = c->nu->protocol == CYCLE_PROTOCOL_PAPER ? c->off[c->np] : nv;

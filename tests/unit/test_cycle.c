@@ -446,6 +446,33 @@ START_TEST(creeping_block_is_not_settled)
 }
 END_TEST
 
+START_TEST(pistons_whirl_does_not_keep_a_run_from_settling)
+{
+    /* The pistons' half-speed whirl flips sign from one revolution to the
+     * next; the two-revolution average cancels it. Stopped at three times
+     * the tolerance (until 2026-12-18), it left the whirl there: this run
+     * failed after 12 revolutions naming e1 (0.091 against 0.02), and the
+     * reference case on these grids at 2 degree steps after 30 (0.0595),
+     * whatever the block did. Averaged until the tolerance, what keeps it
+     * from settling is the block's drift (0.87 % a revolution), as the
+     * physics has it (creeping_block_is_not_settled, docs/validation.md). */
+    struct cycle_machine m;
+    struct cycle_operating op;
+    struct cycle_numerics nu;
+    char msg[512];
+
+    reference(&m, &op, &nu);
+    nu.protocol = CYCLE_PROTOCOL_SETTLED;
+    nu.revolutions_max = 12;
+    nu.periodic_tol = 0.02;
+    ck_assert_int_eq(run_fails(&m, &op, &nu, msg, sizeof(msg)), SOLVER_ENOCONV);
+    ck_assert_msg(strstr(msg, "did not settle") && strstr(msg, "block") &&
+                      !strstr(msg, "e1_m") && !strstr(msg, "e2_m") &&
+                      !strstr(msg, "e3_m") && !strstr(msg, "e4_m"),
+                  "%s", msg);
+}
+END_TEST
+
 static int stop_at_second(void *ctx, const struct cycle_progress *p)
 {
     int *calls = ctx;
@@ -485,6 +512,7 @@ Suite *cycle_suite(void)
     tcase_add_test(tc, collapsed_film_fails_with_where_and_why);
     tcase_add_test(tc, unreachable_tolerances_fail_with_where_and_why);
     tcase_add_test(tc, creeping_block_is_not_settled);
+    tcase_add_test(tc, pistons_whirl_does_not_keep_a_run_from_settling);
     tcase_add_test(tc, progress_can_stop_a_run);
     suite_add_tcase(s, tc);
     return s;
