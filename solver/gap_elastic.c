@@ -128,9 +128,20 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
     nk->vx = N_VMake_Serial((sunindextype)n, nk->x, nk->ctx);
     if (!nk->vb || !nk->vx)
         goto fail;
+    /* Classical Gram-Schmidt on fused vector operations (SPGMR clones its
+     * basis from vb): a step takes tens of iterations on these few
+     * hundred cells, and the modified one's dot product and update a
+     * basis vector each were half of an elastic cycle's time (the short
+     * reference with its block elastic: 39.9 s, 32.5 s so). SUNDIALS
+     * orthogonalises a second time where the first pass lost too much
+     * of the vector's norm. */
+    if (N_VEnableFusedOps_Serial(nk->vb, SUNTRUE) ||
+        N_VEnableFusedOps_Serial(nk->vx, SUNTRUE))
+        goto fail;
     nk->ls =
         SUNLinSol_SPGMR(nk->vb, SUN_PREC_NONE, GAP_ELASTIC_KRYLOV_MAX, nk->ctx);
-    if (!nk->ls || SUNLinSolSetATimes(nk->ls, nk, newton_product) ||
+    if (!nk->ls || SUNLinSol_SPGMRSetGSType(nk->ls, SUN_CLASSICAL_GS) ||
+        SUNLinSolSetATimes(nk->ls, nk, newton_product) ||
         SUNLinSolSetZeroGuess(nk->ls, SUNTRUE) || SUNLinSolInitialize(nk->ls))
         goto fail;
     return nk;
