@@ -140,22 +140,35 @@ void block_matrix_corrupt(const char *db, const char *sha256)
     free(data);
 }
 
-void block_matrix_assert_unavailable(struct api *a, const char *id,
-                                     const char *sha256)
+void block_matrix_corrupted_job(struct api *a, const char *db, int ni, int nj,
+                                char *id, size_t cap)
 {
+    char hex[DIGEST_SHA256_HEX], path[128];
+    char *plain = block_matrix_case(ni, nj, NULL), *named;
+    unsigned char *K;
     struct reply r;
-    char path[128];
     const char *msg;
+    size_t len;
 
+    K = block_matrix_halfspace(plain, 1.0, &len);
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(block_matrix_put(a, K, len, NULL, &r), 201);
+    reply_free(&r);
+    block_matrix_corrupt(db, hex);
+    named = block_matrix_case(ni, nj, hex);
+    submit(a, named, id, cap);
     ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "failed");
     snprintf(path, sizeof(path), "/v1/jobs/%s", id);
     api_call(a, "GET", path, NULL, NULL, &r);
     ck_assert_int_eq(r.status, 200);
     ck_assert_str_eq(jstr(r.json, "error/code"), "matrix_unavailable");
     msg = jstr(r.json, "error/message");
-    ck_assert_msg(strstr(msg, sha256) && strstr(msg, "whose SHA-256 is"),
+    ck_assert_msg(strstr(msg, hex) && strstr(msg, "whose SHA-256 is"),
                   "the job's error: %s", msg);
     reply_free(&r);
+    free(named);
+    free(plain);
+    free(K);
 }
 
 double block_matrix_rel(double a, double b)

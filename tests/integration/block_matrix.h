@@ -41,10 +41,13 @@ long block_matrix_put(struct api *a, const void *data, size_t len,
  * naming it is still accepted, and the bytes no longer hash to the name. */
 void block_matrix_corrupt(const char *db, const char *sha256);
 
-/* Fails the test unless job id on a fails with matrix_unavailable whose
- * message names sha256 and the hash of the bytes the daemon sent. */
-void block_matrix_assert_unavailable(struct api *a, const char *id,
-                                     const char *sha256);
+/* Uploads the half-space matrix of an ni x nj block grid to a, corrupts
+ * it in the database file db (block_matrix_corrupt()), submits the case
+ * that names it and fails the test unless that job (its id in id) fails
+ * with matrix_unavailable, the message naming the matrix and the hash of
+ * the bytes the daemon sent. */
+void block_matrix_corrupted_job(struct api *a, const char *db, int ni, int nj,
+                                char *id, size_t cap);
 
 /* Fails the test unless results a and b (a result summary's "result")
  * agree on the block gap's forces, moments, leakages, torque and

@@ -323,28 +323,15 @@ END_TEST
 START_TEST(a_matrix_corrupted_on_disk_fails_its_job)
 {
     struct harness_fixture f;
-    struct reply r;
-    char hex[DIGEST_SHA256_HEX], id[64];
-    char *plain = block_matrix_case(NI, NJ, NULL), *named;
-    unsigned char *K;
-    size_t len;
+    char id[64], *plain = block_matrix_case(NI, NJ, NULL);
     cJSON *after;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
-    K = block_matrix_halfspace(plain, 1.0, &len);
-    digest_sha256_hex(K, len, hex);
-    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
-    reply_free(&r);
-    block_matrix_corrupt(f.d.db, hex);
-    named = block_matrix_case(NI, NJ, hex);
-    submit(&f.a, named, id, sizeof(id));
-    block_matrix_assert_unavailable(&f.a, id, hex);
+    block_matrix_corrupted_job(&f.a, f.d.db, NI, NJ, id, sizeof(id));
     after = run_job(&f.a, plain);
     ck_assert(jnum(after, "Q_case_m3_s") > 0.0);
     cJSON_Delete(after);
-    free(named);
     free(plain);
-    free(K);
     fixture_down(&f);
 }
 END_TEST

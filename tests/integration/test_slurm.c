@@ -627,16 +627,8 @@ START_TEST(block_matrix_job_runs_on_a_slurm_worker)
     /* another matrix, corrupted on disk after its upload: the Slurm
      * worker's fetch (over TCP, with its token) finds the bytes are not
      * the name's and fails the job with the reason */
-    free(K);
-    free(named);
-    K = block_matrix_halfspace(plain, 1.0, &len);
-    digest_sha256_hex(K, len, hex);
-    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
-    reply_free(&r);
-    block_matrix_corrupt(f.d.db, hex);
-    named = block_matrix_case(BLOCK_NI, BLOCK_NJ, hex);
-    submit(&f.a, named, id, sizeof(id));
-    block_matrix_assert_unavailable(&f.a, id, hex);
+    block_matrix_corrupted_job(&f.a, f.d.db, BLOCK_NI, BLOCK_NJ, id,
+                               sizeof(id));
     get_job(&f.a, id, &r);
     assert_slurm_name(jstr(r.json, "worker"));
     reply_free(&r);
