@@ -93,9 +93,6 @@ static const struct number_key deflection_keys[] = {
     NK(struct gap_summary, w_max_m),
 };
 static const char *const deflection_optional[] = {"w_min_m", "w_max_m", NULL};
-static const char *const deflection_cost_optional[] = {
-    "deflection_iterations", "deflection_change_m", "contact_cells",
-    "contact_changes", NULL};
 
 static const struct number_key mass_keys[] = {
     NK(struct film_mass_balance, in_m3_s),
@@ -229,14 +226,24 @@ static void gap_result(struct writer *w, cJSON *res,
 
 /* What a gap solve cost, in the order cost() writes it; the counts are
  * integers. */
-static const struct {
+struct cost_key {
     const char *key;
     int integer;
-} gap_cost_keys[] = {
+};
+
+static const struct cost_key gap_cost_keys[] = {
     {"coupled_iterations", 1}, {"active_set_iterations", 1},
     {"factorizations", 1},     {"cavitated_cells", 1},
     {"mu_change", 0},          {"rcond", 0},
     {"wall_time_s", 0},
+};
+
+/* ... and with machine.deformation enabled (optional in the schema) */
+static const struct cost_key deflection_cost_keys[] = {
+    {"deflection_iterations", 1},
+    {"deflection_change_m", 0},
+    {"contact_cells", 1},
+    {"contact_changes", 1},
 };
 
 static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
@@ -247,17 +254,16 @@ static void cost(struct writer *w, cJSON *obj, const struct run_summary_gap *g)
         r->factorizations, r->cavitated_cells,
         r->mu_change,      r->rcond,
         g->wall_time_s};
+    const double d[NKEYS(deflection_cost_keys)] = {
+        g->s->deflection_iterations, g->s->deflection_change_m,
+        g->s->contact_cells, g->s->contact_changes};
     cJSON *c = object(w, obj, "cost");
     size_t k;
 
     for (k = 0; k < NKEYS(gap_cost_keys); k++)
         number(w, c, gap_cost_keys[k].key, v[k]);
-    if (g->elastic) {
-        number(w, c, deflection_cost_optional[0], g->s->deflection_iterations);
-        number(w, c, deflection_cost_optional[1], g->s->deflection_change_m);
-        number(w, c, deflection_cost_optional[2], g->s->contact_cells);
-        number(w, c, deflection_cost_optional[3], g->s->contact_changes);
-    }
+    for (k = 0; g->elastic && k < NKEYS(deflection_cost_keys); k++)
+        number(w, c, deflection_cost_keys[k].key, d[k]);
 }
 
 /* The grid of one gap, as all[name]. */
@@ -706,6 +712,7 @@ static void s_gap(struct schema *s)
 {
     static const char *const analysis[] = {"gap"};
     static const char *const optional[] = {"energy_balance", NULL};
+    const char *cost_optional[NKEYS(deflection_cost_keys) + 1];
     cJSON *props, *o, *res, *one, *grid, *gp;
     size_t k;
     int i;
@@ -737,11 +744,13 @@ static void s_gap(struct schema *s)
     for (k = 0; k < NKEYS(gap_cost_keys); k++)
         s_scalar(s, props, gap_cost_keys[k].key,
                  gap_cost_keys[k].integer ? "integer" : "number");
-    s_scalar(s, props, deflection_cost_optional[0], "integer");
-    s_scalar(s, props, deflection_cost_optional[1], "number");
-    s_scalar(s, props, deflection_cost_optional[2], "integer");
-    s_scalar(s, props, deflection_cost_optional[3], "integer");
-    s_close(s, o, deflection_cost_optional);
+    for (k = 0; k < NKEYS(deflection_cost_keys); k++) {
+        s_scalar(s, props, deflection_cost_keys[k].key,
+                 deflection_cost_keys[k].integer ? "integer" : "number");
+        cost_optional[k] = deflection_cost_keys[k].key;
+    }
+    cost_optional[k] = NULL;
+    s_close(s, o, cost_optional);
     s_grid(s);
     o = s_object(s, "GapSummary",
                  "the summary of a gap analysis (docs/case-format.md, "
