@@ -55,7 +55,7 @@ void gap_contact_hold(const struct gap_contact *ct, const double *h_rigid,
         return;
     for (c = 0; c < ct->n; c++)
         if (ct->on[c])
-            w[c] = h_floor_m - h_rigid[c] - (w_add ? w_add[c] : 0.0);
+            w[c] = gap_contact_held(h_rigid, w_add, h_floor_m, c);
 }
 
 void gap_contact_trial(struct gap_contact *ct, double lambda, const double *x,
@@ -66,7 +66,7 @@ void gap_contact_trial(struct gap_contact *ct, double lambda, const double *x,
     int c;
 
     for (c = 0; c < ct->n; c++) {
-        double hold = h_floor_m - h_rigid[c] - (w_add ? w_add[c] : 0.0);
+        double hold = gap_contact_held(h_rigid, w_add, h_floor_m, c);
 
         ct->on_try[c] = ct->on[c];
         if (ct->on[c]) {
@@ -103,7 +103,7 @@ int gap_contact_update(struct gap_contact *ct, const double *h_rigid,
     int c, moved = 0;
 
     for (c = 0; c < ct->n; c++) {
-        double hold = h_floor_m - h_rigid[c] - (w_add ? w_add[c] : 0.0);
+        double hold = gap_contact_held(h_rigid, w_add, h_floor_m, c);
 
         if (ct->on[c] && ct->p_Pa[c] < 0.0) {
             ct->on[c] = 0;

@@ -49,8 +49,17 @@ int gap_contact_init(struct gap_contact *ct, int n, const struct deflection *d);
 /* Frees the arrays; accepts a struct that gap_contact_init() failed. */
 void gap_contact_free(struct gap_contact *ct);
 
-/* Holds w on the contact set at the floor: w_c = h_floor - h_rigid_c -
- * w_add_c (w_add may be NULL). */
+/* The deflection that holds cell c at the floor, h_floor - h_rigid_c -
+ * w_add_c (w_add may be NULL): where the rigid faces overlap the floor,
+ * how far the elastic ones are bent open there. */
+static inline double gap_contact_held(const double *h_rigid,
+                                      const double *w_add, double h_floor_m,
+                                      int c)
+{
+    return h_floor_m - h_rigid[c] - (w_add ? w_add[c] : 0.0);
+}
+
+/* Holds w on the contact set at the floor: w_c = gap_contact_held(). */
 void gap_contact_hold(const struct gap_contact *ct, const double *h_rigid,
                       const double *w_add, double h_floor_m, double *w);
 

@@ -364,7 +364,7 @@ void gap_elastic_summarize(const struct gap_elastic *e,
         s->contact_area_m2 += f->g.area[c / f->g.ni];
         s->contact_depth_m =
             fmax(s->contact_depth_m,
-                 o->h_floor_m - e->h_rigid[c] - (e->w_add ? e->w_add[c] : 0.0));
+                 gap_contact_held(e->h_rigid, e->w_add, o->h_floor_m, c));
     }
 }
 
