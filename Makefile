@@ -51,7 +51,7 @@ endif
 
 # ---- sources --------------------------------------------------------------
 
-SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/sparse.c \
+SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/dense.c solver/sparse.c \
 	solver/reynolds.c solver/reynolds_response.c solver/energy.c solver/anderson.c solver/film.c solver/gap.c \
 	solver/piston_gap.c solver/slipper_gap.c solver/block_gap.c \
 	solver/body.c solver/motion.c solver/kinematics.c solver/valve_plate.c \

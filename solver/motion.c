@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "dense.h"
 #include "errors.h"
 #include "motion.h"
 
@@ -38,49 +39,6 @@ struct iter {
     const struct film_options *o;
     double base[MOTION_MAX_DOF];
 };
-
-/* Solves A x = b for n <= 4 by Gaussian elimination with partial pivoting
- * (A and b overwritten). Returns 0, or -1 for a singular A. */
-static int dense_solve(int n, double *A, double *b)
-{
-    int i, j, k;
-
-    for (k = 0; k < n; k++) {
-        int piv = k;
-        double big = fabs(A[k * n + k]), t;
-
-        for (i = k + 1; i < n; i++)
-            if (fabs(A[i * n + k]) > big) {
-                big = fabs(A[i * n + k]);
-                piv = i;
-            }
-        if (!(big > 0.0) || !isfinite(big))
-            return -1;
-        if (piv != k) {
-            for (j = 0; j < n; j++) {
-                t = A[k * n + j];
-                A[k * n + j] = A[piv * n + j];
-                A[piv * n + j] = t;
-            }
-            t = b[k];
-            b[k] = b[piv];
-            b[piv] = t;
-        }
-        for (i = k + 1; i < n; i++) {
-            double m = A[i * n + k] / A[k * n + k];
-
-            for (j = k; j < n; j++)
-                A[i * n + j] -= m * A[k * n + j];
-            b[i] -= m * b[k];
-        }
-    }
-    for (i = n - 1; i >= 0; i--) {
-        for (j = i + 1; j < n; j++)
-            b[i] -= A[i * n + j] * b[j];
-        b[i] /= A[i * n + i];
-    }
-    return 0;
-}
 
 /* Largest component of f (moments divided by the body's length) relative
  * to the largest of the load F_ext, plus 1 N. A fixed scale keeps the
@@ -171,6 +129,7 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
 {
     const struct body *b = itr->b;
     double force[MOTION_MAX_DOF], jac[MOTION_MAX_DOF * MOTION_MAX_DOF];
+    int piv[MOTION_MAX_DOF];
     double f[MOTION_MAX_DOF], step[MOTION_MAX_DOF], trial[MOTION_MAX_DOF];
     double norm = INFINITY, tnorm = INFINITY;
     int n = b->n_dof, i, it, rc, j0, predicted = 0, rebased = 0;
@@ -222,13 +181,14 @@ static int newton(struct iter *itr, const double *F_ext, double *dq,
         }
         for (i = 0; i < n; i++)
             step[i] = -f[i];
-        if (dense_solve(n, jac, step)) {
+        if (dense_lu(n, n, jac, piv, 0.0)) {
             snprintf(msg, msz,
                      "force balance: the film's Jacobian is singular "
                      "(iteration %d)",
                      it + 1);
             return SOLVER_ESINGULAR;
         }
+        dense_lu_solve(n, n, jac, piv, step);
         for (j = 0; j <= mo->max_halvings; j++, lambda *= 0.5) {
             for (i = 0; i < n; i++)
                 trial[i] = dq[i] + lambda * step[i];

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dense.h"
 #include "errors.h"
 #include "sparse.h"
 
@@ -265,65 +266,6 @@ static int changed_rows(struct sparse *s)
     return k;
 }
 
-/* The capacitance matrix's LU in place, rows pivoted by the largest
- * entry of each column: 0, or -1 when a pivot is below SPARSE_ROWS_PIVOT
- * of the largest entry or of the identity's 1 (C = I + D W: a pivot far
- * below both is the cancellation of a near singular update), or not
- * finite. */
-static int capacitance_lu(struct sparse *s)
-{
-    double(*C)[SPARSE_ROWS_MAX] = s->rows_C, big = 1.0;
-    int k = s->nrows, i, j, q;
-
-    for (i = 0; i < k; i++)
-        for (j = 0; j < k; j++)
-            big = fmax(big, fabs(C[i][j]));
-    for (j = 0; j < k; j++) {
-        int piv = j;
-
-        for (i = j + 1; i < k; i++)
-            if (fabs(C[i][j]) > fabs(C[piv][j]))
-                piv = i;
-        if (!(fabs(C[piv][j]) > SPARSE_ROWS_PIVOT * big) || !isfinite(big))
-            return -1;
-        s->rows_piv[j] = piv;
-        for (q = 0; q < k && piv != j; q++) {
-            double t = C[j][q];
-
-            C[j][q] = C[piv][q];
-            C[piv][q] = t;
-        }
-        for (i = j + 1; i < k; i++) {
-            double l = C[i][j] /= C[j][j];
-
-            for (q = j + 1; q < k; q++)
-                C[i][q] -= l * C[j][q];
-        }
-    }
-    return 0;
-}
-
-/* t = C^-1 t on the capacitance matrix's LU. */
-static void capacitance_solve(const struct sparse *s, double *t)
-{
-    int k = s->nrows, i, j;
-
-    for (j = 0; j < k; j++) {
-        double x = t[j];
-
-        t[j] = t[s->rows_piv[j]];
-        t[s->rows_piv[j]] = x;
-    }
-    for (j = 0; j < k; j++)
-        for (i = j + 1; i < k; i++)
-            t[i] -= s->rows_C[i][j] * t[j];
-    for (j = k - 1; j >= 0; j--) {
-        for (i = j + 1; i < k; i++)
-            t[j] -= s->rows_C[j][i] * t[i];
-        t[j] /= s->rows_C[j][j];
-    }
-}
-
 /* sum over the changed row r's entries of its change times y */
 static double row_change_dot(const struct sparse *s, int r, const double *y)
 {
@@ -348,6 +290,7 @@ static int row_update(struct sparse *s)
 {
     size_t nu = (size_t)s->nu;
     int k, i, j, nw = s->nrows_w;
+    double big = 1.0;
 
     s->nrows = 0;
     if (!s->rows_W) {
@@ -382,11 +325,17 @@ static int row_update(struct sparse *s)
     memcpy(s->Ax_rows, s->Ax, (size_t)s->nnz * sizeof(double));
     s->nrows = k;
     for (i = 0; i < k; i++)
-        for (j = 0; j < k; j++)
+        for (j = 0; j < k; j++) {
             s->rows_C[i][j] =
                 (i == j) +
                 row_change_dot(s, s->rows[i], s->rows_W + (size_t)j * nu);
-    if (capacitance_lu(s)) {
+            big = fmax(big, fabs(s->rows_C[i][j]));
+        }
+    /* refused where a pivot of C's LU is below SPARSE_ROWS_PIVOT of its
+     * largest entry or of the identity's 1 (C = I + D W: a pivot far
+     * below both is the cancellation of a near singular update) */
+    if (!isfinite(big) || dense_lu(k, SPARSE_ROWS_MAX, &s->rows_C[0][0],
+                                   s->rows_piv, SPARSE_ROWS_PIVOT * big)) {
         s->nrows = 0;
         s->st.row_update_fallbacks++;
         return -1;
@@ -405,7 +354,7 @@ static void row_correct(const struct sparse *s, double *y)
 
     for (i = 0; i < s->nrows; i++)
         t[i] = row_change_dot(s, s->rows[i], y);
-    capacitance_solve(s, t);
+    dense_lu_solve(s->nrows, SPARSE_ROWS_MAX, &s->rows_C[0][0], s->rows_piv, t);
     for (i = 0; i < s->nrows; i++) {
         const double *w = s->rows_W + (size_t)i * nu;
 

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "solver/dense.h"
 #include "solver/errors.h"
 #include "solver/gap_elastic.h"
 #include "solver/slipper_gap.h"
@@ -184,45 +185,6 @@ START_TEST(flat_punch_against_its_closed_form)
 }
 END_TEST
 
-/* Solves K_AA p_A = b_A by Gaussian elimination with partial pivoting
- * (m unknowns, K row-major m x m, overwritten); the answer in b. */
-static void dense_solve(double *K, double *b, int m)
-{
-    int i, j, k;
-
-    for (k = 0; k < m; k++) {
-        int piv = k;
-
-        for (i = k + 1; i < m; i++)
-            if (fabs(K[i * m + k]) > fabs(K[piv * m + k]))
-                piv = i;
-        for (j = 0; j < m; j++) {
-            double t = K[k * m + j];
-
-            K[k * m + j] = K[piv * m + j];
-            K[piv * m + j] = t;
-        }
-        {
-            double t = b[k];
-
-            b[k] = b[piv];
-            b[piv] = t;
-        }
-        for (i = k + 1; i < m; i++) {
-            double l = K[i * m + k] / K[k * m + k];
-
-            for (j = k; j < m; j++)
-                K[i * m + j] -= l * K[k * m + j];
-            b[i] -= l * b[k];
-        }
-    }
-    for (k = m - 1; k >= 0; k--) {
-        for (j = k + 1; j < m; j++)
-            b[k] -= K[k * m + j] * b[j];
-        b[k] /= K[k * m + k];
-    }
-}
-
 START_TEST(tilted_punch_loses_cells)
 {
     /* The flat tilted: 1 um into the faces at 90 degrees, 2 um clear of
@@ -241,7 +203,7 @@ START_TEST(tilted_punch_loses_cells)
     struct slipper_state st = state(-0.9e-6, 2.1e-6, 2.1e-6, 0.0);
     struct slipper_result r;
     struct gap_elastic *e;
-    int n = 32 * 16, c, i, j, m = 0, overlap = 0, *set;
+    int n = 32 * 16, c, i, j, m = 0, overlap = 0, *set, *piv;
     double *K, *b, pmax = 0.0, err = 0.0;
 
     solve(g, &st, &r);
@@ -255,7 +217,9 @@ START_TEST(tilted_punch_loses_cells)
     set = malloc((size_t)m * sizeof(int));
     K = malloc((size_t)m * (size_t)m * sizeof(double));
     b = malloc((size_t)m * sizeof(double));
+    piv = malloc((size_t)m * sizeof(int));
     ck_assert_ptr_nonnull(set);
+    ck_assert_ptr_nonnull(piv);
     ck_assert_ptr_nonnull(K);
     ck_assert_ptr_nonnull(b);
     for (c = 0, i = 0; c < n; c++)
@@ -266,7 +230,8 @@ START_TEST(tilted_punch_loses_cells)
             K[i * m + j] = deflection_coefficient(e->d, set[i], set[j]);
         b[i] = 0.1e-6 - e->h_rigid[set[i]];
     }
-    dense_solve(K, b, m);
+    ck_assert_int_eq(dense_lu(m, m, K, piv, 0.0), 0);
+    dense_lu_solve(m, m, K, piv, b);
     for (i = 0; i < m; i++) {
         pmax = fmax(pmax, b[i]);
         err = fmax(err, fabs(b[i] - e->ct.p_Pa[set[i]]));
@@ -276,6 +241,7 @@ START_TEST(tilted_punch_loses_cells)
     free(set);
     free(K);
     free(b);
+    free(piv);
     slipper_gap_destroy(g);
 }
 END_TEST
