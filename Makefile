@@ -58,7 +58,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/dense.c solver/
 	solver/chamber.c solver/cycle.c solver/cycle_loads.c \
 	solver/cycle_record.c solver/cycle_settle.c solver/cycle_guess.c solver/cycle_positions.c \
 	solver/halfspace.c \
-	solver/deflection.c solver/deflection_couple.c solver/deflection_file.c solver/gap_elastic.c \
+	solver/deflection.c solver/deflection_couple.c solver/deflection_file.c solver/gap_elastic.c solver/krylov_vectors.c \
 	solver/gap_contact.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
@@ -94,7 +94,8 @@ UNIT_SRC = tests/unit/main.c tests/unit/test_fluid.c tests/unit/test_grid.c \
 	tests/unit/test_chamber.c tests/unit/test_cycle.c \
 	tests/unit/test_cycle_loads.c tests/unit/test_deflection.c tests/unit/test_deflection_couple.c \
 	tests/unit/test_sparse.c \
-	tests/unit/test_gap_elastic.c tests/unit/test_gap_contact.c
+	tests/unit/test_gap_elastic.c tests/unit/test_gap_contact.c \
+	tests/unit/test_krylov_vectors.c
 UNIT_SRC += tests/unit/testcase.c tests/unit/test_case.c tests/unit/test_run.c \
 	tests/unit/test_case_matrix.c \
 	tests/unit/test_cli.c tests/unit/test_cycle_case.c

@@ -23,6 +23,7 @@
 #include "errors.h"
 #include "gap.h"
 #include "gap_elastic.h"
+#include "krylov_vectors.h"
 
 /* Newton's workspace: SPGMR on vectors that wrap b and x, and the arrays
  * of a step (n values each, nf for the faces across). */
@@ -134,9 +135,9 @@ static struct gap_elastic_newton *newton_create(struct gap_elastic *e)
      * basis vector each were half of an elastic cycle's time (the short
      * reference with its block elastic: 39.9 s, 32.5 s so). SUNDIALS
      * orthogonalises a second time where the first pass lost too much
-     * of the vector's norm. */
-    if (N_VEnableFusedOps_Serial(nk->vb, SUNTRUE) ||
-        N_VEnableFusedOps_Serial(nk->vx, SUNTRUE))
+     * of the vector's norm. The kernels are krylov_vectors.h's: Debian's
+     * are not optimised. */
+    if (krylov_vectors_use(nk->vb) || krylov_vectors_use(nk->vx))
         goto fail;
     nk->ls =
         SUNLinSol_SPGMR(nk->vb, SUN_PREC_NONE, GAP_ELASTIC_KRYLOV_MAX, nk->ctx);

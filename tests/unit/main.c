@@ -39,6 +39,7 @@ static const struct {
     {"deflection_couple", deflection_couple_suite},
     {"gap_elastic", gap_elastic_suite},
     {"gap_contact", gap_contact_suite},
+    {"krylov_vectors", krylov_vectors_suite},
     {"cycle_case", cycle_case_suite},
     {"store", store_suite},
     {"service_json", service_json_suite},

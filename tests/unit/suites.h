@@ -30,6 +30,7 @@ Suite *deflection_suite(void);
 Suite *deflection_couple_suite(void);
 Suite *gap_elastic_suite(void);
 Suite *gap_contact_suite(void);
+Suite *krylov_vectors_suite(void);
 Suite *cycle_case_suite(void);
 Suite *store_suite(void);
 Suite *service_json_suite(void);
