@@ -292,6 +292,11 @@ int film_update_temperature(struct film *f, const struct fluid *fl,
     return SOLVER_OK;
 }
 
+int film_unit_responses(struct film *f, const struct film_options *o)
+{
+    return reynolds_unit_responses(f->reynolds, f, o);
+}
+
 int film_height_response(struct film *f, const struct film_options *o,
                          const double *dh_e, const double *dh_n, double *dp,
                          double *dp_lump, double *dq)

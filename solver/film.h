@@ -217,6 +217,12 @@ int film_update_temperature(struct film *f, const struct fluid *fl,
 int film_solve(struct film *f, const struct fluid *fl,
                const struct film_options *o);
 
+/* The unit responses and film_predict()'s base of the last film_solve(),
+ * made after a solve without them (o->want_unit 0; o otherwise its own):
+ * reynolds_unit_responses(). Returns 0, SOLVER_ESINGULAR or
+ * SOLVER_ENUMERIC (f->errmsg). */
+int film_unit_responses(struct film *f, const struct film_options *o);
+
 /* The first-order change of the last film_solve()'s pressure (dp, n;
  * *dp_lump, the lumped node's; dq, if not NULL, that of its reduced
  * pressure, n + lumped values) for changes dh_e (n) and dh_n (nf) of the

@@ -306,7 +306,7 @@ static int film_cb(void *ctx, const double *h, const double *w, double *p,
     for (c = 0; c < f->nf; c++)
         f->h_n[c] = e->h_n_rigid[c] + e->w_n[c];
     gap_floor_heights(f, floor);
-    rc = film_solve(f, e->fl, e->fo);
+    rc = film_solve(f, e->fl, &e->fo_film);
     if (rc) {
         snprintf(msg, cap, "%s", f->errmsg);
         return rc;
@@ -907,6 +907,8 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
     memcpy(e->h_n_rigid, f->h_n, (size_t)f->nf * sizeof(double));
     e->fl = fl;
     e->fo = fo;
+    e->fo_film = *fo;
+    e->fo_film.want_unit = 0;
     e->co.p_ref_Pa = p_ref_Pa;
     e->newton_steps = e->linear_iterations = 0;
     e->ct.changes = 0;
@@ -935,6 +937,15 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
         int weak = e->unit_ratio < e->weak && !e->ct.cells &&
                    ++e->unit_since < GAP_ELASTIC_WEAK_REFRESH;
 
+        /* the rigid faces' responses of the last film solve alone: the
+         * coupled solve's other film solves are made without them (the
+         * block's three right-hand sides on each of 3.5 film solves a
+         * coupled solve of the reference's, where one set is used) */
+        rc = film_unit_responses(f, fo);
+        if (rc) {
+            snprintf(msg, cap, "%s", f->errmsg);
+            weak = 1;
+        }
         if (!weak) {
             rc = coupled_unit_responses(e, msg, cap);
             e->unit_since = 0;

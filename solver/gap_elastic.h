@@ -127,6 +127,8 @@ struct gap_elastic {
     /* the solve in progress, for the film callback */
     const struct fluid *fl;
     const struct film_options *fo;
+    struct film_options fo_film; /* fo without the unit responses: those of
+                                    the last film solve are made after it */
     struct deflection_coupling_report rep; /* of the last solve */
     int newton_steps, linear_iterations;   /* of the last solve (Newton) */
     long fallbacks; /* Newton's stalls the fixed point took over, all

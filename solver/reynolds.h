@@ -71,6 +71,15 @@ int reynolds_height_response(struct reynolds *r, struct film *f,
                              const double *dh_n, double *dp, double *dp_lump,
                              double *dq);
 
+/* The unit responses (f->p_unit, f->p_lump_unit) and film_predict()'s base
+ * of the last reynolds_solve(), made after it for a solve that was made
+ * without them (o->want_unit 0, o otherwise that solve's): the same values
+ * that solve would have given, on its factorisation and solution. A
+ * coupled solve (gap_elastic.h) asks for them of its last film solve only.
+ * Returns 0, SOLVER_ESINGULAR or SOLVER_ENUMERIC (f->errmsg). */
+int reynolds_unit_responses(struct reynolds *r, struct film *f,
+                            const struct film_options *o);
+
 /* The linear system's counters (sparse.h), borrowed. */
 const struct sparse_stats *reynolds_stats(const struct reynolds *r);
 

@@ -218,6 +218,22 @@ static double lump_height_change(const struct reynolds *r, const struct film *f,
     return dR;
 }
 
+int reynolds_unit_responses(struct reynolds *r, struct film *f,
+                            const struct film_options *o)
+{
+    int rc;
+
+    if (r->n_dof <= 0)
+        return SOLVER_OK;
+    /* the solution ahead of the unit right-hand sides, as the solve has it */
+    memcpy(r->b, r->x_last, (size_t)r->nu * sizeof(double));
+    rc = reynolds__unit_responses(r, f, r->b, o);
+    if (rc)
+        return rc;
+    reynolds__store_base(r, f, r->b, o);
+    return SOLVER_OK;
+}
+
 int reynolds_height_response(struct reynolds *r, struct film *f,
                              const struct film_options *o, const double *dh_e,
                              const double *dh_n, double *dp, double *dp_lump,

@@ -1,9 +1,12 @@
 /*
  * test_slipper_gap.c: the slipper as a hydrostatic pad fed through an
- * orifice (verification.md), its viscous torque and friction, and the
- * exactness of its squeeze Jacobian.
+ * orifice (verification.md), its viscous torque and friction, the
+ * exactness of its squeeze Jacobian, and its unit responses made after a
+ * solve without them.
  */
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "solver/errors.h"
 #include "solver/slipper_gap.h"
@@ -149,6 +152,74 @@ START_TEST(squeeze_jacobian_is_exact)
 }
 END_TEST
 
+static double *copy(const double *x, size_t n)
+{
+    double *y = malloc(n * sizeof(double));
+
+    ck_assert_ptr_nonnull(y);
+    memcpy(y, x, n * sizeof(double));
+    return y;
+}
+
+START_TEST(unit_responses_after_the_solve_are_its_own)
+{
+    /* A coupled solve asks for the unit responses of its last film solve
+     * only (film_unit_responses()): made after a solve without them, they
+     * and film_predict()'s base are those the solve itself gives, bit for
+     * bit. A tilted, sliding slipper with Guembel cavitation, so that the
+     * pocket's linearised row and the cavitated cells' outflows are in
+     * them. */
+    struct slipper_state st = parallel(8e-6, 150e5);
+    struct slipper_result r;
+    struct slipper_gap *g;
+    struct film_options o;
+    struct film *f;
+    size_t n, nu, nd;
+    double *keep[5], lump[FILM_MAX_DOF];
+    int cav_used, cavitated;
+
+    st.h_m[1] = 16e-6;
+    st.u_m_s[0] = 15.0;
+    st.omega_rad_s = 30.0;
+    st.dh_m_s[0] = -2e-4;
+    g = solve(&st, 32, 12, FILM_CAV_GUEMBEL, &r);
+    f = slipper_gap_film_mut(g);
+    n = (size_t)f->n;
+    nu = n + (f->south_lumped ? 1 : 0);
+    nd = (size_t)f->n_dof;
+    cavitated = f->rep.cavitated_cells;
+    ck_assert_int_gt(cavitated, 0);
+    ck_assert(f->south_lumped);
+    cav_used = f->cav_used;
+    ck_assert_int_eq(cav_used, FILM_CAV_GUEMBEL);
+    keep[0] = copy(f->p_unit, n * nd);
+    keep[1] = copy(f->qx, nu);
+    keep[2] = copy(f->qx_unit, nu * nd);
+    keep[3] = copy(f->w_unit, n * nd);
+    keep[4] = copy(f->w0, n);
+    memcpy(lump, f->p_lump_unit, sizeof(lump));
+    film_options_default(&o);
+    o.cavitation = FILM_CAV_GUEMBEL;
+    o.want_unit = 0;
+    memset(f->p_unit, 0, n * nd * sizeof(double));
+    ck_assert_int_eq(slipper_gap_solve(g, &st, &test_oil_const, &o, &r), 0);
+    ck_assert_int_eq(f->cav_used, -1); /* no base without them */
+    ck_assert_int_eq(f->rep.cavitated_cells, cavitated);
+    o.want_unit = 1;
+    ck_assert_int_eq(film_unit_responses(f, &o), 0);
+    ck_assert_int_eq(f->cav_used, cav_used);
+    ck_assert(!memcmp(keep[0], f->p_unit, n * nd * sizeof(double)));
+    ck_assert(!memcmp(keep[1], f->qx, nu * sizeof(double)));
+    ck_assert(!memcmp(keep[2], f->qx_unit, nu * nd * sizeof(double)));
+    ck_assert(!memcmp(keep[3], f->w_unit, n * nd * sizeof(double)));
+    ck_assert(!memcmp(keep[4], f->w0, n * sizeof(double)));
+    ck_assert(!memcmp(lump, f->p_lump_unit, nd * sizeof(double)));
+    for (nd = 0; nd < 5; nd++)
+        free(keep[nd]);
+    slipper_gap_destroy(g);
+}
+END_TEST
+
 START_TEST(piezoviscous_jacobian_matches_differences)
 {
     /* With a piezoviscous oil the pocket's orifice flow is not linear in
@@ -269,6 +340,7 @@ Suite *slipper_gap_suite(void)
     tcase_add_test(tc, spinning_annulus_torque);
     tcase_add_test(tc, sliding_friction_of_parallel_land);
     tcase_add_test(tc, squeeze_jacobian_is_exact);
+    tcase_add_test(tc, unit_responses_after_the_solve_are_its_own);
     tcase_add_test(tc, piezoviscous_jacobian_matches_differences);
     tcase_add_test(tc, energy_of_mechanics_balances);
     suite_add_tcase(s, tc);
