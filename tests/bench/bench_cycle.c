@@ -14,8 +14,11 @@
  * both again with the faces of the slipper and block gaps elastic
  * (machine.deformation on, its default materials), with the film solves
  * their coupled solves took, against the rigid runs of the same process
- * (issue 13's goal: at most twice the rigid cycle). A deformed run that
- * fails is reported with its reason and does not fail the benchmark.
+ * (issue 13's goal: at most twice the rigid cycle), and thermal once more
+ * with only the block's faces elastic (the slippers at 1e13 Pa: the
+ * half-space slipper does not get through the reference's revolutions). A
+ * deformed run that fails is reported with its reason and does not fail
+ * the benchmark.
  *   build/bench_cycle [CASE.json]   (default: the source tree's)
  * Single-threaded: the figures are one core's.
  */
@@ -139,5 +142,14 @@ int main(int argc, char **argv)
                 !k, &soft[k]) == 0)
             printf("  elastic over rigid: %.2f (goal: at most 2)\n",
                    soft[k] / rigid[k]);
+    /* the block's faces alone elastic: the half-space slipper stops the
+     * runs above (docs/validation.md), and the slipper and its swash plate
+     * at 1e13 Pa are the validation's reference with its block elastic */
+    m.machine.deformation.slipper_young_modulus_Pa = 1e13;
+    m.machine.deformation.swash_plate_young_modulus_Pa = 1e13;
+    if (run("thermal, elastic block (slippers at 1e13 Pa)", &m, 1, &soft[0]) ==
+        0)
+        printf("  elastic over rigid: %.2f (goal: at most 2)\n",
+               soft[0] / rigid[0]);
     return rc;
 }
