@@ -944,9 +944,7 @@ int gap_elastic_solve(struct gap_elastic *e, const struct fluid *fl,
         rc = film_unit_responses(f, fo);
         if (rc) {
             snprintf(msg, cap, "%s", f->errmsg);
-            weak = 1;
-        }
-        if (!weak) {
+        } else if (!weak) {
             rc = coupled_unit_responses(e, msg, cap);
             e->unit_since = 0;
             if (rc)
