@@ -53,7 +53,12 @@ static const double cost_step_solves[3] = {4.5, 2.5, 4.0};
  * one: an upper bound (build/bench_elastic when it was set: 4.6 for the
  * block, 5.3 for the slipper; since the weak-coupling rule a block solve
  * costs 1.7 rigid ones on the gentle case, 4.1 on a steel block;
- * docs/benchmarks.md). */
+ * docs/benchmarks.md). The reference's own bronze-faced block is coupled
+ * harder: 9.6 rigid solves a solve (4.9 against 0.51 ms, 2026-12-18), so
+ * the factor alone does not bound it; the estimate's rigid solve does
+ * the rest (1.8 ms isothermal at its 48 x 18 cells against 0.51 ms
+ * measured: the elastic solve's 5.5 ms isothermal and 4.9 ms thermal
+ * against 8.9 and 18.5 ms estimated). */
 #define COST_ELASTIC_CYCLE 5.0
 
 static double lu_s(long cells)
