@@ -937,12 +937,14 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
     rc = pressures(r, f, x, fl, o);
     if (rc)
         return rc;
+    /* the solution, for the height responses and the unit responses,
+     * which are made from it here or after the solve alike */
+    memcpy(r->x_last, x, (size_t)r->nu * sizeof(double));
     f->cav_used = -1; /* no base for film_predict() unless stored */
-    if (o->want_unit && r->n_dof > 0) {
-        rc = reynolds__unit_responses(r, f, x, o);
+    if (o->want_unit) {
+        rc = reynolds_unit_responses(r, f, o);
         if (rc)
             return rc;
-        reynolds__store_base(r, f, x, o);
     }
     flows(r, f);
     if (jfo && f->rep.cavitated_cells > 0 && !supplied(r, f)) {
@@ -954,7 +956,6 @@ int reynolds_solve(struct reynolds *r, struct film *f, const struct fluid *fl,
         return SOLVER_EILLPOSED;
     }
     dissipation_and_shear(r, f);
-    memcpy(r->x_last, x, (size_t)r->nu * sizeof(double));
     return SOLVER_OK;
 }
 

@@ -72,10 +72,11 @@ int reynolds_height_response(struct reynolds *r, struct film *f,
                              double *dq);
 
 /* The unit responses (f->p_unit, f->p_lump_unit) and film_predict()'s base
- * of the last reynolds_solve(), made after it for a solve that was made
- * without them (o->want_unit 0, o otherwise that solve's): the same values
- * that solve would have given, on its factorisation and solution. A
- * coupled solve (gap_elastic.h) asks for them of its last film solve only.
+ * of the last reynolds_solve(), on its factorisation and solution: what
+ * reynolds_solve() itself calls with o->want_unit, and what a solve made
+ * without them (o->want_unit 0, o otherwise that solve's) gets after it,
+ * the same values. A coupled solve (gap_elastic.h) asks for them of its
+ * last film solve only.
  * Returns 0, SOLVER_ESINGULAR or SOLVER_ENUMERIC (f->errmsg). */
 int reynolds_unit_responses(struct reynolds *r, struct film *f,
                             const struct film_options *o);

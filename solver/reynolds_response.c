@@ -225,7 +225,8 @@ int reynolds_unit_responses(struct reynolds *r, struct film *f,
 
     if (r->n_dof <= 0)
         return SOLVER_OK;
-    /* the solution ahead of the unit right-hand sides, as the solve has it */
+    /* the solution ahead of the unit right-hand sides, as the solve has
+     * it (in reynolds_solve() it is there already) */
     memcpy(r->b, r->x_last, (size_t)r->nu * sizeof(double));
     rc = reynolds__unit_responses(r, f, r->b, o);
     if (rc)

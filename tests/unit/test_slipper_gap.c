@@ -176,7 +176,7 @@ START_TEST(unit_responses_after_the_solve_are_its_own)
     struct film *f;
     size_t n, nu, nd;
     double *keep[5], lump[FILM_MAX_DOF];
-    int cav_used, cavitated;
+    int cav_used, cavitated, i;
 
     st.h_m[1] = 16e-6;
     st.u_m_s[0] = 15.0;
@@ -214,8 +214,8 @@ START_TEST(unit_responses_after_the_solve_are_its_own)
     ck_assert(!memcmp(keep[3], f->w_unit, n * nd * sizeof(double)));
     ck_assert(!memcmp(keep[4], f->w0, n * sizeof(double)));
     ck_assert(!memcmp(lump, f->p_lump_unit, nd * sizeof(double)));
-    for (nd = 0; nd < 5; nd++)
-        free(keep[nd]);
+    for (i = 0; i < 5; i++)
+        free(keep[i]);
     slipper_gap_destroy(g);
 }
 END_TEST
