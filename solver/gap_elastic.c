@@ -42,10 +42,10 @@ struct gap_elastic_newton {
     double shift;          /* the product is ((1 + shift) I - K S dp/dh) */
     double *y_unit;        /* n_dof n: the bending of each unit response */
     double *dxr;           /* n + 1: a response in the reduced pressure */
-    /* where Newton last stalled: the change, the film's range (m) and its
-     * cells below the floor */
-    double stall_m, stall_lo, stall_hi;
-    int stall_floored;
+    /* where Newton last stalled: the change, the film's range (m), its
+     * cells below the floor and its peak pressure (Pa) and cell */
+    double stall_m, stall_lo, stall_hi, stall_p;
+    int stall_floored, stall_cell;
 };
 
 void gap_elastic_options_default(struct gap_elastic_options *o)
@@ -461,6 +461,23 @@ static int newton_product(void *data, N_Vector v, N_Vector z)
     return 0;
 }
 
+/* The film cell (of no region) with the highest pressure of the film's
+ * last solve, that pressure into *p_Pa: where a failed coupling reports
+ * it, a pressure of GPa tells a film on the part's rim (docs/validation.md,
+ * deformation on and off). */
+static int film_peak(const struct film *f, double *p_Pa)
+{
+    int c, at = 0;
+
+    *p_Pa = -INFINITY;
+    for (c = 0; c < f->n; c++)
+        if (!f->region[c] && f->p[c] > *p_Pa) {
+            *p_Pa = f->p[c];
+            at = c;
+        }
+    return at;
+}
+
 static double norm_l2(const double *x, int n)
 {
     double s = 0.0;
@@ -637,8 +654,8 @@ static int contact_update(struct gap_elastic *e, double *change, char *msg,
 static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
-    int n = e->f->n, rc;
-    double change;
+    int n = e->f->n, rc, at;
+    double change, peak;
 
     rc = newton_residual(e, e->w, e->ct.p_Pa, nk->b, msg, cap);
     if (rc)
@@ -692,22 +709,29 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
                 nk->stall_floored +=
                     !e->f->region[c] && nk->h[c] < e->fo->h_floor_m;
             }
+            nk->stall_cell = film_peak(e->f, &nk->stall_p);
             snprintf(msg, cap,
                      "film and deflection: Newton stalls at a change of "
                      "%.3g m after %d film solves (the film %.3g..%.3g m, "
-                     "%d cells at the floor, %d in contact)",
+                     "its pressure up to %.3g Pa at cell (%d, %d), %d cells "
+                     "at the floor, %d in contact)",
                      change, e->rep.iterations, nk->stall_lo, nk->stall_hi,
-                     nk->stall_floored, e->ct.cells);
+                     nk->stall_p, nk->stall_cell % e->f->g.ni,
+                     nk->stall_cell / e->f->g.ni, nk->stall_floored,
+                     e->ct.cells);
             return SOLVER_ENOCONV;
         }
         change = norm_max(nk->g, n);
         accept(e);
         /* the film now holds the solve at w: the next step's Jacobian */
     }
+    at = film_peak(e->f, &peak);
     snprintf(msg, cap,
              "film and deflection did not converge in %d film solves: the "
-             "deflection still changes by %.3g m (tolerance %.3g m)",
-             e->rep.iterations, change, e->co.tol_m);
+             "deflection still changes by %.3g m (tolerance %.3g m; the "
+             "film's pressure up to %.3g Pa at cell (%d, %d))",
+             e->rep.iterations, change, e->co.tol_m, peak, at % e->f->g.ni,
+             at / e->f->g.ni);
     return SOLVER_ENOCONV;
 }
 
@@ -824,11 +848,14 @@ static int fixed_point_fallback(struct gap_elastic *e, char *msg, size_t cap)
     if (rc == SOLVER_ENOCONV)
         snprintf(msg, cap,
                  "film and deflection did not converge in %d film solves: "
-                 "Newton stalled at %.3g m (the film %.3g..%.3g m, %d cells "
-                 "at the floor), the fixed point after it at %.3g m "
-                 "(tolerance %.3g m)",
+                 "Newton stalled at %.3g m (the film %.3g..%.3g m, its "
+                 "pressure up to %.3g Pa at cell (%d, %d), %d cells at the "
+                 "floor), the fixed point after it at %.3g m (tolerance "
+                 "%.3g m)",
                  e->rep.iterations, nk->stall_m, nk->stall_lo, nk->stall_hi,
-                 nk->stall_floored, rep.change_m, e->co.tol_m);
+                 nk->stall_p, nk->stall_cell % e->f->g.ni,
+                 nk->stall_cell / e->f->g.ni, nk->stall_floored, rep.change_m,
+                 e->co.tol_m);
     else if (rc)
         snprintf(msg, cap, "after Newton stalled at %.3g m: %.200s",
                  nk->stall_m, deflection_errmsg(e->d));

@@ -247,7 +247,7 @@ START_TEST(block_coupled_solve)
      * the leakage rises by 39 % and the load by 8 % (bounds 20 %, 3 %),
      * the report says what the coupling did. A
      * coupling allowed one film solve fails with ENOCONV naming the gap,
-     * the count and the change. */
+     * the count, the change and the film's peak pressure. */
     struct block_geometry geo = block_geometry();
     struct block_state st = block_state();
     struct block_gap *g = block_gap_create(&geo, 96, 36);
@@ -291,6 +291,25 @@ START_TEST(block_coupled_solve)
     ck_assert_ptr_nonnull(strstr(block_gap_errmsg(g), "block gap at"));
     ck_assert_ptr_nonnull(
         strstr(block_gap_errmsg(g), "did not converge in 1 film solves"));
+    /* and where its film's pressure peaked: the film's highest, at the
+     * cell it names */
+    {
+        const char *at = strstr(block_gap_errmsg(g), "pressure up to ");
+        double peak, p_max = -INFINITY;
+        int ci, cj;
+
+        ck_assert_ptr_nonnull(at);
+        ck_assert_int_eq(sscanf(at, "pressure up to %lf Pa at cell (%d, %d)",
+                                &peak, &ci, &cj),
+                         3);
+        ck_assert(ci >= 0 && ci < f->g.ni && cj >= 0 && cj < f->g.nj);
+        for (c = 0; c < f->n; c++)
+            if (!f->region[c])
+                p_max = fmax(p_max, f->p[c]);
+        ck_assert_double_eq_tol(peak, p_max, 5e-3 * p_max); /* %.3g */
+        ck_assert_double_eq_tol(f->p[cj * f->g.ni + ci], p_max, 1e-3 * p_max);
+        ck_assert_double_gt(peak, st.p_high_Pa * 0.5);
+    }
     block_gap_destroy(g);
 }
 END_TEST
