@@ -598,13 +598,14 @@ static int line_search(struct gap_elastic *e, double norm0, char *msg,
  * converges so in a film solve or two, without the Krylov products of a
  * Newton step. The first step that does not contract hands over to
  * Newton from the better of its two ends (the film solved again at the
- * start if that is the start). On entry nk->b holds F at e->w and the film
- * its solve; so on return. */
+ * start if that is the start); if it was the solve's first, the next
+ * GAP_ELASTIC_FP_SKIP solves skip these steps. On entry nk->b holds F at
+ * e->w and the film its solve; so on return. */
 static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
                              size_t cap)
 {
     struct gap_elastic_newton *nk = e->nk;
-    int n = e->f->n, rc;
+    int n = e->f->n, rc, first = 1;
 
     while (*change > e->co.tol_m && e->rep.iterations < e->co.max_iter) {
         double lambda, trial_change;
@@ -621,12 +622,15 @@ static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
             accept(e);
             if (trial_change > GAP_ELASTIC_FP_RATIO * *change) {
                 *change = trial_change;
+                e->fp_skip = first ? GAP_ELASTIC_FP_SKIP : 0;
                 return SOLVER_OK;
             }
             *change = trial_change;
+            first = 0;
             continue;
         }
         /* back to the start for Newton's Jacobian there */
+        e->fp_skip = first ? GAP_ELASTIC_FP_SKIP : 0;
         return newton_residual(e, e->w, e->ct.p_Pa, nk->b, msg, cap);
     }
     return SOLVER_OK;
@@ -661,8 +665,9 @@ static int newton_solve(struct gap_elastic *e, char *msg, size_t cap)
     if (rc)
         return rc;
     change = norm_max(nk->b, n);
-    rc = fixed_point_steps(e, &change, msg, cap);
-    if (rc)
+    if (e->fp_skip > 0)
+        e->fp_skip--;
+    else if ((rc = fixed_point_steps(e, &change, msg, cap)))
         return rc;
     for (;;) {
         double norm0, shift = 0.0;

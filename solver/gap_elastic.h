@@ -78,8 +78,12 @@ struct gap_elastic_options {
 #define GAP_ELASTIC_MIN_SHIFT  1e-2
 #define GAP_ELASTIC_MAX_SHIFT  1e2
 /* Plain fixed-point steps w += K p - w come first, while each cuts the
- * change to this fraction. */
+ * change to this fraction; where the first does not (a coupling too
+ * strong for them: a steel block's), the next GAP_ELASTIC_FP_SKIP solves
+ * start with Newton (the step's film solve, and the one that restored the
+ * start, saved: the reference's block 19,617 film solves -> 13,521). */
 #define GAP_ELASTIC_FP_RATIO 0.25
+#define GAP_ELASTIC_FP_SKIP  64
 
 /* The coupled correction of the unit squeeze responses (the faces' bending
  * under a squeeze) is most of a coupled solve's cost. Where it changes them
@@ -134,6 +138,7 @@ struct gap_elastic {
     long fallbacks; /* Newton's stalls the fixed point took over, all
                        solves */
     int fixed_point;
+    int fp_skip; /* solves left that skip the fixed-point steps */
     struct gap_elastic_newton *nk; /* Newton's Krylov solver, NULL: none */
     struct gap_contact ct;         /* the faces' solid contact */
 };

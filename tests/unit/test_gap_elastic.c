@@ -576,6 +576,58 @@ START_TEST(coupled_jacobian_is_the_coupled_derivative)
 }
 END_TEST
 
+START_TEST(fixed_point_steps_skipped_where_they_do_not_contract)
+{
+    /* The steel block from its rigid start: the first fixed-point step
+     * does not contract (the coupling is too strong for it), so the next
+     * GAP_ELASTIC_FP_SKIP solves start with Newton. At a moved state
+     * (the film 4 % thicker) such a solve converges to what a fresh gap,
+     * whose first solve takes the steps, converges to: within 1e-4 of
+     * the load and the leakage (both to the coupling's 1e-9 m). Faces
+     * ten times stiffer contract: nothing is skipped. */
+    struct block_geometry geo = block_geometry();
+    struct block_state st = block_state(), moved = st;
+    struct block_gap *g = block_gap_create(&geo, 48, 18);
+    struct block_gap *fresh = block_gap_create(&geo, 48, 18);
+    struct gap_elastic_options eo;
+    struct block_result r, rf;
+    struct film_options o;
+    struct gap_elastic *e;
+    int k;
+
+    ck_assert_ptr_nonnull(g);
+    ck_assert_ptr_nonnull(fresh);
+    for (k = 0; k < 3; k++)
+        moved.h_m[k] *= 1.04;
+    film_options_default(&o);
+    gap_elastic_options_default(&eo);
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    ck_assert_int_eq(block_gap_set_elastic(fresh, &eo), 0);
+    e = block_gap_elastic(g);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r), 0);
+    ck_assert_int_eq(e->fp_skip, GAP_ELASTIC_FP_SKIP);
+    ck_assert_int_eq(block_gap_solve(g, &moved, &test_oil_const, &o, &r), 0);
+    ck_assert_int_eq(e->fp_skip, GAP_ELASTIC_FP_SKIP - 1);
+    ck_assert_int_eq(block_gap_solve(fresh, &moved, &test_oil_const, &o, &rf),
+                     0);
+    ck_assert_double_eq_tol(r.F_z_N, rf.F_z_N, 1e-4 * fabs(rf.F_z_N));
+    ck_assert_double_eq_tol(r.Q_case_m3_s, rf.Q_case_m3_s,
+                            1e-4 * fabs(rf.Q_case_m3_s));
+    block_gap_destroy(fresh);
+    block_gap_destroy(g);
+
+    g = block_gap_create(&geo, 48, 18);
+    ck_assert_ptr_nonnull(g);
+    eo.part.E_Pa = eo.counter.E_Pa = 2.1e12;
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    e = block_gap_elastic(g);
+    ck_assert_int_eq(block_gap_solve(g, &st, &test_oil_const, &o, &r), 0);
+    ck_assert_int_eq(block_gap_solve(g, &moved, &test_oil_const, &o, &r), 0);
+    ck_assert_int_eq(e->fp_skip, 0);
+    block_gap_destroy(g);
+}
+END_TEST
+
 START_TEST(weak_coupling_keeps_the_rigid_responses)
 {
     /* The same block on faces ten times stiffer (1e12 Pa): the first
@@ -717,6 +769,7 @@ Suite *gap_elastic_suite(void)
     tcase_add_test(tc, height_response_is_the_film_derivative);
     tcase_add_test(tc, newton_agrees_with_the_fixed_point);
     tcase_add_test(tc, coupled_jacobian_is_the_coupled_derivative);
+    tcase_add_test(tc, fixed_point_steps_skipped_where_they_do_not_contract);
     tcase_add_test(tc, weak_coupling_keeps_the_rigid_responses);
     tcase_add_test(tc, a_sliding_dished_slipper_tilts);
     tcase_add_test(tc, bad_faces_are_refused);
