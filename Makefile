@@ -58,7 +58,7 @@ SOLVER_SRC = solver/errors.c solver/fluid.c solver/grid.c solver/dense.c solver/
 	solver/chamber.c solver/cycle.c solver/cycle_loads.c \
 	solver/cycle_record.c solver/cycle_settle.c solver/cycle_guess.c solver/cycle_positions.c \
 	solver/halfspace.c \
-	solver/deflection.c solver/deflection_couple.c solver/deflection_file.c solver/gap_elastic.c solver/krylov_vectors.c \
+	solver/deflection.c solver/deflection_couple.c solver/deflection_file.c solver/gap_elastic.c solver/gap_elastic_newton.c solver/krylov_vectors.c \
 	solver/gap_contact.c
 API_SRC = api/json_syntax.c api/spec.c api/case_model.c api/case_check.c \
 	api/case.c api/case_cost.c api/case_model_cycle.c api/run_summary.c \
