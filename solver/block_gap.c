@@ -44,7 +44,7 @@ struct block_gap {
     int j_vent;             /* the vent groove's ring, or -1 */
     struct gap_elastic *el; /* elastic faces, NULL: rigid */
     int solved;
-    char errmsg[256];
+    char errmsg[448]; /* a coupled solve's reason is up to 300 characters */
 };
 
 /* Splits n cells over nz zones of the given widths in proportion, at least
@@ -533,7 +533,7 @@ int block_gap_solve(struct block_gap *g, const struct block_state *st,
         char why[sizeof(g->errmsg)];
 
         memcpy(why, g->errmsg, sizeof(why));
-        snprintf(g->errmsg, sizeof(g->errmsg), "block gap at %.2f deg: %.200s",
+        snprintf(g->errmsg, sizeof(g->errmsg), "block gap at %.2f deg: %.400s",
                  st->phi_deg, why);
         g->solved = 0;
         return rc;

@@ -332,7 +332,7 @@ static int body_failed(struct cyc *c, int ib, double ph, const char *why,
 
     body_label(c, ib, who, sizeof(who));
     snprintf(c->msg, sizeof(c->msg),
-             "%s, revolution %d, shaft angle %.2f deg: %s", who, c->rev,
+             "%s, revolution %d, shaft angle %.2f deg: %.400s", who, c->rev,
              cycle__wrap(ph) * 180.0 / M_PI, why);
     return rc;
 }
@@ -376,7 +376,7 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
     struct film_options fo = c->fo;
     struct motion_stats ms;
     double phi = cycle__phi(c, t), t0, dmean, dq0[BODY_MAX_DOF];
-    char why[256];
+    char why[448]; /* a gap's reason (slipper_gap.c, block_gap.c) */
     int ib, k, rc, ob, guessed, full = (what & CYCLE_CONFIRM) != 0;
 
     mo.confirm = full;

@@ -27,7 +27,7 @@ struct slipper_gap {
     double *h_geom;
     struct gap_elastic *el; /* elastic faces, NULL: rigid */
     int solved;
-    char errmsg[256];
+    char errmsg[448]; /* a coupled solve's reason is up to 300 characters */
 };
 
 struct slipper_gap *slipper_gap_create(const struct slipper_geometry *geo,
@@ -247,7 +247,7 @@ int slipper_gap_solve(struct slipper_gap *g, const struct slipper_state *st,
         char why[sizeof(g->errmsg)];
 
         memcpy(why, g->errmsg, sizeof(why));
-        snprintf(g->errmsg, sizeof(g->errmsg), "slipper gap: %.230s", why);
+        snprintf(g->errmsg, sizeof(g->errmsg), "slipper gap: %.420s", why);
         g->solved = 0;
         return rc;
     }
