@@ -2,7 +2,7 @@
  * deflection_couple.c: the film solve coupled to the deflection of its
  * faces by the safeguarded fixed point (deflection.h: deflection_couple();
  * the gaps' Newton-Krylov coupling, which falls back to it, is
- * gap_elastic.c). It needs of the influence matrix only its product and
+ * gap_elastic_newton.c). It needs of the influence matrix only its product and
  * its size (deflection_int.h).
  */
 #include <math.h>

@@ -7,14 +7,13 @@
  * (`gdb -batch -ex "disassemble N_VDotProd_Serial"
  * /usr/lib/x86_64-linux-gnu/libsundials_nvecserial.so`; SUNDIALS before
  * 7.0 left CMAKE_BUILD_TYPE empty, LLNL/sundials#422). The classical
- * Gram-Schmidt of an elastic face's GMRES (gap_elastic.c) runs in three of
- * those kernels, the dot products of one vector with the basis, their
- * linear combination and the norm: 45 % of the reference pump's elastic
- * cycle (perf, short grids), and a copy of each new basis vector (a
- * scaling by one) another 3 %. krylov_vectors_use() puts this file's
- * versions, compiled with the solver, into a vector's operations table,
- * the way SUNDIALS lets a program supply its own kernels; the vectors a
- * solver clones from it share them.
+ * Gram-Schmidt of an elastic face's GMRES (gap_elastic_newton.c) runs in three
+ * of those kernels, the dot products of one vector with the basis, their linear
+ * combination and the norm: 45 % of the reference pump's elastic cycle (perf,
+ * short grids), and a copy of each new basis vector (a scaling by one) another
+ * 3 %. krylov_vectors_use() puts this file's versions, compiled with the
+ * solver, into a vector's operations table, the way SUNDIALS lets a program
+ * supply its own kernels; the vectors a solver clones from it share them.
  *
  * They compute what SUNDIALS' do, in the same order of summation, so a
  * solve gives the same result bit for bit: the speed comes from the
