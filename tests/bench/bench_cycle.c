@@ -16,9 +16,11 @@
  * their coupled solves took, against the rigid runs of the same process
  * (issue 13's goal: at most twice the rigid cycle), and thermal once more
  * with only the block's faces elastic (the slippers at 1e13 Pa: the
- * half-space slipper does not get through the reference's revolutions). A
- * deformed run that fails is reported with its reason and does not fail
- * the benchmark.
+ * half-space slipper does not get through the reference's revolutions),
+ * and last with every face elastic on a fluid whose pressure coefficient
+ * of viscosity is 8e-9 1/Pa instead of 1.7e-8, where it does, against
+ * the rigid run of that fluid. A deformed run that fails is reported with
+ * its reason and does not fail the benchmark.
  *   build/bench_cycle [CASE.json]   (default: the source tree's)
  * Single-threaded: the figures are one core's.
  */
@@ -105,6 +107,7 @@ int main(int argc, char **argv)
     char ref[4096];
     const char *path = argv[1];
     struct case_model m;
+    struct case_deformation parsed;
     struct api_errors e;
     size_t len = 0;
     char *json;
@@ -133,6 +136,7 @@ int main(int argc, char **argv)
                 e.n ? e.e[0].pointer : "-", e.n ? e.e[0].detail : "-");
         return 1;
     }
+    parsed = m.machine.deformation; /* its default materials */
     printf("bench_cycle: %s (goal: thermal under 20 s on one core)\n", path);
     rc = run("thermal", &m, 1, &rigid[0]);
     rc |= run("isothermal", &m, 0, &rigid[1]);
@@ -149,6 +153,18 @@ int main(int argc, char **argv)
     m.machine.deformation.swash_plate_young_modulus_Pa = 1e13;
     if (run("thermal, elastic block (slippers at 1e13 Pa)", &m, 1, &soft[0]) ==
         0)
+        printf("  elastic over rigid: %.2f (goal: at most 2)\n",
+               soft[0] / rigid[0]);
+    /* every face elastic, with the fluid's pressure coefficient of
+     * viscosity at 8e-9 1/Pa, where the slipper's piezoviscous rim lets
+     * its coupled solve through (docs/validation.md, "What stops it"):
+     * against the rigid run of the same fluid */
+    m.fluid.alpha_p_1_Pa = 8e-9;
+    m.machine.deformation.enabled = 0;
+    rc |= run("thermal, alpha_p 8e-9", &m, 1, &rigid[0]);
+    m.machine.deformation = parsed;
+    m.machine.deformation.enabled = 1;
+    if (run("thermal, alpha_p 8e-9, elastic faces", &m, 1, &soft[0]) == 0)
         printf("  elastic over rigid: %.2f (goal: at most 2)\n",
                soft[0] / rigid[0]);
     return rc;
