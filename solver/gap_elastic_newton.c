@@ -196,7 +196,7 @@ static int newton_product(void *data, N_Vector v, N_Vector z)
 /* The film cell (of no region) with the highest pressure of the film's
  * last solve, that pressure into *p_Pa: where a failed coupling reports
  * it, a pressure of GPa tells a film on the part's rim (docs/validation.md,
- * deformation on and off). */
+ * "What stops it: the piezoviscous film on the rim"). */
 static int film_peak(const struct film *f, double *p_Pa)
 {
     int c, at = 0;
@@ -341,6 +341,7 @@ static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
 
     while (*change > e->co.tol_m && e->rep.iterations < e->co.max_iter) {
         double lambda, trial_change;
+        int contracts;
 
         memcpy(nk->x, nk->b, (size_t)n * sizeof(double));
         lambda = step_room(e, nk->x);
@@ -349,20 +350,18 @@ static int fixed_point_steps(struct gap_elastic *e, double *change, char *msg,
         if (rc == SOLVER_ENOMEM)
             return rc;
         trial_change = rc ? INFINITY : norm_max(nk->g, n);
-        if (rc == 0 && (trial_change <= GAP_ELASTIC_FP_RATIO * *change ||
-                        norm_l2(nk->g, n) < norm_l2(nk->b, n))) {
+        contracts = trial_change <= GAP_ELASTIC_FP_RATIO * *change;
+        if (!contracts && first)
+            e->fp_skip = GAP_ELASTIC_FP_SKIP;
+        first = 0;
+        if (rc == 0 && (contracts || norm_l2(nk->g, n) < norm_l2(nk->b, n))) {
             accept(e);
-            if (trial_change > GAP_ELASTIC_FP_RATIO * *change) {
-                *change = trial_change;
-                e->fp_skip = first ? GAP_ELASTIC_FP_SKIP : 0;
-                return SOLVER_OK;
-            }
             *change = trial_change;
-            first = 0;
-            continue;
+            if (contracts)
+                continue;
+            return SOLVER_OK;
         }
         /* back to the start for Newton's Jacobian there */
-        e->fp_skip = first ? GAP_ELASTIC_FP_SKIP : 0;
         return newton_residual(e, e->w, e->ct.p_Pa, nk->b, msg, cap);
     }
     return SOLVER_OK;
