@@ -22,7 +22,8 @@
 
 size_t case_matrix_max_bytes(void)
 {
-    return deflection_matrix_bytes(1, DEFLECTION_DENSE_MAX_CELLS);
+    return deflection_matrix_bytes(1, DEFLECTION_DENSE_MAX_CELLS,
+                                   DEFLECTION_MAX_EXTRA);
 }
 
 char *case_matrix_json(const char *sha256_hex, size_t bytes,
@@ -54,7 +55,7 @@ int case_matrix_check_file(const void *buf, size_t len,
 
     msg[0] = '\0';
     memset(info, 0, sizeof(*info));
-    rc = deflection_matrix_grid(buf, len, &g, msg, cap);
+    rc = deflection_matrix_grid(buf, len, &g, &info->n_extra, msg, cap);
     if (rc)
         return rc == SOLVER_ENOMEM ? API_ENOMEM : API_EINVALID;
     info->kind = (int)g.kind;

@@ -36,16 +36,19 @@ struct case_model;
 
 /* The grid a matrix file describes. */
 struct case_matrix_info {
-    int kind;   /* enum grid_kind: 0 unwrapped, 1 polar */
-    int ni, nj; /* cells around, across */
+    int kind;    /* enum grid_kind: 0 unwrapped, 1 polar */
+    int ni, nj;  /* cells around, across */
+    int n_extra; /* extra loads (columns after the matrix) */
 };
 
 /* The largest matrix file accepted: that of a grid of
- * DEFLECTION_DENSE_MAX_CELLS cells in one ring across (the most faces),
- * 134 MB; case_matrix_max_bytes() is the solver's count of it. */
+ * DEFLECTION_DENSE_MAX_CELLS cells in one ring across (the most faces)
+ * with DEFLECTION_MAX_EXTRA extra loads, 134 MB; case_matrix_max_bytes() is the
+ * solver's count of it. */
 #define CASE_MATRIX_MAX_BYTES                                                  \
     ((size_t)32 + 8 * ((size_t)DEFLECTION_DENSE_MAX_CELLS + 1) +               \
-     8 * (size_t)DEFLECTION_DENSE_MAX_CELLS * DEFLECTION_DENSE_MAX_CELLS)
+     8 * (size_t)DEFLECTION_DENSE_MAX_CELLS * DEFLECTION_DENSE_MAX_CELLS +     \
+     8 * (size_t)DEFLECTION_MAX_EXTRA * DEFLECTION_DENSE_MAX_CELLS)
 size_t case_matrix_max_bytes(void);
 
 /* The description of a stored matrix, as the service answers its upload:

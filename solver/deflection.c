@@ -42,8 +42,9 @@
  * A dense matrix K[i n + j] is kept for a finite-element
  * matrix and, on request, for the half-space.
  * Invariants: n = ni nj; kern and khat are set together, K alone for a
- * finite-element matrix; extra loads exist only with a half-space kernel
- * on a polar grid.
+ * finite-element matrix; an extra load is a half-space kernel's annulus
+ * on a polar grid (extra_r its radii) or a column of a finite-element
+ * matrix's file.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -74,7 +75,7 @@ struct deflection {
     double *K;    /* n n: dense matrix (m/Pa) */
     int n_extra;
     double extra_r[DEFLECTION_MAX_EXTRA][2];
-    double *u_extra;   /* n_extra nj: influence per ring (m/Pa) */
+    double *u_extra;   /* n_extra n: influence per cell (m/Pa) */
     double *tc, *ts;   /* nc lc, ns ls: cos and sin tables (above) */
     double *cc, *sc;   /* ni: cos, sin of the cell centres' angles */
     double *q;         /* n: the load of a dense product */
@@ -467,13 +468,19 @@ int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m)
     if (k >= DEFLECTION_MAX_EXTRA)
         return deflection__fail(d, SOLVER_EINVAL, "more than %d extra loads",
                                 DEFLECTION_MAX_EXTRA);
-    u = realloc(d->u_extra, (size_t)(k + 1) * d->nj * sizeof(double));
+    u = realloc(d->u_extra, (size_t)(k + 1) * d->n * sizeof(double));
     if (!u)
         return deflection__fail(d, SOLVER_ENOMEM, "extra load");
     d->u_extra = u;
-    for (j = 0; j < d->nj; j++)
-        u[(size_t)k * d->nj + j] =
+    u += (size_t)k * d->n;
+    for (j = 0; j < d->nj; j++) {
+        double uj =
             annulus_integral(d, d->s_c[j], r0_m, r1_m) / (M_PI * d->E_prime_Pa);
+        int i;
+
+        for (i = 0; i < d->ni; i++)
+            u[j * d->ni + i] = uj;
+    }
     d->extra_r[k][0] = r0_m;
     d->extra_r[k][1] = r1_m;
     d->n_extra = k + 1;
@@ -520,9 +527,9 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
     const unsigned char *b = buf;
     struct grid fg;
     char why[sizeof(d->errmsg)];
-    double *K;
+    double *K, *u = NULL;
     size_t k, n;
-    int rc;
+    int rc, m;
 
     d->errmsg[0] = '\0';
     if (!b || len < DEFLECTION_HEADER_BYTES)
@@ -533,7 +540,7 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
     /* the header's own checks (deflection_file.c: magic, kind, at most
      * DEFLECTION_DENSE_MAX_CELLS cells, the length of such a file), then
      * its grid against the gap's */
-    rc = deflection_matrix_grid(buf, len, &fg, why, sizeof(why));
+    rc = deflection_matrix_grid(buf, len, &fg, &m, why, sizeof(why));
     if (rc)
         return deflection__fail(
             d, rc, "%s",
@@ -544,17 +551,35 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
         return rc;
     n = (size_t)d->n;
     K = malloc(n * n * sizeof(double));
-    if (!K)
+    if (m > 0)
+        u = malloc((size_t)m * n * sizeof(double));
+    if (!K || (m > 0 && !u)) {
+        free(K);
+        free(u);
         return deflection__fail(d, SOLVER_ENOMEM,
                                 "influence matrix of %d cells", d->n);
+    }
     b += DEFLECTION_HEADER_BYTES + 8 * (size_t)(d->nj + 1);
     for (k = 0; k < n * n; k++) {
         K[k] = deflection__get_f64(b + 8 * k);
         if (!isfinite(K[k])) {
             free(K);
+            free(u);
             return deflection__fail(
                 d, SOLVER_EINVAL, "influence matrix: K[%zu][%zu] is not finite",
                 k / n, k % n);
+        }
+    }
+    b += 8 * n * n;
+    for (k = 0; k < (size_t)m * n; k++) {
+        u[k] = deflection__get_f64(b + 8 * k);
+        if (!isfinite(u[k])) {
+            free(K);
+            free(u);
+            return deflection__fail(d, SOLVER_EINVAL,
+                                    "influence matrix: the column of extra "
+                                    "load %zu is not finite at cell %zu",
+                                    k / n, k % n);
         }
     }
     for (k = 0; k < n; k++) {
@@ -562,6 +587,7 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
             double v = K[k * n + k];
 
             free(K);
+            free(u);
             return deflection__fail(
                 d, SOLVER_EINVAL,
                 "influence matrix: K[%zu][%zu] = %g m/Pa is not "
@@ -572,6 +598,8 @@ int deflection_load_matrix(struct deflection *d, const void *buf, size_t len)
     }
     drop_matrix(d);
     d->K = K;
+    d->u_extra = u;
+    d->n_extra = m;
     d->source = SOURCE_MATRIX;
     d->product = DEFLECTION_PRODUCT_DENSE;
     return SOLVER_OK;
@@ -583,13 +611,14 @@ int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap)
     size_t n = (size_t)d->n, i, j;
     int k;
 
-    if (d->source == SOURCE_NONE || cap < deflection_matrix_bytes(d->ni, d->nj))
+    if (d->source == SOURCE_NONE ||
+        cap < deflection_matrix_bytes(d->ni, d->nj, d->n_extra))
         return SOLVER_EINVAL;
     memcpy(b, DEFLECTION_MAGIC, 8);
     deflection__put_u32(b + 8, (uint32_t)d->kind);
     deflection__put_u32(b + 12, (uint32_t)d->ni);
     deflection__put_u32(b + 16, (uint32_t)d->nj);
-    deflection__put_u32(b + 20, 0);
+    deflection__put_u32(b + 20, (uint32_t)d->n_extra);
     deflection__put_f64(b + 24, d->radius_m);
     for (k = 0; k <= d->nj; k++)
         deflection__put_f64(b + DEFLECTION_HEADER_BYTES + 8 * (size_t)k,
@@ -599,6 +628,9 @@ int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap)
         for (j = 0; j < n; j++)
             deflection__put_f64(b + 8 * (i * n + j),
                                 deflection_coefficient(d, (int)i, (int)j));
+    b += 8 * n * n;
+    for (i = 0; i < (size_t)d->n_extra * n; i++)
+        deflection__put_f64(b + 8 * i, d->u_extra[i]);
     return SOLVER_OK;
 }
 
@@ -802,13 +834,11 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
         product_dft(d, p_Pa, p_ref_Pa, w_m);
     }
     for (k = 0; k < d->n_extra; k++) {
-        const double *u = d->u_extra + (size_t)k * d->nj;
+        const double *u = d->u_extra + (size_t)k * n;
         double dp = p_extra_Pa[k] - p_ref_Pa;
-        int j, i;
 
-        for (j = 0; j < d->nj; j++)
-            for (i = 0; i < d->ni; i++)
-                w_m[j * d->ni + i] += dp * u[j];
+        for (c = 0; c < n; c++)
+            w_m[c] += dp * u[c];
     }
     if (d->floating)
         remove_plane(d, w_m);
@@ -821,6 +851,11 @@ int deflection_apply(struct deflection *d, const double *p_Pa,
                 d, SOLVER_ENUMERIC,
                 "deflection of cell %d (ring %d) is not finite", c, c / d->ni);
     return SOLVER_OK;
+}
+
+int deflection_extra_loads(const struct deflection *d)
+{
+    return d->n_extra;
 }
 
 double deflection_coefficient(const struct deflection *d, int i, int j)

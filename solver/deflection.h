@@ -45,17 +45,24 @@
  *   8          uint32    grid kind: 0 unwrapped, 1 polar (enum grid_kind)
  *   12         uint32    ni (cells around)
  *   16         uint32    nj (cells across)
- *   20         uint32    0 (reserved)
+ *   20         uint32    m, the extra loads (0..DEFLECTION_MAX_EXTRA;
+ *                        0 in the files of the block gap, 1 in those of
+ *                        the slipper gap: its pocket)
  *   24         float64   radius (m) of the unwrapped grid; 0 for polar
  *   32         float64   s_face[0..nj]: the faces across (m): z of the
  *                        unwrapped grid, r of the polar grid
  *   32+8(nj+1) float64   K[n*n], row-major: K[i*n + j] = deflection (m)
  *                        at the centre of cell i per Pa on cell j
- *   total 32 + 8 (nj + 1) + 8 n^2 bytes, n = ni nj.
+ *   then       float64   u[m*n]: u[k*n + i] = deflection (m) at the centre
+ *                        of cell i per Pa of extra load k (a pressure off
+ *                        the grid that the film solves with it)
+ *   total 32 + 8 (nj + 1) + 8 n^2 + 8 m n bytes, n = ni nj.
  * It is accepted if kind, ni and nj equal the grid's, the radius and
  * every face lie within 1e-9 (relative to the radius and to the grid's
  * width across) of the grid's, every coefficient is finite and every
  * diagonal coefficient positive (a pressure opens the film where it acts).
+ * Until the slipper's matrix, byte 20 was reserved and 0: those files
+ * are the same files now, with no extra load.
  *
  * Thread safety: a handle holds the workspace of its products and of the
  * coupled solve; one handle per thread, independent handles never meet.
@@ -121,28 +128,36 @@ int deflection_set_halfspace(struct deflection *d, double E_prime_Pa,
 int deflection_add_annulus(struct deflection *d, double r0_m, double r1_m);
 
 /* Loads a finite-element influence matrix from the len bytes at buf (the
- * format above; copied), replacing any matrix and extra load. Returns 0,
+ * format above; copied), replacing any matrix and extra load with the
+ * file's (deflection_extra_loads() says how many). Returns 0,
  * SOLVER_EINVAL with the reason in deflection_errmsg() (a short or long
  * buffer, a wrong magic, a grid that is not the handle's: which field and
  * both values, a coefficient not finite, a diagonal not positive, more
  * than DEFLECTION_DENSE_MAX_CELLS cells) or SOLVER_ENOMEM. */
 int deflection_load_matrix(struct deflection *d, const void *buf, size_t len);
 
-/* The grid a matrix file's header describes into g (grid_free() it), for
- * a caller that has no gap yet to check the file against: the header's
- * checks that keep a hostile file from a large allocation (the magic, the
- * kind, at most DEFLECTION_DENSE_MAX_CELLS cells, the length of such a
- * file), then the grid's own. Returns 0, SOLVER_EINVAL with the reason in
- * msg (cap bytes) or SOLVER_ENOMEM. */
+/* The grid a matrix file's header describes into g (grid_free() it) and
+ * its extra loads into *n_extra (unless NULL), for a caller that has no
+ * gap yet to check the file against: the header's checks that keep a
+ * hostile file from a large allocation (the magic, the kind, at most
+ * DEFLECTION_DENSE_MAX_CELLS cells and DEFLECTION_MAX_EXTRA extra loads,
+ * the length of such a file), then the grid's own. Returns 0,
+ * SOLVER_EINVAL with the reason in msg (cap bytes) or SOLVER_ENOMEM. */
 int deflection_matrix_grid(const void *buf, size_t len, struct grid *g,
-                           char *msg, size_t cap);
+                           int *n_extra, char *msg, size_t cap);
 
-/* Size in bytes of the matrix file of an ni x nj grid (0 if it would not
- * fit in a size_t). */
-size_t deflection_matrix_bytes(int ni, int nj);
+/* Size in bytes of the matrix file of an ni x nj grid with n_extra extra
+ * loads (0 if n_extra is out of 0..DEFLECTION_MAX_EXTRA or the size would
+ * not fit in a size_t). */
+size_t deflection_matrix_bytes(int ni, int nj, int n_extra);
 
-/* Writes the handle's matrix (dense, whatever its product) and grid in the
- * file format into buf (cap bytes, at least deflection_matrix_bytes()).
+/* The extra loads the handle has (deflection_add_annulus(), or a matrix
+ * file's columns). */
+int deflection_extra_loads(const struct deflection *d);
+
+/* Writes the handle's matrix (dense, whatever its product), its extra
+ * loads' columns and its grid in the file format into buf (cap bytes, at
+ * least deflection_matrix_bytes() of its grid and extra loads).
  * Returns 0 or SOLVER_EINVAL (no matrix, cap too small). */
 int deflection_write_matrix(const struct deflection *d, void *buf, size_t cap);
 

@@ -50,25 +50,29 @@ void deflection__put_f64(unsigned char *b, double x)
         b[k] = (unsigned char)(u >> (8 * k));
 }
 
-size_t deflection_matrix_bytes(int ni, int nj)
+size_t deflection_matrix_bytes(int ni, int nj, int n_extra)
 {
     double n = (double)ni * nj;
-    double bytes = DEFLECTION_HEADER_BYTES + 8.0 * (nj + 1) + 8.0 * n * n;
+    double bytes = DEFLECTION_HEADER_BYTES + 8.0 * (nj + 1) + 8.0 * n * n +
+                   8.0 * n_extra * n;
 
-    if (ni < 1 || nj < 1 || bytes > (double)SIZE_MAX / 2)
+    if (ni < 1 || nj < 1 || n_extra < 0 || n_extra > DEFLECTION_MAX_EXTRA ||
+        bytes > (double)SIZE_MAX / 2)
         return 0;
     return (size_t)bytes;
 }
 
 int deflection_matrix_grid(const void *buf, size_t len, struct grid *g,
-                           char *msg, size_t cap)
+                           int *n_extra, char *msg, size_t cap)
 {
     const unsigned char *b = buf;
-    uint32_t kind, ni, nj, j;
+    uint32_t kind, ni, nj, m, j;
     double *faces;
     int rc;
 
     memset(g, 0, sizeof(*g));
+    if (n_extra)
+        *n_extra = 0;
     if (!b || len < DEFLECTION_HEADER_BYTES ||
         memcmp(b, DEFLECTION_MAGIC, 8) != 0) {
         snprintf(msg, cap, "influence matrix: %s",
@@ -80,6 +84,7 @@ int deflection_matrix_grid(const void *buf, size_t len, struct grid *g,
     kind = deflection__get_u32(b + 8);
     ni = deflection__get_u32(b + 12);
     nj = deflection__get_u32(b + 16);
+    m = deflection__get_u32(b + 20);
     if (kind != GRID_UNWRAPPED && kind != GRID_POLAR) {
         snprintf(msg, cap,
                  "influence matrix: grid kind %u (0 unwrapped, 1 polar)",
@@ -95,13 +100,23 @@ int deflection_matrix_grid(const void *buf, size_t len, struct grid *g,
                  (unsigned)ni, (unsigned)nj, DEFLECTION_DENSE_MAX_CELLS);
         return SOLVER_EINVAL;
     }
-    if (len != deflection_matrix_bytes((int)ni, (int)nj)) {
+    if (m > DEFLECTION_MAX_EXTRA) {
         snprintf(msg, cap,
-                 "influence matrix: %zu bytes, a %ux%u grid's file has %zu",
-                 len, (unsigned)ni, (unsigned)nj,
-                 deflection_matrix_bytes((int)ni, (int)nj));
+                 "influence matrix: %u extra loads (the uint32 at byte 20); "
+                 "at most %d",
+                 (unsigned)m, DEFLECTION_MAX_EXTRA);
         return SOLVER_EINVAL;
     }
+    if (len != deflection_matrix_bytes((int)ni, (int)nj, (int)m)) {
+        snprintf(msg, cap,
+                 "influence matrix: %zu bytes, the file of a %ux%u grid "
+                 "with %u extra loads has %zu",
+                 len, (unsigned)ni, (unsigned)nj, (unsigned)m,
+                 deflection_matrix_bytes((int)ni, (int)nj, (int)m));
+        return SOLVER_EINVAL;
+    }
+    if (n_extra)
+        *n_extra = (int)m;
     faces = malloc((nj + 1) * sizeof(double));
     if (!faces)
         return SOLVER_ENOMEM;

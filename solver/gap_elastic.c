@@ -123,19 +123,29 @@ int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
     for (c = 0; c < n; c++)
         e->share[c] = 1.0;
     if (o->matrix) {
+        int want = pocket_radius_m > 0.0, m;
+
         e->matrix = 1;
-        if (pocket_radius_m > 0.0) {
-            snprintf(msg, cap,
-                     "elastic faces: a finite-element matrix has no column "
-                     "for the pocket's pressure: use the half-space");
-            rc = SOLVER_EINVAL;
-            goto fail;
-        }
         rc = deflection_load_matrix(e->d, o->matrix, o->matrix_bytes);
         if (rc) {
             snprintf(msg, cap, "%s", deflection_errmsg(e->d));
             goto fail;
         }
+        /* the slipper's pocket is its one extra load (film.h: the lumped
+         * node), and the block has none */
+        m = deflection_extra_loads(e->d);
+        if (m != want) {
+            snprintf(msg, cap,
+                     "influence matrix: %d extra loads (the uint32 at byte "
+                     "20), this gap has %d%s",
+                     m, want,
+                     want ? ": the pocket's column, the deflection of every "
+                            "cell per Pa on the pocket"
+                          : "");
+            rc = SOLVER_EINVAL;
+            goto fail;
+        }
+        e->pocket = want ? 0 : -1;
     } else {
         rc = build_halfspace(e, o, pocket_radius_m, msg, cap);
         if (rc)

@@ -146,11 +146,12 @@ struct gap_elastic {
 /* Creates the handle on the film f (borrowed) of a gap whose heights
  * before the floor are h_geom (n, borrowed), builds the half-space matrix
  * of the two bodies (or loads o->matrix) and, if pocket_radius_m > 0,
- * the pocket's annulus 0..pocket_radius_m as an extra load (half-space
- * only). Every share starts at 1. Returns 0 with *out, SOLVER_EINVAL (a
- * modulus or ratio out of range, two rigid bodies, a matrix that is not
- * the grid's, a matrix with a pocket) with the reason in msg, or
- * SOLVER_ENOMEM. */
+ * the pocket's annulus 0..pocket_radius_m as an extra load (a matrix
+ * file brings it as its column: one extra load with a pocket, none
+ * without). Every share starts at 1. Returns 0 with *out, SOLVER_EINVAL
+ * (a modulus or ratio out of range, two rigid bodies, a matrix that is
+ * not the grid's or whose extra loads are not the gap's) with the reason
+ * in msg, or SOLVER_ENOMEM. */
 int gap_elastic_create(struct gap_elastic **out, struct film *f, double *h_geom,
                        const struct gap_elastic_options *o,
                        double pocket_radius_m, char *msg, size_t cap);

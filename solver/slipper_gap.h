@@ -68,11 +68,12 @@ struct gap_elastic_options;
 /* Makes the slipper face and the swash plate elastic (gap_elastic.h):
  * o->part is the slipper, o->counter the plate; the land's film pressure
  * loads both, and so does the pocket's, as a uniform load on the disc
- * r < R_i (an extra load of the half-space; a finite-element matrix is
- * refused: it has no column for it). The influence matrix is built here,
- * once. o NULL makes the faces rigid again. Returns 0, SOLVER_EINVAL
- * with the reason in slipper_gap_errmsg() or SOLVER_ENOMEM; on failure
- * the faces stay as they were. */
+ * r < R_i (an extra load of the half-space; a finite-element matrix of
+ * the slipper and the plate carries it as its one extra load's column,
+ * deflection.h, and is refused without it). The influence matrix is
+ * built here, once. o NULL makes the faces rigid again. Returns 0,
+ * SOLVER_EINVAL with the reason in slipper_gap_errmsg() or SOLVER_ENOMEM; on
+ * failure the faces stay as they were. */
 int slipper_gap_set_elastic(struct slipper_gap *g,
                             const struct gap_elastic_options *o);
 

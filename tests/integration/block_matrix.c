@@ -70,7 +70,7 @@ unsigned char *block_matrix_halfspace(const char *json, double factor,
                   block_gap_errmsg(g));
     el = block_gap_elastic(g);
     n = (size_t)ni * (size_t)nj;
-    *len = deflection_matrix_bytes(ni, nj);
+    *len = deflection_matrix_bytes(ni, nj, 0);
     buf = malloc(*len);
     ck_assert_ptr_nonnull(buf);
     ck_assert_int_eq(deflection_write_matrix(el->d, buf, *len), 0);

@@ -309,7 +309,7 @@ static void *tiny_matrix(size_t *len)
     ck_assert_ptr_nonnull(d);
     ck_assert_int_eq(
         deflection_set_halfspace(d, 1e11, DEFLECTION_PRODUCT_DENSE), 0);
-    *len = deflection_matrix_bytes(3, 1);
+    *len = deflection_matrix_bytes(3, 1, 0);
     buf = malloc(*len);
     ck_assert_ptr_nonnull(buf);
     ck_assert_int_eq(deflection_write_matrix(d, buf, *len), 0);

@@ -74,7 +74,7 @@ START_TEST(matrix_runs_as_the_halfspace)
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
     K = block_matrix_halfspace(plain, 1.0, &len);
-    ck_assert_uint_eq(len, deflection_matrix_bytes(NI, NJ));
+    ck_assert_uint_eq(len, deflection_matrix_bytes(NI, NJ, 0));
     digest_sha256_hex(K, len, hex);
     ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     ck_assert_str_eq(jstr(r.json, "sha256"), hex);

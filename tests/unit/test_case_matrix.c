@@ -64,7 +64,7 @@ static unsigned char *matrix_of(const char *json, size_t *len)
     g = block_gap_create(&geo, ni, nj);
     ck_assert_ptr_nonnull(g);
     ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
-    *len = deflection_matrix_bytes(ni, nj);
+    *len = deflection_matrix_bytes(ni, nj, 0);
     buf = malloc(*len);
     ck_assert_ptr_nonnull(buf);
     ck_assert_int_eq(

@@ -599,7 +599,7 @@ static unsigned char *matrix_file(const struct deflection *d, size_t *len)
 {
     unsigned char *b;
 
-    *len = deflection_matrix_bytes(16, 6);
+    *len = deflection_matrix_bytes(16, 6, 0);
     b = malloc(*len);
     ck_assert_ptr_nonnull(b);
     ck_assert_int_eq(deflection_write_matrix(d, b, *len), 0);
@@ -662,6 +662,66 @@ START_TEST(fe_matrix_round_trip)
 }
 END_TEST
 
+START_TEST(fe_matrix_carries_its_extra_loads)
+{
+    /* A slipper's file carries its pocket: the half-space with an annulus
+     * load written and loaded back gives the same deflection under the
+     * cells' and the annulus' pressure, the count at byte 20 and the
+     * column after K; more than DEFLECTION_MAX_EXTRA is refused, and a
+     * file cut at the column is one of another count. */
+    struct grid g;
+    struct deflection *d, *e;
+    unsigned char *b;
+    size_t len;
+    double p[96], w1[96], w2[96], pe[1] = {2.2e7};
+    int c;
+
+    test_polar_grid(&g, 16, 6, 0.009, 0.013);
+    d = halfspace(&g, DEFLECTION_PRODUCT_DFT);
+    ck_assert_int_eq(deflection_add_annulus(d, 0.0, 0.009), 0);
+    ck_assert_int_eq(deflection_extra_loads(d), 1);
+    len = deflection_matrix_bytes(16, 6, 1);
+    ck_assert_uint_eq(len, 32 + 8 * 7 + 8 * 96 * 96 + 8 * 96);
+    ck_assert_uint_eq(deflection_matrix_bytes(16, 6, DEFLECTION_MAX_EXTRA + 1),
+                      0);
+    b = malloc(len);
+    ck_assert_ptr_nonnull(b);
+    /* too small a buffer for the column: refused, not cut */
+    ck_assert_int_eq(deflection_write_matrix(d, b, len - 8), SOLVER_EINVAL);
+    ck_assert_int_eq(deflection_write_matrix(d, b, len), 0);
+    ck_assert_int_eq(b[20], 1);
+    e = deflection_create(&g);
+    ck_assert_ptr_nonnull(e);
+    ck_assert_int_eq(deflection_load_matrix(e, b, len), 0);
+    ck_assert_int_eq(deflection_extra_loads(e), 1);
+    for (c = 0; c < 96; c++)
+        p[c] = 2e6 + 1e5 * c;
+    ck_assert_int_eq(deflection_apply(d, p, pe, 1e5, NULL, w1), 0);
+    ck_assert_int_eq(deflection_apply(e, p, pe, 1e5, NULL, w2), 0);
+    for (c = 0; c < 96; c++)
+        ck_assert_rel(w2[c], w1[c], 1e-13);
+    /* the pocket's share is most of it: without its pressure (p_ref) the
+     * deflection is another */
+    pe[0] = 1e5;
+    ck_assert_int_eq(deflection_apply(e, p, pe, 1e5, NULL, w2), 0);
+    ck_assert_double_gt(fabs(w1[0] - w2[0]), 0.1 * fabs(w1[0]));
+    /* the extra load needs its pressure */
+    ck_assert_int_eq(deflection_apply(e, p, NULL, 1e5, NULL, w2),
+                     SOLVER_EINVAL);
+    expect_refused(&g, b, len - 8 * 96,
+                   "bytes, the file of a 16x6 grid with 1 extra loads has");
+    b[20] = DEFLECTION_MAX_EXTRA + 1;
+    expect_refused(&g, b, len, "5 extra loads (the uint32 at byte 20)");
+    b[20] = 1;
+    memcpy(b + len - 8, &(double){NAN}, 8);
+    expect_refused(&g, b, len, "extra load 0 is not finite at cell 95");
+    free(b);
+    deflection_destroy(d);
+    deflection_destroy(e);
+    grid_free(&g);
+}
+END_TEST
+
 START_TEST(fe_matrix_on_another_grid_is_refused)
 {
     /* Each way a file can belong to another grid, or not be one, is
@@ -690,7 +750,8 @@ START_TEST(fe_matrix_on_another_grid_is_refused)
     ck_assert_int_eq(grid_init_unwrapped(&other, 16, 6, 0.0105, s), 0);
     expect_refused(&other, b, len, "grid kind 1");
     grid_free(&other);
-    expect_refused(&g, b, len - 8, "bytes, a 16x6 grid's file has");
+    expect_refused(&g, b, len - 8,
+                   "bytes, the file of a 16x6 grid with 0 extra loads has");
     expect_refused(&g, b, 20, "shorter than its header");
     b[0] = 'X';
     expect_refused(&g, b, len, "wrong magic");
@@ -707,7 +768,7 @@ START_TEST(fe_matrix_on_another_grid_is_refused)
     /* an unwrapped grid's file carries its radius */
     {
         struct deflection *u;
-        size_t ulen = deflection_matrix_bytes(16, 6);
+        size_t ulen = deflection_matrix_bytes(16, 6, 0);
         unsigned char *ub = malloc(ulen);
 
         ck_assert_ptr_nonnull(ub);
@@ -768,6 +829,7 @@ Suite *deflection_suite(void)
     tcase_add_test(tc, faces_interpolate_linear_fields);
     tcase_add_test(tc, grid_convergence);
     tcase_add_test(tc, fe_matrix_round_trip);
+    tcase_add_test(tc, fe_matrix_carries_its_extra_loads);
     tcase_add_test(tc, fe_matrix_on_another_grid_is_refused);
     tcase_add_test(tc, bad_matrix_requests_are_refused);
     suite_add_tcase(s, tc);

@@ -728,14 +728,82 @@ START_TEST(a_sliding_dished_slipper_tilts)
 }
 END_TEST
 
+/* The matrix file of g's elastic faces (its half-space, with the
+ * pocket's column for a slipper), n_extra the extra loads it must have;
+ * *len its bytes. malloc'd. */
+static unsigned char *faces_file(struct gap_elastic *el, int ni, int nj,
+                                 int n_extra, size_t *len)
+{
+    unsigned char *b;
+
+    ck_assert_ptr_nonnull(el);
+    ck_assert_int_eq(deflection_extra_loads(el->d), n_extra);
+    *len = deflection_matrix_bytes(ni, nj, n_extra);
+    b = malloc(*len);
+    ck_assert_ptr_nonnull(b);
+    ck_assert_int_eq(deflection_write_matrix(el->d, b, *len), 0);
+    return b;
+}
+
+START_TEST(slipper_matrix_is_its_half_space)
+{
+    /* A finite-element matrix of the slipper gap carries the pocket's
+     * column (deflection.h): the soft pad's own half-space written as one
+     * and given back as the slipper's matrix makes the same coupled pad
+     * (the dense product against the Fourier one: 1e-9 relative on load,
+     * leakage and deflection, the coupling's tolerance 1e-11 m of a 10 um
+     * film), not the rigid one; the same file without its column (a
+     * block's kind of file) is refused, naming the pocket. */
+    struct slipper_gap *h = slipper_gap_create(&pad, 16, 8);
+    struct gap_elastic_options eo;
+    struct slipper_result rh, rm, rr;
+    unsigned char *b;
+    double wh[2], wm[2];
+    size_t len;
+    int rc;
+
+    ck_assert_ptr_nonnull(h);
+    bronze_on_steel(&eo);
+    ck_assert_int_eq(slipper_gap_set_elastic(h, &eo), 0);
+    b = faces_file(slipper_gap_elastic(h), 16, 8, 1, &len);
+    slipper_gap_destroy(h);
+    pad_solve(16, 8, &eo, &rh, wh);
+    eo.matrix = b;
+    eo.matrix_bytes = len;
+    pad_solve(16, 8, &eo, &rm, wm);
+    pad_solve(16, 8, NULL, &rr, NULL);
+    ck_assert_rel(rm.F_z_N, rh.F_z_N, 1e-9);
+    ck_assert_rel(rm.Q_case_m3_s, rh.Q_case_m3_s, 1e-9);
+    ck_assert_rel(rm.p_pocket_Pa, rh.p_pocket_Pa, 1e-9);
+    ck_assert_double_le(fabs(wm[0] - wh[0]), 1e-9 * wh[1]);
+    ck_assert_double_le(fabs(wm[1] - wh[1]), 1e-9 * wh[1]);
+    ck_assert_double_gt(fabs(rm.F_z_N / rr.F_z_N - 1.0), 0.02);
+    /* without the column: the header says 0, the file is K alone */
+    h = slipper_gap_create(&pad, 16, 8);
+    ck_assert_ptr_nonnull(h);
+    b[20] = 0;
+    eo.matrix_bytes = len - 8 * 16 * 8;
+    rc = slipper_gap_set_elastic(h, &eo);
+    ck_assert_int_eq(rc, SOLVER_EINVAL);
+    ck_assert_msg(strstr(slipper_gap_errmsg(h),
+                         "0 extra loads (the uint32 at byte 20), this gap "
+                         "has 1: the pocket's column") != NULL,
+                  "message: %s", slipper_gap_errmsg(h));
+    ck_assert_ptr_null(slipper_gap_deflection(h));
+    slipper_gap_destroy(h);
+    free(b);
+}
+END_TEST
+
 START_TEST(bad_faces_are_refused)
 {
     /* Two rigid parts, a ratio out of range: EINVAL naming the moduli and
-     * ratios, and the faces stay as they were; a finite-element matrix for
-     * the slipper: refused, it has no column for the pocket. */
+     * ratios, and the faces stay as they were; a block's matrix with a
+     * column for a pocket it does not have: refused, naming the count. */
     struct slipper_gap *g = slipper_gap_create(&pad, 16, 8);
     struct gap_elastic_options eo;
-    unsigned char buf[64] = {0};
+    unsigned char *buf;
+    size_t len;
 
     ck_assert_ptr_nonnull(g);
     gap_elastic_options_default(&eo);
@@ -747,12 +815,35 @@ START_TEST(bad_faces_are_refused)
     eo.counter.nu = 0.7;
     ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), SOLVER_EINVAL);
     ck_assert_ptr_nonnull(strstr(slipper_gap_errmsg(g), "0.7"));
-    gap_elastic_options_default(&eo);
-    eo.matrix = buf;
-    eo.matrix_bytes = sizeof(buf);
-    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), SOLVER_EINVAL);
-    ck_assert_ptr_nonnull(strstr(slipper_gap_errmsg(g), "pocket"));
     slipper_gap_destroy(g);
+    {
+        /* the block's own half-space file with a column added and
+         * counted at byte 20: the block has no pocket */
+        struct block_geometry geo = block_geometry();
+        struct block_gap *bg = block_gap_create(&geo, 48, 12);
+        unsigned char *b1;
+
+        ck_assert_ptr_nonnull(bg);
+        gap_elastic_options_default(&eo);
+        ck_assert_int_eq(block_gap_set_elastic(bg, &eo), 0);
+        buf = faces_file(block_gap_elastic(bg), 48, 12, 0, &len);
+        b1 = calloc(1, len + 8 * 48 * 12);
+        ck_assert_ptr_nonnull(b1);
+        memcpy(b1, buf, len);
+        b1[20] = 1;
+        eo.matrix = b1;
+        eo.matrix_bytes = len + 8 * 48 * 12;
+        ck_assert_int_eq(block_gap_set_elastic(bg, &eo), SOLVER_EINVAL);
+        ck_assert_msg(strstr(block_gap_errmsg(bg),
+                             "1 extra loads (the uint32 at byte 20), this "
+                             "gap has 0") != NULL,
+                      "message: %s", block_gap_errmsg(bg));
+        /* the faces stay as they were: the half-space's */
+        ck_assert_ptr_nonnull(block_gap_elastic(bg));
+        block_gap_destroy(bg);
+        free(buf);
+        free(b1);
+    }
 }
 END_TEST
 
@@ -772,6 +863,7 @@ Suite *gap_elastic_suite(void)
     tcase_add_test(tc, fixed_point_steps_skipped_where_they_do_not_contract);
     tcase_add_test(tc, weak_coupling_keeps_the_rigid_responses);
     tcase_add_test(tc, a_sliding_dished_slipper_tilts);
+    tcase_add_test(tc, slipper_matrix_is_its_half_space);
     tcase_add_test(tc, bad_faces_are_refused);
     suite_add_tcase(s, tc);
     return s;
