@@ -249,7 +249,8 @@ START_TEST(a_file_alone)
     ck_assert_int_eq(info.ni, 24);
     ck_assert_int_eq(info.nj, 9);
     refused(K, 20, "shorter than its 32-byte header");
-    refused(K, len - 1, "bytes, a 24x9 grid's file has");
+    refused(K, len - 1,
+            "bytes, the file of a 24x9 grid with 0 extra loads has");
     memcpy(bad, K, len);
     bad[0] = 'X';
     refused(bad, len, "wrong magic");
