@@ -50,7 +50,9 @@ struct api_errors {
 /* Looks up the influence matrix file a case names by its SHA-256
  * (sha256_hex: 64 lowercase hexadecimal digits): CASE_MATRIX_FOUND with
  * its len bytes at *data (borrowed: they stay the resolver's and must
- * live until the validation returns); CASE_MATRIX_UNKNOWN, with why
+ * live until the resolver is called again or the validation returns: a
+ * case that names two, the block's and the slipper's, has each checked
+ * before the next is looked up); CASE_MATRIX_UNKNOWN, with why
  * (cap bytes) saying so or left empty for the default text; or
  * API_ENOMEM or API_EUNAVAILABLE, with which the validation stops. */
 typedef int (*case_matrix_fn)(void *ctx, const char *sha256_hex,
@@ -59,8 +61,8 @@ typedef int (*case_matrix_fn)(void *ctx, const char *sha256_hex,
 
 /* What a case must satisfy beyond its own text to be accepted: a bound
  * on its estimated seconds of solving (api/case_cost.h;
- * docs/case-format.md, "Cost"), and where the influence matrix it may
- * name is found (api/case_matrix.h). The default bound accepts every
+ * docs/case-format.md, "Cost"), and where the influence matrices it may
+ * name are found (api/case_matrix.h). The default bound accepts every
  * example and test case; the server and `swashgap solve` set it from
  * --max-case-seconds. Without a resolver a named matrix is checked only
  * for its spelling (a design, a case read back from the store). */
@@ -75,8 +77,8 @@ struct case_limits {
  * estimated cost exceeds lim (NULL: CASE_DEFAULT_MAX_SECONDS, no
  * resolver) with errors that name the fields to reduce, or whose
  * influence matrix the resolver does not find or that is not the case's
- * block grid. On success returns API_OK and *canonical (malloc'd,
- * NUL-terminated JSON; the caller frees it). On failure returns
+ * block grid or slipper grid. On success returns API_OK and *canonical
+ * (malloc'd, NUL-terminated JSON; the caller frees it). On failure returns
  * API_EINVALID with err filled, or API_ENOMEM or API_EUNAVAILABLE (the
  * resolver's); *canonical is then NULL. */
 int case_validate_limited(const char *json, size_t len,

@@ -1,9 +1,11 @@
 /*
- * case_matrix.c: the checks of a block gap's finite-element influence
- * matrix (see case_matrix.h). Every rule on the file is the solver's:
- * the grid its header claims (deflection_matrix_grid()), its
- * coefficients and the grid's match (deflection_load_matrix()), whose
- * messages are passed on as they are.
+ * case_matrix.c: the checks of the finite-element influence matrices of
+ * the block gap and the slipper gap (see case_matrix.h). Every rule on
+ * the file is the solver's: the grid its header claims
+ * (deflection_matrix_grid()), its coefficients, its extra loads and the
+ * grid's match (deflection_load_matrix() through the gap's
+ * set_elastic), whose messages are passed on as they are. One table row
+ * per part holds what differs: the field, its pointer, the gap's name.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,12 +15,53 @@
 
 #include "case_matrix.h"
 #include "case_model.h"
-#include "solver/block_gap.h"
+#include "solver/body.h"
 #include "solver/deflection.h"
 #include "solver/errors.h"
 #include "solver/gap_elastic.h"
 #include "solver/grid.h"
 #include "spec.h"
+
+/* What differs between the parts. */
+struct part {
+    int itf;             /* CASE_BLOCK, CASE_SLIPPER */
+    const char *key;     /* the field in machine/deformation */
+    const char *pointer; /* its JSON pointer */
+    /* the check against the case's gap refused the file: what it is
+     * not, and what the gap's file has besides the grid */
+    const char *not_fit, *also;
+};
+
+static const struct part parts[CASE_MATRIX_PARTS] = {
+    {CASE_BLOCK, "block_matrix_sha256", CASE_MATRIX_POINTER,
+     "is not this case's block grid", ""},
+    {CASE_SLIPPER, "slipper_matrix_sha256", CASE_SLIPPER_MATRIX_POINTER,
+     "is not for this case's slipper gap", ", with the pocket's column"},
+};
+
+static const struct part *part_of(int itf)
+{
+    return itf == CASE_SLIPPER ? &parts[1] : &parts[0];
+}
+
+int case_matrix_part(int k)
+{
+    return parts[k].itf;
+}
+
+const char *case_matrix_pointer(int itf)
+{
+    return part_of(itf)->pointer;
+}
+
+const char *case_matrix_sha256(const struct case_model *m, int itf)
+{
+    const struct case_deformation *d = &m->machine.deformation;
+
+    if (itf == CASE_SLIPPER)
+        return d->has_slipper_matrix_sha256 ? d->slipper_matrix_sha256 : NULL;
+    return d->has_block_matrix_sha256 ? d->block_matrix_sha256 : NULL;
+}
 
 size_t case_matrix_max_bytes(void)
 {
@@ -40,6 +83,7 @@ char *case_matrix_json(const char *sha256_hex, size_t bytes,
             g, "kind", info->kind == GRID_POLAR ? "polar" : "unwrapped") &&
         cJSON_AddNumberToObject(g, "ni", info->ni) &&
         cJSON_AddNumberToObject(g, "nj", info->nj) &&
+        cJSON_AddNumberToObject(o, "extra_loads", info->n_extra) &&
         cJSON_AddStringToObject(o, "href", href))
         out = cJSON_PrintUnformatted(o);
     cJSON_Delete(o);
@@ -84,102 +128,131 @@ static int is_lower_hex(const char *s)
     return 1;
 }
 
-void case_matrix_check_field(const struct case_model *m, struct api_errors *err)
+static void check_field(const struct case_model *m, int itf,
+                        struct api_errors *err)
 {
-    const struct case_deformation *d = &m->machine.deformation;
+    const char *hex = case_matrix_sha256(m, itf);
+    const char *ptr = case_matrix_pointer(itf),
+               *gap = case_model_interface_name(itf);
 
     /* an empty value failed its length already */
-    if (!d->has_block_matrix_sha256 || !d->block_matrix_sha256[0])
+    if (!hex || !hex[0])
         return;
-    if (!is_lower_hex(d->block_matrix_sha256))
-        spec_error(err, CASE_MATRIX_POINTER,
+    if (!is_lower_hex(hex))
+        spec_error(err, ptr,
                    "must be 64 lowercase hexadecimal digits (the SHA-256 "
                    "of the matrix file, as sha256sum prints it)");
-    if (d->enabled == 0)
-        spec_error(err, CASE_MATRIX_POINTER,
+    if (m->machine.deformation.enabled == 0)
+        spec_error(err, ptr,
                    "needs /machine/deformation/enabled true: the matrix "
-                   "is the block gap's elastic faces");
-    else if (!case_matrix_used(m))
-        spec_error(err, CASE_MATRIX_POINTER,
-                   "is the block gap's elastic faces, which only a cycle "
-                   "case or a gap case of interface block has (this is a "
+                   "is the %s gap's elastic faces",
+                   gap);
+    else if (!case_matrix_used(m, itf))
+        spec_error(err, ptr,
+                   "is the %s gap's elastic faces, which only a cycle "
+                   "case or a gap case of interface %s has (this is a "
                    "%s gap case): remove it or change the case",
-                   case_model_interface_name(m->interface));
+                   gap, gap, case_model_interface_name(m->interface));
 }
 
-int case_matrix_used(const struct case_model *m)
+void case_matrix_check_field(const struct case_model *m, struct api_errors *err)
 {
-    return m->machine.deformation.enabled == 1 &&
-           m->machine.deformation.has_block_matrix_sha256 &&
-           (m->analysis == CASE_CYCLE ||
-            (m->analysis == CASE_GAP && m->interface == CASE_BLOCK));
+    int k;
+
+    for (k = 0; k < CASE_MATRIX_PARTS; k++)
+        check_field(m, parts[k].itf, err);
 }
 
-static void one_error(struct api_errors *err, const char *detail)
+int case_matrix_used(const struct case_model *m, int itf)
+{
+    return m->machine.deformation.enabled == 1 && case_matrix_sha256(m, itf) &&
+           (m->analysis == CASE_CYCLE ||
+            (m->analysis == CASE_GAP && m->interface == itf));
+}
+
+static void one_error(struct api_errors *err, int itf, const char *detail)
 {
     memset(err, 0, sizeof(*err));
-    spec_error(err, CASE_MATRIX_POINTER, "%s", detail);
+    spec_error(err, case_matrix_pointer(itf), "%s", detail);
 }
 
-int case_matrix_check_case(const struct case_model *m, const void *buf,
+int case_matrix_check_case(const struct case_model *m, int itf, const void *buf,
                            size_t len, struct api_errors *err)
 {
     struct gap_elastic_options eo;
-    struct block_geometry geo;
-    struct block_state st;
-    struct block_gap *g;
+    union body_geometry geo;
+    union body_state st;
+    struct body *b;
     char detail[sizeof(err->e[0].detail)];
     int ni, nj, rc;
 
-    case_model_block(m, &geo, &st);
-    case_model_grid(m, CASE_BLOCK, &ni, &nj);
-    g = block_gap_create(&geo, ni, nj);
-    if (!g)
+    if (itf == CASE_SLIPPER)
+        case_model_slipper(m, &geo.slipper, &st.slipper);
+    else
+        case_model_block(m, &geo.block, &st.block);
+    case_model_grid(m, itf, &ni, &nj);
+    b = body_create(itf == CASE_SLIPPER ? BODY_SLIPPER : BODY_BLOCK, &geo, ni,
+                    nj);
+    if (!b)
         return API_ENOMEM; /* a validated case's geometry is accepted */
-    case_model_elastic(m, CASE_BLOCK, &eo);
+    case_model_elastic(m, itf, &eo);
     eo.matrix = buf;
     eo.matrix_bytes = len;
-    rc = block_gap_set_elastic(g, &eo);
+    rc = body_set_elastic(b, &eo);
     if (rc == SOLVER_ENOMEM) {
         rc = API_ENOMEM;
     } else if (rc) {
-        snprintf(detail, sizeof(detail),
-                 "is not this case's block grid (%d x %d cells, polar): %s", ni,
-                 nj, block_gap_errmsg(g));
-        one_error(err, detail);
+        snprintf(detail, sizeof(detail), "%s (%d x %d cells, polar%s): %s",
+                 part_of(itf)->not_fit, ni, nj, part_of(itf)->also,
+                 body_errmsg(b));
+        one_error(err, itf, detail);
         rc = API_EINVALID;
     }
-    block_gap_destroy(g);
+    body_destroy(b);
     return rc;
 }
 
-int case_matrix_resolve(const struct case_model *m,
-                        const struct case_limits *lim, struct api_errors *err)
+static int resolve(const struct case_model *m, int itf,
+                   const struct case_limits *lim, struct api_errors *err)
 {
-    const struct case_deformation *d = &m->machine.deformation;
+    const char *hex = case_matrix_sha256(m, itf);
     const void *data = NULL;
     char why[sizeof(err->e[0].detail)] = "";
     size_t len = 0;
     int rc;
 
-    if (!lim || !lim->matrix || !d->has_block_matrix_sha256)
+    if (!hex)
         return API_OK;
-    rc = lim->matrix(lim->matrix_ctx, d->block_matrix_sha256, &data, &len, why,
-                     sizeof(why));
+    rc = lim->matrix(lim->matrix_ctx, hex, &data, &len, why, sizeof(why));
     if (rc == CASE_MATRIX_UNKNOWN) {
-        one_error(err, why[0] ? why
-                              : "names no stored influence matrix (upload "
-                                "the file first: PUT "
-                                "/v1/influence-matrices/{sha256})");
+        one_error(err, itf,
+                  why[0] ? why
+                         : "names no stored influence matrix (upload "
+                           "the file first: PUT "
+                           "/v1/influence-matrices/{sha256})");
         return API_EINVALID;
     }
     if (rc != CASE_MATRIX_FOUND)
         return rc;
-    return case_matrix_used(m) ? case_matrix_check_case(m, data, len, err)
-                               : API_OK;
+    return case_matrix_used(m, itf)
+               ? case_matrix_check_case(m, itf, data, len, err)
+               : API_OK;
 }
 
-int case_matrix_named(const char *json, size_t len, char *hex, size_t cap)
+int case_matrix_resolve(const struct case_model *m,
+                        const struct case_limits *lim, struct api_errors *err)
+{
+    int k, rc = API_OK;
+
+    if (!lim || !lim->matrix)
+        return API_OK;
+    for (k = 0; k < CASE_MATRIX_PARTS && rc == API_OK; k++)
+        rc = resolve(m, parts[k].itf, lim, err);
+    return rc;
+}
+
+int case_matrix_named(const char *json, size_t len, int itf, char *hex,
+                      size_t cap)
 {
     cJSON *doc = cJSON_ParseWithLength(json, len), *v;
     int named;
@@ -187,7 +260,7 @@ int case_matrix_named(const char *json, size_t len, char *hex, size_t cap)
     v = cJSON_GetObjectItemCaseSensitive(
         cJSON_GetObjectItemCaseSensitive(
             cJSON_GetObjectItemCaseSensitive(doc, "machine"), "deformation"),
-        "block_matrix_sha256");
+        part_of(itf)->key);
     named = cJSON_IsString(v) && strlen(v->valuestring) == CASE_SHA256_HEX &&
             cap > CASE_SHA256_HEX;
     if (named)

@@ -172,6 +172,10 @@ static const struct spec_field deformation_rows[] = {
     {KEY(block_matrix_sha256), HAS(block_matrix_sha256), .type = SPEC_STRING,
      .cap = sizeof(((S *)0)->block_matrix_sha256), .min = CASE_SHA256_HEX,
      .max = CASE_SHA256_HEX, .flags = SPEC_OPTIONAL | SPEC_HAS},
+    {KEY(slipper_matrix_sha256), HAS(slipper_matrix_sha256),
+     .type = SPEC_STRING, .cap = sizeof(((S *)0)->slipper_matrix_sha256),
+     .min = CASE_SHA256_HEX, .max = CASE_SHA256_HEX,
+     .flags = SPEC_OPTIONAL | SPEC_HAS},
 };
 #undef S
 

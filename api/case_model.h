@@ -88,9 +88,10 @@ struct case_contact {
 
 /* The elastic deformation of the slipper and block gaps' faces (issue 13,
  * solver/gap_elastic.h): off unless enabled; each part's Young's modulus
- * and Poisson ratio, two half-spaces per gap; or, for the block gap, the
- * finite-element influence matrix named by its SHA-256 (case_matrix.h),
- * whose faces replace the block's and the valve plate's half-spaces. */
+ * and Poisson ratio, two half-spaces per gap; or, for the block gap and
+ * the slipper gap, the finite-element influence matrix named by its
+ * SHA-256 (case_matrix.h), whose faces replace that gap's two
+ * half-spaces. */
 struct case_deformation {
     int enabled;
     double slipper_young_modulus_Pa, slipper_poisson_ratio;
@@ -99,6 +100,8 @@ struct case_deformation {
     double valve_plate_young_modulus_Pa, valve_plate_poisson_ratio;
     char block_matrix_sha256[CASE_SHA256_HEX + 1]; /* lowercase hex */
     int has_block_matrix_sha256;
+    char slipper_matrix_sha256[CASE_SHA256_HEX + 1]; /* lowercase hex */
+    int has_slipper_matrix_sha256;
 };
 
 struct case_machine {

@@ -163,34 +163,39 @@ static int not_created(struct run *r, const char *gap, int ni, int nj)
                      ni, nj);
 }
 
-int run__block_matrix(struct run *r, struct gap_elastic_options *o)
+int run__matrix(struct run *r, int itf, struct gap_elastic_options *o)
 {
-    const struct case_deformation *d = &r->m->machine.deformation;
     const struct run_hooks *h = r->h;
+    const char *ptr = case_matrix_pointer(itf);
+    const void *data = NULL;
     struct api_errors *ae;
+    size_t len = 0;
     int rc;
 
-    if (!case_matrix_used(r->m))
+    if (!case_matrix_used(r->m, itf))
         return API_OK;
-    if (!h || !h->block_matrix)
+    if (h) {
+        data = itf == CASE_SLIPPER ? h->slipper_matrix : h->block_matrix;
+        len = itf == CASE_SLIPPER ? h->slipper_matrix_bytes
+                                  : h->block_matrix_bytes;
+    }
+    if (!data)
         return run__fail(r->err, API_EINVALID, "bad_case",
                          "%s: influence matrix %s was not given to the run",
-                         CASE_MATRIX_POINTER, d->block_matrix_sha256);
+                         ptr, case_matrix_sha256(r->m, itf));
     ae = malloc(sizeof(*ae));
     if (!ae)
         return run__fail(r->err, API_ENOMEM, "no_memory", "out of memory");
-    rc = case_matrix_check_case(r->m, h->block_matrix, h->block_matrix_bytes,
-                                ae);
+    rc = case_matrix_check_case(r->m, itf, data, len, ae);
     if (rc == API_EINVALID)
         run__fail(r->err, rc, "bad_case", "%s: %s", ae->e[0].pointer,
                   ae->e[0].detail);
     else if (rc != API_OK)
-        run__fail(r->err, rc, "no_memory", "out of memory checking %s",
-                  CASE_MATRIX_POINTER);
+        run__fail(r->err, rc, "no_memory", "out of memory checking %s", ptr);
     free(ae);
     if (rc == API_OK) {
-        o->matrix = h->block_matrix;
-        o->matrix_bytes = h->block_matrix_bytes;
+        o->matrix = data;
+        o->matrix_bytes = len;
     }
     return rc;
 }
@@ -228,7 +233,7 @@ static int run_gap(struct run *r)
         return not_created(r, name, ni, nj);
     b->st = st;
     if (case_model_elastic(r->m, itf, &eo)) {
-        rc = itf == CASE_BLOCK ? run__block_matrix(r, &eo) : API_OK;
+        rc = run__matrix(r, itf, &eo);
         if (rc != API_OK) {
             body_destroy(b);
             return rc;

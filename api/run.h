@@ -23,12 +23,15 @@ struct run_hooks {
      * which then ends with API_ESTOPPED. May be NULL. */
     int (*progress)(void *ctx, double fraction, const char *stage);
     void *ctx;
-    /* The influence matrix file the case names
-     * (machine/deformation/block_matrix_sha256), borrowed for the call;
-     * the caller has checked that its SHA-256 is the case's (api/ does not
-     * hash). NULL: a case that names one fails with "bad_case". */
+    /* The influence matrix files the case names
+     * (machine/deformation/block_matrix_sha256, slipper_matrix_sha256),
+     * borrowed for the call; the caller has checked that their SHA-256
+     * are the case's (api/ does not hash). NULL: a case that names one
+     * fails with "bad_case". */
     const void *block_matrix;
     size_t block_matrix_bytes;
+    const void *slipper_matrix;
+    size_t slipper_matrix_bytes;
 };
 
 struct run_array {

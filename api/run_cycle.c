@@ -397,7 +397,9 @@ int run__cycle(struct run *r)
     memset(&k, 0, sizeof(k));
     k.r = r;
     case_model_cycle(r->m, &mc, &op, &nu);
-    rc = run__block_matrix(r, &mc.block_elastic);
+    rc = run__matrix(r, CASE_BLOCK, &mc.block_elastic);
+    if (rc == API_OK)
+        rc = run__matrix(r, CASE_SLIPPER, &mc.slipper_elastic);
     if (rc)
         goto out;
     rc = gaps_create(r, &mc, &nu, &g);

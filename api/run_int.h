@@ -51,11 +51,12 @@ int run__progress(struct run *r, double fraction, const char *stage);
 int run__field_array(struct run_array *a, const char *gap, int q,
                      double angle_deg, int ni, int nj);
 
-/* Puts the influence matrix of the hooks into the block's elastic faces
- * o if the case names one (case_matrix.h), checked against the case's
- * block grid. API_OK, or API_EINVALID ("bad_case": none given, or not
- * the case's grid) or API_ENOMEM with r->err filled. */
-int run__block_matrix(struct run *r, struct gap_elastic_options *o);
+/* Puts the hooks' influence matrix of part itf (CASE_BLOCK, CASE_SLIPPER)
+ * into that gap's elastic faces o if the case names one and solves the
+ * gap (case_matrix.h), checked against the case's grid of the gap.
+ * API_OK, or API_EINVALID ("bad_case": none given, or not the case's
+ * grid) or API_ENOMEM with r->err filled. */
+int run__matrix(struct run *r, int itf, struct gap_elastic_options *o);
 
 /* The cycle analysis of r->m (run_cycle.c): fills r->out or r->err. */
 int run__cycle(struct run *r);

@@ -1,9 +1,11 @@
 /*
  * cmd_solve.c: `swashgap solve CASE.json [--out FILE] [--no-fields]
- * [--block-matrix FILE]`: validate one case, run it, print the result as
- * JSON. A case that names a block gap's influence matrix by its SHA-256
- * (machine/deformation/block_matrix_sha256) runs with the file given by
- * --block-matrix, whose SHA-256 must be that name.
+ * [--block-matrix FILE] [--slipper-matrix FILE]`: validate one case, run
+ * it, print the result as JSON. A case that names a block gap's or a
+ * slipper gap's influence matrix by its SHA-256
+ * (machine/deformation/block_matrix_sha256, slipper_matrix_sha256) runs
+ * with the file given by --block-matrix or --slipper-matrix, whose
+ * SHA-256 must be that name.
  *
  * Streams: the result goes to stdout or to FILE (written to FILE.tmp and
  * renamed, so that a failed run never leaves half a file); everything else
@@ -31,11 +33,12 @@ struct solve_args {
     const char *path, *out_path;
     int fields;
     double max_s;
-    const char *matrix_path; /* --block-matrix, or NULL */
+    const char *matrix_path;         /* --block-matrix, or NULL */
+    const char *slipper_matrix_path; /* --slipper-matrix, or NULL */
 };
 
-/* The matrix file of --block-matrix and its name, for the validation's
- * resolver and the run. */
+/* The matrix file of --block-matrix or --slipper-matrix and its name, for
+ * the validation's resolver and the run. */
 struct solve_matrix {
     const char *path;
     char *data;
@@ -64,7 +67,8 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: swashgap solve CASE.json [--out FILE] [--no-fields]\n"
             "                      [--max-case-seconds N] [--block-matrix "
-            "FILE]\n\n"
+            "FILE]\n"
+            "                      [--slipper-matrix FILE]\n\n"
             "Validates the case (docs/case-format.md), runs it and prints "
             "the result\nas one JSON document: the summary and, unless "
             "--no-fields, every field.\nCASE.json may be '-' for standard "
@@ -79,6 +83,10 @@ static void usage(FILE *out)
             "                the block gap's influence matrix that the case "
             "names by\n                its SHA-256 "
             "(machine/deformation/block_matrix_sha256)\n"
+            "  --slipper-matrix FILE\n"
+            "                the slipper gap's influence matrix that the "
+            "case names by\n                its SHA-256 "
+            "(machine/deformation/slipper_matrix_sha256)\n"
             "  -h, --help    this text\n\n"
             "exit status: 0 ok, 1 failure, 2 bad case or usage, 3 the solve "
             "failed\n");
@@ -218,6 +226,8 @@ static int parse_args(int argc, char **argv, struct solve_args *o)
             o->out_path = argv[++a];
         } else if (!strcmp(argv[a], "--block-matrix") && a + 1 < argc) {
             o->matrix_path = argv[++a];
+        } else if (!strcmp(argv[a], "--slipper-matrix") && a + 1 < argc) {
+            o->slipper_matrix_path = argv[++a];
         } else if (!strcmp(argv[a], "--max-case-seconds") && a + 1 < argc) {
             o->max_s = strtod(argv[++a], &end);
             if (end == argv[a] || *end || !(o->max_s >= 0 && o->max_s <= 1e9)) {
@@ -242,39 +252,53 @@ static int parse_args(int argc, char **argv, struct solve_args *o)
     return 0;
 }
 
-/* The validation's resolver (case_matrix_fn): the --block-matrix file if
- * its SHA-256 is the name. */
+/* The validation's resolver (case_matrix_fn): the --block-matrix or
+ * --slipper-matrix file whose SHA-256 is the name (ctx: the two, the
+ * block's first). */
 static int lookup(void *ctx, const char *sha256_hex, const void **data,
                   size_t *len, char *why, size_t cap)
 {
-    const struct solve_matrix *m = ctx;
+    const struct solve_matrix *m = ctx, *given = NULL;
+    int k, n = 0;
 
-    if (!m->path) {
+    for (k = 0; k < CASE_MATRIX_PARTS; k++) {
+        if (m[k].path && !strcmp(m[k].sha256, sha256_hex)) {
+            *data = m[k].data;
+            *len = m[k].len;
+            return CASE_MATRIX_FOUND;
+        }
+        if (m[k].path && n++ == 0)
+            given = &m[k];
+    }
+    if (n == 0)
         snprintf(why, cap,
                  "names influence matrix %.64s: give its file with "
-                 "--block-matrix FILE",
+                 "--block-matrix FILE or --slipper-matrix FILE",
                  sha256_hex);
-        return CASE_MATRIX_UNKNOWN;
-    }
-    if (strcmp(m->sha256, sha256_hex) != 0) {
+    else if (n == 1)
         snprintf(why, cap,
                  "names influence matrix %.64s, but the SHA-256 of %.60s "
                  "is %s",
-                 sha256_hex, m->path, m->sha256);
-        return CASE_MATRIX_UNKNOWN;
-    }
-    *data = m->data;
-    *len = m->len;
-    return CASE_MATRIX_FOUND;
+                 sha256_hex, given->path, given->sha256);
+    else /* the full names would not fit the message */
+        snprintf(why, cap,
+                 "names influence matrix %.64s, but the SHA-256 of the "
+                 "--block-matrix file begins %.16s and that of the "
+                 "--slipper-matrix file %.16s",
+                 sha256_hex, m[0].sha256, m[1].sha256);
+    return CASE_MATRIX_UNKNOWN;
 }
 
-/* Runs the canonical case and writes its result; returns the exit code. */
+/* Runs the canonical case with the matrices m (the block's, the
+ * slipper's) and writes its result; returns the exit code. */
 static int solve(const char *path, const char *canonical, const char *out_path,
                  int fields, const struct solve_matrix *m)
 {
     struct run_hooks hooks = {.progress = stop_hook,
-                              .block_matrix = m->data,
-                              .block_matrix_bytes = m->len};
+                              .block_matrix = m[0].data,
+                              .block_matrix_bytes = m[0].len,
+                              .slipper_matrix = m[1].data,
+                              .slipper_matrix_bytes = m[1].len};
     struct run_output out;
     struct run_error err;
     char *text = NULL;
@@ -314,31 +338,36 @@ static int solve(const char *path, const char *canonical, const char *out_path,
 int cmd_solve(int argc, char **argv)
 {
     struct solve_args o;
-    struct solve_matrix m;
+    struct solve_matrix m[CASE_MATRIX_PARTS]; /* the block's, the slipper's */
+    const char *paths[CASE_MATRIX_PARTS];
     struct case_limits limits = {0};
     struct api_errors errs;
     struct sigaction sa;
     char *buf = NULL, *canonical = NULL;
     size_t len = 0;
-    int rc;
+    int rc, k;
 
-    memset(&m, 0, sizeof(m));
+    memset(m, 0, sizeof(m));
     rc = parse_args(argc, argv, &o);
     if (rc)
         return rc < 0 ? 0 : rc;
+    paths[0] = o.matrix_path;
+    paths[1] = o.slipper_matrix_path;
     rc = read_file(o.path, CASE_MAX_BYTES, "a case", &buf, &len);
-    if (rc == 0 && o.matrix_path) {
-        m.path = o.matrix_path;
-        rc = read_file(m.path, CASE_MATRIX_MAX_BYTES, "an influence matrix",
-                       &m.data, &m.len);
+    for (k = 0; k < CASE_MATRIX_PARTS && rc == 0; k++) {
+        if (!paths[k])
+            continue;
+        m[k].path = paths[k];
+        rc = read_file(m[k].path, CASE_MATRIX_MAX_BYTES, "an influence matrix",
+                       &m[k].data, &m[k].len);
         if (rc == 0)
-            digest_sha256_hex(m.data, m.len, m.sha256);
+            digest_sha256_hex(m[k].data, m[k].len, m[k].sha256);
     }
     if (rc)
         goto out;
     limits.max_seconds = o.max_s;
     limits.matrix = lookup;
-    limits.matrix_ctx = &m;
+    limits.matrix_ctx = m;
     rc = case_validate_limited(buf, len, &limits, &canonical, &errs);
     if (rc == API_EINVALID) {
         print_errors(o.path, &errs);
@@ -355,10 +384,11 @@ int cmd_solve(int argc, char **argv)
     sigemptyset(&sa.sa_mask);
     /* If this fails, Ctrl-C ends the process at once, as by default. */
     (void)sigaction(SIGINT, &sa, NULL);
-    rc = solve(o.path, canonical, o.out_path, o.fields, &m);
+    rc = solve(o.path, canonical, o.out_path, o.fields, m);
 out:
     free(canonical);
     free(buf);
-    free(m.data);
+    for (k = 0; k < CASE_MATRIX_PARTS; k++)
+        free(m[k].data);
     return rc;
 }

@@ -95,14 +95,18 @@ int routes__admit(struct http_req *r, long long n);
 int routes__may_change(struct http_req *r, const char *owner, const char *what);
 
 /* The influence-matrix resolver of a submission's validation
- * (case_limits.matrix; routes_matrices.c): reads the matrix a case names
- * from the store, keeping the last one read for the request's life (the
- * points of a study name the same). */
+ * (case_limits.matrix; routes_matrices.c): reads the matrices a case
+ * names from the store, keeping the last two read for the request's life
+ * (the points of a study name the same: a block's and a slipper's). */
+#define ROUTES_MATRICES_KEPT 2
 struct routes_matrices {
     struct service *svc;
-    char sha256[CASE_SHA256_HEX + 1];
-    void *data;
-    size_t len;
+    struct routes_matrix_kept {
+        char sha256[CASE_SHA256_HEX + 1];
+        void *data;
+        size_t len;
+    } kept[ROUTES_MATRICES_KEPT];
+    int next; /* the place the next one read goes to */
 };
 
 /* Points lim's resolver at m; routes__matrices_free() frees what it

@@ -1,8 +1,8 @@
 /*
  * routes_matrices.c: the finite-element influence matrices that cases
- * name for their block gap (api/case_matrix.h): PUT stores a matrix file
- * under the SHA-256 of its bytes, GET gives the bytes back (workers fetch
- * them through /v1/worker/influence-matrices/{sha256}).
+ * name for their block gap or slipper gap (api/case_matrix.h): PUT stores a
+ * matrix file under the SHA-256 of its bytes, GET gives the bytes back (workers
+ * fetch them through /v1/worker/influence-matrices/{sha256}).
  *
  * A PUT's body (application/octet-stream, at most CASE_MATRIX_MAX_BYTES,
  * held once in the request's buffer) is hashed and must be what the path
@@ -159,16 +159,21 @@ void routes_matrices_get(struct http_req *r)
     http_send(r, 200, "application/octet-stream", data, len, &h);
 }
 
-/* The resolver (case_matrix_fn): the matrix kept, or the store's. */
+/* The resolver (case_matrix_fn): a matrix kept, or the store's (kept in
+ * place of the older of the two). */
 static int lookup(void *ctx, const char *sha256_hex, const void **data,
                   size_t *len, char *why, size_t cap)
 {
     struct routes_matrices *m = ctx;
+    struct routes_matrix_kept *k = NULL;
     void *d;
     size_t n;
-    int rc;
+    int i, rc;
 
-    if (!m->data || strcmp(m->sha256, sha256_hex) != 0) {
+    for (i = 0; i < ROUTES_MATRICES_KEPT && !k; i++)
+        if (m->kept[i].data && !strcmp(m->kept[i].sha256, sha256_hex))
+            k = &m->kept[i];
+    if (!k) {
         rc = store_matrix_get(m->svc->store, sha256_hex, &d, &n);
         if (rc == STORE_ENOTFOUND) {
             snprintf(why, cap,
@@ -185,13 +190,15 @@ static int lookup(void *ctx, const char *sha256_hex, const void **data,
                    "error", store_strerror(rc), "detail", msg, NULL);
             return rc == STORE_ENOMEM ? API_ENOMEM : API_EUNAVAILABLE;
         }
-        free(m->data);
-        m->data = d;
-        m->len = n;
-        snprintf(m->sha256, sizeof(m->sha256), "%s", sha256_hex);
+        k = &m->kept[m->next];
+        m->next = (m->next + 1) % ROUTES_MATRICES_KEPT;
+        free(k->data);
+        k->data = d;
+        k->len = n;
+        snprintf(k->sha256, sizeof(k->sha256), "%s", sha256_hex);
     }
-    *data = m->data;
-    *len = m->len;
+    *data = k->data;
+    *len = k->len;
     return CASE_MATRIX_FOUND;
 }
 
@@ -206,6 +213,10 @@ void routes__matrices_init(struct routes_matrices *m, struct http_req *r,
 
 void routes__matrices_free(struct routes_matrices *m)
 {
-    free(m->data);
-    m->data = NULL;
+    int i;
+
+    for (i = 0; i < ROUTES_MATRICES_KEPT; i++) {
+        free(m->kept[i].data);
+        m->kept[i].data = NULL;
+    }
 }

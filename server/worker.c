@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "api/case_matrix.h"
+#include "api/case_model.h"
 #include "api/run.h"
 #include "api/worker_json.h"
 #include "client.h"
@@ -273,23 +274,23 @@ static char *outcome_body(int rc, const struct worker_assignment *a,
                                      out->partial ? out : NULL, &e);
 }
 
-/* ---- the influence matrix a case names --------------------------------- */
+/* ---- the influence matrices a case names ------------------------------ */
 
 /* The last matrix fetched, kept for the next job (the points of a study
- * name the same one). */
+ * name the same one); a worker keeps one per part (the block's and the
+ * slipper's), in the order of case_matrix_part(). */
 struct matrix_cache {
     char sha256[DIGEST_SHA256_HEX];
     void *data;
     size_t len;
 };
 
-/* Fetches matrix sha256 from the daemon into m (unless it holds it),
- * checks that its bytes hash to the name, and points hooks at it. A
- * transport failure or a 5xx is tried again MATRIX_TRIES times. Returns 0,
- * or -1 with err filled (the job then fails with its reason). */
+/* Fetches matrix sha256 from the daemon into m (unless it holds it) and
+ * checks that its bytes hash to the name. A transport failure or a 5xx
+ * is tried again MATRIX_TRIES times. Returns 0, or -1 with err filled
+ * (the job then fails with its reason). */
 static int fetch_matrix(struct client *c, const char *sha256,
-                        struct matrix_cache *m, struct run_hooks *hooks,
-                        struct run_error *err)
+                        struct matrix_cache *m, struct run_error *err)
 {
     char path[128], hex[DIGEST_SHA256_HEX];
     struct client_request q = {.method = "GET", .path = path};
@@ -330,8 +331,34 @@ static int fetch_matrix(struct client *c, const char *sha256,
         err->code = "matrix_unavailable";
         return -1;
     }
-    hooks->block_matrix = m->data;
-    hooks->block_matrix_bytes = m->len;
+    return 0;
+}
+
+/* Fetches every matrix the job's case names into its part's place of mc
+ * (CASE_MATRIX_PARTS of them) and points hooks at them. Returns 0, or -1
+ * with err filled. */
+static int fetch_matrices(struct client *c, const char *case_json,
+                          struct matrix_cache *mc, struct run_hooks *hooks,
+                          struct run_error *err)
+{
+    char sha256[DIGEST_SHA256_HEX];
+    int k, itf;
+
+    for (k = 0; k < CASE_MATRIX_PARTS; k++) {
+        itf = case_matrix_part(k);
+        if (!case_matrix_named(case_json, strlen(case_json), itf, sha256,
+                               sizeof(sha256)))
+            continue;
+        if (fetch_matrix(c, sha256, &mc[k], err) != 0)
+            return -1;
+        if (itf == CASE_SLIPPER) {
+            hooks->slipper_matrix = mc[k].data;
+            hooks->slipper_matrix_bytes = mc[k].len;
+        } else {
+            hooks->block_matrix = mc[k].data;
+            hooks->block_matrix_bytes = mc[k].len;
+        }
+    }
     return 0;
 }
 
@@ -341,7 +368,6 @@ static void run_job(const struct worker_options *o,
 {
     struct beat b;
     struct run_hooks hooks = {.progress = hook, .ctx = &b};
-    char sha256[DIGEST_SHA256_HEX];
     struct run_output out;
     struct run_error err;
     pthread_t th;
@@ -361,9 +387,7 @@ static void run_job(const struct worker_options *o,
     if (!started)
         log_kv(LOG_WARN, "no_heartbeat_thread", "job", a->job_id, NULL);
     log_kv(LOG_INFO, "job_started", "job", a->job_id, NULL);
-    if (case_matrix_named(a->case_json, strlen(a->case_json), sha256,
-                          sizeof(sha256)) &&
-        fetch_matrix(main_c, sha256, mc, &hooks, &err) != 0)
+    if (fetch_matrices(main_c, a->case_json, mc, &hooks, &err) != 0)
         rc = API_ESOLVE;
     else
         rc = run_case(a->case_json, strlen(a->case_json), &hooks, &out, &err);
@@ -436,11 +460,11 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
 {
     struct client *c = worker_client(o, sig);
     struct client *up = worker_client(o, NULL);
-    struct matrix_cache mc;
+    struct matrix_cache mc[CASE_MATRIX_PARTS];
     double pause = 0.1, busy_s = clock_mono_s(), idle_s;
-    int jobs = 0, rc = 0, wait_s;
+    int jobs = 0, rc = 0, wait_s, k;
 
-    memset(&mc, 0, sizeof(mc));
+    memset(mc, 0, sizeof(mc));
     if (!c || !up) {
         log_msg(LOG_ERROR, "worker_failed", "out of memory");
         client_destroy(c);
@@ -461,7 +485,7 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
             if (o->idle_exit_s - idle_s < wait_s)
                 wait_s = (int)ceil(o->idle_exit_s - idle_s);
         }
-        rc = claim_once(o, wait_s, c, up, &mc, sig);
+        rc = claim_once(o, wait_s, c, up, mc, sig);
         if (rc == -1)
             break;
         if (rc == -2) { /* daemon unreachable: back off */
@@ -476,7 +500,8 @@ int worker_run(const struct worker_options *o, volatile sig_atomic_t *sig)
             busy_s = clock_mono_s();
     }
     log_kv(LOG_INFO, "worker_stopped", "name", o->name, NULL);
-    free(mc.data);
+    for (k = 0; k < CASE_MATRIX_PARTS; k++)
+        free(mc[k].data);
     client_destroy(c);
     client_destroy(up);
     return rc == -1 ? 1 : 0;

@@ -96,11 +96,12 @@ START_TEST(present_round_trips)
         strstr(canonical, "\"block_matrix_sha256\":\"" HEX_A "\""));
     again = test_expect_valid(canonical);
     ck_assert_str_eq(again, canonical);
-    ck_assert_int_eq(
-        case_matrix_named(canonical, strlen(canonical), hex, sizeof(hex)), 1);
+    ck_assert_int_eq(case_matrix_named(canonical, strlen(canonical), CASE_BLOCK,
+                                       hex, sizeof(hex)),
+                     1);
     ck_assert_str_eq(hex, HEX_A);
     ck_assert_int_eq(case_matrix_named(test_case_block, strlen(test_case_block),
-                                       hex, sizeof(hex)),
+                                       CASE_BLOCK, hex, sizeof(hex)),
                      0);
     free(again);
     free(canonical);
@@ -249,7 +250,8 @@ START_TEST(a_file_alone)
     ck_assert_int_eq(info.ni, 24);
     ck_assert_int_eq(info.nj, 9);
     refused(K, 20, "shorter than its 32-byte header");
-    refused(K, len - 1, "bytes, a 24x9 grid's file has");
+    refused(K, len - 1,
+            "bytes, the file of a 24x9 grid with 0 extra loads has");
     memcpy(bad, K, len);
     bad[0] = 'X';
     refused(bad, len, "wrong magic");
