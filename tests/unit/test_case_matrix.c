@@ -1,6 +1,7 @@
 /*
- * test_case_matrix.c: the block gap's influence matrix in the case format
- * (api/case_matrix.h): machine/deformation/block_matrix_sha256 absent
+ * test_case_matrix.c: the block gap's and the slipper gap's influence
+ * matrices in the case format (api/case_matrix.h), first the block's:
+ * machine/deformation/block_matrix_sha256 absent
  * leaves the canonical case as it was, present it round-trips; its
  * spelling, its need of enabled and a case without the block gap are
  * errors at its pointer; the
@@ -8,9 +9,14 @@
  * grid, unavailable); the checks of a file alone (a short or long file, a
  * wrong magic, a hostile header, faces that are no grid, a coefficient not
  * finite, a diagonal not positive); run_case() without the file, and a
- * cycle's check of it against its block grid before it starts. The
- * files are the solver's own half-space written by
- * deflection_write_matrix().
+ * cycle's check of it against its block grid before it starts. Then the
+ * slipper's (slipper_matrix_sha256), by the same rules at its own
+ * pointer: its spelling, enabled, a case without the slipper gap; the
+ * resolver's file on the case's slipper grid with the pocket's column,
+ * on another grid (both grids named), without the column (the solver's
+ * reason); run_case() with and without it; a cycle that names both
+ * checks each at its pointer. The files are the solver's own half-space
+ * written by deflection_write_matrix().
  */
 #include <check.h>
 #include <math.h>
@@ -25,11 +31,13 @@
 #include "solver/block_gap.h"
 #include "solver/deflection.h"
 #include "solver/gap_elastic.h"
+#include "solver/slipper_gap.h"
 #include "suites.h"
 #include "testcase.h"
 #include "testrepo.h"
 
 #define HEX_A "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
+#define HEX_B "fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210"
 
 /* test_case_block with the faces elastic on an ni x nj grid and, if hex
  * is not NULL, the matrix it names (JSON text, or NULL: none). */
@@ -354,6 +362,271 @@ START_TEST(a_cycle_checks_it_before_it_starts)
 }
 END_TEST
 
+/* test_case_slipper with the faces elastic on an ni x nj grid and, if hex
+ * is not NULL, the slipper matrix it names (JSON text). */
+static char *elastic_slipper(int ni, int nj, const char *hex)
+{
+    char grid[32];
+
+    snprintf(grid, sizeof(grid), "[%d, %d]", ni, nj);
+    return test_case_edit(
+        test_case_slipper, "/machine/deformation", "{\"enabled\": true}",
+        "/numerics", "{\"grid\": {}}", "/numerics/grid/slipper", grid,
+        hex ? "/machine/deformation/slipper_matrix_sha256" : NULL, hex, NULL);
+}
+
+/* The half-space matrix file of the slipper gap of case json, with its
+ * pocket's column, or without it if !pocket (then a file of 0 extra
+ * loads, as a block's); *len bytes. */
+static unsigned char *slipper_matrix_of(const char *json, int pocket,
+                                        size_t *len)
+{
+    struct case_model *m = malloc(sizeof(*m));
+    struct api_errors e;
+    struct gap_elastic_options eo;
+    struct slipper_geometry geo;
+    struct slipper_state st;
+    struct slipper_gap *g;
+    unsigned char *buf;
+    int ni, nj;
+
+    ck_assert_ptr_nonnull(m);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, &e), API_OK);
+    case_model_slipper(m, &geo, &st);
+    case_model_grid(m, CASE_SLIPPER, &ni, &nj);
+    ck_assert(case_model_elastic(m, CASE_SLIPPER, &eo));
+    g = slipper_gap_create(&geo, ni, nj);
+    ck_assert_ptr_nonnull(g);
+    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), 0);
+    ck_assert_int_eq(deflection_extra_loads(slipper_gap_elastic(g)->d), 1);
+    *len = deflection_matrix_bytes(ni, nj, 1);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(
+        deflection_write_matrix(slipper_gap_elastic(g)->d, buf, *len), 0);
+    if (!pocket) { /* the header says 0, the file is K alone */
+        buf[20] = 0;
+        *len -= 8 * (size_t)ni * (size_t)nj;
+    }
+    slipper_gap_destroy(g);
+    free(m);
+    return buf;
+}
+
+START_TEST(slipper_field_is_checked)
+{
+    char upper[80], hex[80], *c, *canonical;
+
+    /* present, it round-trips, and a worker finds it as the slipper's */
+    c = elastic_slipper(16, 8, "\"" HEX_A "\"");
+    canonical = test_expect_valid(c);
+    ck_assert_ptr_nonnull(
+        strstr(canonical, "\"slipper_matrix_sha256\":\"" HEX_A "\""));
+    ck_assert_int_eq(case_matrix_named(canonical, strlen(canonical),
+                                       CASE_SLIPPER, hex, sizeof(hex)),
+                     1);
+    ck_assert_str_eq(hex, HEX_A);
+    ck_assert_int_eq(case_matrix_named(canonical, strlen(canonical), CASE_BLOCK,
+                                       hex, sizeof(hex)),
+                     0);
+    free(canonical);
+    free(c);
+    snprintf(upper, sizeof(upper), "\"%.63sA\"", HEX_A);
+    c = elastic_slipper(16, 8, upper);
+    test_expect_error(c, CASE_SLIPPER_MATRIX_POINTER, "lowercase hexadecimal");
+    free(c);
+    c = elastic_slipper(16, 8, "\"0123abcd\"");
+    test_expect_error(c, CASE_SLIPPER_MATRIX_POINTER, "64 to 64 characters");
+    free(c);
+    c = test_case_edit(test_case_slipper, "/machine/deformation",
+                       "{\"slipper_matrix_sha256\": \"" HEX_A "\"}", NULL);
+    test_expect_error(c, CASE_SLIPPER_MATRIX_POINTER,
+                      "needs /machine/deformation/enabled true: the matrix "
+                      "is the slipper gap's elastic faces");
+    free(c);
+    /* a block gap or a piston gap has no slipper faces */
+    c = test_case_edit(
+        test_case_block, "/machine/deformation",
+        "{\"enabled\": true, \"slipper_matrix_sha256\": \"" HEX_A "\"}", NULL);
+    test_expect_error(c, CASE_SLIPPER_MATRIX_POINTER,
+                      "a gap case of interface slipper has (this is a block "
+                      "gap case)");
+    free(c);
+    c = test_case_edit(
+        test_case_piston, "/machine/deformation",
+        "{\"enabled\": true, \"slipper_matrix_sha256\": \"" HEX_A "\"}", NULL);
+    test_expect_error(c, CASE_SLIPPER_MATRIX_POINTER,
+                      "this is a piston gap case");
+    free(c);
+}
+END_TEST
+
+START_TEST(slipper_resolver_checks_grid_and_pocket)
+{
+    char *plain = elastic_slipper(16, 8, NULL), *named, *other;
+    struct fake f = {0};
+    struct api_errors e;
+    size_t len, len0;
+    unsigned char *K = slipper_matrix_of(plain, 1, &len);
+    unsigned char *K0 = slipper_matrix_of(plain, 0, &len0);
+
+    named = elastic_slipper(16, 8, "\"" HEX_A "\"");
+    f.rc = CASE_MATRIX_UNKNOWN;
+    ck_assert_int_eq(validate(named, &f, &e), API_EINVALID);
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER, "names no stored");
+    ck_assert_str_eq(f.asked, HEX_A);
+    /* the case's grid and the pocket's column */
+    f.rc = CASE_MATRIX_FOUND;
+    f.data = K;
+    f.len = len;
+    ck_assert_int_eq(validate(named, &f, &e), API_OK);
+    /* another grid: both named */
+    other = elastic_slipper(32, 16, "\"" HEX_A "\"");
+    ck_assert_int_eq(validate(other, &f, &e), API_EINVALID);
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER,
+                      "is not for this case's slipper gap (32 x 16 cells");
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER, "16x8");
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER, "32x16");
+    /* the slipper grid without the pocket's column: the solver's reason */
+    f.data = K0;
+    f.len = len0;
+    ck_assert_int_eq(validate(named, &f, &e), API_EINVALID);
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER,
+                      "0 extra loads (the uint32 at byte 20), this gap has 1: "
+                      "the pocket's column");
+    free(other);
+    free(named);
+    free(plain);
+    free(K);
+    free(K0);
+}
+END_TEST
+
+START_TEST(slipper_run_case_wants_the_file)
+{
+    char *named = elastic_slipper(16, 8, "\"" HEX_A "\""), *plain;
+    char *canonical = test_expect_valid(named);
+    struct run_output out;
+    struct run_error err;
+    struct run_hooks h = {0};
+    unsigned char *K;
+    size_t len;
+
+    plain = elastic_slipper(16, 8, NULL);
+    K = slipper_matrix_of(plain, 1, &len);
+    /* the block's place is not the slipper's */
+    h.block_matrix = K;
+    h.block_matrix_bytes = len;
+    ck_assert_int_eq(run_case(canonical, strlen(canonical), &h, &out, &err),
+                     API_EINVALID);
+    ck_assert_str_eq(err.code, "bad_case");
+    ck_assert_msg(strstr(err.message, CASE_SLIPPER_MATRIX_POINTER) &&
+                      strstr(err.message, "was not given"),
+                  "%s", err.message);
+    memset(&h, 0, sizeof(h));
+    h.slipper_matrix = K;
+    h.slipper_matrix_bytes = len;
+    ck_assert_msg(run_case(canonical, strlen(canonical), &h, &out, &err) ==
+                      API_OK,
+                  "%s", err.message);
+    ck_assert_ptr_nonnull(strstr(out.summary_json, "\"w_max_m\""));
+    run_output_free(&out);
+    free(K);
+    free(plain);
+    free(canonical);
+    free(named);
+}
+END_TEST
+
+/* A resolver that knows two names: HEX_A the block's file, HEX_B the
+ * slipper's. */
+struct two {
+    const void *block, *slipper;
+    size_t block_len, slipper_len;
+};
+
+static int two_lookup(void *ctx, const char *sha256_hex, const void **data,
+                      size_t *len, char *why, size_t cap)
+{
+    struct two *t = ctx;
+
+    (void)why;
+    (void)cap;
+    if (!strcmp(sha256_hex, HEX_A)) {
+        *data = t->block;
+        *len = t->block_len;
+    } else {
+        *data = t->slipper;
+        *len = t->slipper_len;
+    }
+    return CASE_MATRIX_FOUND;
+}
+
+/* A cycle that names both has each checked at its own pointer, at
+ * submission and again by run_case() before the first step: the block's
+ * on the cycle's block grid passes, a slipper's of another grid is
+ * refused naming both grids. */
+START_TEST(a_cycle_checks_both)
+{
+    char path[4096], *text, *named, *canonical = NULL, *small;
+    struct two t;
+    struct case_limits lim = {.matrix = two_lookup, .matrix_ctx = &t};
+    struct api_errors e;
+    struct run_output out;
+    struct run_error err;
+    struct run_hooks h = {0};
+    unsigned char *KB, *KS;
+    size_t lb, ls;
+
+    ck_assert_int_eq(
+        test_repo_path(path, sizeof(path), "api/examples/reference-75cc.json"),
+        0);
+    text = test_read_file(path, &lb);
+    ck_assert_ptr_nonnull(text);
+    named = test_case_edit(text, "/machine/deformation",
+                           "{\"enabled\": true, \"block_matrix_sha256\": "
+                           "\"" HEX_A "\", \"slipper_matrix_sha256\": "
+                           "\"" HEX_B "\"}",
+                           NULL);
+    KB = matrix_of(named, &lb); /* the cycle's own block grid */
+    small = elastic_slipper(16, 8, NULL);
+    KS = slipper_matrix_of(small, 1, &ls);
+    t.block = KB;
+    t.block_len = lb;
+    t.slipper = KS;
+    t.slipper_len = ls;
+    ck_assert_int_eq(
+        case_validate_limited(named, strlen(named), &lim, &canonical, &e),
+        API_EINVALID);
+    ck_assert_int_eq(e.n, 1);
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER, "16x8");
+    test_assert_error(&e, CASE_SLIPPER_MATRIX_POINTER, "32 x 16 cells");
+    /* without a resolver it is accepted; the run checks both */
+    canonical = test_expect_valid(named);
+    h.block_matrix = KB;
+    h.block_matrix_bytes = lb;
+    ck_assert_int_eq(run_case(canonical, strlen(canonical), &h, &out, &err),
+                     API_EINVALID);
+    ck_assert_msg(strstr(err.message, CASE_SLIPPER_MATRIX_POINTER) &&
+                      strstr(err.message, "was not given"),
+                  "%s", err.message);
+    h.slipper_matrix = KS;
+    h.slipper_matrix_bytes = ls;
+    ck_assert_int_eq(run_case(canonical, strlen(canonical), &h, &out, &err),
+                     API_EINVALID);
+    ck_assert_str_eq(err.code, "bad_case");
+    ck_assert_msg(strstr(err.message, CASE_SLIPPER_MATRIX_POINTER) &&
+                      strstr(err.message, "16x8"),
+                  "%s", err.message);
+    free(KB);
+    free(KS);
+    free(small);
+    free(canonical);
+    free(named);
+    free(text);
+}
+END_TEST
+
 Suite *case_matrix_suite(void)
 {
     Suite *s = suite_create("case_matrix");
@@ -367,6 +640,10 @@ Suite *case_matrix_suite(void)
     tcase_add_test(tc, a_file_alone);
     tcase_add_test(tc, run_case_wants_the_file);
     tcase_add_test(tc, a_cycle_checks_it_before_it_starts);
+    tcase_add_test(tc, slipper_field_is_checked);
+    tcase_add_test(tc, slipper_resolver_checks_grid_and_pocket);
+    tcase_add_test(tc, slipper_run_case_wants_the_file);
+    tcase_add_test(tc, a_cycle_checks_both);
     suite_add_tcase(s, tc);
     return s;
 }
