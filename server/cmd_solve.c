@@ -289,6 +289,31 @@ static int lookup(void *ctx, const char *sha256_hex, const void **data,
     return CASE_MATRIX_UNKNOWN;
 }
 
+/* Whether each matrix the canonical case names came with its own option
+ * (the resolver found it among both files): 0, or EXIT_USAGE with the
+ * reason printed. */
+static int matrices_match(const char *path, const char *canonical,
+                          const struct solve_matrix *m)
+{
+    static const char *const option[CASE_MATRIX_PARTS] = {"--block-matrix",
+                                                          "--slipper-matrix"};
+    char hex[DIGEST_SHA256_HEX];
+    int k;
+
+    for (k = 0; k < CASE_MATRIX_PARTS; k++) {
+        if (!case_matrix_named(canonical, strlen(canonical),
+                               case_matrix_part(k), hex, sizeof(hex)) ||
+            (m[k].path && !strcmp(m[k].sha256, hex)))
+            continue;
+        fprintf(stderr,
+                "%s: %s: names influence matrix %s: give its file with %s "
+                "FILE\n",
+                path, case_matrix_pointer(case_matrix_part(k)), hex, option[k]);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
 /* Runs the canonical case with the matrices m (the block's, the
  * slipper's) and writes its result; returns the exit code. */
 static int solve(const char *path, const char *canonical, const char *out_path,
@@ -379,6 +404,9 @@ int cmd_solve(int argc, char **argv)
         rc = 1;
         goto out;
     }
+    rc = matrices_match(o.path, canonical, m);
+    if (rc)
+        goto out;
     memset(&sa, 0, sizeof(sa));
     sa.sa_handler = on_sigint;
     sigemptyset(&sa.sa_mask);

@@ -52,6 +52,7 @@ static const struct {
     {"web", web_suite},
     {"hostile", hostile_suite},
     {"matrices", matrices_suite},
+    {"slipper_matrix", slipper_matrix_suite},
     {"slurm", slurm_suite},
     {"http", http_suite},
     {"admission", admission_suite},

@@ -48,5 +48,6 @@ Suite *floods_suite(void);    /* tests/integration: floods, stuck workers */
 Suite *studies_suite(void);   /* tests/integration: studies, owners */
 Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
 Suite *matrices_suite(void);  /* tests/integration: influence matrices */
+Suite *slipper_matrix_suite(void); /* tests/integration: the slipper's */
 
 #endif

@@ -1,0 +1,459 @@
+/*
+ * test_slipper_matrix.c: the slipper gap's finite-element influence
+ * matrix (machine/deformation/slipper_matrix_sha256) on the real daemon
+ * (build/swashgap serve on a loopback port with a fresh database, a real
+ * local worker) and through `swashgap solve --slipper-matrix`.
+ *
+ * The matrix uploaded is the solver's own half-space of the slipper gap
+ * of api/examples/gap-slipper.json (32 x 16 cells, the default grid) with
+ * the case's moduli, written by deflection_write_matrix() with its
+ * pocket's column (deflection.h: byte 20 is 1). So the matrix makes the
+ * same faces as the built-in half-space, and the two jobs must agree:
+ * F_z, leakage and the deflection's range within 1e-6 relative (the
+ * dense product against the Fourier one, then the same Newton steps;
+ * the solver's own test measures 1e-9), and differ from the rigid job's
+ * F_z by more than 1 % (3.4 % measured); the file with every
+ * coefficient doubled (the faces at half the modulus) must deflect the
+ * faces more (w_max above 1.5 times). Errors: a matrix of another
+ * grid (422 at the slipper's pointer naming both grids), a file on the
+ * slipper grid without the pocket's column (stored, with extra_loads 0
+ * in its reply; refused by the case, naming the column). A cycle that
+ * names a block matrix and a slipper matrix is accepted, both looked up
+ * (a second cycle naming a slipper matrix that is not stored is
+ * refused at the slipper's pointer); it is not run: a cycle with elastic
+ * faces takes far longer than this suite should.
+ * Every response is checked against api/openapi.json by the harness.
+ */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api/case_matrix.h"
+#include "api/case_model.h"
+#include "block_matrix.h"
+#include "harness.h"
+#include "server/digest.h"
+#include "solver/block_gap.h"
+#include "solver/deflection.h"
+#include "solver/gap_elastic.h"
+#include "solver/slipper_gap.h"
+#include "tests/unit/suites.h"
+
+#define NI 32 /* the slipper's default grid */
+#define NJ 16
+
+/* api/examples/gap-slipper.json with the faces elastic if elastic, on an
+ * ni x nj grid, naming the slipper matrix sha256 (unless NULL). */
+static char *slipper_case(int elastic, int ni, int nj, const char *sha256)
+{
+    char *text = read_example("api/examples/gap-slipper.json"), *out;
+    cJSON *c = cJSON_Parse(text), *d, *g;
+
+    free(text);
+    ck_assert_ptr_nonnull(c);
+    if (elastic) {
+        d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
+                                    "deformation");
+        cJSON_AddTrueToObject(d, "enabled");
+        if (sha256)
+            cJSON_AddStringToObject(d, "slipper_matrix_sha256", sha256);
+    }
+    g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
+    cJSON_AddItemToObject(g, "slipper",
+                          cJSON_CreateIntArray((const int[]){ni, nj}, 2));
+    out = cJSON_PrintUnformatted(c);
+    cJSON_Delete(c);
+    ck_assert_ptr_nonnull(out);
+    return out;
+}
+
+/* The half-space matrix file of the slipper gap of case json (elastic),
+ * with the pocket's column, or, if !pocket, without it (byte 20 then 0,
+ * the file K alone); *len bytes, malloc'd. */
+static unsigned char *slipper_file(const char *json, int pocket, size_t *len)
+{
+    struct case_model *m = malloc(sizeof(*m));
+    struct api_errors *e = malloc(sizeof(*e));
+    struct gap_elastic_options eo;
+    struct slipper_geometry geo;
+    struct slipper_state st;
+    struct slipper_gap *g;
+    unsigned char *buf;
+    int ni, nj;
+
+    ck_assert(m && e);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
+    case_model_slipper(m, &geo, &st);
+    case_model_grid(m, CASE_SLIPPER, &ni, &nj);
+    ck_assert(case_model_elastic(m, CASE_SLIPPER, &eo));
+    g = slipper_gap_create(&geo, ni, nj);
+    ck_assert_ptr_nonnull(g);
+    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), 0);
+    ck_assert_int_eq(deflection_extra_loads(slipper_gap_elastic(g)->d), 1);
+    *len = deflection_matrix_bytes(ni, nj, 1);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(
+        deflection_write_matrix(slipper_gap_elastic(g)->d, buf, *len), 0);
+    if (!pocket) {
+        buf[20] = 0;
+        *len -= 8 * (size_t)ni * (size_t)nj;
+    }
+    slipper_gap_destroy(g);
+    free(m);
+    free(e);
+    return buf;
+}
+
+/* Submits case_json, runs it, returns its result's summary (caller
+ * frees). */
+static cJSON *run_job(struct api *a, const char *case_json)
+{
+    struct reply r;
+    char id[64], path[128];
+    cJSON *result;
+
+    submit(a, case_json, id, sizeof(id));
+    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "succeeded");
+    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
+    api_call(a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    result = cJSON_Duplicate(
+        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result"),
+        1);
+    reply_free(&r);
+    ck_assert_ptr_nonnull(result);
+    return result;
+}
+
+/* a and b agree on F_z, leakage and the deflection's range within tol. */
+static void assert_same(const cJSON *a, const cJSON *b, double tol)
+{
+    static const char *const figures[] = {"F_z_N", "Q_case_m3_s", "w_min_m",
+                                          "w_max_m", "p_pocket_Pa"};
+    double range = jnum(a, "w_max_m") - jnum(a, "w_min_m");
+    size_t k;
+
+    ck_assert(range > 0.0);
+    for (k = 0; k < sizeof(figures) / sizeof(figures[0]); k++) {
+        double x = jnum(a, figures[k]), y = jnum(b, figures[k]);
+        /* the deflection's ends against its range (w_min may be near 0) */
+        double scale = figures[k][0] == 'w' ? range : fabs(x);
+
+        ck_assert_msg(isfinite(x) && isfinite(y) && fabs(x - y) <= tol * scale,
+                      "%s: half-space %.17g, its matrix %.17g", figures[k], x,
+                      y);
+    }
+}
+
+START_TEST(slipper_matrix_runs_as_the_halfspace)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char hex[DIGEST_SHA256_HEX];
+    char *rigid = slipper_case(0, NI, NJ, NULL);
+    char *plain = slipper_case(1, NI, NJ, NULL), *named;
+    unsigned char *K;
+    size_t len, k;
+    cJSON *a, *b, *c, *d;
+
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
+    K = slipper_file(plain, 1, &len);
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    ck_assert_str_eq(jstr(r.json, "sha256"), hex);
+    ck_assert_int_eq((int)jnum(r.json, "grid/ni"), NI);
+    ck_assert_int_eq((int)jnum(r.json, "grid/nj"), NJ);
+    ck_assert_str_eq(jstr(r.json, "grid/kind"), "polar");
+    ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 1);
+    reply_free(&r);
+    named = slipper_case(1, NI, NJ, hex);
+    a = run_job(&f.a, plain);
+    b = run_job(&f.a, named);
+    c = run_job(&f.a, rigid);
+    assert_same(a, b, 1e-6);
+    ck_assert_msg(block_matrix_rel(jnum(b, "F_z_N"), jnum(c, "F_z_N")) > 1e-2,
+                  "F_z %.6g N with the matrix, %.6g N rigid", jnum(b, "F_z_N"),
+                  jnum(c, "F_z_N"));
+    ck_assert(jnum(b, "w_max_m") > 0.0);
+    /* every coefficient doubled (the faces at half the modulus): the job
+     * runs with the file, not with the half-space */
+    for (k = 32 + 8 * (NJ + 1); k < len; k += 8) {
+        double v;
+
+        memcpy(&v, K + k, 8); /* little-endian host */
+        v *= 2.0;
+        memcpy(K + k, &v, 8);
+    }
+    digest_sha256_hex(K, len, hex);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    reply_free(&r);
+    free(named);
+    named = slipper_case(1, NI, NJ, hex);
+    d = run_job(&f.a, named);
+    ck_assert_msg(jnum(d, "w_max_m") > 1.5 * jnum(b, "w_max_m"),
+                  "w_max %.6g m at half the modulus, %.6g m",
+                  jnum(d, "w_max_m"), jnum(b, "w_max_m"));
+    cJSON_Delete(a);
+    cJSON_Delete(b);
+    cJSON_Delete(c);
+    cJSON_Delete(d);
+    free(named);
+    free(plain);
+    free(rigid);
+    free(K);
+    fixture_down(&f);
+}
+END_TEST
+
+/* The 422 of a submission of case_json: one error at the slipper's
+ * pointer whose detail has each of want (NULL-ended). */
+static void refused_at_slipper(struct api *a, const char *case_json,
+                               const char *const *want)
+{
+    const cJSON *err;
+    struct reply r;
+    const char *detail;
+
+    api_call(a, "POST", "/v1/jobs", case_json, NULL, &r);
+    ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
+    err = cJSON_GetArrayItem(cJSON_GetObjectItem(r.json, "errors"), 0);
+    detail = jstr(err, "detail");
+    ck_assert_msg(!strcmp(jstr(err, "pointer"), CASE_SLIPPER_MATRIX_POINTER),
+                  "%s: %s", jstr(err, "pointer"), detail);
+    for (; *want; want++)
+        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want, detail);
+    reply_free(&r);
+}
+
+START_TEST(slipper_matrix_errors)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char hex[DIGEST_SHA256_HEX];
+    char *coarse = slipper_case(1, 16, 8, NULL), *plain, *c;
+    unsigned char *K;
+    size_t len;
+
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
+    /* a matrix of another grid: stored, refused by the case, both grids
+     * named */
+    K = slipper_file(coarse, 1, &len);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    reply_free(&r);
+    digest_sha256_hex(K, len, hex);
+    free(K);
+    c = slipper_case(1, NI, NJ, hex);
+    refused_at_slipper(&f.a, c,
+                       (const char *const[]){"16x8", "32 x 16 cells", NULL});
+    free(c);
+    /* the slipper's grid without the pocket's column: a file of its own
+     * (no extra load, as a block's), refused by a slipper gap */
+    plain = slipper_case(1, NI, NJ, NULL);
+    K = slipper_file(plain, 0, &len);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
+    ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 0);
+    reply_free(&r);
+    digest_sha256_hex(K, len, hex);
+    free(K);
+    c = slipper_case(1, NI, NJ, hex);
+    refused_at_slipper(
+        &f.a, c,
+        (const char *const[]){"0 extra loads", "the pocket's column", NULL});
+    free(c);
+    /* not stored at all */
+    hex[0] = hex[0] == 'a' ? 'b' : 'a';
+    c = slipper_case(1, NI, NJ, hex);
+    refused_at_slipper(&f.a, c, (const char *const[]){"PUT", NULL});
+    free(c);
+    free(plain);
+    free(coarse);
+    fixture_down(&f);
+}
+END_TEST
+
+/* api/examples/reference-75cc.json, elastic, on small grids (the block
+ * 24 x 9, the slipper 16 x 8), naming the two matrices (unless NULL). */
+static char *cycle_case(const char *block_hex, const char *slipper_hex)
+{
+    char *text = read_example("api/examples/reference-75cc.json"), *out;
+    cJSON *c = cJSON_Parse(text), *d, *g;
+
+    free(text);
+    ck_assert_ptr_nonnull(c);
+    d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
+                                "deformation");
+    cJSON_AddTrueToObject(d, "enabled");
+    if (block_hex)
+        cJSON_AddStringToObject(d, "block_matrix_sha256", block_hex);
+    if (slipper_hex)
+        cJSON_AddStringToObject(d, "slipper_matrix_sha256", slipper_hex);
+    g = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "numerics"), "grid");
+    cJSON_ReplaceItemInObject(g, "block",
+                              cJSON_CreateIntArray((const int[]){24, 9}, 2));
+    cJSON_ReplaceItemInObject(g, "slipper",
+                              cJSON_CreateIntArray((const int[]){16, 8}, 2));
+    out = cJSON_PrintUnformatted(c);
+    cJSON_Delete(c);
+    ck_assert_ptr_nonnull(out);
+    return out;
+}
+
+/* The block's half-space matrix file of the (cycle) case json, on its
+ * block grid; *len bytes, malloc'd. */
+static unsigned char *block_file(const char *json, size_t *len)
+{
+    struct case_model *m = malloc(sizeof(*m));
+    struct api_errors *e = malloc(sizeof(*e));
+    struct gap_elastic_options eo;
+    struct block_geometry geo;
+    struct block_state st;
+    struct block_gap *g;
+    unsigned char *buf;
+    int ni, nj;
+
+    ck_assert(m && e);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
+    case_model_block(m, &geo, &st);
+    case_model_grid(m, CASE_BLOCK, &ni, &nj);
+    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
+    g = block_gap_create(&geo, ni, nj);
+    ck_assert_ptr_nonnull(g);
+    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
+    *len = deflection_matrix_bytes(ni, nj, 0);
+    buf = malloc(*len);
+    ck_assert_ptr_nonnull(buf);
+    ck_assert_int_eq(
+        deflection_write_matrix(block_gap_elastic(g)->d, buf, *len), 0);
+    block_gap_destroy(g);
+    free(m);
+    free(e);
+    return buf;
+}
+
+START_TEST(a_cycle_names_both)
+{
+    struct harness_fixture f;
+    struct reply r;
+    char bhex[DIGEST_SHA256_HEX], shex[DIGEST_SHA256_HEX], path[128];
+    char *cycle = cycle_case(NULL, NULL), *c, id[64];
+    unsigned char *KB, *KS;
+    size_t lb, ls;
+
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
+    KB = block_file(cycle, &lb);
+    KS = slipper_file(cycle, 1, &ls);
+    digest_sha256_hex(KB, lb, bhex);
+    digest_sha256_hex(KS, ls, shex);
+    ck_assert_int_eq(block_matrix_put(&f.a, KB, lb, NULL, &r), 201);
+    reply_free(&r);
+    /* the slipper's not stored yet: refused at its pointer */
+    c = cycle_case(bhex, shex);
+    refused_at_slipper(&f.a, c, (const char *const[]){"PUT", NULL});
+    ck_assert_int_eq(block_matrix_put(&f.a, KS, ls, NULL, &r), 201);
+    reply_free(&r);
+    /* both stored and on the cycle's grids: accepted as it was sent */
+    submit(&f.a, c, id, sizeof(id));
+    snprintf(path, sizeof(path), "/v1/jobs/%s?include=case", id);
+    api_call(&f.a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    ck_assert_str_eq(
+        jstr(r.json, "case/machine/deformation/block_matrix_sha256"), bhex);
+    ck_assert_str_eq(
+        jstr(r.json, "case/machine/deformation/slipper_matrix_sha256"), shex);
+    reply_free(&r);
+    free(c);
+    /* the two swapped: each checked against its own part */
+    c = cycle_case(shex, bhex);
+    api_call(&f.a, "POST", "/v1/jobs", c, NULL, &r);
+    ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
+    ck_assert_str_eq(
+        jstr(cJSON_GetArrayItem(cJSON_GetObjectItem(r.json, "errors"), 0),
+             "pointer"),
+        CASE_MATRIX_POINTER);
+    reply_free(&r);
+    free(c);
+    free(KB);
+    free(KS);
+    free(cycle);
+    fixture_down(&f);
+}
+END_TEST
+
+START_TEST(solve_command_takes_the_slipper_file)
+{
+    struct tmpdir t;
+    char file[600], case_path[600], hex[DIGEST_SHA256_HEX], *out = NULL;
+    char *err = NULL, *plain = slipper_case(1, NI, NJ, NULL), *named;
+    unsigned char *K;
+    size_t len;
+    FILE *fp;
+    int rc;
+
+    tmpdir_make(&t);
+    K = slipper_file(plain, 1, &len);
+    digest_sha256_hex(K, len, hex);
+    tmpdir_path(&t, "slipper.sgdefl", file, sizeof(file));
+    tmpdir_path(&t, "case.json", case_path, sizeof(case_path));
+    fp = fopen(file, "wb");
+    ck_assert(fp && fwrite(K, 1, len, fp) == len && fclose(fp) == 0);
+    named = slipper_case(1, NI, NJ, hex);
+    fp = fopen(case_path, "wb");
+    ck_assert(fp && fputs(named, fp) >= 0 && fclose(fp) == 0);
+    /* without the file: a bad case, naming the field and the option */
+    rc = swashgap_run_err(
+        (const char *const[]){"solve", case_path, "--no-fields", NULL}, &out,
+        &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_ptr_nonnull(strstr(err, CASE_SLIPPER_MATRIX_POINTER));
+    ck_assert_ptr_nonnull(strstr(err, "--slipper-matrix"));
+    free(out);
+    free(err);
+    /* given as the block's: the option the slipper's wants */
+    rc = swashgap_run_err((const char *const[]){"solve", case_path,
+                                                "--no-fields", "--block-matrix",
+                                                file, NULL},
+                          &out, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_msg(strstr(err, CASE_SLIPPER_MATRIX_POINTER) &&
+                      strstr(err, "give its file with --slipper-matrix"),
+                  "%s", err);
+    free(out);
+    free(err);
+    /* with it: the result */
+    rc = swashgap_run_err((const char *const[]){"solve", case_path,
+                                                "--no-fields",
+                                                "--slipper-matrix", file, NULL},
+                          &out, &err);
+    ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
+    ck_assert_ptr_nonnull(strstr(out, "\"w_max_m\""));
+    free(out);
+    free(err);
+    rc = swashgap_run_err((const char *const[]){"solve", "--help", NULL}, &out,
+                          &err);
+    ck_assert_int_eq(rc, 0);
+    ck_assert_ptr_nonnull(strstr(out, "--slipper-matrix FILE"));
+    free(out);
+    free(err);
+    free(K);
+    free(named);
+    free(plain);
+    tmpdir_remove(&t);
+}
+END_TEST
+
+Suite *slipper_matrix_suite(void)
+{
+    Suite *s = suite_create("slipper_matrix");
+    TCase *tc = tcase_create("slipper_matrix");
+
+    tcase_set_timeout(tc, 300);
+    tcase_add_test(tc, slipper_matrix_runs_as_the_halfspace);
+    tcase_add_test(tc, slipper_matrix_errors);
+    tcase_add_test(tc, a_cycle_names_both);
+    tcase_add_test(tc, solve_command_takes_the_slipper_file);
+    suite_add_tcase(s, tc);
+    return s;
+}
