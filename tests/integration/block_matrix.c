@@ -171,6 +171,43 @@ void block_matrix_corrupted_job(struct api *a, const char *db, int ni, int nj,
     free(K);
 }
 
+cJSON *block_matrix_run_job(struct api *a, const char *case_json)
+{
+    struct reply r;
+    char id[64], path[128];
+    cJSON *result;
+
+    submit(a, case_json, id, sizeof(id));
+    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "succeeded");
+    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
+    api_call(a, "GET", path, NULL, NULL, &r);
+    ck_assert_int_eq(r.status, 200);
+    result = cJSON_Duplicate(
+        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result"),
+        1);
+    reply_free(&r);
+    ck_assert_ptr_nonnull(result);
+    return result;
+}
+
+void block_matrix_refused_at(struct api *a, const char *case_json,
+                             const char *pointer, const char *const *want)
+{
+    const cJSON *err;
+    struct reply r;
+    const char *detail;
+
+    api_call(a, "POST", "/v1/jobs", case_json, NULL, &r);
+    ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
+    err = cJSON_GetArrayItem(cJSON_GetObjectItem(r.json, "errors"), 0);
+    detail = jstr(err, "detail");
+    ck_assert_msg(!strcmp(jstr(err, "pointer"), pointer), "%s: %s",
+                  jstr(err, "pointer"), detail);
+    for (; *want; want++)
+        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want, detail);
+    reply_free(&r);
+}
+
 double block_matrix_rel(double a, double b)
 {
     return fabs(a - b) / fmax(fabs(a), fabs(b));

@@ -55,6 +55,16 @@ void block_matrix_corrupted_job(struct api *a, const char *db, int ni, int nj,
 void block_matrix_assert_same(const cJSON *a, const cJSON *b, double tol,
                               const char *what_a, const char *what_b);
 
+/* Submits case_json to a, runs it, returns its result's summary
+ * ("result"; the caller frees it); fails the test unless it succeeds. */
+cJSON *block_matrix_run_job(struct api *a, const char *case_json);
+
+/* Fails the test unless a submission of case_json to a is a 422 whose
+ * first error is at pointer with each of want (NULL-ended) in its
+ * detail. */
+void block_matrix_refused_at(struct api *a, const char *case_json,
+                             const char *pointer, const char *const *want);
+
 /* |a - b| / max(|a|, |b|). */
 double block_matrix_rel(double a, double b);
 

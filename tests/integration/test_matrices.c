@@ -41,27 +41,6 @@
 #define NI 48
 #define NJ 18
 
-/* Submits case_json, runs it, returns its result's summary (caller
- * frees). */
-static cJSON *run_job(struct api *a, const char *case_json)
-{
-    struct reply r;
-    char id[64], path[128];
-    cJSON *result;
-
-    submit(a, case_json, id, sizeof(id));
-    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "succeeded");
-    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
-    api_call(a, "GET", path, NULL, NULL, &r);
-    ck_assert_int_eq(r.status, 200);
-    result = cJSON_Duplicate(
-        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result"),
-        1);
-    reply_free(&r);
-    ck_assert_ptr_nonnull(result);
-    return result;
-}
-
 START_TEST(matrix_runs_as_the_halfspace)
 {
     struct harness_fixture f;
@@ -94,8 +73,8 @@ START_TEST(matrix_runs_as_the_halfspace)
     reply_free(&r);
 
     named = block_matrix_case(NI, NJ, hex);
-    a = run_job(&f.a, plain);
-    b = run_job(&f.a, named);
+    a = block_matrix_run_job(&f.a, plain);
+    b = block_matrix_run_job(&f.a, named);
     block_matrix_assert_same(a, b, 1e-9, "half-space", "its matrix");
     /* the faces at half the modulus: a softer block leaks otherwise */
     soft = block_matrix_halfspace(plain, 2.0, &slen);
@@ -103,7 +82,7 @@ START_TEST(matrix_runs_as_the_halfspace)
     ck_assert_int_eq(block_matrix_put(&f.a, soft, slen, NULL, &r), 201);
     reply_free(&r);
     soft_case = block_matrix_case(NI, NJ, soft_hex);
-    c = run_job(&f.a, soft_case);
+    c = block_matrix_run_job(&f.a, soft_case);
     ck_assert_msg(
         block_matrix_rel(jnum(a, "Q_case_m3_s"), jnum(c, "Q_case_m3_s")) > 1e-2,
         "leakage %.6g m3/s with the matrix, %.6g at half the "
@@ -121,25 +100,6 @@ START_TEST(matrix_runs_as_the_halfspace)
     fixture_down(&f);
 }
 END_TEST
-
-/* The 422 of a submission of case_json: one error at the field's pointer
- * whose detail has each of want (NULL-ended). */
-static void refused_at_field(struct api *a, const char *case_json,
-                             const char *const *want)
-{
-    const cJSON *err;
-    struct reply r;
-    const char *detail;
-
-    api_call(a, "POST", "/v1/jobs", case_json, NULL, &r);
-    ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
-    err = cJSON_GetArrayItem(cJSON_GetObjectItem(r.json, "errors"), 0);
-    ck_assert_str_eq(jstr(err, "pointer"), CASE_MATRIX_POINTER);
-    detail = jstr(err, "detail");
-    for (; *want; want++)
-        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want, detail);
-    reply_free(&r);
-}
 
 START_TEST(matrix_errors)
 {
@@ -169,7 +129,8 @@ START_TEST(matrix_errors)
     reply_free(&r);
     /* a case naming it is refused at the field */
     c = block_matrix_case(NI, NJ, hex);
-    refused_at_field(&f.a, c, (const char *const[]){"PUT", NULL});
+    block_matrix_refused_at(&f.a, c, CASE_MATRIX_POINTER,
+                            (const char *const[]){"PUT", NULL});
     free(c);
     /* a truncated file under its own hash: the checker's reason */
     ck_assert_int_eq(block_matrix_put(&f.a, K, len - 8, NULL, &r), 422);
@@ -188,7 +149,8 @@ START_TEST(matrix_errors)
     reply_free(&r);
     digest_sha256_hex(other, olen, other_hex);
     c = block_matrix_case(NI, NJ, other_hex);
-    refused_at_field(&f.a, c, (const char *const[]){"24x9", "48x18", NULL});
+    block_matrix_refused_at(&f.a, c, CASE_MATRIX_POINTER,
+                            (const char *const[]){"24x9", "48x18", NULL});
     free(c);
     /* a JSON body: 415 */
     snprintf(path, sizeof(path), "/v1/influence-matrices/%s", other_hex);
@@ -328,7 +290,7 @@ START_TEST(a_matrix_corrupted_on_disk_fails_its_job)
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
     block_matrix_corrupted_job(&f.a, f.d.db, NI, NJ, id, sizeof(id));
-    after = run_job(&f.a, plain);
+    after = block_matrix_run_job(&f.a, plain);
     ck_assert(jnum(after, "Q_case_m3_s") > 0.0);
     cJSON_Delete(after);
     free(plain);

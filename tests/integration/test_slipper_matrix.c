@@ -107,27 +107,6 @@ static unsigned char *slipper_file(const char *json, int pocket, size_t *len)
     return buf;
 }
 
-/* Submits case_json, runs it, returns its result's summary (caller
- * frees). */
-static cJSON *run_job(struct api *a, const char *case_json)
-{
-    struct reply r;
-    char id[64], path[128];
-    cJSON *result;
-
-    submit(a, case_json, id, sizeof(id));
-    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "succeeded");
-    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
-    api_call(a, "GET", path, NULL, NULL, &r);
-    ck_assert_int_eq(r.status, 200);
-    result = cJSON_Duplicate(
-        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result"),
-        1);
-    reply_free(&r);
-    ck_assert_ptr_nonnull(result);
-    return result;
-}
-
 /* a and b agree on F_z, leakage and the deflection's range within tol. */
 static void assert_same(const cJSON *a, const cJSON *b, double tol)
 {
@@ -170,9 +149,9 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 1);
     reply_free(&r);
     named = slipper_case(1, NI, NJ, hex);
-    a = run_job(&f.a, plain);
-    b = run_job(&f.a, named);
-    c = run_job(&f.a, rigid);
+    a = block_matrix_run_job(&f.a, plain);
+    b = block_matrix_run_job(&f.a, named);
+    c = block_matrix_run_job(&f.a, rigid);
     assert_same(a, b, 1e-6);
     ck_assert_msg(block_matrix_rel(jnum(b, "F_z_N"), jnum(c, "F_z_N")) > 1e-2,
                   "F_z %.6g N with the matrix, %.6g N rigid", jnum(b, "F_z_N"),
@@ -192,7 +171,7 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     reply_free(&r);
     free(named);
     named = slipper_case(1, NI, NJ, hex);
-    d = run_job(&f.a, named);
+    d = block_matrix_run_job(&f.a, named);
     ck_assert_msg(jnum(d, "w_max_m") > 1.5 * jnum(b, "w_max_m"),
                   "w_max %.6g m at half the modulus, %.6g m",
                   jnum(d, "w_max_m"), jnum(b, "w_max_m"));
@@ -208,24 +187,11 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
 }
 END_TEST
 
-/* The 422 of a submission of case_json: one error at the slipper's
- * pointer whose detail has each of want (NULL-ended). */
+/* The 422 of a submission of case_json at the slipper's pointer. */
 static void refused_at_slipper(struct api *a, const char *case_json,
                                const char *const *want)
 {
-    const cJSON *err;
-    struct reply r;
-    const char *detail;
-
-    api_call(a, "POST", "/v1/jobs", case_json, NULL, &r);
-    ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
-    err = cJSON_GetArrayItem(cJSON_GetObjectItem(r.json, "errors"), 0);
-    detail = jstr(err, "detail");
-    ck_assert_msg(!strcmp(jstr(err, "pointer"), CASE_SLIPPER_MATRIX_POINTER),
-                  "%s: %s", jstr(err, "pointer"), detail);
-    for (; *want; want++)
-        ck_assert_msg(strstr(detail, *want), "'%s' not in '%s'", *want, detail);
-    reply_free(&r);
+    block_matrix_refused_at(a, case_json, CASE_SLIPPER_MATRIX_POINTER, want);
 }
 
 START_TEST(slipper_matrix_errors)
