@@ -178,7 +178,12 @@ cJSON *block_matrix_run_job(struct api *a, const char *case_json)
     cJSON *result;
 
     submit(a, case_json, id, sizeof(id));
-    ck_assert_str_eq(wait_state(a, id, "succeeded,failed", 120), "succeeded");
+    if (strcmp(wait_state(a, id, "succeeded,failed", 120), "succeeded")) {
+        /* the job's own reason, not just its state */
+        snprintf(path, sizeof(path), "/v1/jobs/%s", id);
+        api_call(a, "GET", path, NULL, NULL, &r);
+        ck_abort_msg("job %s failed: %s", id, r.raw.body.data);
+    }
     snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
     api_call(a, "GET", path, NULL, NULL, &r);
     ck_assert_int_eq(r.status, 200);

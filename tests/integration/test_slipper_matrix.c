@@ -20,8 +20,9 @@
  * in its reply; refused by the case, naming the column). A cycle that
  * names a block matrix and a slipper matrix is accepted, both looked up
  * (a second cycle naming a slipper matrix that is not stored is
- * refused at the slipper's pointer); it is not run: a cycle with elastic
- * faces takes far longer than this suite should.
+ * refused at the slipper's pointer), and one on small grids runs its two
+ * revolutions (about 5 s each job) with each file on its part
+ * (a_cycle_runs_on_both).
  * Every response is checked against api/openapi.json by the harness.
  */
 #include <check.h>
@@ -67,6 +68,22 @@ static char *slipper_case(int elastic, int ni, int nj, const char *sha256)
     cJSON_Delete(c);
     ck_assert_ptr_nonnull(out);
     return out;
+}
+
+/* Every coefficient of the matrix file buf (len bytes, nj cells across:
+ * K and the extra loads' columns) times factor: the faces at 1/factor
+ * times the modulus. */
+static void scale_file(unsigned char *buf, size_t len, int nj, double factor)
+{
+    size_t k;
+
+    for (k = 32 + 8 * (size_t)(nj + 1); k < len; k += 8) {
+        double v;
+
+        memcpy(&v, buf + k, 8); /* little-endian host */
+        v *= factor;
+        memcpy(buf + k, &v, 8);
+    }
 }
 
 /* The half-space matrix file of the slipper gap of case json (elastic),
@@ -135,7 +152,7 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     char *rigid = slipper_case(0, NI, NJ, NULL);
     char *plain = slipper_case(1, NI, NJ, NULL), *named;
     unsigned char *K;
-    size_t len, k;
+    size_t len;
     cJSON *a, *b, *c, *d;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
@@ -159,13 +176,7 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     ck_assert(jnum(b, "w_max_m") > 0.0);
     /* every coefficient doubled (the faces at half the modulus): the job
      * runs with the file, not with the half-space */
-    for (k = 32 + 8 * (NJ + 1); k < len; k += 8) {
-        double v;
-
-        memcpy(&v, K + k, 8); /* little-endian host */
-        v *= 2.0;
-        memcpy(K + k, &v, 8);
-    }
+    scale_file(K, len, NJ, 2.0);
     digest_sha256_hex(K, len, hex);
     ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     reply_free(&r);
@@ -241,11 +252,15 @@ START_TEST(slipper_matrix_errors)
 END_TEST
 
 /* api/examples/reference-75cc.json, elastic, on small grids (the block
- * 24 x 9, the slipper 16 x 8), naming the two matrices (unless NULL). */
+ * 24 x 9, the slipper and the piston 16 x 8), in 2 degree steps,
+ * isothermal and with a fluid of constant viscosity in pressure (where
+ * the bronze-on-steel slipper runs: docs/validation.md, "What stops
+ * it"), naming the two matrices (unless NULL): 2 revolutions in about
+ * 5 s. */
 static char *cycle_case(const char *block_hex, const char *slipper_hex)
 {
     char *text = read_example("api/examples/reference-75cc.json"), *out;
-    cJSON *c = cJSON_Parse(text), *d, *g;
+    cJSON *c = cJSON_Parse(text), *d, *g, *nu;
 
     free(text);
     ck_assert_ptr_nonnull(c);
@@ -256,11 +271,20 @@ static char *cycle_case(const char *block_hex, const char *slipper_hex)
         cJSON_AddStringToObject(d, "block_matrix_sha256", block_hex);
     if (slipper_hex)
         cJSON_AddStringToObject(d, "slipper_matrix_sha256", slipper_hex);
-    g = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "numerics"), "grid");
+    nu = cJSON_GetObjectItem(c, "numerics");
+    g = cJSON_GetObjectItem(nu, "grid");
     cJSON_ReplaceItemInObject(g, "block",
                               cJSON_CreateIntArray((const int[]){24, 9}, 2));
     cJSON_ReplaceItemInObject(g, "slipper",
                               cJSON_CreateIntArray((const int[]){16, 8}, 2));
+    cJSON_ReplaceItemInObject(g, "piston",
+                              cJSON_CreateIntArray((const int[]){16, 8}, 2));
+    cJSON_ReplaceItemInObject(nu, "step_deg", cJSON_CreateNumber(2));
+    cJSON_ReplaceItemInObject(nu, "fields_every_deg", cJSON_CreateNumber(20));
+    cJSON_ReplaceItemInObject(nu, "revolutions", cJSON_CreateNumber(2));
+    cJSON_ReplaceItemInObject(nu, "thermal", cJSON_CreateFalse());
+    cJSON_ReplaceItemInObject(cJSON_GetObjectItem(c, "fluid"), "alpha_p_1_Pa",
+                              cJSON_CreateNumber(0));
     out = cJSON_PrintUnformatted(c);
     cJSON_Delete(c);
     ck_assert_ptr_nonnull(out);
@@ -268,8 +292,8 @@ static char *cycle_case(const char *block_hex, const char *slipper_hex)
 }
 
 /* The block's half-space matrix file of the (cycle) case json, on its
- * block grid; *len bytes, malloc'd. */
-static unsigned char *block_file(const char *json, size_t *len)
+ * block grid, every coefficient times factor; *len bytes, malloc'd. */
+static unsigned char *block_file(const char *json, double factor, size_t *len)
 {
     struct case_model *m = malloc(sizeof(*m));
     struct api_errors *e = malloc(sizeof(*e));
@@ -293,6 +317,7 @@ static unsigned char *block_file(const char *json, size_t *len)
     ck_assert_ptr_nonnull(buf);
     ck_assert_int_eq(
         deflection_write_matrix(block_gap_elastic(g)->d, buf, *len), 0);
+    scale_file(buf, *len, nj, factor);
     block_gap_destroy(g);
     free(m);
     free(e);
@@ -309,7 +334,7 @@ START_TEST(a_cycle_names_both)
     size_t lb, ls;
 
     fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
-    KB = block_file(cycle, &lb);
+    KB = block_file(cycle, 1.0, &lb);
     KS = slipper_file(cycle, 1, &ls);
     digest_sha256_hex(KB, lb, bhex);
     digest_sha256_hex(KS, ls, shex);
@@ -344,6 +369,100 @@ START_TEST(a_cycle_names_both)
     free(KB);
     free(KS);
     free(cycle);
+    fixture_down(&f);
+}
+END_TEST
+
+/* case_json with the slipper's and the swash plate's moduli times
+ * factor (malloc'd). */
+static char *slipper_moduli_times(const char *case_json, double factor)
+{
+    cJSON *c = cJSON_Parse(case_json), *d, *v;
+    static const char *const keys[] = {"slipper_young_modulus_Pa",
+                                       "swash_plate_young_modulus_Pa"};
+    static const double dflt[] = {1.1e11, 2.1e11}; /* case-format.md */
+    char *out;
+    int k;
+
+    ck_assert_ptr_nonnull(c);
+    d = cJSON_GetObjectItem(cJSON_GetObjectItem(c, "machine"), "deformation");
+    for (k = 0; k < 2; k++) {
+        v = cJSON_GetObjectItem(d, keys[k]);
+        double E = cJSON_IsNumber(v) ? v->valuedouble : dflt[k];
+
+        cJSON_DeleteItemFromObject(d, keys[k]);
+        cJSON_AddNumberToObject(d, keys[k], factor * E);
+    }
+    out = cJSON_PrintUnformatted(c);
+    cJSON_Delete(c);
+    ck_assert_ptr_nonnull(out);
+    return out;
+}
+
+START_TEST(a_cycle_runs_on_both)
+{
+    /* A cycle naming both matrices runs on the worker, which fetches
+     * both (without either run_case() refuses the job: "was not given
+     * to the run"), and each file reaches its part: the slipper's is its
+     * half-space at twice the moduli (every coefficient halved), so the
+     * cycle gives the figures of the same cycle with the slipper's and
+     * the plate's moduli doubled and the block's file alone, to what this
+     * short cycle determines them: it is not settled, and a change of
+     * 1e-10 in the slipper's modulus (the same cycle by the command line)
+     * moves Q_SG by 5.4e-4, M_SB by 0.7 % and Q_SB by 6 %. Measured
+     * between the two jobs: Q_SG 3.6e-4, M_SG 1.9e-4, M_SB 0.6 %, Q_SB
+     * 8.2 %; held to 2e-3 (the slipper's and the piston's figures), 5 %
+     * (M_SB) and 25 % (Q_SB). With the slipper at the case's moduli
+     * (its file not used) Q_SG is 12.5 % more (5.70 against 4.99 l/min);
+     * with the block's built-in half-space Q_SB is 0.43 l/min against
+     * 0.11.
+     * The block's file is its half-space at twice the modulus: a
+     * finite-element matrix has no shares (gap_elastic.h: a kidney loads
+     * the valve plate alone), and this cycle with the full half-space's
+     * coefficients as its file stops in revolution 2 at 304 deg, the
+     * block's balance stalled. */
+    static const char *const six[] = {"Q_SK_l_min", "Q_SG_l_min", "Q_SB_l_min",
+                                      "M_SK_Nm",    "M_SG_Nm",    "M_SB_Nm"};
+    static const double tol[] = {2e-3, 2e-3, 0.25, 2e-3, 2e-3, 0.05};
+    struct harness_fixture f;
+    struct reply r;
+    char bhex[DIGEST_SHA256_HEX], shex[DIGEST_SHA256_HEX];
+    char *plain = cycle_case(NULL, NULL), *block_only, *stiff, *both;
+    unsigned char *KB, *KS;
+    size_t lb, ls, k;
+    cJSON *a, *b;
+
+    fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
+    KB = block_file(plain, 0.5, &lb);
+    KS = slipper_file(plain, 1, &ls);
+    scale_file(KS, ls, 8, 0.5); /* cycle_case(): the slipper 16 x 8 */
+    digest_sha256_hex(KB, lb, bhex);
+    digest_sha256_hex(KS, ls, shex);
+    ck_assert_int_eq(block_matrix_put(&f.a, KB, lb, NULL, &r), 201);
+    reply_free(&r);
+    ck_assert_int_eq(block_matrix_put(&f.a, KS, ls, NULL, &r), 201);
+    reply_free(&r);
+    block_only = cycle_case(bhex, NULL);
+    stiff = slipper_moduli_times(block_only, 2.0);
+    both = cycle_case(bhex, shex);
+    a = block_matrix_run_job(&f.a, stiff);
+    b = block_matrix_run_job(&f.a, both);
+    for (k = 0; k < sizeof(six) / sizeof(six[0]); k++) {
+        double x = jnum(a, six[k]), y = jnum(b, six[k]);
+
+        ck_assert_msg(
+            isfinite(x) && isfinite(y) && block_matrix_rel(x, y) <= tol[k],
+            "%s: the slipper's moduli doubled %.9g, its file halved %.9g",
+            six[k], x, y);
+    }
+    cJSON_Delete(a);
+    cJSON_Delete(b);
+    free(block_only);
+    free(stiff);
+    free(both);
+    free(plain);
+    free(KB);
+    free(KS);
     fixture_down(&f);
 }
 END_TEST
@@ -419,6 +538,7 @@ Suite *slipper_matrix_suite(void)
     tcase_add_test(tc, slipper_matrix_runs_as_the_halfspace);
     tcase_add_test(tc, slipper_matrix_errors);
     tcase_add_test(tc, a_cycle_names_both);
+    tcase_add_test(tc, a_cycle_runs_on_both);
     tcase_add_test(tc, solve_command_takes_the_slipper_file);
     suite_add_tcase(s, tc);
     return s;
