@@ -116,10 +116,10 @@ export async function submitCase(text, key) {
     return resp.json();
 }
 
-// Stores a block gap's influence matrix file (an ArrayBuffer) under its
-// SHA-256 sha (docs/service.md, "Influence matrices"): resolves to
-// {created: true for 201, false for 200 (stored already), info: the
-// answer, with its bytes and grid}.
+// Stores a gap's influence matrix file (an ArrayBuffer: the block's or
+// the slipper's) under its SHA-256 sha (docs/service.md, "Influence
+// matrices"): resolves to {created: true for 201, false for 200 (stored
+// already), info: the answer, with its bytes, grid and extra_loads}.
 export async function putMatrix(sha, bytes) {
     const resp = await request('PUT', `/v1/influence-matrices/${sha}`, {
         body: bytes, headers: { 'Content-Type': 'application/octet-stream' },

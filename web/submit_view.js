@@ -9,11 +9,15 @@
 // with their pointer. The form has novalidate and text inputs for numbers
 // for the same reason: what was typed goes to the API as typed.
 //
-// A block gap's finite-element influence matrix (docs/case-format.md,
-// machine.deformation) is a file too large for the case: the form hashes
-// it in the browser (Web Crypto), PUTs it to its hash's path and names it
-// in the case, with the faces elastic. Whether its grid is the case's is
-// judged at submission, like every field: its 422 lands next to the name.
+// A block gap's or slipper gap's finite-element influence matrix
+// (docs/case-format.md, machine.deformation) is a file too large for the
+// case: the form hashes it in the browser (Web Crypto), PUTs it to its
+// hash's path and names it in the case, with the faces elastic. One
+// fieldset per part (MATRIX_PARTS), the same code. The upload's reply
+// says the file's grid and extra loads: a count that does not fit the
+// part (the slipper's pocket column) is said at once, since the
+// submission will be refused; whether its grid is the case's is judged at
+// submission, like every field: its 422 lands next to the name.
 
 import { ApiError, getJson, hex, idempotencyKey, putMatrix, submitCase }
     from './api.js';
@@ -24,7 +28,19 @@ import { esc } from './units.js';
 
 const REFERENCE = '/ui/examples/reference-75cc.json';
 const DRAFT_KEY = 'swashgap.draft';
-const MATRIX = '/machine/deformation/block_matrix_sha256';
+const ENABLED = '/machine/deformation/enabled';
+
+// The parts whose faces a matrix file may give: its pointer in the case,
+// the ids of its inputs (prefix-file, prefix-status, prefix-name, and
+// prefix-fields for its fieldset), its legend and name, and the extra
+// loads (byte 20 of the file) the solver wants for it, with what they are.
+const MATRIX_PARTS = [
+    { pointer: '/machine/deformation/block_matrix_sha256', prefix: 'matrix',
+      title: 'Block gap', part: 'block', extra: 0, extraSays: '' },
+    { pointer: '/machine/deformation/slipper_matrix_sha256',
+      prefix: 'slipper-matrix', title: 'Slipper gap', part: 'slipper',
+      extra: 1, extraSays: 'the pocket\'s column' },
+];
 
 // Opens the form on case c (an object): "run this design", "resubmit
 // with changes". The case waits in sessionStorage for the form to take
@@ -63,6 +79,41 @@ function fieldHtml(f) {
     }
     return `<div class="field"><label for="${id}">${esc(f.label)}${unit}</label>
   ${input}<p class="field-error" id="${id}-error" hidden></p></div>`;
+}
+
+// "1 extra load (the pocket's column)", "0 extra loads": what a file's
+// count means for part m.
+function extraLoads(n, m) {
+    return `${n} extra load${n === 1 ? '' : 's'}${
+        n === m.extra && n ? ` (${m.extraSays})` : ''}`;
+}
+
+function matrixHtml(m) {
+    const name = inputId(m.pointer);
+    return `<fieldset class="section matrix-fields" id="${m.prefix}-fields">
+    <legend>${esc(m.title)}: finite-element influence matrix (optional)</legend>
+    <p class="hint">A file of the solver's format (docs/case-format.md,
+      <code>machine.deformation</code>) on the case's ${m.part} grid${
+          m.extra ? `, with ${esc(extraLoads(m.extra, m))}` : ''}: it is
+      hashed here, stored under its SHA-256 and named in the case, with the
+      faces elastic. Without one the ${m.part}'s faces are half-spaces.</p>
+    <div class="row">
+      <div class="field"><label for="${m.prefix}-file">Matrix file</label>
+        <input type="file" id="${m.prefix}-file"
+          aria-describedby="${m.prefix}-status">
+      </div>
+      <div class="field matrix-name" id="${m.prefix}-name">
+        <label for="${name}">Its SHA-256
+          <span class="unit">(64 hex digits)</span></label>
+        <input type="text" id="${name}" data-pointer="${m.pointer}"
+          autocomplete="off" spellcheck="false"
+          aria-describedby="${name}-error">
+        <p class="field-error" id="${name}-error" hidden></p>
+      </div>
+    </div>
+    <p id="${m.prefix}-status" class="hint matrix-status" role="status"></p>
+  </fieldset>
+`;
 }
 
 export async function submitView(root, _params, ctx) {
@@ -104,27 +155,7 @@ export async function submitView(root, _params, ctx) {
       </div>
     </div>
   </div>
-  <fieldset class="section" id="matrix-fields">
-    <legend>Block gap: finite-element influence matrix (optional)</legend>
-    <p class="hint">A file of the solver's format (docs/case-format.md,
-      <code>machine.deformation</code>) on the case's block grid: it is hashed
-      here, stored under its SHA-256 and named in the case, with the faces
-      elastic. Without one the block's faces are half-spaces.</p>
-    <div class="row">
-      <div class="field"><label for="matrix-file">Matrix file</label>
-        <input type="file" id="matrix-file" aria-describedby="matrix-status">
-      </div>
-      <div class="field" id="matrix-name">
-        <label for="${inputId(MATRIX)}">Its SHA-256
-          <span class="unit">(64 hex digits)</span></label>
-        <input type="text" id="${inputId(MATRIX)}" data-pointer="${MATRIX}"
-          autocomplete="off" spellcheck="false"
-          aria-describedby="${inputId(MATRIX)}-error">
-        <p class="field-error" id="${inputId(MATRIX)}-error" hidden></p>
-      </div>
-    </div>
-    <p id="matrix-status" class="hint" role="status"></p>
-  </fieldset>
+  ${MATRIX_PARTS.map(matrixHtml).join('')}
   <div class="actions">
     <button type="submit" id="submit">Submit</button>
     <span id="submit-status" class="hint" role="status"></span>
@@ -150,8 +181,10 @@ export async function submitView(root, _params, ctx) {
     function showMode() {
         root.querySelector('#ref-fields').hidden = mode() !== 'reference';
         root.querySelector('#json-fields').hidden = mode() !== 'json';
-        // the pasted case names its matrix itself (an upload writes it in)
-        root.querySelector('#matrix-name').hidden = mode() !== 'reference';
+        // the pasted case names its matrices itself (an upload writes them)
+        root.querySelectorAll('.matrix-name').forEach((el) => {
+            el.hidden = mode() !== 'reference';
+        });
     }
     root.querySelectorAll('input[name=source]').forEach((r) =>
         r.addEventListener('change', showMode));
@@ -168,16 +201,10 @@ export async function submitView(root, _params, ctx) {
         textarea.value = await resp.text();
     });
 
-    const matrixName = root.querySelector(`#${CSS.escape(inputId(MATRIX))}`);
-    const matrixStatus = root.querySelector('#matrix-status');
-    function matrixSays(text, bad = false) {
-        matrixStatus.textContent = text;
-        matrixStatus.classList.toggle('bad', bad);
-    }
     // The matrix sha is in the case: the reference form's name input, and
     // the pasted case when it is JSON (else it says what to add).
-    function useMatrix(sha) {
-        matrixName.value = sha;
+    function useMatrix(m, nameInput, sha) {
+        nameInput.value = sha;
         if (mode() !== 'json')
             return '';
         let c = null;
@@ -187,44 +214,69 @@ export async function submitView(root, _params, ctx) {
             // not JSON (yet): the engineer adds the name
         }
         if (!c || typeof c !== 'object' || Array.isArray(c))
-            return ` The case above is not a JSON object: set ${MATRIX} `
-                + 'in it (and /machine/deformation/enabled true).';
-        setAt(c, '/machine/deformation/enabled', true);
-        setAt(c, MATRIX, sha);
+            return ` The case above is not a JSON object: set ${m.pointer} `
+                + `in it (and ${ENABLED} true).`;
+        setAt(c, ENABLED, true);
+        setAt(c, m.pointer, sha);
         textarea.value = JSON.stringify(c, null, 1);
         return ' The case above names it.';
     }
-    let uploads = 0; // only the last file chosen speaks
-    root.querySelector('#matrix-file').addEventListener('change', async (e) => {
-        const file = e.target.files[0];
-        const seq = ++uploads;
-        if (!file)
-            return;
-        if (!crypto.subtle) {
-            matrixSays('This page is not a secure context (HTTPS or '
-                + 'localhost), so the browser cannot hash the file: store it '
-                + 'with curl (docs/service.md) and type its SHA-256.', true);
-            return;
+    // What the daemon said of a stored file, and whether its extra loads
+    // fit part m (else the submission will be refused: said now).
+    function storedSays(m, file, sha, { created, info }) {
+        const g = info.grid || {};
+        const n = info.extra_loads;
+        const fits = n === undefined || n === m.extra;
+        return { bad: !fits, text: `${created ? 'Uploaded' : 'Already stored'}: ${
+            file.name}, ${info.bytes} bytes, a ${g.kind} grid of ${g.ni}x${
+            g.nj} cells, ${extraLoads(n ?? 0, m)}, SHA-256 ${sha}.${fits ? ''
+            : ` Not a ${m.part}'s matrix: the ${m.part} gap needs ${
+                extraLoads(m.extra, m)}, so a case naming it there will be `
+                + `refused at ${m.pointer}.`}` };
+    }
+    // Part m's file input, name input and status line.
+    function wireMatrix(m) {
+        const nameInput = root.querySelector(
+            `#${CSS.escape(inputId(m.pointer))}`);
+        const status = root.querySelector(`#${m.prefix}-status`);
+        function says(text, bad = false) {
+            status.textContent = text;
+            status.classList.toggle('bad', bad);
         }
-        matrixSays(`hashing and uploading ${file.name}…`);
-        try {
-            const bytes = await file.arrayBuffer();
-            const sha = hex(await crypto.subtle.digest('SHA-256', bytes));
-            const { created, info } = await putMatrix(sha, bytes);
-            if (seq !== uploads)
+        let uploads = 0; // only the last file chosen speaks
+        root.querySelector(`#${m.prefix}-file`).addEventListener('change',
+                                                               async (e) => {
+            const file = e.target.files[0];
+            const seq = ++uploads;
+            if (!file)
                 return;
-            const g = info.grid || {};
-            matrixSays(`${created ? 'Uploaded' : 'Already stored'}: ${
-                file.name}, ${info.bytes} bytes, a ${g.kind} grid of ${
-                g.ni}x${g.nj} cells, SHA-256 ${sha}.${useMatrix(sha)}`);
-        } catch (err) {
-            if (seq !== uploads)
+            if (!crypto.subtle) {
+                says('This page is not a secure context (HTTPS or '
+                    + 'localhost), so the browser cannot hash the file: store '
+                    + 'it with curl (docs/service.md) and type its SHA-256.',
+                    true);
                 return;
-            const p = err.problem || {};
-            matrixSays(`Not stored${err.status ? ` (HTTP ${err.status})` : ''}: ${
-                p.detail || err.message}`, true);
-        }
-    });
+            }
+            says(`hashing and uploading ${file.name}…`);
+            try {
+                const bytes = await file.arrayBuffer();
+                const sha = hex(await crypto.subtle.digest('SHA-256', bytes));
+                const reply = await putMatrix(sha, bytes);
+                if (seq !== uploads)
+                    return;
+                const { text, bad } = storedSays(m, file, sha, reply);
+                says(text + useMatrix(m, nameInput, sha), bad);
+            } catch (err) {
+                if (seq !== uploads)
+                    return;
+                const p = err.problem || {};
+                says(`Not stored${err.status ? ` (HTTP ${err.status})` : ''}: ${
+                    p.detail || err.message}`, true);
+            }
+        });
+        return nameInput;
+    }
+    const matrixNames = MATRIX_PARTS.map(wireMatrix);
 
     function caseFromFields() {
         const c = structuredClone(reference);
@@ -233,10 +285,12 @@ export async function submitView(root, _params, ctx) {
             setAt(c, f.p, f.type === 'bool' ? el.checked
                 : fromInput(f, el.value));
         }
-        if (matrixName.value !== '') {
-            setAt(c, '/machine/deformation/enabled', true);
-            setAt(c, MATRIX, matrixName.value);
-        }
+        MATRIX_PARTS.forEach((m, k) => {
+            if (matrixNames[k].value === '')
+                return;
+            setAt(c, ENABLED, true);
+            setAt(c, m.pointer, matrixNames[k].value);
+        });
         return JSON.stringify(c, null, 1);
     }
 

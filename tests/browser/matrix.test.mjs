@@ -14,7 +14,7 @@ import assert from 'node:assert/strict';
 import { createHash } from 'node:crypto';
 import { join } from 'node:path';
 import { startDaemon, client } from './daemon.mjs';
-import { blockGap, writeBlockMatrix } from './cases.mjs';
+import { blockGap, elasticSlipperGap, writeMatrix } from './cases.mjs';
 import { launch, open, ready, shot } from './browser.mjs';
 
 let daemon, api, browser;
@@ -40,7 +40,7 @@ test('a block matrix chosen in the form is stored under its hash and named '
      + 'in the submitted case', async () => {
     const c = blockGap(18, 9);
     const file = join(daemon.dir, 'block-18x9.sgdefl');
-    const bytes = writeBlockMatrix(c, file);
+    const bytes = writeMatrix(c, 'block', file);
     const sha = createHash('sha256').update(bytes).digest('hex');
 
     const page = await open(browser, daemon.url);
@@ -81,7 +81,8 @@ test('the same file again is already stored; on another grid the '
      + 'submission\'s 422 is shown next to it; a file that is not a matrix '
      + 'shows the reason', async () => {
     const file = join(daemon.dir, 'block-18x9-again.sgdefl');
-    const bytes = writeBlockMatrix(blockGap(18, 9), file, 3e-15);
+    const bytes = writeMatrix(blockGap(18, 9), 'block', file,
+                              { k_m_Pa: 3e-15 });
     const sha = createHash('sha256').update(bytes).digest('hex');
     const page = await open(browser, daemon.url);
     await page.goto(`${daemon.url}/#/new`);

@@ -163,11 +163,11 @@ test('a bad case: each error next to the field it names; the form is '
     await page.goto(`${daemon.url}/#/new`);
     await ready(page, 'new');
     // tab order: from the first choice through every field in the order
-    // the form shows them, the block matrix's file and name, then the
+    // the form shows them, each matrix's file and name, then the
     // submit button
     const want = await page.evaluate(() => [
         ...Array.from(document.querySelectorAll(
-            '#ref-fields [data-pointer], #matrix-fields input'),
+            '#ref-fields [data-pointer], .matrix-fields input'),
                       (el) => el.id), 'submit']);
     await page.focus('#src-reference');
     const got = [];
