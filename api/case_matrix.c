@@ -90,6 +90,35 @@ char *case_matrix_json(const char *sha256_hex, size_t bytes,
     return out;
 }
 
+/* The header's grid into g and *info: API_OK (grid_free() g),
+ * API_EINVALID with the reason in msg, or API_ENOMEM. */
+static int read_header(const void *buf, size_t len, struct grid *g,
+                       struct case_matrix_info *info, char *msg, size_t cap)
+{
+    int rc;
+
+    msg[0] = '\0';
+    memset(info, 0, sizeof(*info));
+    rc = deflection_matrix_grid(buf, len, g, &info->n_extra, msg, cap);
+    if (rc)
+        return rc == SOLVER_ENOMEM ? API_ENOMEM : API_EINVALID;
+    info->kind = (int)g->kind;
+    info->ni = g->ni;
+    info->nj = g->nj;
+    return API_OK;
+}
+
+int case_matrix_describe(const void *buf, size_t len,
+                         struct case_matrix_info *info, char *msg, size_t cap)
+{
+    struct grid g;
+    int rc = read_header(buf, len, &g, info, msg, cap);
+
+    if (rc == API_OK)
+        grid_free(&g);
+    return rc;
+}
+
 int case_matrix_check_file(const void *buf, size_t len,
                            struct case_matrix_info *info, char *msg, size_t cap)
 {
@@ -97,14 +126,9 @@ int case_matrix_check_file(const void *buf, size_t len,
     struct grid g;
     int rc;
 
-    msg[0] = '\0';
-    memset(info, 0, sizeof(*info));
-    rc = deflection_matrix_grid(buf, len, &g, &info->n_extra, msg, cap);
+    rc = read_header(buf, len, &g, info, msg, cap);
     if (rc)
-        return rc == SOLVER_ENOMEM ? API_ENOMEM : API_EINVALID;
-    info->kind = (int)g.kind;
-    info->ni = g.ni;
-    info->nj = g.nj;
+        return rc;
     d = deflection_create(&g);
     grid_free(&g);
     if (!d)

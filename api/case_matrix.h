@@ -86,6 +86,15 @@ int case_matrix_check_file(const void *buf, size_t len,
                            struct case_matrix_info *info, char *msg,
                            size_t cap);
 
+/* The header of the matrix file buf[0..len) alone into *info (its grid
+ * and extra loads), without reading its coefficients: for a file already
+ * checked by case_matrix_check_file() (a stored one: the same SHA-256).
+ * Returns API_OK, API_EINVALID with the reason in msg (cap bytes), or
+ * API_ENOMEM. */
+int case_matrix_describe(const void *buf, size_t len,
+                         struct case_matrix_info *info, char *msg,
+                         size_t cap);
+
 /* The fields' own checks (called by case_check()), for each part: its
  * spelling, that machine/deformation is enabled and that the case solves
  * that part's gap. */

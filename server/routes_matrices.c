@@ -92,10 +92,14 @@ void routes_matrices_put(struct http_req *r)
     }
     rc = store_matrix_find(svc->store, name, &row);
     if (rc == STORE_OK) {
-        info.kind = row.grid_kind;
-        info.ni = row.ni;
-        info.nj = row.nj;
-        send_info(r, 200, name, row.bytes, &info);
+        /* the body is the stored file (its SHA-256): its header says the
+         * extra loads, which the store does not keep */
+        rc = case_matrix_describe(body, len, &info, msg, sizeof(msg));
+        if (rc == API_OK)
+            send_info(r, 200, name, row.bytes, &info);
+        else
+            http_send_problem(r, PROBLEM_INTERNAL, "stored influence matrix: %s",
+                              rc == API_ENOMEM ? "out of memory" : msg);
         return;
     }
     if (rc != STORE_ENOTFOUND) {

@@ -14,7 +14,8 @@
  * the solver's own test measures 1e-9), and differ from the rigid job's
  * F_z by more than 1 % (3.4 % measured); the file with every
  * coefficient doubled (the faces at half the modulus) must deflect the
- * faces more (w_max above 1.5 times). Errors: a matrix of another
+ * faces more (w_max above 1.5 times). The same file stored again is
+ * 200 with its own grid and extra loads (after another file). Errors: a matrix of another
  * grid (422 at the slipper's pointer naming both grids), a file on the
  * slipper grid without the pocket's column (stored, with extra_loads 0
  * in its reply; refused by the case, naming the column). A cycle that
@@ -134,8 +135,8 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     char hex[DIGEST_SHA256_HEX];
     char *rigid = slipper_case(0, NI, NJ, NULL);
     char *plain = slipper_case(1, NI, NJ, NULL), *named;
-    unsigned char *K;
-    size_t len, k;
+    unsigned char *K, *bare;
+    size_t len, bare_len, k;
     cJSON *a, *b, *c, *d;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
@@ -147,6 +148,18 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     ck_assert_int_eq((int)jnum(r.json, "grid/nj"), NJ);
     ck_assert_str_eq(jstr(r.json, "grid/kind"), "polar");
     ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 1);
+    reply_free(&r);
+    /* after another file (no extra load), the same file again (200,
+     * stored already) says its own: the reply is the file's header, not
+     * what the last upload left */
+    bare = slipper_file(plain, 0, &bare_len);
+    ck_assert_int_eq(block_matrix_put(&f.a, bare, bare_len, NULL, &r), 201);
+    ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 0);
+    reply_free(&r);
+    free(bare);
+    ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 200);
+    ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 1);
+    ck_assert_int_eq((int)jnum(r.json, "grid/ni"), NI);
     reply_free(&r);
     named = slipper_case(1, NI, NJ, hex);
     a = block_matrix_run_job(&f.a, plain);
