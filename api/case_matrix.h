@@ -92,8 +92,7 @@ int case_matrix_check_file(const void *buf, size_t len,
  * Returns API_OK, API_EINVALID with the reason in msg (cap bytes), or
  * API_ENOMEM. */
 int case_matrix_describe(const void *buf, size_t len,
-                         struct case_matrix_info *info, char *msg,
-                         size_t cap);
+                         struct case_matrix_info *info, char *msg, size_t cap);
 
 /* The fields' own checks (called by case_check()), for each part: its
  * spelling, that machine/deformation is enabled and that the case solves

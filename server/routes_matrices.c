@@ -98,7 +98,8 @@ void routes_matrices_put(struct http_req *r)
         if (rc == API_OK)
             send_info(r, 200, name, row.bytes, &info);
         else
-            http_send_problem(r, PROBLEM_INTERNAL, "stored influence matrix: %s",
+            http_send_problem(r, PROBLEM_INTERNAL,
+                              "stored influence matrix: %s",
                               rc == API_ENOMEM ? "out of memory" : msg);
         return;
     }

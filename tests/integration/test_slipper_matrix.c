@@ -14,9 +14,9 @@
  * the solver's own test measures 1e-9), and differ from the rigid job's
  * F_z by more than 1 % (3.4 % measured); the file with every
  * coefficient doubled (the faces at half the modulus) must deflect the
- * faces more (w_max above 1.5 times). The same file stored again is
- * 200 with its own grid and extra loads (after another file). Errors: a matrix of another
- * grid (422 at the slipper's pointer naming both grids), a file on the
+ * faces more (w_max above 1.5 times). The same file stored again (after
+ * another) is 200 with its own grid and extra loads. Errors: a matrix of
+ * another grid (422 at the slipper's pointer naming both grids), a file on the
  * slipper grid without the pocket's column (stored, with extra_loads 0
  * in its reply; refused by the case, naming the column). A cycle that
  * names a block matrix and a slipper matrix is accepted, both looked up
