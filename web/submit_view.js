@@ -227,12 +227,14 @@ export async function submitView(root, _params, ctx) {
         const g = info.grid || {};
         const n = info.extra_loads;
         const fits = n === undefined || n === m.extra;
-        return { bad: !fits, text: `${created ? 'Uploaded' : 'Already stored'}: ${
+        const text = `${created ? 'Uploaded' : 'Already stored'}: ${
             file.name}, ${info.bytes} bytes, a ${g.kind} grid of ${g.ni}x${
-            g.nj} cells, ${extraLoads(n ?? 0, m)}, SHA-256 ${sha}.${fits ? ''
-            : ` Not a ${m.part}'s matrix: the ${m.part} gap needs ${
-                extraLoads(m.extra, m)}, so a case naming it there will be `
-                + `refused at ${m.pointer}.`}` };
+            g.nj} cells, ${extraLoads(n ?? 0, m)}, SHA-256 ${sha}.`;
+        if (fits)
+            return { text, bad: false };
+        return { bad: true, text: `${text} Not a ${m.part}'s matrix: the ${
+            m.part} gap needs ${extraLoads(m.extra, m)}, so a case naming it `
+            + `there will be refused at ${m.pointer}.` };
     }
     // Part m's file input, name input and status line.
     function wireMatrix(m) {

@@ -58,7 +58,8 @@ export function blockGap(ni, nj) {
 // u_m_Pa per Pa of each extra load (a slipper's file has 1, its pocket's
 // column; a block's 0). Written to file; returns its bytes.
 export function writeMatrix(c, part, file,
-                            { k_m_Pa = 2e-15, extra = 0, u_m_Pa = 2e-16 } = {}) {
+                            { k_m_Pa = 2e-15, extra = 0,
+                              u_m_Pa = 2e-16 } = {}) {
     const out = execFileSync(BIN, ['solve', '-', '--no-fields'],
                              { input: JSON.stringify(c), encoding: 'utf8' });
     const g = JSON.parse(out).grid[part];

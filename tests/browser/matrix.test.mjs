@@ -48,7 +48,35 @@ async function statusMatches(page, re, prefix = 'matrix') {
 }
 
 async function statusIsBad(page, prefix) {
-    return page.$eval(`#${prefix}-status`, (el) => el.classList.contains('bad'));
+    return page.$eval(`#${prefix}-status`,
+                      (el) => el.classList.contains('bad'));
+}
+
+// After a matrix file (bytes, its sha) was chosen in the JSON form: the
+// daemon holds the file's bytes under the browser's hash, the pasted case
+// names it at machine/deformation/key (and no other matrix), and the
+// submitted job's stored case does too, and succeeds (its worker fetched
+// the matrix and ran the gap with it). Returns {id, job}.
+async function submitsNamed(page, bytes, sha, key) {
+    const stored = await fetch(`${daemon.url}/v1/influence-matrices/${sha}`);
+    assert.equal(stored.status, 200);
+    assert.ok(Buffer.from(await stored.arrayBuffer()).equals(bytes),
+              'the stored matrix is the file');
+    const edited = JSON.parse(await page.inputValue('#case-json'));
+    assert.deepEqual(edited.machine.deformation,
+                     { enabled: true, [key]: sha });
+    await page.click('#submit');
+    await page.waitForURL(/#\/jobs\/j_/);
+    const id = /#\/jobs\/(j_[a-z0-9]+)/.exec(page.url())[1];
+    const job = await api.get(`/v1/jobs/${id}?include=case`);
+    const d = job.case.machine.deformation;
+    assert.equal(d[key], sha);
+    assert.equal(d.enabled, true);
+    for (const other of ['block_matrix_sha256', 'slipper_matrix_sha256'])
+        assert.ok(other === key || !(other in d), `${other} not named`);
+    const done = await api.waitFor(id, ['succeeded', 'failed']);
+    assert.equal(done.state, 'succeeded', JSON.stringify(done.error || {}));
+    return { id, job };
 }
 
 // `swashgap solve` of case c (with args: a matrix's file, which runs only
@@ -78,25 +106,7 @@ test('a block matrix chosen in the form is stored under its hash and named '
                             + 'cells, 0 extra loads,'), said);
     assert.equal(await statusIsBad(page, 'matrix'), false);
     assert.ok(said.includes(sha), `${said} names ${sha}`);
-    // the daemon holds the file's bytes under the browser's hash
-    const stored = await fetch(`${daemon.url}/v1/influence-matrices/${sha}`);
-    assert.equal(stored.status, 200);
-    assert.ok(Buffer.from(await stored.arrayBuffer()).equals(bytes),
-              'the stored matrix is the file');
-    // the pasted case now names it
-    const edited = JSON.parse(await page.inputValue('#case-json'));
-    assert.deepEqual(edited.machine.deformation,
-                     { enabled: true, block_matrix_sha256: sha });
-
-    await page.click('#submit');
-    await page.waitForURL(/#\/jobs\/j_/);
-    const id = /#\/jobs\/(j_[a-z0-9]+)/.exec(page.url())[1];
-    const job = await api.get(`/v1/jobs/${id}?include=case`);
-    assert.equal(job.case.machine.deformation.block_matrix_sha256, sha);
-    assert.equal(job.case.machine.deformation.enabled, true);
-    // and its worker fetched the matrix and ran the gap with it
-    const done = await api.waitFor(id, ['succeeded', 'failed']);
-    assert.equal(done.state, 'succeeded', JSON.stringify(done.error || {}));
+    await submitsNamed(page, bytes, sha, 'block_matrix_sha256');
     assert.deepEqual(page.problems, []);
     await page.context().close();
 });
@@ -165,23 +175,8 @@ test('a slipper matrix with its pocket\'s column chosen in the form is '
     assert.equal(await statusIsBad(page, 'slipper-matrix'), false);
     assert.equal(await page.textContent('#matrix-status'), '',
                  'the block\'s status says nothing');
-    const stored = await fetch(`${daemon.url}/v1/influence-matrices/${sha}`);
-    assert.ok(Buffer.from(await stored.arrayBuffer()).equals(bytes),
-              'the stored matrix is the file');
-    const edited = JSON.parse(await page.inputValue('#case-json'));
-    assert.deepEqual(edited.machine.deformation,
-                     { enabled: true, slipper_matrix_sha256: sha });
-
-    await page.click('#submit');
-    await page.waitForURL(/#\/jobs\/j_/);
-    const id = /#\/jobs\/(j_[a-z0-9]+)/.exec(page.url())[1];
-    const job = await api.get(`/v1/jobs/${id}?include=case`);
-    const d = job.case.machine.deformation;
-    assert.equal(d.slipper_matrix_sha256, sha);
-    assert.equal(d.enabled, true);
-    assert.equal(d.block_matrix_sha256, undefined);
-    const done = await api.waitFor(id, ['succeeded', 'failed']);
-    assert.equal(done.state, 'succeeded', JSON.stringify(done.error || {}));
+    const { id, job } = await submitsNamed(page, bytes, sha,
+                                           'slipper_matrix_sha256');
     // the job ran with the file (as `swashgap solve --slipper-matrix`),
     // not with the built-in half-space, and its page shows its result
     const r = (await api.get(`/v1/jobs/${id}/result`)).summary.result;
@@ -211,7 +206,8 @@ test('a slipper matrix with its pocket\'s column chosen in the form is '
     await form.setInputFiles('#slipper-matrix-file', bare);
     const warned = await statusMatches(form, /^(Uploaded|Not stored)/,
                                        'slipper-matrix');
-    assert.match(warned, /^Uploaded: slipper-32x16-bare\.sgdefl, \d+ bytes, a polar grid of 32x16 cells, 0 extra loads,/);
+    assert.match(warned, new RegExp('^Uploaded: slipper-32x16-bare\\.sgdefl, '
+        + '\\d+ bytes, a polar grid of 32x16 cells, 0 extra loads,'));
     assert.ok(warned.includes('Not a slipper\'s matrix: the slipper gap needs '
                               + '1 extra load (the pocket\'s column), so a '
                               + 'case naming it there will be refused at '
