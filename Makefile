@@ -70,7 +70,7 @@ API_SRC += api/study_json.c api/json_pointer.c api/design_diff.c \
 	api/case_matrix.c
 # Everything of server/ but main.c goes into an archive, so that the test
 # runner links only the modules its tests use.
-SERVER_SRC = server/cmd_solve.c
+SERVER_SRC = server/cmd_solve.c server/cmd_matrix.c server/cli_file.c
 SERVER_SRC += server/clock.c server/log.c server/buf.c server/digest.c \
 	server/store.c server/store_jobs.c server/store_designs.c \
 	server/store_tokens.c server/store_matrices.c server/embed.c \

@@ -292,3 +292,66 @@ int case_matrix_named(const char *json, size_t len, int itf, char *hex,
     cJSON_Delete(doc);
     return named;
 }
+
+int case_matrix_halfspace(const struct case_model *m, int itf,
+                          unsigned char **out, size_t *len,
+                          struct api_errors *err)
+{
+    struct gap_elastic_options eo;
+    struct gap_elastic *el = NULL;
+    struct slipper_gap *sg = NULL;
+    struct block_gap *bg = NULL;
+    union body_geometry geo;
+    union body_state st;
+    int ni, nj, rc = API_ENOMEM;
+
+    *out = NULL;
+    *len = 0;
+    memset(err, 0, sizeof(*err));
+    if (!(m->analysis == CASE_CYCLE ||
+          (m->analysis == CASE_GAP && m->interface == itf))) {
+        spec_error(err, "/interface",
+                   "this %s gap case has no %s gap: a cycle case or a gap "
+                   "case of interface %s has",
+                   case_model_interface_name(m->interface),
+                   case_model_interface_name(itf),
+                   case_model_interface_name(itf));
+        return API_EINVALID;
+    }
+    if (!case_model_elastic(m, itf, &eo)) {
+        spec_error(err, "/machine/deformation/enabled",
+                   "must be true: the half-space is that of the faces' "
+                   "moduli in machine/deformation");
+        return API_EINVALID;
+    }
+    eo.matrix = NULL; /* the built-in faces, whatever the case names */
+    eo.matrix_bytes = 0;
+    case_model_grid(m, itf, &ni, &nj);
+    if (itf == CASE_SLIPPER) {
+        case_model_slipper(m, &geo.slipper, &st.slipper);
+        sg = slipper_gap_create(&geo.slipper, ni, nj);
+        if (sg && slipper_gap_set_elastic(sg, &eo) == SOLVER_OK)
+            el = slipper_gap_elastic(sg);
+    } else {
+        case_model_block(m, &geo.block, &st.block);
+        bg = block_gap_create(&geo.block, ni, nj);
+        if (bg && block_gap_set_elastic(bg, &eo) == SOLVER_OK)
+            el = block_gap_elastic(bg);
+    }
+    /* a validated case's geometry and moduli are accepted: what fails
+     * here is memory */
+    if (el) {
+        *len = deflection_matrix_bytes(ni, nj, deflection_extra_loads(el->d));
+        *out = *len ? malloc(*len) : NULL;
+        if (*out && deflection_write_matrix(el->d, *out, *len) == SOLVER_OK) {
+            rc = API_OK;
+        } else {
+            free(*out);
+            *out = NULL;
+            *len = 0;
+        }
+    }
+    slipper_gap_destroy(sg);
+    block_gap_destroy(bg);
+    return rc;
+}

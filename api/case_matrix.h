@@ -127,4 +127,19 @@ int case_matrix_named(const char *json, size_t len, int itf, char *hex,
 int case_matrix_resolve(const struct case_model *m,
                         const struct case_limits *lim, struct api_errors *err);
 
+/* The built-in half-space of part itf (CASE_BLOCK, CASE_SLIPPER) of
+ * the case m, on its grid and with its moduli (machine/deformation must
+ * be enabled), as a matrix file (solver/deflection.h; the slipper's with
+ * its pocket's column) into *out (malloc'd, *len bytes): the grid and
+ * the format an engineer's finite-element matrix must have, and a
+ * baseline to compare it with. The block's file is the half-space's
+ * coefficients alone: the built-in faces also share a kidney's and a
+ * port's pressure between block and valve plate (gap_elastic.h), which
+ * a matrix of the real parts carries in itself. Returns API_OK,
+ * API_EINVALID (a gap case of another interface, deformation not
+ * enabled; the error in err) or API_ENOMEM. */
+int case_matrix_halfspace(const struct case_model *m, int itf,
+                          unsigned char **out, size_t *len,
+                          struct api_errors *err);
+
 #endif

@@ -15,7 +15,6 @@
  * 3 a solve that failed. SIGINT asks the run to stop at its next progress
  * report.
  */
-#include <errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,10 +23,9 @@
 #include "api/case.h"
 #include "api/case_matrix.h"
 #include "api/run.h"
+#include "cli_file.h"
 #include "commands.h"
 #include "digest.h"
-
-#define CASE_MAX_BYTES ((size_t)8 << 20) /* 8 MiB */
 
 struct solve_args {
     const char *path, *out_path;
@@ -90,122 +88,6 @@ static void usage(FILE *out)
             "  -h, --help    this text\n\n"
             "exit status: 0 ok, 1 failure, 2 bad case or usage, 3 the solve "
             "failed\n");
-}
-
-/* Reads the whole file (or stdin for "-") into *buf, at most max bytes
- * (what names the file's kind in the message). Returns 0, or an exit
- * code with the reason printed. */
-static int read_file(const char *path, size_t max, const char *what, char **buf,
-                     size_t *len)
-{
-    FILE *f = strcmp(path, "-") ? fopen(path, "rb") : stdin;
-    size_t cap = 64u << 10, n = 0;
-    char *b = NULL, *grown;
-    int rc = 1;
-
-    *buf = NULL;
-    if (!f) {
-        fprintf(stderr, "%s: %s\n", path, strerror(errno));
-        return EXIT_USAGE;
-    }
-    for (;;) {
-        size_t got;
-
-        if (n == cap || !b) {
-            if (b)
-                cap *= 2;
-            grown = realloc(b, cap + 1);
-            if (!grown) {
-                fprintf(stderr, "%s: out of memory\n", path);
-                goto out;
-            }
-            b = grown;
-        }
-        got = fread(b + n, 1, cap - n, f);
-        n += got;
-        if (n > max) {
-            if (max % ((size_t)1 << 20) == 0)
-                fprintf(stderr, "%s: larger than %zu MiB: not %s\n", path,
-                        max >> 20, what);
-            else
-                fprintf(stderr, "%s: larger than %zu bytes: not %s\n", path,
-                        max, what);
-            rc = EXIT_USAGE;
-            goto out;
-        }
-        if (got == 0)
-            break;
-    }
-    if (ferror(f)) {
-        fprintf(stderr, "%s: read error\n", path);
-        goto out;
-    }
-    b[n] = '\0';
-    *buf = b;
-    *len = n;
-    b = NULL;
-    rc = 0;
-out:
-    free(b);
-    if (f != stdin)
-        fclose(f);
-    return rc;
-}
-
-static void print_errors(const char *path, const struct api_errors *e)
-{
-    int k;
-
-    if (e->syntax) {
-        fprintf(stderr, "%s:%d:%d: not JSON: %s (byte %zu)\n", path, e->line,
-                e->column, e->detail, e->offset);
-        return;
-    }
-    for (k = 0; k < e->n; k++) {
-        if (e->e[k].pointer[0])
-            fprintf(stderr, "%s: %s: %s\n", path, e->e[k].pointer,
-                    e->e[k].detail);
-        else
-            fprintf(stderr, "%s: %s\n", path, e->e[k].detail);
-    }
-    if (e->truncated)
-        fprintf(stderr, "%s: more errors not shown (the first %d are)\n", path,
-                API_MAX_FIELD_ERRORS);
-}
-
-/* Writes text to path through path.tmp and a rename. */
-static int write_out(const char *path, const char *text)
-{
-    size_t n = strlen(path) + 5, len = strlen(text);
-    char *tmp = malloc(n);
-    FILE *f = NULL;
-    int rc = 1;
-
-    if (!tmp) {
-        fprintf(stderr, "swashgap solve: out of memory\n");
-        return 1;
-    }
-    snprintf(tmp, n, "%s.tmp", path);
-    f = fopen(tmp, "wb");
-    if (!f) {
-        fprintf(stderr, "%s: %s\n", tmp, strerror(errno));
-        goto out;
-    }
-    if (fwrite(text, 1, len, f) != len || fputc('\n', f) == EOF) {
-        fprintf(stderr, "%s: write error\n", tmp);
-        fclose(f);
-        remove(tmp);
-        goto out;
-    }
-    if (fclose(f) || rename(tmp, path)) {
-        fprintf(stderr, "%s: %s\n", path, strerror(errno));
-        remove(tmp);
-        goto out;
-    }
-    rc = 0;
-out:
-    free(tmp);
-    return rc;
 }
 
 static int parse_args(int argc, char **argv, struct solve_args *o)
@@ -350,7 +232,7 @@ static int solve(const char *path, const char *canonical, const char *out_path,
         return 1;
     }
     if (out_path) {
-        rc = write_out(out_path, text);
+        rc = cli_write_file(out_path, text, strlen(text), 1);
     } else {
         rc = puts(text) == EOF || fflush(stdout) ? 1 : 0;
         if (rc)
@@ -378,13 +260,13 @@ int cmd_solve(int argc, char **argv)
         return rc < 0 ? 0 : rc;
     paths[0] = o.matrix_path;
     paths[1] = o.slipper_matrix_path;
-    rc = read_file(o.path, CASE_MAX_BYTES, "a case", &buf, &len);
+    rc = cli_read_file(o.path, CLI_CASE_MAX_BYTES, "a case", &buf, &len);
     for (k = 0; k < CASE_MATRIX_PARTS && rc == 0; k++) {
         if (!paths[k])
             continue;
         m[k].path = paths[k];
-        rc = read_file(m[k].path, CASE_MATRIX_MAX_BYTES, "an influence matrix",
-                       &m[k].data, &m[k].len);
+        rc = cli_read_file(m[k].path, CASE_MATRIX_MAX_BYTES,
+                           "an influence matrix", &m[k].data, &m[k].len);
         if (rc == 0)
             digest_sha256_hex(m[k].data, m[k].len, m[k].sha256);
     }
@@ -395,7 +277,7 @@ int cmd_solve(int argc, char **argv)
     limits.matrix_ctx = m;
     rc = case_validate_limited(buf, len, &limits, &canonical, &errs);
     if (rc == API_EINVALID) {
-        print_errors(o.path, &errs);
+        cli_print_errors(o.path, &errs);
         rc = EXIT_USAGE;
         goto out;
     }

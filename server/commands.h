@@ -11,6 +11,7 @@
 #define EXIT_SOLVE 3
 
 int cmd_solve(int argc, char **argv);
+int cmd_matrix(int argc, char **argv);
 int cmd_serve(int argc, char **argv);
 int cmd_worker(int argc, char **argv);
 int cmd_token(int argc, char **argv);

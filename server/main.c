@@ -13,6 +13,8 @@ static const struct command {
     const char *summary;
 } commands[] = {
     {"solve", cmd_solve, "solve one case and print its result as JSON"},
+    {"matrix", cmd_matrix,
+     "write a gap's built-in half-space as an influence matrix file"},
     {"serve", cmd_serve, "run the HTTP service with its local workers"},
     {"worker", cmd_worker, "run jobs for a service (local or on a cluster)"},
     {"token", cmd_token, "create, list or revoke bearer tokens"},

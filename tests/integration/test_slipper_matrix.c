@@ -31,6 +31,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "api/case_matrix.h"
 #include "api/case_model.h"
@@ -42,6 +43,7 @@
 #include "solver/gap_elastic.h"
 #include "solver/slipper_gap.h"
 #include "tests/unit/suites.h"
+#include "tests/unit/testrepo.h"
 
 #define NI 32 /* the slipper's default grid */
 #define NJ 16
@@ -542,6 +544,115 @@ START_TEST(solve_command_takes_the_slipper_file)
 }
 END_TEST
 
+/* Writes text to path (fails the test if it cannot). */
+static void put_text(const char *path, const char *text)
+{
+    FILE *fp = fopen(path, "wb");
+
+    ck_assert(fp && fputs(text, fp) >= 0 && fclose(fp) == 0);
+}
+
+/* `swashgap matrix case --part part --out file`: the exit code, stderr
+ * into *err (the caller frees it). */
+static int matrix_command(const char *case_path, const char *part,
+                          const char *file, char **err)
+{
+    char *out = NULL;
+    int rc =
+        swashgap_run_err((const char *const[]){"matrix", case_path, "--part",
+                                               part, "--out", file, NULL},
+                         &out, err);
+
+    free(out);
+    return rc;
+}
+
+START_TEST(matrix_command_writes_the_halfspace)
+{
+    /* `swashgap matrix` writes each part's built-in half-space, the bytes
+     * the solver's own writer makes (the slipper's with its pocket's
+     * column), and says its size, grid, extra loads and name; a case
+     * without deformation, a part without elastic faces, a gap case of
+     * another part or no --out is a usage error that leaves no file. */
+    struct tmpdir t;
+    char case_path[600], file[600], tmp[620], hex[DIGEST_SHA256_HEX];
+    char *slipper = slipper_case(1, 16, 8, NULL),
+         *rigid = slipper_case(0, 16, 8, NULL);
+    char *cycle = cycle_case(NULL, NULL), *err = NULL, *got;
+    unsigned char *want;
+    size_t want_len, got_len;
+    int rc;
+
+    tmpdir_make(&t);
+    tmpdir_path(&t, "case.json", case_path, sizeof(case_path));
+    tmpdir_path(&t, "faces.sgdefl", file, sizeof(file));
+    snprintf(tmp, sizeof(tmp), "%s.tmp", file);
+    /* the slipper of a slipper gap case */
+    put_text(case_path, slipper);
+    rc = matrix_command(case_path, "slipper", file, &err);
+    ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
+    want = slipper_file(slipper, 1, &want_len);
+    got = test_read_file(file, &got_len);
+    ck_assert_ptr_nonnull(got);
+    ck_assert_uint_eq(got_len, want_len);
+    ck_assert_int_eq(memcmp(got, want, want_len), 0);
+    digest_sha256_hex(want, want_len, hex);
+    ck_assert_msg(strstr(err, hex) &&
+                      strstr(err, "16x8 cells, 1 extra load;") &&
+                      strstr(err, "slipper_matrix_sha256"),
+                  "stderr: %s", err);
+    ck_assert_int_ne(access(tmp, F_OK), 0);
+    free(err);
+    free(got);
+    free(want);
+    /* the block of a cycle case: no extra load */
+    put_text(case_path, cycle);
+    rc = matrix_command(case_path, "block", file, &err);
+    ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
+    want = block_file(cycle, 1.0, &want_len);
+    got = test_read_file(file, &got_len);
+    ck_assert_ptr_nonnull(got);
+    ck_assert_uint_eq(got_len, want_len);
+    ck_assert_int_eq(memcmp(got, want, want_len), 0);
+    ck_assert_msg(strstr(err, "24x9 cells, 0 extra loads;"), "stderr: %s", err);
+    free(err);
+    free(got);
+    free(want);
+    /* errors: exit 2 and the file stays as it was (or is not made) */
+    remove(file);
+    put_text(case_path, rigid);
+    rc = matrix_command(case_path, "slipper", file, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_msg(strstr(err, "/machine/deformation/enabled: must be true"),
+                  "stderr: %s", err);
+    free(err);
+    put_text(case_path, slipper);
+    rc = matrix_command(case_path, "piston", file, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_msg(strstr(err, "block or slipper"), "stderr: %s", err);
+    free(err);
+    rc = matrix_command(case_path, "block", file, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_msg(strstr(err, "/interface: this slipper gap case has no "
+                              "block gap"),
+                  "stderr: %s", err);
+    free(err);
+    rc = swashgap_run_err(
+        (const char *const[]){"matrix", case_path, "--part", "slipper", NULL},
+        &got, &err);
+    ck_assert_int_eq(rc, 2);
+    ck_assert_msg(strstr(err, "--out FILE is needed"), "stderr: %s", err);
+    free(got);
+    free(err);
+    ck_assert_int_ne(access(file, F_OK), 0);
+    ck_assert_int_ne(access(tmp, F_OK), 0);
+    free(slipper);
+    free(rigid);
+    free(cycle);
+    tmpdir_remove(&t);
+}
+END_TEST
+
 Suite *slipper_matrix_suite(void)
 {
     Suite *s = suite_create("slipper_matrix");
@@ -553,6 +664,7 @@ Suite *slipper_matrix_suite(void)
     tcase_add_test(tc, a_cycle_names_both);
     tcase_add_test(tc, a_cycle_runs_on_both);
     tcase_add_test(tc, solve_command_takes_the_slipper_file);
+    tcase_add_test(tc, matrix_command_writes_the_halfspace);
     suite_add_tcase(s, tc);
     return s;
 }
