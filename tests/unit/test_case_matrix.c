@@ -627,6 +627,50 @@ START_TEST(a_cycle_checks_both)
 }
 END_TEST
 
+START_TEST(describe_reads_the_header_alone)
+{
+    /* case_matrix_describe(), what a second PUT of a stored file answers
+     * with: the grid and the extra loads of the header, as the full check
+     * finds them, without reading the coefficients (a NaN among them
+     * stays unseen; the stored file was checked when it came); a header
+     * that is not one is refused as the check refuses it. */
+    char *json = elastic_slipper(16, 8, NULL), msg[256], msg2[256];
+    struct case_matrix_info a, b;
+    unsigned char *K;
+    size_t len;
+    double nan_ = NAN;
+    int pocket;
+
+    for (pocket = 0; pocket < 2; pocket++) {
+        K = slipper_matrix_of(json, pocket, &len);
+        ck_assert_int_eq(case_matrix_describe(K, len, &a, msg, sizeof(msg)),
+                         API_OK);
+        ck_assert_int_eq(case_matrix_check_file(K, len, &b, msg, sizeof(msg)),
+                         API_OK);
+        ck_assert_int_eq(a.kind, GRID_POLAR);
+        ck_assert_int_eq(a.ni, 16);
+        ck_assert_int_eq(a.nj, 8);
+        ck_assert_int_eq(a.n_extra, pocket);
+        ck_assert_mem_eq(&a, &b, sizeof(a));
+        memcpy(K + len - 8, &nan_, 8); /* little-endian host */
+        ck_assert_int_eq(case_matrix_describe(K, len, &a, msg, sizeof(msg)),
+                         API_OK);
+        ck_assert_int_eq(a.n_extra, pocket);
+        ck_assert_int_eq(case_matrix_check_file(K, len, &b, msg, sizeof(msg)),
+                         API_EINVALID);
+        ck_assert_int_eq(case_matrix_describe(K, len - 8, &a, msg, sizeof(msg)),
+                         API_EINVALID);
+        ck_assert_int_eq(
+            case_matrix_check_file(K, len - 8, &b, msg2, sizeof(msg2)),
+            API_EINVALID);
+        ck_assert_str_eq(msg, msg2);
+        ck_assert_ptr_nonnull(strstr(msg, "extra loads has"));
+        free(K);
+    }
+    free(json);
+}
+END_TEST
+
 Suite *case_matrix_suite(void)
 {
     Suite *s = suite_create("case_matrix");
@@ -638,6 +682,7 @@ Suite *case_matrix_suite(void)
     tcase_add_test(tc, bad_spellings_are_named);
     tcase_add_test(tc, the_resolver_decides);
     tcase_add_test(tc, a_file_alone);
+    tcase_add_test(tc, describe_reads_the_header_alone);
     tcase_add_test(tc, run_case_wants_the_file);
     tcase_add_test(tc, a_cycle_checks_it_before_it_starts);
     tcase_add_test(tc, slipper_field_is_checked);
