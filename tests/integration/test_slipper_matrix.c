@@ -307,33 +307,21 @@ static char *cycle_case(const char *block_hex, const char *slipper_hex)
 }
 
 /* The block's half-space matrix file of the (cycle) case json, on its
- * block grid, every coefficient times factor; *len bytes, malloc'd. */
+ * block grid (case_matrix_halfspace()), every coefficient times factor;
+ * *len bytes, malloc'd. */
 static unsigned char *block_file(const char *json, double factor, size_t *len)
 {
     struct case_model *m = malloc(sizeof(*m));
     struct api_errors *e = malloc(sizeof(*e));
-    struct gap_elastic_options eo;
-    struct block_geometry geo;
-    struct block_state st;
-    struct block_gap *g;
     unsigned char *buf;
     int ni, nj;
 
     ck_assert(m && e);
     ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
-    case_model_block(m, &geo, &st);
+    ck_assert_int_eq(case_matrix_halfspace(m, CASE_BLOCK, &buf, len, e),
+                     API_OK);
     case_model_grid(m, CASE_BLOCK, &ni, &nj);
-    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
-    g = block_gap_create(&geo, ni, nj);
-    ck_assert_ptr_nonnull(g);
-    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
-    *len = deflection_matrix_bytes(ni, nj, 0);
-    buf = malloc(*len);
-    ck_assert_ptr_nonnull(buf);
-    ck_assert_int_eq(
-        deflection_write_matrix(block_gap_elastic(g)->d, buf, *len), 0);
     scale_file(buf, *len, nj, factor);
-    block_gap_destroy(g);
     free(m);
     free(e);
     return buf;
@@ -569,9 +557,11 @@ static int matrix_command(const char *case_path, const char *part,
 
 START_TEST(matrix_command_writes_the_halfspace)
 {
-    /* `swashgap matrix` writes each part's built-in half-space, the bytes
-     * the solver's own writer makes (the slipper's with its pocket's
-     * column), and says its size, grid, extra loads and name; a case
+    /* `swashgap matrix` writes each part's built-in half-space: the
+     * slipper's the bytes the solver's own writer makes of its gap (with
+     * the pocket's column: slipper_file()), the block's those of
+     * case_matrix_halfspace(); and it says its size, grid, extra loads
+     * and name; a case
      * without deformation, a part without elastic faces, a gap case of
      * another part or no --out is a usage error that leaves no file. */
     struct tmpdir t;

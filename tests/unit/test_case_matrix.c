@@ -52,34 +52,25 @@ static char *elastic_block(int ni, int nj, const char *hex)
         hex ? "/machine/deformation/block_matrix_sha256" : NULL, hex, NULL);
 }
 
-/* The half-space matrix file of the block gap of case json; *len bytes. */
-static unsigned char *matrix_of(const char *json, size_t *len)
+/* The built-in half-space file of part itf of case json
+ * (case_matrix_halfspace()); *len bytes, malloc'd. */
+static unsigned char *halfspace_of(const char *json, int itf, size_t *len)
 {
     struct case_model *m = malloc(sizeof(*m));
     struct api_errors e;
-    struct gap_elastic_options eo;
-    struct block_geometry geo;
-    struct block_state st;
-    struct block_gap *g;
     unsigned char *buf;
-    int ni, nj;
 
     ck_assert_ptr_nonnull(m);
     ck_assert_int_eq(case_model_parse(json, strlen(json), m, &e), API_OK);
-    case_model_block(m, &geo, &st);
-    case_model_grid(m, CASE_BLOCK, &ni, &nj);
-    ck_assert(case_model_elastic(m, CASE_BLOCK, &eo));
-    g = block_gap_create(&geo, ni, nj);
-    ck_assert_ptr_nonnull(g);
-    ck_assert_int_eq(block_gap_set_elastic(g, &eo), 0);
-    *len = deflection_matrix_bytes(ni, nj, 0);
-    buf = malloc(*len);
-    ck_assert_ptr_nonnull(buf);
-    ck_assert_int_eq(
-        deflection_write_matrix(block_gap_elastic(g)->d, buf, *len), 0);
-    block_gap_destroy(g);
+    ck_assert_int_eq(case_matrix_halfspace(m, itf, &buf, len, &e), API_OK);
     free(m);
     return buf;
+}
+
+/* The half-space matrix file of the block gap of case json; *len bytes. */
+static unsigned char *matrix_of(const char *json, size_t *len)
+{
+    return halfspace_of(json, CASE_BLOCK, len);
 }
 
 START_TEST(absent_leaves_the_case_as_it_was)
@@ -381,35 +372,17 @@ static char *elastic_slipper(int ni, int nj, const char *hex)
 static unsigned char *slipper_matrix_of(const char *json, int pocket,
                                         size_t *len)
 {
-    struct case_model *m = malloc(sizeof(*m));
-    struct api_errors e;
-    struct gap_elastic_options eo;
-    struct slipper_geometry geo;
-    struct slipper_state st;
-    struct slipper_gap *g;
-    unsigned char *buf;
-    int ni, nj;
+    unsigned char *buf = halfspace_of(json, CASE_SLIPPER, len);
+    struct case_matrix_info info;
+    char msg[256];
 
-    ck_assert_ptr_nonnull(m);
-    ck_assert_int_eq(case_model_parse(json, strlen(json), m, &e), API_OK);
-    case_model_slipper(m, &geo, &st);
-    case_model_grid(m, CASE_SLIPPER, &ni, &nj);
-    ck_assert(case_model_elastic(m, CASE_SLIPPER, &eo));
-    g = slipper_gap_create(&geo, ni, nj);
-    ck_assert_ptr_nonnull(g);
-    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), 0);
-    ck_assert_int_eq(deflection_extra_loads(slipper_gap_elastic(g)->d), 1);
-    *len = deflection_matrix_bytes(ni, nj, 1);
-    buf = malloc(*len);
-    ck_assert_ptr_nonnull(buf);
-    ck_assert_int_eq(
-        deflection_write_matrix(slipper_gap_elastic(g)->d, buf, *len), 0);
+    ck_assert_int_eq(case_matrix_describe(buf, *len, &info, msg, sizeof(msg)),
+                     API_OK);
+    ck_assert_int_eq(info.n_extra, 1);
     if (!pocket) { /* the header says 0, the file is K alone */
         buf[20] = 0;
-        *len -= 8 * (size_t)ni * (size_t)nj;
+        *len -= 8 * (size_t)info.ni * (size_t)info.nj;
     }
-    slipper_gap_destroy(g);
-    free(m);
     return buf;
 }
 
