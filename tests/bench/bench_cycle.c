@@ -17,7 +17,9 @@
  * (issue 13's goal: at most twice the rigid cycle), and thermal once more
  * with only the block's faces elastic (the slippers at 1e13 Pa: the
  * half-space slipper does not get through the reference's revolutions),
- * and last with every face elastic on a fluid whose pressure coefficient
+ * then with every face elastic and the slipper's and the plate's moduli
+ * five times their defaults (where it does), and last with every face
+ * elastic at the default moduli on a fluid whose pressure coefficient
  * of viscosity is 8e-9 1/Pa instead of 1.7e-8, where it does, against
  * the rigid run of that fluid. A deformed run that fails is reported with
  * its reason and does not fail the benchmark.
@@ -153,6 +155,18 @@ int main(int argc, char **argv)
     m.machine.deformation.swash_plate_young_modulus_Pa = 1e13;
     if (run("thermal, elastic block (slippers at 1e13 Pa)", &m, 1, &soft[0]) ==
         0)
+        printf("  elastic over rigid: %.2f (goal: at most 2)\n",
+               soft[0] / rigid[0]);
+    /* every face elastic at the reference's fluid, the slipper's and the
+     * plate's faces five times as stiff as the default half-spaces: the
+     * least that gets the slipper through the three revolutions
+     * (docs/validation.md, "How stiff the slipper has to be") */
+    m.machine.deformation.slipper_young_modulus_Pa =
+        5.0 * parsed.slipper_young_modulus_Pa;
+    m.machine.deformation.swash_plate_young_modulus_Pa =
+        5.0 * parsed.swash_plate_young_modulus_Pa;
+    if (run("thermal, every face elastic (the slipper's moduli x 5)", &m, 1,
+            &soft[0]) == 0)
         printf("  elastic over rigid: %.2f (goal: at most 2)\n",
                soft[0] / rigid[0]);
     /* every face elastic, with the fluid's pressure coefficient of
