@@ -187,11 +187,17 @@ void case_matrix_check_field(const struct case_model *m, struct api_errors *err)
         check_field(m, parts[k].itf, err);
 }
 
+/* Whether m solves the gap of part itf: a cycle, or a gap case of it. */
+static int has_gap(const struct case_model *m, int itf)
+{
+    return m->analysis == CASE_CYCLE ||
+           (m->analysis == CASE_GAP && m->interface == itf);
+}
+
 int case_matrix_used(const struct case_model *m, int itf)
 {
     return m->machine.deformation.enabled == 1 && case_matrix_sha256(m, itf) &&
-           (m->analysis == CASE_CYCLE ||
-            (m->analysis == CASE_GAP && m->interface == itf));
+           has_gap(m, itf);
 }
 
 static void one_error(struct api_errors *err, int itf, const char *detail)
@@ -200,29 +206,44 @@ static void one_error(struct api_errors *err, int itf, const char *detail)
     spec_error(err, case_matrix_pointer(itf), "%s", detail);
 }
 
-int case_matrix_check_case(const struct case_model *m, int itf, const void *buf,
-                           size_t len, struct api_errors *err)
+/* The body of part itf (CASE_BLOCK, CASE_SLIPPER) of m on its grid (*ni
+ * x *nj cells), its faces made elastic by m's moduli or, if matrix, by
+ * that file (*rc the solver's code of that); NULL only if out of memory:
+ * a validated case's geometry is accepted. */
+static struct body *part_body(const struct case_model *m, int itf,
+                              const void *matrix, size_t len, int *ni, int *nj,
+                              int *rc)
 {
     struct gap_elastic_options eo;
     union body_geometry geo;
     union body_state st;
     struct body *b;
-    char detail[sizeof(err->e[0].detail)];
-    int ni, nj, rc;
 
     if (itf == CASE_SLIPPER)
         case_model_slipper(m, &geo.slipper, &st.slipper);
     else
         case_model_block(m, &geo.block, &st.block);
-    case_model_grid(m, itf, &ni, &nj);
-    b = body_create(itf == CASE_SLIPPER ? BODY_SLIPPER : BODY_BLOCK, &geo, ni,
-                    nj);
+    case_model_grid(m, itf, ni, nj);
+    b = body_create(itf == CASE_SLIPPER ? BODY_SLIPPER : BODY_BLOCK, &geo, *ni,
+                    *nj);
     if (!b)
-        return API_ENOMEM; /* a validated case's geometry is accepted */
+        return NULL;
     case_model_elastic(m, itf, &eo);
-    eo.matrix = buf;
+    eo.matrix = matrix;
     eo.matrix_bytes = len;
-    rc = body_set_elastic(b, &eo);
+    *rc = body_set_elastic(b, &eo);
+    return b;
+}
+
+int case_matrix_check_case(const struct case_model *m, int itf, const void *buf,
+                           size_t len, struct api_errors *err)
+{
+    char detail[sizeof(err->e[0].detail)];
+    int ni, nj, rc;
+    struct body *b = part_body(m, itf, buf, len, &ni, &nj, &rc);
+
+    if (!b)
+        return API_ENOMEM;
     if (rc == SOLVER_ENOMEM) {
         rc = API_ENOMEM;
     } else if (rc) {
@@ -298,18 +319,14 @@ int case_matrix_halfspace(const struct case_model *m, int itf,
                           struct api_errors *err)
 {
     struct gap_elastic_options eo;
-    struct gap_elastic *el = NULL;
-    struct slipper_gap *sg = NULL;
-    struct block_gap *bg = NULL;
-    union body_geometry geo;
-    union body_state st;
-    int ni, nj, rc = API_ENOMEM;
+    struct gap_elastic *el;
+    struct body *b;
+    int ni, nj, rc = API_ENOMEM, built;
 
     *out = NULL;
     *len = 0;
     memset(err, 0, sizeof(*err));
-    if (!(m->analysis == CASE_CYCLE ||
-          (m->analysis == CASE_GAP && m->interface == itf))) {
+    if (!has_gap(m, itf)) {
         spec_error(err, "/interface",
                    "this %s gap case has no %s gap: a cycle case or a gap "
                    "case of interface %s has",
@@ -324,22 +341,10 @@ int case_matrix_halfspace(const struct case_model *m, int itf,
                    "moduli in machine/deformation");
         return API_EINVALID;
     }
-    eo.matrix = NULL; /* the built-in faces, whatever the case names */
-    eo.matrix_bytes = 0;
-    case_model_grid(m, itf, &ni, &nj);
-    if (itf == CASE_SLIPPER) {
-        case_model_slipper(m, &geo.slipper, &st.slipper);
-        sg = slipper_gap_create(&geo.slipper, ni, nj);
-        if (sg && slipper_gap_set_elastic(sg, &eo) == SOLVER_OK)
-            el = slipper_gap_elastic(sg);
-    } else {
-        case_model_block(m, &geo.block, &st.block);
-        bg = block_gap_create(&geo.block, ni, nj);
-        if (bg && block_gap_set_elastic(bg, &eo) == SOLVER_OK)
-            el = block_gap_elastic(bg);
-    }
-    /* a validated case's geometry and moduli are accepted: what fails
-     * here is memory */
+    /* the built-in faces, whatever matrix the case names; a validated
+     * case's moduli are accepted, so what fails here is memory */
+    b = part_body(m, itf, NULL, 0, &ni, &nj, &built);
+    el = b && built == SOLVER_OK ? body_elastic(b) : NULL;
     if (el) {
         *len = deflection_matrix_bytes(ni, nj, deflection_extra_loads(el->d));
         *out = *len ? malloc(*len) : NULL;
@@ -351,7 +356,6 @@ int case_matrix_halfspace(const struct case_model *m, int itf,
             *len = 0;
         }
     }
-    slipper_gap_destroy(sg);
-    block_gap_destroy(bg);
+    body_destroy(b);
     return rc;
 }

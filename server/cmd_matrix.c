@@ -134,13 +134,11 @@ static int write_halfspace(const struct matrix_args *o, const char *text,
         digest_sha256_hex(file, bytes, hex);
         fprintf(stderr,
                 "%s: %zu bytes, the %s gap's half-space on a %s grid of "
-                "%dx%d cells, %d extra load%s; its name "
-                "(machine/deformation/%s_matrix_sha256): %s\n",
-                o->out_path, bytes,
-                o->part == CASE_SLIPPER ? "slipper" : "block",
+                "%dx%d cells, %d extra load%s; its name (%s): %s\n",
+                o->out_path, bytes, case_model_interface_name(o->part),
                 info.kind ? "polar" : "unwrapped", info.ni, info.nj,
                 info.n_extra, info.n_extra == 1 ? "" : "s",
-                o->part == CASE_SLIPPER ? "slipper" : "block", hex);
+                case_matrix_pointer(o->part) + 1, hex);
     }
 out:
     free(file);

@@ -35,6 +35,7 @@ struct body_ops {
     /* elastic faces (gap_elastic.h); NULL: the kind has none */
     int (*set_elastic)(void *gap, const struct gap_elastic_options *o);
     const double *(*deflection)(const void *gap);
+    struct gap_elastic *(*elastic)(void *gap);
 };
 
 /* The length across the film grid: the bushing of a piston, the land of a
@@ -140,6 +141,11 @@ static int slipper_set_elastic(void *gap, const struct gap_elastic_options *o)
     return slipper_gap_set_elastic(gap, o);
 }
 
+static struct gap_elastic *slipper_elastic(void *gap)
+{
+    return slipper_gap_elastic(gap);
+}
+
 static const double *slipper_deflection(const void *gap)
 {
     return slipper_gap_deflection(gap);
@@ -196,6 +202,11 @@ static int block_set_elastic(void *gap, const struct gap_elastic_options *o)
     return block_gap_set_elastic(gap, o);
 }
 
+static struct gap_elastic *block_elastic(void *gap)
+{
+    return block_gap_elastic(gap);
+}
+
 static const double *block_deflection(const void *gap)
 {
     return block_gap_deflection(gap);
@@ -225,6 +236,7 @@ static const struct body_ops ops[BODY_KINDS] = {
                      piston_film_mut,
                      piston_errmsg,
                      NULL,
+                     NULL,
                      NULL},
     [BODY_SLIPPER] = {"slipper",
                       3,
@@ -243,7 +255,8 @@ static const struct body_ops ops[BODY_KINDS] = {
                       slipper_film_mut,
                       slipper_errmsg,
                       slipper_set_elastic,
-                      slipper_deflection},
+                      slipper_deflection,
+                      slipper_elastic},
     [BODY_BLOCK] = {"block",
                     3,
                     offsetof(struct block_state, h_m),
@@ -261,7 +274,8 @@ static const struct body_ops ops[BODY_KINDS] = {
                     block_film_mut,
                     block_errmsg,
                     block_set_elastic,
-                    block_deflection},
+                    block_deflection,
+                    block_elastic},
 };
 
 const char *body_kind_name(int kind)
@@ -412,6 +426,11 @@ int body_set_elastic(struct body *b, const struct gap_elastic_options *o)
         return o ? SOLVER_EINVAL : SOLVER_OK;
     b->solved = 0;
     return b->ops->set_elastic(b->gap, o);
+}
+
+struct gap_elastic *body_elastic(struct body *b)
+{
+    return b->ops->elastic ? b->ops->elastic(b->gap) : NULL;
 }
 
 const double *body_deflection(const struct body *b)

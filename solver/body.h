@@ -137,6 +137,10 @@ struct gap_elastic_options;
  * gap's reason in body_errmsg()) or SOLVER_ENOMEM. */
 int body_set_elastic(struct body *b, const struct gap_elastic_options *o);
 
+/* The gap's elastic faces (gap_elastic.h: its deflection handle, for a
+ * matrix file of them); NULL for rigid faces or a kind without them. */
+struct gap_elastic *body_elastic(struct body *b);
+
 /* The deflection of the faces in the film of the last solve (n values at
  * the cell centres, m); NULL for rigid faces. */
 const double *body_deflection(const struct body *b);
