@@ -69,7 +69,7 @@ struct job_record {
     struct job_progress progress;
     int64_t created_ms, started_ms, finished_ms; /* 0: not yet */
     char error_code[32]; /* failed: "solve_failed", "lease_expired" */
-    char error_message[512];
+    char error_message[1024];
     int kept;                   /* 1: the retention never purges it */
     char owner[32];             /* who submitted it: a token id, or
                                    "anonymous" */

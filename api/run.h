@@ -64,7 +64,7 @@ struct run_output {
 struct run_error {
     const char *code;  /* "bad_case", "solve_failed", "stopped",
                           "no_memory" */
-    char message[512]; /* which gap, which angle, why */
+    char message[1024]; /* which gap, which angle, why */
 };
 
 /* Runs the canonical case json[0..len). Returns API_OK with out filled

@@ -108,7 +108,7 @@ struct worker_result {
     struct run_array *fields; /* succeeded: rank 2 */
     size_t n_fields;
     char error_code[32]; /* failed */
-    char error_message[512];
+    char error_message[1024];
 };
 
 /* The upload of one outcome. o is used for WORKER_SUCCEEDED, e for

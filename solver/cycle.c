@@ -324,16 +324,51 @@ static double body_phase(const struct cyc *c, int ib, double phi)
                       : TWO_PI * (ib % c->np) / c->z);
 }
 
-/* Why body ib failed at its angle ph into c->msg; returns rc. */
-static int body_failed(struct cyc *c, int ib, double ph, const char *why,
-                       int rc)
+/* Where plane body ib at positions q (NULL: not known) has tilted onto
+ * its rim, its lowest film below a tenth of its mean: that, with the
+ * film at its three points, into out (else ""). The elastic half-space
+ * slipper does so when its faces are too soft for the dished land's
+ * wedge (docs/validation.md, "How stiff the slipper has to be"), the
+ * first thing an engineer who turns deformation on meets: the message
+ * names it rather than leaving it to the coupled solve's numbers. */
+static void tilt_note(const struct cyc *c, int ib, const double *q, char *out,
+                      size_t osz)
 {
-    char who[32];
+    const struct body *b = c->body[ib];
+    double mean, lowest;
+
+    out[0] = '\0';
+    if (!q || b->kind == BODY_PISTON)
+        return;
+    mean = (q[0] + q[1] + q[2]) / 3.0;
+    lowest = c->fo.h_floor_m - overlap(c, ib, q);
+    if (!(lowest < 0.1 * mean))
+        return;
+    snprintf(out, osz,
+             "tilted onto its rim, its plane %.3g, %.3g, %.3g um above its "
+             "plate at its three points%s: ",
+             q[0] * 1e6, q[1] * 1e6, q[2] * 1e6,
+             b->kind == BODY_SLIPPER && c->m->elastic &&
+                     !c->m->slipper_elastic.matrix
+                 ? " (an elastic half-space slipper too soft for its load "
+                   "tips so: docs/validation.md, \"How stiff the slipper "
+                   "has to be\"; a finite-element matrix of the real part "
+                   "goes in machine.deformation.slipper_matrix_sha256)"
+                 : "");
+}
+
+/* Why body ib failed at its angle ph (at positions q, NULL if not known)
+ * into c->msg; returns rc. */
+static int body_failed(struct cyc *c, int ib, double ph, const double *q,
+                       const char *why, int rc)
+{
+    char who[32], tilt[320];
 
     body_label(c, ib, who, sizeof(who));
+    tilt_note(c, ib, q, tilt, sizeof(tilt));
     snprintf(c->msg, sizeof(c->msg),
-             "%s, revolution %d, shaft angle %.2f deg: %.400s", who, c->rev,
-             cycle__wrap(ph) * 180.0 / M_PI, why);
+             "%s, revolution %d, shaft angle %.2f deg: %s%.400s", who, c->rev,
+             cycle__wrap(ph) * 180.0 / M_PI, tilt, why);
     return rc;
 }
 
@@ -351,7 +386,7 @@ int cycle__temperatures(struct cyc *c, double t)
         rc = film_update_temperature(body_film_mut(b), c->fl, &c->fo);
         c->cost.wall[b->kind] += now() - t0;
         if (rc)
-            return body_failed(c, ib, body_phase(c, ib, phi),
+            return body_failed(c, ib, body_phase(c, ib, phi), NULL,
                                body_film(b)->errmsg, rc);
     }
     return SOLVER_OK;
@@ -416,7 +451,7 @@ int cycle__balance_all(struct cyc *c, double t, const double *y, double *ydot,
         }
         c->cost.wall[b->kind] += now() - t0;
         if (rc)
-            return body_failed(c, ib, ph, why, rc);
+            return body_failed(c, ib, ph, q, why, rc);
         if (full && body_summary(b)->contact_depth_m > CYCLE_COLLAPSE_M)
             return collapsed(c, ib, ph, body_summary(b)->contact_depth_m);
         memcpy(ydot + c->off[ib], body_velocity(b),

@@ -169,7 +169,7 @@ struct cyc {
     struct cycle_ode ode;
     struct cycle_guess guess;
     struct cycle_cost cost;
-    char msg[512];
+    char msg[1024];
 };
 
 static inline struct body *cycle__piston(const struct cyc *c, int k)

@@ -2,7 +2,8 @@
  * test_faults.c: nothing is lost. The real daemon with its real workers,
  * killed with SIGKILL mid-job (a worker, then the daemon itself), stopped
  * with SIGTERM, flooded with 200 concurrent submissions, given a case the
- * solver fails on, a cancel, and a remote worker that stops heart-beating.
+ * solver fails on (and one whose elastic slipper tips, with its long
+ * reason), a cancel, and a remote worker that stops heart-beating.
  *
  * The slow case is the example piston gap on a 256 x 128 grid (about 4 s
  * here); the quick one on its default grid (milliseconds).
@@ -285,6 +286,74 @@ START_TEST(solver_failure_fails_the_job_with_its_reason)
 }
 END_TEST
 
+/* The reference pump on short grids (16 x 6 slipper, 48 x 12 block, 16
+ * x 8 piston; 2 degree steps, two revolutions) with machine.deformation
+ * on and its defaults: the half-space slipper tips onto its rim at 106
+ * degrees of revolution 1 (docs/validation.md, about 5 s here). */
+static char *tipping_slipper_case(void)
+{
+    char *text = read_example("api/examples/reference-75cc.json"), *out;
+    cJSON *c = cJSON_Parse(text), *nu, *g;
+
+    free(text);
+    ck_assert_ptr_nonnull(c);
+    cJSON_AddTrueToObject(cJSON_AddObjectToObject(
+                              cJSON_GetObjectItem(c, "machine"), "deformation"),
+                          "enabled");
+    nu = cJSON_GetObjectItem(c, "numerics");
+    g = cJSON_GetObjectItem(nu, "grid");
+    cJSON_ReplaceItemInObject(g, "block",
+                              cJSON_CreateIntArray((const int[]){48, 12}, 2));
+    cJSON_ReplaceItemInObject(g, "slipper",
+                              cJSON_CreateIntArray((const int[]){16, 6}, 2));
+    cJSON_ReplaceItemInObject(g, "piston",
+                              cJSON_CreateIntArray((const int[]){16, 8}, 2));
+    cJSON_ReplaceItemInObject(nu, "step_deg", cJSON_CreateNumber(2));
+    cJSON_ReplaceItemInObject(nu, "revolutions", cJSON_CreateNumber(2));
+    out = cJSON_PrintUnformatted(c);
+    cJSON_Delete(c);
+    ck_assert_ptr_nonnull(out);
+    return out;
+}
+
+/* A cycle whose elastic slipper tips onto its rim fails with a message
+ * that says so (its plane at its three points and where the docs say
+ * why) before the coupled solve's numbers, and the whole of it, longer
+ * than the 511 characters a worker's report once allowed, reaches the
+ * job as the worker wrote it, ending in the coupled solve's tolerance. */
+START_TEST(a_tipping_slipper_fails_saying_so)
+{
+    struct tmpdir t;
+    struct daemon d = {0};
+    struct api a;
+    struct reply r;
+    char *c = tipping_slipper_case(), id[64];
+    const char *msg, *tilt;
+
+    tmpdir_make(&t);
+    daemon_start(&d, &t, (const char *const[]){"--workers", "1", NULL});
+    api_open(&a, &d, NULL);
+    submit(&a, c, id, sizeof(id));
+    ck_assert_str_eq(wait_state(&a, id, "succeeded,failed", 120), "failed");
+    get_job(&a, id, &r);
+    ck_assert_str_eq(jstr(r.json, "error/code"), "solve_failed");
+    msg = jstr(r.json, "error/message");
+    tilt = strstr(msg, "slipper 0, revolution 1");
+    ck_assert_msg(tilt && strstr(tilt, ": tilted onto its rim, its plane ") &&
+                      strstr(tilt, "\"How stiff the slipper has to be\"") &&
+                      strstr(tilt, "slipper_matrix_sha256"),
+                  "%s", msg);
+    ck_assert_msg(strlen(msg) > 511 && strstr(msg, "film and deflection") &&
+                      strstr(msg, "(tolerance 1e-09 m)"),
+                  "%zu characters: %s", strlen(msg), msg);
+    reply_free(&r);
+    api_close(&a);
+    stop_daemon(&d);
+    free(c);
+    tmpdir_remove(&t);
+}
+END_TEST
+
 START_TEST(cancel_stops_the_worker_within_a_second)
 {
     struct tmpdir t;
@@ -493,6 +562,7 @@ Suite *faults_suite(void)
 
     tcase_set_timeout(tc, 240);
     tcase_add_test(tc, solver_failure_fails_the_job_with_its_reason);
+    tcase_add_test(tc, a_tipping_slipper_fails_saying_so);
     tcase_add_test(tc, expired_leases_requeue_then_fail_with_the_reason);
     tcase_add_test(tc, cancel_stops_the_worker_within_a_second);
     tcase_add_test(tc,
