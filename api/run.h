@@ -62,8 +62,8 @@ struct run_output {
 };
 
 struct run_error {
-    const char *code;  /* "bad_case", "solve_failed", "stopped",
-                          "no_memory" */
+    const char *code;   /* "bad_case", "solve_failed", "stopped",
+                           "no_memory" */
     char message[1024]; /* which gap, which angle, why */
 };
 
