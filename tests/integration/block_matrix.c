@@ -17,32 +17,58 @@
 #include "solver/deflection.h"
 #include "solver/gap_elastic.h"
 
-char *block_matrix_case(int ni, int nj, const char *sha256)
+cJSON *block_matrix_example(const char *rel, cJSON **deformation)
 {
-    char *text = read_example("api/examples/gap-block.json"), *out;
-    cJSON *c = cJSON_Parse(text), *d, *g;
+    char *text = read_example(rel);
+    cJSON *c = cJSON_Parse(text);
 
     free(text);
     ck_assert_ptr_nonnull(c);
-    d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
-                                "deformation");
-    cJSON_AddTrueToObject(d, "enabled");
-    if (sha256)
-        cJSON_AddStringToObject(d, "block_matrix_sha256", sha256);
-    g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
-    cJSON_AddItemToObject(g, "block",
-                          cJSON_CreateIntArray((const int[]){ni, nj}, 2));
-    out = cJSON_PrintUnformatted(c);
+    if (deformation) {
+        *deformation = cJSON_AddObjectToObject(
+            cJSON_GetObjectItem(c, "machine"), "deformation");
+        ck_assert_ptr_nonnull(*deformation);
+        cJSON_AddTrueToObject(*deformation, "enabled");
+    }
+    return c;
+}
+
+char *block_matrix_print(cJSON *c)
+{
+    char *out = cJSON_PrintUnformatted(c);
+
     cJSON_Delete(c);
     ck_assert_ptr_nonnull(out);
     return out;
 }
 
-unsigned char *block_matrix_halfspace(const char *json, double factor,
-                                      size_t *len)
+char *block_matrix_case(int ni, int nj, const char *sha256)
+{
+    cJSON *d, *c = block_matrix_example("api/examples/gap-block.json", &d), *g;
+
+    if (sha256)
+        cJSON_AddStringToObject(d, "block_matrix_sha256", sha256);
+    g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
+    cJSON_AddItemToObject(g, "block",
+                          cJSON_CreateIntArray((const int[]){ni, nj}, 2));
+    return block_matrix_print(c);
+}
+
+struct case_model *block_matrix_model(const char *json)
 {
     struct case_model *m = malloc(sizeof(*m));
     struct api_errors *e = malloc(sizeof(*e));
+
+    ck_assert(m && e);
+    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
+    free(e);
+    return m;
+}
+
+unsigned char *block_matrix_halfspace(const char *json, double factor,
+                                      size_t *len)
+{
+    struct case_model *m = block_matrix_model(json);
     struct gap_elastic_options eo;
     struct block_geometry geo;
     struct block_state st;
@@ -55,8 +81,6 @@ unsigned char *block_matrix_halfspace(const char *json, double factor,
     size_t i, j, n;
     int ni, nj;
 
-    ck_assert(m && e);
-    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
     case_model_block(m, &geo, &st);
     case_model_grid(m, CASE_BLOCK, &ni, &nj);
     case_model_fluid(m, &fl);
@@ -86,7 +110,6 @@ unsigned char *block_matrix_halfspace(const char *json, double factor,
     }
     block_gap_destroy(g);
     free(m);
-    free(e);
     return buf;
 }
 
@@ -173,11 +196,18 @@ void block_matrix_corrupted_job(struct api *a, const char *db, int ni, int nj,
 
 cJSON *block_matrix_run_job(struct api *a, const char *case_json)
 {
-    struct reply r;
-    char id[64], path[128];
-    cJSON *result;
+    char id[64];
 
     submit(a, case_json, id, sizeof(id));
+    return block_matrix_job_result(a, id);
+}
+
+cJSON *block_matrix_job_result(struct api *a, const char *id)
+{
+    struct reply r;
+    char path[128];
+    cJSON *result;
+
     if (strcmp(wait_state(a, id, "succeeded,failed", 120), "succeeded")) {
         /* the job's own reason, not just its state */
         snprintf(path, sizeof(path), "/v1/jobs/%s", id);

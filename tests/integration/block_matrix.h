@@ -20,10 +20,23 @@
 
 #include "harness.h"
 
+/* The example case rel (as read_example() finds it) parsed; if
+ * deformation is not NULL, with its faces elastic: machine/deformation
+ * added with enabled true, given in *deformation for the matrices it
+ * names. The caller deletes it or gives it to block_matrix_print(). */
+cJSON *block_matrix_example(const char *rel, cJSON **deformation);
+
+/* Case c as compact JSON (malloc'd); deletes c. */
+char *block_matrix_print(cJSON *c);
+
 /* api/examples/gap-block.json with the half-space faces on, on an ni x nj
  * block grid, and, if sha256 is not NULL, naming that matrix (malloc'd
  * JSON). */
 char *block_matrix_case(int ni, int nj, const char *sha256);
+
+/* Case json parsed (malloc'd; the caller frees it); fails the test
+ * unless it is a valid case. */
+struct case_model *block_matrix_model(const char *json);
 
 /* The matrix file of the faces of case json (see above), every
  * coefficient times factor; *len its bytes. malloc'd. */
@@ -58,6 +71,11 @@ void block_matrix_assert_same(const cJSON *a, const cJSON *b, double tol,
 /* Submits case_json to a, runs it, returns its result's summary
  * ("result"; the caller frees it); fails the test unless it succeeds. */
 cJSON *block_matrix_run_job(struct api *a, const char *case_json);
+
+/* Waits for job id on a to end (120 s at most) and returns its result's
+ * summary ("result"; the caller frees it); fails the test, with the
+ * job's own reason, unless it succeeds. */
+cJSON *block_matrix_job_result(struct api *a, const char *id);
 
 /* Fails the test unless a submission of case_json to a is a 422 whose
  * first error is at pointer with each of want (NULL-ended) in its

@@ -23,7 +23,8 @@
  * (a second cycle naming a slipper matrix that is not stored is
  * refused at the slipper's pointer), and one on small grids runs its two
  * revolutions (about 5 s each job) with each file on its part
- * (a_cycle_runs_on_both).
+ * (a_cycle_runs_on_both; the same cycle on a Slurm worker:
+ * test_slurm.c). The files and the cycle are slipper_matrix.h's.
  * Every response is checked against api/openapi.json by the harness.
  */
 #include <check.h>
@@ -34,14 +35,10 @@
 #include <unistd.h>
 
 #include "api/case_matrix.h"
-#include "api/case_model.h"
 #include "block_matrix.h"
 #include "harness.h"
+#include "slipper_matrix.h"
 #include "server/digest.h"
-#include "solver/block_gap.h"
-#include "solver/deflection.h"
-#include "solver/gap_elastic.h"
-#include "solver/slipper_gap.h"
 #include "tests/unit/suites.h"
 #include "tests/unit/testrepo.h"
 
@@ -52,79 +49,16 @@
  * ni x nj grid, naming the slipper matrix sha256 (unless NULL). */
 static char *slipper_case(int elastic, int ni, int nj, const char *sha256)
 {
-    char *text = read_example("api/examples/gap-slipper.json"), *out;
-    cJSON *c = cJSON_Parse(text), *d, *g;
+    cJSON *d = NULL, *c, *g;
 
-    free(text);
-    ck_assert_ptr_nonnull(c);
-    if (elastic) {
-        d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
-                                    "deformation");
-        cJSON_AddTrueToObject(d, "enabled");
-        if (sha256)
-            cJSON_AddStringToObject(d, "slipper_matrix_sha256", sha256);
-    }
+    c = block_matrix_example("api/examples/gap-slipper.json",
+                             elastic ? &d : NULL);
+    if (elastic && sha256)
+        cJSON_AddStringToObject(d, "slipper_matrix_sha256", sha256);
     g = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "numerics"), "grid");
     cJSON_AddItemToObject(g, "slipper",
                           cJSON_CreateIntArray((const int[]){ni, nj}, 2));
-    out = cJSON_PrintUnformatted(c);
-    cJSON_Delete(c);
-    ck_assert_ptr_nonnull(out);
-    return out;
-}
-
-/* Every coefficient of the matrix file buf (len bytes, nj cells across:
- * K and the extra loads' columns) times factor: the faces at 1/factor
- * times the modulus. */
-static void scale_file(unsigned char *buf, size_t len, int nj, double factor)
-{
-    size_t k;
-
-    for (k = 32 + 8 * (size_t)(nj + 1); k < len; k += 8) {
-        double v;
-
-        memcpy(&v, buf + k, 8); /* little-endian host */
-        v *= factor;
-        memcpy(buf + k, &v, 8);
-    }
-}
-
-/* The half-space matrix file of the slipper gap of case json (elastic),
- * with the pocket's column, or, if !pocket, without it (byte 20 then 0,
- * the file K alone); *len bytes, malloc'd. */
-static unsigned char *slipper_file(const char *json, int pocket, size_t *len)
-{
-    struct case_model *m = malloc(sizeof(*m));
-    struct api_errors *e = malloc(sizeof(*e));
-    struct gap_elastic_options eo;
-    struct slipper_geometry geo;
-    struct slipper_state st;
-    struct slipper_gap *g;
-    unsigned char *buf;
-    int ni, nj;
-
-    ck_assert(m && e);
-    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
-    case_model_slipper(m, &geo, &st);
-    case_model_grid(m, CASE_SLIPPER, &ni, &nj);
-    ck_assert(case_model_elastic(m, CASE_SLIPPER, &eo));
-    g = slipper_gap_create(&geo, ni, nj);
-    ck_assert_ptr_nonnull(g);
-    ck_assert_int_eq(slipper_gap_set_elastic(g, &eo), 0);
-    ck_assert_int_eq(deflection_extra_loads(slipper_gap_elastic(g)->d), 1);
-    *len = deflection_matrix_bytes(ni, nj, 1);
-    buf = malloc(*len);
-    ck_assert_ptr_nonnull(buf);
-    ck_assert_int_eq(
-        deflection_write_matrix(slipper_gap_elastic(g)->d, buf, *len), 0);
-    if (!pocket) {
-        buf[20] = 0;
-        *len -= 8 * (size_t)ni * (size_t)nj;
-    }
-    slipper_gap_destroy(g);
-    free(m);
-    free(e);
-    return buf;
+    return block_matrix_print(c);
 }
 
 /* a and b agree on F_z, leakage and the deflection's range within tol. */
@@ -159,7 +93,7 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     cJSON *a, *b, *c, *d;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
-    K = slipper_file(plain, 1, &len);
+    K = slipper_matrix_file(plain, 1, &len);
     digest_sha256_hex(K, len, hex);
     ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     ck_assert_str_eq(jstr(r.json, "sha256"), hex);
@@ -171,7 +105,7 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     /* after another file (no extra load), the same file again (200,
      * stored already) says its own: the reply is the file's header, not
      * what the last upload left */
-    bare = slipper_file(plain, 0, &bare_len);
+    bare = slipper_matrix_file(plain, 0, &bare_len);
     ck_assert_int_eq(block_matrix_put(&f.a, bare, bare_len, NULL, &r), 201);
     ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 0);
     reply_free(&r);
@@ -191,7 +125,7 @@ START_TEST(slipper_matrix_runs_as_the_halfspace)
     ck_assert(jnum(b, "w_max_m") > 0.0);
     /* every coefficient doubled (the faces at half the modulus): the job
      * runs with the file, not with the half-space */
-    scale_file(K, len, NJ, 2.0);
+    slipper_matrix_scale(K, len, 2.0);
     digest_sha256_hex(K, len, hex);
     ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     reply_free(&r);
@@ -232,7 +166,7 @@ START_TEST(slipper_matrix_errors)
     fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
     /* a matrix of another grid: stored, refused by the case, both grids
      * named */
-    K = slipper_file(coarse, 1, &len);
+    K = slipper_matrix_file(coarse, 1, &len);
     ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     reply_free(&r);
     digest_sha256_hex(K, len, hex);
@@ -244,7 +178,7 @@ START_TEST(slipper_matrix_errors)
     /* the slipper's grid without the pocket's column: a file of its own
      * (no extra load, as a block's), refused by a slipper gap */
     plain = slipper_case(1, NI, NJ, NULL);
-    K = slipper_file(plain, 0, &len);
+    K = slipper_matrix_file(plain, 0, &len);
     ck_assert_int_eq(block_matrix_put(&f.a, K, len, NULL, &r), 201);
     ck_assert_int_eq((int)jnum(r.json, "extra_loads"), 0);
     reply_free(&r);
@@ -266,85 +200,24 @@ START_TEST(slipper_matrix_errors)
 }
 END_TEST
 
-/* api/examples/reference-75cc.json, elastic, on small grids (the block
- * 24 x 9, the slipper and the piston 16 x 8), in 2 degree steps,
- * isothermal and with a fluid of constant viscosity in pressure (where
- * the bronze-on-steel slipper runs: docs/validation.md, "What stops
- * it"), naming the two matrices (unless NULL): 2 revolutions in about
- * 5 s. */
-static char *cycle_case(const char *block_hex, const char *slipper_hex)
-{
-    char *text = read_example("api/examples/reference-75cc.json"), *out;
-    cJSON *c = cJSON_Parse(text), *d, *g, *nu;
-
-    free(text);
-    ck_assert_ptr_nonnull(c);
-    d = cJSON_AddObjectToObject(cJSON_GetObjectItem(c, "machine"),
-                                "deformation");
-    cJSON_AddTrueToObject(d, "enabled");
-    if (block_hex)
-        cJSON_AddStringToObject(d, "block_matrix_sha256", block_hex);
-    if (slipper_hex)
-        cJSON_AddStringToObject(d, "slipper_matrix_sha256", slipper_hex);
-    nu = cJSON_GetObjectItem(c, "numerics");
-    g = cJSON_GetObjectItem(nu, "grid");
-    cJSON_ReplaceItemInObject(g, "block",
-                              cJSON_CreateIntArray((const int[]){24, 9}, 2));
-    cJSON_ReplaceItemInObject(g, "slipper",
-                              cJSON_CreateIntArray((const int[]){16, 8}, 2));
-    cJSON_ReplaceItemInObject(g, "piston",
-                              cJSON_CreateIntArray((const int[]){16, 8}, 2));
-    cJSON_ReplaceItemInObject(nu, "step_deg", cJSON_CreateNumber(2));
-    cJSON_ReplaceItemInObject(nu, "fields_every_deg", cJSON_CreateNumber(20));
-    cJSON_ReplaceItemInObject(nu, "revolutions", cJSON_CreateNumber(2));
-    cJSON_ReplaceItemInObject(nu, "thermal", cJSON_CreateFalse());
-    cJSON_ReplaceItemInObject(cJSON_GetObjectItem(c, "fluid"), "alpha_p_1_Pa",
-                              cJSON_CreateNumber(0));
-    out = cJSON_PrintUnformatted(c);
-    cJSON_Delete(c);
-    ck_assert_ptr_nonnull(out);
-    return out;
-}
-
-/* The block's half-space matrix file of the (cycle) case json, on its
- * block grid (case_matrix_halfspace()), every coefficient times factor;
- * *len bytes, malloc'd. */
-static unsigned char *block_file(const char *json, double factor, size_t *len)
-{
-    struct case_model *m = malloc(sizeof(*m));
-    struct api_errors *e = malloc(sizeof(*e));
-    unsigned char *buf;
-    int ni, nj;
-
-    ck_assert(m && e);
-    ck_assert_int_eq(case_model_parse(json, strlen(json), m, e), API_OK);
-    ck_assert_int_eq(case_matrix_halfspace(m, CASE_BLOCK, &buf, len, e),
-                     API_OK);
-    case_model_grid(m, CASE_BLOCK, &ni, &nj);
-    scale_file(buf, *len, nj, factor);
-    free(m);
-    free(e);
-    return buf;
-}
-
 START_TEST(a_cycle_names_both)
 {
     struct harness_fixture f;
     struct reply r;
     char bhex[DIGEST_SHA256_HEX], shex[DIGEST_SHA256_HEX], path[128];
-    char *cycle = cycle_case(NULL, NULL), *c, id[64];
+    char *cycle = slipper_matrix_cycle_case(NULL, NULL), *c, id[64];
     unsigned char *KB, *KS;
     size_t lb, ls;
 
     fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
-    KB = block_file(cycle, 1.0, &lb);
-    KS = slipper_file(cycle, 1, &ls);
+    KB = slipper_matrix_block_file(cycle, 1.0, &lb);
+    KS = slipper_matrix_file(cycle, 1, &ls);
     digest_sha256_hex(KB, lb, bhex);
     digest_sha256_hex(KS, ls, shex);
     ck_assert_int_eq(block_matrix_put(&f.a, KB, lb, NULL, &r), 201);
     reply_free(&r);
     /* the slipper's not stored yet: refused at its pointer */
-    c = cycle_case(bhex, shex);
+    c = slipper_matrix_cycle_case(bhex, shex);
     refused_at_slipper(&f.a, c, (const char *const[]){"PUT", NULL});
     ck_assert_int_eq(block_matrix_put(&f.a, KS, ls, NULL, &r), 201);
     reply_free(&r);
@@ -360,7 +233,7 @@ START_TEST(a_cycle_names_both)
     reply_free(&r);
     free(c);
     /* the two swapped: each checked against its own part */
-    c = cycle_case(shex, bhex);
+    c = slipper_matrix_cycle_case(shex, bhex);
     api_call(&f.a, "POST", "/v1/jobs", c, NULL, &r);
     ck_assert_msg(r.status == 422, "%ld %s", r.status, r.raw.body.data);
     ck_assert_str_eq(
@@ -418,54 +291,31 @@ START_TEST(a_cycle_runs_on_both)
      * (M_SB) and 25 % (Q_SB). With the slipper at the case's moduli
      * (its file not used) Q_SG is 12.5 % more (5.70 against 4.99 l/min);
      * with the block's built-in half-space Q_SB is 0.43 l/min against
-     * 0.11.
-     * The block's file is its half-space at twice the modulus: a
-     * finite-element matrix has no shares (gap_elastic.h: a kidney loads
-     * the valve plate alone), and this cycle with the full half-space's
-     * coefficients as its file stops in revolution 2 at 304 deg, the
-     * block's balance stalled. */
-    static const char *const six[] = {"Q_SK_l_min", "Q_SG_l_min", "Q_SB_l_min",
-                                      "M_SK_Nm",    "M_SG_Nm",    "M_SB_Nm"};
-    static const double tol[] = {2e-3, 2e-3, 0.25, 2e-3, 2e-3, 0.05};
+     * 0.11. The two files: slipper_matrix_cycle_files(). */
+    static const double tol[SLIPPER_MATRIX_FIGURES] = {2e-3, 2e-3, 0.25,
+                                                       2e-3, 2e-3, 0.05};
     struct harness_fixture f;
-    struct reply r;
-    char bhex[DIGEST_SHA256_HEX], shex[DIGEST_SHA256_HEX];
-    char *plain = cycle_case(NULL, NULL), *block_only, *stiff, *both;
-    unsigned char *KB, *KS;
-    size_t lb, ls, k;
+    struct slipper_matrix_files fs;
+    char *plain = slipper_matrix_cycle_case(NULL, NULL), *block_only, *stiff;
+    char *both;
     cJSON *a, *b;
 
     fixture_up(&f, (const char *const[]){"--workers", "1", NULL});
-    KB = block_file(plain, 0.5, &lb);
-    KS = slipper_file(plain, 1, &ls);
-    scale_file(KS, ls, 8, 0.5); /* cycle_case(): the slipper 16 x 8 */
-    digest_sha256_hex(KB, lb, bhex);
-    digest_sha256_hex(KS, ls, shex);
-    ck_assert_int_eq(block_matrix_put(&f.a, KB, lb, NULL, &r), 201);
-    reply_free(&r);
-    ck_assert_int_eq(block_matrix_put(&f.a, KS, ls, NULL, &r), 201);
-    reply_free(&r);
-    block_only = cycle_case(bhex, NULL);
+    slipper_matrix_cycle_files(&f.a, plain, &fs);
+    block_only = slipper_matrix_cycle_case(fs.block_hex, NULL);
     stiff = slipper_moduli_times(block_only, 2.0);
-    both = cycle_case(bhex, shex);
+    both = slipper_matrix_cycle_case(fs.block_hex, fs.slipper_hex);
     a = block_matrix_run_job(&f.a, stiff);
     b = block_matrix_run_job(&f.a, both);
-    for (k = 0; k < sizeof(six) / sizeof(six[0]); k++) {
-        double x = jnum(a, six[k]), y = jnum(b, six[k]);
-
-        ck_assert_msg(
-            isfinite(x) && isfinite(y) && block_matrix_rel(x, y) <= tol[k],
-            "%s: the slipper's moduli doubled %.9g, its file halved %.9g",
-            six[k], x, y);
-    }
+    slipper_matrix_assert_cycle(a, b, tol, "the slipper's moduli doubled",
+                                "its file halved");
     cJSON_Delete(a);
     cJSON_Delete(b);
     free(block_only);
     free(stiff);
     free(both);
     free(plain);
-    free(KB);
-    free(KS);
+    slipper_matrix_files_free(&fs);
     fixture_down(&f);
 }
 END_TEST
@@ -481,7 +331,7 @@ START_TEST(solve_command_takes_the_slipper_file)
     int rc;
 
     tmpdir_make(&t);
-    K = slipper_file(plain, 1, &len);
+    K = slipper_matrix_file(plain, 1, &len);
     digest_sha256_hex(K, len, hex);
     tmpdir_path(&t, "slipper.sgdefl", file, sizeof(file));
     tmpdir_path(&t, "case.json", case_path, sizeof(case_path));
@@ -559,7 +409,7 @@ START_TEST(matrix_command_writes_the_halfspace)
 {
     /* `swashgap matrix` writes each part's built-in half-space: the
      * slipper's the bytes the solver's own writer makes of its gap (with
-     * the pocket's column: slipper_file()), the block's those of
+     * the pocket's column: slipper_matrix_file()), the block's those of
      * case_matrix_halfspace(); and it says its size, grid, extra loads
      * and name; a case
      * without deformation, a part without elastic faces, a gap case of
@@ -568,7 +418,7 @@ START_TEST(matrix_command_writes_the_halfspace)
     char case_path[600], file[600], tmp[620], hex[DIGEST_SHA256_HEX];
     char *slipper = slipper_case(1, 16, 8, NULL),
          *rigid = slipper_case(0, 16, 8, NULL);
-    char *cycle = cycle_case(NULL, NULL), *err = NULL, *got;
+    char *cycle = slipper_matrix_cycle_case(NULL, NULL), *err = NULL, *got;
     unsigned char *want;
     size_t want_len, got_len;
     int rc;
@@ -581,7 +431,7 @@ START_TEST(matrix_command_writes_the_halfspace)
     put_text(case_path, slipper);
     rc = matrix_command(case_path, "slipper", file, &err);
     ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
-    want = slipper_file(slipper, 1, &want_len);
+    want = slipper_matrix_file(slipper, 1, &want_len);
     got = test_read_file(file, &got_len);
     ck_assert_ptr_nonnull(got);
     ck_assert_uint_eq(got_len, want_len);
@@ -599,7 +449,7 @@ START_TEST(matrix_command_writes_the_halfspace)
     put_text(case_path, cycle);
     rc = matrix_command(case_path, "block", file, &err);
     ck_assert_msg(rc == 0, "exit %d: %s", rc, err);
-    want = block_file(cycle, 1.0, &want_len);
+    want = slipper_matrix_block_file(cycle, 1.0, &want_len);
     got = test_read_file(file, &got_len);
     ck_assert_ptr_nonnull(got);
     ck_assert_uint_eq(got_len, want_len);
