@@ -7,8 +7,9 @@
  * leaves no Slurm job behind, an idle one holds none after its workers'
  * idle time, a block gap whose faces are an uploaded influence matrix
  * runs on a Slurm worker as `swashgap solve --block-matrix` runs it
- * here. The worker token is in no command line and no squeue or
- * scontrol output.
+ * here, and a cycle naming both a block and a slipper matrix runs there
+ * as `swashgap solve --block-matrix --slipper-matrix` runs it here. The
+ * worker token is in no command line and no squeue or scontrol output.
  *
  * The cluster is started once for the "cluster" test case (an unchecked
  * fixture, in the runner's process) while the runner holds the lock
@@ -35,6 +36,7 @@
 #include "block_matrix.h"
 #include "harness.h"
 #include "server/digest.h"
+#include "slipper_matrix.h"
 #include "server/subproc.h"
 #include "tests/unit/suites.h"
 #include "tests/unit/testcase.h"
@@ -549,21 +551,29 @@ static void write_scratch(const struct tmpdir *t, const char *name,
     ck_assert_int_eq(fclose(fp), 0);
 }
 
-/* `swashgap solve CASE --no-fields [--block-matrix FILE]` of case_json
- * here, outside the daemon: its result (caller frees). */
+/* `swashgap solve CASE --no-fields [--block-matrix FILE] [--slipper-matrix
+ * FILE]` of case_json here, outside the daemon, each file given unless
+ * its path is NULL: its result (caller frees). */
 static cJSON *solve_here(const struct tmpdir *t, const char *case_json,
-                         const char *matrix_path)
+                         const char *block_path, const char *slipper_path)
 {
     char case_path[600], *out = NULL, *err = NULL;
-    const char *argv[] = {"solve",          case_path,   "--no-fields",
-                          "--block-matrix", matrix_path, NULL};
+    const char *argv[8] = {"solve", case_path, "--no-fields"};
+    size_t n = 3;
     cJSON *doc, *result;
     int rc;
 
     write_scratch(t, "case.json", case_json, strlen(case_json), case_path,
                   sizeof(case_path));
-    if (!matrix_path)
-        argv[3] = NULL;
+    if (block_path) {
+        argv[n++] = "--block-matrix";
+        argv[n++] = block_path;
+    }
+    if (slipper_path) {
+        argv[n++] = "--slipper-matrix";
+        argv[n++] = slipper_path;
+    }
+    argv[n] = NULL;
     rc = swashgap_run_err(argv, &out, &err);
     ck_assert_msg(rc == 0, "swashgap solve: exit %d: %s", rc, err);
     doc = cJSON_Parse(out);
@@ -573,6 +583,23 @@ static cJSON *solve_here(const struct tmpdir *t, const char *case_json,
     cJSON_Delete(doc);
     free(out);
     free(err);
+    return result;
+}
+
+/* The result (a result summary's "result", caller frees) of job id,
+ * which must succeed on a Slurm worker (the daemon's and the workers'
+ * logs printed if it does not). */
+static cJSON *slurm_result(struct fixture *f, const char *id)
+{
+    struct reply r;
+    cJSON *result;
+
+    if (strcmp(wait_state(&f->a, id, "succeeded,failed", 120), "succeeded"))
+        dump_all(&f->d, &f->t);
+    result = block_matrix_job_result(&f->a, id);
+    get_job(&f->a, id, &r);
+    assert_slurm_name(jstr(r.json, "worker"));
+    reply_free(&r);
     return result;
 }
 
@@ -586,7 +613,7 @@ START_TEST(block_matrix_job_runs_on_a_slurm_worker)
 {
     struct fixture f;
     struct reply r;
-    char hex[DIGEST_SHA256_HEX], id[64], path[128], file[600];
+    char hex[DIGEST_SHA256_HEX], id[64], file[600];
     char *plain, *named;
     unsigned char *K;
     size_t len;
@@ -604,26 +631,15 @@ START_TEST(block_matrix_job_runs_on_a_slurm_worker)
     submit(&f.a, named, id, sizeof(id));
     /* while Slurm starts a worker: the same case here, the same file */
     write_scratch(&f.t, "block.sgdefl", K, len, file, sizeof(file));
-    here = solve_here(&f.t, named, file);
-    halfspace = solve_here(&f.t, plain, NULL);
-    if (strcmp(wait_state(&f.a, id, "succeeded,failed", 120), "succeeded"))
-        dump_all(&f.d, &f.t);
-    get_job(&f.a, id, &r);
-    ck_assert_str_eq(jstr(r.json, "state"), "succeeded");
-    assert_slurm_name(jstr(r.json, "worker"));
-    reply_free(&r);
-    snprintf(path, sizeof(path), "/v1/jobs/%s/result", id);
-    api_call(&f.a, "GET", path, NULL, NULL, &r);
-    ck_assert_int_eq(r.status, 200);
-    there =
-        cJSON_GetObjectItem(cJSON_GetObjectItem(r.json, "summary"), "result");
+    here = solve_here(&f.t, named, file, NULL);
+    halfspace = solve_here(&f.t, plain, NULL, NULL);
+    there = slurm_result(&f, id);
     block_matrix_assert_same(here, there, 1e-9, "swashgap solve",
                              "the Slurm worker");
     ck_assert_msg(block_matrix_rel(jnum(halfspace, "Q_case_m3_s"),
                                    jnum(there, "Q_case_m3_s")) > 1e-2,
                   "leakage %.6g m3/s with the matrix, %.6g without",
                   jnum(there, "Q_case_m3_s"), jnum(halfspace, "Q_case_m3_s"));
-    reply_free(&r);
     /* another matrix, corrupted on disk after its upload: the Slurm
      * worker's fetch (over TCP, with its token) finds the bytes are not
      * the name's and fails the job with the reason */
@@ -634,9 +650,64 @@ START_TEST(block_matrix_job_runs_on_a_slurm_worker)
     reply_free(&r);
     cJSON_Delete(here);
     cJSON_Delete(halfspace);
+    cJSON_Delete(there);
     free(K);
     free(named);
     free(plain);
+    down(&f);
+}
+END_TEST
+
+/* A cycle that names both parts' matrices (slipper_matrix.h: each its
+ * half-space at twice the modulus; 2 revolutions, about 5 s) runs on a
+ * Slurm worker, which fetches both over TCP with its token, and gives
+ * what `swashgap solve --block-matrix --slipper-matrix` gives here with
+ * the same two files: the six figures within 1e-9 relative (measured:
+ * the same to the last bit, the same binary running the same steps on
+ * the same machine). The slipper's file matters: the same cycle here
+ * without it (the slipper's built-in half-space at the case's moduli)
+ * differs in Q_SG by more than 1 % (measured 12.5 %: 5.70 against 4.98
+ * l/min). */
+START_TEST(both_matrices_job_runs_on_a_slurm_worker)
+{
+    static const double same[SLIPPER_MATRIX_FIGURES] = {1e-9, 1e-9, 1e-9,
+                                                        1e-9, 1e-9, 1e-9};
+    struct fixture f;
+    struct slipper_matrix_files fs;
+    char id[64], block[600], slipper[600];
+    char *plain, *both, *block_only;
+    cJSON *here, *without, *there;
+
+    if (!cluster_ready())
+        return;
+    up(&f, "1", "5");
+    plain = slipper_matrix_cycle_case(NULL, NULL);
+    slipper_matrix_cycle_files(&f.a, plain, &fs);
+    both = slipper_matrix_cycle_case(fs.block_hex, fs.slipper_hex);
+    block_only = slipper_matrix_cycle_case(fs.block_hex, NULL);
+    submit(&f.a, both, id, sizeof(id));
+    /* while Slurm starts a worker: the same cycle here with the same
+     * files, and without the slipper's */
+    write_scratch(&f.t, "block.sgdefl", fs.block, fs.block_len, block,
+                  sizeof(block));
+    write_scratch(&f.t, "slipper.sgdefl", fs.slipper, fs.slipper_len, slipper,
+                  sizeof(slipper));
+    here = solve_here(&f.t, both, block, slipper);
+    without = solve_here(&f.t, block_only, block, NULL);
+    there = slurm_result(&f, id);
+    slipper_matrix_assert_cycle(here, there, same, "swashgap solve",
+                                "the Slurm worker");
+    ck_assert_msg(block_matrix_rel(jnum(without, "Q_SG_l_min"),
+                                   jnum(there, "Q_SG_l_min")) > 1e-2,
+                  "Q_SG %.6g l/min with the slipper's file, %.6g without",
+                  jnum(there, "Q_SG_l_min"), jnum(without, "Q_SG_l_min"));
+    cJSON_Delete(here);
+    cJSON_Delete(without);
+    cJSON_Delete(there);
+    free(block_only);
+    free(both);
+    free(plain);
+    slipper_matrix_files_free(&fs);
     down(&f);
 }
 END_TEST
@@ -773,6 +844,7 @@ Suite *slurm_suite(void)
     tcase_add_test(tc, stopped_daemon_leaves_no_slurm_job);
     tcase_add_test(tc, idle_daemon_holds_no_slurm_job);
     tcase_add_test(tc, block_matrix_job_runs_on_a_slurm_worker);
+    tcase_add_test(tc, both_matrices_job_runs_on_a_slurm_worker);
     suite_add_tcase(s, tc);
     tcase_set_timeout(opt, 60);
     tcase_add_test(opt, worker_ends_itself_when_idle);
