@@ -1,6 +1,6 @@
 /*
  * block_matrix.h: influence matrices for the block gap in integration
- * tests (test_matrices.c, test_slurm.c): the case of
+ * tests (test_matrices.c, test_slurm.c, slipper_matrix.c): the case of
  * api/examples/gap-block.json with its half-space faces on, the matrix
  * file of those faces written by the solver's deflection_write_matrix(),
  * and its upload.
