@@ -149,6 +149,15 @@ static void check_gap_needs(const struct case_model *m, struct api_errors *err)
         spec_error(err, "/machine/deformation/enabled",
                    "is for the slipper and block gaps: the piston gap's "
                    "faces stay rigid");
+    else if (m->interface != CASE_PISTON && mc->deformation.enabled &&
+             !case_model_deforms(m, m->interface))
+        spec_error(err, "/machine/deformation/gaps",
+                   "leaves the %s gap rigid, and this is a %s gap case: "
+                   "\"both\" or \"%s\" makes its faces elastic, or set "
+                   "/machine/deformation/enabled false",
+                   case_model_interface_name(m->interface),
+                   case_model_interface_name(m->interface),
+                   case_model_interface_name(m->interface));
 }
 
 static void check_cycle_needs(const struct case_model *m,
@@ -748,8 +757,11 @@ static void check_cycle_numerics(const struct case_model *m, int bad_piston,
             floor(360.0 / every + 1e-9) *
             (5.0 * (double)(grid_cells(g->piston) + grid_cells(g->slipper) +
                             grid_cells(g->block)) +
-             (m->machine.deformation.enabled ? 1.0 : 0.0) *
-                 (double)(grid_cells(g->slipper) + grid_cells(g->block)));
+             (case_model_deforms(m, CASE_SLIPPER)
+                  ? (double)grid_cells(g->slipper)
+                  : 0.0) +
+             (case_model_deforms(m, CASE_BLOCK) ? (double)grid_cells(g->block)
+                                                : 0.0));
 
         if (values > (double)CASE_MAX_FIELD_VALUES)
             spec_error(err, "/numerics/fields_every_deg",

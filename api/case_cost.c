@@ -102,7 +102,7 @@ double case_cost_estimate(const struct case_model *m, struct case_cost *c)
                      COST_FACT * pow(c->cells[k] / 2048.0, COST_FACT_P));
             c->seconds = c->solves[k] * c->solve_s[k];
         }
-        if (m->machine.deformation.enabled && k != CASE_PISTON) {
+        if (case_model_deforms(m, k)) {
             c->solves[k] *= GAP_ELASTIC_MAX_ITER;
             c->seconds *= GAP_ELASTIC_MAX_ITER;
         }
@@ -116,7 +116,7 @@ double case_cost_estimate(const struct case_model *m, struct case_cost *c)
                     fmax(1.0, pow(c->cells[k] / COST_CYCLE_N0, COST_CYCLE_P));
 
         c->solve_s[k] = COST_T0_S + (n->thermal ? COST_THERMAL : 1.0) * lu;
-        if (m->machine.deformation.enabled && k != CASE_PISTON)
+        if (case_model_deforms(m, k))
             c->solve_s[k] *= COST_ELASTIC_CYCLE;
         c->solves[k] = c->steps * c->bodies[k] * cost_step_solves[k] *
                        (1.0 + n->step_deg / COST_STEP_DEG);

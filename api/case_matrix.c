@@ -171,6 +171,12 @@ static void check_field(const struct case_model *m, int itf,
                    "needs /machine/deformation/enabled true: the matrix "
                    "is the %s gap's elastic faces",
                    gap);
+    else if (!case_model_deforms(m, itf))
+        spec_error(err, ptr,
+                   "is the %s gap's elastic faces, which "
+                   "/machine/deformation/gaps leaves rigid: make it "
+                   "\"both\" or \"%s\", or remove the matrix",
+                   gap, gap);
     else if (!case_matrix_used(m, itf))
         spec_error(err, ptr,
                    "is the %s gap's elastic faces, which only a cycle "
@@ -196,7 +202,7 @@ static int has_gap(const struct case_model *m, int itf)
 
 int case_matrix_used(const struct case_model *m, int itf)
 {
-    return m->machine.deformation.enabled == 1 && case_matrix_sha256(m, itf) &&
+    return case_model_deforms(m, itf) && case_matrix_sha256(m, itf) &&
            has_gap(m, itf);
 }
 
@@ -336,9 +342,15 @@ int case_matrix_halfspace(const struct case_model *m, int itf,
         return API_EINVALID;
     }
     if (!case_model_elastic(m, itf, &eo)) {
-        spec_error(err, "/machine/deformation/enabled",
-                   "must be true: the half-space is that of the faces' "
-                   "moduli in machine/deformation");
+        if (m->machine.deformation.enabled)
+            spec_error(err, "/machine/deformation/gaps",
+                       "leaves the %s gap rigid: it has no half-space to "
+                       "write",
+                       case_model_interface_name(itf));
+        else
+            spec_error(err, "/machine/deformation/enabled",
+                       "must be true: the half-space is that of the faces' "
+                       "moduli in machine/deformation");
         return API_EINVALID;
     }
     /* the built-in faces, whatever matrix the case names; a validated

@@ -93,6 +93,7 @@ static const char *const cavitation_names[] = {"none", "half_sommerfeld",
                                                "guembel", "jfo", NULL};
 static const char *const walls_names[] = {"adiabatic", "isothermal", NULL};
 static const char *const mode_names[] = {"pump", "motor", NULL};
+static const char *const gaps_names[] = {"both", "slipper", "block", NULL};
 static const char *const parts_names[] = {"symmetric", "full", NULL};
 /* In the order of enum cycle_protocol and enum cycle_stepping. */
 static const char *const protocol_names[] = {"settled", "paper", NULL};
@@ -161,6 +162,7 @@ static const struct spec_field contact_rows[] = {
 #define S struct case_deformation
 static const struct spec_field deformation_rows[] = {
     BOOL(enabled, 0),
+    ENUM(gaps, gaps_names, 0, CASE_DEFORM_BOTH),
     NUM(slipper_young_modulus_Pa, "Pa", 0, 1e13, GT, BRONZE_E_PA),
     NUM(slipper_poisson_ratio, "", -1, 0.5, GT, BRONZE_NU),
     NUM(swash_plate_young_modulus_Pa, "Pa", 0, 1e13, GT, STEEL_E_PA),
@@ -672,12 +674,25 @@ void case_model_block(const struct case_model *m, struct block_geometry *g,
     s->T_case_C = c->T_case_C;
 }
 
+int case_model_deforms(const struct case_model *m, int interface)
+{
+    const struct case_deformation *d = &m->machine.deformation;
+
+    if (!d->enabled)
+        return 0;
+    if (interface == CASE_SLIPPER)
+        return d->gaps != CASE_DEFORM_BLOCK;
+    if (interface == CASE_BLOCK)
+        return d->gaps != CASE_DEFORM_SLIPPER;
+    return 0;
+}
+
 int case_model_elastic(const struct case_model *m, int interface,
                        struct gap_elastic_options *o)
 {
     const struct case_deformation *d = &m->machine.deformation;
 
-    if (!d->enabled || (interface != CASE_SLIPPER && interface != CASE_BLOCK))
+    if (!case_model_deforms(m, interface))
         return 0;
     gap_elastic_options_default(o);
     if (interface == CASE_SLIPPER) {

@@ -92,8 +92,16 @@ struct case_contact {
  * the slipper gap, the finite-element influence matrix named by its
  * SHA-256 (case_matrix.h), whose faces replace that gap's two
  * half-spaces. */
+/* Which gaps machine.deformation makes elastic (gaps_names). */
+enum case_deformed_gaps {
+    CASE_DEFORM_BOTH,
+    CASE_DEFORM_SLIPPER,
+    CASE_DEFORM_BLOCK
+};
+
 struct case_deformation {
     int enabled;
+    int gaps; /* enum case_deformed_gaps */
     double slipper_young_modulus_Pa, slipper_poisson_ratio;
     double swash_plate_young_modulus_Pa, swash_plate_poisson_ratio;
     double block_young_modulus_Pa, block_poisson_ratio;
@@ -249,10 +257,15 @@ void case_model_slipper(const struct case_model *m, struct slipper_geometry *g,
 void case_model_block(const struct case_model *m, struct block_geometry *g,
                       struct block_state *s);
 
+/* Whether machine/deformation makes the faces of the gap of interface
+ * (CASE_SLIPPER, CASE_BLOCK) elastic: enabled, and that gap among its
+ * gaps. The piston's never. */
+int case_model_deforms(const struct case_model *m, int interface);
+
 /* The elastic faces of the slipper's (interface CASE_SLIPPER) or the
  * block's gap (CASE_BLOCK) into o (gap_elastic_options_default() with the
- * case's moduli and ratios): returns 1 if machine/deformation is enabled
- * for that gap, else 0 (o then untouched). */
+ * case's moduli and ratios): returns 1 if case_model_deforms() that gap,
+ * else 0 (o then untouched). */
 int case_model_elastic(const struct case_model *m, int interface,
                        struct gap_elastic_options *o);
 

@@ -60,8 +60,12 @@ static void machine(const struct case_model *m, struct cycle_machine *mc)
     mc->V_hp_m3 = v->hp_volume_m3;
     mc->contact_stiffness_Pa_m =
         c->contact.young_modulus_Pa / c->contact.layer_m;
-    mc->elastic = case_model_elastic(m, CASE_SLIPPER, &mc->slipper_elastic);
-    case_model_elastic(m, CASE_BLOCK, &mc->block_elastic);
+    mc->elastic = (case_model_elastic(m, CASE_SLIPPER, &mc->slipper_elastic)
+                       ? CYCLE_ELASTIC_SLIPPER
+                       : 0) |
+                  (case_model_elastic(m, CASE_BLOCK, &mc->block_elastic)
+                       ? CYCLE_ELASTIC_BLOCK
+                       : 0);
 }
 
 static void operating(const struct case_model *m, struct cycle_operating *op)

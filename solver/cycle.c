@@ -348,7 +348,8 @@ static void tilt_note(const struct cyc *c, int ib, const double *q, char *out,
              "tilted onto its rim, its plane %.3g, %.3g, %.3g um above its "
              "plate at its three points%s: ",
              q[0] * 1e6, q[1] * 1e6, q[2] * 1e6,
-             b->kind == BODY_SLIPPER && c->m->elastic &&
+             b->kind == BODY_SLIPPER &&
+                     (c->m->elastic & CYCLE_ELASTIC_SLIPPER) &&
                      !c->m->slipper_elastic.matrix
                  ? " (an elastic half-space slipper too soft for its load "
                    "tips so: docs/validation.md, \"How stiff the slipper "
@@ -615,7 +616,9 @@ static int create_bodies(struct cyc *c, char *msg, size_t msz)
                                      : "block");
             return SOLVER_ENOMEM;
         }
-        if (m->elastic && k >= c->np) {
+        if (k >= c->np &&
+            (m->elastic &
+             (k < 2 * c->np ? CYCLE_ELASTIC_SLIPPER : CYCLE_ELASTIC_BLOCK))) {
             int rc =
                 body_set_elastic(c->body[k], k < 2 * c->np ? &m->slipper_elastic
                                                            : &m->block_elastic);

@@ -81,12 +81,15 @@ struct cycle_machine {
     double V_dead_m3;              /* chamber volume at inner dead centre */
     double V_hp_m3;                /* high-pressure port and line */
     double contact_stiffness_Pa_m; /* contact pressure per overlap */
-    /* elastic faces (gap_elastic.h, issue 13) when elastic != 0: the
-     * slipper on the swash plate and the block on the valve plate; the
-     * pistons and bores stay rigid */
+    /* elastic faces (gap_elastic.h, issue 13) of the gaps elastic names
+     * (CYCLE_ELASTIC_*; 0: none): the slipper on the swash plate, the
+     * block on the valve plate; the pistons and bores stay rigid */
     int elastic;
     struct gap_elastic_options slipper_elastic, block_elastic;
 };
+
+#define CYCLE_ELASTIC_SLIPPER 1
+#define CYCLE_ELASTIC_BLOCK   2
 
 struct cycle_operating {
     enum chamber_mode mode;

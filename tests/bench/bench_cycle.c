@@ -15,8 +15,9 @@
  * (machine.deformation on, its default materials), with the film solves
  * their coupled solves took, against the rigid runs of the same process
  * (issue 13's goal: at most twice the rigid cycle), and thermal once more
- * with only the block's faces elastic (the slippers at 1e13 Pa: the
- * half-space slipper does not get through the reference's revolutions),
+ * with only the block's faces elastic (machine.deformation.gaps "block":
+ * the half-space slipper does not get through the reference's
+ * revolutions),
  * then with every face elastic and the slipper's and the plate's moduli
  * five times their defaults (where it does), and last with every face
  * elastic at the default moduli on a fluid whose pressure coefficient
@@ -148,19 +149,18 @@ int main(int argc, char **argv)
                 !k, &soft[k]) == 0)
             printf("  elastic over rigid: %.2f (goal: at most 2)\n",
                    soft[k] / rigid[k]);
-    /* the block's faces alone elastic: the half-space slipper stops the
-     * runs above (docs/validation.md), and the slipper and its swash plate
-     * at 1e13 Pa are the validation's reference with its block elastic */
-    m.machine.deformation.slipper_young_modulus_Pa = 1e13;
-    m.machine.deformation.swash_plate_young_modulus_Pa = 1e13;
-    if (run("thermal, elastic block (slippers at 1e13 Pa)", &m, 1, &soft[0]) ==
-        0)
+    /* the block's faces alone elastic (machine.deformation.gaps
+     * "block"): the half-space slipper stops the runs above
+     * (docs/validation.md) */
+    m.machine.deformation.gaps = CASE_DEFORM_BLOCK;
+    if (run("thermal, elastic block (gaps \"block\")", &m, 1, &soft[0]) == 0)
         printf("  elastic over rigid: %.2f (goal: at most 2)\n",
                soft[0] / rigid[0]);
     /* every face elastic at the reference's fluid, the slipper's and the
      * plate's faces five times as stiff as the default half-spaces: the
      * least that gets the slipper through the three revolutions
      * (docs/validation.md, "How stiff the slipper has to be") */
+    m.machine.deformation.gaps = CASE_DEFORM_BOTH;
     m.machine.deformation.slipper_young_modulus_Pa =
         5.0 * parsed.slipper_young_modulus_Pa;
     m.machine.deformation.swash_plate_young_modulus_Pa =

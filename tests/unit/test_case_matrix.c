@@ -417,6 +417,15 @@ START_TEST(slipper_field_is_checked)
                       "needs /machine/deformation/enabled true: the matrix "
                       "is the slipper gap's elastic faces");
     free(c);
+    /* machine.deformation.gaps leaves the slipper rigid: no faces to
+     * replace */
+    c = test_case_edit(test_case_slipper, "/machine/deformation",
+                       "{\"enabled\": true, \"gaps\": \"block\", "
+                       "\"slipper_matrix_sha256\": \"" HEX_A "\"}",
+                       NULL);
+    test_expect_error(c, CASE_SLIPPER_MATRIX_POINTER,
+                      "/machine/deformation/gaps leaves rigid");
+    free(c);
     /* a block gap or a piston gap has no slipper faces */
     c = test_case_edit(
         test_case_block, "/machine/deformation",

@@ -594,6 +594,71 @@ START_TEST(deformed_gentle_run)
 }
 END_TEST
 
+START_TEST(deformation_names_its_gaps)
+{
+    /* machine.deformation.gaps "block": the gentle run of
+     * deformed_gentle_run with only the block's faces elastic: the
+     * deflection is a field of the block's alone, the slipper makes no
+     * coupled film solve, and the cost estimate charges the slipper's
+     * solves as rigid ones; "slipper" the other way round. */
+    static const char *const which[] = {"\"block\"", "\"slipper\""};
+    char *g = gentle_case(), *ref = reference_case();
+    int k;
+
+    for (k = 0; k < 2; k++) {
+        char *json = test_case_edit(
+            g, "/machine/deformation", STIFF_FACES, "/machine/deformation/gaps",
+            which[k], "/numerics/initial_block_film_m", "5e-6", NULL);
+        const char *elastic = k ? "slipper" : "block",
+                   *rigid = k ? "block" : "slipper";
+        struct log l = {0, 0, 0, 0, 0, 0.0, ""};
+        struct run_output out;
+        struct run_error err;
+        int rc = run_logged(json, &l, &out, &err);
+        struct case_model m;
+        struct case_cost c0, c1;
+        cJSON *s, *cost;
+        size_t f, w = 0;
+
+        ck_assert_msg(rc == API_OK, "%s: rc %d: %s: %s", which[k], rc, err.code,
+                      err.message);
+        for (f = 0; f < out.n_fields; f++)
+            if (!strcmp(out.fields[f].quantity, "deflection")) {
+                ck_assert_str_eq(out.fields[f].gap, elastic);
+                w++;
+            }
+        ck_assert_uint_eq(w, 4); /* 90, 180, 270, 360 deg */
+        s = cJSON_Parse(out.summary_json);
+        cost = cJSON_GetObjectItemCaseSensitive(
+            cJSON_GetObjectItemCaseSensitive(s, "cost"), "deflection_solves");
+        ck_assert_ptr_nonnull(cost);
+        ck_assert_double_eq(num(cost, "piston"), 0.0);
+        ck_assert_double_eq(num(cost, rigid), 0.0);
+        ck_assert_double_gt(num(cost, elastic), 0.0);
+        cJSON_Delete(s);
+        run_output_free(&out);
+        free(json);
+        /* the estimate: the rigid gap's solves as without deformation */
+        parse(ref, &m);
+        case_cost_estimate(&m, &c0);
+        json =
+            test_case_edit(ref, "/machine/deformation", "{\"enabled\": true}",
+                           "/machine/deformation/gaps", which[k], NULL);
+        parse(json, &m);
+        case_cost_estimate(&m, &c1);
+        ck_assert_double_eq(c1.solve_s[k ? CASE_BLOCK : CASE_SLIPPER],
+                            c0.solve_s[k ? CASE_BLOCK : CASE_SLIPPER]);
+        ck_assert_double_eq_tol(c1.solve_s[k ? CASE_SLIPPER : CASE_BLOCK],
+                                5.0 * c0.solve_s[k ? CASE_SLIPPER : CASE_BLOCK],
+                                1e-12 *
+                                    c0.solve_s[k ? CASE_SLIPPER : CASE_BLOCK]);
+        free(json);
+    }
+    free(ref);
+    free(g);
+}
+END_TEST
+
 START_TEST(stop_through_the_hook)
 {
     char *json = gentle_case();
@@ -635,6 +700,7 @@ Suite *cycle_case_suite(void)
     tcase_add_test(run, short_run_returns_every_series_or_a_clear_error);
     tcase_add_test(run, gentle_run_returns_every_series);
     tcase_add_test(run, deformed_gentle_run);
+    tcase_add_test(run, deformation_names_its_gaps);
     tcase_add_test(run, a_gap_failing_at_a_step_end_is_named);
     tcase_add_test(run, stop_through_the_hook);
     tcase_set_timeout(run, 600);

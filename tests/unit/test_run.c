@@ -235,6 +235,24 @@ START_TEST(deformation_adds_the_deflection)
                                       "the slipper and block gaps"),
                   "message: %s", err.message);
     free(json);
+    /* a slipper gap whose deformation is the block's alone: refused at
+     * gaps, not solved rigid behind the engineer's back */
+    json = test_case_edit(test_case_slipper, "/machine/deformation",
+                          "{\"enabled\": true, \"gaps\": \"block\"}", NULL);
+    ck_assert_int_eq(run_case(json, strlen(json), NULL, &rigid, &err),
+                     API_EINVALID);
+    ck_assert_msg(strstr(err.message, "/machine/deformation/gaps: leaves the "
+                                      "slipper gap rigid"),
+                  "message: %s", err.message);
+    free(json);
+    json = test_case_edit(test_case_block, "/machine/deformation",
+                          "{\"enabled\": true, \"gaps\": \"piston\"}", NULL);
+    ck_assert_int_eq(run_case(json, strlen(json), NULL, &rigid, &err),
+                     API_EINVALID);
+    ck_assert_msg(strstr(err.message, "/machine/deformation/gaps") &&
+                      strstr(err.message, "both"),
+                  "message: %s", err.message);
+    free(json);
 }
 END_TEST
 
