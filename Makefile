@@ -139,7 +139,7 @@ EXAMPLES = api/examples/reference-75cc.json api/examples/gap-piston.json \
 	api/examples/gap-slipper.json api/examples/gap-block.json
 BROWSER_TESTS = tests/browser/modules.test.mjs tests/browser/auth.test.mjs \
 	tests/browser/page.test.mjs tests/browser/studies.test.mjs \
-	tests/browser/matrix.test.mjs
+	tests/browser/matrix.test.mjs tests/browser/deformation.test.mjs
 # Files built into the binary (tools/embed.sh): migrations, OpenAPI, the
 # page.
 MIGRATIONS = migrations/0001_init.sql migrations/0002_admission.sql \

@@ -7,6 +7,15 @@
 // names the field by the same pointer. exp is a power of ten rather than a
 // factor so that "5" µm becomes exactly 5e-6 m: the number is rewritten
 // as "5e-6" and parsed once, not multiplied.
+//
+// A field with dflt is one the reference case does not have (an optional
+// object such as machine.deformation): its input shows the case's value
+// or, where it has none, dflt, the documented default of
+// docs/case-format.md, and the form writes it only when what was typed
+// differs from what it showed. An engineer who leaves those inputs alone
+// thus sends the case as it was, without an object it never had; and the
+// API, not a copy of its defaults here, decides what an absent field
+// means. A section's hint is a sentence shown above its fields.
 
 export const SECTIONS = [
     { title: 'Case', fields: [
@@ -87,6 +96,40 @@ export const SECTIONS = [
         { p: '/numerics/grid/block/1', label: 'Block grid, across',
           type: 'int', unit: 'cells' },
     ] },
+    { title: 'Elastic faces (machine.deformation)',
+      hint: 'The slipper and block gaps\' faces bend under the film '
+        + 'pressure, as half-spaces of these moduli (a matrix file below '
+        + 'replaces a gap\'s). At the defaults the reference pump\'s '
+        + 'slipper tips onto its rim and the run fails (docs/validation.md, '
+        + '"How stiff the slipper has to be": five times stiffer runs); '
+        + 'gaps "block" studies the block\'s deformation alone.',
+      fields: [
+        { p: '/machine/deformation/enabled', label: 'Elastic faces',
+          type: 'bool', dflt: false },
+        { p: '/machine/deformation/gaps', label: 'Elastic gaps',
+          type: 'select', options: ['both', 'slipper', 'block'],
+          dflt: 'both' },
+        { p: '/machine/deformation/slipper_young_modulus_Pa',
+          label: 'Slipper, Young\'s modulus', unit: 'GPa', exp: 9,
+          dflt: 1.1e11 },
+        { p: '/machine/deformation/slipper_poisson_ratio',
+          label: 'Slipper, Poisson ratio', dflt: 0.34 },
+        { p: '/machine/deformation/swash_plate_young_modulus_Pa',
+          label: 'Swash plate, Young\'s modulus', unit: 'GPa', exp: 9,
+          dflt: 2.1e11 },
+        { p: '/machine/deformation/swash_plate_poisson_ratio',
+          label: 'Swash plate, Poisson ratio', dflt: 0.3 },
+        { p: '/machine/deformation/block_young_modulus_Pa',
+          label: 'Block face, Young\'s modulus', unit: 'GPa', exp: 9,
+          dflt: 1.1e11 },
+        { p: '/machine/deformation/block_poisson_ratio',
+          label: 'Block face, Poisson ratio', dflt: 0.34 },
+        { p: '/machine/deformation/valve_plate_young_modulus_Pa',
+          label: 'Valve plate, Young\'s modulus', unit: 'GPa', exp: 9,
+          dflt: 2.1e11 },
+        { p: '/machine/deformation/valve_plate_poisson_ratio',
+          label: 'Valve plate, Poisson ratio', dflt: 0.3 },
+    ] },
 ];
 
 // The id of the input for pointer p: "/machine/piston/clearance_m" is
@@ -120,6 +163,12 @@ export function setAt(doc, p, value) {
         v = v[t];
     });
     v[ts[ts.length - 1]] = value;
+}
+
+// The SI value field f's input shows for case c: the case's, or the
+// default of a field the case may lack.
+export function shownValue(f, c) {
+    return getAt(c, f.p) ?? f.dflt;
 }
 
 // What an input shows for the SI value v.

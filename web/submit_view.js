@@ -12,8 +12,11 @@
 // A block gap's or slipper gap's finite-element influence matrix
 // (docs/case-format.md, machine.deformation) is a file too large for the
 // case: the form hashes it in the browser (Web Crypto), PUTs it to its
-// hash's path and names it in the case, with the faces elastic. One
-// fieldset per part (MATRIX_PARTS), the same code. The upload's reply
+// hash's path and names it in the case, with the faces elastic: it ticks
+// the elastic faces' checkbox (/machine/deformation/enabled), which is
+// then what the case says, as every input of the form is; unticked, the
+// API refuses the matrix at its name. One fieldset per part
+// (MATRIX_PARTS), the same code. The upload's reply
 // says the file's grid and extra loads: a count that does not fit the
 // part (the slipper's pocket column) is said at once, since the
 // submission will be refused; whether its grid is the case's is judged at
@@ -21,7 +24,7 @@
 
 import { ApiError, getJson, hex, idempotencyKey, putMatrix, submitCase }
     from './api.js';
-import { SECTIONS, fromInput, getAt, inputId, setAt, toInput }
+import { SECTIONS, fromInput, inputId, setAt, shownValue, toInput }
     from './case_form.js';
 import { markReady } from './inspect.js';
 import { esc } from './units.js';
@@ -133,7 +136,8 @@ export async function submitView(root, _params, ctx) {
     <p class="hint">The 75 cm³ pump of the paper (api/examples/reference-75cc.json);
       every field not shown keeps its value there. Pressures are absolute.</p>
     <div class="sections">${SECTIONS.map((s) => `
-      <fieldset class="section"><legend>${esc(s.title)}</legend>
+      <fieldset class="section"><legend>${esc(s.title)}</legend>${
+          s.hint ? `<p class="hint">${esc(s.hint)}</p>` : ''}
       ${s.fields.map(fieldHtml).join('')}</fieldset>`).join('')}
     </div>
   </div>
@@ -165,15 +169,17 @@ export async function submitView(root, _params, ctx) {
     const form = root.querySelector('#submit-form');
     const reference = await getJson(REFERENCE, { signal: ctx.signal });
     const fields = SECTIONS.flatMap((s) => s.fields);
+    const inputOf = (f) => root.querySelector(`#${CSS.escape(inputId(f.p))}`);
     for (const f of fields) {
-        const el = root.querySelector(`#${CSS.escape(inputId(f.p))}`);
-        const v = getAt(reference, f.p);
+        const el = inputOf(f);
+        const v = shownValue(f, reference);
         if (f.type === 'bool')
             el.checked = !!v;
         else
             el.value = toInput(f, v);
     }
     const textarea = root.querySelector('#case-json');
+    const enabledBox = root.querySelector(`#${CSS.escape(inputId(ENABLED))}`);
 
     function mode() {
         return root.querySelector('input[name=source]:checked').value;
@@ -205,6 +211,7 @@ export async function submitView(root, _params, ctx) {
     // the pasted case when it is JSON (else it says what to add).
     function useMatrix(m, nameInput, sha) {
         nameInput.value = sha;
+        enabledBox.checked = true;
         if (mode() !== 'json')
             return '';
         let c = null;
@@ -240,6 +247,11 @@ export async function submitView(root, _params, ctx) {
     function wireMatrix(m) {
         const nameInput = root.querySelector(
             `#${CSS.escape(inputId(m.pointer))}`);
+        // a typed name is a matrix named too
+        nameInput.addEventListener('input', () => {
+            if (nameInput.value.trim() !== '')
+                enabledBox.checked = true;
+        });
         const status = root.querySelector(`#${m.prefix}-status`);
         function says(text, bad = false) {
             status.textContent = text;
@@ -283,15 +295,17 @@ export async function submitView(root, _params, ctx) {
     function caseFromFields() {
         const c = structuredClone(reference);
         for (const f of fields) {
-            const el = root.querySelector(`#${CSS.escape(inputId(f.p))}`);
-            setAt(c, f.p, f.type === 'bool' ? el.checked
-                : fromInput(f, el.value));
+            const el = inputOf(f);
+            const v = f.type === 'bool' ? el.checked : fromInput(f, el.value);
+            // a field the case may lack, left as shown, stays as the case
+            // has it (case_form.js)
+            if (f.dflt !== undefined && v === shownValue(f, reference))
+                continue;
+            setAt(c, f.p, v);
         }
         MATRIX_PARTS.forEach((m, k) => {
-            if (matrixNames[k].value === '')
-                return;
-            setAt(c, ENABLED, true);
-            setAt(c, m.pointer, matrixNames[k].value);
+            if (matrixNames[k].value !== '')
+                setAt(c, m.pointer, matrixNames[k].value);
         });
         return JSON.stringify(c, null, 1);
     }

@@ -7,7 +7,7 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { SECTIONS, fromInput, toInput, getAt, setAt, inputId }
+import { SECTIONS, fromInput, toInput, getAt, setAt, inputId, shownValue }
     from '../../web/case_form.js';
 import { parseChunk } from '../../web/events.js';
 import { seriesCsv } from '../../web/downloads.js';
@@ -33,6 +33,12 @@ test('typed values become exactly the SI numbers, and back', () => {
     assert.equal(fromInput(p, 'twenty'), 'twenty');
     assert.equal(fromInput(p, ''), null);
     assert.equal(fromInput(field('/machine/pistons'), '9'), 9);
+    // moduli in GPa: 550 is exactly 5.5e11 Pa, the default shown as 110
+    const e = field('/machine/deformation/slipper_young_modulus_Pa');
+    assert.equal(fromInput(e, '550'), 5.5e11);
+    assert.equal(toInput(e, shownValue(e, {})), '110');
+    assert.equal(shownValue(e, { machine: { deformation: {
+        slipper_young_modulus_Pa: 2e11 } } }), 2e11);
     for (const f of SECTIONS.flatMap((s) => s.fields))
         assert.match(inputId(f.p), /^f-[A-Za-z0-9_-]+$/, f.p);
 });
