@@ -8,14 +8,15 @@
 // factor so that "5" µm becomes exactly 5e-6 m: the number is rewritten
 // as "5e-6" and parsed once, not multiplied.
 //
-// A field with dflt is one the reference case does not have (an optional
+// An optional field is one the reference case does not have (an optional
 // object such as machine.deformation): its input shows the case's value
-// or, where it has none, dflt, the documented default of
-// docs/case-format.md, and the form writes it only when what was typed
-// differs from what it showed. An engineer who leaves those inputs alone
-// thus sends the case as it was, without an object it never had; and the
-// API, not a copy of its defaults here, decides what an absent field
-// means. A section's hint is a sentence shown above its fields.
+// or, where it has none, the default the API document gives for its
+// pointer (schemaDefault(): the service's own api/openapi.json, generated
+// from the case tables, so no copy of a default lives here), and the form
+// writes it only when what was typed differs from what it showed. An
+// engineer who leaves those inputs alone thus sends the case as it was,
+// without an object it never had; and the API decides what an absent
+// field means. A section's hint is a sentence shown above its fields.
 
 export const SECTIONS = [
     { title: 'Case', fields: [
@@ -105,30 +106,30 @@ export const SECTIONS = [
         + 'gaps "block" studies the block\'s deformation alone.',
       fields: [
         { p: '/machine/deformation/enabled', label: 'Elastic faces',
-          type: 'bool', dflt: false },
+          type: 'bool', optional: true },
         { p: '/machine/deformation/gaps', label: 'Elastic gaps',
           type: 'select', options: ['both', 'slipper', 'block'],
-          dflt: 'both' },
+          optional: true },
         { p: '/machine/deformation/slipper_young_modulus_Pa',
           label: 'Slipper, Young\'s modulus', unit: 'GPa', exp: 9,
-          dflt: 1.1e11 },
+          optional: true },
         { p: '/machine/deformation/slipper_poisson_ratio',
-          label: 'Slipper, Poisson ratio', dflt: 0.34 },
+          label: 'Slipper, Poisson ratio', optional: true },
         { p: '/machine/deformation/swash_plate_young_modulus_Pa',
           label: 'Swash plate, Young\'s modulus', unit: 'GPa', exp: 9,
-          dflt: 2.1e11 },
+          optional: true },
         { p: '/machine/deformation/swash_plate_poisson_ratio',
-          label: 'Swash plate, Poisson ratio', dflt: 0.3 },
+          label: 'Swash plate, Poisson ratio', optional: true },
         { p: '/machine/deformation/block_young_modulus_Pa',
           label: 'Block face, Young\'s modulus', unit: 'GPa', exp: 9,
-          dflt: 1.1e11 },
+          optional: true },
         { p: '/machine/deformation/block_poisson_ratio',
-          label: 'Block face, Poisson ratio', dflt: 0.34 },
+          label: 'Block face, Poisson ratio', optional: true },
         { p: '/machine/deformation/valve_plate_young_modulus_Pa',
           label: 'Valve plate, Young\'s modulus', unit: 'GPa', exp: 9,
-          dflt: 2.1e11 },
+          optional: true },
         { p: '/machine/deformation/valve_plate_poisson_ratio',
-          label: 'Valve plate, Poisson ratio', dflt: 0.3 },
+          label: 'Valve plate, Poisson ratio', optional: true },
     ] },
 ];
 
@@ -165,10 +166,28 @@ export function setAt(doc, p, value) {
     v[ts[ts.length - 1]] = value;
 }
 
-// The SI value field f's input shows for case c: the case's, or the
-// default of a field the case may lack.
-export function shownValue(f, c) {
-    return getAt(c, f.p) ?? f.dflt;
+// The default that the OpenAPI document doc gives for the case field at
+// pointer p: its schema reached from components/schemas/Case through
+// properties, each $ref followed; undefined where it has none.
+export function schemaDefault(doc, p) {
+    const schemas = doc?.components?.schemas ?? {};
+    const deref = (s) => {
+        for (let k = 0; s?.$ref && k < 16; k++)
+            s = schemas[s.$ref.replace('#/components/schemas/', '')];
+        return s;
+    };
+    let s = deref(schemas.Case);
+    for (const t of tokens(p))
+        s = deref(s?.properties?.[t]);
+    return s?.default;
+}
+
+// The SI value field f's input shows for case c: the case's, or, for an
+// optional field the case lacks, its default in defaults (a Map from
+// pointer to schemaDefault()).
+export function shownValue(f, c, defaults) {
+    const v = getAt(c, f.p);
+    return v !== undefined || !f.optional ? v : defaults?.get(f.p);
 }
 
 // What an input shows for the SI value v.

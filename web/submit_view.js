@@ -24,12 +24,14 @@
 
 import { ApiError, getJson, hex, idempotencyKey, putMatrix, submitCase }
     from './api.js';
-import { SECTIONS, fromInput, inputId, setAt, shownValue, toInput }
+import { SECTIONS, fromInput, inputId, schemaDefault, setAt, shownValue,
+    toInput }
     from './case_form.js';
 import { markReady } from './inspect.js';
 import { esc } from './units.js';
 
 const REFERENCE = '/ui/examples/reference-75cc.json';
+const OPENAPI = '/v1/openapi.json';
 const DRAFT_KEY = 'swashgap.draft';
 const ENABLED = '/machine/deformation/enabled';
 
@@ -167,12 +169,17 @@ export async function submitView(root, _params, ctx) {
 </form>`;
 
     const form = root.querySelector('#submit-form');
-    const reference = await getJson(REFERENCE, { signal: ctx.signal });
+    const [reference, api] = await Promise.all([
+        getJson(REFERENCE, { signal: ctx.signal }),
+        getJson(OPENAPI, { signal: ctx.signal })]);
     const fields = SECTIONS.flatMap((s) => s.fields);
+    // the optional fields' defaults, from the service's own document
+    const defaults = new Map(fields.filter((f) => f.optional)
+        .map((f) => [f.p, schemaDefault(api, f.p)]));
     const inputOf = (f) => root.querySelector(`#${CSS.escape(inputId(f.p))}`);
     for (const f of fields) {
         const el = inputOf(f);
-        const v = shownValue(f, reference);
+        const v = shownValue(f, reference, defaults);
         if (f.type === 'bool')
             el.checked = !!v;
         else
@@ -299,7 +306,7 @@ export async function submitView(root, _params, ctx) {
             const v = f.type === 'bool' ? el.checked : fromInput(f, el.value);
             // a field the case may lack, left as shown, stays as the case
             // has it (case_form.js)
-            if (f.dflt !== undefined && v === shownValue(f, reference))
+            if (f.optional && v === shownValue(f, reference, defaults))
                 continue;
             setAt(c, f.p, v);
         }

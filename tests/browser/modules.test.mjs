@@ -7,7 +7,9 @@
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { SECTIONS, fromInput, toInput, getAt, setAt, inputId, shownValue }
+import { readFileSync } from 'node:fs';
+import { SECTIONS, fromInput, toInput, getAt, setAt, inputId, shownValue,
+    schemaDefault }
     from '../../web/case_form.js';
 import { parseChunk } from '../../web/events.js';
 import { seriesCsv } from '../../web/downloads.js';
@@ -33,12 +35,26 @@ test('typed values become exactly the SI numbers, and back', () => {
     assert.equal(fromInput(p, 'twenty'), 'twenty');
     assert.equal(fromInput(p, ''), null);
     assert.equal(fromInput(field('/machine/pistons'), '9'), 9);
-    // moduli in GPa: 550 is exactly 5.5e11 Pa, the default shown as 110
+    // moduli in GPa: 550 is exactly 5.5e11 Pa; the default, from the API
+    // document (every optional field has one there), shown as 110
+    const doc = JSON.parse(readFileSync(
+        new URL('../../api/openapi.json', import.meta.url), 'utf8'));
+    const defaults = new Map();
+    const optional = SECTIONS.flatMap((s) => s.fields)
+        .filter((x) => x.optional);
+    for (const f of optional) {
+        defaults.set(f.p, schemaDefault(doc, f.p));
+        assert.notEqual(defaults.get(f.p), undefined, f.p);
+    }
     const e = field('/machine/deformation/slipper_young_modulus_Pa');
     assert.equal(fromInput(e, '550'), 5.5e11);
-    assert.equal(toInput(e, shownValue(e, {})), '110');
+    assert.equal(toInput(e, shownValue(e, {}, defaults)), '110');
     assert.equal(shownValue(e, { machine: { deformation: {
-        slipper_young_modulus_Pa: 2e11 } } }), 2e11);
+        slipper_young_modulus_Pa: 2e11 } } }, defaults), 2e11);
+    assert.equal(shownValue(field('/machine/deformation/gaps'), {}, defaults),
+        'both');
+    assert.equal(schemaDefault(doc, '/machine/deformation/no_such_field'),
+        undefined);
     for (const f of SECTIONS.flatMap((s) => s.fields))
         assert.match(inputId(f.p), /^f-[A-Za-z0-9_-]+$/, f.p);
 });
