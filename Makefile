@@ -2,7 +2,8 @@
 #
 #   make            build build/swashgap and the test programs
 #   make deps       install the Debian packages the build needs (as root)
-#   make test       deps + build + every test (unit, integration, browser)
+#   make test       deps + build + every test (unit, integration, browser,
+#                   the validating proxy)
 #   make browser    the browser tests alone (Chromium on the real daemon)
 #   make bench      benchmarks (not tests: they print figures, never fail
 #                   on speed)
@@ -15,6 +16,8 @@
 #                   for FUZZ_TEST_SECONDS (5)
 #   make openapi    regenerate api/openapi.json's schemas from the tables
 #   make lint-openapi  Redocly's linter on api/openapi.json
+#   make check-openapi-proxy  real traffic through Stoplight Prism's
+#                   validating proxy in front of the daemon (make test runs it)
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
 #                   (PORT=N and DB=FILE choose another port and database)
@@ -166,7 +169,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 # ---- targets --------------------------------------------------------------
 
 .PHONY: all deps test unit browser bench bench-cost bench-cycle bench-elastic grid-study sensitivity \
-	asan fuzz fuzz-build openapi lint-openapi check-style run clean
+	asan fuzz fuzz-build openapi lint-openapi check-openapi-proxy check-style \
+	run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection $(B)/bench_cost \
 	$(B)/bench_elastic $(B)/openapi
@@ -252,6 +256,19 @@ lint-openapi: $(LINT_STAMP)
 	$(Q)tools/openapi-lint/node_modules/.bin/redocly lint --format=summary \
 		api/openapi.json
 
+# Real traffic through a validating proxy that we did not write: Stoplight
+# Prism (pinned in tools/openapi-proxy/package-lock.json, installed there
+# as the linter is) in front of the daemon; tests/proxy/ fails on every
+# violation of the document it reports.
+PROXY_STAMP = tools/openapi-proxy/node_modules/.swashgap-installed
+$(PROXY_STAMP): tools/openapi-proxy/package.json \
+		tools/openapi-proxy/package-lock.json
+	@echo "  NPM     ci (tools/openapi-proxy)"
+	$(Q)cd tools/openapi-proxy && npm ci --no-audit --no-fund --loglevel=error
+	$(Q)touch $@
+check-openapi-proxy: $(B)/swashgap $(PROXY_STAMP)
+	$(Q)SWASHGAP_BUILD=$(B) node --test tests/proxy/openapi_proxy.test.mjs
+
 $(B)/openapi: $(B)/tools/openapi.o $(API_OBJ) $(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
@@ -277,10 +294,11 @@ $(B)/%.o: %.c
 # The unit tests run in one Check runner, every test in its own process
 # with a timeout; its summary line is the last line of the output. The
 # browser tests (node's test runner driving Chromium on the real daemon)
-# run before it.
+# and the validating proxy's (about 10 s) run before it.
 test: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(MAKE) --no-print-directory browser
+	$(Q)$(MAKE) --no-print-directory check-openapi-proxy
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_TEST_SECONDS)
 	$(Q)$(B)/test_unit
 
@@ -370,8 +388,9 @@ STYLE_FILES = $(wildcard solver/*.[ch] api/*.[ch] server/*.[ch] \
 # A banned call is the name followed by '(': the words themselves may stand
 # in prose ("the film gets ..."); snprintf and fgets do not match \b.
 BANNED = \b(sprintf|strcpy|strcat|strtok|atoi|gets)[[:space:]]*\(
-# The page's and the browser tests' JavaScript must at least parse.
-JS_FILES = $(filter %.js,$(WEB_FILES)) $(wildcard tests/browser/*.mjs)
+# The page's and the node tests' JavaScript must at least parse.
+JS_FILES = $(filter %.js,$(WEB_FILES)) $(wildcard tests/browser/*.mjs) \
+	$(wildcard tests/proxy/*.mjs)
 check-style:
 	$(Q)clang-format --dry-run -Werror $(STYLE_FILES)
 	$(Q)for f in $(JS_FILES); do node --check $$f || exit 1; done
