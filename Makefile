@@ -113,7 +113,8 @@ UNIT_SRC += tests/integration/harness.c tests/integration/openapi_check.c \
 	tests/integration/test_http.c tests/integration/test_admission.c \
 	tests/integration/test_floods.c tests/integration/test_studies.c tests/integration/test_hostile.c \
 	tests/integration/test_matrices.c tests/integration/block_matrix.c \
-	tests/integration/test_slipper_matrix.c tests/integration/slipper_matrix.c
+	tests/integration/test_slipper_matrix.c tests/integration/slipper_matrix.c \
+	tests/integration/test_full_disk.c
 # The fuzz targets (tools/fuzz.sh) and the dictionary they share.
 FUZZ_TARGETS = case submission design worker
 FUZZ_SRC = $(FUZZ_TARGETS:%=tests/fuzz/fuzz_%.c) tests/fuzz/fuzz.c \

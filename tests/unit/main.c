@@ -58,6 +58,7 @@ static const struct {
     {"admission", admission_suite},
     {"floods", floods_suite},
     {"studies", studies_suite},
+    {"full_disk", full_disk_suite},
 };
 
 int main(int argc, char **argv)

@@ -49,5 +49,6 @@ Suite *studies_suite(void);   /* tests/integration: studies, owners */
 Suite *hostile_suite(void);   /* tests/integration: issue 9's input */
 Suite *matrices_suite(void);  /* tests/integration: influence matrices */
 Suite *slipper_matrix_suite(void); /* tests/integration: the slipper's */
+Suite *full_disk_suite(void);      /* tests/integration: a real full disk */
 
 #endif
