@@ -10,6 +10,14 @@
  * Rates are token buckets, one per owner, in a small table under rmu;
  * when it is full the bucket used least recently is given up (its owner
  * starts again with a full burst).
+ *
+ * A full disk: a heartbeat is a write, so on a really full file system
+ * (not only past --max-db-mb, where the WAL can still grow) no lease can
+ * be renewed, and a worker holding a finished result it cannot upload
+ * would lose its lease as soon as room came back, its result thrown away
+ * and the job run again. While heartbeats are refused for room, the tick
+ * therefore extends every running lease before it ends any, and ends
+ * none on a tick where that extension could not be written.
  */
 #include <math.h>
 #include <pthread.h>
@@ -51,7 +59,18 @@ struct queue {
     int n_buckets;
     struct gone gone[QUEUE_GONE]; /* under rmu; the oldest is replaced */
     double next_limit_s;          /* the next time-limit check (tick) */
+    atomic_llong beat_refused_ms; /* when a heartbeat or result last got
+                                     STORE_EFULL/EDISK (wall clock); 0 */
+    int expiry_failing;           /* tick only: the last expiry failed */
 };
+
+/* A heartbeat or result refused because the database cannot be written:
+ * its worker is alive, only the disk keeps it from saying so. */
+static void note_refused(struct queue *q, int rc)
+{
+    if (rc == STORE_EFULL || rc == STORE_EDISK)
+        atomic_store(&q->beat_refused_ms, (long long)clock_now_ms());
+}
 
 int queue_create(struct store *s, struct metrics *m, struct waitlist *claims,
                  struct waitlist *events, const struct queue_options *o,
@@ -211,6 +230,7 @@ int queue_heartbeat(struct queue *q, const char *id, const char *lease,
     int rc =
         store_job_heartbeat(q->store, id, lease, p, q->o.lease_ms, now, out);
 
+    note_refused(q, rc);
     /* the store stamps the progress with now only when it changed */
     if (rc == 0 && out->progress.updated_ms == now)
         wake_job(q, out);
@@ -222,6 +242,7 @@ int queue_finish(struct queue *q, const char *id, const struct worker_result *r,
 {
     int rc = store_job_finish(q->store, id, r, clock_now_ms(), out);
 
+    note_refused(q, rc);
     if (rc != 0)
         return rc;
     wake_job(q, out);
@@ -245,11 +266,50 @@ int queue_cancel(struct queue *q, const char *id, struct job_record *out)
     return rc;
 }
 
-static void log_expired(void *ctx, const struct job_record *j)
+/* The leases one store call ended, logged once its transaction has
+ * committed: RETURNING hands the rows over before the commit, which a
+ * full disk refuses, and a log of ends that did not happen (ten a second
+ * on a full disk, from every tick) misleads whoever reads it. */
+#define QUEUE_ENDED_LOGGED 16
+
+struct ended {
+    int n;
+    struct {
+        char id[JOB_ID_SIZE];
+        enum job_state state;
+        char error[160];
+    } j[QUEUE_ENDED_LOGGED];
+};
+
+static void note_expired(void *ctx, const struct job_record *j)
 {
-    (void)ctx;
-    log_kv(LOG_WARN, "lease_ended", "job", j->id, "state",
-           job_json_state_name(j->state), "error", j->error_message, NULL);
+    struct ended *e = ctx;
+
+    if (e->n < QUEUE_ENDED_LOGGED) {
+        snprintf(e->j[e->n].id, sizeof(e->j[e->n].id), "%s", j->id);
+        e->j[e->n].state = j->state;
+        snprintf(e->j[e->n].error, sizeof(e->j[e->n].error), "%.159s",
+                 j->error_message);
+    }
+    e->n++;
+}
+
+/* Logs what e holds if rc says its transaction committed. */
+static void log_expired(const struct ended *e, int rc)
+{
+    char more[24];
+    int k;
+
+    if (rc != 0)
+        return;
+    for (k = 0; k < e->n && k < QUEUE_ENDED_LOGGED; k++)
+        log_kv(LOG_WARN, "lease_ended", "job", e->j[k].id, "state",
+               job_json_state_name(e->j[k].state), "error", e->j[k].error,
+               NULL);
+    if (e->n > QUEUE_ENDED_LOGGED) {
+        snprintf(more, sizeof(more), "%d", e->n - QUEUE_ENDED_LOGGED);
+        log_kv(LOG_WARN, "lease_ended", "more", more, NULL);
+    }
 }
 
 /* Wakes everyone a batch of ended leases concerns. */
@@ -268,24 +328,46 @@ static void log_time_limit(void *ctx, const struct job_record *j)
            NULL);
 }
 
+/* Ends the leases that ran out, after the extension a full disk calls for
+ * (see the top of the file); returns how many ended. */
+static int expire_leases(struct queue *q)
+{
+    struct ended e = {0};
+    int64_t now_ms = clock_now_ms();
+    long long refused = atomic_load(&q->beat_refused_ms);
+    int n = 0, rc = 0;
+
+    if (refused > 0 && now_ms - refused < q->o.lease_ms)
+        rc = store_job_lease_grace(q->store, "", now_ms + q->o.lease_ms);
+    if (rc == 0) {
+        rc = store_job_expire(q->store, now_ms, NULL, "lease expired",
+                              note_expired, &e, &n);
+        log_expired(&e, rc);
+    }
+    /* once per spell, not every tick: the 507s tell the rest */
+    if (rc != 0 && !q->expiry_failing)
+        log_kv(LOG_ERROR, "lease_expiry_failed", "error", store_strerror(rc),
+               NULL);
+    else if (rc == 0 && q->expiry_failing)
+        log_msg(LOG_INFO, "lease_expiry_resumed", "the store takes writes");
+    q->expiry_failing = rc != 0;
+    return rc == 0 ? n : 0;
+}
+
 int queue_tick(struct queue *q)
 {
-    int n = 0, over = 0, rc;
+    int n, over = 0;
     int64_t queued;
     double now = clock_mono_s();
 
-    rc = store_job_expire(q->store, clock_now_ms(), NULL, "lease expired",
-                          log_expired, NULL, &n);
-    if (rc != 0)
-        log_kv(LOG_ERROR, "lease_expiry_failed", "error", store_strerror(rc),
-               NULL);
+    n = expire_leases(q);
     woke_after_expiry(q, n);
     /* the time limit in whole seconds: a check a second is enough */
     if (q->o.time_limit_s > 0 && now >= q->next_limit_s) {
         q->next_limit_s = now + 1.0;
-        rc = store_job_time_limit(q->store, clock_now_ms(), q->o.time_limit_s,
-                                  log_time_limit, NULL, &over);
-        if (over > 0)
+        if (store_job_time_limit(q->store, clock_now_ms(), q->o.time_limit_s,
+                                 log_time_limit, NULL, &over) == 0 &&
+            over > 0)
             waitlist_wake(q->events, NULL);
     }
     /* counting the queue costs a scan of it: only for the limit */
@@ -329,12 +411,14 @@ int queue_claim_stale(struct queue *q, const char *worker, double since_s)
 
 int queue_worker_gone(struct queue *q, const char *worker)
 {
+    struct ended e = {0};
     int n = 0, rc;
 
     note_gone(q, worker);
     rc = store_job_expire(q->store, clock_now_ms(), worker,
-                          "worker process died", log_expired, NULL, &n);
-    woke_after_expiry(q, n);
+                          "worker process died", note_expired, &e, &n);
+    log_expired(&e, rc);
+    woke_after_expiry(q, rc == 0 ? n : 0);
     return rc;
 }
 
@@ -351,12 +435,14 @@ int queue_hand_back(struct queue *q, const char *worker_glob)
 
 int queue_recover(struct queue *q, const char *local_glob)
 {
+    struct ended e = {0};
     int n = 0, rc;
     int64_t now = clock_now_ms();
 
-    rc = store_job_expire(q->store, now, local_glob,
-                          "daemon restarted while it ran", log_expired, NULL,
-                          &n);
+    rc =
+        store_job_expire(q->store, now, local_glob,
+                         "daemon restarted while it ran", note_expired, &e, &n);
+    log_expired(&e, rc);
     if (rc == 0)
         rc = store_job_lease_grace(q->store, local_glob, now + q->o.lease_ms);
     woke_after_expiry(q, n);

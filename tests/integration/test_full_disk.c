@@ -151,6 +151,7 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
     if (!mount_small_fs(fs, why, sizeof(why))) {
         fprintf(stderr, "SKIP full-disk test: no small file system here: %s\n",
                 why);
+        rmdir(fs);
         tmpdir_remove(&f.t);
         free(quick);
         free(big);
@@ -205,8 +206,20 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
         reply_free(&r);
         refused++;
     }
-    /* the worker goes on claiming and uploading against the full disk */
-    sleep(4);
+    /* the running job's result comes back to the full disk: refused, and
+     * two lease times later the job is still its attempt 1 (the worker
+     * could not heartbeat either: a heartbeat is a write) */
+    ck_assert_msg(wait_metric(&f.a,
+                              "route=\"PUT /v1/worker/jobs/{id}/result\","
+                              "status=\"507\"}",
+                              60),
+                  "the result was never refused");
+    sleep(6);
+    snprintf(path, sizeof(path), "/v1/jobs/%s", slow_id);
+    api_call(&f.a, "GET", path, NULL, NULL, &r);
+    ck_assert_str_eq(jstr(r.json, "state"), "running");
+    ck_assert_double_eq(jnum(r.json, "attempt"), 1);
+    reply_free(&r);
     ck_assert_msg(proc_stat(f.d.pid, state, &ppid) == 0 && state[0] != 'Z',
                   "the daemon is gone on a full disk");
     /* reads go on: health, one job, the list, every accepted job */
@@ -254,12 +267,10 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
         snprintf(path, sizeof(path), "/v1/jobs/%.31s/result", ids[k]);
         ck_assert_msg(get_status(&f.a, path) == 200, "no result of %s", ids[k]);
     }
-    if (getenv("FULL_DISK_LOG"))
-        daemon_dump_log(&f.d);
+    /* its finished result was kept, not thrown away with its lease */
     snprintf(path, sizeof(path), "/v1/jobs/%s", slow_id);
     api_call(&f.a, "GET", path, NULL, NULL, &r);
-    fprintf(stderr, "slow: %s attempt %g\n", jstr(r.json, "state"),
-            jnum(r.json, "attempt"));
+    ck_assert_double_eq(jnum(r.json, "attempt"), 1);
     reply_free(&r);
     submit(&f.a, quick, path, sizeof(path));
     ck_assert_str_eq(wait_state(&f.a, path, "succeeded,failed", 20),
@@ -275,6 +286,7 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
     integrity_ok(f.d.db);
     unmount_fs();
     ck_assert_msg(mounted[0] == '\0', "cannot unmount %s", fs);
+    ck_assert_int_eq(rmdir(fs), 0); /* tmpdir_remove() takes files only */
     tmpdir_remove(&f.t);
     free(quick);
     free(big);
