@@ -164,17 +164,17 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
                                        "--max-queued", "0", "--submit-rate",
                                        "0", NULL});
     api_open(&f.a, &f.d, NULL);
-    /* one job runs while the disk fills: its result comes back to a
-     * disk that cannot take it */
+    /* one job runs while the disk fills: the piston on a 256 x 128 grid
+     * (2 s), whose fields are far more than the disk has left, so its
+     * result comes back to a disk that cannot take it */
     submit(&f.a, slow, slow_id, sizeof(slow_id));
     ck_assert_str_eq(wait_state(&f.a, slow_id, "running", 20), "running");
     snprintf(ids[n++], sizeof(ids[0]), "%.31s", slow_id);
     t0 = now_s();
     left_kb = free_kb(fs);
     filled = fill(filler, left_kb - FILLER_LEAVES_KB);
-    /* jobs until the disk refuses: the slipper case (2.5 kB of result)
-     * and, every fourth, the piston case whose fields make a result of
-     * some ten times that */
+    /* jobs until the disk refuses: the slipper case and, every fourth,
+     * the piston case (each 2.5 kB of result, about 15 ms of solve) */
     for (k = 0; k < MAX_JOBS; k++) {
         api_call(&f.a, "POST", "/v1/jobs", k % 4 == 3 ? big : quick, NULL, &r);
         s = r.status;
