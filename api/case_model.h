@@ -86,12 +86,6 @@ struct case_contact {
     double young_modulus_Pa, layer_m;
 };
 
-/* The elastic deformation of the slipper and block gaps' faces (issue 13,
- * solver/gap_elastic.h): off unless enabled; each part's Young's modulus
- * and Poisson ratio, two half-spaces per gap; or, for the block gap and
- * the slipper gap, the finite-element influence matrix named by its
- * SHA-256 (case_matrix.h), whose faces replace that gap's two
- * half-spaces. */
 /* Which gaps machine.deformation makes elastic (gaps_names). */
 enum case_deformed_gaps {
     CASE_DEFORM_BOTH,
@@ -99,6 +93,12 @@ enum case_deformed_gaps {
     CASE_DEFORM_BLOCK
 };
 
+/* The elastic deformation of the slipper and block gaps' faces (issue 13,
+ * solver/gap_elastic.h): off unless enabled; the gaps it makes elastic;
+ * each part's Young's modulus and Poisson ratio, two half-spaces per gap;
+ * or, for the block gap and the slipper gap, the finite-element influence
+ * matrix named by its SHA-256 (case_matrix.h), whose faces replace that
+ * gap's two half-spaces. */
 struct case_deformation {
     int enabled;
     int gaps; /* enum case_deformed_gaps */
