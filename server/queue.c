@@ -266,10 +266,10 @@ int queue_cancel(struct queue *q, const char *id, struct job_record *out)
     return rc;
 }
 
-/* The leases one store call ended, logged once its transaction has
- * committed: RETURNING hands the rows over before the commit, which a
- * full disk refuses, and a log of ends that did not happen (ten a second
- * on a full disk, from every tick) misleads whoever reads it. */
+/* The jobs one store call ended (leases run out, time limits), logged once its
+ * transaction has committed: RETURNING hands the rows over before the commit,
+ * which a full disk refuses, and a log of ends that did not happen (ten a
+ * second on a full disk, from every tick) misleads whoever reads it. */
 #define QUEUE_ENDED_LOGGED 16
 
 struct ended {
@@ -281,7 +281,7 @@ struct ended {
     } j[QUEUE_ENDED_LOGGED];
 };
 
-static void note_expired(void *ctx, const struct job_record *j)
+static void note_ended(void *ctx, const struct job_record *j)
 {
     struct ended *e = ctx;
 
@@ -294,8 +294,8 @@ static void note_expired(void *ctx, const struct job_record *j)
     e->n++;
 }
 
-/* Logs what e holds if rc says its transaction committed. */
-static void log_expired(const struct ended *e, int rc)
+/* Logs what e holds as event if rc says its transaction committed. */
+static void log_ended(const struct ended *e, int rc, const char *event)
 {
     char more[24];
     int k;
@@ -303,12 +303,12 @@ static void log_expired(const struct ended *e, int rc)
     if (rc != 0)
         return;
     for (k = 0; k < e->n && k < QUEUE_ENDED_LOGGED; k++)
-        log_kv(LOG_WARN, "lease_ended", "job", e->j[k].id, "state",
+        log_kv(LOG_WARN, event, "job", e->j[k].id, "state",
                job_json_state_name(e->j[k].state), "error", e->j[k].error,
                NULL);
     if (e->n > QUEUE_ENDED_LOGGED) {
         snprintf(more, sizeof(more), "%d", e->n - QUEUE_ENDED_LOGGED);
-        log_kv(LOG_WARN, "lease_ended", "more", more, NULL);
+        log_kv(LOG_WARN, event, "more", more, NULL);
     }
 }
 
@@ -319,13 +319,6 @@ static void woke_after_expiry(struct queue *q, int n)
         return;
     waitlist_wake(q->events, NULL);
     waitlist_wake(q->claims, NULL);
-}
-
-static void log_time_limit(void *ctx, const struct job_record *j)
-{
-    (void)ctx;
-    log_kv(LOG_WARN, "time_limit", "job", j->id, "error", j->error_message,
-           NULL);
 }
 
 /* Ends the leases that ran out, after the extension a full disk calls for
@@ -341,8 +334,8 @@ static int expire_leases(struct queue *q)
         rc = store_job_lease_grace(q->store, "", now_ms + q->o.lease_ms);
     if (rc == 0) {
         rc = store_job_expire(q->store, now_ms, NULL, "lease expired",
-                              note_expired, &e, &n);
-        log_expired(&e, rc);
+                              note_ended, &e, &n);
+        log_ended(&e, rc, "lease_ended");
     }
     /* once per spell, not every tick: the 507s tell the rest */
     if (rc != 0 && !q->expiry_failing)
@@ -364,10 +357,15 @@ int queue_tick(struct queue *q)
     woke_after_expiry(q, n);
     /* the time limit in whole seconds: a check a second is enough */
     if (q->o.time_limit_s > 0 && now >= q->next_limit_s) {
+        struct ended e = {0};
+        int rc;
+
         q->next_limit_s = now + 1.0;
-        if (store_job_time_limit(q->store, clock_now_ms(), q->o.time_limit_s,
-                                 log_time_limit, NULL, &over) == 0 &&
-            over > 0)
+        rc = store_job_time_limit(q->store, clock_now_ms(), q->o.time_limit_s,
+                                  note_ended, &e, &over);
+        /* logged after the commit, as the leases' ends */
+        log_ended(&e, rc, "time_limit");
+        if (rc == 0 && over > 0)
             waitlist_wake(q->events, NULL);
     }
     /* counting the queue costs a scan of it: only for the limit */
@@ -416,8 +414,8 @@ int queue_worker_gone(struct queue *q, const char *worker)
 
     note_gone(q, worker);
     rc = store_job_expire(q->store, clock_now_ms(), worker,
-                          "worker process died", note_expired, &e, &n);
-    log_expired(&e, rc);
+                          "worker process died", note_ended, &e, &n);
+    log_ended(&e, rc, "lease_ended");
     woke_after_expiry(q, rc == 0 ? n : 0);
     return rc;
 }
@@ -439,10 +437,9 @@ int queue_recover(struct queue *q, const char *local_glob)
     int n = 0, rc;
     int64_t now = clock_now_ms();
 
-    rc =
-        store_job_expire(q->store, now, local_glob,
-                         "daemon restarted while it ran", note_expired, &e, &n);
-    log_expired(&e, rc);
+    rc = store_job_expire(q->store, now, local_glob,
+                          "daemon restarted while it ran", note_ended, &e, &n);
+    log_ended(&e, rc, "lease_ended");
     if (rc == 0)
         rc = store_job_lease_grace(q->store, local_glob, now + q->o.lease_ms);
     woke_after_expiry(q, n);
