@@ -45,7 +45,10 @@ static int run(const struct case_model *m, enum coupling how, double *wall_s)
 
     case_model_cycle(m, &mc, &op, &nu);
     case_model_fluid(m, &fl);
-    mc.elastic = how != RIGID;
+    /* the case's elastic gaps (case_model_cycle(), CYCLE_ELASTIC_*), or
+     * none */
+    if (how == RIGID)
+        mc.elastic = 0;
     mc.slipper_elastic.fixed_point = mc.block_elastic.fixed_point =
         how == FIXED_POINT;
     memset(&res, 0, sizeof(res));
