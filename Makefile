@@ -206,12 +206,17 @@ $(B)/test_unit: $(UNIT_OBJ) $(B)/libswashgap_server.a $(B)/libswashgap_api.a \
 		$(call pc_libs,check) $(SERVER_LIBS) $(SOLVER_LIBS)
 
 # npm ci runs only when the lock (or package.json) is newer than the last
-# install, so a build with node_modules in place needs no network.
+# install, so a build with node_modules in place needs no network. One
+# recipe for each package's stamp: its first prerequisite is the
+# package.json whose directory it installs.
+define npm_ci
+	@echo "  NPM     ci ($(patsubst %/,%,$(dir $<)))"
+	$(Q)cd $(dir $<) && npm ci --no-audit --no-fund --loglevel=error
+	$(Q)touch $@
+endef
 NPM_STAMP = node_modules/.swashgap-installed
 $(NPM_STAMP): package.json package-lock.json
-	@echo "  NPM     ci"
-	$(Q)npm ci --no-audit --no-fund --loglevel=error
-	$(Q)touch $@
+	$(npm_ci)
 
 # The libraries' files, as each package ships them in its dist/.
 web/vendor/%: $(NPM_STAMP)
@@ -250,9 +255,7 @@ openapi: $(B)/openapi
 LINT_STAMP = tools/openapi-lint/node_modules/.swashgap-installed
 $(LINT_STAMP): tools/openapi-lint/package.json \
 		tools/openapi-lint/package-lock.json
-	@echo "  NPM     ci (tools/openapi-lint)"
-	$(Q)cd tools/openapi-lint && npm ci --no-audit --no-fund --loglevel=error
-	$(Q)touch $@
+	$(npm_ci)
 lint-openapi: $(LINT_STAMP)
 	$(Q)tools/openapi-lint/node_modules/.bin/redocly lint --format=summary \
 		api/openapi.json
@@ -264,9 +267,7 @@ lint-openapi: $(LINT_STAMP)
 PROXY_STAMP = tools/openapi-proxy/node_modules/.swashgap-installed
 $(PROXY_STAMP): tools/openapi-proxy/package.json \
 		tools/openapi-proxy/package-lock.json
-	@echo "  NPM     ci (tools/openapi-proxy)"
-	$(Q)cd tools/openapi-proxy && npm ci --no-audit --no-fund --loglevel=error
-	$(Q)touch $@
+	$(npm_ci)
 check-openapi-proxy: $(B)/swashgap $(PROXY_STAMP)
 	$(Q)SWASHGAP_BUILD=$(B) node --test tests/proxy/openapi_proxy.test.mjs
 
