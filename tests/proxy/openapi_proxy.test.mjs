@@ -34,6 +34,7 @@ import { join } from 'node:path';
 import { startDaemon, makeToken, readCase } from '../browser/daemon.mjs';
 import { smallCycle } from '../browser/cases.mjs';
 import { startPrism, violationsOf } from './prism.mjs';
+import { asciiMatrix } from './ascii_matrix.mjs';
 
 let daemon, prism, submitter, reader;
 const found = [];   // the violations Prism reported in this test
@@ -117,22 +118,6 @@ async function settle(path, states, opts) {
 
 function slipperGap() {
     return readCase('api/examples/gap-slipper.json');
-}
-
-// An influence matrix file (solver/deflection.h) of a polar grid of 3 x 1
-// cells with no extra load, every byte of it ASCII, so that Prism passes
-// it unchanged (prism.mjs): each double is eight equal bytes, 0x3f...
-// (4.8e-4) or 0x40... (32.5): faces increasing from r > 0, every
-// coefficient finite, the diagonal positive.
-function asciiMatrix() {
-    const head = Buffer.alloc(32);
-    head.write('SGDEFL01', 0, 'latin1');
-    head.writeUInt32LE(1, 8);     // polar
-    head.writeUInt32LE(3, 12);    // ni
-    head.writeUInt32LE(1, 16);    // nj
-    head.writeUInt32LE(0, 20);    // extra loads
-    const faces = Buffer.concat([Buffer.alloc(8, 0x3f), Buffer.alloc(8, 0x40)]);
-    return Buffer.concat([head, faces, Buffer.alloc(8 * 9, 0x3f)]);
 }
 
 test('health, metrics and the document; auth answers 401 and 403',
