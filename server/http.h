@@ -118,6 +118,13 @@ const char *http_header(const struct http_req *r, const char *name);
 /* The body read so far (all of it, when the handler runs): NUL-ended. */
 const char *http_body(const struct http_req *r, size_t *len);
 
+/* A 400 bad-parameter whose errors[] names the query parameter or header
+ * key with the formatted detail (docs/service.md, "Errors": a client
+ * finds the parameter to fix there, not only in the prose). */
+void http_send_bad_parameter(struct http_req *r, const char *key,
+                             const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 /* Reads query argument key as an integer in [lo, hi] into *out (dflt if
  * absent). On a bad value sends a 400 naming the parameter and returns
  * -1; the handler then returns. */

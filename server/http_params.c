@@ -15,10 +15,8 @@
 #include "digest.h"
 #include "http.h"
 
-static void bad_parameter(struct http_req *r, const char *key, const char *fmt,
-                          ...) __attribute__((format(printf, 3, 4)));
-static void bad_parameter(struct http_req *r, const char *key, const char *fmt,
-                          ...)
+void http_send_bad_parameter(struct http_req *r, const char *key,
+                             const char *fmt, ...)
 {
     struct api_errors e;
     va_list ap;
@@ -44,7 +42,8 @@ int http_query_long(struct http_req *r, const char *key, long lo, long hi,
         return 0;
     x = strtol(v, &end, 10);
     if (end == v || *end || x < lo || x > hi) {
-        bad_parameter(r, key, "must be an integer in [%ld, %ld]", lo, hi);
+        http_send_bad_parameter(r, key, "must be an integer in [%ld, %ld]", lo,
+                                hi);
         return -1;
     }
     *out = x;
@@ -120,9 +119,10 @@ int http_query_page(struct http_req *r, const char *what, int dflt, int max,
         return 0;
     *before = page_token_seq(what, t);
     if (*before <= 0) {
-        bad_parameter(r, "page_token",
-                      "is not a page_token this server gave out for this "
-                      "list and filter");
+        http_send_bad_parameter(
+            r, "page_token",
+            "is not a page_token this server gave out for this "
+            "list and filter");
         return -1;
     }
     return 0;

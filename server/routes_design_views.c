@@ -55,8 +55,8 @@ void routes_designs_diff(struct http_req *r)
         http_query_long(r, "to", 1, 1000000000, 0, &to) < 0)
         return;
     if (!from) {
-        http_send_problem(r, PROBLEM_BAD_PARAMETER,
-                          "from= names the revision to compare from");
+        http_send_bad_parameter(r, "from",
+                                "from= names the revision to compare from");
         return;
     }
     rc = store_design_get(svc->store, http_param(r, 0), (int)from, &a, &ma);

@@ -371,8 +371,7 @@ void routes_jobs_get(struct http_req *r)
     struct http_headers h = {0};
 
     if (inc && !with_case) {
-        http_send_problem(r, PROBLEM_BAD_PARAMETER,
-                          "include may only be 'case'");
+        http_send_bad_parameter(r, "include", "include may only be 'case'");
         return;
     }
     if (load_job(r, &j, with_case ? &case_json : NULL) < 0)
@@ -450,16 +449,16 @@ void routes_jobs_cancel_many(struct http_req *r)
     if (mask < 0)
         return;
     if (!mask && !design) {
-        http_send_problem(r, PROBLEM_BAD_PARAMETER,
-                          "name the jobs to cancel with state= and/or "
-                          "design= (state=queued,running: every unfinished "
-                          "job)");
+        http_send_bad_parameter(r, "state",
+                                "name the jobs to cancel with state= and/or "
+                                "design= (state=queued,running: every "
+                                "unfinished job)");
         return;
     }
     if (mask & ~(long)open) {
-        http_send_problem(r, PROBLEM_BAD_PARAMETER,
-                          "state may only name queued and running: the "
-                          "others have nothing to cancel");
+        http_send_bad_parameter(r, "state",
+                                "state may only name queued and running: the "
+                                "others have nothing to cancel");
         return;
     }
     /* only an admin may cancel other people's jobs (routes__may_change) */
@@ -688,8 +687,8 @@ void routes_jobs_field(struct http_req *r)
     if (ang) {
         angle = strtod(ang, &end);
         if (end == ang || *end || !isfinite(angle)) {
-            http_send_problem(r, PROBLEM_BAD_PARAMETER,
-                              "angle_deg must be a number");
+            http_send_bad_parameter(r, "angle_deg",
+                                    "angle_deg must be a number");
             return;
         }
     }

@@ -243,8 +243,7 @@ void routes_studies_get(struct http_req *r)
     struct http_headers h = {0};
 
     if (inc && !with_base) {
-        http_send_problem(r, PROBLEM_BAD_PARAMETER,
-                          "include may only be 'base'");
+        http_send_bad_parameter(r, "include", "include may only be 'base'");
         return;
     }
     if (load_study(r, &st, with_base ? &base : NULL) < 0)

@@ -400,6 +400,43 @@ START_TEST(bad_input_gets_the_right_problem)
 }
 END_TEST
 
+/* Every 400 for a query parameter names it in errors[].parameter, as
+ * docs/service.md promises: the API fuzz (tests/proxy/api_fuzz.test.mjs)
+ * found six that said so only in the detail. Each check here runs
+ * before the job, study or design is looked up, so none needs to exist. */
+START_TEST(every_bad_parameter_names_its_parameter)
+{
+    static const struct {
+        const char *method, *path, *parameter;
+    } bad[] = {
+        {"GET", "/v1/jobs/j_nope?include=me", "include"},
+        {"GET", "/v1/studies/s_nope?include=me", "include"},
+        {"POST", "/v1/jobs:cancel", "state"},
+        {"POST", "/v1/jobs:cancel?state=succeeded", "state"},
+        {"GET", "/v1/jobs/j_nope/fields/slipper/pressure?angle_deg=x",
+         "angle_deg"},
+        {"GET", "/v1/designs/d_nope/diff?to=2", "from"},
+    };
+    struct harness_fixture f;
+    struct reply r;
+    size_t k;
+
+    fixture_up(&f, (const char *const[]){"--workers", "0", NULL});
+    for (k = 0; k < sizeof(bad) / sizeof(bad[0]); k++) {
+        api_call(&f.a, bad[k].method, bad[k].path, NULL, NULL, &r);
+        ck_assert_msg(r.status == 400, "%s %s: %ld %s", bad[k].method,
+                      bad[k].path, r.status, r.raw.body.data);
+        ck_assert_msg(
+            jstr(r.json, "errors/0/parameter") &&
+                !strcmp(jstr(r.json, "errors/0/parameter"), bad[k].parameter),
+            "%s %s: %s", bad[k].method, bad[k].path, r.raw.body.data);
+        ck_assert_ptr_nonnull(jstr(r.json, "errors/0/detail"));
+        reply_free(&r);
+    }
+    fixture_down(&f);
+}
+END_TEST
+
 /* ---- designs ---- */
 
 START_TEST(designs_have_revisions_and_feed_jobs)
@@ -608,6 +645,7 @@ Suite *api_suite(void)
     tcase_add_test(tc, route_table_and_document_agree);
     tcase_add_test(tc, round_trip_submit_watch_and_read);
     tcase_add_test(tc, bad_input_gets_the_right_problem);
+    tcase_add_test(tc, every_bad_parameter_names_its_parameter);
     tcase_add_test(tc, designs_have_revisions_and_feed_jobs);
     tcase_add_test(tc, tokens_and_roles);
     suite_add_tcase(s, tc);
