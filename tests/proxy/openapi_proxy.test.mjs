@@ -193,6 +193,8 @@ test('a gap job through the proxy: submitted, run, read back', async () => {
 
     const list = await expect(200, 'GET', '/v1/jobs?state=succeeded');
     assert.ok(list.json.jobs.some((j) => j.id === id), list.text);
+    // page_size=0 is the default page (AIP-158), not an error
+    await expect(200, 'GET', '/v1/jobs?page_size=0');
     const page1 = await expect(200, 'GET', '/v1/jobs?owner=me&page_size=1');
     if (page1.json.next_page_token)
         await expect(200, 'GET', '/v1/jobs?owner=me&page_size=1&page_token='
@@ -403,6 +405,10 @@ test('an influence matrix: PUT, PUT again, GET, and its errors',
     await expect(422, 'PUT', `/v1/influence-matrices/${junkSha}`,
                  { body: junk, headers: octet });
     await expect(404, 'GET', `/v1/influence-matrices/${other}`);
+    // a name no path segment takes matches no route: 404 (found by
+    // api_fuzz), the request's own violation (not a SHA-256) expected
+    await expect(404, 'PUT', '/v1/influence-matrices/not%0Aa%20name',
+                 { body: bytes, headers: octet, bad: true });
     assert.deepEqual(found, []);
 });
 
@@ -412,6 +418,8 @@ test('the page and its files', async () => {
     await expect(200, 'GET', '/ui/app.css', { token: null });
     await expect(200, 'GET', '/ui/main.js', { token: null });
     await expect(200, 'GET', '/ui/examples/gap-slipper.json', { token: null });
+    // the page itself is one of /ui/'s files too (found by api_fuzz)
+    await expect(200, 'GET', '/ui/index.html', { token: null });
     await expect(404, 'GET', '/ui/no_such.js', { token: null });
     assert.deepEqual(found, []);
 });
