@@ -18,6 +18,11 @@
 #   make lint-openapi  Redocly's linter on api/openapi.json
 #   make check-openapi-proxy  real traffic through Stoplight Prism's
 #                   validating proxy in front of the daemon (make test runs it)
+#   make check-api-fuzz  requests generated from the OpenAPI document to
+#                   every operation, through the proxy, for
+#                   FUZZ_API_TEST_SECONDS (20; make test runs it, seed 1)
+#   make fuzz-api   the same for FUZZ_API_SECONDS (600) with a new seed
+#                   (FUZZ_API_SEED=N to replay), going on past failures
 #   make check-style  clang-format and the banned-function list
 #   make run        deps + build + start the service on 127.0.0.1:8080
 #                   (PORT=N and DB=FILE choose another port and database)
@@ -170,7 +175,8 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 # ---- targets --------------------------------------------------------------
 
 .PHONY: all deps test unit browser bench bench-cost bench-cycle bench-elastic grid-study sensitivity \
-	asan fuzz fuzz-build openapi lint-openapi check-openapi-proxy check-style \
+	asan fuzz fuzz-build openapi lint-openapi check-openapi-proxy \
+	check-api-fuzz fuzz-api check-style \
 	run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
 	$(B)/bench_cycle $(B)/bare_httpd $(B)/bench_deflection $(B)/bench_cost \
@@ -271,6 +277,23 @@ $(PROXY_STAMP): tools/openapi-proxy/package.json \
 check-openapi-proxy: $(B)/swashgap $(PROXY_STAMP)
 	$(Q)SWASHGAP_BUILD=$(B) node --test tests/proxy/openapi_proxy.test.mjs
 
+# The API fuzz (tests/proxy/api_fuzz.test.mjs, docs/fuzzing.md): fast-check
+# (installed with Prism) draws requests from the document's schemas and
+# mutations of valid bodies. make test runs a short one with a fixed seed,
+# which stops at the first failure; fuzz-api a long one with a new seed
+# (printed), which reports one of each kind of failure at the end.
+FUZZ_API_TEST_SECONDS = 20
+FUZZ_API_SECONDS ?= 600
+FUZZ_API_SEED ?= $(shell date +%s)
+check-api-fuzz: $(B)/swashgap $(PROXY_STAMP)
+	$(Q)SWASHGAP_BUILD=$(B) FUZZ_API_SEED=1 \
+		FUZZ_API_SECONDS=$(FUZZ_API_TEST_SECONDS) \
+		node --test tests/proxy/api_fuzz.test.mjs
+fuzz-api: $(B)/swashgap $(PROXY_STAMP)
+	$(Q)SWASHGAP_BUILD=$(B) FUZZ_API_SEED=$(FUZZ_API_SEED) \
+		FUZZ_API_SECONDS=$(FUZZ_API_SECONDS) FUZZ_API_KEEP_GOING=1 \
+		node --test tests/proxy/api_fuzz.test.mjs
+
 $(B)/openapi: $(B)/tools/openapi.o $(API_OBJ) $(B)/libswashgap.a
 	@echo "  LINK    $@"
 	$(Q)$(CC) $(LDFLAGS) -o $@ $< $(API_OBJ) $(B)/libswashgap.a \
@@ -295,12 +318,14 @@ $(B)/%.o: %.c
 
 # The unit tests run in one Check runner, every test in its own process
 # with a timeout; its summary line is the last line of the output. The
-# browser tests (node's test runner driving Chromium on the real daemon)
-# and the validating proxy's (about 10 s) run before it.
+# browser tests (node's test runner driving Chromium on the real daemon),
+# the validating proxy's (about 10 s) and the API fuzz (about 25 s) run
+# before it.
 test: deps
 	$(Q)$(MAKE) --no-print-directory all
 	$(Q)$(MAKE) --no-print-directory browser
 	$(Q)$(MAKE) --no-print-directory check-openapi-proxy
+	$(Q)$(MAKE) --no-print-directory check-api-fuzz
 	$(Q)$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(FUZZ_TEST_SECONDS)
 	$(Q)$(B)/test_unit
 
