@@ -67,6 +67,20 @@ static void send_fields(struct http_req *r, int rc, const struct api_errors *e)
             0);
 }
 
+/* A 422 naming the one field at pointer that is wrong, so that a worker
+ * sees which, as for the parser's errors (docs/service.md, "Errors"). */
+static void send_field(struct http_req *r, const char *pointer,
+                       const char *detail)
+{
+    struct api_errors e;
+
+    memset(&e, 0, sizeof(e));
+    e.n = 1;
+    snprintf(e.e[0].pointer, sizeof(e.e[0].pointer), "%s", pointer);
+    snprintf(e.e[0].detail, sizeof(e.e[0].detail), "%s", detail);
+    http_send_problem_errors(r, PROBLEM_INVALID, detail, &e, 0);
+}
+
 /* Reads the claim on the first call; NULL (error sent) if it is bad. */
 static struct claim_wait *claim_state(struct http_req *r)
 {
@@ -94,7 +108,7 @@ static struct claim_wait *claim_state(struct http_req *r)
     refused = name_refused(http_who(r)->id, cw->c.worker);
     if (refused) {
         free(cw);
-        http_send_problem(r, PROBLEM_INVALID, "%s", refused);
+        send_field(r, "/worker", refused);
         return NULL;
     }
     cw->started_s = clock_mono_s();
@@ -205,8 +219,8 @@ void routes_worker_result(struct http_req *r)
     rc = queue_finish(svc->queue, http_param(r, 0), &res, &j);
     worker_json_result_free(&res);
     if (rc == STORE_ECONSTRAINT) {
-        http_send_problem(r, PROBLEM_INVALID,
-                          "the result repeats a series or field name");
+        /* the whole body: which list repeats it the store does not say */
+        send_field(r, "", "the result repeats a series or field name");
         return;
     }
     if (rc != STORE_OK) {

@@ -540,6 +540,8 @@ START_TEST(tokens_and_roles)
     struct harness_fixture f;
     char reader[96], submitter[96], worker[96], *quick = example_case(0, 0, 0);
     char bad[96], id[32], *out = NULL;
+    struct api as_worker;
+    struct reply r;
     const char *revoke[] = {"token", "revoke", NULL, "--db", NULL, NULL};
     const char *open_bind[] = {
         "serve", "--listen", "0.0.0.0",           "--auth",
@@ -569,10 +571,17 @@ START_TEST(tokens_and_roles)
                                 "{\"worker\": \"w\"}"),
                      403);
     ck_assert_int_eq(api_status(&f.d, worker, "GET", "/v1/jobs", NULL), 403);
-    /* a remote worker may not pose as one of the daemon's own */
-    ck_assert_int_eq(api_status(&f.d, worker, "POST", "/v1/worker/claim",
-                                "{\"worker\": \"local-9\"}"),
-                     422);
+    /* a remote worker may not pose as one of the daemon's own: the 422
+     * names the field (the API fuzz found it named none) */
+    api_open(&as_worker, &f.d, worker);
+    api_call(&as_worker, "POST", "/v1/worker/claim",
+             "{\"worker\": \"local-9\"}", NULL, &r);
+    ck_assert_int_eq(r.status, 422);
+    ck_assert_msg(jstr(r.json, "errors/0/pointer") &&
+                      !strcmp(jstr(r.json, "errors/0/pointer"), "/worker"),
+                  "%s", r.raw.body.data);
+    reply_free(&r);
+    api_close(&as_worker);
     ck_assert_int_eq(api_status(&f.d, worker, "POST",
                                 "/v1/worker/jobs/j_x/heartbeat",
                                 "{\"lease\": \"l_x\"}"),
