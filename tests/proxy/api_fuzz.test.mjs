@@ -22,8 +22,9 @@
 //   errors[] each naming its field (a JSON pointer into the body, or the
 //   parameter), a malformed-json 400 its line, column and offset, a 401
 //   its WWW-Authenticate, a 405 its Allow, a 429 or 503 its Retry-After;
-//   and a 422 for a body Prism found invalid names a field at, above or
-//   below a place Prism named.
+//   and a 422 for a valid body changed at one place, which Prism found
+//   invalid, names a field at, above or below that place or one Prism
+//   named.
 // After the run the daemon still runs, /v1/health is 200, and every job
 // and study the fuzz got a 202 for is listed, every design it made and
 // did not delete can be read: nothing accepted was lost.
@@ -383,7 +384,8 @@ function materialize(req) {
         || !decodable(query) || (ct !== undefined && !MEDIA_TYPE.test(ct))
         || (ct !== undefined && /json/i.test(ct) && !parses(body));
     return { op, method: op.method, path: path + (query ? `?${query}` : ''),
-             headers, body, direct, stream, withContinue };
+             headers, body, direct, stream, withContinue,
+             mutations: b?.mutations };
 }
 
 // A body over the route's limit is refused from the headers and the
@@ -528,11 +530,18 @@ function problemsOf(m, r) {
             if (typeof e.detail !== 'string' || !e.detail)
                 bad.push(`an error without detail: ${JSON.stringify(e)}`);
         }
-        if (name === 'invalid' && bodyViolations.length && errs.length
-            && !p.errors_truncated) {
+        // The validators check in stages (an interface before the state
+        // it selects, an outcome before what it requires, a design
+        // before its machine), so the field of a 422 is compared only
+        // for a valid body changed at one place: the daemon must name a
+        // field at, above or below that place or one Prism named.
+        const one = m.mutations?.length === 1 ? m.mutations[0] : null;
+        if (name === 'invalid' && one && bodyViolations.length
+            && errs.length && !p.errors_truncated) {
             const prismAt = bodyViolations.map((v) =>
                 v.location.slice(2).map((k) => `/${String(k)
                     .replace(/~/g, '~0').replace(/\//g, '~1')}`).join(''));
+            prismAt.push(one.at);
             const ours = errs.map((e) => e.pointer).filter((x) =>
                 typeof x === 'string');
             // a design that does not exist is reported alone: the case
@@ -658,7 +667,7 @@ function note(bad, m, r) {
 
 test(`every operation with generated requests (seed ${SEED})`, async () => {
     const ctx = { doc, bases: bases(), webFiles: webFiles(), limits: LIMITS };
-    // a HEAD is its GET without the body, and 30 of the 65 operations:
+    // a HEAD is its GET without the body, and 26 of the 65 operations:
     // a third of the weight of the others
     const arb = fc.oneof(...ops.map((op) => ({
         weight: op.method === 'HEAD' ? 1 : 3,

@@ -18,7 +18,8 @@
 // Prism cuts the header at 8 KiB ("Too many violations! ..."): that is
 // reported as it is.
 //
-// Two limits of Prism 5.14 the tests work within:
+// The limits of Prism 5.14 the tests work within (api_fuzz.test.mjs sends
+// what they cover to the daemon directly):
 // - a JSON request body is parsed by Prism and re-serialized with
 //   JSON.stringify before it is forwarded, and one that does not parse
 //   is answered by Prism itself (400 `invalid_json`, not problem+json):
@@ -26,7 +27,18 @@
 // - any other body, request or response, is read as UTF-8 text and
 //   forwarded re-encoded, so bytes that are not UTF-8 arrive changed (an
 //   influence matrix of real doubles reaches the daemon with another
-//   SHA-256). The test's matrix is a valid file whose every byte is ASCII.
+//   SHA-256). The test's matrix is a valid file whose every byte is ASCII;
+// - a path with a malformed percent escape (`/v1/jobs/%`, `%zz`) ends the
+//   proxy: uri-template-lite's decodeURIComponent throws a URIError that
+//   nothing catches, and every later request is refused;
+// - a Content-Type that does not parse as a media type (300 x's) gets
+//   Prism's own 500;
+// - an event stream that has not ended is never forwarded: Prism reads
+//   the daemon's whole answer first (no headers within 3 s of a queued
+//   job's /events, where the daemon sends them at once);
+// - a large body that the daemon refuses from its headers alone (413,
+//   and 415 or 401 too) ends in a reset while Prism still sends it, and
+//   Prism answers its own 500 (`write ECONNRESET`).
 
 import { spawn } from 'node:child_process';
 import { openSync, readFileSync } from 'node:fs';
