@@ -9,8 +9,9 @@
 // bodies, hostile values, raw bytes, bad ids, bad query values, wrong
 // Content-Type and Accept, every kind of bad token) and sends each, most
 // through Prism, some (15 %, and always what Prism cannot forward as it
-// is: raw bodies, bodies over the route's limit, HEAD, event streams)
-// to the daemon directly. Every answer must hold:
+// is: raw bodies, bodies over 64 KiB or the route's limit, HEAD, event
+// streams, malformed percent escapes, a Content-Type that is not a media
+// type: prism.mjs) to the daemon directly. Every answer must hold:
 // - no 5xx but the documented 503 (busy, queue full) and 507 (disk
 //   full); never 500;
 // - through Prism: no violation of the response (its status, headers
@@ -34,8 +35,8 @@
 // seed and the run count fast-check printed); FUZZ_API_KEEP_GOING=1 goes
 // on past a failure and reports one of each kind at the end;
 // FUZZ_API_TRACE=TEXT prints each request to an operation whose name
-// holds TEXT with its status. The daemon's ids are
-// random, so a replay names other ids; the requests are the same.
+// holds TEXT with its status. The daemon's ids are random, so a replay
+// names other ids; the requests are the same.
 // Run: make check-api-fuzz (in make test), make fuzz-api
 // FUZZ_API_SECONDS=600 for a long run with a new seed.
 
@@ -114,7 +115,7 @@ function known(pool, n, spare = false) {
     const p = pools[pool].filter((x) => !spare || !pinned[pool]?.includes(x));
     const q = spare ? [] : pinned[pool];
     if (q?.length && (n % 3 === 0 || !p.length))
-        return q[(n / 3) % q.length];
+        return q[Math.floor(n / 3) % q.length];
     return p.length ? p[p.length - 1 - (n % p.length)] : undefined;
 }
 
@@ -247,8 +248,14 @@ function webFiles() {
 
 // ---- a request on the wire ----------------------------------------------
 
+// encodeURIComponent throws on a lone surrogate: it goes as U+FFFD (the
+// raw %ED%A0%80 is among the hostile segments instead)
+function wellFormed(s) {
+    return s.replace(/\p{Surrogate}/gu, '\ufffd');
+}
+
 function encodeSegment(s) {
-    return encodeURIComponent(s.toWellFormed());
+    return encodeURIComponent(wellFormed(s));
 }
 
 // Header values as fetch takes them: Latin-1 without control characters.
@@ -355,7 +362,7 @@ function materialize(req) {
     const query = req.query.map(([name, v]) => {
         let value;
         if (typeof v === 'string')
-            value = encodeURIComponent(v.toWellFormed());
+            value = encodeURIComponent(wellFormed(v));
         else if (v.wire !== undefined)
             value = v.wire;
         else
