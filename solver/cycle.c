@@ -354,7 +354,8 @@ static void tilt_note(const struct cyc *c, int ib, const double *q, char *out,
                  ? " (an elastic half-space slipper too soft for its load "
                    "tips so: docs/validation.md, \"How stiff the slipper "
                    "has to be\"; a finite-element matrix of the real part "
-                   "goes in machine.deformation.slipper_matrix_sha256)"
+                   "goes in machine.deformation.slipper_matrix_sha256, and "
+                   "machine.deformation.gaps \"block\" leaves it rigid)"
                  : "");
 }
 
@@ -363,7 +364,7 @@ static void tilt_note(const struct cyc *c, int ib, const double *q, char *out,
 static int body_failed(struct cyc *c, int ib, double ph, const double *q,
                        const char *why, int rc)
 {
-    char who[32], tilt[320];
+    char who[32], tilt[384];
 
     body_label(c, ib, who, sizeof(who));
     tilt_note(c, ib, q, tilt, sizeof(tilt));

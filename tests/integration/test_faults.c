@@ -318,9 +318,10 @@ static char *tipping_slipper_case(void)
 
 /* A cycle whose elastic slipper tips onto its rim fails with a message
  * that says so (its plane at its three points and where the docs say
- * why) before the coupled solve's numbers, and the whole of it, longer
- * than the 511 characters a worker's report once allowed, reaches the
- * job as the worker wrote it, ending in the coupled solve's tolerance. */
+ * why, and the two ways round it) before the coupled solve's numbers,
+ * and the whole of it, longer than the 511 characters a worker's report
+ * once allowed, reaches the job as the worker wrote it, ending in the
+ * coupled solve's tolerance. */
 START_TEST(a_tipping_slipper_fails_saying_so)
 {
     struct tmpdir t;
@@ -341,7 +342,8 @@ START_TEST(a_tipping_slipper_fails_saying_so)
     tilt = strstr(msg, "slipper 0, revolution 1");
     ck_assert_msg(tilt && strstr(tilt, ": tilted onto its rim, its plane ") &&
                       strstr(tilt, "\"How stiff the slipper has to be\"") &&
-                      strstr(tilt, "slipper_matrix_sha256"),
+                      strstr(tilt, "slipper_matrix_sha256") &&
+                      strstr(tilt, "gaps \"block\" leaves it rigid"),
                   "%s", msg);
     ck_assert_msg(strlen(msg) > 511 && strstr(msg, "film and deflection") &&
                       strstr(msg, "(tolerance 1e-09 m)"),
@@ -354,7 +356,14 @@ START_TEST(a_tipping_slipper_fails_saying_so)
 }
 END_TEST
 
-START_TEST(cancel_stops_the_worker_within_a_second)
+/* A cancel stops a running gap solve (about 4 s here idle, longer on a
+ * loaded machine) long before its end: the worker learns it by its next
+ * heartbeat (300 ms) and, its solve not returning, uploads the cancel
+ * after 0.6 s and exits (docs/service.md). Idle that is 0.6-1.0 s; the
+ * bound is the solve's time less a margin, not the latency, which a
+ * loaded machine stretches (1.17 s seen with a make test and two busy
+ * loops beside it): a timed test would only measure the machine. */
+START_TEST(cancel_stops_a_running_gap_solve)
 {
     struct tmpdir t;
     struct daemon d = {0};
@@ -379,7 +388,8 @@ START_TEST(cancel_stops_the_worker_within_a_second)
     reply_free(&r);
     ck_assert_str_eq(wait_state(&a, id, "cancelled", 5), "cancelled");
     dt = now_s() - t0;
-    ck_assert_msg(dt < 1.0, "the worker took %.2f s to stop", dt);
+    ck_assert_msg(dt < 3.0, "the worker took %.2f s to stop", dt);
+    fprintf(stderr, "cancel of a gap solve: %.2f s\n", dt);
     /* and the worker (or its successor) takes the next job */
     submit(&a, quick, id2, sizeof(id2));
     ck_assert_str_eq(wait_state(&a, id2, "succeeded", 30), "succeeded");
@@ -425,8 +435,10 @@ START_TEST(cycle_reports_revolutions_and_obeys_cancel_through_its_hook)
     ck_assert_int_eq(r.status, 202);
     reply_free(&r);
     ck_assert_str_eq(wait_state(&a, id, "cancelled", 5), "cancelled");
-    ck_assert_msg(now_s() - t0 < 1.0, "took %.2f s", now_s() - t0);
-    /* the solver stopped through its hook: the worker lives on */
+    fprintf(stderr, "cancel of a cycle: %.2f s\n", now_s() - t0);
+    /* the solver stopped through its hook, not by the worker's exit 0.6 s
+     * after the cancel (the same process lives on), which is what says
+     * that it was prompt: the seconds a loaded machine adds are not */
     ck_assert_int_eq(daemon_children(&d, after, 4), 1);
     ck_assert_int_eq(after[0], before[0]);
     api_close(&a);
@@ -564,7 +576,7 @@ Suite *faults_suite(void)
     tcase_add_test(tc, solver_failure_fails_the_job_with_its_reason);
     tcase_add_test(tc, a_tipping_slipper_fails_saying_so);
     tcase_add_test(tc, expired_leases_requeue_then_fail_with_the_reason);
-    tcase_add_test(tc, cancel_stops_the_worker_within_a_second);
+    tcase_add_test(tc, cancel_stops_a_running_gap_solve);
     tcase_add_test(tc,
                    cycle_reports_revolutions_and_obeys_cancel_through_its_hook);
     tcase_add_test(tc, sigterm_hands_running_jobs_back);
