@@ -169,7 +169,7 @@ SERVER_LIBS = $(call pc_libs,$(PKGS_SERVER)) -lpthread
 
 # ---- targets --------------------------------------------------------------
 
-.PHONY: all deps test unit browser bench bench-cost bench-cycle bench-elastic grid-study sensitivity \
+.PHONY: all deps test test-loaded unit browser bench bench-cost bench-cycle bench-elastic grid-study sensitivity \
 	asan fuzz fuzz-build openapi lint-openapi check-openapi-proxy check-style \
 	run clean
 all: $(B)/test_unit $(B)/swashgap $(B)/bench_solver $(B)/grid_study \
@@ -313,6 +313,13 @@ browser: $(B)/swashgap $(NPM_STAMP)
 
 unit: all
 	$(Q)$(B)/test_unit
+
+# make test with the machine loaded (tools/loaded.sh): LOAD_CPUS CPU hogs
+# beside it, twice the cores by default. Not part of make test: it is the
+# check that no test measures the machine's speed.
+LOAD_CPUS ?= $(shell echo $$((2 * $$(nproc))))
+test-loaded: deps
+	$(Q)sh tools/loaded.sh $(LOAD_CPUS) $(MAKE) --no-print-directory test
 
 # Benchmarks print figures; they are never pass/fail on speed. The Slurm
 # one (docs/slurm.md) starts the one-node cluster of the tests.

@@ -2,7 +2,8 @@
 # Installs the Debian packages that swashgap's build, tests and service need
 # (clang and libclang-rt-14-dev: libFuzzer, for make fuzz and make test;
 # munge and Slurm for the one-node cluster of the Slurm executor's tests,
-# tools/slurm_cluster.sh; nothing of theirs starts by itself here).
+# tools/slurm_cluster.sh; nothing of theirs starts by itself here;
+# stress-ng for make test-loaded).
 # As root it runs apt-get for whatever is missing; otherwise it prints the
 # exact command and fails, so that a build never starts half-equipped.
 # Usage: tools/deps.sh [--check]   (--check: only report, never install)
@@ -11,7 +12,7 @@ set -eu
 PKGS="build-essential pkg-config libsundials-dev libsuitesparse-dev \
 libmicrohttpd-dev libcjson-dev libsqlite3-dev sqlite3 libcurl4-openssl-dev \
 libsodium-dev check wrk chromium nodejs npm curl clang libclang-rt-14-dev \
-munge slurmctld slurmd slurm-client jq"
+munge slurmctld slurmd slurm-client jq stress-ng"
 
 missing=""
 for p in $PKGS; do
