@@ -119,17 +119,6 @@ static void integrity_ok(const char *db)
     sqlite3_close(h);
 }
 
-static long get_status(struct api *a, const char *path)
-{
-    struct reply r;
-    long s;
-
-    api_call(a, "GET", path, NULL, NULL, &r);
-    s = r.status;
-    reply_free(&r);
-    return s;
-}
-
 START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
 {
     struct harness_fixture f;
@@ -229,7 +218,8 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
     reply_free(&r);
     for (k = 0; k < n; k++) {
         snprintf(path, sizeof(path), "/v1/jobs/%.31s", ids[k]);
-        ck_assert_msg(get_status(&f.a, path) == 200, "%s lost", ids[k]);
+        ck_assert_msg(api_status(&f.d, NULL, "GET", path, NULL) == 200,
+                      "%s lost", ids[k]);
     }
     snprintf(path, sizeof(path), "/v1/jobs?page_size=%d", n + 10);
     api_call(&f.a, "GET", path, NULL, NULL, &r);
@@ -265,7 +255,8 @@ START_TEST(a_really_full_disk_is_507_and_the_daemon_recovers_in_place)
     ck_assert_msg(done == n, "%d of %d accepted jobs succeeded after", done, n);
     for (k = 0; k < n; k++) {
         snprintf(path, sizeof(path), "/v1/jobs/%.31s/result", ids[k]);
-        ck_assert_msg(get_status(&f.a, path) == 200, "no result of %s", ids[k]);
+        ck_assert_msg(api_status(&f.d, NULL, "GET", path, NULL) == 200,
+                      "no result of %s", ids[k]);
     }
     /* its finished result was kept, not thrown away with its lease */
     snprintf(path, sizeof(path), "/v1/jobs/%s", slow_id);
